@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.25)
+project(tagnav VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "RFID + in-vehicle sensor positioning where GPS fails")
+
+option(TAGNAV_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(TAGNAV_BUILD_BENCH "Build the Google Benchmark suite" ON)
+option(TAGNAV_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Debian 12 ships GeographicLib's CMake find-module (not a config file) here.
+list(APPEND CMAKE_MODULE_PATH "/usr/share/cmake/geographiclib" "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(GeographicLib REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nanoflann REQUIRED)
+
+include(cmake/TagnavWarnings.cmake)
+
+add_subdirectory(src)
+add_subdirectory(apps/tagnav)
+
+if(TAGNAV_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+
+if(TAGNAV_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

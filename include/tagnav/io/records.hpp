@@ -1,0 +1,61 @@
+#pragma once
+/// \file
+/// The measurement records of a tagnav dataset (docs/dataset-format.md, format version 1).
+/// Plain value types shared by io, sim, estimators and eval. Frames and units follow
+/// docs/conventions.md: ENU metres, body frame x forward / y left / z up, yaw from east
+/// counter-clockwise in radians, time in seconds on one clock.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <variant>
+
+namespace tagnav::io {
+
+/// A tag identifier: a non-negative integer as printed in tags.csv / rfid.csv.
+using TagId = std::uint64_t;
+
+/// One received RFID packet at one antenna (rfid.csv row).
+struct RfidRecord {
+  double t = 0.0;     ///< reception time [s]
+  int antenna = 0;    ///< 0-based antenna index into DatasetMeta::antennas
+  TagId tag_id = 0;   ///< transmitting tag
+  double rssi = 0.0;  ///< received signal strength, in DatasetMeta::rssi_unit
+};
+
+/// One IMU sample (imu.csv row): specific force incl. gravity and angular rate, body frame.
+struct ImuRecord {
+  double t = 0.0;                                  ///< [s]
+  Eigen::Vector3d accel = Eigen::Vector3d::Zero();  ///< specific force [m/s^2]
+  Eigen::Vector3d gyro = Eigen::Vector3d::Zero();   ///< angular rate [rad/s]
+};
+
+/// Wheel (odometer) speed along body x (wheel.csv row).
+struct WheelRecord {
+  double t = 0.0;      ///< [s]
+  double speed = 0.0;  ///< [m/s], >= 0 forward
+};
+
+/// Compass heading (compass.csv row), tagnav yaw convention (from east, CCW, rad).
+struct CompassRecord {
+  double t = 0.0;    ///< [s]
+  double yaw = 0.0;  ///< [rad]
+};
+
+/// Ground truth (groundtruth.csv row).
+struct GroundTruthRecord {
+  double t = 0.0;                                     ///< [s]
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< vehicle centre, ENU [m]
+  double yaw = 0.0;                                   ///< [rad]
+  double speed = 0.0;                                 ///< [m/s]
+  int lane = -1;                                      ///< lane index (docs/conventions.md), -1 = off road/unknown
+};
+
+/// A measurement event as consumed by the estimators, in time order.
+using Event = std::variant<RfidRecord, ImuRecord, WheelRecord, CompassRecord>;
+
+/// Timestamp of any event.
+[[nodiscard]] inline double event_time(const Event& event) {
+  return std::visit([](const auto& record) { return record.t; }, event);
+}
+
+}  // namespace tagnav::io

@@ -1,0 +1,53 @@
+#pragma once
+/// \file
+/// Tag database: id -> position (ENU) with optional per-tag calibration, and fast radius
+/// queries for the estimators and the simulator.
+
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "tagnav/io/records.hpp"
+
+namespace tagnav::site {
+
+using io::TagId;
+
+/// One fixed tag.
+struct Tag {
+  TagId id = 0;
+  Eigen::Vector3d position_enu = Eigen::Vector3d::Zero();  ///< [m]
+  std::optional<double> r1;           ///< RSSI at 1 m for this tag (dataset RSSI unit), if calibrated
+  std::optional<double> tx_interval_s;  ///< transmit interval [s], if known
+  int boundary = -1;                  ///< lane boundary / wall index it sits on, -1 = unknown
+};
+
+/// Immutable-after-build collection of tags with O(log n) id look-up and radius queries.
+class TagDatabase {
+ public:
+  TagDatabase();
+  ~TagDatabase();
+  TagDatabase(const TagDatabase&);
+  TagDatabase& operator=(const TagDatabase&);
+  TagDatabase(TagDatabase&&) noexcept;
+  TagDatabase& operator=(TagDatabase&&) noexcept;
+
+  /// Throws tagnav::Error on a duplicate id.
+  explicit TagDatabase(std::vector<Tag> tags);
+
+  [[nodiscard]] std::size_t size() const noexcept { return tags_.size(); }
+  [[nodiscard]] bool empty() const noexcept { return tags_.empty(); }
+  [[nodiscard]] const std::vector<Tag>& tags() const noexcept { return tags_; }
+  /// Tag with this id, or nullptr when unknown.
+  [[nodiscard]] const Tag* find(TagId id) const;
+  /// Indices (into tags()) of all tags within radius_m (3-D) of p_enu, unordered.
+  [[nodiscard]] std::vector<std::size_t> within_radius(const Eigen::Vector3d& p_enu, double radius_m) const;
+
+ private:
+  std::vector<Tag> tags_;
+  struct Index;                  // id map + spatial index (implementation detail)
+  std::unique_ptr<Index> index_;
+};
+
+}  // namespace tagnav::site

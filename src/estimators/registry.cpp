@@ -1,0 +1,41 @@
+#include "tagnav/estimators/registry.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <functional>
+#include <utility>
+
+#include "tagnav/core/error.hpp"
+
+namespace tagnav::estimators {
+namespace {
+
+using Factory = std::function<std::unique_ptr<Estimator>(const EstimatorContext&, const YAML::Node&)>;
+
+// One line per method; the order is the order users see in --help and reports.
+const std::vector<std::pair<std::string, Factory>>& factories() {
+  static const std::vector<std::pair<std::string, Factory>> table = {
+  };
+  return table;
+}
+
+}  // namespace
+
+std::vector<std::string> method_names() {
+  std::vector<std::string> names;
+  for (const auto& [name, factory] : factories()) names.push_back(name);
+  return names;
+}
+
+std::unique_ptr<Estimator> make_estimator(const std::string& name, const EstimatorContext& context,
+                                          const YAML::Node& config) {
+  for (const auto& [known, factory] : factories()) {
+    if (known == name) return factory(context, config);
+  }
+  std::string known_list;
+  for (const auto& [known, factory] : factories()) known_list += (known_list.empty() ? "" : ", ") + known;
+  throw Error("", 0, "--method",
+              "unknown method '" + name + "' (known: " + (known_list.empty() ? "none" : known_list) + ")");
+}
+
+}  // namespace tagnav::estimators
