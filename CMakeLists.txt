@@ -22,6 +22,7 @@ find_package(GeographicLib REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nanoflann REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
 
 include(cmake/TagnavWarnings.cmake)
 

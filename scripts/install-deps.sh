@@ -5,7 +5,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev libgeographiclib-dev libcli11-dev libyaml-cpp-dev libnanoflann-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
   clang-format gnuplot-nox
 )
 if [ "${1:-}" = "--with-browser" ]; then packages+=(chromium); fi
@@ -13,11 +13,19 @@ missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-if [ ${#missing[@]} -eq 0 ]; then
-  exit 0
-fi
-echo "install-deps: installing ${missing[*]}" >&2
+# Node.js and npm only when the machine has none (the report's plotly.js comes from npm).
+command -v npm >/dev/null 2>&1 || missing+=(nodejs npm)
 SUDO=""
 [ "$(id -u)" -eq 0 ] || SUDO="sudo"
-$SUDO apt-get update -qq
-DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "install-deps: installing ${missing[*]}" >&2
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+fi
+
+# Front-end assets inlined into reports at build time (versions pinned in web/package-lock.json).
+here="$(cd "$(dirname "$0")/.." && pwd)"
+if [ ! -f "$here/web/node_modules/plotly.js-dist-min/plotly.min.js" ]; then
+  echo "install-deps: npm ci in web/" >&2
+  (cd "$here/web" && npm ci --no-audit --no-fund --loglevel=error >&2)
+fi

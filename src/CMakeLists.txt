@@ -1,7 +1,7 @@
 # One static library per module folder (src/<module>/*.cpp, globbed so a new concept file
 # needs no CMake edit). Each module links only the modules to its left in the dependency
 # order of docs/architecture.md, which the linker then enforces:
-#   core -> math -> geo -> site -> io -> ranging -> sim | filter -> estimators -> eval -> apps
+#   core -> math -> geo -> site -> io -> ranging -> sim | filter -> estimators -> eval -> report -> apps
 # tagnav::tagnav is the whole library.
 function(tagnav_module name)
   cmake_parse_arguments(ARG "" "" "DEPENDS;PUBLIC_LIBS;PRIVATE_LIBS" ${ARGN})
@@ -33,6 +33,17 @@ tagnav_module(sim DEPENDS io site geo PRIVATE_LIBS yaml-cpp)
 tagnav_module(filter DEPENDS math)
 tagnav_module(estimators DEPENDS filter ranging io site geo PUBLIC_LIBS yaml-cpp)
 tagnav_module(eval DEPENDS estimators io geo sim)
+tagnav_module(report DEPENDS eval estimators io geo PRIVATE_LIBS nlohmann_json::nlohmann_json)
+
+# The report inlines plotly.js (npm package plotly.js-dist-min, installed into web/ by
+# scripts/install-deps.sh) into the binary, so a report is one self-contained file.
+set(TAGNAV_PLOTLY_JS "${PROJECT_SOURCE_DIR}/web/node_modules/plotly.js-dist-min/plotly.min.js")
+if(NOT EXISTS "${TAGNAV_PLOTLY_JS}")
+  message(FATAL_ERROR "plotly.js not found at ${TAGNAV_PLOTLY_JS}: run scripts/install-deps.sh")
+endif()
+target_compile_definitions(tagnav_report PRIVATE TAGNAV_PLOTLY_JS_PATH="${TAGNAV_PLOTLY_JS}")
+set_source_files_properties("${CMAKE_CURRENT_SOURCE_DIR}/report/embedded_assets.cpp"
+                            PROPERTIES OBJECT_DEPENDS "${TAGNAV_PLOTLY_JS}")
 if(TARGET tagnav_geo AND GeographicLib_INCLUDE_DIRS)
   get_target_property(geo_type tagnav_geo TYPE)
   if(NOT geo_type STREQUAL "INTERFACE_LIBRARY")
@@ -43,5 +54,5 @@ endif()
 add_library(tagnav INTERFACE)
 target_link_libraries(tagnav INTERFACE tagnav_core tagnav_math tagnav_geo tagnav_site tagnav_io
                                        tagnav_ranging tagnav_sim tagnav_filter tagnav_estimators
-                                       tagnav_eval yaml-cpp)
+                                       tagnav_eval tagnav_report yaml-cpp)
 add_library(tagnav::tagnav ALIAS tagnav)
