@@ -24,7 +24,7 @@ struct RfidRecord {
 
 /// One IMU sample (imu.csv row): specific force incl. gravity and angular rate, body frame.
 struct ImuRecord {
-  double t = 0.0;                                  ///< [s]
+  double t = 0.0;                                   ///< [s]
   Eigen::Vector3d accel = Eigen::Vector3d::Zero();  ///< specific force [m/s^2]
   Eigen::Vector3d gyro = Eigen::Vector3d::Zero();   ///< angular rate [rad/s]
 };
@@ -43,11 +43,11 @@ struct CompassRecord {
 
 /// Ground truth (groundtruth.csv row).
 struct GroundTruthRecord {
-  double t = 0.0;                                     ///< [s]
+  double t = 0.0;                                      ///< [s]
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< vehicle centre, ENU [m]
-  double yaw = 0.0;                                   ///< [rad]
-  double speed = 0.0;                                 ///< [m/s]
-  int lane = -1;                                      ///< lane index (docs/conventions.md), -1 = off road/unknown
+  double yaw = 0.0;                                    ///< [rad]
+  double speed = 0.0;                                  ///< [m/s]
+  int lane = -1;  ///< lane index (docs/conventions.md), -1 = off road/unknown
 };
 
 /// A measurement event as consumed by the estimators, in time order.

@@ -1,0 +1,570 @@
+// read_dataset / validate_dataset: dataset.yaml first (it declares the RSSI range, antennas,
+// origin and road the CSV checks need), then tags.csv (rfid.csv checks tag ids against it),
+// then the sensor files. Every file is read in one go and parsed in place (csv_reader.hpp).
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <unordered_set>
+#include <utility>
+
+#include "csv_reader.hpp"
+#include "dataset_yaml.hpp"
+#include "issue_log.hpp"
+#include "tagnav/core/error.hpp"
+#include "tagnav/geo/local_frame.hpp"
+#include "tagnav/io/dataset_io.hpp"
+#include "tagnav/io/dataset_summary.hpp"
+#include "text_format.hpp"
+
+namespace tagnav::io {
+
+namespace {
+
+using detail::ColumnSpec;
+using detail::CsvReader;
+using detail::format_double;
+using detail::IssueLog;
+using detail::NumberStatus;
+using detail::quote;
+
+constexpr std::size_t kMaxYamlBytes = std::size_t{16} << 20;  // far above any road description
+constexpr std::int64_t kMaxBoundaryIndex = 1000;              // lanes + 1 of any real road
+constexpr std::int64_t kMaxLaneIndex = 1000;
+
+/// A whole file in memory, not zero-initialised (files can be 100 MB).
+struct FileBuffer {
+  std::unique_ptr<char[]> data;
+  std::size_t size = 0;
+  [[nodiscard]] std::string_view view() const { return {data.get(), size}; }
+};
+
+enum class Load { kAbsent, kLoaded, kFailed };
+
+Load load_file(const std::string& path, FileBuffer& out, IssueLog& log) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) return Load::kAbsent;
+  if (!std::filesystem::is_regular_file(status)) {
+    log.error(path, 0, "", "not a regular file");
+    return Load::kFailed;
+  }
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) {
+    log.error(path, 0, "", "cannot determine size: " + ec.message());
+    return Load::kFailed;
+  }
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  if (file == nullptr) {
+    log.error(path, 0, "", std::string("cannot open: ") + std::strerror(errno));
+    return Load::kFailed;
+  }
+  out.data = std::make_unique_for_overwrite<char[]>(size + 1);
+  out.size = std::fread(out.data.get(), 1, size, file);
+  const bool failed = std::ferror(file) != 0;
+  std::fclose(file);
+  if (failed) {
+    log.error(path, 0, "", "read error");
+    return Load::kFailed;
+  }
+  return Load::kLoaded;
+}
+
+std::string path_in(const std::string& directory, std::string_view name) {
+  return (std::filesystem::path(directory) / name).string();
+}
+
+// Field conversion of one CSV row with messages naming column and expectation.
+class Row {
+ public:
+  Row(const CsvReader& csv, IssueLog& log) : csv_(csv), log_(log) {}
+
+  void error(std::size_t slot, std::string message) const {
+    log_.error(csv_.file(), csv_.line(), csv_.name(slot), std::move(message));
+  }
+
+  bool number(std::size_t slot, double& out, double lo, double hi, std::string_view unit,
+              std::string_view range_kind = "plausible") const {
+    const std::string_view text = csv_.field(slot);
+    switch (detail::parse_double(text, out)) {
+      case NumberStatus::kOk:
+        break;
+      case NumberStatus::kEmpty:
+        error(slot, "missing value (expected a number)");
+        return false;
+      case NumberStatus::kBad:
+        error(slot, "bad number " + quote(text) + " (expected a decimal number)");
+        return false;
+      case NumberStatus::kNonFinite:
+        error(slot, quote(text) + " is not finite (expected a finite number)");
+        return false;
+      case NumberStatus::kOutOfRange:
+        error(slot, quote(text) + " overflows a double");
+        return false;
+    }
+    if (out < lo || out > hi) {
+      error(slot, format_double(out) + " outside the " + std::string(range_kind) + " range [" +
+                      format_double(lo) + ", " + format_double(hi) + "] " + std::string(unit));
+      return false;
+    }
+    return true;
+  }
+
+  bool symmetric(std::size_t slot, double& out, double max_abs, std::string_view unit) const {
+    return number(slot, out, -max_abs, max_abs, unit);
+  }
+
+  /// Absent column or empty field -> nullopt (true); otherwise as number().
+  bool optional_number(std::size_t slot, std::optional<double>& out, double lo, double hi,
+                       std::string_view unit, std::string_view range_kind = "plausible") const {
+    out.reset();
+    if (!has_value(slot)) return true;
+    double value = 0.0;
+    if (!number(slot, value, lo, hi, unit, range_kind)) return false;
+    out = value;
+    return true;
+  }
+
+  bool integer(std::size_t slot, std::int64_t& out, std::int64_t lo, std::int64_t hi,
+               std::string_view what) const {
+    const std::string_view text = csv_.field(slot);
+    switch (detail::parse_int(text, out)) {
+      case NumberStatus::kOk:
+        break;
+      case NumberStatus::kEmpty:
+        error(slot, "missing value (expected an integer)");
+        return false;
+      case NumberStatus::kOutOfRange:
+      case NumberStatus::kNonFinite:
+      case NumberStatus::kBad:
+        error(slot, "bad integer " + quote(text) + " (expected " + std::string(what) + ")");
+        return false;
+    }
+    if (out < lo || out > hi) {
+      error(slot, std::to_string(out) + " outside [" + std::to_string(lo) + ", " +
+                      std::to_string(hi) + "] (" + std::string(what) + ")");
+      return false;
+    }
+    return true;
+  }
+
+  /// Column present and the field non-empty.
+  [[nodiscard]] bool has_value(std::size_t slot) const {
+    return csv_.has(slot) && !csv_.field(slot).empty();
+  }
+
+  bool tag_id(std::size_t slot, TagId& out) const {
+    const std::string_view text = csv_.field(slot);
+    std::uint64_t value = 0;
+    switch (detail::parse_uint(text, value)) {
+      case NumberStatus::kOk:
+        out = value;
+        return true;
+      case NumberStatus::kEmpty:
+        error(slot, "missing value (expected a tag id)");
+        return false;
+      default:
+        error(slot, "bad tag id " + quote(text) + " (expected a non-negative integer)");
+        return false;
+    }
+  }
+
+ private:
+  const CsvReader& csv_;
+  IssueLog& log_;
+};
+
+// Time order within one file: strictly increasing, or non-decreasing for rfid.csv (several
+// antennas receive the same packet at the same instant).
+class TimeOrder {
+ public:
+  explicit TimeOrder(bool strict) : strict_(strict) {}
+  bool accept(double t, const CsvReader& csv, IssueLog& log) {
+    if (has_last_ && (strict_ ? !(t > last_) : t < last_)) {
+      log.error(csv.file(), csv.line(), "t",
+                "time " + format_double(t) + (strict_ ? " not after " : " before ") +
+                    "the previous row's " + format_double(last_) + " (line " +
+                    std::to_string(last_line_) + "); expected " +
+                    (strict_ ? "strictly increasing" : "non-decreasing") + " time");
+      return false;
+    }
+    has_last_ = true;
+    last_ = t;
+    last_line_ = csv.line();
+    return true;
+  }
+
+ private:
+  bool strict_;
+  bool has_last_ = false;
+  double last_ = 0.0;
+  std::size_t last_line_ = 0;
+};
+
+std::size_t count_lines(std::string_view text) {
+  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
+}
+
+// The common loop of every record file: header, rows, time order.
+template <class Record, class ParseRow>
+std::size_t parse_records(std::string_view text, const std::string& file,
+                          std::span<const ColumnSpec> columns, bool strict_time, IssueLog& log,
+                          std::vector<Record>& out, ParseRow&& parse_row) {
+  CsvReader csv(text, file, columns, log);
+  if (!csv.ok()) return 0;
+  out.reserve(count_lines(text));
+  TimeOrder order(strict_time);
+  const Row row(csv, log);
+  while (csv.next()) {
+    Record record;
+    if (!parse_row(row, record)) continue;
+    if (!order.accept(record.t, csv, log)) continue;
+    out.push_back(record);
+  }
+  if (csv.rows() == 0) log.warning(file, csv.header_line(), "", "no data rows");
+  out.shrink_to_fit();
+  return csv.rows();
+}
+
+constexpr std::array<ColumnSpec, 7> kImuColumns{
+    {{"t"}, {"ax"}, {"ay"}, {"az"}, {"gx"}, {"gy"}, {"gz"}}};
+constexpr std::array<ColumnSpec, 2> kWheelColumns{{{"t"}, {"speed"}}};
+constexpr std::array<ColumnSpec, 2> kCompassColumns{{{"t"}, {"yaw"}}};
+constexpr std::array<ColumnSpec, 4> kRfidColumns{{{"t"}, {"antenna"}, {"tag_id"}, {"rssi"}}};
+constexpr std::array<ColumnSpec, 7> kGroundTruthColumns{
+    {{"t"}, {"x"}, {"y"}, {"z"}, {"yaw"}, {"speed"}, {"lane", false}}};
+enum TagSlot : std::size_t { kTagId, kX, kY, kZ, kLat, kLon, kH, kR1, kTxInterval, kBoundary };
+constexpr std::array<ColumnSpec, 10> kTagColumns{{{"tag_id"},
+                                                  {"x", false},
+                                                  {"y", false},
+                                                  {"z", false},
+                                                  {"lat", false},
+                                                  {"lon", false},
+                                                  {"h", false},
+                                                  {"r1", false},
+                                                  {"tx_interval", false},
+                                                  {"boundary", false}}};
+
+constexpr const char* kYawUnit = "rad (yaw from east, counter-clockwise; degrees?)";
+
+void parse_imu(std::string_view text, const std::string& file, IssueLog& log,
+               std::vector<ImuRecord>& out) {
+  parse_records(text, file, kImuColumns, true, log, out, [](const Row& row, ImuRecord& r) {
+    bool ok = row.symmetric(0, r.t, limits::kMaxAbsTime_s, "s");
+    for (Eigen::Index i = 0; i < 3; ++i) {
+      ok &= row.symmetric(1 + static_cast<std::size_t>(i), r.accel[i], limits::kMaxAbsAccel_mps2,
+                          "m/s^2");
+    }
+    for (Eigen::Index i = 0; i < 3; ++i) {
+      ok &= row.symmetric(4 + static_cast<std::size_t>(i), r.gyro[i], limits::kMaxAbsGyro_radps,
+                          "rad/s");
+    }
+    return ok;
+  });
+}
+
+void parse_wheel(std::string_view text, const std::string& file, IssueLog& log,
+                 std::vector<WheelRecord>& out) {
+  parse_records(text, file, kWheelColumns, true, log, out, [](const Row& row, WheelRecord& r) {
+    bool ok = row.symmetric(0, r.t, limits::kMaxAbsTime_s, "s");
+    ok &= row.symmetric(1, r.speed, limits::kMaxAbsSpeed_mps, "m/s");
+    return ok;
+  });
+}
+
+void parse_compass(std::string_view text, const std::string& file, IssueLog& log,
+                   std::vector<CompassRecord>& out) {
+  parse_records(text, file, kCompassColumns, true, log, out, [](const Row& row, CompassRecord& r) {
+    bool ok = row.symmetric(0, r.t, limits::kMaxAbsTime_s, "s");
+    ok &= row.symmetric(1, r.yaw, limits::kMaxAbsYaw_rad, kYawUnit);
+    return ok;
+  });
+}
+
+void parse_rfid(std::string_view text, const std::string& file, IssueLog& log,
+                const DatasetMeta& meta, const std::unordered_set<TagId>* known_tags,
+                std::vector<RfidRecord>& out) {
+  const auto antennas = static_cast<std::int64_t>(meta.antennas.size());
+  const std::string antenna_what =
+      antennas == 0 ? std::string("dataset.yaml vehicle.antennas declares none")
+                    : "dataset.yaml vehicle.antennas declares 0.." + std::to_string(antennas - 1);
+  const std::string rssi_unit(to_string(meta.rssi_unit));
+  parse_records(text, file, kRfidColumns, false, log, out, [&](const Row& row, RfidRecord& r) {
+    bool ok = row.symmetric(0, r.t, limits::kMaxAbsTime_s, "s");
+    std::int64_t antenna = 0;
+    if (!row.integer(1, antenna, 0, std::numeric_limits<int>::max(),
+                     "a non-negative antenna index")) {
+      ok = false;
+    } else if (antenna >= antennas) {
+      row.error(1, "antenna " + std::to_string(antenna) + " not declared (" + antenna_what + ")");
+      ok = false;
+    } else {
+      r.antenna = static_cast<int>(antenna);
+    }
+    if (row.tag_id(2, r.tag_id)) {
+      if (known_tags != nullptr && known_tags->count(r.tag_id) == 0) {
+        row.error(2, "unknown tag id " + std::to_string(r.tag_id) + " (not in tags.csv)");
+        ok = false;
+      }
+    } else {
+      ok = false;
+    }
+    ok &= row.number(3, r.rssi, meta.rssi_min, meta.rssi_max, rssi_unit + " (dataset.yaml rssi)",
+                     "declared RSSI");
+    return ok;
+  });
+}
+
+void parse_groundtruth(std::string_view text, const std::string& file, IssueLog& log,
+                       const DatasetMeta& meta, std::vector<GroundTruthRecord>& out) {
+  const std::int64_t max_lane =
+      meta.road ? static_cast<std::int64_t>(meta.road->lane_widths_m.size()) - 1 : kMaxLaneIndex;
+  const std::string lane_what = meta.road
+                                    ? "a lane of the road in dataset.yaml, or -1 when off the road"
+                                    : "a lane index, or -1 when off the road";
+  parse_records(text, file, kGroundTruthColumns, true, log, out,
+                [&](const Row& row, GroundTruthRecord& r) {
+                  bool ok = row.symmetric(0, r.t, limits::kMaxAbsTime_s, "s");
+                  for (Eigen::Index i = 0; i < 3; ++i) {
+                    ok &= row.symmetric(1 + static_cast<std::size_t>(i), r.position[i],
+                                        limits::kMaxAbsCoordinate_m, "m");
+                  }
+                  ok &= row.symmetric(4, r.yaw, limits::kMaxAbsYaw_rad, kYawUnit);
+                  ok &= row.symmetric(5, r.speed, limits::kMaxAbsSpeed_mps, "m/s");
+                  r.lane = -1;
+                  std::int64_t lane = -1;
+                  if (row.has_value(6)) {
+                    ok &= row.integer(6, lane, -1, max_lane, lane_what);
+                    r.lane = static_cast<int>(lane);
+                  }
+                  return ok;
+                });
+}
+
+// tags.csv -> tags (duplicates dropped after the first, with an error); returns false when
+// the header makes the file unreadable.
+void parse_tags(std::string_view text, const std::string& file, IssueLog& log,
+                const DatasetMeta& meta, const std::string& yaml_file,
+                std::vector<site::Tag>& out) {
+  CsvReader csv(text, file, kTagColumns, log);
+  if (!csv.ok()) return;
+  const bool enu = csv.has(kX) || csv.has(kY) || csv.has(kZ);
+  const bool geodetic = csv.has(kLat) || csv.has(kLon) || csv.has(kH);
+  if (enu && geodetic) {
+    log.error(file, csv.header_line(), "x,y,z",
+              "both x,y,z and lat,lon,h columns given (expected one of them)");
+    return;
+  }
+  if (enu && !(csv.has(kX) && csv.has(kY) && csv.has(kZ))) {
+    log.error(file, csv.header_line(), "x,y,z", "incomplete position columns (expected x,y,z)");
+    return;
+  }
+  if (geodetic && !(csv.has(kLat) && csv.has(kLon) && csv.has(kH))) {
+    log.error(file, csv.header_line(), "lat,lon,h",
+              "incomplete position columns (expected lat,lon,h)");
+    return;
+  }
+  if (!enu && !geodetic) {
+    log.error(file, csv.header_line(), "x,y,z",
+              "missing position columns (expected x,y,z in ENU metres or lat,lon,h in WGS-84 "
+              "degrees and metres)");
+    return;
+  }
+  std::optional<geo::LocalFrame> frame;
+  if (geodetic) {
+    if (!meta.origin) {
+      log.error(yaml_file, 0, "origin",
+                "missing: tags.csv gives lat,lon,h, which needs a geodetic origin");
+      return;
+    }
+    try {
+      frame.emplace(meta.origin->latitude_deg, meta.origin->longitude_deg, meta.origin->height_m);
+    } catch (const Error& e) {
+      log.error(yaml_file, 0, "origin", e.what());
+      return;
+    }
+  }
+  std::unordered_map<TagId, std::size_t> first_line;
+  const Row row(csv, log);
+  const std::string rssi_unit(to_string(meta.rssi_unit));
+  while (csv.next()) {
+    site::Tag tag;
+    bool ok = row.tag_id(kTagId, tag.id);
+    Eigen::Vector3d position;
+    if (geodetic) {
+      ok &= row.number(kLat, position.x(), -90.0, 90.0, "deg", "valid");
+      ok &= row.number(kLon, position.y(), -180.0, 180.0, "deg", "valid");
+      ok &= row.symmetric(kH, position.z(), 1e5, "m");
+    } else {
+      ok &= row.symmetric(kX, position.x(), limits::kMaxAbsCoordinate_m, "m");
+      ok &= row.symmetric(kY, position.y(), limits::kMaxAbsCoordinate_m, "m");
+      ok &= row.symmetric(kZ, position.z(), limits::kMaxAbsCoordinate_m, "m");
+    }
+    ok &= row.optional_number(kR1, tag.r1, meta.rssi_min, meta.rssi_max,
+                              rssi_unit + " (dataset.yaml rssi)", "declared RSSI");
+    ok &= row.optional_number(kTxInterval, tag.tx_interval_s, 1e-6, limits::kMaxTxInterval_s, "s");
+    if (csv.has(kBoundary) && !csv.field(kBoundary).empty()) {
+      std::int64_t boundary = -1;
+      ok &= row.integer(kBoundary, boundary, -1, kMaxBoundaryIndex,
+                        "a lane boundary / wall index, or -1 when unknown");
+      tag.boundary = static_cast<int>(boundary);
+    }
+    if (!ok) continue;
+    if (frame) {
+      position = frame->to_enu(position);
+      if (position.cwiseAbs().maxCoeff() > limits::kMaxAbsCoordinate_m) {
+        row.error(kLat, "position more than " + format_double(limits::kMaxAbsCoordinate_m) +
+                            " m from the dataset origin");
+        continue;
+      }
+    }
+    tag.position_enu = position;
+    const auto [it, inserted] = first_line.emplace(tag.id, csv.line());
+    if (!inserted) {
+      row.error(kTagId, "duplicate tag id " + std::to_string(tag.id) + " (first on line " +
+                            std::to_string(it->second) + ")");
+      continue;
+    }
+    out.push_back(std::move(tag));
+  }
+  if (csv.rows() == 0) log.warning(file, csv.header_line(), "", "no data rows");
+}
+
+}  // namespace
+
+ValidationReport validate_dataset(const std::string& directory, Dataset* dataset) {
+  Dataset local;
+  Dataset& data = dataset != nullptr ? *dataset : local;
+  data = Dataset{};
+  IssueLog log;
+  ValidationReport report;
+
+  std::error_code ec;
+  if (!std::filesystem::is_directory(directory, ec)) {
+    log.error(directory, 0, "", "not a dataset directory (expected a folder with dataset.yaml)");
+    log.finish(report);
+    return report;
+  }
+
+  // dataset.yaml (required).
+  const std::string yaml_file = path_in(directory, "dataset.yaml");
+  detail::DeclaredSensors declared;
+  {
+    FileBuffer buffer;
+    switch (load_file(yaml_file, buffer, log)) {
+      case Load::kAbsent:
+        log.error(yaml_file, 0, "", "missing (every dataset directory needs dataset.yaml)");
+        break;
+      case Load::kFailed:
+        break;
+      case Load::kLoaded:
+        if (buffer.size > kMaxYamlBytes) {
+          log.error(yaml_file, 0, "",
+                    "too large (" + std::to_string(buffer.size) + " bytes, at most " +
+                        std::to_string(kMaxYamlBytes) + ")");
+        } else {
+          detail::read_meta(buffer.view(), yaml_file, log, data.meta, declared);
+        }
+        break;
+    }
+  }
+
+  // tags.csv (optional, but rfid.csv needs it).
+  const std::string tags_file = path_in(directory, "tags.csv");
+  bool have_tags = false;
+  std::unordered_set<TagId> tag_ids;
+  {
+    FileBuffer buffer;
+    const Load load = load_file(tags_file, buffer, log);
+    if (load == Load::kLoaded) {
+      have_tags = true;
+      std::vector<site::Tag> tags;
+      parse_tags(buffer.view(), tags_file, log, data.meta, yaml_file, tags);
+      tag_ids.reserve(tags.size());
+      for (const auto& tag : tags) tag_ids.insert(tag.id);
+      try {
+        data.tags = site::TagDatabase(std::move(tags));
+      } catch (const Error& e) {
+        for (const auto& issue : e.issues())
+          log.error(tags_file, issue.where.line, issue.where.field, issue.message);
+      }
+    }
+    have_tags = have_tags || load == Load::kFailed;
+  }
+
+  // Sensor files.
+  struct SensorFile {
+    const char* name;
+    const char* what;
+    SensorInfo* info;
+    bool declared;
+  };
+  const std::array<SensorFile, 4> sensors{
+      {{"imu.csv", "IMU", &data.meta.imu, declared.imu},
+       {"wheel.csv", "wheel speed", &data.meta.wheel, declared.wheel},
+       {"compass.csv", "compass", &data.meta.compass, declared.compass},
+       {"rfid.csv", "RFID", &data.meta.rfid, declared.rfid}}};
+  for (std::size_t i = 0; i < sensors.size(); ++i) {
+    const SensorFile& sensor = sensors[i];
+    const std::string file = path_in(directory, sensor.name);
+    FileBuffer buffer;
+    const Load load = load_file(file, buffer, log);
+    sensor.info->present = load != Load::kAbsent;
+    if (load == Load::kAbsent) {
+      log.warning(file, 0, "",
+                  std::string("absent: the dataset has no ") + sensor.what + " data" +
+                      (sensor.declared ? " although dataset.yaml declares it under sensors" : ""));
+      continue;
+    }
+    if (load == Load::kFailed) continue;
+    switch (i) {
+      case 0:
+        parse_imu(buffer.view(), file, log, data.imu);
+        break;
+      case 1:
+        parse_wheel(buffer.view(), file, log, data.wheel);
+        break;
+      case 2:
+        parse_compass(buffer.view(), file, log, data.compass);
+        break;
+      default:
+        if (!have_tags) {
+          log.error(tags_file, 0, "",
+                    "missing: rfid.csv refers to tag ids, which tags.csv defines");
+        }
+        parse_rfid(buffer.view(), file, log, data.meta, have_tags ? &tag_ids : nullptr, data.rfid);
+        break;
+    }
+  }
+
+  // groundtruth.csv (optional, silent when absent: recorded drives rarely have it).
+  {
+    const std::string file = path_in(directory, "groundtruth.csv");
+    FileBuffer buffer;
+    if (load_file(file, buffer, log) == Load::kLoaded) {
+      parse_groundtruth(buffer.view(), file, log, data.meta, data.groundtruth);
+    }
+  }
+
+  log.finish(report);
+  return report;
+}
+
+Dataset read_dataset(const std::string& directory) {
+  Dataset dataset;
+  ValidationReport report = validate_dataset(directory, &dataset);
+  if (!report.ok()) throw Error(std::move(report.errors));
+  return dataset;
+}
+
+}  // namespace tagnav::io

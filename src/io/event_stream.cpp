@@ -1,0 +1,114 @@
+#include "tagnav/io/event_stream.hpp"
+
+namespace tagnav::io {
+
+namespace {
+std::size_t sensor_size(const Dataset& dataset, Sensor sensor) noexcept {
+  switch (sensor) {
+    case Sensor::kImu:
+      return dataset.imu.size();
+    case Sensor::kWheel:
+      return dataset.wheel.size();
+    case Sensor::kCompass:
+      return dataset.compass.size();
+    case Sensor::kRfid:
+      break;
+  }
+  return dataset.rfid.size();
+}
+
+double sensor_time(const Dataset& dataset, Sensor sensor, std::size_t index) noexcept {
+  switch (sensor) {
+    case Sensor::kImu:
+      return dataset.imu[index].t;
+    case Sensor::kWheel:
+      return dataset.wheel[index].t;
+    case Sensor::kCompass:
+      return dataset.compass[index].t;
+    case Sensor::kRfid:
+      break;
+  }
+  return dataset.rfid[index].t;
+}
+
+void check_sensor(Sensor actual, Sensor wanted) {
+  TAGNAV_CHECK(actual == wanted, "EventRef holds a " + std::string(to_string(actual)) +
+                                     " record, not " + std::string(to_string(wanted)));
+}
+}  // namespace
+
+std::string_view to_string(Sensor sensor) noexcept {
+  switch (sensor) {
+    case Sensor::kImu:
+      return "imu";
+    case Sensor::kWheel:
+      return "wheel";
+    case Sensor::kCompass:
+      return "compass";
+    case Sensor::kRfid:
+      break;
+  }
+  return "rfid";
+}
+
+double EventRef::t() const noexcept { return sensor_time(*dataset_, sensor_, index_); }
+
+const ImuRecord& EventRef::imu() const {
+  check_sensor(sensor_, Sensor::kImu);
+  return dataset_->imu[index_];
+}
+const WheelRecord& EventRef::wheel() const {
+  check_sensor(sensor_, Sensor::kWheel);
+  return dataset_->wheel[index_];
+}
+const CompassRecord& EventRef::compass() const {
+  check_sensor(sensor_, Sensor::kCompass);
+  return dataset_->compass[index_];
+}
+const RfidRecord& EventRef::rfid() const {
+  check_sensor(sensor_, Sensor::kRfid);
+  return dataset_->rfid[index_];
+}
+
+Event EventRef::to_event() const {
+  return visit([](const auto& record) { return Event(record); });
+}
+
+EventStream::Iterator::Iterator(const Dataset* dataset) : dataset_(dataset) { select(); }
+
+void EventStream::Iterator::select() {
+  has_current_ = false;
+  double best_t = 0.0;
+  for (std::size_t s = 0; s < kSensorCount; ++s) {
+    const auto sensor = static_cast<Sensor>(s);
+    if (next_[s] >= sensor_size(*dataset_, sensor)) continue;
+    const double t = sensor_time(*dataset_, sensor, next_[s]);
+    // Strict '<': on equal times the earlier sensor in enum order wins (documented order).
+    // A NaN time never wins a comparison but is still emitted once the others run out, so
+    // the merge always terminates and emits every record.
+    if (!has_current_ || t < best_t) {
+      has_current_ = true;
+      best_t = t;
+      current_ = sensor;
+    }
+  }
+}
+
+EventRef EventStream::Iterator::operator*() const {
+  TAGNAV_CHECK(!at_end(), "dereferencing the end of an EventStream");
+  return EventRef(*dataset_, current_, next_[static_cast<std::size_t>(current_)]);
+}
+
+EventStream::Iterator& EventStream::Iterator::operator++() {
+  TAGNAV_CHECK(!at_end(), "incrementing the end of an EventStream");
+  ++next_[static_cast<std::size_t>(current_)];
+  select();
+  return *this;
+}
+
+std::size_t EventStream::size() const noexcept {
+  return dataset_->imu.size() + dataset_->wheel.size() + dataset_->compass.size() +
+         dataset_->rfid.size();
+}
+
+}  // namespace tagnav::io
