@@ -4,6 +4,7 @@
 /// unit of the data they were calibrated on (dBm or Song's normalised 0..255).
 
 #include <iosfwd>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -22,6 +23,18 @@ class RangingModel {
   [[nodiscard]] virtual double sigma_distance(double rssi) const = 0;
   /// Writes the model as a self-describing text file (first line "tagnav-ranging-model 1").
   virtual void save(std::ostream& out) const = 0;
+  /// The RSSI the model expects at `distance_m` [m] (its inverse), used for RSSI-domain
+  /// residuals (S Table 1 "RSS fitting errors"). NaN when a model has no inverse.
+  [[nodiscard]] virtual double expected_rssi(double distance_m) const {
+    static_cast<void>(distance_m);
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  /// True when `rssi` lies inside the RSSI range the model was calibrated on; outside it a
+  /// data-driven model clamps (docs/methods/ranging.md) and estimators may choose to gate.
+  [[nodiscard]] virtual bool in_calibrated_range(double rssi) const {
+    static_cast<void>(rssi);
+    return true;
+  }
 };
 
 /// Loads any model written by RangingModel::save. Throws tagnav::Error (file, line, field)
