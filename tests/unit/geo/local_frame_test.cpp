@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <sstream>
 
 #include "tagnav/core/error.hpp"
 
@@ -88,7 +89,9 @@ TEST(LocalFrame, MatchesTheClosedFormEcefRotationWithinTenKilometres) {
     EXPECT_LT((back - p).norm(), kRoundTripM) << p.transpose();
     EXPECT_LT((reference_enu(lat0, lon0, h0, llh) - back).norm(), kEcefRoundOffM) << p.transpose();
   }
-  RecordProperty("worst_round_trip_m", std::to_string(worst_round_trip));
+  std::ostringstream text;
+  text << worst_round_trip;
+  RecordProperty("worst_round_trip_m", text.str());
 }
 
 TEST(LocalFrame, RejectsAnInvalidOriginNamingTheField) {
