@@ -1,0 +1,126 @@
+// The event stream is a stable k-way merge: time order, ties broken imu < wheel < compass <
+// rfid, file order within a sensor, every record exactly once, and references, not copies.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "io_test_util.hpp"
+#include "tagnav/io/event_stream.hpp"
+
+namespace tagnav::io {
+namespace {
+
+using Key = std::tuple<double, int, std::size_t>;  // (t, sensor order, index in its vector)
+
+std::vector<Key> keys_of(const Dataset& d) {
+  std::vector<Key> keys;
+  for (const EventRef event : EventStream(d)) {
+    keys.emplace_back(event.t(), static_cast<int>(event.sensor()), event.index());
+  }
+  return keys;
+}
+
+TEST(EventStream, EmptyDatasetHasNoEvents) {
+  const Dataset d;
+  const EventStream stream(d);
+  EXPECT_EQ(stream.size(), 0U);
+  EXPECT_TRUE(stream.begin() == stream.end());
+}
+
+TEST(EventStream, HandWorkedOrderWithTies) {
+  Dataset d;
+  d.imu = {{0.0, {}, {}}, {1.0, {}, {}}, {2.0, {}, {}}};
+  d.wheel = {{1.0, 5.0}, {1.5, 5.0}};
+  d.compass = {{0.5, 0.1}, {1.0, 0.2}};
+  d.rfid = {{1.0, 0, 7, -60}, {1.0, 1, 7, -61}, {2.0, 0, 8, -70}};
+  // At t = 1 all four sensors tie: imu, wheel, compass, then both rfid rows in file order.
+  const std::vector<Key> expected{{0.0, 0, 0}, {0.5, 2, 0}, {1.0, 0, 1}, {1.0, 1, 0}, {1.0, 2, 1},
+                                  {1.0, 3, 0}, {1.0, 3, 1}, {1.5, 1, 1}, {2.0, 0, 2}, {2.0, 3, 2}};
+  EXPECT_EQ(keys_of(d), expected);
+  EXPECT_EQ(EventStream(d).size(), expected.size());
+}
+
+TEST(EventStream, RandomDatasetsMatchAStableSort) {
+  std::mt19937_64 rng(20261214);  // fixed seed: reproducible
+  // Times on a coarse grid so that ties across and within sensors are frequent.
+  std::uniform_int_distribution<int> tick(0, 40);
+  std::uniform_int_distribution<int> count(0, 60);
+  for (int trial = 0; trial < 50; ++trial) {
+    Dataset d;
+    auto times = [&] {
+      std::vector<double> t(static_cast<std::size_t>(count(rng)));
+      for (auto& x : t) x = 0.25 * tick(rng);
+      std::sort(t.begin(), t.end());
+      return t;
+    };
+    for (double t : times()) d.imu.push_back({t, {}, {}});
+    for (double t : times()) d.wheel.push_back({t, 0.0});
+    for (double t : times()) d.compass.push_back({t, 0.0});
+    for (double t : times()) d.rfid.push_back({t, 0, 1, -50});
+    std::vector<Key> expected;
+    for (std::size_t i = 0; i < d.imu.size(); ++i) expected.emplace_back(d.imu[i].t, 0, i);
+    for (std::size_t i = 0; i < d.wheel.size(); ++i) expected.emplace_back(d.wheel[i].t, 1, i);
+    for (std::size_t i = 0; i < d.compass.size(); ++i) expected.emplace_back(d.compass[i].t, 2, i);
+    for (std::size_t i = 0; i < d.rfid.size(); ++i) expected.emplace_back(d.rfid[i].t, 3, i);
+    std::sort(expected.begin(), expected.end());  // (t, sensor, index) is the documented order
+    ASSERT_EQ(keys_of(d), expected) << "trial " << trial;
+  }
+}
+
+TEST(EventStream, YieldsReferencesIntoTheDataset) {
+  const Dataset d = test::example_dataset();
+  std::size_t seen = 0;
+  for (const EventRef event : EventStream(d)) {
+    ++seen;
+    switch (event.sensor()) {
+      case Sensor::kImu:
+        EXPECT_EQ(&event.imu(), &d.imu[event.index()]);
+        break;
+      case Sensor::kWheel:
+        EXPECT_EQ(&event.wheel(), &d.wheel[event.index()]);
+        break;
+      case Sensor::kCompass:
+        EXPECT_EQ(&event.compass(), &d.compass[event.index()]);
+        break;
+      case Sensor::kRfid:
+        EXPECT_EQ(&event.rfid(), &d.rfid[event.index()]);
+        break;
+    }
+  }
+  EXPECT_EQ(seen, d.imu.size() + d.wheel.size() + d.compass.size() + d.rfid.size());
+}
+
+TEST(EventStream, WrongAccessorIsAnInternalError) {
+  Dataset d;
+  d.wheel = {{0.0, 1.0}};
+  const EventRef event = *EventStream(d).begin();
+  EXPECT_THROW((void)event.imu(), InternalError);
+  EXPECT_EQ(event.wheel().speed, 1.0);
+}
+
+TEST(EventStream, ToEventAndForEachAgree) {
+  const Dataset d = test::example_dataset();
+  std::vector<double> from_refs, from_callback;
+  for (const EventRef event : EventStream(d)) from_refs.push_back(event_time(event.to_event()));
+  for_each_event(d, [&](const auto& record) { from_callback.push_back(record.t); });
+  EXPECT_EQ(from_refs, from_callback);
+  EXPECT_TRUE(std::is_sorted(from_refs.begin(), from_refs.end()));
+  const Event first = (*EventStream(d).begin()).to_event();
+  EXPECT_TRUE(std::holds_alternative<ImuRecord>(first));  // imu and compass tie at t = 0
+}
+
+TEST(EventStream, SensorNames) {
+  EXPECT_EQ(to_string(Sensor::kImu), "imu");
+  EXPECT_EQ(to_string(Sensor::kWheel), "wheel");
+  EXPECT_EQ(to_string(Sensor::kCompass), "compass");
+  EXPECT_EQ(to_string(Sensor::kRfid), "rfid");
+}
+
+}  // namespace
+}  // namespace tagnav::io
