@@ -48,7 +48,7 @@ class Road {
  public:
   /// Throws tagnav::Error naming the field when the spec is invalid: < 2 points, non-finite
   /// coordinates, consecutive points closer than 1 mm in plan (vertical segments have no
-  /// heading), a turn of more than 90 degrees between consecutive segments, no lanes,
+  /// heading), a turn of 90 degrees or more between consecutive segments, no lanes,
   /// non-positive or non-finite lane width, negative tunnel height.
   explicit Road(RoadSpec spec);
 
