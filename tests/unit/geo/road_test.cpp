@@ -222,6 +222,55 @@ TEST(Road, GridProjectionAgreesWithBruteForceOnAWindingRoad) {
   EXPECT_GT(near_road, 200);  // the sample really exercised the road
 }
 
+TEST(Road, RoadPassingOverItselfProjectsOntoTheNearerLevel) {
+  // East 40 m, a 270 degree left loop of R = 10 m about (40, 10), then south through (30, 0):
+  // the last straight crosses the first at (30, 0), 6.7 m higher (10 % gradient throughout).
+  constexpr double kGrade = 0.1;
+  RoadBuilder builder;
+  builder.straight(40.0, kGrade).arc(10.0, 1.5 * kPi, kGrade).straight(30.0, kGrade);
+  const Road road(builder.build({3.5, 3.5}));
+  const double stretch = std::sqrt(1.0 + kGrade * kGrade);  // station per plan metre
+  const double z_low = 30.0 * kGrade;
+  const double plan_high = 40.0 + 10.0 * 1.5 * kPi + 10.0;
+  const double z_high = plan_high * kGrade;
+
+  const RoadCoordinates low = road.project(Eigen::Vector3d(30.0, 0.0, z_low + 0.5));
+  EXPECT_NEAR(low.station_m, 30.0 * stretch, 1e-6);
+  EXPECT_NEAR(low.height_m, 0.5, 1e-6);
+  EXPECT_NEAR(low.offset_m, 0.0, 1e-6);
+  const RoadCoordinates high = road.project(Eigen::Vector3d(30.0, 0.0, z_high + 0.5));
+  // The loop's chords make the polyline slightly shorter than the arc (relative theta^2 / 24).
+  EXPECT_NEAR(high.station_m, road.length_m() - 20.0 * stretch, 1e-9);
+  EXPECT_NEAR(high.height_m, 0.5, 1e-6);
+  EXPECT_NEAR(std::abs(road.heading_at(high.station_m)), kPi / 2.0, 1e-9);
+}
+
+TEST(Road, PointsBeyondTheCentreOfABendStillGetAFootOnTheRoad) {
+  // Semicircle of R = 10 m about (0, 10). Far inside the bend the fans of several segments
+  // cross; whatever foot is chosen lies on the centreline, so its distance is never below the
+  // true distance to the polyline. (Points with x < 0 lie beyond the end normal, on the
+  // extended end segment, and are excluded.)
+  const Road road(make_arc_road(10.0, kPi, {3.0}, 0.0, 0.5));
+  const auto& c = road.spec().centreline;
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(1.0, 10.0, 0.0), Eigen::Vector3d(0.5, 10.0, 0.0),
+        Eigen::Vector3d(2.0, 13.0, 0.0), Eigen::Vector3d(3.0, 8.0, 2.0)}) {
+    const RoadCoordinates rc = road.project(p);
+    ASSERT_TRUE(std::isfinite(rc.station_m) && std::isfinite(rc.offset_m)) << p.transpose();
+    EXPECT_GE(rc.station_m, 0.0);
+    EXPECT_LE(rc.station_m, road.length_m());
+    double brute = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k + 1 < c.size(); ++k) {
+      const Eigen::Vector3d d = c[k + 1] - c[k];
+      const double t = std::clamp((p - c[k]).dot(d) / d.squaredNorm(), 0.0, 1.0);
+      brute = std::min(brute, (p - (c[k] + t * d)).norm());
+    }
+    EXPECT_GE(std::hypot(rc.offset_m, rc.height_m), brute - kExactTol) << p.transpose();
+    EXPECT_LE(std::hypot(rc.offset_m, rc.height_m), 10.0 + 3.0)
+        << p.transpose();  // within R + |p - c|
+  }
+}
+
 TEST(Road, RejectsInvalidSpecsNamingTheField) {
   auto expect_field = [](RoadSpec spec, const std::string& field) {
     try {
