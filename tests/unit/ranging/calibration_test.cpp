@@ -1,0 +1,118 @@
+#include "tagnav/ranging/calibration.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "ranging_test_data.hpp"
+#include "tagnav/core/error.hpp"
+
+namespace tagnav::ranging {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+
+std::string read_error(const std::string& text) {
+  std::istringstream in(text);
+  try {
+    (void)read_samples_csv(in, "s.csv");
+  } catch (const Error& e) {
+    return e.issues().front().to_string();
+  }
+  return "no error";
+}
+
+TEST(SampleCsv, ReadsHeaderCommentsAndOptionalTagId) {
+  std::istringstream in(
+      "# Song lab\n\ntag_id, distance ,rssi\n3,0.5,200\n# mid\n4,1.5,180\n5,3,150\n");
+  const SampleSet set = read_samples_csv(in, "s.csv");
+  ASSERT_EQ(set.samples.size(), 3u);
+  EXPECT_EQ(set.samples[1].distance, 1.5);
+  EXPECT_EQ(set.samples[1].rssi, 180.0);
+  EXPECT_EQ(set.samples[1].tag_id, 4u);
+  EXPECT_EQ(set.samples[1].line, 6u);
+}
+
+TEST(SampleCsv, BadSamplesGiveClearErrors) {
+  EXPECT_THAT(read_error("distance,rssi\n1,-40\n2,nan\n3,-50\n"),
+              AllOf(HasSubstr("s.csv:3"), HasSubstr("rssi"), HasSubstr("not a finite number")));
+  EXPECT_THAT(read_error("distance,rssi\n1,-40\n-2,-45\n3,-50\n"),
+              AllOf(HasSubstr("s.csv:3"), HasSubstr("distance"), HasSubstr(">= 0")));
+  EXPECT_THAT(read_error("distance,rssi\n1,-40\n2,-45\n"),
+              HasSubstr("need at least 3 samples to fit a ranging model, found 2"));
+  EXPECT_THAT(read_error("distance,rssi\n1,-40\n2,-40\n3,-40\n"),
+              AllOf(HasSubstr("rssi"), HasSubstr("same RSSI")));
+  EXPECT_THAT(read_error("distance,rssi\n1,-40\n2,x\n"),
+              AllOf(HasSubstr("s.csv:3"), HasSubstr("expected a number, found 'x'")));
+  EXPECT_THAT(read_error("distance,rssi\n1,-40,7\n"),
+              AllOf(HasSubstr("s.csv:2"), HasSubstr("fields")));
+  EXPECT_THAT(read_error("distance,power\n"), AllOf(HasSubstr("s.csv:1"), HasSubstr("power")));
+  EXPECT_THAT(read_error("# only comments\n"), HasSubstr("no header"));
+}
+
+TEST(SampleCsv, WriteReadRoundTrip) {
+  const auto set = testing::log_distance_samples(testing::song_distances(), -40.0, 2.0, 2.0, 1, 3);
+  std::stringstream text;
+  write_samples_csv(text, set.samples);
+  const auto back = read_samples_csv(text, "rt");
+  ASSERT_EQ(back.samples.size(), set.samples.size());
+  for (std::size_t i = 0; i < set.samples.size(); ++i) {
+    EXPECT_EQ(back.samples[i].rssi, set.samples[i].rssi);
+    EXPECT_EQ(back.samples[i].distance, set.samples[i].distance);
+  }
+}
+
+TEST(ErrorStats, MeanStdRmsAreConsistent) {
+  const ErrorStats s = error_stats({1.0, -1.0, 3.0, 5.0});
+  EXPECT_DOUBLE_EQ(s.mean, 2.0);
+  EXPECT_DOUBLE_EQ(s.std, std::sqrt(5.0));
+  EXPECT_DOUBLE_EQ(s.rms, 3.0);
+  EXPECT_DOUBLE_EQ(s.max_abs, 5.0);
+  EXPECT_NEAR(s.rms * s.rms, s.mean * s.mean + s.std * s.std, 1e-12);
+}
+
+TEST(CrossValidation, DeterministicForASeedAndNoBetterThanTraining) {
+  const auto set = testing::log_distance_samples(testing::song_distances(), -40.0, 2.2, 3.0, 4, 6);
+  const auto a = cross_validate(ModelKind::kLogDistance, set);
+  const auto b = cross_validate(ModelKind::kLogDistance, set);
+  EXPECT_EQ(a.distance_error.rms, b.distance_error.rms);
+  EXPECT_EQ(a.distance_error.count, set.samples.size());
+  const auto train = evaluate(*fit_log_distance(set).model, set.samples);
+  EXPECT_GE(a.rssi_residual.rms, train.rssi_residual.rms);
+  CrossValidationOptions cv;
+  cv.folds = 1;
+  EXPECT_THROW((void)cross_validate(ModelKind::kLogDistance, set, {}, cv), Error);
+}
+
+TEST(CompareModels, LssvmBeatsPropagationModelOnANonLogChannel) {
+  // A channel the log-distance law cannot follow: a two-slope loss with a 12 dB step at 4 m
+  // (a stand-in for multipath; the real channels are the simulator's job).
+  auto channel = [](std::uint64_t seed) {
+    auto set = testing::log_distance_samples(testing::song_distances(), -40.0, 2.0, 1.0, 4, seed);
+    for (auto& s : set.samples) {
+      if (s.distance > 4.0) s.rssi -= 12.0;
+    }
+    return set;
+  };
+  const auto results =
+      compare_models(channel(1), channel(2), {ModelKind::kLogDistance, ModelKind::kLssvm},
+                     testing::fast_options());
+  ASSERT_EQ(results.size(), 2u);
+  EXPECT_EQ(results[0].kind, ModelKind::kLogDistance);
+  EXPECT_LT(results[1].test.distance_error.rms, 0.5 * results[0].test.distance_error.rms);
+  EXPECT_LT(results[1].test.rssi_residual.std, results[0].test.rssi_residual.std);
+}
+
+TEST(ModelKindNames, RoundTrip) {
+  for (const auto kind : {ModelKind::kFreeSpace, ModelKind::kLogDistance, ModelKind::kLssvm,
+                          ModelKind::kLssvmFixedSize}) {
+    EXPECT_EQ(parse_model_kind(to_string(kind)), kind);
+  }
+  EXPECT_THROW((void)parse_model_kind("svm"), Error);
+}
+
+}  // namespace
+}  // namespace tagnav::ranging
