@@ -1,0 +1,154 @@
+#include "tagnav/sim/sensors.hpp"
+
+#include <cmath>
+
+#include "tagnav/core/error.hpp"
+#include "tagnav/math/angles.hpp"
+#include "tagnav/sim/random.hpp"
+
+namespace tagnav::sim {
+namespace {
+
+void require(bool ok, const std::string& field, const char* message) {
+  if (!ok) throw Error("", 0, field, message);
+}
+bool finite_nonnegative(double x) { return std::isfinite(x) && x >= 0.0; }
+bool valid_rate(double rate_hz) { return rate_hz > 0.0 && rate_hz <= 10000.0; }
+
+}  // namespace
+
+void ImuOptions::validate() const {
+  require(valid_rate(rate_hz), "rate_hz", "expected a rate in (0, 10000] Hz");
+  require(finite_nonnegative(accel_noise_mps2), "accel_noise_mps2", "expected a 1-sigma >= 0");
+  require(finite_nonnegative(gyro_noise_radps), "gyro_noise_radps", "expected a 1-sigma >= 0");
+  require(finite_nonnegative(accel_bias_mps2), "accel_bias_mps2", "expected a 1-sigma >= 0");
+  require(finite_nonnegative(accel_bias_walk_mps2_per_sqrt_s), "accel_bias_walk_mps2_per_sqrt_s",
+          "expected a density >= 0");
+  require(finite_nonnegative(gyro_bias_radps), "gyro_bias_radps", "expected a 1-sigma >= 0");
+  require(finite_nonnegative(gyro_bias_walk_radps_per_sqrt_s), "gyro_bias_walk_radps_per_sqrt_s",
+          "expected a density >= 0");
+}
+
+void WheelOptions::validate() const {
+  require(valid_rate(rate_hz), "rate_hz", "expected a rate in (0, 10000] Hz");
+  require(finite_nonnegative(noise_mps), "noise_mps", "expected a 1-sigma >= 0");
+  require(std::isfinite(scale_factor_error) && std::abs(scale_factor_error) < 0.5,
+          "scale_factor_error", "expected a fraction in (-0.5, 0.5)");
+  require(finite_nonnegative(scale_factor_sigma) && scale_factor_sigma < 0.2, "scale_factor_sigma",
+          "expected a 1-sigma fraction in [0, 0.2)");
+}
+
+void CompassOptions::validate() const {
+  require(valid_rate(rate_hz), "rate_hz", "expected a rate in (0, 10000] Hz");
+  require(finite_nonnegative(noise_rad), "noise_rad", "expected a 1-sigma >= 0");
+  require(std::isfinite(bias_rad) && std::abs(bias_rad) < 3.2, "bias_rad", "expected |bias| < pi");
+  require(finite_nonnegative(bias_sigma_rad), "bias_sigma_rad", "expected a 1-sigma >= 0");
+  require(finite_nonnegative(disturbance_sigma_rad), "disturbance_sigma_rad",
+          "expected a 1-sigma >= 0");
+  require(disturbance_decorrelation_m > 0.0, "disturbance_decorrelation_m",
+          "expected a positive distance");
+}
+
+void SensorOptions::validate() const {
+  auto prefixed = [](const char* prefix, auto&& check) {
+    try {
+      check();
+    } catch (const Error& e) {
+      throw Error("", 0, std::string(prefix) + e.where().field, e.issues().front().message);
+    }
+  };
+  prefixed("imu.", [&] { imu.validate(); });
+  prefixed("wheel.", [&] { wheel.validate(); });
+  prefixed("compass.", [&] { compass.validate(); });
+}
+
+std::vector<double> sample_times(double rate_hz, double duration_s) {
+  std::vector<double> times;
+  const auto count = static_cast<std::size_t>(std::floor(duration_s * rate_hz + 1e-9)) + 1;
+  times.reserve(count);
+  for (std::size_t k = 0; k < count; ++k) times.push_back(static_cast<double>(k) / rate_hz);
+  return times;
+}
+
+std::vector<io::ImuRecord> simulate_imu(const Trajectory& trajectory, const ImuOptions& options,
+                                        std::uint64_t seed) {
+  std::vector<io::ImuRecord> records;
+  if (!options.present) return records;
+  const RandomStream noise(seed, Stream::kImu);
+  const double dt = 1.0 / options.rate_hz;
+  // Bias: turn-on value, then a random walk b_k = b_{k-1} + q sqrt(dt) e_k.
+  Eigen::Vector3d accel_bias, gyro_bias;
+  for (int axis = 0; axis < 3; ++axis) {
+    const auto a = static_cast<std::uint64_t>(axis);
+    accel_bias[axis] = options.accel_bias_mps2 * noise.normal(0xB1A5, a, 0);
+    gyro_bias[axis] = options.gyro_bias_radps * noise.normal(0xB1A5, a, 1);
+  }
+  const auto times = sample_times(options.rate_hz, trajectory.duration_s());
+  records.reserve(times.size());
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    const TruthState truth = trajectory.at(times[k]);
+    io::ImuRecord record;
+    record.t = times[k];
+    record.accel = truth.specific_force_body();
+    record.gyro = truth.angular_rate_body();
+    for (int axis = 0; axis < 3; ++axis) {
+      const auto a = static_cast<std::uint64_t>(axis);
+      if (k > 0) {
+        accel_bias[axis] +=
+            options.accel_bias_walk_mps2_per_sqrt_s * std::sqrt(dt) * noise.normal(k, a, 2);
+        gyro_bias[axis] +=
+            options.gyro_bias_walk_radps_per_sqrt_s * std::sqrt(dt) * noise.normal(k, a, 3);
+      }
+      record.accel[axis] += accel_bias[axis] + options.accel_noise_mps2 * noise.normal(k, a, 0);
+      record.gyro[axis] += gyro_bias[axis] + options.gyro_noise_radps * noise.normal(k, a, 1);
+    }
+    records.push_back(record);
+  }
+  return records;
+}
+
+std::vector<io::WheelRecord> simulate_wheel(const Trajectory& trajectory,
+                                            const WheelOptions& options, std::uint64_t seed) {
+  std::vector<io::WheelRecord> records;
+  if (!options.present) return records;
+  const RandomStream noise(seed, Stream::kWheel);
+  const double scale =
+      1.0 + options.scale_factor_error + options.scale_factor_sigma * noise.normal(0x5CA1E);
+  const auto times = sample_times(options.rate_hz, trajectory.duration_s());
+  records.reserve(times.size());
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    const TruthState truth = trajectory.at(times[k]);
+    const double measured = scale * truth.speed_mps + options.noise_mps * noise.normal(k);
+    records.push_back({times[k], std::max(0.0, measured)});  // an odometer reads no negative speed
+  }
+  return records;
+}
+
+std::vector<io::CompassRecord> simulate_compass(const Trajectory& trajectory,
+                                                const CompassOptions& options, std::uint64_t seed) {
+  std::vector<io::CompassRecord> records;
+  if (!options.present) return records;
+  const RandomStream noise(seed, Stream::kCompass);
+  const double bias = options.bias_rad + options.bias_sigma_rad * noise.normal(0xB1A5);
+  const auto times = sample_times(options.rate_hz, trajectory.duration_s());
+  records.reserve(times.size());
+  double disturbance = options.disturbance_sigma_rad * noise.normal(0xD157, 0);
+  double last_travelled = 0.0;
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    const TruthState truth = trajectory.at(times[k]);
+    if (k > 0) {
+      // Disturbance: AR(1) in travelled distance (a field fixed to the structure).
+      const double rho =
+          std::exp(-(truth.travelled_m - last_travelled) / options.disturbance_decorrelation_m);
+      disturbance = rho * disturbance + std::sqrt(std::max(0.0, 1.0 - rho * rho)) *
+                                            options.disturbance_sigma_rad * noise.normal(0xD157, k);
+    }
+    last_travelled = truth.travelled_m;
+    const double measured =
+        truth.yaw_rad + bias + disturbance + options.noise_rad * noise.normal(k);
+    records.push_back({times[k], math::wrap_angle(measured)});
+  }
+  return records;
+}
+
+}  // namespace tagnav::sim
