@@ -1,0 +1,59 @@
+#pragma once
+/// \file
+/// Running an estimator over a whole dataset: the loop every caller (CLI `locate`, `demo`,
+/// experiments, benchmarks) would otherwise repeat.
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tagnav/estimators/estimator.hpp"
+#include "tagnav/geo/road.hpp"
+#include "tagnav/io/dataset.hpp"
+
+namespace YAML {
+class Node;
+}
+
+namespace tagnav::estimators {
+
+/// Everything an estimator borrows from a dataset, owned in one place (the road is built
+/// from the dataset's RoadSpec when it has one).
+class DatasetContext {
+ public:
+  /// `ranging` may be null (each method then uses its documented default model).
+  DatasetContext(const io::Dataset& dataset, const ranging::RangingModel* ranging);
+  [[nodiscard]] const EstimatorContext& context() const noexcept { return context_; }
+  [[nodiscard]] const geo::Road* road() const noexcept { return road_ ? &*road_ : nullptr; }
+
+ private:
+  std::optional<geo::Road> road_;
+  EstimatorContext context_;
+};
+
+/// Result of one whole run.
+struct RunResult {
+  std::string method;
+  std::vector<Estimate> estimates;
+  RunSummary summary;
+  double wall_time_s = 0.0;      ///< processing time, excluding dataset loading
+  std::size_t events_total = 0;  ///< events fed (used + rejected)
+};
+
+/// Progress: fraction of events processed, in [0, 1]; called at most ~100 times per run.
+using RunProgress = std::function<void(double fraction)>;
+
+/// Feeds every event of `dataset` in stream order (io::EventStream) to `estimator`, then
+/// finish(). Lane recognition is applied to every estimate when the context has a road and
+/// the method left lane = -1.
+[[nodiscard]] RunResult run_estimator(Estimator& estimator, const io::Dataset& dataset,
+                                      const geo::Road* road, const RunProgress& progress = {});
+
+/// make_estimator + run_estimator.
+[[nodiscard]] RunResult run_method(const std::string& method, const YAML::Node& config,
+                                   const io::Dataset& dataset, const DatasetContext& context,
+                                   const RunProgress& progress = {});
+
+}  // namespace tagnav::estimators

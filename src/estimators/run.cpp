@@ -1,0 +1,51 @@
+#include "tagnav/estimators/run.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+
+#include "tagnav/estimators/lane_recognition.hpp"
+#include "tagnav/estimators/registry.hpp"
+#include "tagnav/io/event_stream.hpp"
+
+namespace tagnav::estimators {
+
+DatasetContext::DatasetContext(const io::Dataset& dataset, const ranging::RangingModel* ranging) {
+  if (dataset.meta.road) road_.emplace(*dataset.meta.road);
+  context_.meta = &dataset.meta;
+  context_.tags = &dataset.tags;
+  context_.road = road_ ? &*road_ : nullptr;
+  context_.ranging = ranging;
+}
+
+RunResult run_estimator(Estimator& estimator, const io::Dataset& dataset, const geo::Road* road,
+                        const RunProgress& progress) {
+  RunResult result;
+  result.method = estimator.name();
+  const io::EventStream stream(dataset);
+  const std::size_t total = stream.size();
+  const std::size_t progress_step = total / 100 + 1;
+  const auto start = std::chrono::steady_clock::now();
+  std::size_t fed = 0;
+  for (const io::EventRef event : stream) {
+    estimator.process(event.to_event(), result.estimates);
+    if (progress && ++fed % progress_step == 0) progress(static_cast<double>(fed) / total);
+  }
+  estimator.finish(result.estimates);
+  result.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (progress) progress(1.0);
+  result.events_total = total;
+  result.summary = estimator.summary();
+  if (road != nullptr) apply_lane_recognition(*road, result.estimates, {}, /*overwrite=*/false);
+  return result;
+}
+
+RunResult run_method(const std::string& method, const YAML::Node& config,
+                     const io::Dataset& dataset, const DatasetContext& context,
+                     const RunProgress& progress) {
+  const auto estimator = make_estimator(method, context.context(), config);
+  return run_estimator(*estimator, dataset, context.road(), progress);
+}
+
+}  // namespace tagnav::estimators
