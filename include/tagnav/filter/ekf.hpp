@@ -1,0 +1,154 @@
+#pragma once
+/// \file
+/// Generic extended Kalman filter over a fixed-size state ([BarShalom01] §10.3; S eq. 11–15).
+///
+/// Time update: x = f(x, u, dt), P = F P F^T + Q (S eq. 11–12).
+/// Measurement update (stacked rows, S eq. 13–15) in Joseph form
+///   P = (I - K H) P (I - K H)^T + K R K^T,
+/// which stays symmetric positive-semidefinite for any gain (S eq. 15's (I - K H) P does
+/// not), followed by symmetrisation. K is computed by solving with the Cholesky factor of S,
+/// never by inverting it. Angle components of the state and angle rows of the measurement
+/// are wrapped. A failed factorisation or a non-finite result leaves the filter unchanged
+/// and is reported in the result.
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <utility>
+
+#include "tagnav/filter/concepts.hpp"
+#include "tagnav/filter/detail.hpp"
+#include "tagnav/filter/gating.hpp"
+#include "tagnav/filter/types.hpp"
+#include "tagnav/math/covariance.hpp"
+
+namespace tagnav::filter {
+
+/// EKF options.
+struct EkfOptions {
+  /// Chi-square gate probability in (0, 1) for whole stacked updates; 0 = no gating.
+  double gate_probability = 0.0;
+  /// true: Joseph-form covariance update; false: P - K S K^T (cheaper, symmetrised).
+  bool joseph_form = true;
+  /// Throws tagnav::Error naming the field when a value is out of range.
+  void validate() const;
+};
+
+/// Extended Kalman filter for a process model `Process` (see concepts.hpp).
+template <DifferentiableProcessModel Process>
+class Ekf {
+ public:
+  static constexpr int kN = Process::kStateDim;
+  using State = typename Process::State;
+  using Covariance = Matrix<kN>;
+  using Input = typename Process::Input;
+
+  Ekf(Process process, const State& x0, const Covariance& P0, EkfOptions options = {})
+      : process_(std::move(process)),
+        x_(x0),
+        P_(P0),
+        options_(options),
+        gate_(options.gate_probability) {
+    detail::wrap_state_angles<Process>(x_);
+    math::symmetrise(P_);
+  }
+
+  [[nodiscard]] const State& state() const noexcept { return x_; }
+  [[nodiscard]] const Covariance& covariance() const noexcept { return P_; }
+  [[nodiscard]] const Process& process_model() const noexcept { return process_; }
+  [[nodiscard]] Process& process_model() noexcept { return process_; }
+  [[nodiscard]] const EkfOptions& options() const noexcept { return options_; }
+
+  /// Replaces state and covariance (e.g. re-initialisation).
+  void reset(const State& x, const Covariance& P) {
+    x_ = x;
+    detail::wrap_state_angles<Process>(x_);
+    P_ = math::symmetrised(P);
+  }
+
+  /// Multiplies the process noise Q by `scale` > 0 (federated information sharing, S eq. 34).
+  void set_process_noise_scale(double scale) noexcept { noise_scale_ = scale; }
+  [[nodiscard]] double process_noise_scale() const noexcept { return noise_scale_; }
+
+  /// Time update over dt >= 0 seconds with input u. dt = 0 leaves the filter unchanged.
+  PredictResult predict(const Input& u, double dt) {
+    if (!(dt >= 0.0) || !std::isfinite(dt)) return {PredictStatus::kNegativeDt};
+    if (dt == 0.0) return {PredictStatus::kOk};
+    const Covariance F = process_.jacobian(x_, u, dt);
+    State x = process_.predict(x_, u, dt);
+    Covariance P = F * P_ * F.transpose() + noise_scale_ * process_.noise(x_, u, dt);
+    math::symmetrise(P);
+    if (!x.allFinite() || !P.allFinite()) return {PredictStatus::kNotFinite};
+    detail::wrap_state_angles<Process>(x);
+    x_ = x;
+    P_ = P;
+    return {PredictStatus::kOk};
+  }
+
+  /// Measurement update with measured values z (same row order as the model).
+  template <DifferentiableMeasurementModel<kN> Measurement>
+  UpdateResult update(const Measurement& model, const Eigen::VectorXd& z) {
+    UpdateResult result;
+    const Eigen::Index m = model.size();
+    if (m == 0) return result;  // kEmpty
+    const Eigen::VectorXd z_hat = model.predict(x_);
+    const MeasurementJacobian<kN> H = model.jacobian(x_);
+    const Eigen::MatrixXd R = model.noise();
+    if (z.size() != m || z_hat.size() != m || H.rows() != m || R.rows() != m || R.cols() != m) {
+      result.status = UpdateStatus::kDimensionMismatch;
+      return result;
+    }
+    if (!z.allFinite() || !z_hat.allFinite() || !H.allFinite() || !R.allFinite()) {
+      result.status = UpdateStatus::kNotFinite;
+      return result;
+    }
+    result.innovation = z - z_hat;  // S eq. (14)
+    detail::wrap_measurement_angles(model, result.innovation);
+
+    const Eigen::Matrix<double, Eigen::Dynamic, kN> HP = H * P_;
+    result.innovation_covariance = HP * H.transpose() + R;  // S eq. (13), bracket
+    math::symmetrise(result.innovation_covariance);
+    const Eigen::LLT<Eigen::MatrixXd> llt(result.innovation_covariance);
+    if (llt.info() != Eigen::Success) {
+      result.status = UpdateStatus::kInnovationNotPositiveDefinite;
+      return result;
+    }
+    result.nis = math::mahalanobis_squared(llt, result.innovation);
+    if (gate_.enabled()) {
+      result.gate_threshold = gate_.threshold(static_cast<int>(m));
+      if (result.nis > result.gate_threshold) {
+        result.status = UpdateStatus::kGated;
+        return result;
+      }
+    }
+    // K = P H^T S^-1 = (S^-1 H P)^T  (S eq. 13), by solving with the factor of S.
+    const Eigen::Matrix<double, kN, Eigen::Dynamic> K = llt.solve(HP).transpose();
+    State x = x_ + K * result.innovation;  // S eq. (14)
+    Covariance P;
+    if (options_.joseph_form) {
+      const Covariance I_KH = Covariance::Identity() - K * H;
+      P = I_KH * P_ * I_KH.transpose() + K * R * K.transpose();  // Joseph form of S eq. (15)
+    } else {
+      P = P_ - K * HP;  // = P - K S K^T
+    }
+    math::symmetrise(P);
+    if (!x.allFinite() || !P.allFinite()) {
+      result.status = UpdateStatus::kNotFinite;
+      return result;
+    }
+    detail::wrap_state_angles<Process>(x);
+    x_ = x;
+    P_ = P;
+    result.status = UpdateStatus::kOk;
+    return result;
+  }
+
+ private:
+  Process process_;
+  State x_;
+  Covariance P_;
+  EkfOptions options_;
+  ChiSquareGate gate_;
+  double noise_scale_ = 1.0;
+};
+
+}  // namespace tagnav::filter

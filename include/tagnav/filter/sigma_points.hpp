@@ -1,0 +1,83 @@
+#pragma once
+/// \file
+/// Merwe's scaled sigma points ([vanDerMerwe04] §3.2; S eq. 21–23).
+///
+/// With n states and λ = α²(n + κ) − n:
+///   χ_0 = x̄,  χ_i = x̄ ± (√((n + λ) P))_i,  i = 1..n,
+///   W_0^m = λ/(n + λ),  W_0^c = λ/(n + λ) + (1 − α² + β),  W_i^m = W_i^c = 1/(2(n + λ)).
+/// S eq. (21)–(23) write κ where this λ stands (with α = 1 the two coincide) and call
+/// (√((n+κ)P))_i the i-th *row* of the matrix square root: it must be the i-th *column* of
+/// the lower Cholesky factor L (P = L L^T), otherwise the points do not reproduce P
+/// (SPEC §4.2 errata).
+///
+/// Defaults α = 1, β = 2, κ = 0 give λ = 0: points at ±√n σ, W_0^m = 0, W_0^c = 2 and
+/// W_i = 1/(2n). Every covariance weight is then non-negative, so the propagated covariance
+/// stays positive-semidefinite by construction, and β = 2 is optimal for Gaussian priors.
+/// Small α (e.g. 1e-3, a common textbook value) makes W_0^c ≈ −1/α² and can cost
+/// positive-definiteness with a strongly nonlinear model; it is allowed but not the default.
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <cmath>
+
+#include "tagnav/filter/types.hpp"
+
+namespace tagnav::filter {
+
+/// Merwe scaled sigma-point parameters (dimensionless).
+struct MerweParameters {
+  double alpha = 1.0;  ///< spread of the points, (0, 1]
+  double beta = 2.0;   ///< prior-knowledge term, >= 0 (2 optimal for Gaussians)
+  double kappa = 0.0;  ///< secondary scaling; n + κ > 0 required
+  /// Throws tagnav::Error naming the field when out of range (state_dim for the n + κ check).
+  void validate(int state_dim) const;
+};
+
+/// Sigma points and weights for an N-dimensional Gaussian.
+template <int N>
+class MerweSigmaPoints {
+ public:
+  static constexpr int kCount = 2 * N + 1;
+  using Points = Eigen::Matrix<double, N, kCount>;
+  using Weights = Eigen::Matrix<double, kCount, 1>;
+
+  explicit MerweSigmaPoints(const MerweParameters& parameters = {}) : parameters_(parameters) {
+    const double n = N;
+    lambda_ = parameters.alpha * parameters.alpha * (n + parameters.kappa) - n;
+    const double spread = n + lambda_;
+    scale_ = std::sqrt(spread);
+    wm_.setConstant(0.5 / spread);
+    wc_.setConstant(0.5 / spread);
+    wm_(0) = lambda_ / spread;  // S eq. (21)
+    wc_(0) = lambda_ / spread + (1.0 - parameters.alpha * parameters.alpha + parameters.beta);
+  }
+
+  [[nodiscard]] const MerweParameters& parameters() const noexcept { return parameters_; }
+  [[nodiscard]] double lambda() const noexcept { return lambda_; }
+  [[nodiscard]] const Weights& mean_weights() const noexcept { return wm_; }
+  [[nodiscard]] const Weights& covariance_weights() const noexcept { return wc_; }
+
+  /// Writes the 2N + 1 points (columns) for mean x and covariance P. Returns false, leaving
+  /// `points` unspecified, when P has no Cholesky factor (not symmetric positive-definite).
+  [[nodiscard]] bool generate(const Vector<N>& x, const Matrix<N>& P, Points& points) const {
+    const Eigen::LLT<Matrix<N>> llt(P);
+    if (llt.info() != Eigen::Success) return false;
+    const Matrix<N> L = scale_ * Matrix<N>(llt.matrixL());  // columns: S eq. (22) erratum
+    if (!L.allFinite()) return false;
+    points.col(0) = x;
+    for (int i = 0; i < N; ++i) {
+      points.col(1 + i) = x + L.col(i);      // S eq. (22)
+      points.col(1 + N + i) = x - L.col(i);  // S eq. (23)
+    }
+    return true;
+  }
+
+ private:
+  MerweParameters parameters_;
+  double lambda_ = 0.0;
+  double scale_ = 1.0;
+  Weights wm_;
+  Weights wc_;
+};
+
+}  // namespace tagnav::filter
