@@ -14,5 +14,6 @@ struct GlobalOptions {
 };
 
 // One declaration per subcommand: void add_<name>_command(CLI::App& app, GlobalOptions& global);
+void add_validate_command(CLI::App& app, GlobalOptions& global);
 
 }  // namespace tagnav::cli

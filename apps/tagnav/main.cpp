@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", global.quiet, "No progress output on stderr");
 
   // One line per subcommand (apps/tagnav/cmd_<name>.cpp).
+  tagnav::cli::add_validate_command(app, global);
 
   try {
     app.parse(argc, argv);

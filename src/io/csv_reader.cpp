@@ -44,7 +44,7 @@ CsvReader::CsvReader(std::string_view text, std::string file, std::span<const Co
   slot_of_column_.fill(-1);
   std::string_view header;
   if (!next_line(header)) {
-    log_.error(file_, line_, "",
+    log_.error(file_, 0, "",
                "empty file (expected a header row '" + expected_header(columns) + "')");
     return;
   }
