@@ -1,0 +1,50 @@
+# tagnav calibrate: fits, statistics, JSON, curve file and bad-input messages.
+set(ranging_data "${PROJECT_SOURCE_DIR}/tests/data/ranging")
+set(ranging_out "${CMAKE_CURRENT_BINARY_DIR}/calibrate")
+file(MAKE_DIRECTORY "${ranging_out}")
+
+tagnav_cli_test(calibrate.lssvm
+  "model lssvm \\(lssvm\\) fitted to 45 samples.*gamma .*5-fold cross-validation.*test samples \\(.*lab_test.csv\\)"
+  calibrate "${ranging_data}/lab_samples.csv" --model lssvm -o "${ranging_out}/lssvm.txt"
+  --test "${ranging_data}/lab_test.csv")
+tagnav_cli_test(calibrate.log_distance_json
+  "\"model\": \"log-distance\".*\"cross_validation\": {\"folds\": 3.*\"test\": {\"file\""
+  calibrate "${ranging_data}/lab_samples.csv" --model log-distance --folds 3 --json
+  -o "${ranging_out}/log.txt" --test "${ranging_data}/lab_test.csv")
+tagnav_cli_test(calibrate.free_space_fixed_r1
+  "model free-space \\(free-space\\).*RSSI residual"
+  calibrate "${ranging_data}/lab_samples.csv" --model free-space --r1 150 --folds 0
+  -o "${ranging_out}/fs.txt")
+tagnav_cli_test(calibrate.fixed_size
+  "lssvm-fixed-size.*kernel centres"
+  calibrate "${ranging_data}/tunnel_samples.csv" --model lssvm --prototypes 20 --folds 2
+  -o "${ranging_out}/fixed.txt")
+
+# --curve writes a plot-ready CSV; a second test reads it back (fixture ordering).
+tagnav_cli_test(calibrate.curve "wrote .*lssvm_curve.txt, .*curve.csv"
+  calibrate "${ranging_data}/tunnel_samples.csv" --folds 0 -o "${ranging_out}/lssvm_curve.txt"
+  --curve "${ranging_out}/curve.csv")
+set_tests_properties(cli.calibrate.curve PROPERTIES FIXTURES_SETUP calibrate_curve)
+add_test(NAME cli.calibrate.curve_file COMMAND ${CMAKE_COMMAND} -E cat "${ranging_out}/curve.csv")
+set_tests_properties(cli.calibrate.curve_file PROPERTIES FIXTURES_REQUIRED calibrate_curve
+  PASS_REGULAR_EXPRESSION "rssi,distance,sigma,in_range\n[-0-9.e+]+,[0-9.e+-]+,[0-9.e+-]+,0\n"
+  LABELS cli)
+
+tagnav_cli_fail_test(calibrate.nan "bad_nan.csv:3: rssi: not a finite number"
+  calibrate "${ranging_data}/bad_nan.csv" -o "${ranging_out}/x.txt")
+tagnav_cli_fail_test(calibrate.negative_distance "bad_negative.csv:3: distance: distance must be >= 0 m"
+  calibrate "${ranging_data}/bad_negative.csv" -o "${ranging_out}/x.txt")
+tagnav_cli_fail_test(calibrate.too_few "need at least 3 samples to fit a ranging model, found 2"
+  calibrate "${ranging_data}/bad_two.csv" -o "${ranging_out}/x.txt")
+tagnav_cli_fail_test(calibrate.same_rssi "rssi: all 3 samples have the same RSSI"
+  calibrate "${ranging_data}/bad_same_rssi.csv" -o "${ranging_out}/x.txt")
+tagnav_cli_fail_test(calibrate.bad_header "bad_header.csv:1: dist: unknown column"
+  calibrate "${ranging_data}/bad_header.csv" -o "${ranging_out}/x.txt")
+tagnav_cli_fail_test(calibrate.missing_file "no_such.csv: cannot open sample file"
+  calibrate "${ranging_data}/no_such.csv" -o "${ranging_out}/x.txt")
+tagnav_cli_fail_test(calibrate.unknown_model "--model: svm not in"
+  calibrate "${ranging_data}/lab_samples.csv" --model svm -o "${ranging_out}/x.txt")
+tagnav_cli_fail_test(calibrate.one_fold "--folds: must be 0 \\(none\\) or >= 2"
+  calibrate "${ranging_data}/lab_samples.csv" --folds 1 -o "${ranging_out}/x.txt")
+tagnav_cli_fail_test(calibrate.log_needs_positive_distance "distance: the log-distance model needs distance > 0"
+  calibrate "${ranging_data}/zero_distance.csv" --model log-distance -o "${ranging_out}/x.txt")
