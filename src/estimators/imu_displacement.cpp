@@ -152,6 +152,11 @@ ImuDisplacement::Point ImuDisplacement::integrals_at(double t) const {
   return point;
 }
 
+ImuDisplacement::LevelIntegrals ImuDisplacement::level_integrals(double t) const {
+  TAGNAV_CHECK(covers(t, t), "IMU integrals queried outside the covered history");
+  return integrals_at(t);
+}
+
 Eigen::Vector3d ImuDisplacement::acceleration_displacement_level(double s, double t,
                                                                  double t_ref) const {
   TAGNAV_CHECK(covers(std::min({s, t, t_ref}), std::max({s, t, t_ref})),

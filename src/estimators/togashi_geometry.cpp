@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <string>
 
 #include "tagnav/core/error.hpp"
@@ -82,7 +83,8 @@ std::vector<double> dynamic_weights(std::span<const double> log_distance_product
 
 WeightingResult dynamic_weighting(std::span<const Eigen::Vector3d> points,
                                   std::span<const double> log_distance_products,
-                                  const WeightingOptions& options) {
+                                  const WeightingOptions& options,
+                                  std::vector<double>* final_weights) {
   TAGNAV_CHECK(points.size() == log_distance_products.size(),
                "one log distance product per pair-wise point");
   WeightingResult result;
@@ -110,6 +112,13 @@ WeightingResult dynamic_weighting(std::span<const Eigen::Vector3d> points,
     return Eigen::Vector3d(sum / weight_sum);
   };
 
+  auto export_weights = [&]() {
+    if (final_weights == nullptr) return;
+    const double total = std::accumulate(relative.begin(), relative.end(), 0.0);
+    final_weights->resize(count);
+    for (std::size_t i = 0; i < count; ++i) (*final_weights)[i] = relative[i] / total;
+  };
+
   Eigen::Vector3d previous = weighted_mean();  // X'(0): plain mean
   result.valid = true;
   result.point = previous;
@@ -124,10 +133,12 @@ WeightingResult dynamic_weighting(std::span<const Eigen::Vector3d> points,
     result.exponent = m;
     if (result.last_step_m < options.epsilon_m) {
       result.converged = true;
+      export_weights();
       return result;
     }
     previous = current;
   }
+  export_weights();
   return result;
 }
 

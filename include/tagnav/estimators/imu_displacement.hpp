@@ -52,6 +52,14 @@ class ImuDisplacement {
   /// after the last sample) and no outage lies between them.
   [[nodiscard]] bool covers(double s, double t) const;
 
+  /// The acceleration integrals in L at time t: V_a(t) [m/s] and P_a(t) [m]. Requires
+  /// covers(t, t) (checked).
+  struct LevelIntegrals {
+    Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+    Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  };
+  [[nodiscard]] LevelIntegrals level_integrals(double t) const;
+
   /// Acceleration-only displacement in L: P_a(t) - P_a(s) - V_a(t_ref) (t - s) [m]. Requires
   /// covers(min(s, t, t_ref), max(...)) (checked).
   [[nodiscard]] Eigen::Vector3d acceleration_displacement_level(double s, double t,
@@ -76,10 +84,7 @@ class ImuDisplacement {
     Eigen::Vector3d gyro = Eigen::Vector3d::Zero();
     std::size_t outages = 0;  ///< outages before and including the interval ending here
   };
-  struct Point {
-    Eigen::Vector3d velocity;
-    Eigen::Vector3d position;
-  };
+  using Point = LevelIntegrals;
   [[nodiscard]] Point integrals_at(double t) const;
   [[nodiscard]] std::size_t interval_index(double t) const;  ///< last sample with time <= t
   void start(const io::ImuRecord& sample);

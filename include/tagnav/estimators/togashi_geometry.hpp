@@ -85,10 +85,12 @@ struct WeightingResult {
 /// X'(m) = sum_i w_i(m) Z_i for m = 0, 1, 2, ... until |X'(m) - X'(m-1)| < epsilon or the cap
 /// (T eq. (4)). `points` are the pair-wise positions Z_i, `log_distance_products` their
 /// l_i = ln(d_a,i d_b,i) (same length, finite; checked). Cost O(|Z| * m) multiplications: the
-/// weight of each pair is updated by one factor exp(l_min - l_i) per step.
+/// weight of each pair is updated by one factor exp(l_min - l_i) per step. When
+/// `final_weights` is given it receives the normalised weights w_i of the returned X'(m).
 [[nodiscard]] WeightingResult dynamic_weighting(std::span<const Eigen::Vector3d> points,
                                                 std::span<const double> log_distance_products,
-                                                const WeightingOptions& options);
+                                                const WeightingOptions& options,
+                                                std::vector<double>* final_weights = nullptr);
 
 // ---------------------------------------------------------------------------------------------
 // T eq. (5): vehicle centre from the antenna estimates

@@ -1,0 +1,170 @@
+#pragma once
+/// \file
+/// Method `togashi`: multi-antenna pair-wise positioning with dynamic weighting (T Tab. I,
+/// eq. (1)-(7)), as a streaming estimator. docs/methods/togashi.md lists every option with
+/// its equation and every interpretation of the paper.
+
+#include <cstddef>
+#include <deque>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tagnav/estimators/estimator.hpp"
+#include "tagnav/estimators/imu_displacement.hpp"
+#include "tagnav/estimators/lane_recognition.hpp"
+#include "tagnav/estimators/togashi_geometry.hpp"
+
+namespace YAML {
+class Node;
+}
+namespace tagnav::site {
+struct Tag;
+}
+
+namespace tagnav::estimators {
+
+/// How the vehicle centre is formed from the antenna estimates (T eq. (5)).
+enum class TogashiCentreMethod {
+  kAntennaPairs,  ///< mean of the per-pair candidates N_ij (T eq. (5), Fig. 4) — the paper's
+  kRigidFit,      ///< all-antenna least-squares rigid fit (2-D Umeyama), also gives yaw
+};
+
+/// Options of the `togashi` estimator (YAML keys = member names; docs/methods/togashi.md).
+struct TogashiOptions {
+  double estimation_interval_s = 1.0;  ///< T Tab. IV: one estimate per second [s], > 0
+  /// Receptions used at t_n: those in (t_n - window, t_n] [s], > 0; recommended >= the tags'
+  /// transmit interval (3 s, T Tab. IV) so that every tag in range can contribute once.
+  double reception_window_s = 3.0;
+  /// Window while no track exists yet to give the velocity for eq. (2) [s], > 0: receptions
+  /// are then used uncompensated, so a short window limits the smear.
+  double bootstrap_window_s = 1.0;
+
+  double r1_dbm = -70.0;           ///< T eq. (1) RSSI at 1 m (T Tab. V) when a tag has no own r1
+  bool use_tag_r1 = true;          ///< prefer the tag's calibrated r1 from tags.csv
+  double min_distance_m = 0.05;    ///< distances are clamped to >= this [m], > 0 (keeps log finite)
+  double distance_cutoff_m = 0.0;  ///< B of T Fig. 10: drop signals with d > B [m]; 0 = no cut-off
+  double min_tag_separation_m =
+      togashi::kDefaultMinTagSeparationM;  ///< eq. (3) coincident pair [m]
+
+  togashi::WeightingOptions weighting;  ///< eq. (4): YAML keys epsilon_m, max_exponent
+
+  TogashiCentreMethod centre_method =
+      TogashiCentreMethod::kAntennaPairs;  ///< "antenna-pairs" | "rigid-fit"
+  /// Antennas that need an estimate for a fix; 0 = all antennas of the vehicle (eq. (5) runs
+  /// over all |X'| antennas). >= 0, and >= 2 when not 0.
+  int min_antennas = 0;
+
+  bool dead_reckoning_blend = true;  ///< T eq. (6)-(7)
+  double max_blend_gap_s = 3.0;      ///< restart the blend (eq. (6)) after a longer gap [s], > 0
+
+  bool compensate_displacement = true;  ///< T eq. (2): virtual tag positions
+  bool lever_arm_rotation = true;  ///< displace each antenna, not only the centre (turning car)
+  double track_window_s = 5.0;     ///< fixes used for the velocity/heading fit [s], > 0
+  int track_min_fixes = 2;         ///< fixes needed in that window, >= 2
+  bool require_imu = true;         ///< no IMU over the window -> no fix
+  ImuDisplacementOptions imu;      ///< YAML map `imu:` (gravity_mps2, tilt_from_accelerometer, ...)
+
+  double lane_sigma_m = 0.0;  ///< lateral 1-sigma for lane_prob [m]; 0 = crisp (prob 1 in a lane)
+
+  /// Throws tagnav::Error naming the broken constraint.
+  void validate() const;
+  /// Reads a YAML map (null = defaults). Unknown keys and bad values throw tagnav::Error with
+  /// the key and the YAML line (`source` names the file).
+  [[nodiscard]] static TogashiOptions from_yaml(const YAML::Node& node,
+                                                const std::string& source = "");
+};
+
+/// What happened in one estimation epoch (for experiments and diagnostics).
+struct TogashiEpoch {
+  double t = 0.0;
+  bool fix = false;
+  std::string no_fix_reason;                 ///< empty when fix
+  bool bootstrap = false;                    ///< no track yet: receptions used without eq. (2)
+  std::vector<int> signals_per_antenna;      ///< receptions used per antenna
+  std::vector<bool> antenna_valid;           ///< antenna got an eq. (4) position
+  std::vector<Eigen::Vector3d> antenna_enu;  ///< X'_r [m] (valid ones)
+  std::size_t pairs = 0;                     ///< eq. (3) points computed, all antennas
+  std::size_t pairs_rejected = 0;            ///< coincident virtual tags
+  std::size_t beyond_cutoff = 0;             ///< signals dropped by B
+  int max_exponent_reached = 0;              ///< largest m over the antennas
+  Eigen::Vector3d fix_enu = Eigen::Vector3d::Zero();    ///< C'(t_n) [m]
+  Eigen::Vector3d final_enu = Eigen::Vector3d::Zero();  ///< C''(t_n) [m]
+};
+
+/// The `togashi` estimator.
+class TogashiEstimator final : public Estimator {
+ public:
+  /// Needs context.meta (antennas), context.tags; context.ranging optional (default T eq. (1),
+  /// which needs dBm). Throws tagnav::Error when they are missing or the options are invalid.
+  TogashiEstimator(const EstimatorContext& context, TogashiOptions options);
+
+  [[nodiscard]] std::string name() const override { return "togashi"; }
+  void process(const io::Event& event, std::vector<Estimate>& out) override;
+  void finish(std::vector<Estimate>& out) override;
+  [[nodiscard]] const RunSummary& summary() const override { return summary_; }
+
+  [[nodiscard]] const TogashiOptions& options() const noexcept { return options_; }
+  /// Every epoch so far, in time order.
+  [[nodiscard]] const std::vector<TogashiEpoch>& epochs() const noexcept { return epochs_; }
+  /// Why epochs had no fix: reason -> count.
+  [[nodiscard]] const std::map<std::string, std::size_t>& no_fix_reasons() const noexcept {
+    return no_fix_reasons_;
+  }
+
+ private:
+  struct Reception {
+    double t = 0.0;
+    int antenna = 0;
+    Eigen::Vector3d tag_enu = Eigen::Vector3d::Zero();
+    double distance_m = 0.0;
+  };
+  /// One fix as the track fit sees it: C' with the eq. (2) compensation taken out again, so
+  /// that it does not depend on the velocity used to make it (no feedback loop), and the
+  /// weighted mean reception time and IMU level-frame position of the signals behind it.
+  struct TrackFix {
+    double t = 0.0;
+    bool has_imu = false;
+    Eigen::Vector3d uncompensated_enu = Eigen::Vector3d::Zero();  ///< C' - weighted compensation
+    double mean_reception_t = 0.0;                                ///< sum w (s_a + s_b) / 2
+    Eigen::Vector3d mean_level_position =
+        Eigen::Vector3d::Zero();  ///< sum w (P_a(s_a) + P_a(s_b)) / 2
+    double earliest_reception_t = 0.0;
+    double yaw = 0.0;  ///< rigid-fit yaw
+  };
+  struct Motion {  ///< velocity and heading from the track, for eq. (2) and eq. (7)
+    Eigen::Vector3d velocity_ref = Eigen::Vector3d::Zero();  ///< ENU velocity at t_ref [m/s]
+    double t_ref = 0.0;
+    double yaw_offset = 0.0;  ///< ENU yaw - IMU level-frame yaw [rad]
+  };
+
+  void ingest(const io::RfidRecord& record);
+  void run_epoch(double t, std::vector<Estimate>& out);
+  void no_fix(TogashiEpoch& epoch, const std::string& reason);
+  [[nodiscard]] bool estimate_motion(double t, Motion& motion) const;
+  [[nodiscard]] double distance_from_rssi(double rssi, const site::Tag& tag) const;
+
+  EstimatorContext context_;
+  TogashiOptions options_;
+  std::vector<Eigen::Vector3d> lever_arms_;
+  ImuDisplacement imu_;
+  std::deque<Reception> receptions_;
+  std::deque<TrackFix> track_;
+  bool started_ = false;
+  double last_event_t_ = 0.0;
+  double next_epoch_t_ = 0.0;
+  bool have_final_ = false;
+  bool final_tracking_ = false;  ///< the last final position was made with a track (eq. (2))
+  double final_t_ = 0.0;
+  Eigen::Vector3d final_enu_ = Eigen::Vector3d::Zero();
+  RunSummary summary_;
+  std::vector<TogashiEpoch> epochs_;
+  std::map<std::string, std::size_t> no_fix_reasons_;
+};
+
+/// Registry factory: options from `config` (see TogashiOptions::from_yaml).
+[[nodiscard]] std::unique_ptr<Estimator> make_togashi_estimator(const EstimatorContext& context,
+                                                                const YAML::Node& config);
+
+}  // namespace tagnav::estimators
