@@ -15,15 +15,18 @@ struct LocalFrame::Impl {
 LocalFrame::LocalFrame(double latitude_deg, double longitude_deg, double height_m)
     : latitude_deg_(latitude_deg), longitude_deg_(longitude_deg), height_m_(height_m) {
   if (!std::isfinite(latitude_deg) || std::abs(latitude_deg) > 90.0) {
-    throw Error("", 0, "origin.latitude_deg",
-                "must be a finite latitude in [-90, 90] degrees, got " + std::to_string(latitude_deg));
+    throw Error(
+        "", 0, "origin.latitude_deg",
+        "must be a finite latitude in [-90, 90] degrees, got " + std::to_string(latitude_deg));
   }
   if (!std::isfinite(longitude_deg) || std::abs(longitude_deg) > 180.0) {
-    throw Error("", 0, "origin.longitude_deg",
-                "must be a finite longitude in [-180, 180] degrees, got " + std::to_string(longitude_deg));
+    throw Error(
+        "", 0, "origin.longitude_deg",
+        "must be a finite longitude in [-180, 180] degrees, got " + std::to_string(longitude_deg));
   }
   if (!std::isfinite(height_m)) throw Error("", 0, "origin.height_m", "must be finite");
-  impl_ = std::make_unique<Impl>(Impl{GeographicLib::LocalCartesian(latitude_deg, longitude_deg, height_m)});
+  impl_ = std::make_unique<Impl>(
+      Impl{GeographicLib::LocalCartesian(latitude_deg, longitude_deg, height_m)});
 }
 
 LocalFrame::~LocalFrame() = default;

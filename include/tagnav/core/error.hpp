@@ -58,7 +58,7 @@ namespace detail {
 
 /// Checks a programmer invariant; on failure throws tagnav::InternalError naming the
 /// condition, source position and message. Always on (cheap checks only).
-#define TAGNAV_CHECK(cond, msg)                                         \
-  do {                                                                  \
+#define TAGNAV_CHECK(cond, msg)                                                    \
+  do {                                                                             \
     if (!(cond)) ::tagnav::detail::check_failed(#cond, __FILE__, __LINE__, (msg)); \
   } while (false)

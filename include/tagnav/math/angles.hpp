@@ -19,7 +19,11 @@ namespace tagnav::math {
   return wrap_angle(a_rad - b_rad);
 }
 
-[[nodiscard]] constexpr double deg_to_rad(double degrees) { return degrees * std::numbers::pi / 180.0; }
-[[nodiscard]] constexpr double rad_to_deg(double radians) { return radians * 180.0 / std::numbers::pi; }
+[[nodiscard]] constexpr double deg_to_rad(double degrees) {
+  return degrees * std::numbers::pi / 180.0;
+}
+[[nodiscard]] constexpr double rad_to_deg(double radians) {
+  return radians * 180.0 / std::numbers::pi;
+}
 
 }  // namespace tagnav::math
