@@ -15,6 +15,7 @@ struct GlobalOptions {
 
 // One declaration per subcommand: void add_<name>_command(CLI::App& app, GlobalOptions& global);
 void add_validate_command(CLI::App& app, GlobalOptions& global);
+void add_simulate_command(CLI::App& app, GlobalOptions& global);
 void add_calibrate_command(CLI::App& app, GlobalOptions& global);
 
 }  // namespace tagnav::cli

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
 
   // One line per subcommand (apps/tagnav/cmd_<name>.cpp).
   tagnav::cli::add_validate_command(app, global);
+  tagnav::cli::add_simulate_command(app, global);
   tagnav::cli::add_calibrate_command(app, global);
 
   try {

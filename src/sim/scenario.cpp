@@ -143,9 +143,9 @@ RoadScenario parse_road(MapReader road) {
   auto& segments = out.centreline.segments;
   if (shape == "segments") {
     const YAML::Node list = road.node("segments");
-    if (!list.IsSequence() || list.size() == 0) {
-      road.fail_at(list.IsDefined() ? list : YAML::Node(), road.field("segments"),
-                   "shape 'segments' needs a list of {straight: L} / {arc: ...} / {clothoid: ...}");
+    if (!list.IsDefined() || !list.IsSequence() || list.size() == 0) {
+      road.fail("segments",
+                "shape 'segments' needs a list of {straight: L} / {arc: ...} / {clothoid: ...}");
     }
     double kappa = 0.0;
     for (std::size_t i = 0; i < list.size(); ++i) {
@@ -279,8 +279,9 @@ TagLayoutScenario parse_layout(MapReader item, double default_tag_height_m) {
   } else if (layout == "explicit") {
     out.kind = TagLayoutScenario::Kind::kExplicit;
     const YAML::Node list = item.node("tags");
-    if (!list.IsSequence() || list.size() == 0) {
-      item.fail_at(list, item.field("tags"), "expected a list of {id, position: [x, y, z]}");
+    if (!list.IsDefined() || !list.IsSequence() || list.size() == 0) {
+      item.fail_at(list.IsDefined() ? list : YAML::Node(), item.field("tags"),
+                   "expected a list of {id, position: [x, y, z]}");
     }
     for (std::size_t i = 0; i < list.size(); ++i) {
       MapReader tag(list[i], item.context(), item.field("tags[" + std::to_string(i) + "]"));
@@ -768,7 +769,9 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source_
   {
     const YAML::Node tags = top.node("tags");
     std::vector<std::pair<YAML::Node, std::string>> items;
-    if (tags.IsSequence()) {
+    if (!tags.IsDefined()) {
+      // no tags: a drive with the in-vehicle sensors only
+    } else if (tags.IsSequence()) {
       for (std::size_t i = 0; i < tags.size(); ++i)
         items.emplace_back(tags[i], "tags[" + std::to_string(i) + "]");
     } else if (tags.IsMap()) {

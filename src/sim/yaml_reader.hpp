@@ -35,6 +35,7 @@ struct YamlContext {
 };
 
 inline std::size_t line_of(const YAML::Node& node) {
+  if (!node.IsDefined()) return 0;
   const auto mark = node.Mark();
   return mark.line >= 0 ? static_cast<std::size_t>(mark.line) + 1 : 0;
 }
@@ -42,10 +43,15 @@ inline std::size_t line_of(const YAML::Node& node) {
 /// A YAML mapping read strictly.
 class MapReader {
  public:
+  // An absent or empty section reads as an empty mapping: every key takes its default.
+  // (yaml-cpp: only IsDefined() may be asked of a missing node, and Node::operator= assigns
+  // contents, so the choice is made in the initialiser.)
   MapReader(const YAML::Node& node, std::shared_ptr<YamlContext> context, std::string path)
-      : node_(node), context_(std::move(context)), path_(std::move(path)) {
-    if (node_.IsNull()) return;  // an empty section: every key takes its default
-    if (!node_.IsMap()) fail_at(node_, path_, "expected a mapping of keys to values");
+      : node_(node.IsDefined() && !node.IsNull() ? node : YAML::Node(YAML::NodeType::Null)),
+        context_(std::move(context)),
+        path_(std::move(path)) {
+    if (!node_.IsNull() && !node_.IsMap())
+      fail_at(node, path_, "expected a mapping of keys to values");
   }
 
   [[nodiscard]] const std::string& path() const noexcept { return path_; }
@@ -146,7 +152,10 @@ class MapReader {
   }
   [[noreturn]] void fail_at(const YAML::Node& at, const std::string& f,
                             const std::string& message) const {
-    throw Error(context_->file, line_of(at), f, message);
+    std::size_t line = line_of(at);
+    if (line == 0) line = context_->line_of(f);
+    if (line == 0) line = line_of(node_);
+    throw Error(context_->file, line, f, message);
   }
 
   double to_number(const YAML::Node& n, const std::string& f) const {
@@ -160,7 +169,8 @@ class MapReader {
   }
   std::vector<double> to_numbers(const YAML::Node& n, const std::string& f,
                                  std::size_t size) const {
-    if (!n.IsSequence() || n.size() == 0) fail_at(n, f, "expected a list of numbers");
+    if (!n.IsDefined() || !n.IsSequence() || n.size() == 0)
+      fail_at(n, f, "expected a list of numbers");
     if (size != 0 && n.size() != size) {
       fail_at(n, f,
               "expected a list of " + std::to_string(size) + " numbers, got " +
