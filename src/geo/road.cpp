@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <numeric>
 #include <string>
 #include <utility>
@@ -22,6 +23,10 @@ constexpr double kFanParameterSlack = 1e-9;
 constexpr double kMinCellM = 4.0;
 // Points farther than this many cells outside the grid are answered by a linear scan.
 constexpr double kGridMarginCells = 8.0;
+// An end vertex whose neighbour turns by less than this is taken as a sample of a smooth curve,
+// and the curve is extrapolated to the end (docs/road-and-tags.md); a sharper kink is a corner
+// of a coarse polyline, and the end segment then keeps its own normal.
+constexpr double kMaxEndExtrapolationTurnRad = 5.0 * std::numbers::pi / 180.0;
 
 double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return a.x() * b.y() - a.y() * b.x();
@@ -97,6 +102,25 @@ Road::Road(RoadSpec spec) : spec_(std::move(spec)) {
     }
     vertex_normal_[i] = (segment_normal[i - 1] + segment_normal[i]).normalized();
   }
+  // End vertices of a sampled curve: the tangent of the circle through the three end points
+  // differs from the end chord by the neighbour's turn times c_end / (c_end + c_next) (half the
+  // turn for equal chords), so rotate the end chord's normal by that much.
+  if (n_segments >= 2) {
+    auto extrapolate = [&](std::size_t end_segment, std::size_t next_segment) {
+      const Eigen::Vector2d& n_end = segment_normal[end_segment];
+      const Eigen::Vector2d& n_next = segment_normal[next_segment];
+      const double turn = std::atan2(cross2(n_end, n_next), n_end.dot(n_next));
+      if (std::abs(turn) > kMaxEndExtrapolationTurnRad) return n_end;
+      const double c_end = plan_length_m_[end_segment], c_next = plan_length_m_[next_segment];
+      // turn is measured from the end chord towards its neighbour at either end, so the end
+      // tangent lies the other way from the chord.
+      const double angle = -turn * c_end / (c_end + c_next);
+      return Eigen::Vector2d(std::cos(angle) * n_end.x() - std::sin(angle) * n_end.y(),
+                             std::sin(angle) * n_end.x() + std::cos(angle) * n_end.y());
+    };
+    vertex_normal_.front() = extrapolate(0, 1);
+    vertex_normal_.back() = extrapolate(n_segments - 1, n_segments - 2);
+  }
 
   boundary_offset_m_.resize(spec_.lane_widths_m.size() + 1);
   boundary_offset_m_[0] = -0.5 * width_m();
@@ -158,6 +182,19 @@ Eigen::Vector2d Road::interpolated_normal(std::size_t segment, double t) const {
   return ((1.0 - s) * vertex_normal_[segment] + s * vertex_normal_[segment + 1]).normalized();
 }
 
+Eigen::Vector3d Road::foot_point(std::size_t segment, double t) const {
+  const Eigen::Vector3d& a = spec_.centreline[segment];
+  const Eigen::Vector3d& b = spec_.centreline[segment + 1];
+  if (t >= 0.0 && t <= 1.0) return a + t * (b - a);
+  // Extended end segments run along the end tangent (perpendicular to the end normal) with the
+  // end segment's gradient; t counts plan lengths of that segment.
+  const bool before = t < 0.0;
+  const Eigen::Vector2d& n = before ? vertex_normal_[segment] : vertex_normal_[segment + 1];
+  const double plan = (before ? t : t - 1.0) * plan_length_m_[segment];
+  const double gradient = (b.z() - a.z()) / plan_length_m_[segment];
+  return (before ? a : b) + plan * Eigen::Vector3d(n.y(), -n.x(), gradient);
+}
+
 bool Road::fan_foot(std::size_t segment, const Eigen::Vector3d& p_enu, double& t,
                     double& distance_sq) const {
   const Eigen::Vector3d& a = spec_.centreline[segment];
@@ -167,15 +204,18 @@ bool Road::fan_foot(std::size_t segment, const Eigen::Vector3d& p_enu, double& t
   const Eigen::Vector2d& n0 = vertex_normal_[segment];
   const Eigen::Vector2d dn = vertex_normal_[segment + 1] - n0;
 
-  // Extended end segments: the fan there is the single normal of the end segment.
-  const double t_linear = q.dot(d) / d.squaredNorm();
+  // Extended end segments: beyond the end normal's line, along the end tangent.
   const bool first = segment == 0;
   const bool last = segment + 1 == segment_count();
+  const Eigen::Vector2d& n1 = vertex_normal_[segment + 1];
+  const double before_start =
+      q.dot(Eigen::Vector2d(n0.y(), -n0.x()));  // plan metres along the start tangent
+  const double after_end = (p_enu - b).head<2>().dot(Eigen::Vector2d(n1.y(), -n1.x()));
   double best_t = std::numeric_limits<double>::quiet_NaN();
-  if (first && t_linear < 0.0) {
-    best_t = t_linear;
-  } else if (last && t_linear > 1.0) {
-    best_t = t_linear;
+  if (first && before_start < 0.0) {
+    best_t = before_start / plan_length_m_[segment];
+  } else if (last && after_end > 0.0) {
+    best_t = 1.0 + after_end / plan_length_m_[segment];
   } else {
     // The foot a + t d sees p along n(t) = n0 + t dn: cross(q - t d, n0 + t dn) = 0, i.e.
     // A t^2 + B t + C = 0 (normal-interpolated projection, docs/road-and-tags.md).
@@ -199,7 +239,7 @@ bool Road::fan_foot(std::size_t segment, const Eigen::Vector3d& p_enu, double& t
       const double r = roots[i];
       if (!(r >= -kFanParameterSlack && r <= 1.0 + kFanParameterSlack)) continue;
       const double rc = std::clamp(r, 0.0, 1.0);
-      const double d2 = (p_enu - (a + rc * (b - a))).squaredNorm();
+      const double d2 = (p_enu - foot_point(segment, rc)).squaredNorm();
       if (d2 < best_d2) {
         best_d2 = d2;
         best_t = rc;
@@ -208,7 +248,7 @@ bool Road::fan_foot(std::size_t segment, const Eigen::Vector3d& p_enu, double& t
   }
   if (std::isnan(best_t)) return false;
   t = best_t;
-  distance_sq = (p_enu - (a + best_t * (b - a))).squaredNorm();
+  distance_sq = (p_enu - foot_point(segment, best_t)).squaredNorm();
   return true;
 }
 
@@ -231,10 +271,7 @@ bool Road::nearest_fan_foot_linear(const Eigen::Vector3d& p_enu, std::size_t& se
 
 RoadCoordinates Road::coordinates_on(std::size_t segment, double t,
                                      const Eigen::Vector3d& p_enu) const {
-  const Eigen::Vector3d& a = spec_.centreline[segment];
-  const Eigen::Vector3d& b = spec_.centreline[segment + 1];
-  const Eigen::Vector3d foot = a + t * (b - a);
-  const Eigen::Vector3d e = p_enu - foot;
+  const Eigen::Vector3d e = p_enu - foot_point(segment, t);
   RoadCoordinates rc;
   rc.segment = segment;
   rc.station_m = cumulative_station_m_[segment] +
@@ -265,22 +302,28 @@ RoadCoordinates Road::project(const Eigen::Vector3d& p_enu) const {
     const std::int64_t max_ring =
         std::max({cx, n_cells_x - 1 - cx, cy, n_cells_y - 1 - cy, std::int64_t{0}});
     double best_d2 = std::numeric_limits<double>::infinity();
+    auto visit_segment = [&](std::size_t segment) {
+      double t = 0.0;
+      double d2 = 0.0;
+      if (fan_foot(segment, p_enu, t, d2) && d2 < best_d2) {
+        best_d2 = d2;
+        best_segment = segment;
+        best_t = t;
+        found = true;
+      }
+    };
     auto visit = [&](std::int64_t ix, std::int64_t iy) {
       const std::uint64_t key = cell_key(ix, iy);
       const auto it = std::lower_bound(cell_keys_.begin(), cell_keys_.end(), key);
       if (it == cell_keys_.end() || *it != key) return;
       const auto cell = static_cast<std::size_t>(it - cell_keys_.begin());
-      for (std::uint32_t k = cell_begin_[cell]; k < cell_begin_[cell + 1]; ++k) {
-        double t = 0.0;
-        double d2 = 0.0;
-        if (fan_foot(cell_segments_[k], p_enu, t, d2) && d2 < best_d2) {
-          best_d2 = d2;
-          best_segment = cell_segments_[k];
-          best_t = t;
-          found = true;
-        }
-      }
+      for (std::uint32_t k = cell_begin_[cell]; k < cell_begin_[cell + 1]; ++k)
+        visit_segment(cell_segments_[k]);
     };
+    // Feet on the extended end segments are not on their segment, so the grid's distance
+    // bound does not hold for them: always try both end segments.
+    visit_segment(0);
+    visit_segment(segment_count() - 1);
     for (std::int64_t ring = 0; ring <= max_ring; ++ring) {
       if (ring == 0) {
         visit(cx, cy);
@@ -337,10 +380,8 @@ Eigen::Vector3d Road::point_at(double station_m, double offset_m, double height_
   const std::size_t k = segment_at(station_m);
   const double length = cumulative_station_m_[k + 1] - cumulative_station_m_[k];
   const double t = (station_m - cumulative_station_m_[k]) / length;
-  const Eigen::Vector3d& a = spec_.centreline[k];
-  const Eigen::Vector3d foot = a + t * (spec_.centreline[k + 1] - a);
   const Eigen::Vector2d n = interpolated_normal(k, t);
-  return foot + Eigen::Vector3d(offset_m * n.x(), offset_m * n.y(), height_m);
+  return foot_point(k, t) + Eigen::Vector3d(offset_m * n.x(), offset_m * n.y(), height_m);
 }
 
 Eigen::Vector3d Road::normal_at(double station_m) const {

@@ -70,6 +70,102 @@ Tag make_tag(const geo::Road& road, TagId id, double station_m, double offset_m,
   return tag;
 }
 
+// Sub-samples per centreline segment when measuring a boundary's length: the boundary bends
+// slightly inside a segment (interpolated normal), so chords between vertex stations alone
+// would be short by ~ o theta^2 / 8 per segment.
+constexpr int kLineSubsamples = 4;
+
+// Maps arc length along the line at a lateral offset, measured from the range start, to road
+// station. With kCentreline the map is station = start + length.
+class LineParameter {
+ public:
+  LineParameter(const geo::Road& road, double offset_m, double start_m, double end_m,
+                SpacingReference reference)
+      : start_m_(start_m), end_m_(end_m), identity_(reference == SpacingReference::kCentreline) {
+    if (identity_) return;
+    std::vector<double> knots{start_m};
+    for (std::size_t v = 0; v <= road.segment_count(); ++v) {
+      const double s = road.vertex_station_m(v);
+      if (v > 0) {
+        const double previous = road.vertex_station_m(v - 1);
+        for (int k = 1; k < kLineSubsamples; ++k) {
+          const double sub = previous + (s - previous) * k / kLineSubsamples;
+          if (sub > start_m && sub < end_m) knots.push_back(sub);
+        }
+      }
+      if (s > start_m && s < end_m) knots.push_back(s);
+    }
+    if (end_m > start_m) knots.push_back(end_m);
+    stations_ = knots;
+    lengths_.assign(knots.size(), 0.0);
+    Eigen::Vector3d previous = road.point_at(knots.front(), offset_m);
+    for (std::size_t i = 1; i < knots.size(); ++i) {
+      const Eigen::Vector3d p = road.point_at(knots[i], offset_m);
+      lengths_[i] = lengths_[i - 1] + (p - previous).norm();
+      previous = p;
+    }
+  }
+
+  [[nodiscard]] double total_length_m() const {
+    return identity_ ? end_m_ - start_m_ : lengths_.back();
+  }
+
+  [[nodiscard]] double station_at(double length_m) const {
+    if (identity_) return std::min(end_m_, start_m_ + length_m);
+    if (length_m >= lengths_.back()) return end_m_;
+    const auto it = std::upper_bound(lengths_.begin(), lengths_.end(), length_m);
+    const auto k = static_cast<std::size_t>(it - lengths_.begin()) - 1;
+    const double piece = lengths_[k + 1] - lengths_[k];
+    if (piece <= 0.0) return stations_[k];  // degenerate offset line (offset = radius)
+    const double u = (length_m - lengths_[k]) / piece;
+    return stations_[k] + u * (stations_[k + 1] - stations_[k]);
+  }
+
+ private:
+  double start_m_, end_m_;
+  bool identity_;
+  std::vector<double> stations_, lengths_;
+};
+
+// Stations of tags at lengths first + k * step (k >= 0) along a line, not beyond its end.
+std::vector<double> stepped_stations(const LineParameter& line, double first_m, double step_m) {
+  std::vector<double> stations;
+  const double total = line.total_length_m();
+  if (first_m > total * (1.0 + kStepSlack) + kStepSlack) return stations;
+  const long n = station_count(first_m, total, step_m);
+  stations.reserve(static_cast<std::size_t>(n));
+  for (long k = 0; k < n; ++k)
+    stations.push_back(line.station_at(first_m + static_cast<double>(k) * step_m));
+  return stations;
+}
+
+// Tags on several lines, numbered k-th tag of every line (right to left) before the (k+1)-th.
+struct Line {
+  int boundary;
+  double offset_m;
+  std::vector<double> stations;
+};
+
+std::vector<Tag> interleave(const geo::Road& road, const std::vector<Line>& lines, double height_m,
+                            TagId first_id) {
+  std::size_t longest = 0, total = 0;
+  for (const auto& line : lines) {
+    longest = std::max(longest, line.stations.size());
+    total += line.stations.size();
+  }
+  std::vector<Tag> tags;
+  tags.reserve(total);
+  TagId id = first_id;
+  for (std::size_t k = 0; k < longest; ++k) {
+    for (const auto& line : lines) {
+      if (k < line.stations.size())
+        tags.push_back(
+            make_tag(road, id++, line.stations[k], line.offset_m, height_m, line.boundary));
+    }
+  }
+  return tags;
+}
+
 }  // namespace
 
 BoundarySet parse_boundary_set(const std::string& name, const std::string& field) {
@@ -79,6 +175,18 @@ BoundarySet parse_boundary_set(const std::string& name, const std::string& field
 }
 
 std::string to_string(BoundarySet set) { return set == BoundarySet::kEdges ? "edges" : "all"; }
+
+SpacingReference parse_spacing_reference(const std::string& name, const std::string& field) {
+  if (name == "centreline" || name == "centerline" || name == "station")
+    return SpacingReference::kCentreline;
+  if (name == "boundary" || name == "each_boundary") return SpacingReference::kEachBoundary;
+  throw Error("", 0, field,
+              "unknown spacing reference '" + name + "', expected centreline or boundary");
+}
+
+std::string to_string(SpacingReference reference) {
+  return reference == SpacingReference::kCentreline ? "centreline" : "boundary";
+}
 
 void BoundaryLayoutOptions::validate() const {
   require_positive(spacing_m, "layout.spacing_m", "tag spacing [m]");
@@ -127,37 +235,25 @@ std::vector<Tag> boundary_layout(const geo::Road& road, const BoundaryLayoutOpti
   } else {
     for (int b = 0; b <= road.lane_count(); ++b) boundaries.push_back(b);
   }
-  const long n = station_count(start, end, options.spacing_m);
-  std::vector<Tag> tags;
-  tags.reserve(static_cast<std::size_t>(n) * boundaries.size());
-  TagId id = options.first_id;
-  for (long k = 0; k < n; ++k) {
-    const double s = std::min(end, start + static_cast<double>(k) * options.spacing_m);
-    for (const int b : boundaries) {
-      tags.push_back(make_tag(road, id++, s, road.boundary_offset_m(b), options.height_m, b));
-    }
+  std::vector<Line> lines;
+  for (const int b : boundaries) {
+    const double offset = road.boundary_offset_m(b);
+    const LineParameter line(road, offset, start, end, options.spacing_along);
+    lines.push_back({b, offset, stepped_stations(line, 0.0, options.spacing_m)});
   }
-  return tags;
+  return interleave(road, lines, options.height_m, options.first_id);
 }
 
 std::vector<Tag> wall_layout(const geo::Road& road, const WallLayoutOptions& options) {
   options.validate();
   const auto [start, end] = resolve_range(road, options.range);
   const double wall_offset = 0.5 * road.width_m() + options.wall_clearance_m;
-  const long n = station_count(start, end, options.spacing_m);
-  std::vector<Tag> tags;
-  tags.reserve(2 * static_cast<std::size_t>(n));
-  TagId id = options.first_id;
-  for (long k = 0; k < n; ++k) {
-    const double s = std::min(end, start + static_cast<double>(k) * options.spacing_m);
-    tags.push_back(make_tag(road, id++, s, -wall_offset, options.mounting_height_m, 0));
-    const double s_left = s + options.stagger_m;
-    if (s_left <= end) {
-      tags.push_back(
-          make_tag(road, id++, s_left, wall_offset, options.mounting_height_m, road.lane_count()));
-    }
-  }
-  return tags;
+  const LineParameter right(road, -wall_offset, start, end, options.spacing_along);
+  const LineParameter left(road, wall_offset, start, end, options.spacing_along);
+  const std::vector<Line> lines{{0, -wall_offset, stepped_stations(right, 0.0, options.spacing_m)},
+                                {road.lane_count(), wall_offset,
+                                 stepped_stations(left, options.stagger_m, options.spacing_m)}};
+  return interleave(road, lines, options.mounting_height_m, options.first_id);
 }
 
 std::vector<Tag> cluster_layout(const geo::Road& road, const ClusterLayoutOptions& options) {
@@ -165,20 +261,25 @@ std::vector<Tag> cluster_layout(const geo::Road& road, const ClusterLayoutOption
   const auto [start, end] = resolve_range(road, options.range);
   const double wall_offset = 0.5 * road.width_m() + options.wall_clearance_m;
   const double span = (options.tags_per_wall - 1) * options.tag_spacing_m;
-  if (start + span > end * (1.0 + kStepSlack)) return {};  // not even one complete group
-  const long groups = station_count(start, end - span, options.group_period_m);
+  const LineParameter right(road, -wall_offset, start, end, options.spacing_along);
+  const LineParameter left(road, wall_offset, start, end, options.spacing_along);
+  // Only complete groups: the last tag of a group must lie on both walls' lines.
+  const double usable = std::min(right.total_length_m(), left.total_length_m()) - span;
+  if (usable < -kStepSlack) return {};
+  const long groups = station_count(0.0, std::max(0.0, usable), options.group_period_m);
   std::vector<Tag> tags;
   tags.reserve(static_cast<std::size_t>(groups) * 2 *
                static_cast<std::size_t>(options.tags_per_wall));
   TagId id = options.first_id;
   for (long g = 0; g < groups; ++g) {
-    const double group_start = start + static_cast<double>(g) * options.group_period_m;
     for (int k = 0; k < options.tags_per_wall; ++k) {
-      // S §5.1: the two walls carry tags at the same stations (facing pairs).
-      const double s = std::min(end, group_start + k * options.tag_spacing_m);
-      tags.push_back(make_tag(road, id++, s, -wall_offset, options.mounting_height_m, 0));
-      tags.push_back(
-          make_tag(road, id++, s, wall_offset, options.mounting_height_m, road.lane_count()));
+      // S §5.1: both walls carry tags abreast (facing pairs).
+      const double length =
+          static_cast<double>(g) * options.group_period_m + k * options.tag_spacing_m;
+      tags.push_back(make_tag(road, id++, right.station_at(length), -wall_offset,
+                              options.mounting_height_m, 0));
+      tags.push_back(make_tag(road, id++, left.station_at(length), wall_offset,
+                              options.mounting_height_m, road.lane_count()));
     }
   }
   return tags;

@@ -109,6 +109,8 @@ class Road {
                                              double& t) const;
   [[nodiscard]] RoadCoordinates coordinates_on(std::size_t segment, double t,
                                                const Eigen::Vector3d& p_enu) const;
+  /// Centreline point at parameter t of a segment; t < 0 / t > 1 on the extended end segments.
+  [[nodiscard]] Eigen::Vector3d foot_point(std::size_t segment, double t) const;
   [[nodiscard]] Eigen::Vector2d interpolated_normal(std::size_t segment, double t) const;
   void build_grid();
 

@@ -171,12 +171,12 @@ TEST_F(CircleRoad, CurvatureIsOneOverRadiusAndLeftPositive) {
   EXPECT_NEAR(road_.curvature_at(10.0), 1.0 / kRadius, 1e-5);
   const Road right(make_arc_road(kRadius, -kPi / 2.0, {3.0}, 0.0, kStep));
   EXPECT_NEAR(right.curvature_at(5.0), -1.0 / kRadius, 1e-5);
-  // A right turn from east ends heading south, up to half the last chord's turn: the end
-  // vertices have no neighbour, so their heading is the chord's.
+  // A right turn from east ends heading south. The end vertices of a sampled curve extrapolate
+  // the circle through the three end points, so the end headings are exact like the interior.
   const double chord_turn = (kPi / 2.0) / std::ceil(kRadius * kPi / 2.0 / kStep);
-  EXPECT_NEAR(right.heading_at(right.length_m()), -kPi / 2.0 + chord_turn / 2.0, kExactTol);
-  EXPECT_NEAR(right.heading_at(right.vertex_station_m(1)), -chord_turn,
-              kExactTol);  // interior: exact
+  EXPECT_NEAR(right.heading_at(right.length_m()), -kPi / 2.0, kExactTol);
+  EXPECT_NEAR(right.heading_at(0.0), 0.0, kExactTol);
+  EXPECT_NEAR(right.heading_at(right.vertex_station_m(1)), -chord_turn, kExactTol);
 }
 
 TEST(Road, GridProjectionAgreesWithBruteForceOnAWindingRoad) {
@@ -212,12 +212,12 @@ TEST(Road, GridProjectionAgreesWithBruteForceOnAWindingRoad) {
     }
     const RoadCoordinates rc = road.project(p);
     const double projected = std::hypot(rc.offset_m, rc.height_m);
+    if (brute > 0.5 * shape.radius_m) continue;  // far inside a bend the fans may cross
+    EXPECT_TRUE(road.point_at(rc.station_m, rc.offset_m, rc.height_m).isApprox(p, kExactTol));
     if (rc.station_m < 0.0 || rc.station_m > road.length_m()) continue;  // extended ends
     EXPECT_GE(projected, brute - kExactTol);
-    if (brute > 0.5 * shape.radius_m) continue;  // far inside a bend the fans may cross
     ++near_road;
     EXPECT_LE(projected, brute / std::cos(max_tilt) + kExactTol) << p.transpose();
-    EXPECT_TRUE(road.point_at(rc.station_m, rc.offset_m, rc.height_m).isApprox(p, kExactTol));
   }
   EXPECT_GT(near_road, 200);  // the sample really exercised the road
 }
@@ -269,6 +269,29 @@ TEST(Road, PointsBeyondTheCentreOfABendStillGetAFootOnTheRoad) {
     EXPECT_LE(std::hypot(rc.offset_m, rc.height_m), 10.0 + 3.0)
         << p.transpose();  // within R + |p - c|
   }
+}
+
+TEST(Road, EndsOfASampledCurveExtrapolateItAndCoarseKinksDoNot) {
+  // Arc of R = 20 m: beyond the start the road continues along the exact tangent (east).
+  const Road arc(make_arc_road(20.0, kPi / 2.0, {3.0}, 0.0, 0.5));
+  const RoadCoordinates before = arc.project(Eigen::Vector3d(-5.0, 1.0, 0.0));
+  EXPECT_NEAR(before.station_m, -5.0, kExactTol);
+  EXPECT_NEAR(before.offset_m, 1.0, kExactTol);
+  EXPECT_TRUE(arc.point_at(-5.0, 1.0).isApprox(Eigen::Vector3d(-5.0, 1.0, 0.0), kExactTol));
+  // Beyond the end (heading north at (20, 20)) it continues north.
+  const RoadCoordinates after = arc.project(Eigen::Vector3d(21.0, 26.0, 0.5));
+  EXPECT_NEAR(after.station_m, arc.length_m() + 6.0, kExactTol);
+  EXPECT_NEAR(after.offset_m, -1.0, kExactTol);
+  EXPECT_NEAR(after.height_m, 0.5, kExactTol);
+  // A coarse polyline with a 30 degree kink keeps its end chords' headings.
+  const Road kinked(
+      RoadSpec{{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(10, 0, 0),
+                Eigen::Vector3d(10 + 10 * std::cos(kPi / 6), 10 * std::sin(kPi / 6), 0)},
+               {3.0},
+               0.0});
+  EXPECT_NEAR(kinked.heading_at(0.0), 0.0, kExactTol);
+  EXPECT_NEAR(kinked.heading_at(kinked.length_m()), kPi / 6.0, kExactTol);
+  EXPECT_NEAR(kinked.heading_at(10.0), kPi / 12.0, kExactTol);  // the bisector at the kink
 }
 
 TEST(Road, RejectsInvalidSpecsNamingTheField) {

@@ -116,6 +116,79 @@ TEST(BoundaryLayout, CurvedRoadTagsLieOnTheBoundaries) {
   }
 }
 
+// On an arc of radius R, station steps of D put tags D (1 - o / R) apart on the boundary at
+// offset o (left turn: + o is the inside); kEachBoundary puts them D apart on every boundary.
+TEST(BoundaryLayout, SpacingAlongTheCentrelineOrAlongEachBoundaryOnACurve) {
+  constexpr double kRadius = 40.0, kStep = 2.0;
+  const geo::Road road(geo::make_arc_road(kRadius, std::numbers::pi / 2.0, {3.0, 3.0}, 0.0, 0.5));
+  // Chords between tags vs arc length: D^3 / (24 r^2) = 2.4e-4 m at r = 37 m; the polyline
+  // boundary (0.5 m chords) is shorter than the arc by a relative 1e-5.
+  constexpr double kChordTol = 1e-3;
+  auto chords_by_boundary = [&](const std::vector<Tag>& tags) {
+    std::map<int, std::vector<double>> out;
+    std::map<int, Eigen::Vector3d> previous;
+    for (const auto& tag : tags) {
+      if (previous.count(tag.boundary))
+        out[tag.boundary].push_back((tag.position_enu - previous[tag.boundary]).norm());
+      previous[tag.boundary] = tag.position_enu;
+    }
+    return out;
+  };
+  BoundaryLayoutOptions options;
+  options.spacing_m = kStep;
+  const auto on_station = chords_by_boundary(boundary_layout(road, options));
+  for (const auto& [boundary, chords] : on_station) {
+    const double o = road.boundary_offset_m(boundary);
+    for (const double chord : chords)
+      EXPECT_NEAR(chord, kStep * (1.0 - o / kRadius), kChordTol) << boundary;
+  }
+  options.spacing_along = SpacingReference::kEachBoundary;
+  const auto tags = boundary_layout(road, options);
+  for (const auto& tag : tags) {
+    EXPECT_NEAR(road.project(tag.position_enu).offset_m, road.boundary_offset_m(tag.boundary),
+                kTol);
+  }
+  const auto on_boundary = chords_by_boundary(tags);
+  ASSERT_EQ(on_boundary.size(), 3u);
+  for (const auto& [boundary, chords] : on_boundary) {
+    for (const double chord : chords) EXPECT_NEAR(chord, kStep, kChordTol) << boundary;
+    // Each boundary carries floor(its length / D) + 1 tags.
+    const double length = (std::numbers::pi / 2.0) * (kRadius - road.boundary_offset_m(boundary));
+    EXPECT_EQ(chords.size(), static_cast<std::size_t>(std::floor(length / kStep))) << boundary;
+  }
+  EXPECT_EQ(parse_spacing_reference("boundary"), SpacingReference::kEachBoundary);
+  EXPECT_EQ(to_string(SpacingReference::kCentreline), "centreline");
+  EXPECT_THROW((void)parse_spacing_reference("diagonal"), Error);
+}
+
+TEST(ClusterLayout, SpacingAlongEachWallOnACurve) {
+  // Semicircle R = 30 m, walls at +-3 m: the inner (left) wall is pi * 27 = 84.8 m long, so
+  // complete groups start at 0, 30 and 60 m of wall (the next would end at 96 m).
+  constexpr double kRadius = 30.0;
+  const geo::Road road(geo::make_arc_road(kRadius, std::numbers::pi, {3.0, 3.0}, 0.0, 0.5));
+  ClusterLayoutOptions options;
+  options.spacing_along = SpacingReference::kEachBoundary;
+  const auto tags = cluster_layout(road, options);
+  ASSERT_EQ(tags.size(), 3u * 4u);
+  // Tags i (right) and i + 2 (right, same group) are 6 m of wall apart: a chord 2 r sin(3 / r).
+  constexpr double kChordTol = 1e-3;  // interpolation between 0.125 m knots, see above
+  for (std::size_t g = 0; g < 3; ++g) {
+    for (std::size_t side = 0; side < 2; ++side) {
+      const Tag& a = tags[4 * g + side];
+      const Tag& b = tags[4 * g + side + 2];
+      ASSERT_EQ(a.boundary, b.boundary);
+      const double r = kRadius - road.project(a.position_enu).offset_m;
+      EXPECT_NEAR((b.position_enu - a.position_enu).norm(), 2.0 * r * std::sin(3.0 / r), kChordTol);
+      // Groups start 30 m of wall apart: station advances 30 R / r.
+      if (g > 0) {
+        const double ds = road.project(a.position_enu).station_m -
+                          road.project(tags[4 * (g - 1) + side].position_enu).station_m;
+        EXPECT_NEAR(ds, 30.0 * kRadius / r, 0.01) << g << " " << side;
+      }
+    }
+  }
+}
+
 TEST(WallLayout, BothTunnelWallsEverySixMetres) {
   const geo::Road road = curved_tunnel();
   WallLayoutOptions options;  // S §4.1 defaults: 6 m
