@@ -1,0 +1,141 @@
+#include "tagnav/io/event_line.hpp"
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+namespace tagnav::io {
+namespace {
+
+std::string_view trim(std::string_view text) {
+  while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
+  while (!text.empty() && (text.back() == ' ' || text.back() == '\t' || text.back() == '\r')) {
+    text.remove_suffix(1);
+  }
+  return text;
+}
+
+// Splits on commas into at most kMaxFields views (no allocation).
+constexpr std::size_t kMaxFields = 9;
+std::size_t split(std::string_view line, std::array<std::string_view, kMaxFields>& fields) {
+  std::size_t count = 0;
+  while (true) {
+    const std::size_t comma = line.find(',');
+    if (count == kMaxFields) return kMaxFields + 1;  // too many
+    fields[count++] = trim(line.substr(0, comma));
+    if (comma == std::string_view::npos) return count;
+    line.remove_prefix(comma + 1);
+  }
+}
+
+bool parse_double(std::string_view text, double& value) {
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  return ec == std::errc() && end == text.data() + text.size() && std::isfinite(value);
+}
+
+template <class Int>
+bool parse_unsigned(std::string_view text, Int& value) {
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  return ec == std::errc() && end == text.data() + text.size() && value >= 0;
+}
+
+constexpr std::array<std::string_view, 8> kImuColumns = {"t", "ax", "ay", "az", "gx", "gy", "gz"};
+
+}  // namespace
+
+EventLineResult parse_event_line(std::string_view line) {
+  line = trim(line);
+  if (line.empty() || line.front() == '#') return {};
+  std::array<std::string_view, kMaxFields> fields;
+  const std::size_t count = split(line, fields);
+  const std::string_view sensor = fields[0];
+  auto expect = [&](std::size_t n, const char* columns) -> std::string {
+    if (count == n) return {};
+    return "'" + std::string(sensor) + "' needs " + std::to_string(n - 1) + " values (" + columns +
+           "), got " + std::to_string(count > kMaxFields ? count : count - 1);
+  };
+  auto bad_number = [](std::string_view column, std::string_view text) {
+    return EventLineResult{
+        {}, std::string(column) + ": not a finite number: '" + std::string(text) + "'"};
+  };
+  if (sensor == "imu") {
+    if (auto error = expect(8, "t,ax,ay,az,gx,gy,gz"); !error.empty()) return {{}, error};
+    std::array<double, 7> v{};
+    for (std::size_t i = 0; i < 7; ++i) {
+      if (!parse_double(fields[i + 1], v[i])) return bad_number(kImuColumns[i], fields[i + 1]);
+    }
+    return {ImuRecord{v[0], Eigen::Vector3d(v[1], v[2], v[3]), Eigen::Vector3d(v[4], v[5], v[6])},
+            {}};
+  }
+  if (sensor == "wheel") {
+    if (auto error = expect(3, "t,speed"); !error.empty()) return {{}, error};
+    WheelRecord record;
+    if (!parse_double(fields[1], record.t)) return bad_number("t", fields[1]);
+    if (!parse_double(fields[2], record.speed)) return bad_number("speed", fields[2]);
+    return {record, {}};
+  }
+  if (sensor == "compass") {
+    if (auto error = expect(3, "t,yaw"); !error.empty()) return {{}, error};
+    CompassRecord record;
+    if (!parse_double(fields[1], record.t)) return bad_number("t", fields[1]);
+    if (!parse_double(fields[2], record.yaw)) return bad_number("yaw", fields[2]);
+    return {record, {}};
+  }
+  if (sensor == "rfid") {
+    if (auto error = expect(5, "t,antenna,tag_id,rssi"); !error.empty()) return {{}, error};
+    RfidRecord record;
+    if (!parse_double(fields[1], record.t)) return bad_number("t", fields[1]);
+    if (!parse_unsigned(fields[2], record.antenna)) {
+      return {{}, "antenna: not a non-negative integer: '" + std::string(fields[2]) + "'"};
+    }
+    if (!parse_unsigned(fields[3], record.tag_id)) {
+      return {{}, "tag_id: not a non-negative integer: '" + std::string(fields[3]) + "'"};
+    }
+    if (!parse_double(fields[4], record.rssi)) return bad_number("rssi", fields[4]);
+    return {record, {}};
+  }
+  return {{},
+          "unknown sensor '" + std::string(sensor) + "' (expected imu, wheel, compass or rfid)"};
+}
+
+namespace {
+void append(std::string& out, double value) {
+  std::array<char, 32> buffer{};
+  const auto [end, ec] = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
+  out += ',';
+  out.append(buffer.data(), end);
+}
+}  // namespace
+
+std::string format_event_line(const Event& event) {
+  std::string out;
+  std::visit(
+      [&](const auto& record) {
+        using T = std::decay_t<decltype(record)>;
+        if constexpr (std::is_same_v<T, ImuRecord>) {
+          out = "imu";
+          append(out, record.t);
+          for (int i = 0; i < 3; ++i) append(out, record.accel[i]);
+          for (int i = 0; i < 3; ++i) append(out, record.gyro[i]);
+        } else if constexpr (std::is_same_v<T, WheelRecord>) {
+          out = "wheel";
+          append(out, record.t);
+          append(out, record.speed);
+        } else if constexpr (std::is_same_v<T, CompassRecord>) {
+          out = "compass";
+          append(out, record.t);
+          append(out, record.yaw);
+        } else {
+          out = "rfid";
+          append(out, record.t);
+          out += ',' + std::to_string(record.antenna) + ',' + std::to_string(record.tag_id);
+          append(out, record.rssi);
+        }
+      },
+      event);
+  return out;
+}
+
+}  // namespace tagnav::io
