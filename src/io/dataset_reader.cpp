@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -17,6 +16,11 @@
 #include <unordered_map>
 #include <unordered_set>
 #include <utility>
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "csv_reader.hpp"
 #include "dataset_yaml.hpp"
@@ -42,42 +46,74 @@ constexpr std::size_t kMaxYamlBytes = std::size_t{16} << 20;  // far above any r
 constexpr std::int64_t kMaxBoundaryIndex = 1000;              // lanes + 1 of any real road
 constexpr std::int64_t kMaxLaneIndex = 1000;
 
-/// A whole file in memory, not zero-initialised (files can be 100 MB).
-struct FileBuffer {
-  std::unique_ptr<char[]> data;
-  std::size_t size = 0;
-  [[nodiscard]] std::string_view view() const { return {data.get(), size}; }
+/// A whole file in memory: memory-mapped (MAP_POPULATE maps all pages in one call, no copy
+/// and no per-page faults, which dominated reading a 100 MB file), or read into a heap buffer
+/// when mapping is not possible.
+class FileBuffer {
+ public:
+  FileBuffer() = default;
+  ~FileBuffer() {
+    if (map_ != nullptr) ::munmap(map_, size_);
+  }
+  FileBuffer(const FileBuffer&) = delete;
+  FileBuffer& operator=(const FileBuffer&) = delete;
+
+  [[nodiscard]] std::string_view view() const {
+    return {map_ != nullptr ? static_cast<const char*>(map_) : heap_.get(), size_};
+  }
+  [[nodiscard]] std::size_t size() const noexcept { return size_; }
+
+  /// Reads an open regular file of `size` bytes; false with errno set on failure.
+  bool load(int fd, std::size_t size) {
+    size_ = size;
+    if (size == 0) return true;
+    void* map = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+    if (map != MAP_FAILED) {
+      map_ = map;
+      ::madvise(map_, size_, MADV_SEQUENTIAL);
+      return true;
+    }
+    heap_ = std::make_unique_for_overwrite<char[]>(size);
+    std::size_t done = 0;
+    while (done < size) {
+      const ssize_t n = ::read(fd, heap_.get() + done, size - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) break;
+      done += static_cast<std::size_t>(n);
+    }
+    size_ = done;  // a file that shrank meanwhile is parsed as far as it goes
+    return true;
+  }
+
+ private:
+  void* map_ = nullptr;
+  std::unique_ptr<char[]> heap_;
+  std::size_t size_ = 0;
 };
 
 enum class Load { kAbsent, kLoaded, kFailed };
 
 Load load_file(const std::string& path, FileBuffer& out, IssueLog& log) {
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(status)) return Load::kAbsent;
-  if (!std::filesystem::is_regular_file(status)) {
-    log.error(path, 0, "", "not a regular file");
-    return Load::kFailed;
-  }
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec) {
-    log.error(path, 0, "", "cannot determine size: " + ec.message());
-    return Load::kFailed;
-  }
-  std::FILE* file = std::fopen(path.c_str(), "rb");
-  if (file == nullptr) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    if (errno == ENOENT) return Load::kAbsent;
     log.error(path, 0, "", std::string("cannot open: ") + std::strerror(errno));
     return Load::kFailed;
   }
-  out.data = std::make_unique_for_overwrite<char[]>(size + 1);
-  out.size = std::fread(out.data.get(), 1, size, file);
-  const bool failed = std::ferror(file) != 0;
-  std::fclose(file);
-  if (failed) {
-    log.error(path, 0, "", "read error");
-    return Load::kFailed;
+  struct stat info {};
+  Load result = Load::kLoaded;
+  if (::fstat(fd, &info) != 0) {
+    log.error(path, 0, "", std::string("cannot stat: ") + std::strerror(errno));
+    result = Load::kFailed;
+  } else if (!S_ISREG(info.st_mode)) {
+    log.error(path, 0, "", "not a regular file");
+    result = Load::kFailed;
+  } else if (!out.load(fd, static_cast<std::size_t>(info.st_size))) {
+    log.error(path, 0, "", std::string("read error: ") + std::strerror(errno));
+    result = Load::kFailed;
   }
-  return Load::kLoaded;
+  ::close(fd);
+  return result;
 }
 
 std::string path_in(const std::string& directory, std::string_view name) {
@@ -211,8 +247,18 @@ class TimeOrder {
   std::size_t last_line_ = 0;
 };
 
+// Upper bound on the rows, to reserve once. memchr is vectorised in glibc; a std::count loop
+// is not at -O2 and took half the parse time of a 100 MB file.
 std::size_t count_lines(std::string_view text) {
-  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
+  std::size_t lines = 1;
+  const char* p = text.data();
+  const char* const end = p + text.size();
+  while (const auto* newline =
+             static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)))) {
+    ++lines;
+    p = newline + 1;
+  }
+  return lines;
 }
 
 // The common loop of every record file: header, rows, time order.
@@ -232,7 +278,9 @@ std::size_t parse_records(std::string_view text, const std::string& file,
     out.push_back(record);
   }
   if (csv.rows() == 0) log.warning(file, csv.header_line(), "", "no data rows");
-  out.shrink_to_fit();
+  // Comment lines make the reserve an over-estimate; give memory back only when it matters
+  // (a shrink copies the whole vector).
+  if (out.capacity() > out.size() + out.size() / 4 + 1024) out.shrink_to_fit();
   return csv.rows();
 }
 
@@ -468,9 +516,9 @@ ValidationReport validate_dataset(const std::string& directory, Dataset* dataset
       case Load::kFailed:
         break;
       case Load::kLoaded:
-        if (buffer.size > kMaxYamlBytes) {
+        if (buffer.size() > kMaxYamlBytes) {
           log.error(yaml_file, 0, "",
-                    "too large (" + std::to_string(buffer.size) + " bytes, at most " +
+                    "too large (" + std::to_string(buffer.size()) + " bytes, at most " +
                         std::to_string(kMaxYamlBytes) + ")");
         } else {
           detail::read_meta(buffer.view(), yaml_file, log, data.meta, declared);
