@@ -7,6 +7,11 @@
 
 #include "tagnav/core/error.hpp"
 #include "tagnav/estimators/togashi.hpp"
+#include "tagnav/estimators/multilateration.hpp"
+#include "tagnav/estimators/rfid_ekf.hpp"
+#include "tagnav/estimators/fusion_ekf.hpp"
+#include "tagnav/estimators/fukf.hpp"
+#include "tagnav/estimators/dr.hpp"
 
 namespace tagnav::estimators {
 namespace {
@@ -17,6 +22,11 @@ using Factory = std::function<std::unique_ptr<Estimator>(const EstimatorContext&
 const std::vector<std::pair<std::string, Factory>>& factories() {
   static const std::vector<std::pair<std::string, Factory>> table = {
       {"togashi", make_togashi_estimator},
+      {"multilateration", make_multilateration_estimator},
+      {"rfid-ekf", make_rfid_ekf_estimator},
+      {"fusion-ekf", make_fusion_ekf_estimator},
+      {"fukf", make_fukf_estimator},
+      {"dr", make_dr_estimator},
   };
   return table;
 }

@@ -1,0 +1,78 @@
+#pragma once
+/// \file
+/// `fukf` (S §5, eq. 18–37): a federated filter of two local UKFs on the 5-state model of
+/// S eq. (16) with the same IMU inputs — local filter 1 observes the RFID ranges (eq. 19),
+/// local filter 2 the wheel speed and compass (eq. 20) — fused by the master at every output
+/// epoch (eq. 36–37, β_m = 0), after which both local filters are reset from the master with
+/// P_j = P_g/β_j, Q_j = Q/β_j (eq. 34–35). β1/β2 = 0.05/0.95 when fewer than 4 tags were
+/// measured, else 0.8/0.2 (S §5.4). docs/methods/fukf.md.
+
+#include <array>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "tagnav/estimators/estimator.hpp"
+#include "tagnav/estimators/song_common.hpp"
+#include "tagnav/filter/ukf.hpp"
+
+namespace YAML {
+class Node;
+}
+
+namespace tagnav::estimators {
+
+/// Options of `fukf` (YAML keys = member names; `ukf:` holds alpha, beta, kappa).
+struct FukfOptions {
+  song::CommonOptions common = [] {
+    song::CommonOptions c;
+    c.output_rate_hz = 10.0;  // S Table 3: 10 Hz; also the fusion rate
+    return c;
+  }();
+  song::MotionNoise process_noise;
+  double wheel_sigma_mps = 0.1;
+  double compass_sigma_rad = 0.035;
+  filter::MerweParameters sigma_points;       ///< α = 1, β = 2, κ = 0 (sigma_points.hpp)
+  Eigen::Vector2d beta_few_tags{0.05, 0.95};  ///< [β1, β2] with < tag_threshold tags (S §5.4)
+  Eigen::Vector2d beta_many_tags{0.8, 0.2};   ///< [β1, β2] otherwise
+  int tag_threshold = 4;                      ///< "fewer than 4 tags" (S §5.4)
+  double beta_window_s =
+      1.0;  ///< tags counted over this window before a fusion [s] (one RFID cycle)
+  void validate() const;
+  [[nodiscard]] static FukfOptions from_yaml(const YAML::Node& node);
+};
+
+class FukfEstimator : public song::SongDriver {
+ public:
+  using LocalFilter = filter::Ukf<song::MotionModel>;
+  FukfEstimator(const EstimatorContext& context, const FukfOptions& options);
+  [[nodiscard]] std::string name() const override { return "fukf"; }
+  /// Local filter j (0 = RFID, 1 = wheel + compass), once initialised.
+  [[nodiscard]] const LocalFilter* local_filter(int j) const {
+    return locals_ ? &(*locals_)[static_cast<std::size_t>(j)] : nullptr;
+  }
+  /// β1, β2 used at the last fusion.
+  [[nodiscard]] Eigen::Vector2d last_betas() const { return betas_; }
+
+ protected:
+  bool on_imu(const io::ImuRecord& imu) override;
+  void on_group(const Group& group) override;
+  std::optional<Estimate> estimate_at(double t) override;
+
+ private:
+  void predict_to(double t);
+  void share(const song::State& x, const song::StateMatrix& P, const Eigen::Vector2d& betas);
+  void apply(int j, const song::FusionMeasurement& measurement, std::size_t events);
+
+  FukfOptions options_;
+  std::optional<std::array<LocalFilter, 2>> locals_;
+  song::StateMatrix P0_ = song::StateMatrix::Identity();
+  Eigen::Vector2d betas_{0.05, 0.95};
+  double t_filter_ = 0.0;
+  int signals_since_output_ = 0;
+};
+
+[[nodiscard]] std::unique_ptr<Estimator> make_fukf_estimator(const EstimatorContext& context,
+                                                             const YAML::Node& config);
+
+}  // namespace tagnav::estimators

@@ -1,0 +1,206 @@
+#include "tagnav/estimators/fukf.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "tagnav/core/error.hpp"
+#include "tagnav/filter/federated.hpp"
+
+namespace tagnav::estimators {
+
+void FukfOptions::validate() const {
+  common.validate();
+  process_noise.validate();
+  sigma_points.validate(song::kStateDim);
+  if (!(wheel_sigma_mps > 0.0) || !std::isfinite(wheel_sigma_mps)) {
+    throw Error("", 0, "wheel_sigma_mps", "expected > 0 [m/s]");
+  }
+  if (!(compass_sigma_rad > 0.0) || !std::isfinite(compass_sigma_rad)) {
+    throw Error("", 0, "compass_sigma_rad", "expected > 0 [rad]");
+  }
+  for (const auto& [field, betas] :
+       {std::pair{"beta_few_tags", beta_few_tags}, std::pair{"beta_many_tags", beta_many_tags}}) {
+    const std::array<double, 2> values = {betas(0), betas(1)};
+    if (!filter::InformationSharing::valid(values)) {
+      throw Error("", 0, field,
+                  "expected [beta1, beta2], each in (0, 1], summing to 1 (S eq. 35, beta_m = 0)");
+    }
+  }
+  if (tag_threshold < 0) throw Error("", 0, "tag_threshold", "expected >= 0");
+  if (!(beta_window_s > 0.0) || !std::isfinite(beta_window_s)) {
+    throw Error("", 0, "beta_window_s", "expected > 0 [s]");
+  }
+}
+
+FukfOptions FukfOptions::from_yaml(const YAML::Node& node) {
+  FukfOptions options;
+  song::OptionReader reader(node, "");
+  reader.read_common(options.common);
+  reader.read_motion_noise(options.process_noise);
+  reader.read("wheel_sigma_mps", options.wheel_sigma_mps);
+  reader.read("compass_sigma_rad", options.compass_sigma_rad);
+  reader.read("beta_few_tags", options.beta_few_tags);
+  reader.read("beta_many_tags", options.beta_many_tags);
+  reader.read("tag_threshold", options.tag_threshold);
+  reader.read("beta_window_s", options.beta_window_s);
+  {
+    song::OptionReader ukf = reader.child("ukf");
+    ukf.read("alpha", options.sigma_points.alpha);
+    ukf.read("beta", options.sigma_points.beta);
+    ukf.read("kappa", options.sigma_points.kappa);
+    ukf.finish();
+  }
+  reader.finish();
+  options.validate();
+  return options;
+}
+
+FukfEstimator::FukfEstimator(const EstimatorContext& context, const FukfOptions& options)
+    : SongDriver(context, options.common), options_(options) {
+  options_.validate();
+  betas_ = options_.beta_few_tags;
+}
+
+void FukfEstimator::share(const song::State& x, const song::StateMatrix& P,
+                          const Eigen::Vector2d& betas) {
+  for (int j = 0; j < 2; ++j) {
+    auto& local = (*locals_)[static_cast<std::size_t>(j)];
+    local.reset(x, filter::InformationSharing::local_covariance<song::kStateDim>(
+                       P, betas(j)));  // S eq. (34)
+    local.set_process_noise_scale(filter::InformationSharing::process_noise_scale(betas(j)));
+  }
+  betas_ = betas;
+}
+
+void FukfEstimator::predict_to(double t) {
+  const double dt = t - t_filter_;
+  if (dt > 0.0) {
+    const song::MotionInput u = input_at(t_filter_);
+    for (int j = 0; j < 2; ++j) {
+      auto& local = (*locals_)[static_cast<std::size_t>(j)];
+      if (!local.predict(u, dt).ok()) {
+        // No Cholesky factor: restart this local filter's covariance from the initial one.
+        local.reset(local.state(), P0_ / betas_(j));
+        local.predict(u, dt);
+      }
+    }
+  }
+  t_filter_ = std::max(t_filter_, t);
+}
+
+bool FukfEstimator::on_imu(const io::ImuRecord& imu) {
+  if (!locals_) {
+    reject("before initialisation");
+    return false;
+  }
+  predict_to(imu.t);
+  accept();
+  return true;
+}
+
+void FukfEstimator::apply(int j, const song::FusionMeasurement& measurement, std::size_t events) {
+  if (measurement.size() == 0) return;
+  auto& local = (*locals_)[static_cast<std::size_t>(j)];
+  const auto result = local.update(measurement, measurement.measured());
+  if (result.applied()) {
+    accept(events);
+    signals_since_output_ += static_cast<int>(measurement.ranges.size());
+  } else {
+    reject("filter: " + std::string(filter::to_string(result.status)), events);
+  }
+}
+
+void FukfEstimator::on_group(const Group& group) {
+  if (!locals_) {
+    const auto init = initial_state(group.t);
+    if (!init) {
+      reject("before initialisation", group.events());
+      return;
+    }
+    filter::UkfOptions ukf_options;
+    ukf_options.sigma = options_.sigma_points;
+    ukf_options.gate_probability = options_.common.gate_probability;
+    song::MotionModel model;
+    model.noise_options = options_.process_noise;
+    P0_ = init->second;
+    locals_.emplace(std::array<LocalFilter, 2>{LocalFilter(model, init->first, P0_, ukf_options),
+                                               LocalFilter(model, init->first, P0_, ukf_options)});
+    share(init->first, P0_, options_.beta_few_tags);
+    t_filter_ = group.t;
+    accept(group.events());
+    return;
+  }
+  predict_to(group.t);
+  song::FusionMeasurement rfid;  // local filter 1, S eq. (19)
+  rfid.geometry = options_.common.geometry;
+  rfid.ranges = group.ranges;
+  song::FusionMeasurement vehicle;  // local filter 2, S eq. (20)
+  vehicle.wheel_sigma_mps = options_.wheel_sigma_mps;
+  vehicle.compass_sigma_rad = options_.compass_sigma_rad;
+  if (group.wheel_speed_mps) {
+    vehicle.has_wheel = true;
+    vehicle.wheel_speed_mps = *group.wheel_speed_mps;
+  }
+  if (group.compass_yaw_rad) {
+    vehicle.has_compass = true;
+    vehicle.compass_yaw_rad = *group.compass_yaw_rad;
+  }
+  if (!options_.common.sequential_updates) {
+    apply(0, rfid, rfid.ranges.size());
+    apply(1, vehicle, static_cast<std::size_t>(vehicle.size()));
+    return;
+  }
+  for (const auto& range : rfid.ranges) {
+    song::FusionMeasurement single = rfid;
+    single.ranges = {range};
+    apply(0, single, 1);
+  }
+  if (vehicle.has_wheel) {
+    song::FusionMeasurement wheel = vehicle;
+    wheel.has_compass = false;
+    apply(1, wheel, 1);
+  }
+  if (vehicle.has_compass) {
+    vehicle.has_wheel = false;
+    apply(1, vehicle, 1);
+  }
+}
+
+std::optional<Estimate> FukfEstimator::estimate_at(double t) {
+  if (!locals_) return std::nullopt;
+  predict_to(t);  // both local filters to the fusion time
+  const std::array<filter::LocalEstimate<song::kStateDim>, 2> locals = {
+      filter::LocalEstimate<song::kStateDim>{(*locals_)[0].state(), (*locals_)[0].covariance()},
+      filter::LocalEstimate<song::kStateDim>{(*locals_)[1].state(), (*locals_)[1].covariance()}};
+  const auto fused = filter::fuse_estimates<song::kStateDim>(
+      locals, [](int i) { return song::MotionModel::is_angle(i); });  // S eq. (36)-(37)
+  if (!fused.ok()) {
+    // Keep the better-conditioned local estimate and restart both from it.
+    share((*locals_)[1].state(), P0_, betas_);
+    return std::nullopt;
+  }
+  // S §5.4's rule on the number of tags measured in the last RFID cycle.
+  std::vector<io::TagId> tags;
+  for (const auto& range : recent_ranges(t, options_.beta_window_s)) tags.push_back(range.tag_id);
+  std::sort(tags.begin(), tags.end());
+  const auto distinct = std::unique(tags.begin(), tags.end()) - tags.begin();
+  const Eigen::Vector2d betas =
+      distinct < options_.tag_threshold ? options_.beta_few_tags : options_.beta_many_tags;
+  share(fused.x, fused.P, betas);  // reset from the master, S eq. (34)
+  Estimate estimate = song::make_estimate(
+      t, fused.x, fused.P, options_.common.geometry.vehicle_height_m, signals_since_output_);
+  signals_since_output_ = 0;
+  return estimate;
+}
+
+std::unique_ptr<Estimator> make_fukf_estimator(const EstimatorContext& context,
+                                               const YAML::Node& config) {
+  return std::make_unique<FukfEstimator>(context, FukfOptions::from_yaml(config));
+}
+
+}  // namespace tagnav::estimators

@@ -1,0 +1,165 @@
+#include "tagnav/estimators/fusion_ekf.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <string>
+#include <utility>
+
+#include "tagnav/core/error.hpp"
+
+namespace tagnav::estimators {
+
+void FusionEkfOptions::validate() const {
+  common.validate();
+  process_noise.validate();
+  if (!(wheel_sigma_mps > 0.0) || !std::isfinite(wheel_sigma_mps)) {
+    throw Error("", 0, "wheel_sigma_mps", "expected > 0 [m/s]");
+  }
+  if (!(compass_sigma_rad > 0.0) || !std::isfinite(compass_sigma_rad)) {
+    throw Error("", 0, "compass_sigma_rad", "expected > 0 [rad]");
+  }
+}
+
+FusionEkfOptions FusionEkfOptions::from_yaml(const YAML::Node& node) {
+  FusionEkfOptions options;
+  song::OptionReader reader(node, "");
+  reader.read_common(options.common);
+  reader.read_motion_noise(options.process_noise);
+  reader.read("wheel_sigma_mps", options.wheel_sigma_mps);
+  reader.read("compass_sigma_rad", options.compass_sigma_rad);
+  reader.read("use_ranges", options.use_ranges);
+  reader.read("use_wheel", options.use_wheel);
+  reader.read("use_compass", options.use_compass);
+  reader.read("joseph_form", options.joseph_form);
+  reader.finish();
+  options.validate();
+  return options;
+}
+
+FusionEkfEstimator::FusionEkfEstimator(const EstimatorContext& context,
+                                       const FusionEkfOptions& options, std::string name)
+    : SongDriver(context, options.common), options_(options), name_(std::move(name)) {
+  options_.validate();
+}
+
+void FusionEkfEstimator::predict_to(double t) {
+  const double dt = t - t_filter_;
+  if (dt > 0.0) {
+    // Zero-order hold: the input valid at the start of the interval.
+    const auto result = ekf_->predict(input_at(t_filter_), dt);
+    if (!result.ok()) {
+      // Cannot happen with finite inputs; keep the state and restart the covariance.
+      const auto init = initial_state(t);
+      if (init) ekf_->reset(ekf_->state(), init->second);
+    }
+  }
+  t_filter_ = std::max(t_filter_, t);
+}
+
+bool FusionEkfEstimator::on_imu(const io::ImuRecord& imu) {
+  if (!ekf_) {
+    reject("before initialisation");
+    return false;
+  }
+  predict_to(imu.t);
+  accept();
+  return true;
+}
+
+void FusionEkfEstimator::apply(const song::FusionMeasurement& measurement, std::size_t events) {
+  if (measurement.size() == 0) return;
+  const auto result = ekf_->update(measurement, measurement.measured());
+  if (result.applied()) {
+    accept(events);
+    signals_since_output_ += static_cast<int>(measurement.ranges.size());
+  } else {
+    reject("filter: " + std::string(filter::to_string(result.status)), events);
+  }
+}
+
+void FusionEkfEstimator::on_group(const Group& group) {
+  if (!ekf_) {
+    const auto init = initial_state(group.t);
+    if (!init) {
+      reject("before initialisation", group.events());
+      return;
+    }
+    filter::EkfOptions ekf_options;
+    ekf_options.gate_probability = options_.common.gate_probability;
+    ekf_options.joseph_form = options_.joseph_form;
+    song::MotionModel model;
+    model.noise_options = options_.process_noise;
+    ekf_.emplace(model, init->first, init->second, ekf_options);
+    t_filter_ = group.t;
+    accept(group.events());  // these readings initialised the filter
+    return;
+  }
+  predict_to(group.t);
+
+  song::FusionMeasurement stacked;  // S eq. (17): one stacked update per timestamp
+  stacked.geometry = options_.common.geometry;
+  stacked.wheel_sigma_mps = options_.wheel_sigma_mps;
+  stacked.compass_sigma_rad = options_.compass_sigma_rad;
+  if (options_.use_ranges) {
+    stacked.ranges = group.ranges;
+  } else {
+    reject("ranges not used by " + name_, group.ranges.size());
+  }
+  if (group.wheel_speed_mps) {
+    if (options_.use_wheel) {
+      stacked.has_wheel = true;
+      stacked.wheel_speed_mps = *group.wheel_speed_mps;
+    } else {
+      reject("wheel not used by configuration");
+    }
+  }
+  if (group.compass_yaw_rad) {
+    if (options_.use_compass) {
+      stacked.has_compass = true;
+      stacked.compass_yaw_rad = *group.compass_yaw_rad;
+    } else {
+      reject("compass not used by configuration");
+    }
+  }
+  if (!options_.common.sequential_updates) {
+    apply(stacked, static_cast<std::size_t>(stacked.size()));
+    return;
+  }
+  // Sequential option: one row at a time, each relinearised at the updated state.
+  for (const auto& range : stacked.ranges) {
+    song::FusionMeasurement single;
+    single.geometry = stacked.geometry;
+    single.ranges = {range};
+    apply(single, 1);
+  }
+  song::FusionMeasurement rest = stacked;
+  rest.ranges.clear();
+  if (rest.has_wheel) {
+    song::FusionMeasurement wheel = rest;
+    wheel.has_compass = false;
+    apply(wheel, 1);
+  }
+  if (rest.has_compass) {
+    rest.has_wheel = false;
+    apply(rest, 1);
+  }
+}
+
+std::optional<Estimate> FusionEkfEstimator::estimate_at(double t) {
+  if (!ekf_) return std::nullopt;
+  filter::Ekf<song::MotionModel> ahead = *ekf_;
+  if (t > t_filter_) ahead.predict(input_at(t_filter_), t - t_filter_);
+  Estimate estimate =
+      song::make_estimate(t, ahead.state(), ahead.covariance(),
+                          options_.common.geometry.vehicle_height_m, signals_since_output_);
+  signals_since_output_ = 0;
+  return estimate;
+}
+
+std::unique_ptr<Estimator> make_fusion_ekf_estimator(const EstimatorContext& context,
+                                                     const YAML::Node& config) {
+  return std::make_unique<FusionEkfEstimator>(context, FusionEkfOptions::from_yaml(config));
+}
+
+}  // namespace tagnav::estimators
