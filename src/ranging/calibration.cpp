@@ -104,8 +104,8 @@ SearchOutcome search(const Standardised& s, const LssvmOptions& options,
     throw Error(source, 0, "lssvm",
                 "no (gamma, sigma) candidate gave a positive-definite LS-SVM system");
   }
-  const auto loo =
-      lssvm::leave_one_out(lssvm::kernel_matrix(us, us, out.result.sigma), ys, out.result.gamma);
+  const auto loo = lssvm::leave_one_out(lssvm::kernel_matrix_symmetric(us, out.result.sigma), ys,
+                                        out.result.gamma);
   TAGNAV_CHECK(loo.ok, "LOO at the selected optimum must succeed");
   out.loo_residuals = loo.residuals;
   return out;
@@ -265,7 +265,7 @@ Fit<LssvmModel> fit_lssvm(const SampleSet& set, const LssvmOptions& options) {
   // ran on a subsample of n_s points, γ_N = γ_s n_s / N (equal λ = 1/(Nγ) in ridge form).
   const double gamma =
       found.result.gamma * static_cast<double>(found.subset.size()) / static_cast<double>(n);
-  const Eigen::MatrixXd omega = lssvm::kernel_matrix(s.u, s.u, found.result.sigma);
+  const Eigen::MatrixXd omega = lssvm::kernel_matrix_symmetric(s.u, found.result.sigma);
   const lssvm::Solution solution = lssvm::solve(omega, s.y, gamma);
   if (!solution.ok) {
     throw Error(set.source, 0, "lssvm", "the LS-SVM system (S eq. 6) is not positive definite");

@@ -46,7 +46,40 @@ Solution from_factor(const Eigen::LLT<Eigen::MatrixXd>& llt, const Eigen::Vector
   return s;
 }
 
+// In-place inverse of a lower-triangular matrix by recursive 2×2 blocking,
+// inv([A 0; B C]) = [A⁻¹ 0; −C⁻¹ B A⁻¹  C⁻¹]: n³/3 flops in matrix products, against n³ for a
+// triangular solve with the identity as right-hand side. Only the lower triangle is used/set.
+void invert_lower(Eigen::Ref<Eigen::MatrixXd> l) {
+  const Eigen::Index n = l.rows();
+  constexpr Eigen::Index kLeaf = 48;  // below this, plain substitution is faster
+  if (n <= kLeaf) {
+    Eigen::MatrixXd inv = Eigen::MatrixXd::Identity(n, n);
+    l.triangularView<Eigen::Lower>().solveInPlace(inv);
+    l.triangularView<Eigen::Lower>() = inv;
+    return;
+  }
+  const Eigen::Index n1 = n / 2, n2 = n - n1;
+  invert_lower(l.topLeftCorner(n1, n1));
+  invert_lower(l.bottomRightCorner(n2, n2));
+  const Eigen::MatrixXd b_ainv =
+      l.bottomLeftCorner(n2, n1) * l.topLeftCorner(n1, n1).triangularView<Eigen::Lower>();
+  l.bottomLeftCorner(n2, n1).noalias() =
+      -(l.bottomRightCorner(n2, n2).triangularView<Eigen::Lower>() * b_ainv);
+}
+
 }  // namespace
+
+Eigen::MatrixXd kernel_matrix_symmetric(const Eigen::VectorXd& x, double sigma) {
+  TAGNAV_CHECK(sigma > 0.0, "kernel width must be > 0");
+  const double c = 1.0 / (2.0 * sigma * sigma);  // S eq. (8)
+  const Eigen::Index n = x.size();
+  Eigen::MatrixXd k(n, n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    k.col(j).tail(n - j) = (-(x.tail(n - j).array() - x[j]).square() * c).exp();
+  }
+  k.triangularView<Eigen::StrictlyUpper>() = k.transpose();
+  return k;
+}
 
 Eigen::MatrixXd kernel_matrix(const Eigen::VectorXd& a, const Eigen::VectorXd& b, double sigma) {
   TAGNAV_CHECK(sigma > 0.0, "kernel width must be > 0");
@@ -79,11 +112,12 @@ LooResult leave_one_out(const Eigen::MatrixXd& omega, const Eigen::VectorXd& y, 
   Eigen::VectorXd eta;
   out.solution = from_factor(llt, y, &eta);
   if (!out.solution.ok) return out;
-  // (H⁻¹)_kk = ‖column k of L⁻¹‖² since H⁻¹ = L⁻ᵀ L⁻¹; L⁻¹ by a triangular solve against I.
+  // (H⁻¹)_kk = ‖column k of L⁻¹‖² since H⁻¹ = L⁻ᵀ L⁻¹.
   const Eigen::Index n = y.size();
-  Eigen::MatrixXd l_inv = Eigen::MatrixXd::Identity(n, n);
-  llt.matrixL().solveInPlace(l_inv);
-  const Eigen::VectorXd h_inv_diag = l_inv.colwise().squaredNorm().transpose();
+  Eigen::MatrixXd l_inv = llt.matrixLLT();
+  invert_lower(l_inv);
+  const Eigen::VectorXd h_inv_diag =
+      Eigen::MatrixXd(l_inv.triangularView<Eigen::Lower>()).colwise().squaredNorm().transpose();
   // α-block of A⁻¹ for the bordered A = [0 1ᵀ; 1 H]: H⁻¹ − η ηᵀ / (1ᵀη) (Schur complement).
   const double one_eta = eta.sum();
   const Eigen::VectorXd a_inv_diag = h_inv_diag.array() - eta.array().square() / one_eta;
@@ -121,12 +155,17 @@ SearchResult search_hyper_parameters(const Eigen::VectorXd& x, const Eigen::Vect
   SearchResult best;
   best.loo_mse = kInf;
   std::map<std::pair<long, long>, double> visited;  // memo on a 1e-6-decade lattice
+  double cached_ls = kInf;  // Ω depends on σ only: reuse it across γ (grid inner loop)
+  Eigen::MatrixXd omega;
   auto evaluate = [&](double lg, double ls) {
     const auto key = std::make_pair(std::lround(lg * 1e6), std::lround(ls * 1e6));
     if (const auto it = visited.find(key); it != visited.end()) return it->second;
     const double sigma = std::pow(10.0, ls);
     const double gamma = std::pow(10.0, lg);
-    const Eigen::MatrixXd omega = (-d2.array() / (2.0 * sigma * sigma)).exp();
+    if (ls != cached_ls) {
+      omega = (-d2.array() / (2.0 * sigma * sigma)).exp();
+      cached_ls = ls;
+    }
     const LooResult loo = leave_one_out(omega, y, gamma);
     ++best.evaluations;
     const double mse = loo.ok ? loo.mse : kInf;

@@ -83,7 +83,7 @@ struct LssvmOptions {
   lssvm::SearchOptions search;
   /// The (γ, σ) search runs on a stratified subsample of at most this many samples (cost
   /// O(n³) per candidate); γ is transferred to N samples as γ·n/N (same per-sample weight).
-  std::size_t max_search_samples = 250;
+  std::size_t max_search_samples = 200;
   /// Above this many samples fit_lssvm refuses the exact O(N³) solve; use fit_lssvm_fixed_size.
   std::size_t max_exact_samples = 6000;
   std::size_t sigma_bins = 8;            ///< bins of the piecewise-constant σ_d(rssi), ≥ 1

@@ -15,6 +15,9 @@ namespace tagnav::ranging::lssvm {
 [[nodiscard]] Eigen::MatrixXd kernel_matrix(const Eigen::VectorXd& a, const Eigen::VectorXd& b,
                                             double sigma);
 
+/// Ω(x, x) computed on one triangle and mirrored (half the exponentials), exactly symmetric.
+[[nodiscard]] Eigen::MatrixXd kernel_matrix_symmetric(const Eigen::VectorXd& x, double sigma);
+
 /// Solution of S eq. (6): [0 1ᵀ; 1 Ω + I/γ] [b; α] = [0; y].
 struct Solution {
   bool ok = false;  ///< false when Ω + I/γ was not numerically positive definite
