@@ -46,8 +46,11 @@ ChannelOptions channel_profile(Profile profile) {
     c.rician_k_db = 6.0;                // PROVISIONAL
     c.quantisation_step = 1.0;          // PROVISIONAL: 1 dB RSSI resolution (T Table V steps)
     c.tx_jitter_s = 0.05;               // PROVISIONAL: tag clock jitter
-    c.air_time_s = 0.005;               // PROVISIONAL: packet air time
-    c.capture_threshold_db = 6.0;       // PROVISIONAL: FSK capture; inf would be pure ALOHA
+    // PROVISIONAL: packet air time from T Fig. 8 read as ALOHA saturation: at most ~33
+    // decoded packets per 3 s transmit interval = 11 /s = 1 / (2 e tau) -> tau = 16.7 ms
+    // (e.g. 20 bytes at 9.6 kbit/s).
+    c.air_time_s = 0.0167;
+    c.capture_threshold_db = 10.0;  // PROVISIONAL: FSK capture; inf would be pure ALOHA
   } else {
     c.propagation = PropagationModel::kImage;            // S §3: multipath in the tunnel
     c.unit = io::RssiUnit::kNormalised255;               // S §6.1: RSS normalised to 0-255
