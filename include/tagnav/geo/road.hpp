@@ -63,12 +63,15 @@ class Road {
   /// Projection of an ENU point onto the centreline: the foot point on the segment whose
   /// normal-interpolated fan contains the point, nearest in 3-D when several do (roads that
   /// pass over themselves). Points before the first / after the last vertex project onto the
-  /// extended end segments (station < 0 or > length). Cost: a grid look-up of nearby
-  /// segments, O(1) for points within a few cells of the road; a linear scan far away.
+  /// extended ends (station < 0 or > length): straight lines along the end tangent. The end
+  /// tangent of a sampled curve (neighbouring turn < 5 deg) extrapolates the circle through
+  /// the three end points; a coarser polyline keeps its end chord. Cost: a grid look-up of
+  /// nearby segments, O(1) for points within a few cells of the road (~3 us on a 2 838-segment
+  /// road, docs/performance.md); a linear scan for points 8 cells outside its bounding box.
   [[nodiscard]] RoadCoordinates project(const Eigen::Vector3d& p_enu) const;
   /// ENU point at a station and lateral offset, `height_m` vertically above the road surface.
-  /// Stations outside [0, length] extend the end segments in a straight line (so that
-  /// point_at inverts project everywhere).
+  /// Stations outside [0, length] follow the extended ends (so that point_at inverts project
+  /// everywhere).
   [[nodiscard]] Eigen::Vector3d point_at(double station_m, double offset_m,
                                          double height_m = 0.0) const;
   /// Unit tangent (direction of travel) at a station, 3-D: the interpolated horizontal
