@@ -93,8 +93,24 @@ void FukfEstimator::predict_to(double t) {
   t_filter_ = std::max(t_filter_, t);
 }
 
+bool FukfEstimator::initialise(double t) {
+  const auto init = initial_state(t);
+  if (!init) return false;
+  filter::UkfOptions ukf_options;
+  ukf_options.sigma = options_.sigma_points;
+  ukf_options.gate_probability = options_.common.gate_probability;
+  song::MotionModel model;
+  model.noise_options = options_.process_noise;
+  P0_ = init->second;
+  locals_.emplace(std::array<LocalFilter, 2>{LocalFilter(model, init->first, P0_, ukf_options),
+                                             LocalFilter(model, init->first, P0_, ukf_options)});
+  share(init->first, P0_, options_.beta_few_tags);
+  t_filter_ = t;
+  return true;
+}
+
 bool FukfEstimator::on_imu(const io::ImuRecord& imu) {
-  if (!locals_) {
+  if (!locals_ && !(options_.common.initial.position && initialise(imu.t))) {
     reject("before initialisation");
     return false;
   }
@@ -117,23 +133,14 @@ void FukfEstimator::apply(int j, const song::FusionMeasurement& measurement, std
 
 void FukfEstimator::on_group(const Group& group) {
   if (!locals_) {
-    const auto init = initial_state(group.t);
-    if (!init) {
+    if (!initialise(group.t)) {
       reject("before initialisation", group.events());
       return;
     }
-    filter::UkfOptions ukf_options;
-    ukf_options.sigma = options_.sigma_points;
-    ukf_options.gate_probability = options_.common.gate_probability;
-    song::MotionModel model;
-    model.noise_options = options_.process_noise;
-    P0_ = init->second;
-    locals_.emplace(std::array<LocalFilter, 2>{LocalFilter(model, init->first, P0_, ukf_options),
-                                               LocalFilter(model, init->first, P0_, ukf_options)});
-    share(init->first, P0_, options_.beta_few_tags);
-    t_filter_ = group.t;
-    accept(group.events());
-    return;
+    if (!options_.common.initial.position) {
+      accept(group.events());  // these ranges made the initial fix; not reused as an update
+      return;
+    }
   }
   predict_to(group.t);
   song::FusionMeasurement rfid;  // local filter 1, S eq. (19)

@@ -57,8 +57,23 @@ void FusionEkfEstimator::predict_to(double t) {
   t_filter_ = std::max(t_filter_, t);
 }
 
+bool FusionEkfEstimator::initialise(double t) {
+  const auto init = initial_state(t);
+  if (!init) return false;
+  filter::EkfOptions ekf_options;
+  ekf_options.gate_probability = options_.common.gate_probability;
+  ekf_options.joseph_form = options_.joseph_form;
+  song::MotionModel model;
+  model.noise_options = options_.process_noise;
+  ekf_.emplace(model, init->first, init->second, ekf_options);
+  t_filter_ = t;
+  return true;
+}
+
 bool FusionEkfEstimator::on_imu(const io::ImuRecord& imu) {
-  if (!ekf_) {
+  // A configured initial state starts the filter at the first event; an automatic one waits
+  // for a multilateration fix (on_group).
+  if (!ekf_ && !(options_.common.initial.position && initialise(imu.t))) {
     reject("before initialisation");
     return false;
   }
@@ -80,20 +95,14 @@ void FusionEkfEstimator::apply(const song::FusionMeasurement& measurement, std::
 
 void FusionEkfEstimator::on_group(const Group& group) {
   if (!ekf_) {
-    const auto init = initial_state(group.t);
-    if (!init) {
+    if (!initialise(group.t)) {
       reject("before initialisation", group.events());
       return;
     }
-    filter::EkfOptions ekf_options;
-    ekf_options.gate_probability = options_.common.gate_probability;
-    ekf_options.joseph_form = options_.joseph_form;
-    song::MotionModel model;
-    model.noise_options = options_.process_noise;
-    ekf_.emplace(model, init->first, init->second, ekf_options);
-    t_filter_ = group.t;
-    accept(group.events());  // these readings initialised the filter
-    return;
+    if (!options_.common.initial.position) {
+      accept(group.events());  // these ranges made the initial fix; not reused as an update
+      return;
+    }
   }
   predict_to(group.t);
 

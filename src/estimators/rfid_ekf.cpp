@@ -66,8 +66,10 @@ void RfidEkfEstimator::on_group(const Group& group) {
     ekf_.emplace(RandomWalkModel{options_.q_position_m2ps}, init->first.head<2>(),
                  init->second.topLeftCorner<2, 2>(), ekf_options);
     t_filter_ = group.t;
-    accept(group.ranges.size());
-    return;
+    if (!options_.common.initial.position) {
+      accept(group.ranges.size());  // these ranges made the initial fix; not reused
+      return;
+    }
   }
   ekf_->predict({}, group.t - t_filter_);  // S eq. (11)–(12)
   t_filter_ = group.t;

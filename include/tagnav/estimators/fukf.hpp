@@ -60,6 +60,7 @@ class FukfEstimator : public song::SongDriver {
   std::optional<Estimate> estimate_at(double t) override;
 
  private:
+  bool initialise(double t);
   void predict_to(double t);
   void share(const song::State& x, const song::StateMatrix& P, const Eigen::Vector2d& betas);
   void apply(int j, const song::FusionMeasurement& measurement, std::size_t events);

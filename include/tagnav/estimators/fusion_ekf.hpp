@@ -57,6 +57,7 @@ class FusionEkfEstimator : public song::SongDriver {
   std::optional<Estimate> estimate_at(double t) override;
 
  private:
+  bool initialise(double t);
   void predict_to(double t);
   void apply(const song::FusionMeasurement& measurement, std::size_t events);
 

@@ -1,0 +1,251 @@
+// Behaviour of the five Song methods on synthetic drives (song_test_drive.hpp): output
+// rates, accuracy in the paper's orders of magnitude, accounting of every event, bad input,
+// outages, options. GIVEN/WHEN/THEN in each test's comments.
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "tagnav/core/error.hpp"
+#include "tagnav/estimators/fukf.hpp"
+#include "tagnav/estimators/registry.hpp"
+#include "unit/estimators/song_test_drive.hpp"
+
+namespace tagnav::estimators {
+namespace {
+
+using testing::Drive;
+using testing::DriveOptions;
+using testing::make_drive;
+using testing::position_errors;
+using testing::rms;
+using testing::run;
+
+const char* const kMethods[] = {"multilateration", "rfid-ekf", "fusion-ekf", "fukf", "dr"};
+
+std::size_t accounted(const RunSummary& summary) {
+  std::size_t total = summary.events_used;
+  for (const auto& [reason, count] : summary.rejected) total += count;
+  return total;
+}
+
+bool all_finite(const std::vector<Estimate>& estimates) {
+  for (const auto& e : estimates) {
+    if (!e.position.allFinite() || !e.velocity.allFinite() || !std::isfinite(e.yaw) ||
+        !e.covariance.allFinite()) {
+      return false;
+    }
+  }
+  return true;
+}
+
+TEST(SongMethods, AreRegisteredAndAccountForEveryEvent) {
+  // GIVEN a 30 s drive; WHEN each method runs with defaults; THEN every event is used or
+  // rejected with a reason, nothing is NaN, and the output rate is the method's.
+  DriveOptions options;
+  options.duration_s = 30.0;
+  const Drive drive = make_drive(options);
+  for (const char* method : kMethods) {
+    auto estimator = make_estimator(method, drive.context(), YAML::Node());
+    ASSERT_EQ(estimator->name(), method);
+    const auto output = run(*estimator, drive.events);
+    EXPECT_EQ(accounted(output.summary), drive.events.size()) << method;
+    EXPECT_TRUE(all_finite(output.estimates)) << method;
+    const bool one_hz =
+        std::string(method) == "multilateration" || std::string(method) == "rfid-ekf";
+    const double period = one_hz ? 1.0 : 0.1;
+    ASSERT_GE(output.estimates.size(), 2u) << method;
+    EXPECT_NEAR(output.estimates[1].t - output.estimates[0].t, period, 1e-12) << method;
+    EXPECT_EQ(output.summary.epochs, output.estimates.size()) << method;
+    // Every grid epoch from 0 to 30 s is either an estimate or a counted epoch without fix.
+    EXPECT_EQ(output.summary.epochs + output.summary.epochs_without_fix,
+              static_cast<std::size_t>(std::round(30.0 / period)) + 1)
+        << method;
+  }
+}
+
+TEST(SongMethods, ReachThePapersOrdersOfAccuracy) {
+  // GIVEN 42-tag-density walls (6 m, S §4.1), ranges with 1 m Gaussian noise and S's sensor
+  // noise; THEN the orderings of S Table 3 hold: Fusion-EKF, FUKF << RFID-EKF < DR.
+  // RFID-EKF vs multilateration (S Table 2) is NOT asserted: with clean Gaussian ranges the
+  // per-epoch fix is good (~1 m), while the 1 Hz random-walk EKF linearises ~v T = 10 m
+  // behind the car and lands at ~4 m — S's own RFID-EKF magnitude (4.22 m). S's 48 % gain
+  // comes from outliers in real RSSI that this drive does not have (docs/methods/rfid-ekf.md).
+  DriveOptions options;
+  options.duration_s = 40.0;
+  options.range_sigma_m = 1.0;
+  options.seed = 5;
+  const Drive drive = make_drive(options);
+  std::map<std::string, double> error;
+  for (const char* method : kMethods) {
+    auto estimator = make_estimator(method, drive.context(), YAML::Node());
+    const auto output = run(*estimator, drive.events);
+    error[method] = rms(position_errors(drive, output.estimates, 5.0));
+  }
+  EXPECT_LT(error["fusion-ekf"], 1.0);
+  EXPECT_LT(error["fukf"], 1.5);
+  EXPECT_LT(error["fusion-ekf"], error["rfid-ekf"]);
+  EXPECT_LT(error["fukf"], error["rfid-ekf"]);
+  EXPECT_LT(error["rfid-ekf"], 6.0);
+  EXPECT_LT(error["multilateration"], 3.0);
+  // DR starts from the first fix and then drifts; 40 s with S's sensors stays within metres.
+  EXPECT_LT(error["dr"], 10.0);
+}
+
+TEST(SongMethods, CountBadInputAndKeepRunning) {
+  // GIVEN a drive with an unknown tag, a NaN reading, a timestamp going backwards and an
+  // absurd wheel speed inserted; THEN each is counted under its reason and the run goes on.
+  DriveOptions options;
+  options.duration_s = 10.0;
+  Drive drive = make_drive(options);
+  std::vector<io::Event> events;
+  for (std::size_t i = 0; i < drive.events.size(); ++i) {
+    events.push_back(drive.events[i]);
+    if (i == 500) {
+      const double t = io::event_time(drive.events[i]);
+      events.emplace_back(io::RfidRecord{t, 0, 999999, -75.0});
+      events.emplace_back(io::WheelRecord{t, std::numeric_limits<double>::quiet_NaN()});
+      events.emplace_back(io::CompassRecord{t - 1.0, 0.0});
+      events.emplace_back(io::WheelRecord{t, 300.0});
+      events.emplace_back(io::RfidRecord{t, 3, 100, -75.0});  // antenna 3 does not exist
+    }
+  }
+  for (const char* method : kMethods) {
+    auto estimator = make_estimator(method, drive.context(), YAML::Node());
+    const auto output = run(*estimator, events);
+    EXPECT_EQ(output.summary.rejected.at("unknown_tag"), 1u) << method;
+    EXPECT_EQ(output.summary.rejected.at("non-finite value"), 1u) << method;
+    EXPECT_EQ(output.summary.rejected.at("time going backwards"), 1u) << method;
+    EXPECT_EQ(output.summary.rejected.at("absurd wheel speed"), 1u) << method;
+    EXPECT_EQ(output.summary.rejected.at("unknown_antenna"), 1u) << method;
+    EXPECT_EQ(accounted(output.summary), events.size()) << method;
+    EXPECT_TRUE(all_finite(output.estimates)) << method;
+  }
+}
+
+TEST(SongMethods, RecoverAfterA10sRfidOutageAndA2sImuOutage) {
+  // GIVEN no RFID in [15, 25) s and no IMU in [30, 32) s; THEN no NaN, errors during the
+  // outages stay bounded (dead reckoning on wheel + compass), and within a few seconds of
+  // RFID returning the filters are back to their normal accuracy.
+  DriveOptions options;
+  options.duration_s = 45.0;
+  options.rfid_outage_begin_s = 15.0;
+  options.rfid_outage_end_s = 25.0;
+  options.imu_outage_begin_s = 30.0;
+  options.imu_outage_end_s = 32.0;
+  const Drive drive = make_drive(options);
+  for (const char* method : {"rfid-ekf", "fusion-ekf", "fukf"}) {
+    auto estimator = make_estimator(method, drive.context(), YAML::Node());
+    const auto output = run(*estimator, drive.events);
+    ASSERT_TRUE(all_finite(output.estimates)) << method;
+    const double before = rms(position_errors(drive, output.estimates, 5.0, 15.0));
+    const double after = rms(position_errors(drive, output.estimates, 28.0, 45.0));
+    EXPECT_LT(after, std::max(1.0, 2.0 * before)) << method << " before " << before;
+    if (std::string(method) != "rfid-ekf") {
+      // Wheel + compass + IMU keep the fused filters within metres over 10 s without RFID.
+      const auto during = position_errors(drive, output.estimates, 15.0, 25.0);
+      EXPECT_LT(*std::max_element(during.begin(), during.end()), 5.0) << method;
+    }
+  }
+}
+
+TEST(SongMethods, WorkWithTagsReportingAtTheirOwnPhase) {
+  // GIVEN each tag reporting at its own phase (one range per timestamp, as the simulator's
+  // ALOHA channel does); THEN the IMU-aided filters still track to metre level (each range
+  // applied at its own time), and the RFID-only methods keep tracking but within the ~v T
+  // they lose to ranges up to 1 s old at 8-12 m/s (multilateration mixes them in its window).
+  DriveOptions options;
+  options.duration_s = 20.0;
+  options.rfid_phase_spread = true;
+  const Drive drive = make_drive(options);
+  for (const char* method : kMethods) {
+    auto estimator = make_estimator(method, drive.context(), YAML::Node());
+    const auto output = run(*estimator, drive.events);
+    EXPECT_TRUE(all_finite(output.estimates)) << method;
+    const std::string name = method;
+    const double bound = name == "dr" ? 10.0 : (name == "fusion-ekf" || name == "fukf") ? 2.0 : 8.0;
+    EXPECT_LT(rms(position_errors(drive, output.estimates, 3.0)), bound) << method;
+  }
+}
+
+TEST(SongMethods, SequentialUpdatesTrackLikeStackedOnes) {
+  DriveOptions options;
+  options.duration_s = 20.0;
+  const Drive drive = make_drive(options);
+  for (const char* method : {"rfid-ekf", "fusion-ekf", "fukf"}) {
+    auto stacked = make_estimator(method, drive.context(), YAML::Node());
+    auto sequential =
+        make_estimator(method, drive.context(), YAML::Load("sequential_updates: true"));
+    const double e_stacked =
+        rms(position_errors(drive, run(*stacked, drive.events).estimates, 3.0));
+    const double e_sequential =
+        rms(position_errors(drive, run(*sequential, drive.events).estimates, 3.0));
+    // Same information, different linearisation points: within 20 % of each other.
+    EXPECT_NEAR(e_sequential, e_stacked, 0.2 * e_stacked + 0.05) << method;
+  }
+}
+
+TEST(SongMethods, RejectUnknownAndInvalidOptionsNamingTheKey) {
+  DriveOptions options;
+  options.duration_s = 1.0;
+  const Drive drive = make_drive(options);
+  for (const char* method : kMethods) {
+    try {
+      (void)make_estimator(method, drive.context(), YAML::Load("output_rate: 5"));
+      FAIL() << method << " accepted an unknown key";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.where().field, "output_rate") << method;
+      EXPECT_EQ(e.where().line, 1u) << method;
+    }
+    try {
+      (void)make_estimator(method, drive.context(), YAML::Load("ranging: {exponent: -1}"));
+      FAIL() << method << " accepted a negative exponent";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.where().field, "ranging.exponent") << method;
+    }
+    try {
+      (void)make_estimator(method, drive.context(), YAML::Load("initial: {positon: [1, 2]}"));
+      FAIL() << method << " accepted a misspelt nested key";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.where().field, "initial.positon") << method;
+    }
+  }
+  EXPECT_THROW(
+      (void)make_estimator("fukf", drive.context(), YAML::Load("beta_few_tags: [0.5, 0.6]")),
+      Error);
+  EXPECT_THROW((void)make_estimator("fukf", drive.context(), YAML::Load("ukf: {alpha: 0}")), Error);
+  EXPECT_THROW((void)make_estimator("dr", drive.context(), YAML::Load("use_ranges: true")), Error);
+}
+
+TEST(Fukf, ChoosesTheInformationSharingCoefficientsByTagCount) {
+  // GIVEN 6 m wall spacing (>= 4 tags in view) THEN beta = 0.8 / 0.2; GIVEN tags every 30 m
+  // (S's reduced layout, mostly < 4 tags) THEN mostly 0.05 / 0.95 (S §5.4).
+  DriveOptions dense;
+  dense.duration_s = 10.0;
+  dense.rfid_range_m = 9.0;
+  const Drive dense_drive = make_drive(dense);
+  FukfEstimator dense_fukf(dense_drive.context(), FukfOptions{});
+  (void)run(dense_fukf, dense_drive.events);
+  EXPECT_EQ(dense_fukf.last_betas(), Eigen::Vector2d(0.8, 0.2));
+
+  DriveOptions sparse = dense;
+  sparse.tag_spacing_m = 30.0;
+  sparse.rfid_range_m = 6.0;
+  const Drive sparse_drive = make_drive(sparse);
+  FukfOptions configured;
+  configured.common.initial.position = Eigen::Vector2d::Zero();
+  FukfEstimator sparse_fukf(sparse_drive.context(), configured);
+  (void)run(sparse_fukf, sparse_drive.events);
+  EXPECT_EQ(sparse_fukf.last_betas(), Eigen::Vector2d(0.05, 0.95));
+  // Both local covariances stay symmetric positive-definite.
+  for (int j = 0; j < 2; ++j) {
+    const auto& P = sparse_fukf.local_filter(j)->covariance();
+    EXPECT_TRUE(P.isApprox(P.transpose()));
+    EXPECT_EQ(Eigen::LLT<song::StateMatrix>(P).info(), Eigen::Success);
+  }
+}
+
+}  // namespace
+}  // namespace tagnav::estimators
