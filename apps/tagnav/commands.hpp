@@ -17,5 +17,8 @@ struct GlobalOptions {
 void add_validate_command(CLI::App& app, GlobalOptions& global);
 void add_simulate_command(CLI::App& app, GlobalOptions& global);
 void add_calibrate_command(CLI::App& app, GlobalOptions& global);
+void add_locate_command(CLI::App& app, GlobalOptions& global);
+void add_demo_command(CLI::App& app, GlobalOptions& global);
+void add_evaluate_command(CLI::App& app, GlobalOptions& global);
 
 }  // namespace tagnav::cli

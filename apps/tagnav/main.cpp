@@ -23,6 +23,9 @@ int main(int argc, char** argv) {
   tagnav::cli::add_validate_command(app, global);
   tagnav::cli::add_simulate_command(app, global);
   tagnav::cli::add_calibrate_command(app, global);
+  tagnav::cli::add_locate_command(app, global);
+  tagnav::cli::add_demo_command(app, global);
+  tagnav::cli::add_evaluate_command(app, global);
 
   try {
     app.parse(argc, argv);
