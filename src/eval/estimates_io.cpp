@@ -1,0 +1,267 @@
+#include "tagnav/eval/estimates_io.hpp"
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <istream>
+#include <optional>
+#include <ostream>
+#include <string_view>
+
+#include "tagnav/core/error.hpp"
+
+namespace tagnav::eval {
+namespace {
+
+using estimators::Estimate;
+
+enum Column : int {
+  kT,
+  kX,
+  kY,
+  kZ,
+  kVx,
+  kVy,
+  kYaw,
+  kCovXx,
+  kCovXy,
+  kCovYy,
+  kLane,
+  kLaneProb,
+  kSignals,
+  kColumnCount
+};
+constexpr std::array<std::string_view, kColumnCount> kColumnNames = {
+    "t",      "x",      "y",      "z",    "vx",        "vy",          "yaw",
+    "cov_xx", "cov_xy", "cov_yy", "lane", "lane_prob", "signals_used"};
+
+void append_number(std::string& out, double value) {
+  std::array<char, 32> buffer{};
+  const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
+  out.append(buffer.data(), result.ptr);
+}
+
+void append_integer(std::string& out, long long value) {
+  std::array<char, 24> buffer{};
+  const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
+  out.append(buffer.data(), result.ptr);
+}
+
+std::string_view trim(std::string_view text) {
+  while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
+  while (!text.empty() && (text.back() == ' ' || text.back() == '\t' || text.back() == '\r'))
+    text.remove_suffix(1);
+  return text;
+}
+
+std::vector<std::string_view> split(std::string_view line) {
+  std::vector<std::string_view> fields;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', start);
+    fields.push_back(trim(line.substr(
+        start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return fields;
+}
+
+class RowReader {
+ public:
+  RowReader(const std::string& source, std::size_t line) : source_(source), line_(line) {}
+
+  [[noreturn]] void fail(std::string_view column, const std::string& message) const {
+    throw Error(source_, line_, std::string(column), message);
+  }
+
+  std::optional<double> number(std::string_view field, std::string_view column) const {
+    if (field.empty()) return std::nullopt;
+    double value = 0.0;
+    const auto result = std::from_chars(field.data(), field.data() + field.size(), value);
+    if (result.ec != std::errc() || result.ptr != field.data() + field.size()) {
+      fail(column, "expected a number, got '" + std::string(field) + "'");
+    }
+    if (!std::isfinite(value))
+      fail(column, "expected a finite number, got '" + std::string(field) + "'");
+    return value;
+  }
+
+  double required(std::string_view field, std::string_view column) const {
+    const std::optional<double> value = number(field, column);
+    if (!value) fail(column, "value required");
+    return *value;
+  }
+
+  std::optional<long long> integer(std::string_view field, std::string_view column) const {
+    if (field.empty()) return std::nullopt;
+    long long value = 0;
+    const auto result = std::from_chars(field.data(), field.data() + field.size(), value);
+    if (result.ec != std::errc() || result.ptr != field.data() + field.size()) {
+      fail(column, "expected an integer, got '" + std::string(field) + "'");
+    }
+    return value;
+  }
+
+ private:
+  const std::string& source_;
+  std::size_t line_;
+};
+
+}  // namespace
+
+const std::string& estimates_csv_header() {
+  static const std::string header = [] {
+    std::string text;
+    for (const auto name : kColumnNames) text += (text.empty() ? "" : ",") + std::string(name);
+    return text;
+  }();
+  return header;
+}
+
+void write_estimates_csv(std::ostream& out, const std::vector<Estimate>& estimates) {
+  std::string text = estimates_csv_header() + "\n";
+  for (const Estimate& estimate : estimates) {
+    append_number(text, estimate.t);
+    for (int axis = 0; axis < 3; ++axis) {
+      text += ',';
+      append_number(text, estimate.position[axis]);
+    }
+    for (int axis = 0; axis < 2; ++axis) {
+      text += ',';
+      if (estimate.has_velocity) append_number(text, estimate.velocity[axis]);
+    }
+    text += ',';
+    if (estimate.has_yaw) append_number(text, estimate.yaw);
+    const std::array<double, 3> covariance = {estimate.covariance(0, 0), estimate.covariance(0, 1),
+                                              estimate.covariance(1, 1)};
+    for (const double value : covariance) {
+      text += ',';
+      if (estimate.has_covariance) append_number(text, value);
+    }
+    text += ',';
+    if (estimate.lane >= 0) append_integer(text, estimate.lane);
+    text += ',';
+    if (estimate.lane >= 0) append_number(text, estimate.lane_prob);
+    text += ',';
+    append_integer(text, estimate.signals_used);
+    text += '\n';
+  }
+  out << text;
+}
+
+void write_estimates_file(const std::string& path, const std::vector<Estimate>& estimates) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw Error(path, 0, "", "cannot open for writing");
+  write_estimates_csv(out, estimates);
+  out.flush();
+  if (!out) throw Error(path, 0, "", "write failed");
+}
+
+std::vector<Estimate> read_estimates_csv(std::istream& in, const std::string& source_name) {
+  std::vector<Estimate> estimates;
+  std::array<int, kColumnCount> index{};
+  index.fill(-1);
+  std::size_t header_fields = 0;
+  bool have_header = false;
+  std::string line;
+  std::size_t line_number = 0;
+  while (std::getline(in, line)) {
+    ++line_number;
+    const std::string_view text = trim(line);
+    if (text.empty() || text.front() == '#') continue;
+    const std::vector<std::string_view> fields = split(text);
+    if (!have_header) {
+      for (std::size_t i = 0; i < fields.size(); ++i) {
+        for (int c = 0; c < kColumnCount; ++c) {
+          if (fields[i] != kColumnNames[static_cast<std::size_t>(c)]) continue;
+          if (index[static_cast<std::size_t>(c)] >= 0) {
+            throw Error(source_name, line_number, std::string(fields[i]), "column given twice");
+          }
+          index[static_cast<std::size_t>(c)] = static_cast<int>(i);
+        }
+      }
+      for (const int required : {kT, kX, kY}) {
+        if (index[static_cast<std::size_t>(required)] < 0) {
+          throw Error(source_name, line_number,
+                      std::string(kColumnNames[static_cast<std::size_t>(required)]),
+                      "missing column (header must name t, x, y; got '" + std::string(text) + "')");
+        }
+      }
+      header_fields = fields.size();
+      have_header = true;
+      continue;
+    }
+    const RowReader row(source_name, line_number);
+    if (fields.size() != header_fields) {
+      row.fail("", "expected " + std::to_string(header_fields) + " fields as in the header, got " +
+                       std::to_string(fields.size()));
+    }
+    auto field = [&](int column) -> std::string_view {
+      const int i = index[static_cast<std::size_t>(column)];
+      return i < 0 ? std::string_view() : fields[static_cast<std::size_t>(i)];
+    };
+    auto name = [](int column) { return kColumnNames[static_cast<std::size_t>(column)]; };
+    Estimate estimate;
+    estimate.t = row.required(field(kT), name(kT));
+    estimate.position.x() = row.required(field(kX), name(kX));
+    estimate.position.y() = row.required(field(kY), name(kY));
+    if (index[kZ] >= 0) estimate.position.z() = row.required(field(kZ), name(kZ));
+    const auto vx = row.number(field(kVx), name(kVx));
+    const auto vy = row.number(field(kVy), name(kVy));
+    if (vx.has_value() != vy.has_value())
+      row.fail(vx ? name(kVy) : name(kVx), "vx and vy must be given together");
+    if (vx) {
+      estimate.has_velocity = true;
+      estimate.velocity = Eigen::Vector2d(*vx, *vy);
+    }
+    if (const auto yaw = row.number(field(kYaw), name(kYaw))) {
+      estimate.has_yaw = true;
+      estimate.yaw = *yaw;
+    }
+    const auto xx = row.number(field(kCovXx), name(kCovXx));
+    const auto xy = row.number(field(kCovXy), name(kCovXy));
+    const auto yy = row.number(field(kCovYy), name(kCovYy));
+    const int given = int{xx.has_value()} + int{xy.has_value()} + int{yy.has_value()};
+    if (given != 0 && given != 3)
+      row.fail(name(kCovXx), "cov_xx, cov_xy and cov_yy must be given together");
+    if (given == 3) {
+      if (*xx < 0.0 || *yy < 0.0 || *xy * *xy > *xx * *yy * (1.0 + 1e-9)) {
+        row.fail(name(kCovXx), "covariance must be positive semi-definite");
+      }
+      estimate.has_covariance = true;
+      estimate.covariance << *xx, *xy, *xy, *yy;
+    }
+    if (const auto lane = row.integer(field(kLane), name(kLane))) {
+      if (*lane < -1 || *lane > 1000)
+        row.fail(name(kLane), "expected a lane index >= 0 (or -1 / empty for none)");
+      estimate.lane = static_cast<int>(*lane);
+    }
+    if (const auto probability = row.number(field(kLaneProb), name(kLaneProb))) {
+      if (*probability < 0.0 || *probability > 1.0)
+        row.fail(name(kLaneProb), "expected a probability in [0, 1]");
+      estimate.lane_prob = *probability;
+    }
+    if (const auto signals = row.integer(field(kSignals), name(kSignals))) {
+      if (*signals < 0 || *signals > 100000000) row.fail(name(kSignals), "expected a count >= 0");
+      estimate.signals_used = static_cast<int>(*signals);
+    }
+    if (!estimates.empty() && estimate.t < estimates.back().t) {
+      row.fail(name(kT), "time goes backwards (previous row has t = " +
+                             std::to_string(estimates.back().t) + ")");
+    }
+    estimates.push_back(estimate);
+  }
+  if (!have_header)
+    throw Error(source_name, line_number, "", "empty file: expected a header row with t, x, y");
+  return estimates;
+}
+
+std::vector<Estimate> read_estimates_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path, 0, "", "cannot open estimates file");
+  return read_estimates_csv(in, path);
+}
+
+}  // namespace tagnav::eval
