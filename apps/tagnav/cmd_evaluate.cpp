@@ -1,0 +1,178 @@
+// tagnav evaluate DIR ESTIMATES.csv: accuracy of a run against the dataset's ground truth
+// (SPEC §5.1; the metrics live in tagnav::eval, this file only loads, calls and prints).
+
+#include <charconv>
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "tagnav/core/error.hpp"
+#include "tagnav/eval/estimates_io.hpp"
+#include "tagnav/eval/metrics.hpp"
+#include "tagnav/geo/road.hpp"
+#include "tagnav/io/dataset_io.hpp"
+
+namespace tagnav::cli {
+namespace {
+
+struct EvaluateOptions {
+  std::string dataset;
+  std::string estimates;
+  bool json = false;
+  bool exclude_ends = false;
+  std::vector<double> window;
+  bool per_epoch = false;
+};
+
+std::string number(double value) {
+  if (!std::isfinite(value)) return "null";
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  return std::string(buffer, result.ptr);
+}
+
+std::string json_stats(const eval::ErrorStats& stats) {
+  if (stats.count == 0) return "null";
+  return "{\"count\": " + std::to_string(stats.count) + ", \"rms\": " + number(stats.rms) +
+         ", \"mean\": " + number(stats.mean) + ", \"median\": " + number(stats.median) +
+         ", \"p95\": " + number(stats.p95) + ", \"max\": " + number(stats.max) + "}";
+}
+
+void print_json(const eval::Metrics& metrics, const EvaluateOptions& options, std::ostream& out) {
+  out << "{\n  \"estimates\": " << metrics.estimates_total
+      << ",\n  \"epochs_scored\": " << metrics.epochs_scored
+      << ",\n  \"outside_truth\": " << metrics.outside_truth
+      << ",\n  \"horizontal_m\": " << json_stats(metrics.horizontal)
+      << ",\n  \"lateral_abs_m\": " << json_stats(metrics.lateral_abs)
+      << ",\n  \"along_abs_m\": " << json_stats(metrics.along_abs) << ",\n  \"lateral_bias_m\": "
+      << (metrics.lateral_abs.count ? number(metrics.lateral_bias_m) : "null")
+      << ",\n  \"along_bias_m\": "
+      << (metrics.along_abs.count ? number(metrics.along_bias_m) : "null")
+      << ",\n  \"lane_epochs\": " << metrics.lane_epochs
+      << ",\n  \"lane_rate\": " << (metrics.lane_epochs ? number(metrics.lane_rate) : "null")
+      << ",\n  \"speed_abs_mps\": " << json_stats(metrics.speed_abs)
+      << ",\n  \"yaw_abs_rad\": " << json_stats(metrics.yaw_abs)
+      << ",\n  \"output_rate_hz\": " << number(metrics.output_rate_hz)
+      << ",\n  \"expected_interval_s\": " << number(metrics.expected_interval_s)
+      << ",\n  \"expected_epochs\": " << metrics.expected_epochs
+      << ",\n  \"fix_availability\": " << number(metrics.fix_availability);
+  if (options.per_epoch) {
+    out << ",\n  \"per_epoch\": [";
+    for (std::size_t i = 0; i < metrics.per_epoch.size(); ++i) {
+      const auto& epoch = metrics.per_epoch[i];
+      out << (i == 0 ? "\n    " : ",\n    ") << "{\"t\": " << number(epoch.t)
+          << ", \"horizontal_m\": " << number(epoch.horizontal_m)
+          << ", \"lateral_m\": " << (epoch.has_road ? number(epoch.lateral_m) : "null")
+          << ", \"along_m\": " << (epoch.has_road ? number(epoch.along_m) : "null")
+          << ", \"lane\": " << epoch.lane_estimated << ", \"lane_true\": " << epoch.lane_true
+          << ", \"signals_used\": " << epoch.signals_used << "}";
+    }
+    out << (metrics.per_epoch.empty() ? "]" : "\n  ]");
+  }
+  out << "\n}\n";
+}
+
+std::string fixed(double value, int decimals) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(decimals) << value;
+  return out.str();
+}
+
+void print_row(std::ostream& out, const std::string& name, const eval::ErrorStats& stats,
+               const char* unit) {
+  out << "  " << std::left << std::setw(16) << name;
+  if (stats.count == 0) {
+    out << "-\n";
+    return;
+  }
+  out << std::right << std::setw(8) << fixed(stats.rms, 3) << std::setw(8) << fixed(stats.mean, 3)
+      << std::setw(8) << fixed(stats.median, 3) << std::setw(8) << fixed(stats.p95, 3)
+      << std::setw(8) << fixed(stats.max, 3) << "  " << unit << "  (n = " << stats.count << ")\n";
+}
+
+void print_text(const eval::Metrics& metrics, std::ostream& out) {
+  out << "epochs: " << metrics.epochs_scored << " scored of " << metrics.estimates_total
+      << " estimates";
+  if (metrics.outside_truth > 0)
+    out << " (" << metrics.outside_truth << " outside the ground truth)";
+  out << "\n  " << std::left << std::setw(16) << "error" << std::right << std::setw(8) << "rms"
+      << std::setw(8) << "mean" << std::setw(8) << "median" << std::setw(8) << "p95" << std::setw(8)
+      << "max"
+      << "\n";
+  print_row(out, "horizontal", metrics.horizontal, "m");
+  print_row(out, "|lateral|", metrics.lateral_abs, "m");
+  print_row(out, "|along-track|", metrics.along_abs, "m");
+  print_row(out, "|speed|", metrics.speed_abs, "m/s");
+  print_row(out, "|yaw|", metrics.yaw_abs, "rad");
+  if (metrics.lateral_abs.count > 0) {
+    out << "bias: lateral " << fixed(metrics.lateral_bias_m, 3) << " m, along-track "
+        << fixed(metrics.along_bias_m, 3) << " m\n";
+  }
+  if (metrics.lane_epochs > 0) {
+    out << "lane recognition: " << fixed(100.0 * metrics.lane_rate, 1) << " % of "
+        << metrics.lane_epochs << " epochs\n";
+  } else {
+    out << "lane recognition: - (no road or no true lane)\n";
+  }
+  out << "output rate: " << fixed(metrics.output_rate_hz, 3)
+      << " Hz; fix availability: " << fixed(100.0 * metrics.fix_availability, 1) << " % ("
+      << metrics.epochs_scored << " of " << metrics.expected_epochs << " expected at "
+      << fixed(metrics.expected_interval_s, 3) << " s)\n";
+}
+
+void run_evaluate(const EvaluateOptions& options) {
+  const io::Dataset dataset = io::read_dataset(options.dataset);
+  if (dataset.groundtruth.empty()) {
+    throw Error(options.dataset + "/groundtruth.csv", 0, "",
+                "the dataset has no ground truth to evaluate against");
+  }
+  const std::vector<estimators::Estimate> estimates = eval::read_estimates_file(options.estimates);
+  std::optional<geo::Road> road;
+  if (dataset.meta.road) road.emplace(*dataset.meta.road);
+  eval::MetricsOptions metrics_options;
+  metrics_options.exclude_ends = options.exclude_ends;
+  if (!options.window.empty()) {
+    if (options.window.size() != 2) throw Error("", 0, "--window", "expected two times T0 T1 [s]");
+    metrics_options.window = std::make_pair(options.window[0], options.window[1]);
+  }
+  const eval::Metrics metrics =
+      eval::evaluate(estimates, dataset.groundtruth, road ? &*road : nullptr, metrics_options);
+  if (options.json) {
+    print_json(metrics, options, std::cout);
+  } else {
+    print_text(metrics, std::cout);
+  }
+}
+
+}  // namespace
+
+void add_evaluate_command(CLI::App& app, GlobalOptions& /*global*/) {
+  auto options = std::make_shared<EvaluateOptions>();
+  CLI::App* command = app.add_subcommand("evaluate",
+                                         "Score estimates against the dataset's ground truth: "
+                                         "horizontal error (RMS, mean, median, p95, "
+                                         "max), lateral and along-track error, lane recognition "
+                                         "rate, speed and yaw error, output rate "
+                                         "and fix availability (SPEC §5.1).");
+  command->add_option("DIR", options->dataset, "Dataset directory with groundtruth.csv")
+      ->required();
+  command->add_option("ESTIMATES", options->estimates, "Estimates CSV (tagnav locate -o)")
+      ->required();
+  command->add_flag("--json", options->json, "Print the metrics as JSON");
+  command->add_flag("--exclude-ends", options->exclude_ends,
+                    "Leave out the first and last estimate, as Togashi et al. do (T §IV-A)");
+  command
+      ->add_option("--window", options->window,
+                   "Score only estimates with T0 <= t <= T1 [s] (Song: 7 68)")
+      ->expected(2);
+  command->add_flag("--per-epoch", options->per_epoch, "With --json: also list every scored epoch");
+  command->callback([options] { run_evaluate(*options); });
+}
+
+}  // namespace tagnav::cli
