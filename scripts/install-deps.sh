@@ -25,7 +25,7 @@ fi
 
 # Front-end assets inlined into reports at build time (versions pinned in web/package-lock.json).
 here="$(cd "$(dirname "$0")/.." && pwd)"
-if [ ! -f "$here/web/node_modules/plotly.js-dist-min/plotly.min.js" ]; then
+if [ ! -f "$here/web/node_modules/plotly.js-dist-min/plotly.min.js" ] || [ ! -d "$here/web/node_modules/playwright-core" ]; then
   echo "install-deps: npm ci in web/" >&2
   (cd "$here/web" && npm ci --no-audit --no-fund --loglevel=error >&2)
 fi

@@ -160,6 +160,22 @@ void write_html_report(const ReportInput& input, std::ostream& out) {
         "The dataset has no groundtruth.csv: errors, CDF and lane rate cannot be shown.");
   }
 
+  // The map opens on the road, tags and truth: a diverged method must not shrink them to a dot.
+  double min_x = 1e300, max_x = -1e300, min_y = 1e300, max_y = -1e300;
+  auto extend = [&](double x, double y) {
+    min_x = std::min(min_x, x);
+    max_x = std::max(max_x, x);
+    min_y = std::min(min_y, y);
+    max_y = std::max(max_y, y);
+  };
+  for (const auto& tag : dataset.tags.tags()) extend(tag.position_enu.x(), tag.position_enu.y());
+  for (const auto& gt : dataset.groundtruth) extend(gt.position.x(), gt.position.y());
+  if (dataset.meta.road) {
+    for (const auto& p : dataset.meta.road->centreline) extend(p.x(), p.y());
+  }
+  const bool has_extent = min_x <= max_x;
+  const double margin = has_extent ? 0.05 * std::max(max_x - min_x, max_y - min_y) + 5.0 : 0.0;
+
   json error_traces = json::array(), cdf_traces = json::array(), lane_traces = json::array();
   if (!dataset.groundtruth.empty()) {
     std::vector<double> t, lane;
@@ -201,39 +217,40 @@ void write_html_report(const ReportInput& input, std::ostream& out) {
     }
   }
 
-  const json figures = {
-      {"map",
-       {{"data", map_traces},
-        {"layout",
-         {{"title", "Road, tags and trajectories (ENU, m)"},
-          {"xaxis", {{"title", "east [m]"}}},
-          {"yaxis", {{"title", "north [m]"}, {"scaleanchor", "x"}, {"scaleratio", 1}}},
-          {"height", 560},
-          {"legend", {{"orientation", "h"}}}}}}},
-      {"error",
-       {{"data", error_traces},
-        {"layout",
-         {{"title", "Horizontal position error over time"},
-          {"xaxis", {{"title", "t [s]"}}},
-          {"yaxis", {{"title", "error [m]"}}}}}}},
-      {"cdf",
-       {{"data", cdf_traces},
-        {"layout",
-         {{"title", "Error CDF"},
-          {"xaxis", {{"title", "error [m]"}}},
-          {"yaxis", {{"title", "share of epochs"}, {"range", {0, 1}}}}}}}},
-      {"lane",
-       {{"data", lane_traces},
-        {"layout",
-         {{"title", "Lane over time (0 = rightmost)"},
-          {"xaxis", {{"title", "t [s]"}}},
-          {"yaxis", {{"title", "lane"}, {"dtick", 1}}}}}}},
-      {"signals",
-       {{"data", json::array({signals_trace(dataset)})},
-        {"layout",
-         {{"title", "Received RFID packets per second (all antennas)"},
-          {"xaxis", {{"title", "t [s]"}}},
-          {"yaxis", {{"title", "packets"}}}}}}}};
+  json map_layout = {{"title", "Road, tags and trajectories (ENU, m)"},
+                     {"xaxis", {{"title", "east [m]"}}},
+                     {"yaxis", {{"title", "north [m]"}, {"scaleanchor", "x"}, {"scaleratio", 1}}},
+                     {"height", 560},
+                     {"legend", {{"orientation", "h"}}}};
+  if (has_extent) {
+    map_layout["xaxis"]["range"] = {min_x - margin, max_x + margin};
+    map_layout["yaxis"]["range"] = {min_y - margin, max_y + margin};
+  }
+  const json figures = {{"map", {{"data", map_traces}, {"layout", map_layout}}},
+                        {"error",
+                         {{"data", error_traces},
+                          {"layout",
+                           {{"title", "Horizontal position error over time"},
+                            {"xaxis", {{"title", "t [s]"}}},
+                            {"yaxis", {{"title", "error [m] (log)"}, {"type", "log"}}}}}}},
+                        {"cdf",
+                         {{"data", cdf_traces},
+                          {"layout",
+                           {{"title", "Error CDF"},
+                            {"xaxis", {{"title", "error [m] (log)"}, {"type", "log"}}},
+                            {"yaxis", {{"title", "share of epochs"}, {"range", {0, 1}}}}}}}},
+                        {"lane",
+                         {{"data", lane_traces},
+                          {"layout",
+                           {{"title", "Lane over time (0 = rightmost)"},
+                            {"xaxis", {{"title", "t [s]"}}},
+                            {"yaxis", {{"title", "lane"}, {"dtick", 1}}}}}}},
+                        {"signals",
+                         {{"data", json::array({signals_trace(dataset)})},
+                          {"layout",
+                           {{"title", "Received RFID packets per second (all antennas)"},
+                            {"xaxis", {{"title", "t [s]"}}},
+                            {"yaxis", {{"title", "packets"}}}}}}}};
 
   // --- summary table
   std::vector<std::string> columns;
@@ -246,7 +263,8 @@ void write_html_report(const ReportInput& input, std::ostream& out) {
 
   out << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>"
       << escape_html(input.title) << "</title>\n<style>\n"
-      << "body{font-family:system-ui,sans-serif;margin:1.5em;max-width:1300px;color:#222}"
+      << "body{font-family:system-ui,sans-serif;margin:1.5em;max-width:1500px;color:#222;font-size:"
+         "14px}"
          "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:4px 8px;"
          "text-align:right}th{background:#f3f3f3}td:first-child{text-align:left}"
          ".msg{background:#fff6d5;border-left:4px solid #e0b000;padding:6px 10px;margin:4px 0}"
@@ -272,11 +290,17 @@ void write_html_report(const ReportInput& input, std::ostream& out) {
     out << "</tr>\n";
   }
   out << "</table>\n";
+  // Per-method notes (rejections, epochs without fix) folded, one block per method.
   for (const auto& method : input.methods) {
-    for (const auto& message : method.messages) {
-      out << "<div class=\"msg\">" << escape_html(method.name) << ": " << escape_html(message)
-          << "</div>\n";
-    }
+    if (method.messages.empty()) continue;
+    out << "<details class=\"msg\"><summary>" << escape_html(method.name) << ": "
+        << escape_html(method.messages.front())
+        << (method.messages.size() > 1
+                ? " (+" + std::to_string(method.messages.size() - 1) + " more)"
+                : "")
+        << "</summary><ul>";
+    for (const auto& message : method.messages) out << "<li>" << escape_html(message) << "</li>";
+    out << "</ul></details>\n";
   }
   for (const char* id : {"map", "error", "cdf", "lane", "signals"}) {
     out << "<div class=\"fig\" id=\"fig-" << id << "\"></div>\n";

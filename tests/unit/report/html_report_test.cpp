@@ -84,7 +84,7 @@ TEST(HtmlReport, ExplainsMissingGroundTruthAndMethodsWithoutFix) {
   input.methods = {empty};
   const std::string html = render(input);
   EXPECT_THAT(html, HasSubstr("no groundtruth.csv"));
-  EXPECT_THAT(html, HasSubstr("nofix: no fix at all"));
+  EXPECT_THAT(html, HasSubstr("<summary>nofix: no fix at all</summary>"));
   EXPECT_THAT(html, HasSubstr("<tr><td>nofix</td></tr>"));
 }
 
