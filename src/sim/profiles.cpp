@@ -46,11 +46,13 @@ ChannelOptions channel_profile(Profile profile) {
     c.rician_k_db = 6.0;                // PROVISIONAL
     c.quantisation_step = 1.0;          // PROVISIONAL: 1 dB RSSI resolution (T Table V steps)
     c.tx_jitter_s = 0.05;               // PROVISIONAL: tag clock jitter
-    // PROVISIONAL: packet air time from T Fig. 8 read as ALOHA saturation: at most ~33
-    // decoded packets per 3 s transmit interval = 11 /s = 1 / (2 e tau) -> tau = 16.7 ms
-    // (e.g. 20 bytes at 9.6 kbit/s).
+    // PROVISIONAL: packet air time 1 / (2 e 11 /s) = 16.7 ms (pure-ALOHA peak of 11 packets/s;
+    // e.g. 20 bytes at 9.6 kbit/s) and FSK capture at 3 dB. Together they make the decoded
+    // rate saturate with density as in T Fig. 8 (backstreet presets: ~20 decoded packets/s
+    // from 1 m spacing down; T: max ~33, quartile ~10 signals per estimation). With 10 dB or
+    // pure ALOHA (inf) the rate collapses at 0.25 m instead of saturating.
     c.air_time_s = 0.0167;
-    c.capture_threshold_db = 10.0;  // PROVISIONAL: FSK capture; inf would be pure ALOHA
+    c.capture_threshold_db = 3.0;
   } else {
     c.propagation = PropagationModel::kImage;            // S §3: multipath in the tunnel
     c.unit = io::RssiUnit::kNormalised255;               // S §6.1: RSS normalised to 0-255
@@ -61,12 +63,13 @@ ChannelOptions channel_profile(Profile profile) {
     c.sensitivity_dbm = -50.0 - 20.0 * std::log10(9.0);  // about the 9 m free-space level
     c.tx_interval_s = 1.0;                               // S §6: RFID output 1 Hz
     c.image.frequency_hz = 433e6;                        // S §6.1: 417.05-435.9 MHz band
-    c.image.wall_reflection = -0.6;     // PROVISIONAL: concrete at grazing incidence
-    c.image.floor_reflection = -0.4;    // PROVISIONAL
-    c.image.ceiling_reflection = -0.6;  // PROVISIONAL
+    // PROVISIONAL: as the calibration tunnel below (fitted to S Table 1).
+    c.image.wall_reflection = -0.2;
+    c.image.floor_reflection = -0.4;
+    c.image.ceiling_reflection = -0.2;
     c.image.max_order = 3;
-    c.r1_spread_db = 1.0;               // PROVISIONAL
-    c.shadowing_sigma_db = 2.0;         // PROVISIONAL
+    c.r1_spread_db = 0.5;        // PROVISIONAL: S Table 1 LS-SVM residuals (calibration_channel)
+    c.shadowing_sigma_db = 2.0;  // PROVISIONAL
     c.shadowing_decorrelation_m = 3.0;  // PROVISIONAL
     c.fading = FadingModel::kRician;    // PROVISIONAL
     c.rician_k_db = 10.0;               // PROVISIONAL: the image sum carries the specular multipath
@@ -111,42 +114,42 @@ SensorOptions sensor_profile(Profile profile) {
 }
 
 ChannelOptions calibration_channel(CalibrationSite site) {
+  // PROVISIONAL values, fitted so that the generated samples give S Table 1's STD columns
+  // (0-255 units): the scatter of the four tags' location means about the location mean
+  // (what any learned RSS-distance map cannot remove) ~ S's LS-SVM STD, and the residual of a
+  // log-distance fit to the means ~ S's propagation-model STD. Measured (seed 1):
+  //   laboratory 3.7 / 8.3 (S: 4.07 / 8.19); outdoor 2.8 / 8.3 (S: 3.13 / 8.28);
+  //   tunnel 5.3 / 10.6 (S: 5.52 / 10.43).
   ChannelOptions c = channel_profile(Profile::kSong);
   c.max_range_m = 9.5;        // the protocol measures out to 9 m
   c.sensitivity_dbm = -95.0;  // calibration records whatever the reader reports
+  c.r1_spread_db = 0.5;       // the same four tags at every site
+  c.propagation = PropagationModel::kImage;
+  c.fading = FadingModel::kRician;
   switch (site) {
     case CalibrationSite::kLaboratory:
-      // PROVISIONAL: a room 8 m wide, 3 m high, weakly reflecting walls; people moving.
-      c.propagation = PropagationModel::kImage;
+      // A room 8 m wide and 3 m high with weakly reflecting walls.
       c.image.width_m = 8.0;
       c.image.height_m = 3.0;
-      c.image.wall_reflection = -0.3;
-      c.image.floor_reflection = -0.3;
-      c.image.ceiling_reflection = -0.3;
-      c.shadowing_sigma_db = 1.0;
-      c.fading = FadingModel::kRician;
+      c.image.wall_reflection = c.image.floor_reflection = c.image.ceiling_reflection = -0.25;
+      c.shadowing_sigma_db = 0.8;
       c.rician_k_db = 12.0;
       break;
     case CalibrationSite::kOutdoor:
-      // PROVISIONAL: open ground, a two-ray ground reflection only.
-      c.propagation = PropagationModel::kImage;
+      // Open ground: a two-ray ground reflection only.
       c.image.width_m = 0.0;
       c.image.height_m = 0.0;
-      c.image.floor_reflection = -0.3;
-      c.shadowing_sigma_db = 0.8;
-      c.fading = FadingModel::kRician;
+      c.image.floor_reflection = -0.52;
+      c.shadowing_sigma_db = 0.55;
       c.rician_k_db = 15.0;
       break;
     case CalibrationSite::kTunnel:
-      // PROVISIONAL: 6 m wide (S §6.2), 5 m high, strongly reflecting concrete.
-      c.propagation = PropagationModel::kImage;
+      // 6 m wide (S §6.2) and 5 m high.
       c.image.width_m = 6.0;
       c.image.height_m = 5.0;
-      c.image.wall_reflection = -0.7;
-      c.image.floor_reflection = -0.5;
-      c.image.ceiling_reflection = -0.7;
-      c.shadowing_sigma_db = 1.5;
-      c.fading = FadingModel::kRician;
+      c.image.wall_reflection = c.image.ceiling_reflection = -0.2;
+      c.image.floor_reflection = -0.4;
+      c.shadowing_sigma_db = 1.2;
       c.rician_k_db = 8.0;
       break;
   }

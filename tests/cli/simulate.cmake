@@ -10,7 +10,7 @@ set_tests_properties(cli.simulate_default_validates PROPERTIES FIXTURES_REQUIRED
 # Every preset, shortened runs are in the unit tests; here two of each family end to end.
 foreach(_preset togashi_back_0p5 song_comprehensive_clustered multilane_lane_changes)
   set(_out "${CMAKE_CURRENT_BINARY_DIR}/simulate_${_preset}")
-  tagnav_cli_test(simulate_${_preset} "wrote "
+  tagnav_cli_test(simulate_${_preset} "\"rfid_readings\": [1-9][0-9]*"
                   simulate "${PROJECT_SOURCE_DIR}/scenarios/${_preset}.yaml" -o "${_out}" --json)
   set_tests_properties(cli.simulate_${_preset} PROPERTIES FIXTURES_SETUP sim_${_preset})
   tagnav_cli_test(simulate_${_preset}_validates "OK \\(dataset format version 1\\)" validate "${_out}")

@@ -139,5 +139,49 @@ TEST(Calibration, FollowsSongProtocol) {
   EXPECT_GT(data.means.front().rssi, data.means.back().rssi + 50.0);
 }
 
+// S Table 1's STD columns from the generated means (0-255 units): the scatter of the four
+// tags about each location's mean (the floor of any learned RSS->distance map; S: LS-SVM)
+// and the residual of a log-distance fit (S: propagation model). Tolerance 25 %: the
+// figures come from 180 means, and the channels are fitted to the paper, not derived.
+TEST(Calibration, ReproducesSongTable1Spread) {
+  struct Row {
+    CalibrationSite site;
+    double lssvm_std, model_std;  // S Table 1
+  };
+  for (const Row& row :
+       {Row{CalibrationSite::kLaboratory, 4.07, 8.19}, Row{CalibrationSite::kOutdoor, 3.13, 8.28},
+        Row{CalibrationSite::kTunnel, 5.52, 10.43}}) {
+    CalibrationOptions options;
+    options.site = row.site;
+    const CalibrationData data = generate_calibration_samples(options);
+    ASSERT_EQ(data.means.size() % 4, 0U);
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    const auto n = static_cast<double>(data.means.size());
+    for (const auto& m : data.means) {
+      const double x = std::log10(m.distance_m);
+      sx += x;
+      sy += m.rssi;
+      sxx += x * x;
+      sxy += x * m.rssi;
+    }
+    const double b = (n * sxy - sx * sy) / (n * sxx - sx * sx), a = (sy - b * sx) / n;
+    double fit2 = 0, scatter2 = 0;
+    for (std::size_t i = 0; i < data.means.size(); i += 4) {
+      double mean = 0;
+      for (std::size_t k = 0; k < 4; ++k) mean += data.means[i + k].rssi / 4.0;
+      for (std::size_t k = 0; k < 4; ++k) {
+        const auto& m = data.means[i + k];
+        const double e = m.rssi - a - b * std::log10(m.distance_m);
+        fit2 += e * e;
+        scatter2 += (m.rssi - mean) * (m.rssi - mean);
+      }
+    }
+    const double fit_std = std::sqrt(fit2 / n);
+    const double scatter_std = std::sqrt(scatter2 / (n * 3.0 / 4.0));  // 3 dof per location
+    EXPECT_NEAR(scatter_std, row.lssvm_std, 0.25 * row.lssvm_std) << static_cast<int>(row.site);
+    EXPECT_NEAR(fit_std, row.model_std, 0.25 * row.model_std) << static_cast<int>(row.site);
+  }
+}
+
 }  // namespace
 }  // namespace tagnav::sim
