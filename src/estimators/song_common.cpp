@@ -13,6 +13,7 @@
 #include <variant>
 
 #include "tagnav/core/error.hpp"
+#include "tagnav/filter/detail.hpp"
 #include "tagnav/io/dataset.hpp"
 #include "tagnav/math/angles.hpp"
 #include "tagnav/ranging/ranging_model.hpp"
@@ -250,7 +251,7 @@ State MotionModel::predict(const State& x, const Input& u, double dt) const {
   next(kPn) = x(kPn) + x(kVn) * dt + 0.5 * an * dt * dt;
   next(kVe) = x(kVe) + ae * dt;
   next(kVn) = x(kVn) + an * dt;
-  next(kYaw) = math::wrap_angle(x(kYaw) + u(2) * dt);  // ψ + ωz T (erratum: S prints ψ + ωz)
+  next(kYaw) = filter::detail::wrap(x(kYaw) + u(2) * dt);  // ψ + ωz T (erratum: S prints ψ + ωz)
   return next;
 }
 

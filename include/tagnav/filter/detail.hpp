@@ -8,11 +8,18 @@
 
 namespace tagnav::filter::detail {
 
+/// math::wrap_angle, skipping the (comparatively slow) std::remainder when the angle is
+/// already in (-pi, pi] — the common case in every filter step.
+[[nodiscard]] inline double wrap(double angle_rad) {
+  constexpr double kPi = 3.14159265358979323846;
+  return (angle_rad > -kPi && angle_rad <= kPi) ? angle_rad : math::wrap_angle(angle_rad);
+}
+
 /// Wraps the angle components of a state vector in place.
 template <typename Model, typename Derived>
 void wrap_state_angles(Eigen::MatrixBase<Derived>& x) {
   for (int i = 0; i < Model::kStateDim; ++i) {
-    if (Model::is_angle(i)) x(i) = math::wrap_angle(x(i));
+    if (Model::is_angle(i)) x(i) = wrap(x(i));
   }
 }
 
@@ -22,7 +29,7 @@ template <typename Model, typename DerivedA, typename DerivedB>
     const Eigen::MatrixBase<DerivedA>& a, const Eigen::MatrixBase<DerivedB>& b) {
   typename DerivedA::PlainObject d = a - b;
   for (int i = 0; i < Model::kStateDim; ++i) {
-    if (Model::is_angle(i)) d(i) = math::wrap_angle(d(i));
+    if (Model::is_angle(i)) d(i) = wrap(d(i));
   }
   return d;
 }
@@ -31,7 +38,7 @@ template <typename Model, typename DerivedA, typename DerivedB>
 template <typename Measurement>
 void wrap_measurement_angles(const Measurement& model, Eigen::VectorXd& residual) {
   for (Eigen::Index row = 0; row < residual.size(); ++row) {
-    if (model.is_angle(row)) residual(row) = math::wrap_angle(residual(row));
+    if (model.is_angle(row)) residual(row) = wrap(residual(row));
   }
 }
 

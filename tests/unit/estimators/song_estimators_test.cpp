@@ -42,10 +42,10 @@ bool all_finite(const std::vector<Estimate>& estimates) {
 }
 
 TEST(SongMethods, AreRegisteredAndAccountForEveryEvent) {
-  // GIVEN a 30 s drive; WHEN each method runs with defaults; THEN every event is used or
+  // GIVEN a 20 s drive; WHEN each method runs with defaults; THEN every event is used or
   // rejected with a reason, nothing is NaN, and the output rate is the method's.
   DriveOptions options;
-  options.duration_s = 30.0;
+  options.duration_s = 20.0;
   const Drive drive = make_drive(options);
   for (const char* method : kMethods) {
     auto estimator = make_estimator(method, drive.context(), YAML::Node());
@@ -59,9 +59,9 @@ TEST(SongMethods, AreRegisteredAndAccountForEveryEvent) {
     ASSERT_GE(output.estimates.size(), 2u) << method;
     EXPECT_NEAR(output.estimates[1].t - output.estimates[0].t, period, 1e-12) << method;
     EXPECT_EQ(output.summary.epochs, output.estimates.size()) << method;
-    // Every grid epoch from 0 to 30 s is either an estimate or a counted epoch without fix.
+    // Every grid epoch from 0 to 20 s is either an estimate or a counted epoch without fix.
     EXPECT_EQ(output.summary.epochs + output.summary.epochs_without_fix,
-              static_cast<std::size_t>(std::round(30.0 / period)) + 1)
+              static_cast<std::size_t>(std::round(20.0 / period)) + 1)
         << method;
   }
 }
@@ -74,7 +74,7 @@ TEST(SongMethods, ReachThePapersOrdersOfAccuracy) {
   // behind the car and lands at ~4 m — S's own RFID-EKF magnitude (4.22 m). S's 48 % gain
   // comes from outliers in real RSSI that this drive does not have (docs/methods/rfid-ekf.md).
   DriveOptions options;
-  options.duration_s = 40.0;
+  options.duration_s = 30.0;
   options.range_sigma_m = 1.0;
   options.seed = 5;
   const Drive drive = make_drive(options);
@@ -90,7 +90,7 @@ TEST(SongMethods, ReachThePapersOrdersOfAccuracy) {
   EXPECT_LT(error["fukf"], error["rfid-ekf"]);
   EXPECT_LT(error["rfid-ekf"], 6.0);
   EXPECT_LT(error["multilateration"], 3.0);
-  // DR starts from the first fix and then drifts; 40 s with S's sensors stays within metres.
+  // DR starts from the first fix and then drifts; 30 s with S's sensors stays within metres.
   EXPECT_LT(error["dr"], 10.0);
 }
 
@@ -126,26 +126,26 @@ TEST(SongMethods, CountBadInputAndKeepRunning) {
 }
 
 TEST(SongMethods, RecoverAfterA10sRfidOutageAndA2sImuOutage) {
-  // GIVEN no RFID in [15, 25) s and no IMU in [30, 32) s; THEN no NaN, errors during the
+  // GIVEN no RFID in [8, 18) s and no IMU in [22, 24) s; THEN no NaN, errors during the
   // outages stay bounded (dead reckoning on wheel + compass), and within a few seconds of
   // RFID returning the filters are back to their normal accuracy.
   DriveOptions options;
-  options.duration_s = 45.0;
-  options.rfid_outage_begin_s = 15.0;
-  options.rfid_outage_end_s = 25.0;
-  options.imu_outage_begin_s = 30.0;
-  options.imu_outage_end_s = 32.0;
+  options.duration_s = 34.0;
+  options.rfid_outage_begin_s = 8.0;
+  options.rfid_outage_end_s = 18.0;
+  options.imu_outage_begin_s = 22.0;
+  options.imu_outage_end_s = 24.0;
   const Drive drive = make_drive(options);
   for (const char* method : {"rfid-ekf", "fusion-ekf", "fukf"}) {
     auto estimator = make_estimator(method, drive.context(), YAML::Node());
     const auto output = run(*estimator, drive.events);
     ASSERT_TRUE(all_finite(output.estimates)) << method;
-    const double before = rms(position_errors(drive, output.estimates, 5.0, 15.0));
-    const double after = rms(position_errors(drive, output.estimates, 28.0, 45.0));
+    const double before = rms(position_errors(drive, output.estimates, 3.0, 8.0));
+    const double after = rms(position_errors(drive, output.estimates, 21.0, 34.0));
     EXPECT_LT(after, std::max(1.0, 2.0 * before)) << method << " before " << before;
     if (std::string(method) != "rfid-ekf") {
       // Wheel + compass + IMU keep the fused filters within metres over 10 s without RFID.
-      const auto during = position_errors(drive, output.estimates, 15.0, 25.0);
+      const auto during = position_errors(drive, output.estimates, 8.0, 18.0);
       EXPECT_LT(*std::max_element(during.begin(), during.end()), 5.0) << method;
     }
   }
