@@ -62,7 +62,7 @@ struct TogashiOptions {
   bool compensate_displacement = true;  ///< T eq. (2): virtual tag positions
   bool lever_arm_rotation = true;  ///< displace each antenna, not only the centre (turning car)
   double track_window_s = 5.0;     ///< fixes used for the velocity/heading fit [s], > 0
-  int track_min_fixes = 2;         ///< fixes needed in that window, >= 2
+  int track_min_fixes = 3;         ///< fixes needed in that window, >= 2 (docs: calibration)
   bool require_imu = true;         ///< no IMU over the window -> no fix
   ImuDisplacementOptions imu;      ///< YAML map `imu:` (gravity_mps2, tilt_from_accelerometer, ...)
 

@@ -1,0 +1,351 @@
+// The `togashi` streaming estimator (T Tab. I) on small analytic drives, and its handling of
+// bad input (no signals, one signal, silent antennas, missing IMU, unknown tags, bad YAML).
+#include "tagnav/estimators/togashi.hpp"
+
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "tagnav/core/error.hpp"
+#include "tagnav/estimators/registry.hpp"
+#include "tagnav/io/dataset.hpp"
+#include "tagnav/site/tag_database.hpp"
+
+namespace tagnav::estimators {
+namespace {
+
+constexpr double kGravity = 9.80665;
+constexpr double kR1Dbm = -70.0;  // T Tab. V
+
+std::vector<Eigen::Vector3d> eight_antennas() {
+  // T Tab. IV: corners and mid-sides of a 3.5 m x 1.5 m car; 1 m above the road.
+  return {{1.75, 0.75, 1.0}, {1.75, -0.75, 1.0}, {-1.75, 0.75, 1.0}, {-1.75, -0.75, 1.0},
+          {0.0, 0.75, 1.0},  {0.0, -0.75, 1.0},  {1.75, 0.0, 1.0},   {-1.75, 0.0, 1.0}};
+}
+
+/// A straight drive along +x at constant speed (yaw 0) past tags on both road edges,
+/// noise-free: exact free-space RSSI (T eq. (1) inverted), exact IMU, no collisions.
+struct StraightDrive {
+  double spacing_m = 1.0;
+  double half_width_m = 1.75;  // backstreet: 3.5 m wide (T Tab. II)
+  double speed_mps = 8.0;
+  double lateral_m = 0.0;  // car centre's offset from the road centre
+  double duration_s = 10.0;
+  double tx_interval_s = 3.0;           // T Tab. IV
+  double range_m = 20.0;                // T Tab. IV has 40 m; 20 m keeps the test fast
+  double reception_probability = 0.35;  // stands in for collisions: ~30 signals per antenna
+  std::vector<Eigen::Vector3d> antennas = eight_antennas();
+  unsigned seed = 1;
+
+  io::DatasetMeta meta;
+  site::TagDatabase tags;
+  std::vector<io::Event> events;
+
+  [[nodiscard]] Eigen::Vector3d centre(double t) const { return {speed_mps * t, lateral_m, 0.0}; }
+
+  void build() {
+    meta.antennas = antennas;
+    std::vector<site::Tag> tag_list;
+    io::TagId id = 1;
+    for (double x = -60.0; x <= speed_mps * duration_s + 60.0; x += spacing_m) {
+      for (const double y : {-half_width_m, half_width_m}) {
+        site::Tag tag;
+        tag.id = id++;
+        tag.position_enu = Eigen::Vector3d(x, y, 0.0);
+        tag_list.push_back(tag);
+      }
+    }
+    tags = site::TagDatabase(tag_list);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> phase(0.0, tx_interval_s);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    std::vector<std::pair<double, io::Event>> timed;
+    for (const site::Tag& tag : tags.tags()) {
+      for (double t = phase(rng); t < duration_s; t += tx_interval_s) {
+        for (std::size_t a = 0; a < antennas.size(); ++a) {
+          const double d = (centre(t) + antennas[a] - tag.position_enu).norm();
+          if (d > range_m || unit(rng) > reception_probability) continue;
+          const double rssi = kR1Dbm - 20.0 * std::log10(d);
+          timed.emplace_back(t, io::RfidRecord{t, static_cast<int>(a), tag.id, rssi});
+        }
+      }
+    }
+    for (int k = 0; k <= static_cast<int>(duration_s * 30.0); ++k) {
+      const double t = k / 30.0;
+      timed.emplace_back(t, io::ImuRecord{t, {0, 0, kGravity}, {0, 0, 0}});
+    }
+    std::stable_sort(timed.begin(), timed.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (auto& [t, event] : timed) events.push_back(event);
+  }
+
+  [[nodiscard]] EstimatorContext context() const {
+    EstimatorContext context;
+    context.meta = &meta;
+    context.tags = &tags;
+    return context;
+  }
+};
+
+std::vector<Estimate> run(TogashiEstimator& estimator, const std::vector<io::Event>& events) {
+  std::vector<Estimate> out;
+  for (const auto& event : events) estimator.process(event, out);
+  estimator.finish(out);
+  return out;
+}
+
+double rms_error_after(const std::vector<Estimate>& estimates, const StraightDrive& drive,
+                       double t0) {
+  double sum = 0.0;
+  int count = 0;
+  for (const Estimate& estimate : estimates) {
+    if (estimate.t < t0) continue;
+    sum += (estimate.position - drive.centre(estimate.t)).head<2>().squaredNorm();
+    ++count;
+  }
+  return count > 0 ? std::sqrt(sum / count) : INFINITY;
+}
+
+// Epochs 1-3 have no track yet (bootstrap, uncompensated; track_min_fixes = 3); T also
+// leaves out the first and last values. From epoch 4 on the track gives eq. (2)'s velocity.
+constexpr double kFirstTrackedEpoch = 3.5;
+// T §I: 1.5 m localisation accuracy is what lane recognition needs.
+constexpr double kLaneLevelM = 1.5;
+
+TEST(TogashiEstimator, NoiseFreeDriveIsLaneLevelButNotExact) {
+  // GIVEN noise-free drives at 8 m/s (4 seeds of tag phases and packet losses), car centred,
+  // tags every 1 m on both edges, 8 antennas, ~25 signals per antenna and window
+  double rms_sum = 0.0;
+  for (const unsigned seed : {1u, 2u, 3u, 4u}) {
+    StraightDrive drive;
+    drive.seed = seed;
+    drive.build();
+    TogashiEstimator estimator(drive.context(), TogashiOptions{});
+    // WHEN the estimator runs over the whole stream
+    const std::vector<Estimate> estimates = run(estimator, drive.events);
+    // THEN there is one finite estimate per second, with velocity once tracked
+    ASSERT_EQ(estimates.size(), 10u) << "seed " << seed;
+    for (std::size_t k = 0; k < estimates.size(); ++k) {
+      EXPECT_DOUBLE_EQ(estimates[k].t, 1.0 + static_cast<double>(k));
+      ASSERT_TRUE(estimates[k].position.allFinite());
+      EXPECT_TRUE(estimates[k].has_yaw);
+      EXPECT_EQ(estimates[k].has_velocity, estimates[k].t > kFirstTrackedEpoch);
+    }
+    EXPECT_EQ(estimator.summary().epochs_without_fix, 0u);
+    rms_sum += rms_error_after(estimates, drive, kFirstTrackedEpoch);
+  }
+  // AND on average lane-level, but not exact: measured RMS 0.76-1.37 m per seed. Exact ranges
+  // give feet of perpendiculars on tag lines (eq. (3)), and the track's velocity, fitted on
+  // fixes of that accuracy, errs by up to ~1 m/s, which eq. (2) turns into metres over a 3 s
+  // window (docs/methods/togashi.md, Findings).
+  EXPECT_LT(rms_sum / 4.0, kLaneLevelM);
+}
+
+TEST(TogashiEstimator, StationaryCarWithExactRangesKeepsItsLane) {
+  // GIVEN a car at rest (no displacement needed) and exact ranges
+  StraightDrive drive;
+  drive.speed_mps = 0.0;
+  drive.build();
+  TogashiOptions options;
+  options.compensate_displacement = false;
+  options.dead_reckoning_blend = false;
+  TogashiEstimator estimator(drive.context(), options);
+  const std::vector<Estimate> estimates = run(estimator, drive.events);
+  ASSERT_EQ(estimates.size(), 10u);
+  // THEN every fix leaves the car in its lane: within (3.5 - 1.5) / 2 = 1 m, the free space
+  // each side of a 1.5 m wide car in a 3.5 m lane (T Tab. II, IV). Measured RMS 0.2-0.45 m:
+  // the eq. (3) bias alone.
+  for (const Estimate& estimate : estimates) {
+    EXPECT_LT((estimate.position - drive.centre(estimate.t)).head<2>().norm(), 1.0)
+        << "t " << estimate.t;
+  }
+}
+
+TEST(TogashiEstimator, DisplacementCompensationMattersAtSpeed) {
+  // Without eq. (2) the receptions of the last 3 s are smeared over 24 m of road: measured
+  // 11-13 m RMS against ~1 m with it.
+  StraightDrive drive;
+  drive.build();
+  TogashiEstimator with(drive.context(), TogashiOptions{});
+  TogashiOptions off;
+  off.compensate_displacement = false;
+  off.dead_reckoning_blend = false;
+  TogashiEstimator without(drive.context(), off);
+  const double rms_with = rms_error_after(run(with, drive.events), drive, kFirstTrackedEpoch);
+  const double rms_without = rms_error_after(run(without, drive.events), drive, kFirstTrackedEpoch);
+  EXPECT_GT(rms_without, 5.0 * rms_with);
+}
+
+TEST(TogashiEstimator, RigidFitVariantAndCutOffRun) {
+  StraightDrive drive;
+  drive.build();
+  TogashiOptions options;
+  options.centre_method = TogashiCentreMethod::kRigidFit;
+  options.distance_cutoff_m = 10.0;  // B of Fig. 10; drops the signals from beyond 10 m
+  TogashiEstimator estimator(drive.context(), options);
+  const std::vector<Estimate> estimates = run(estimator, drive.events);
+  ASSERT_FALSE(estimates.empty());
+  std::size_t dropped = 0;
+  for (const TogashiEpoch& epoch : estimator.epochs()) dropped += epoch.beyond_cutoff;
+  EXPECT_GT(dropped, 0u);
+  for (const Estimate& estimate : estimates) {
+    ASSERT_TRUE(estimate.position.allFinite());
+    ASSERT_TRUE(estimate.has_yaw);
+    EXPECT_TRUE(std::isfinite(estimate.yaw));
+  }
+}
+
+// --- bad input --------------------------------------------------------------------------------
+
+TEST(TogashiEstimator, NoSignalsOrOneSignalGiveNoFixNeverNaN) {
+  StraightDrive drive;
+  drive.build();
+  TogashiEstimator estimator(drive.context(), TogashiOptions{});
+  std::vector<Estimate> out;
+  // IMU only for 3 s: epochs without any reception.
+  for (const auto& event : drive.events) {
+    if (std::holds_alternative<io::ImuRecord>(event) && io::event_time(event) < 3.0)
+      estimator.process(event, out);
+  }
+  // Then one single reception per antenna.
+  for (int a = 0; a < 8; ++a) estimator.process(io::RfidRecord{3.0, a, 1, -75.0}, out);
+  estimator.process(io::ImuRecord{3.5, {0, 0, kGravity}, {0, 0, 0}}, out);
+  estimator.process(io::ImuRecord{4.5, {0, 0, kGravity}, {0, 0, 0}}, out);
+  estimator.finish(out);
+  EXPECT_TRUE(out.empty());
+  EXPECT_EQ(estimator.summary().epochs, 0u);
+  EXPECT_EQ(estimator.summary().epochs_without_fix, 4u);  // t = 1, 2, 3, 4
+  EXPECT_EQ(estimator.no_fix_reasons().at("no_signals"), 2u);
+  EXPECT_EQ(estimator.no_fix_reasons().at("too_few_signals"), 1u);
+}
+
+TEST(TogashiEstimator, SilentAntennaGivesNoFixUnlessFewerAntennasAreAllowed) {
+  StraightDrive drive;
+  drive.build();
+  std::vector<io::Event> without_antenna_7;
+  for (const auto& event : drive.events) {
+    const auto* rfid = std::get_if<io::RfidRecord>(&event);
+    if (rfid == nullptr || rfid->antenna != 7) without_antenna_7.push_back(event);
+  }
+  TogashiEstimator all(drive.context(), TogashiOptions{});  // eq. (5) over all antennas
+  EXPECT_TRUE(run(all, without_antenna_7).empty());
+  EXPECT_EQ(all.summary().epochs_without_fix, 10u);
+  EXPECT_EQ(all.no_fix_reasons().at("antennas_without_position"), 10u);
+
+  TogashiOptions seven;
+  seven.min_antennas = 7;
+  TogashiEstimator some(drive.context(), seven);
+  const std::vector<Estimate> estimates = run(some, without_antenna_7);
+  EXPECT_EQ(estimates.size(), 10u);
+  EXPECT_EQ(some.summary().epochs_without_fix, 0u);
+}
+
+TEST(TogashiEstimator, MissingImuGivesNoFix) {
+  StraightDrive drive;
+  drive.build();
+  std::vector<io::Event> rfid_only;
+  for (const auto& event : drive.events) {
+    if (std::holds_alternative<io::RfidRecord>(event)) rfid_only.push_back(event);
+  }
+  TogashiEstimator estimator(drive.context(), TogashiOptions{});
+  EXPECT_TRUE(run(estimator, rfid_only).empty());
+  EXPECT_GT(estimator.summary().epochs_without_fix, 0u);
+  EXPECT_EQ(estimator.no_fix_reasons().at("no_imu"), estimator.summary().epochs_without_fix);
+}
+
+TEST(TogashiEstimator, EveryEventIsAccountedFor) {
+  StraightDrive drive;
+  drive.build();
+  TogashiEstimator estimator(drive.context(), TogashiOptions{});
+  std::vector<Estimate> out;
+  for (const auto& event : drive.events) estimator.process(event, out);
+  const double last = io::event_time(drive.events.back());
+  estimator.process(io::RfidRecord{last, 0, 999999, -60.0}, out);   // unknown tag
+  estimator.process(io::RfidRecord{last, 42, 1, -60.0}, out);       // unknown antenna
+  estimator.process(io::RfidRecord{last, 0, 1, NAN}, out);          // bad RSSI
+  estimator.process(io::RfidRecord{last - 5.0, 0, 1, -60.0}, out);  // out of order
+  estimator.process(io::WheelRecord{last, 8.0}, out);               // T uses no odometer
+  estimator.finish(out);
+  const RunSummary& summary = estimator.summary();
+  EXPECT_EQ(summary.rejected.at("unknown_tag"), 1u);
+  EXPECT_EQ(summary.rejected.at("unknown_antenna"), 1u);
+  EXPECT_EQ(summary.rejected.at("invalid_rssi"), 1u);
+  EXPECT_EQ(summary.rejected.at("out_of_order"), 1u);
+  EXPECT_EQ(summary.rejected.at("wheel_not_used_by_method"), 1u);
+  std::size_t rejected = 0;
+  for (const auto& [reason, count] : summary.rejected) rejected += count;
+  EXPECT_EQ(summary.events_used + rejected, drive.events.size() + 5);
+}
+
+// --- configuration ----------------------------------------------------------------------------
+
+TEST(TogashiOptions, YamlSetsOptionsAndRejectsUnknownKeysWithTheirLine) {
+  const YAML::Node node = YAML::Load(
+      "estimation_interval_s: 0.5\n"
+      "epsilon_m: 0.05\n"
+      "max_exponent: 50\n"
+      "centre_method: rigid-fit\n"
+      "distance_cutoff_m: 30\n"
+      "imu:\n"
+      "  tilt_from_accelerometer: false\n");
+  const TogashiOptions options = TogashiOptions::from_yaml(node, "cfg.yaml");
+  EXPECT_DOUBLE_EQ(options.estimation_interval_s, 0.5);
+  EXPECT_DOUBLE_EQ(options.weighting.epsilon_m, 0.05);
+  EXPECT_EQ(options.weighting.max_exponent, 50);
+  EXPECT_EQ(options.centre_method, TogashiCentreMethod::kRigidFit);
+  EXPECT_DOUBLE_EQ(options.distance_cutoff_m, 30.0);
+  EXPECT_FALSE(options.imu.tilt_from_accelerometer);
+
+  try {
+    (void)TogashiOptions::from_yaml(YAML::Load("epsilon_m: 0.05\nepsilonm: 1\n"), "cfg.yaml");
+    FAIL() << "unknown key accepted";
+  } catch (const Error& error) {
+    EXPECT_EQ(error.where().field, "epsilonm");
+    EXPECT_EQ(error.where().line, 2u);
+    EXPECT_EQ(error.where().file, "cfg.yaml");
+  }
+  try {
+    (void)TogashiOptions::from_yaml(YAML::Load("imu:\n  max_gap: 1\n"), "cfg.yaml");
+    FAIL() << "unknown nested key accepted";
+  } catch (const Error& error) {
+    EXPECT_EQ(error.where().field, "imu.max_gap");
+  }
+  EXPECT_THROW((void)TogashiOptions::from_yaml(YAML::Load("epsilon_m: fast\n")), Error);
+  EXPECT_THROW((void)TogashiOptions::from_yaml(YAML::Load("centre_method: median\n")), Error);
+  try {
+    (void)TogashiOptions::from_yaml(YAML::Load("reception_window_s: 3\nepsilon_m: -1\n"),
+                                    "cfg.yaml");
+    FAIL() << "invalid value accepted";
+  } catch (const Error& error) {
+    EXPECT_EQ(error.where().field, "epsilon_m");
+    EXPECT_EQ(error.where().line, 2u);
+  }
+  EXPECT_NO_THROW((void)TogashiOptions::from_yaml(YAML::Node()));
+}
+
+TEST(TogashiEstimator, RegistryCreatesItAndContextIsChecked) {
+  StraightDrive drive;
+  drive.build();
+  const auto names = method_names();
+  EXPECT_NE(std::find(names.begin(), names.end(), "togashi"), names.end());
+  const auto estimator = make_estimator("togashi", drive.context(), YAML::Load("epsilon_m: 0.02"));
+  EXPECT_EQ(estimator->name(), "togashi");
+  EstimatorContext no_tags = drive.context();
+  no_tags.tags = nullptr;
+  EXPECT_THROW(TogashiEstimator(no_tags, TogashiOptions{}), Error);
+  io::DatasetMeta normalised = drive.meta;
+  normalised.rssi_unit = io::RssiUnit::kNormalised255;
+  EstimatorContext unit = drive.context();
+  unit.meta = &normalised;
+  EXPECT_THROW(TogashiEstimator(unit, TogashiOptions{}), Error);  // eq. (1) needs dBm
+  TogashiOptions too_many;
+  too_many.min_antennas = 9;
+  EXPECT_THROW(TogashiEstimator(drive.context(), too_many), Error);
+}
+
+}  // namespace
+}  // namespace tagnav::estimators
