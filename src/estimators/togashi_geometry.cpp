@@ -97,21 +97,28 @@ WeightingResult dynamic_weighting(std::span<const Eigen::Vector3d> points,
     l_min = std::min(l_min, l);
   }
   // factor_i = exp(l_min - l_i) and relative_i = factor_i^m: the weights of eq. (4) shifted by
-  // the largest one (log-sum-exp), so the sum stays in [1, |Z|] for every m.
+  // the largest one (log-sum-exp), so the sum stays in [1, |Z|] for every m. Coordinates are
+  // kept as separate arrays so the per-step loop is plain multiply-adds.
   std::vector<double> factor(count);
   std::vector<double> relative(count, 1.0);
-  for (std::size_t i = 0; i < count; ++i) factor[i] = std::exp(l_min - log_distance_products[i]);
+  std::vector<double> xs(count), ys(count), zs(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    factor[i] = std::exp(l_min - log_distance_products[i]);
+    xs[i] = points[i].x();
+    ys[i] = points[i].y();
+    zs[i] = points[i].z();
+  }
 
   auto weighted_mean = [&]() {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    double weight_sum = 0.0;
+    double sx = 0.0, sy = 0.0, sz = 0.0, weight_sum = 0.0;
     for (std::size_t i = 0; i < count; ++i) {
-      sum += relative[i] * points[i];
+      sx += relative[i] * xs[i];
+      sy += relative[i] * ys[i];
+      sz += relative[i] * zs[i];
       weight_sum += relative[i];
     }
-    return Eigen::Vector3d(sum / weight_sum);
+    return Eigen::Vector3d(sx / weight_sum, sy / weight_sum, sz / weight_sum);
   };
-
   auto export_weights = [&]() {
     if (final_weights == nullptr) return;
     const double total = std::accumulate(relative.begin(), relative.end(), 0.0);
@@ -123,9 +130,10 @@ WeightingResult dynamic_weighting(std::span<const Eigen::Vector3d> points,
   result.valid = true;
   result.point = previous;
   for (int m = 1; m <= options.max_exponent; ++m) {
-    for (std::size_t i = 0; i < count; ++i) {
-      relative[i] *= factor[i];
-      if (relative[i] < kNegligibleRelativeWeight) relative[i] = 0.0;
+    for (std::size_t i = 0; i < count; ++i) relative[i] *= factor[i];
+    // Every 16 steps: flush negligible weights (no factor exceeds 1, so they only shrink).
+    if (m % 16 == 0) {
+      for (double& weight : relative) weight = weight < kNegligibleRelativeWeight ? 0.0 : weight;
     }
     const Eigen::Vector3d current = weighted_mean();
     result.last_step_m = (current - previous).norm();
