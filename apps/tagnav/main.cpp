@@ -25,6 +25,8 @@ int main(int argc, char** argv) {
   tagnav::cli::add_calibrate_command(app, global);
   tagnav::cli::add_locate_command(app, global);
   tagnav::cli::add_demo_command(app, global);
+  tagnav::cli::add_report_command(app, global);
+  tagnav::cli::add_export_command(app, global);
   tagnav::cli::add_evaluate_command(app, global);
 
   try {

@@ -1,9 +1,11 @@
 # CLI behaviour through CTest: exit codes and messages of the real binary.
 # tagnav_cli_test(NAME REGEX ARGS...) passes when the output matches REGEX (and the exit code
 # is 0); tagnav_cli_fail_test(NAME REGEX ARGS...) expects a non-zero exit and a message.
+# (CTest ignores the exit code when a regex decides, so the exit code is printed and matched.)
 function(tagnav_cli_test name regex)
-  add_test(NAME cli.${name} COMMAND tagnav_cli ${ARGN})
-  set_tests_properties(cli.${name} PROPERTIES PASS_REGULAR_EXPRESSION "${regex}" LABELS cli)
+  add_test(NAME cli.${name}
+           COMMAND sh -c "\"$<TARGET_FILE:tagnav_cli>\" \"$@\" 2>&1; echo \"[exit $?]\"" sh ${ARGN})
+  set_tests_properties(cli.${name} PROPERTIES PASS_REGULAR_EXPRESSION "${regex}.*\\[exit 0\\]" LABELS cli)
 endfunction()
 function(tagnav_cli_fail_test name regex)
   add_test(NAME cli.${name} COMMAND tagnav_cli ${ARGN})

@@ -1,9 +1,11 @@
 # tagnav demo end to end: exits 0, its table lists every method, and the report it writes
 # opens in headless Chromium without errors with every figure and series (web/check_report.mjs).
 set(TAGNAV_DEMO_DIR "${CMAKE_BINARY_DIR}/demo-test")
-add_test(NAME cli.demo COMMAND tagnav_cli --quiet demo -o "${TAGNAV_DEMO_DIR}")
+add_test(NAME cli.demo
+         COMMAND sh -c "\"$<TARGET_FILE:tagnav_cli>\" --quiet demo -o \"$1\" 2>&1; echo \"[exit $?]\""
+                 sh "${TAGNAV_DEMO_DIR}")
 set_tests_properties(cli.demo PROPERTIES
-  PASS_REGULAR_EXPRESSION "togashi.*multilateration.*rfid-ekf.*fusion-ekf.*fukf.*dr.*wrote"
+  PASS_REGULAR_EXPRESSION "togashi.*multilateration.*rfid-ekf.*fusion-ekf.*fukf.*dr.*wrote.*\\[exit 0\\]"
   FIXTURES_SETUP demo_output LABELS "cli;demo" TIMEOUT 300)
 
 find_program(TAGNAV_CHROMIUM chromium)
