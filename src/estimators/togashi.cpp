@@ -385,6 +385,7 @@ void TogashiEstimator::run_epoch(double t, std::vector<Estimate>& out) {
   std::vector<std::vector<Signal>> signals(antenna_count);
   std::size_t in_window = 0;
   bool all_have_imu = true;
+  const double yaw_level_now = tracking ? imu_.yaw_level(t) : 0.0;  // once per epoch
   for (const Reception& reception : receptions_) {
     if (reception.t <= t - window || reception.t > t) continue;
     ++in_window;
@@ -405,7 +406,7 @@ void TogashiEstimator::run_epoch(double t, std::vector<Estimate>& out) {
       if (options_.lever_arm_rotation) {
         const Eigen::Vector3d& arm = lever_arms_[static_cast<std::size_t>(reception.antenna)];
         const double yaw_then = motion.yaw_offset + imu_.yaw_level(reception.t);
-        const double yaw_now = motion.yaw_offset + imu_.yaw_level(t);
+        const double yaw_now = motion.yaw_offset + yaw_level_now;
         displacement += rotate_z(yaw_now, arm) - rotate_z(yaw_then, arm);
       }
     }
