@@ -5,7 +5,7 @@ set(tagnav_data "${PROJECT_SOURCE_DIR}/tests/data")
 set(evaluate_dir "${CMAKE_CURRENT_BINARY_DIR}/evaluate")
 file(WRITE "${evaluate_dir}/good.csv"
      "t,x,y,z,vx,vy,yaw,cov_xx,cov_xy,cov_yy,lane,lane_prob,signals_used\n"
-     "0.3,1.5,2.15,0,,,,,,,,,3\n"
+     "0.3,1.5,2.25,0,,,,,,,,,3\n"
      "0.6,3.0,1.75,0,,,,,,,,,3\n"
      "0.9,4.5,0.75,0,,,,,,,,,3\n")
 file(WRITE "${evaluate_dir}/bad.csv"
@@ -18,7 +18,7 @@ add_test(NAME cli.evaluate.exit_code COMMAND tagnav_cli evaluate "${tagnav_data}
 set_tests_properties(cli.evaluate.exit_code PROPERTIES LABELS cli)
 tagnav_cli_test(evaluate.text "horizontal +0\\.645 +0\\.500 +0\\.500 +0\\.950 +1\\.000 +m +\\(n = 3\\)"
                 evaluate "${tagnav_data}/valid_small" "${evaluate_dir}/good.csv")
-# Lanes from the positions: y = 2.15 and 1.75 are lane 1 (as the truth), 0.75 too.
+# Lanes from the positions: y = 2.25 and 1.75 are lane 1 (as the truth), 0.75 too.
 tagnav_cli_test(evaluate.lanes "lane recognition: 100\\.0 % of 3 epochs"
                 evaluate "${tagnav_data}/valid_small" "${evaluate_dir}/good.csv")
 tagnav_cli_test(evaluate.json "\"epochs_scored\": 3,.*\"horizontal_m\": \\{\"count\": 3, \"rms\": 0\\.645[0-9]*, \"mean\": 0\\.5, \"median\": 0\\.5"
