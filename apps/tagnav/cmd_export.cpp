@@ -22,6 +22,7 @@ struct ExportOptions {
   bool groundtruth = false;
   std::string format = "tum";
   std::string output;
+  std::vector<double> origin;  // lat, lon, h when the dataset has none
 };
 
 void run_export(const ExportOptions& options) {
@@ -52,12 +53,18 @@ void run_export(const ExportOptions& options) {
     report::write_tum(out, options.groundtruth ? report::tum_poses(dataset.groundtruth)
                                                : report::tum_poses(estimates));
   } else {
-    if (!dataset.meta.origin) {
-      throw Error(options.dataset + "/dataset.yaml", 0, "origin",
-                  "GeoJSON needs the dataset's geodetic origin (latitude, longitude, height)");
+    io::GeodeticOrigin origin;
+    if (!options.origin.empty()) {
+      origin = {options.origin[0], options.origin[1], options.origin[2]};
+    } else if (dataset.meta.origin) {
+      origin = *dataset.meta.origin;
+    } else {
+      throw Error(
+          options.dataset + "/dataset.yaml", 0, "origin",
+          "GeoJSON needs a geodetic origin: the dataset declares none (simulated drives are "
+          "in ENU only); give one with --origin LAT LON H");
     }
-    const geo::LocalFrame frame(dataset.meta.origin->latitude_deg,
-                                dataset.meta.origin->longitude_deg, dataset.meta.origin->height_m);
+    const geo::LocalFrame frame(origin.latitude_deg, origin.longitude_deg, origin.height_m);
     const std::string name = options.groundtruth
                                  ? "ground truth"
                                  : std::filesystem::path(options.estimates).stem().string();
@@ -84,6 +91,11 @@ void add_export_command(CLI::App& app, GlobalOptions& /*global*/) {
       ->check(CLI::IsMember({"tum", "geojson"}))
       ->capture_default_str();
   command->add_option("-o,--output", options->output, "File to write")->required();
+  command
+      ->add_option("--origin", options->origin,
+                   "Geodetic origin of the ENU frame for GeoJSON: LAT LON H (deg, deg, m); "
+                   "overrides the dataset's")
+      ->expected(3);
   command->callback([options] { run_export(*options); });
 }
 
