@@ -34,20 +34,20 @@ struct Estimate {
   bool has_velocity = false;
   Eigen::Vector2d velocity = Eigen::Vector2d::Zero();  ///< [ve, vn] [m/s]
   bool has_yaw = false;
-  double yaw = 0.0;                                    ///< [rad]
+  double yaw = 0.0;  ///< [rad]
   bool has_covariance = false;
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();  ///< horizontal position [m^2]
-  int lane = -1;          ///< recognised lane, -1 = none
-  double lane_prob = 0.0; ///< confidence of `lane` in [0, 1]
-  int signals_used = 0;   ///< RFID receptions that contributed to this epoch
+  int lane = -1;                                         ///< recognised lane, -1 = none
+  double lane_prob = 0.0;                                ///< confidence of `lane` in [0, 1]
+  int signals_used = 0;  ///< RFID receptions that contributed to this epoch
 };
 
 /// What an estimator may use besides the event stream. References stay valid for the
 /// estimator's life.
 struct EstimatorContext {
-  const io::DatasetMeta* meta = nullptr;        ///< antennas, RSSI unit, sensor info
-  const site::TagDatabase* tags = nullptr;      ///< tag positions
-  const geo::Road* road = nullptr;              ///< may be null (no lane recognition then)
+  const io::DatasetMeta* meta = nullptr;           ///< antennas, RSSI unit, sensor info
+  const site::TagDatabase* tags = nullptr;         ///< tag positions
+  const geo::Road* road = nullptr;                 ///< may be null (no lane recognition then)
   const ranging::RangingModel* ranging = nullptr;  ///< may be null: the method picks its default
 };
 
