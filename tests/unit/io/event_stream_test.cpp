@@ -59,7 +59,7 @@ TEST(EventStream, RandomDatasetsMatchAStableSort) {
       std::sort(t.begin(), t.end());
       return t;
     };
-    for (double t : times()) d.imu.push_back({t, {}, {}});
+    for (double t : times()) d.imu.push_back({t, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
     for (double t : times()) d.wheel.push_back({t, 0.0});
     for (double t : times()) d.compass.push_back({t, 0.0});
     for (double t : times()) d.rfid.push_back({t, 0, 1, -50});
