@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <set>
 #include <string>
@@ -500,6 +501,16 @@ MultilaterationResult multilaterate(const std::vector<RangeObservation>& ranges,
   }
   const Eigen::LLT<Eigen::Matrix2d> llt(normal);
   if (llt.info() != Eigen::Success || !p.allFinite()) return result;
+  // A point farther from every tag than the longest measured range (plus 3 sigma) cannot
+  // explain the ranges: Gauss-Newton left the basin (outlier ranges, near-degenerate
+  // geometry). Seen on the demo drive as an initial fix 1.5e8 m away. No fix, not a wild one.
+  double longest_m = 0.0;
+  double nearest_anchor_m = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < n; ++i) {
+    longest_m = std::max(longest_m, ranges[i].range_m + 3.0 * ranges[i].sigma_m);
+    nearest_anchor_m = std::min(nearest_anchor_m, (p - anchors[i]).norm());
+  }
+  if (nearest_anchor_m > longest_m) return result;
   result.position = p;
   result.covariance = llt.solve(Eigen::Matrix2d::Identity());
   result.rms_residual_m = std::sqrt(e.squaredNorm() / static_cast<double>(n));
