@@ -1,4 +1,5 @@
 #include "tagnav/sim/scenario.hpp"
+#include "tagnav/sim/simulate.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -789,24 +790,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source_
       }
       std::vector<site::Tag> generated;
       at_yaml(
-          item,
-          [&] {
-            switch (layout.kind) {
-              case TagLayoutScenario::Kind::kBoundaries:
-                generated = site::boundary_layout(road, layout.boundaries);
-                break;
-              case TagLayoutScenario::Kind::kWalls:
-                generated = site::wall_layout(road, layout.walls);
-                break;
-              case TagLayoutScenario::Kind::kClustered:
-                generated = site::cluster_layout(road, layout.clustered);
-                break;
-              case TagLayoutScenario::Kind::kExplicit:
-                generated = layout.explicit_tags;
-                break;
-            }
-          },
-          last_component);
+          item, [&] { generated = layout_tags(layout, road); }, last_component);
       for (const auto& tag : generated) next_id = std::max(next_id, tag.id + 1);
       all.insert(all.end(), generated.begin(), generated.end());
       try {

@@ -17,25 +17,25 @@ geo::RoadSpec scenario_road_spec(const Scenario& scenario) {
   return centreline.road_spec(scenario.road.lane_widths_m, scenario.road.tunnel_height_m);
 }
 
+std::vector<site::Tag> layout_tags(const TagLayoutScenario& layout, const geo::Road& road) {
+  switch (layout.kind) {
+    case TagLayoutScenario::Kind::kBoundaries:
+      return site::boundary_layout(road, layout.boundaries);
+    case TagLayoutScenario::Kind::kWalls:
+      return site::wall_layout(road, layout.walls);
+    case TagLayoutScenario::Kind::kClustered:
+      return site::cluster_layout(road, layout.clustered);
+    case TagLayoutScenario::Kind::kExplicit:
+      break;
+  }
+  return layout.explicit_tags;
+}
+
 std::vector<site::Tag> scenario_tags(const Scenario& scenario, const geo::Road& road,
                                      std::uint64_t seed) {
   std::vector<site::Tag> tags;
   for (const auto& layout : scenario.tags) {
-    std::vector<site::Tag> generated;
-    switch (layout.kind) {
-      case TagLayoutScenario::Kind::kBoundaries:
-        generated = site::boundary_layout(road, layout.boundaries);
-        break;
-      case TagLayoutScenario::Kind::kWalls:
-        generated = site::wall_layout(road, layout.walls);
-        break;
-      case TagLayoutScenario::Kind::kClustered:
-        generated = site::cluster_layout(road, layout.clustered);
-        break;
-      case TagLayoutScenario::Kind::kExplicit:
-        generated = layout.explicit_tags;
-        break;
-    }
+    const std::vector<site::Tag> generated = layout_tags(layout, road);
     tags.insert(tags.end(), generated.begin(), generated.end());
   }
   for (auto& tag : tags) {

@@ -29,6 +29,9 @@ struct SimulationSummary {
 
 /// The road polyline of a scenario (sampled from its analytic centreline).
 [[nodiscard]] geo::RoadSpec scenario_road_spec(const Scenario& scenario);
+/// The tags one layout entry of a scenario places on `road` (no id or seed handling).
+[[nodiscard]] std::vector<site::Tag> layout_tags(const TagLayoutScenario& layout,
+                                                 const geo::Road& road);
 /// The tags of a scenario on its road (all layouts, in order). `seed` only matters when
 /// the channel writes each tag's true r(1). Throws tagnav::Error on colliding ids.
 [[nodiscard]] std::vector<site::Tag> scenario_tags(const Scenario& scenario, const geo::Road& road,
