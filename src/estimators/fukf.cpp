@@ -122,12 +122,8 @@ bool FukfEstimator::on_imu(const io::ImuRecord& imu) {
 void FukfEstimator::apply(int j, const song::FusionMeasurement& measurement, std::size_t events) {
   if (measurement.size() == 0) return;
   auto& local = (*locals_)[static_cast<std::size_t>(j)];
-  const auto result = local.update(measurement, measurement.measured());
-  if (result.applied()) {
-    accept(events);
+  if (account_update(local.update(measurement, measurement.measured()), events)) {
     signals_since_output_ += static_cast<int>(measurement.ranges.size());
-  } else {
-    reject("filter: " + std::string(filter::to_string(result.status)), events);
   }
 }
 

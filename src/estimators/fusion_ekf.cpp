@@ -84,12 +84,8 @@ bool FusionEkfEstimator::on_imu(const io::ImuRecord& imu) {
 
 void FusionEkfEstimator::apply(const song::FusionMeasurement& measurement, std::size_t events) {
   if (measurement.size() == 0) return;
-  const auto result = ekf_->update(measurement, measurement.measured());
-  if (result.applied()) {
-    accept(events);
+  if (account_update(ekf_->update(measurement, measurement.measured()), events)) {
     signals_since_output_ += static_cast<int>(measurement.ranges.size());
-  } else {
-    reject("filter: " + std::string(filter::to_string(result.status)), events);
   }
 }
 

@@ -38,13 +38,9 @@ bool RfidEkfEstimator::on_imu(const io::ImuRecord&) {
 }
 
 void RfidEkfEstimator::apply(const song::PositionRangeMeasurement& measurement) {
-  const auto result = ekf_->update(measurement, measurement.measured());
   const std::size_t events = measurement.ranges.size();
-  if (result.applied()) {
-    accept(events);
+  if (account_update(ekf_->update(measurement, measurement.measured()), events)) {
     signals_since_output_ += static_cast<int>(events);
-  } else {
-    reject("filter: " + std::string(filter::to_string(result.status)), events);
   }
 }
 

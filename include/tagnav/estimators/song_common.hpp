@@ -251,6 +251,17 @@ class SongDriver : public Estimator {
   void reject(const std::string& reason, std::size_t events = 1) {
     if (events > 0) summary_.rejected[reason] += events;
   }
+  /// Accounts for one filter update of `events` events: used when applied, else rejected
+  /// with the filter's status. Returns whether it was applied.
+  template <class UpdateResult>
+  bool account_update(const UpdateResult& result, std::size_t events) {
+    if (result.applied()) {
+      accept(events);
+      return true;
+    }
+    reject("filter: " + std::string(filter::to_string(result.status)), events);
+    return false;
+  }
   [[nodiscard]] const CommonOptions& common() const noexcept { return common_; }
   [[nodiscard]] const EstimatorContext& context() const noexcept { return context_; }
   /// Latest compass reading seen so far (any time <= now), for lever arms and init.
