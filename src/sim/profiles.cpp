@@ -1,13 +1,10 @@
+// Profile names and dispatch; each profile's values live in profiles_<name>.cpp.
 #include "tagnav/sim/profiles.hpp"
 
-#include <cmath>
-
+#include "profiles_detail.hpp"
 #include "tagnav/core/error.hpp"
-#include "tagnav/math/angles.hpp"
 
 namespace tagnav::sim {
-
-using math::deg_to_rad;
 
 Profile profile_from_name(std::string_view name) {
   if (name == "togashi") return Profile::kTogashi;
@@ -30,136 +27,15 @@ CalibrationSite calibration_site_from_name(std::string_view name) {
 }
 
 ChannelOptions channel_profile(Profile profile) {
-  ChannelOptions c;
-  if (profile == Profile::kTogashi) {
-    c.propagation = PropagationModel::kLogDistance;
-    c.r1_dbm = -70.0;                                     // T Table V: -70 dBm <-> 1.0 m
-    c.path_loss_exponent = 2.0;                           // T eq. (1): free-space law, n = 2
-    c.max_range_m = 40.0;                                 // T Table IV: communication distance 40 m
-    c.sensitivity_dbm = -70.0 - 20.0 * std::log10(40.0);  // consistent with 40 m at n = 2
-    c.tx_interval_s = 3.0;              // T Table IV: transmission interval 3 s (fixed)
-    c.image.frequency_hz = 312e6;       // T Table IV: 312 MHz
-    c.r1_spread_db = 1.0;               // PROVISIONAL: tag-to-tag spread
-    c.shadowing_sigma_db = 2.0;         // PROVISIONAL
-    c.shadowing_decorrelation_m = 5.0;  // PROVISIONAL
-    c.fading = FadingModel::kRician;    // PROVISIONAL: line of sight to roadside tags
-    c.rician_k_db = 6.0;                // PROVISIONAL
-    c.quantisation_step = 1.0;          // PROVISIONAL: 1 dB RSSI resolution (T Table V steps)
-    c.tx_jitter_s = 0.05;               // PROVISIONAL: tag clock jitter
-    // PROVISIONAL: packet air time 1 / (2 e 11 /s) = 16.7 ms (pure-ALOHA peak of 11 packets/s;
-    // e.g. 20 bytes at 9.6 kbit/s) and FSK capture at 3 dB. Together they make the decoded
-    // rate saturate with density as in T Fig. 8 (backstreet presets: ~20 decoded packets/s
-    // from 1 m spacing down; T: max ~33, quartile ~10 signals per estimation). With 10 dB or
-    // pure ALOHA (inf) the rate collapses at 0.25 m instead of saturating.
-    c.air_time_s = 0.0167;
-    c.capture_threshold_db = 3.0;
-  } else {
-    c.propagation = PropagationModel::kImage;            // S §3: multipath in the tunnel
-    c.unit = io::RssiUnit::kNormalised255;               // S §6.1: RSS normalised to 0-255
-    c.normalised_dbm_at_0 = -90.0;                       // PROVISIONAL linear mapping dBm -> 0..255
-    c.normalised_dbm_at_255 = -30.0;                     // PROVISIONAL
-    c.r1_dbm = -50.0;                                    // PROVISIONAL
-    c.max_range_m = 9.0;                                 // S §6.1: maximum measured distance 9 m
-    c.sensitivity_dbm = -50.0 - 20.0 * std::log10(9.0);  // about the 9 m free-space level
-    c.tx_interval_s = 1.0;                               // S §6: RFID output 1 Hz
-    c.image.frequency_hz = 433e6;                        // S §6.1: 417.05-435.9 MHz band
-    // PROVISIONAL: as the calibration tunnel below (fitted to S Table 1).
-    c.image.wall_reflection = -0.2;
-    c.image.floor_reflection = -0.4;
-    c.image.ceiling_reflection = -0.2;
-    c.image.max_order = 3;
-    c.r1_spread_db = 0.5;        // PROVISIONAL: S Table 1 LS-SVM residuals (calibration_channel)
-    c.shadowing_sigma_db = 2.0;  // PROVISIONAL
-    c.shadowing_decorrelation_m = 3.0;  // PROVISIONAL
-    c.fading = FadingModel::kRician;    // PROVISIONAL
-    c.rician_k_db = 10.0;               // PROVISIONAL: the image sum carries the specular multipath
-    c.quantisation_step = 1.0;          // integer 0..255 readings
-    c.tx_jitter_s = 0.02;               // PROVISIONAL
-    c.air_time_s = 0.005;               // PROVISIONAL
-    c.capture_threshold_db = 6.0;       // PROVISIONAL
-  }
-  return c;
+  return profile == Profile::kTogashi ? detail::togashi_channel() : detail::song_channel();
 }
 
 SensorOptions sensor_profile(Profile profile) {
-  SensorOptions s;
-  if (profile == Profile::kTogashi) {
-    s.imu.rate_hz = 30.0;                           // T Table IV: 1/30 s
-    s.imu.accel_noise_mps2 = 0.05;                  // PROVISIONAL (IMU-Z Lite figures not given)
-    s.imu.gyro_noise_radps = deg_to_rad(0.2);       // PROVISIONAL
-    s.imu.accel_bias_mps2 = 0.02;                   // PROVISIONAL
-    s.imu.accel_bias_walk_mps2_per_sqrt_s = 0.001;  // PROVISIONAL
-    s.imu.gyro_bias_radps = deg_to_rad(0.05);       // PROVISIONAL
-    s.imu.gyro_bias_walk_radps_per_sqrt_s = deg_to_rad(0.002);  // PROVISIONAL
-    s.wheel.present = false;  // T uses the gyro/acceleration sensor only
-    s.compass.present = false;
-  } else {
-    s.imu.rate_hz = 100.0;                                      // S §6: IMU-440 at 100 Hz
-    s.imu.accel_noise_mps2 = 0.1;                               // S §6: 0.1 m/s^2 (1 sigma)
-    s.imu.gyro_noise_radps = deg_to_rad(0.2);                   // S §6: 0.2 deg/s (1 sigma)
-    s.imu.accel_bias_mps2 = 0.02;                               // PROVISIONAL
-    s.imu.accel_bias_walk_mps2_per_sqrt_s = 0.001;              // PROVISIONAL
-    s.imu.gyro_bias_radps = deg_to_rad(0.05);                   // PROVISIONAL
-    s.imu.gyro_bias_walk_radps_per_sqrt_s = deg_to_rad(0.002);  // PROVISIONAL
-    s.wheel.rate_hz = 100.0;                                    // S §6: wheel speed 100 Hz
-    s.wheel.noise_mps = 0.1;                                    // PROVISIONAL
-    s.wheel.scale_factor_error = 0.01;                          // PROVISIONAL
-    s.compass.rate_hz = 10.0;                                   // S §6: compass 10 Hz
-    s.compass.noise_rad = deg_to_rad(1.0);                      // PROVISIONAL
-    s.compass.bias_rad = deg_to_rad(0.5);                       // PROVISIONAL
-    s.compass.disturbance_sigma_rad = deg_to_rad(2.0);          // PROVISIONAL: tunnel steel
-    s.compass.disturbance_decorrelation_m = 10.0;               // PROVISIONAL
-  }
-  return s;
-}
-
-ChannelOptions calibration_channel(CalibrationSite site) {
-  // PROVISIONAL values, fitted so that the generated samples give S Table 1's STD columns
-  // (0-255 units): the scatter of the four tags' location means about the location mean
-  // (what any learned RSS-distance map cannot remove) ~ S's LS-SVM STD, and the residual of a
-  // log-distance fit to the means ~ S's propagation-model STD. Measured (seed 1):
-  //   laboratory 3.7 / 8.3 (S: 4.07 / 8.19); outdoor 2.8 / 8.3 (S: 3.13 / 8.28);
-  //   tunnel 5.3 / 10.6 (S: 5.52 / 10.43).
-  ChannelOptions c = channel_profile(Profile::kSong);
-  c.max_range_m = 9.5;        // the protocol measures out to 9 m
-  c.sensitivity_dbm = -95.0;  // calibration records whatever the reader reports
-  c.r1_spread_db = 0.5;       // the same four tags at every site
-  c.propagation = PropagationModel::kImage;
-  c.fading = FadingModel::kRician;
-  switch (site) {
-    case CalibrationSite::kLaboratory:
-      // A room 8 m wide and 3 m high with weakly reflecting walls.
-      c.image.width_m = 8.0;
-      c.image.height_m = 3.0;
-      c.image.wall_reflection = c.image.floor_reflection = c.image.ceiling_reflection = -0.25;
-      c.shadowing_sigma_db = 0.8;
-      c.rician_k_db = 12.0;
-      break;
-    case CalibrationSite::kOutdoor:
-      // Open ground: a two-ray ground reflection only.
-      c.image.width_m = 0.0;
-      c.image.height_m = 0.0;
-      c.image.floor_reflection = -0.52;
-      c.shadowing_sigma_db = 0.55;
-      c.rician_k_db = 15.0;
-      break;
-    case CalibrationSite::kTunnel:
-      // 6 m wide (S §6.2) and 5 m high.
-      c.image.width_m = 6.0;
-      c.image.height_m = 5.0;
-      c.image.wall_reflection = c.image.ceiling_reflection = -0.2;
-      c.image.floor_reflection = -0.4;
-      c.shadowing_sigma_db = 1.2;
-      c.rician_k_db = 8.0;
-      break;
-  }
-  return c;
+  return profile == Profile::kTogashi ? detail::togashi_sensors() : detail::song_sensors();
 }
 
 MountingHeights mounting_heights(Profile profile) {
-  if (profile == Profile::kTogashi)
-    return {0.5, 0.0};  // PROVISIONAL: antennas low on the body, tags on the road
-  return {1.5, 1.0};    // PROVISIONAL: reader on the roof (S §4.1), tags on the tunnel walls
+  return profile == Profile::kTogashi ? detail::togashi_mounting() : detail::song_mounting();
 }
 
 }  // namespace tagnav::sim

@@ -8,7 +8,7 @@
 /// Values the papers state are cited; every other value is PROVISIONAL (marked so below):
 /// the papers do not give them, and they are to be calibrated by the estimator work so that
 /// each paper's own method lands near its published figures (SPEC §3 "Profiles"). Change
-/// them here only, with the runs that justify the change recorded in docs/simulator.md.
+/// them here only, with the runs that justify the change recorded in docs/reproduction/togashi.md and docs/reproduction/song.md (values in src/sim/profiles_togashi.cpp and profiles_song.cpp).
 
 #include <string>
 #include <string_view>
