@@ -4,6 +4,7 @@ project(tagnav VERSION 0.1.0 LANGUAGES CXX
 
 option(TAGNAV_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TAGNAV_BUILD_BENCH "Build the Google Benchmark suite" ON)
+option(TAGNAV_BUILD_SLOW_TESTS "Build the long statistical tests (*_slow_test.cpp, CTest label slow)" ON)
 option(TAGNAV_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 
 set(CMAKE_CXX_STANDARD 20)

@@ -1,18 +1,35 @@
-# tagnav_add_test(NAME MODULE SOURCES...) — one GoogleTest executable, tests discovered into CTest.
+# One GoogleTest executable, tests discovered into CTest.
 # Unit tests of module M link tagnav::M only, so one module's tests build without the others.
+# tagnav_add_test(NAME MODULE SOURCES... [LABELS label...])
 function(tagnav_add_test name module)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(ARG "" "" "LABELS" ${ARGN})
+  add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE tagnav::${module} GTest::gmock GTest::gtest_main
                                         tagnav::warnings tagnav::sanitize)
   target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                       PROPERTIES ENVIRONMENT "TAGNAV_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  set(properties ENVIRONMENT "TAGNAV_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  if(ARG_LABELS)
+    list(APPEND properties LABELS "${ARG_LABELS}")
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()
 
 # One test executable per module folder under tests/unit (keeps link count low on 2 cores).
+# Long statistical checks live in *_slow_test.cpp files: a second executable per module whose
+# tests carry the CTest label `slow` (run by `ctest --preset release`, skipped under ASan in CI
+# with `-LE slow` and not even built there: TAGNAV_BUILD_SLOW_TESTS=OFF in the asan preset,
+# since they add minutes and check numbers, not memory safety).
 file(GLOB unit_modules RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}/unit" "${CMAKE_CURRENT_SOURCE_DIR}/unit/*")
 foreach(module IN LISTS unit_modules)
   file(GLOB module_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/unit/${module}/*_test.cpp")
+  file(GLOB module_slow_tests CONFIGURE_DEPENDS
+       "${CMAKE_CURRENT_SOURCE_DIR}/unit/${module}/*_slow_test.cpp")
+  if(module_slow_tests)
+    list(REMOVE_ITEM module_tests ${module_slow_tests})
+  endif()
+  if(module_slow_tests AND TAGNAV_BUILD_SLOW_TESTS)
+    tagnav_add_test(tagnav_${module}_slow_tests ${module} ${module_slow_tests} LABELS slow)
+  endif()
   if(module_tests)
     tagnav_add_test(tagnav_${module}_tests ${module} ${module_tests})
   endif()

@@ -2,6 +2,3 @@ file(GLOB tagnav_cli_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cp
 add_executable(tagnav_cli ${tagnav_cli_sources})
 set_target_properties(tagnav_cli PROPERTIES OUTPUT_NAME tagnav)
 target_link_libraries(tagnav_cli PRIVATE tagnav::tagnav CLI11::CLI11 nlohmann_json::nlohmann_json tagnav::warnings tagnav::sanitize)
-set(TAGNAV_DEFAULT_SCENARIO "${PROJECT_SOURCE_DIR}/scenarios/default.yaml")
-target_compile_definitions(tagnav_cli PRIVATE TAGNAV_DEFAULT_SCENARIO_PATH="${TAGNAV_DEFAULT_SCENARIO}")
-set_source_files_properties(default_scenario.cpp PROPERTIES OBJECT_DEPENDS "${TAGNAV_DEFAULT_SCENARIO}")

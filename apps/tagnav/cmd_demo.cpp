@@ -1,6 +1,7 @@
 // tagnav demo: the main job on the built-in default scenario (scenarios/default.yaml, embedded
-// at build time): simulate a drive, run every method, evaluate each against the ground truth,
-// write DIR/dataset, DIR/estimates/<method>.csv and DIR/report.html, and print a summary table.
+// at build time with the other presets, repro/presets.hpp): simulate a drive, run every method,
+// evaluate each against the ground truth, write DIR/dataset, DIR/estimates/<method>.csv and
+// DIR/report.html, and print a summary table.
 
 #include <yaml-cpp/yaml.h>
 
@@ -14,7 +15,6 @@
 #include <string>
 
 #include "commands.hpp"
-#include "default_scenario.hpp"
 #include "progress.hpp"
 #include "tagnav/core/error.hpp"
 #include "tagnav/estimators/registry.hpp"
@@ -24,6 +24,7 @@
 #include "tagnav/io/dataset_io.hpp"
 #include "tagnav/report/html_report.hpp"
 #include "tagnav/report/method_result.hpp"
+#include "tagnav/repro/presets.hpp"
 #include "tagnav/sim/scenario.hpp"
 #include "tagnav/sim/simulate.hpp"
 
@@ -47,9 +48,9 @@ std::string cell(double value, const char* format) {
 void run_demo(const DemoOptions& options, const GlobalOptions& global) {
   namespace fs = std::filesystem;
   const sim::Scenario scenario =
-      options.scenario.empty()
-          ? sim::parse_scenario(std::string(default_scenario_yaml()), "<built-in default scenario>")
-          : sim::load_scenario(options.scenario);
+      options.scenario.empty() ? sim::parse_scenario(std::string(repro::preset_yaml("default")),
+                                                     "<built-in default scenario>")
+                               : sim::load_scenario(options.scenario);
   const std::uint64_t seed = options.seed.value_or(scenario.seed);
 
   io::Dataset dataset;
