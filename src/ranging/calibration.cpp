@@ -249,6 +249,35 @@ Fit<LogDistanceModel> fit_log_distance(const SampleSet& set, const LogDistanceOp
   return fit;
 }
 
+namespace {
+
+// (RSSI, LOO residual) of every sample the hyper-parameter search used, at its optimum.
+std::vector<std::pair<double, double>> loo_residuals_by_rssi(const SampleSet& set,
+                                                             const SearchOutcome& found) {
+  std::vector<std::pair<double, double>> out(found.subset.size());
+  for (std::size_t i = 0; i < found.subset.size(); ++i) {
+    out[i] = {set.samples[found.subset[i]].rssi, found.loo_residuals[static_cast<Eigen::Index>(i)]};
+  }
+  return out;
+}
+
+// The fitted model and its summary, shared by the exact and the fixed-size fits.
+Fit<LssvmModel> lssvm_fit(std::size_t samples, double gamma, const SearchOutcome& found,
+                          LssvmParameters parameters) {
+  Fit<LssvmModel> fit;
+  fit.summary.samples = samples;
+  fit.summary.gamma = gamma;
+  fit.summary.sigma = found.result.sigma;
+  fit.summary.search_loo_rmse = std::sqrt(found.result.loo_mse);
+  fit.summary.search_samples = found.subset.size();
+  fit.summary.search_evaluations = found.result.evaluations;
+  fit.summary.prototypes = parameters.centres.size();
+  fit.model = std::make_unique<LssvmModel>(std::move(parameters));
+  return fit;
+}
+
+}  // namespace
+
 Fit<LssvmModel> fit_lssvm(const SampleSet& set, const LssvmOptions& options) {
   options.validate();
   validate_samples(set);
@@ -294,23 +323,8 @@ Fit<LssvmModel> fit_lssvm(const SampleSet& set, const LssvmOptions& options) {
   }
   // σ_d from closed-form LOO residuals at the optimum (on the search subsample, which is all
   // samples when N ≤ max_search_samples).
-  std::vector<std::pair<double, double>> rssi_residual(found.subset.size());
-  for (std::size_t i = 0; i < found.subset.size(); ++i) {
-    rssi_residual[i] = {set.samples[found.subset[i]].rssi,
-                        found.loo_residuals[static_cast<Eigen::Index>(i)]};
-  }
-  make_sigma_bins(std::move(rssi_residual), options, p);
-
-  Fit<LssvmModel> fit;
-  fit.summary.samples = n;
-  fit.summary.gamma = gamma;
-  fit.summary.sigma = found.result.sigma;
-  fit.summary.search_loo_rmse = std::sqrt(found.result.loo_mse);
-  fit.summary.search_samples = found.subset.size();
-  fit.summary.search_evaluations = found.result.evaluations;
-  fit.summary.prototypes = p.centres.size();
-  fit.model = std::make_unique<LssvmModel>(std::move(p));
-  return fit;
+  make_sigma_bins(loo_residuals_by_rssi(set, found), options, p);
+  return lssvm_fit(n, gamma, found, std::move(p));
 }
 
 Fit<LssvmModel> fit_lssvm_fixed_size(const SampleSet& set, const FixedSizeOptions& options) {
@@ -348,24 +362,10 @@ Fit<LssvmModel> fit_lssvm_fixed_size(const SampleSet& set, const FixedSizeOption
                           inflate * solution.residuals[static_cast<Eigen::Index>(i)]};
     }
   } else {
-    rssi_residual.resize(found.subset.size());
-    for (std::size_t i = 0; i < found.subset.size(); ++i) {
-      rssi_residual[i] = {set.samples[found.subset[i]].rssi,
-                          found.loo_residuals[static_cast<Eigen::Index>(i)]};
-    }
+    rssi_residual = loo_residuals_by_rssi(set, found);
   }
   make_sigma_bins(std::move(rssi_residual), options.lssvm, p);
-
-  Fit<LssvmModel> fit;
-  fit.summary.samples = n;
-  fit.summary.gamma = gamma;
-  fit.summary.sigma = found.result.sigma;
-  fit.summary.search_loo_rmse = std::sqrt(found.result.loo_mse);
-  fit.summary.search_samples = found.subset.size();
-  fit.summary.search_evaluations = found.result.evaluations;
-  fit.summary.prototypes = p.centres.size();
-  fit.model = std::make_unique<LssvmModel>(std::move(p));
-  return fit;
+  return lssvm_fit(n, gamma, found, std::move(p));
 }
 
 ModelKind parse_model_kind(const std::string& name) {
