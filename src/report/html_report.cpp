@@ -12,10 +12,13 @@
 #include "embedded_assets.hpp"
 #include "tagnav/core/error.hpp"
 #include "tagnav/geo/road.hpp"
+#include "text_format.hpp"
 
 namespace tagnav::report {
 namespace {
 
+using detail::escape_html;
+using detail::script_safe;
 using nlohmann::json;
 
 // Coordinates are written rounded to the millimetre: well below any error shown, and it keeps
@@ -95,45 +98,6 @@ std::string format_cell(double value) {
                                  : "%.4f",
                 value);
   return buffer;
-}
-
-std::string escape_html(std::string_view text) {
-  std::string out;
-  for (const char c : text) {
-    switch (c) {
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '&':
-        out += "&amp;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
-// JSON embedded in a <script> must not contain "</" (it would close the element).
-std::string script_safe(const json& value) {
-  std::string text = value.dump();
-  std::string out;
-  out.reserve(text.size());
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    if (text[i] == '<' && i + 1 < text.size() && text[i + 1] == '/') {
-      out += "<\\/";
-      ++i;
-    } else {
-      out += text[i];
-    }
-  }
-  return out;
 }
 
 }  // namespace

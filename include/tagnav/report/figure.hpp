@@ -30,6 +30,7 @@ struct Figure {
   std::string id;                ///< file stem, [a-z0-9_-]+, e.g. "togashi_fig6_error_vs_spacing"
   std::string title;             ///< e.g. "T Fig. 6: error vs tag spacing, 8 antennas"
   std::string x_label, y_label;  ///< with units, e.g. "tag spacing [m]"
+  /// Logarithmic axes; values <= 0 on a log axis cannot be drawn and show as gaps.
   bool log_x = false, log_y = false;
   std::vector<Series> series;
   std::string caption;  ///< what was run and how to read it (Markdown allowed)
@@ -77,6 +78,9 @@ void write_figure_svg(const Figure& figure, const std::filesystem::path& path);
 struct ExperimentOutputs {
   std::vector<std::filesystem::path> files;
   bool svg_written = false;  ///< false when gnuplot was missing (a message says so)
+  /// What the caller should show the user, e.g. that SVGs were skipped and why (the same
+  /// lines are in README.md).
+  std::vector<std::string> messages;
 };
 
 /// Writes into `dir` (created): README.md (summary, every table, links to figures,
