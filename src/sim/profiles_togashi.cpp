@@ -26,12 +26,13 @@ ChannelOptions togashi_channel() {
   c.rician_k_db = 6.0;                // PROVISIONAL
   c.quantisation_step = 1.0;          // PROVISIONAL: 1 dB RSSI resolution (T Table V steps)
   c.tx_jitter_s = 0.05;               // PROVISIONAL: tag clock jitter
-  // PROVISIONAL: packet air time 1 / (2 e 11 /s) = 16.7 ms (pure-ALOHA peak of 11 packets/s;
-  // e.g. 20 bytes at 9.6 kbit/s) and FSK capture at 3 dB. Together they make the decoded
-  // rate saturate with density as in T Fig. 8 (backstreet presets: ~20 decoded packets/s
-  // from 1 m spacing down; T: max ~33, quartile ~10 signals per estimation). With 10 dB or
-  // pure ALOHA (inf) the rate collapses at 0.25 m instead of saturating.
-  c.air_time_s = 0.0167;
+  // Calibrated (docs/reproduction/togashi.md, "Calibration"): packet air time 13 ms (e.g.
+  // 16 bytes at 9.6 kbit/s; pure-ALOHA peak 1 / (2 e 13 ms) = 14 packets/s) with FSK capture
+  // at 3 dB, so the decoded packets per 1 s estimation saturate with tag density at a
+  // maximum of about 33 (T Fig. 8; backstreet, 5 seeds: per-run max 31-36 at 0.25-0.5 m).
+  // 16.7 ms gave a maximum of 28; with 10 dB or pure ALOHA (inf) the rate collapses at
+  // 0.25 m instead of saturating.
+  c.air_time_s = 0.013;
   c.capture_threshold_db = 3.0;
   return c;
 }
