@@ -14,6 +14,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -181,6 +182,42 @@ std::string plot_style(const Series& series, bool spread) {
   return spread ? "yerrorlines" : "linespoints";
 }
 
+// Smallest and largest value drawn on a log axis.
+struct LogExtent {
+  double min = HUGE_VAL, max = -HUGE_VAL;
+  void add(double value) {
+    if (!std::isfinite(value) || value <= 0) return;
+    min = std::min(min, value);
+    max = std::max(max, value);
+  }
+  [[nodiscard]] bool empty() const { return min > max; }
+};
+
+// A log axis spanning at most this many decades also gets labels at 2 and 5 of each decade.
+constexpr double kMaxDecadesWithSubTicks = 3.0;
+
+// gnuplot widens a log axis to whole decades, which leaves most of a 0.5-4 m plot empty: the
+// range is set to the data with a 5 % margin (in decades) instead, and a short axis gets the
+// 2 and 5 of each decade labelled so that it still reads.
+void log_axis(std::ostringstream& script, char axis, const LogExtent& extent) {
+  const double margin = std::max(0.05 * std::log10(extent.max / extent.min), 0.05);  // decades
+  const double low = extent.min / std::pow(10.0, margin);
+  const double high = extent.max * std::pow(10.0, margin);
+  script << "set " << axis << "range [" << detail::shortest_double(low) << ':'
+         << detail::shortest_double(high) << "]\n";
+  if (std::log10(high / low) > kMaxDecadesWithSubTicks) return;
+  std::string ticks;
+  for (int decade = static_cast<int>(std::floor(std::log10(low)));
+       decade <= static_cast<int>(std::ceil(std::log10(high))); ++decade) {
+    for (const double mantissa : {2.0, 5.0}) {
+      const double tick = mantissa * std::pow(10.0, decade);
+      if (tick < low || tick > high) continue;
+      ticks += (ticks.empty() ? "" : ", ") + detail::shortest_double(tick);
+    }
+  }
+  if (!ticks.empty()) script << "set " << axis << "tics add (" << ticks << ")\n";
+}
+
 // The whole script; kept apart from the process so the text can be reasoned about on its own.
 std::string gnuplot_script(const Figure& figure) {
   std::ostringstream script;
@@ -199,6 +236,7 @@ std::string gnuplot_script(const Figure& figure) {
   if (figure.log_y) script << "set logscale y\nset mytics\n";
 
   bool any_point = false;
+  LogExtent x_extent, y_extent;
   for (std::size_t s = 0; s < figure.series.size(); ++s) {
     const Series& series = figure.series[s];
     const bool spread = !series.y_low.empty();
@@ -213,10 +251,14 @@ std::string gnuplot_script(const Figure& figure) {
         continue;
       }
       script << detail::shortest_double(x) << ' ' << detail::shortest_double(y);
+      x_extent.add(x);
+      y_extent.add(y);
       if (spread) {
         const double low = std::isnan(series.y_low[i]) ? y : series.y_low[i];
         const double high = std::isnan(series.y_high[i]) ? y : series.y_high[i];
         script << ' ' << detail::shortest_double(low) << ' ' << detail::shortest_double(high);
+        y_extent.add(low);
+        y_extent.add(high);
       }
       script << '\n';
       gap_written = false;
@@ -229,6 +271,9 @@ std::string gnuplot_script(const Figure& figure) {
     script << "set xrange [" << (figure.log_x ? "1:10" : "0:1") << "]\nset yrange ["
            << (figure.log_y ? "1:10" : "0:1")
            << "]\nset label 1 'no data' at graph 0.5, graph 0.5 center\n";
+  } else {
+    if (figure.log_x) log_axis(script, 'x', x_extent);
+    if (figure.log_y) log_axis(script, 'y', y_extent);
   }
 
   script << "plot ";
