@@ -32,6 +32,16 @@ void make_directory(const fs::path& path) {
   if (error) throw Error(path.string(), 0, "", "cannot create directory: " + error.message());
 }
 
+// Image alt text ends at the first unescaped ']'.
+std::string image_text(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (c == '[' || c == ']') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
 template <typename Item>
 void check_unique_ids(const std::vector<Item>& items, const char* kind) {
   std::set<std::string> ids;
@@ -112,7 +122,7 @@ ExperimentOutputs write_experiment_outputs(const ExperimentReport& report,
         detail::markdown_inline(figure.title.empty() ? figure.id : figure.title);
     readme << "### " << title << "\n\n";
     if (drawn) {
-      readme << "![" << title << "](figures/" << figure.id << ".svg)\n\n";
+      readme << "![" << image_text(title) << "](figures/" << figure.id << ".svg)\n\n";
     } else if (gnuplot) {
       readme << "> The SVG of this figure could not be drawn: " << outputs.messages.back()
              << "\n\n";

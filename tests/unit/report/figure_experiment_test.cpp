@@ -54,7 +54,7 @@ ExperimentReport sample_report() {
   spacing.caption = "Dashed: published.";
   Figure count;
   count.id = "togashi_fig8";
-  count.title = "T Fig. 8";
+  count.title = "T Fig. 8 [signals]";
   count.series = {make_series("received", {1, 2, 3}, {10, 20, 33})};
   report.figures = {spacing, count};
   return report;
@@ -104,6 +104,7 @@ TEST(ExperimentOutputs, WritesEveryExpectedFile) {
   EXPECT_THAT(readme, HasSubstr("[figures/togashi_fig6.csv](figures/togashi_fig6.csv)"));
   if (outputs.svg_written) {
     EXPECT_THAT(readme, HasSubstr("![T Fig. 6: error vs spacing](figures/togashi_fig6.svg)"));
+    EXPECT_THAT(readme, HasSubstr("![T Fig. 8 \\[signals\\]](figures/togashi_fig8.svg)"));
   }
   EXPECT_THAT(readme, HasSubstr("[report.html](report.html)"));
   EXPECT_EQ(read_text(dir / "tables/togashi_table6.csv"), "antennas,RMS [m]\n8,0.61\n4 <b>,\n");
