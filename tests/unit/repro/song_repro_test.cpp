@@ -1,0 +1,132 @@
+// reproduce_song: report structure (rows, published columns, no NaN where a value exists) and
+// the papers' qualitative results on fixed seeds (S Table 1: LS-SVM better than the
+// propagation model in every channel, the propagation model worst in the tunnel; S Table 3:
+// Fusion-EKF and FUKF far better than DR and RFID-EKF).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+#include <string>
+#include <variant>
+
+#include "tagnav/core/error.hpp"
+#include "tagnav/report/figure.hpp"
+#include "tagnav/repro/experiment.hpp"
+
+namespace tagnav::repro {
+namespace {
+
+const report::Table& table_named(const report::ExperimentReport& r, const std::string& id) {
+  for (const auto& t : r.tables) {
+    if (t.id == id) return t;
+  }
+  throw std::runtime_error("no table " + id);
+}
+
+std::size_t column(const report::Table& t, const std::string& name) {
+  for (std::size_t i = 0; i < t.columns.size(); ++i) {
+    if (t.columns[i] == name) return i;
+  }
+  throw std::runtime_error("table " + t.id + " has no column '" + name + "'");
+}
+
+double number(const report::Table& t, std::size_t row, const std::string& name) {
+  return std::get<double>(t.rows.at(row).at(column(t, name)));
+}
+
+std::string text(const report::Table& t, std::size_t row, const std::string& name) {
+  return std::get<std::string>(t.rows.at(row).at(column(t, name)));
+}
+
+// Every table and figure passes the writers' shape checks.
+void expect_valid(const report::ExperimentReport& r) {
+  for (const auto& t : r.tables) EXPECT_NO_THROW(report::validate(t)) << t.id;
+  for (const auto& f : r.figures) EXPECT_NO_THROW(report::validate(f)) << f.id;
+}
+
+TEST(SongRepro, ListsThePapersExperiments) {
+  std::set<std::string> ids;
+  for (const auto& info : song_experiments()) {
+    ids.insert(info.id);
+    EXPECT_FALSE(info.description.empty()) << info.id;
+  }
+  EXPECT_EQ(ids, (std::set<std::string>{"table1", "table2", "table3", "table4", "fig16"}));
+}
+
+TEST(SongRepro, RejectsUnknownExperimentAndBadOptions) {
+  ReproOptions options;
+  options.only = {"table9"};
+  EXPECT_THROW((void)reproduce_song(options), Error);
+  options.only = {"table1"};
+  options.seeds.clear();
+  EXPECT_THROW((void)reproduce_song(options), Error);
+}
+
+// S Table 1 on one seed: three situations, published columns with S's values, finite figures,
+// LS-SVM's residual STD below the propagation model's everywhere (S: by a factor 1.9-2.6) and
+// the propagation model worst in the tunnel (S §6.1: multipath).
+TEST(SongRepro, Table1LssvmBeatsPropagationModel) {
+  ReproOptions options;
+  options.seeds = {1};
+  options.threads = 2;
+  options.only = {"table1"};
+  int progress_calls = 0;
+  double last_fraction = 0.0;
+  options.progress = [&](std::string_view, double fraction) {
+    ++progress_calls;
+    EXPECT_GE(fraction, last_fraction);
+    last_fraction = fraction;
+  };
+  const auto report = reproduce_song(options);
+  expect_valid(report);
+  EXPECT_EQ(progress_calls, 3);
+  EXPECT_DOUBLE_EQ(last_fraction, 1.0);
+  const auto& t = table_named(report, "song_table1");
+  ASSERT_EQ(t.rows.size(), 3U);
+  EXPECT_EQ(text(t, 0, "situation"), "laboratory");
+  EXPECT_EQ(text(t, 2, "situation"), "tunnel");
+  EXPECT_DOUBLE_EQ(number(t, 2, "LS-SVM STD (published)"), 5.52);
+  EXPECT_DOUBLE_EQ(number(t, 2, "propagation STD (published)"), 10.43);
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    for (std::size_t c = 1; c < t.columns.size(); ++c)
+      EXPECT_TRUE(std::isfinite(std::get<double>(t.rows[r][c]))) << t.columns[c] << " row " << r;
+    // A clear margin, not a tie: S's smallest ratio is 1.89 (tunnel); 1.5 leaves room for one
+    // seed's 180 means.
+    constexpr double kMinRatio = 1.5;
+    EXPECT_GT(number(t, r, "propagation STD"), kMinRatio * number(t, r, "LS-SVM STD")) << r;
+  }
+  EXPECT_GT(number(t, 2, "propagation STD"), number(t, 0, "propagation STD"));
+  EXPECT_GT(number(t, 2, "propagation STD"), number(t, 1, "propagation STD"));
+  EXPECT_NO_THROW((void)table_named(report, "song_table1_second_session"));
+}
+
+// S Table 3 on one seed: structure, and the paper's ordering Fusion-EKF, FUKF < RFID-EKF, DR.
+TEST(SlowSongRepro, Table3Ordering) {
+  ReproOptions options;
+  options.seeds = {1};
+  options.threads = 2;
+  options.only = {"table3"};
+  const auto report = reproduce_song(options);
+  expect_valid(report);
+  const auto& t = table_named(report, "song_table3");
+  ASSERT_EQ(t.rows.size(), 5U);
+  EXPECT_EQ(text(t, 0, "algorithm"), "RFID-EKF");
+  EXPECT_DOUBLE_EQ(number(t, 1, "RMS (published)"), 2.03);
+  EXPECT_DOUBLE_EQ(number(t, 2, "tags"), 16.0);
+  EXPECT_DOUBLE_EQ(number(t, 1, "tags"), 42.0);
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    EXPECT_TRUE(std::isfinite(number(t, r, "RMS [m]"))) << r;
+    EXPECT_TRUE(std::isfinite(number(t, r, "max [m]"))) << r;
+  }
+  EXPECT_NEAR(number(t, 0, "rate [Hz]"), 1.0, 0.1);
+  EXPECT_NEAR(number(t, 1, "rate [Hz]"), 10.0, 0.5);
+  const double rfid = number(t, 0, "RMS [m]"), fusion = number(t, 1, "RMS [m]"),
+               fukf = number(t, 2, "RMS [m]"), dr = number(t, 3, "RMS [m]");
+  EXPECT_LT(fusion, dr);
+  EXPECT_LT(fusion, rfid);
+  EXPECT_LT(fukf, rfid);
+  EXPECT_LT(fukf, dr);
+}
+
+}  // namespace
+}  // namespace tagnav::repro
