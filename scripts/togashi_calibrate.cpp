@@ -4,7 +4,7 @@
 //   scripts/togashi_calibrate.cpp \
 //     $R/repro/togashi_runs.cpp.o $R/repro/togashi_experiments.cpp.o $R/repro/options.cpp.o \
 //     $R/repro/presets.cpp.o $R/__/generated/embedded_presets.cpp.o \
-//     $B/libtagnav_{eval,estimators,filter,sim,ranging,io,site,geo,math,core}.a \
+//     $B/libtagnav_{report,eval,estimators,filter,sim,ranging,io,site,geo,math,core}.a \
 //     -lyaml-cpp -lGeographicLib -lpthread -o /tmp/togashi_calibrate
 // Calibration sweeps: overrides togashi profile values in code (key=value arguments) and prints
 // T Fig. 6 / 8 / 9 numbers per course and spacing (mean over seeds 1..N).

@@ -4,7 +4,7 @@
 //   \
 //     $R/repro/togashi_runs.cpp.o $R/repro/togashi_experiments.cpp.o $R/repro/options.cpp.o \
 //     $R/repro/presets.cpp.o $R/__/generated/embedded_presets.cpp.o \
-//     $B/libtagnav_{eval,estimators,filter,sim,ranging,io,site,geo,math,core}.a \
+//     $B/libtagnav_{report,eval,estimators,filter,sim,ranging,io,site,geo,math,core}.a \
 //     -lyaml-cpp -lGeographicLib -lpthread -o /tmp/togashi_diagnose
 // Diagnostics: one drive (course spacing noise_free [yaml-options] [seeds]); env V=1 prints
 // epochs, CONST=1 drops the speed phases, AIR=x sets the air time, H=x the antenna height.

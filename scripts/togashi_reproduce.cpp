@@ -4,7 +4,7 @@
 //   scripts/togashi_reproduce.cpp \
 //     $R/repro/togashi_runs.cpp.o $R/repro/togashi_experiments.cpp.o $R/repro/options.cpp.o \
 //     $R/repro/presets.cpp.o $R/__/generated/embedded_presets.cpp.o \
-//     $B/libtagnav_{eval,estimators,filter,sim,ranging,io,site,geo,math,core}.a \
+//     $B/libtagnav_{report,eval,estimators,filter,sim,ranging,io,site,geo,math,core}.a \
 //     -lyaml-cpp -lGeographicLib -lpthread -o /tmp/togashi_reproduce
 // The whole reproduction through the library call: togashi_reproduce [threads] [ids...].
 #include <chrono>

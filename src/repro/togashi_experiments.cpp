@@ -741,6 +741,8 @@ report::ExperimentReport reproduce_togashi(const ReproOptions& options) {
                 profile_summary() + ". Wall time " + number(wall_s, 1) + " s on " +
                 std::to_string(options.threads) + " thread(s) (CPU: simulation " +
                 number(simulate_s, 1) + " s, estimation " + number(estimate_s, 1) + " s).";
+  for (const Figure& figure : out.figures) report::validate(figure);
+  for (const Table& table : out.tables) report::validate(table);
   if (plan.drive_count() > 0) {
     out.messages.push_back(
         "4-antenna runs use the four corner antennas' readings of the 8-antenna drives (T "
@@ -748,8 +750,9 @@ report::ExperimentReport reproduce_togashi(const ReproOptions& options) {
         "on the same tag phases, collisions and shadowing.");
     out.messages.push_back(
         "The method is not exact without noise: pair-wise points are projections of the "
-        "antenna onto tag lines (docs/methods/togashi.md, Findings), so its error has a "
-        "decimetre floor even with exact ranges.");
+        "antenna onto tag lines (decimetres for a car at rest, docs/methods/togashi.md, "
+        "Findings), and on T's 7-10 s drives the eq. (2) velocity from a short track of "
+        "fixes adds metres (fig6 noise-free series; docs/reproduction/togashi.md).");
   }
   return out;
 }
