@@ -22,5 +22,6 @@ void add_demo_command(CLI::App& app, GlobalOptions& global);
 void add_report_command(CLI::App& app, GlobalOptions& global);
 void add_export_command(CLI::App& app, GlobalOptions& global);
 void add_evaluate_command(CLI::App& app, GlobalOptions& global);
+void add_reproduce_command(CLI::App& app, GlobalOptions& global);
 
 }  // namespace tagnav::cli

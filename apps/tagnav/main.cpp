@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   tagnav::cli::add_report_command(app, global);
   tagnav::cli::add_export_command(app, global);
   tagnav::cli::add_evaluate_command(app, global);
+  tagnav::cli::add_reproduce_command(app, global);
 
   try {
     app.parse(argc, argv);
