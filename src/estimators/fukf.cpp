@@ -122,7 +122,7 @@ bool FukfEstimator::on_imu(const io::ImuRecord& imu) {
 void FukfEstimator::apply(int j, const song::FusionMeasurement& measurement, std::size_t events) {
   if (measurement.size() == 0) return;
   auto& local = (*locals_)[static_cast<std::size_t>(j)];
-  if (account_update(local.update(measurement, measurement.measured()), events)) {
+  if (account_update(song::update_with_measured(local, measurement), events)) {
     signals_since_output_ += static_cast<int>(measurement.ranges.size());
   }
 }

@@ -84,7 +84,7 @@ bool FusionEkfEstimator::on_imu(const io::ImuRecord& imu) {
 
 void FusionEkfEstimator::apply(const song::FusionMeasurement& measurement, std::size_t events) {
   if (measurement.size() == 0) return;
-  if (account_update(ekf_->update(measurement, measurement.measured()), events)) {
+  if (account_update(song::update_with_measured(*ekf_, measurement), events)) {
     signals_since_output_ += static_cast<int>(measurement.ranges.size());
   }
 }

@@ -39,7 +39,7 @@ bool RfidEkfEstimator::on_imu(const io::ImuRecord&) {
 
 void RfidEkfEstimator::apply(const song::PositionRangeMeasurement& measurement) {
   const std::size_t events = measurement.ranges.size();
-  if (account_update(ekf_->update(measurement, measurement.measured()), events)) {
+  if (account_update(song::update_with_measured(*ekf_, measurement), events)) {
     signals_since_output_ += static_cast<int>(events);
   }
 }

@@ -288,17 +288,51 @@ Eigen::Matrix<double, 5, 3> MotionModel::input_jacobian(const State& x, double d
   return G;
 }
 
-StateMatrix MotionModel::noise(const State& x, const Input&, double dt) const {
-  const Eigen::Matrix<double, 5, 3> G = input_jacobian(x, dt);
+StateMatrix MotionModel::noise(const State&, const Input&, double dt) const {
+  // G diag(σa², σa², σω²) G^T with G = ∂f/∂U (input_jacobian): the ψ-rotation of the two
+  // equal-σ accelerometer axes cancels (c² + s² = 1), leaving per axis the constant-
+  // acceleration block σa² [h², h T; h T, T²], h = T²/2, and σω² T² on ψ.
   const double sa2 = noise_options.accel_sigma_mps2 * noise_options.accel_sigma_mps2;
   const double sg2 = noise_options.gyro_sigma_radps * noise_options.gyro_sigma_radps;
-  StateMatrix Q = G * Eigen::Vector3d(sa2, sa2, sg2).asDiagonal() * G.transpose();
-  Q(kPe, kPe) += noise_options.q_position_m2ps * dt;
-  Q(kPn, kPn) += noise_options.q_position_m2ps * dt;
-  Q(kVe, kVe) += noise_options.q_velocity_m2ps3 * dt;
-  Q(kVn, kVn) += noise_options.q_velocity_m2ps3 * dt;
-  Q(kYaw, kYaw) += noise_options.q_yaw_rad2ps * dt;
+  const double h = 0.5 * dt * dt;
+  StateMatrix Q = StateMatrix::Zero();
+  Q(kPe, kPe) = Q(kPn, kPn) = sa2 * h * h + noise_options.q_position_m2ps * dt;
+  Q(kPe, kVe) = Q(kVe, kPe) = Q(kPn, kVn) = Q(kVn, kPn) = sa2 * h * dt;
+  Q(kVe, kVe) = Q(kVn, kVn) = sa2 * dt * dt + noise_options.q_velocity_m2ps3 * dt;
+  Q(kYaw, kYaw) = sg2 * dt * dt + noise_options.q_yaw_rad2ps * dt;
   return Q;
+}
+
+State MotionModel::propagate(const State& x, const Input& u, double dt, const StateMatrix& P,
+                             StateMatrix& FPFt, StateMatrix& Q) const {
+  const double c = std::cos(x(kYaw));
+  const double s = std::sin(x(kYaw));
+  const double ae = u(0) * c - u(1) * s;
+  const double an = u(0) * s + u(1) * c;
+  State next;  // as predict()
+  next(kPe) = x(kPe) + x(kVe) * dt + 0.5 * ae * dt * dt;
+  next(kPn) = x(kPn) + x(kVn) * dt + 0.5 * an * dt * dt;
+  next(kVe) = x(kVe) + ae * dt;
+  next(kVn) = x(kVn) + an * dt;
+  next(kYaw) = filter::detail::wrap(x(kYaw) + u(2) * dt);
+  // F = I + dt (e_pe e_ve^T + e_pn e_vn^T) + f e_ψ^T (jacobian()): rows then columns.
+  const double f_pe = -0.5 * an * dt * dt;
+  const double f_pn = 0.5 * ae * dt * dt;
+  const double f_ve = -an * dt;
+  const double f_vn = ae * dt;
+  StateMatrix FP;
+  FP.row(kPe) = P.row(kPe) + dt * P.row(kVe) + f_pe * P.row(kYaw);
+  FP.row(kPn) = P.row(kPn) + dt * P.row(kVn) + f_pn * P.row(kYaw);
+  FP.row(kVe) = P.row(kVe) + f_ve * P.row(kYaw);
+  FP.row(kVn) = P.row(kVn) + f_vn * P.row(kYaw);
+  FP.row(kYaw) = P.row(kYaw);
+  FPFt.col(kPe) = FP.col(kPe) + dt * FP.col(kVe) + f_pe * FP.col(kYaw);
+  FPFt.col(kPn) = FP.col(kPn) + dt * FP.col(kVn) + f_pn * FP.col(kYaw);
+  FPFt.col(kVe) = FP.col(kVe) + f_ve * FP.col(kYaw);
+  FPFt.col(kVn) = FP.col(kVn) + f_vn * FP.col(kYaw);
+  FPFt.col(kYaw) = FP.col(kYaw);
+  Q = noise(x, u, dt);
+  return next;
 }
 
 // --- measurement models -------------------------------------------------------------------------
@@ -331,20 +365,24 @@ bool FusionMeasurement::is_angle(Eigen::Index row) const {
   return has_compass && row == size() - 1;
 }
 
-Eigen::VectorXd FusionMeasurement::predict(const State& x) const {
-  Eigen::VectorXd z(size());
+void FusionMeasurement::predict_into(const State& x, Eigen::Ref<Eigen::VectorXd> z) const {
   Eigen::Index row = 0;
   for (const auto& range : ranges) {
     z(row++) = predict_range(range, x(kPe), x(kPn), x(kYaw), geometry).range_m;
   }
   if (has_wheel) z(row++) = x(kVe) * std::cos(x(kYaw)) + x(kVn) * std::sin(x(kYaw));  // S eq. (17)
   if (has_compass) z(row++) = x(kYaw);
+}
+
+Eigen::VectorXd FusionMeasurement::predict(const State& x) const {
+  Eigen::VectorXd z(size());
+  predict_into(x, z);
   return z;
 }
 
-filter::MeasurementJacobian<kStateDim> FusionMeasurement::jacobian(const State& x) const {
-  filter::MeasurementJacobian<kStateDim> H =
-      filter::MeasurementJacobian<kStateDim>::Zero(size(), kStateDim);
+void FusionMeasurement::jacobian_into(const State& x,
+                                      Eigen::Ref<filter::MeasurementJacobian<kStateDim>> H) const {
+  H.setZero();
   Eigen::Index row = 0;
   for (const auto& range : ranges) {
     const RangePrediction p = predict_range(range, x(kPe), x(kPn), x(kYaw), geometry);
@@ -362,61 +400,100 @@ filter::MeasurementJacobian<kStateDim> FusionMeasurement::jacobian(const State& 
     ++row;
   }
   if (has_compass) H(row, kYaw) = 1.0;
+}
+
+filter::MeasurementJacobian<kStateDim> FusionMeasurement::jacobian(const State& x) const {
+  filter::MeasurementJacobian<kStateDim> H(size(), kStateDim);
+  jacobian_into(x, H);
   return H;
 }
 
-Eigen::MatrixXd FusionMeasurement::noise() const {
-  Eigen::VectorXd variances(size());
+void FusionMeasurement::noise_into(Eigen::Ref<Eigen::MatrixXd> R) const {
+  R.setZero();
   Eigen::Index row = 0;
-  for (const auto& range : ranges) variances(row++) = range.sigma_m * range.sigma_m;
-  if (has_wheel) variances(row++) = wheel_sigma_mps * wheel_sigma_mps;
-  if (has_compass) variances(row++) = compass_sigma_rad * compass_sigma_rad;
-  return variances.asDiagonal();
+  for (const auto& range : ranges) {
+    R(row, row) = range.sigma_m * range.sigma_m;
+    ++row;
+  }
+  if (has_wheel) {
+    R(row, row) = wheel_sigma_mps * wheel_sigma_mps;
+    ++row;
+  }
+  if (has_compass) R(row, row) = compass_sigma_rad * compass_sigma_rad;
+}
+
+Eigen::MatrixXd FusionMeasurement::noise() const {
+  Eigen::MatrixXd R(size(), size());
+  noise_into(R);
+  return R;
 }
 
 Eigen::VectorXd FusionMeasurement::measured() const {
   Eigen::VectorXd z(size());
+  measured_into(z);
+  return z;
+}
+
+void FusionMeasurement::measured_into(Eigen::Ref<Eigen::VectorXd> z) const {
   Eigen::Index row = 0;
   for (const auto& range : ranges) z(row++) = range.range_m;
   if (has_wheel) z(row++) = wheel_speed_mps;
   if (has_compass) z(row++) = compass_yaw_rad;
-  return z;
 }
 
-Eigen::VectorXd PositionRangeMeasurement::predict(const filter::Vector<2>& x) const {
-  Eigen::VectorXd z(size());
+void PositionRangeMeasurement::predict_into(const filter::Vector<2>& x,
+                                            Eigen::Ref<Eigen::VectorXd> z) const {
   for (Eigen::Index i = 0; i < size(); ++i) {
     z(i) =
         predict_range(ranges[static_cast<std::size_t>(i)], x(0), x(1), yaw_rad, geometry).range_m;
   }
+}
+
+Eigen::VectorXd PositionRangeMeasurement::predict(const filter::Vector<2>& x) const {
+  Eigen::VectorXd z(size());
+  predict_into(x, z);
   return z;
 }
 
-filter::MeasurementJacobian<2> PositionRangeMeasurement::jacobian(
-    const filter::Vector<2>& x) const {
-  filter::MeasurementJacobian<2> H(size(), 2);
+void PositionRangeMeasurement::jacobian_into(const filter::Vector<2>& x,
+                                             Eigen::Ref<filter::MeasurementJacobian<2>> H) const {
   for (Eigen::Index i = 0; i < size(); ++i) {
     const RangePrediction p =
         predict_range(ranges[static_cast<std::size_t>(i)], x(0), x(1), yaw_rad, geometry);
     H(i, 0) = p.gradient(0);  // (pe − x_i)/D_i
     H(i, 1) = p.gradient(1);  // (pn − y_i)/D_i (S §4.2 prints pe here: erratum)
   }
+}
+
+filter::MeasurementJacobian<2> PositionRangeMeasurement::jacobian(
+    const filter::Vector<2>& x) const {
+  filter::MeasurementJacobian<2> H(size(), 2);
+  jacobian_into(x, H);
   return H;
 }
 
-Eigen::MatrixXd PositionRangeMeasurement::noise() const {
-  Eigen::VectorXd variances(size());
+void PositionRangeMeasurement::noise_into(Eigen::Ref<Eigen::MatrixXd> R) const {
+  R.setZero();
   for (Eigen::Index i = 0; i < size(); ++i) {
     const double sigma = ranges[static_cast<std::size_t>(i)].sigma_m;
-    variances(i) = sigma * sigma;
+    R(i, i) = sigma * sigma;
   }
-  return variances.asDiagonal();
+}
+
+Eigen::MatrixXd PositionRangeMeasurement::noise() const {
+  Eigen::MatrixXd R(size(), size());
+  noise_into(R);
+  return R;
 }
 
 Eigen::VectorXd PositionRangeMeasurement::measured() const {
   Eigen::VectorXd z(size());
-  for (Eigen::Index i = 0; i < size(); ++i) z(i) = ranges[static_cast<std::size_t>(i)].range_m;
+  measured_into(z);
   return z;
+}
+
+void PositionRangeMeasurement::measured_into(Eigen::Ref<Eigen::VectorXd> z) const {
+  for (Eigen::Index i = 0; i < size(); ++i) z(i) = ranges[static_cast<std::size_t>(i)].range_m;
 }
 
 // --- multilateration, S eq. (38) ----------------------------------------------------------------

@@ -13,9 +13,11 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tagnav/estimators/estimator.hpp"
+#include "tagnav/filter/concepts.hpp"
 #include "tagnav/filter/types.hpp"
 #include "tagnav/io/records.hpp"
 
@@ -65,8 +67,14 @@ struct MotionModel {
   [[nodiscard]] StateMatrix jacobian(const State& x, const Input& u, double dt) const;
   /// G = ∂f/∂U (5 × 3), analytic.
   [[nodiscard]] Eigen::Matrix<double, 5, 3> input_jacobian(const State& x, double dt) const;
-  /// Q(dt); Q(0) = 0.
+  /// Q(dt); Q(0) = 0. G Σ G^T does not depend on ψ (the rotation cancels: the two
+  /// accelerometer axes have the same σ), so Q is evaluated in closed form without trig.
   [[nodiscard]] StateMatrix noise(const State& x, const Input& u, double dt) const;
+  /// The EKF time update in one pass (filter::FusedPropagationModel): returns f(x) and writes
+  /// F P F^T (F applied through its sparsity: identity plus six entries) and Q, evaluating
+  /// cos ψ, sin ψ once instead of once each in f, F and Q.
+  [[nodiscard]] State propagate(const State& x, const Input& u, double dt, const StateMatrix& P,
+                                StateMatrix& FPFt, StateMatrix& Q) const;
 };
 
 /// One range from an antenna to a tag (converted from RSSI).
@@ -112,6 +120,11 @@ struct FusionMeasurement {
   [[nodiscard]] filter::MeasurementJacobian<kStateDim> jacobian(const State& x) const;
   [[nodiscard]] Eigen::MatrixXd noise() const;
   [[nodiscard]] Eigen::VectorXd measured() const;  ///< z in the same row order
+  // The same into storage of size() rows (filter::InPlaceDifferentiableMeasurementModel).
+  void predict_into(const State& x, Eigen::Ref<Eigen::VectorXd> z) const;
+  void jacobian_into(const State& x, Eigen::Ref<filter::MeasurementJacobian<kStateDim>> H) const;
+  void noise_into(Eigen::Ref<Eigen::MatrixXd> R) const;
+  void measured_into(Eigen::Ref<Eigen::VectorXd> z) const;
 };
 
 /// Ranges on the 2-state [pe, pn] model of RFID-EKF (S eq. 10–15). The lever arm is rotated
@@ -128,7 +141,25 @@ struct PositionRangeMeasurement {
   [[nodiscard]] filter::MeasurementJacobian<2> jacobian(const filter::Vector<2>& x) const;
   [[nodiscard]] Eigen::MatrixXd noise() const;
   [[nodiscard]] Eigen::VectorXd measured() const;
+  // The same into storage of size() rows (filter::InPlaceDifferentiableMeasurementModel).
+  void predict_into(const filter::Vector<2>& x, Eigen::Ref<Eigen::VectorXd> z) const;
+  void jacobian_into(const filter::Vector<2>& x,
+                     Eigen::Ref<filter::MeasurementJacobian<2>> H) const;
+  void noise_into(Eigen::Ref<Eigen::MatrixXd> R) const;
+  void measured_into(Eigen::Ref<Eigen::VectorXd> z) const;
 };
+
+/// filter.update(measurement, measurement.measured()) with z on the stack when it has at
+/// most filter::kMaxStackRows rows (no heap allocation per update).
+template <class Filter, class Measurement>
+[[nodiscard]] filter::UpdateResult update_with_measured(Filter& filter,
+                                                        const Measurement& measurement) {
+  const Eigen::Index rows = measurement.size();
+  if (rows > filter::kMaxStackRows) return filter.update(measurement, measurement.measured());
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, filter::kMaxStackRows, 1> z(rows);
+  measurement.measured_into(z);
+  return filter.update(measurement, z);
+}
 
 /// Multilateration (S eq. 38, squares corrected: r_i² = (x − x_i)² + (y − y_i)²).
 struct MultilaterationOptions {
@@ -224,6 +255,9 @@ class OptionReader {
 class SongDriver : public Estimator {
  public:
   SongDriver(const EstimatorContext& context, const CommonOptions& common);
+  // Not copyable: the rejection cache points into this driver's own summary.
+  SongDriver(const SongDriver&) = delete;
+  SongDriver& operator=(const SongDriver&) = delete;
   void process(const io::Event& event, std::vector<Estimate>& out) final;
   void finish(std::vector<Estimate>& out) final;
   [[nodiscard]] const RunSummary& summary() const final { return summary_; }
@@ -250,6 +284,21 @@ class SongDriver : public Estimator {
   void accept(std::size_t events = 1) { summary_.events_used += events; }
   void reject(const std::string& reason, std::size_t events = 1) {
     if (events > 0) summary_.rejected[reason] += events;
+  }
+  /// As above for a reason with static storage (a string literal): its counter is found by
+  /// the pointer after the first use, so the per-event rejections of a method that ignores a
+  /// sensor (rfid-ekf: every IMU sample) build no std::string and search no map.
+  void reject(const char* reason, std::size_t events = 1) {
+    if (events == 0) return;
+    for (const auto& [key, count] : reject_counters_) {
+      if (key == reason) {
+        *count += events;
+        return;
+      }
+    }
+    std::size_t& count = summary_.rejected[reason];
+    count += events;
+    reject_counters_.emplace_back(reason, &count);
   }
   /// Accounts for one filter update of `events` events: used when applied, else rejected
   /// with the filter's status. Returns whether it was applied.
@@ -296,6 +345,7 @@ class SongDriver : public Estimator {
     RangeObservation range;
   };
   std::vector<RecentRange> recent_;
+  std::vector<std::pair<const char*, std::size_t*>> reject_counters_;  ///< into summary_.rejected
 };
 
 /// Copies position/velocity/yaw/covariance of a 5-state into an Estimate.

@@ -51,6 +51,21 @@ concept DifferentiableProcessModel = ProcessModel<M> &&
   { model.jacobian(x, u, dt) } -> std::convertible_to<Matrix<M::kStateDim>>;
 };
 
+/// Optional fast path of a differentiable process model for the EKF time update: f(x) and,
+/// from one evaluation of the shared terms (e.g. one sincos), F P F^T and Q(dt), so that a
+/// sparse F need not go through two dense N x N products:
+/// ```
+/// State propagate(const State& x, const Input& u, double dt, const Matrix<N>& P,
+///                 Matrix<N>& FPFt, Matrix<N>& Q) const;  // returns f(x, u, dt)
+/// ```
+/// It must equal predict(), jacobian() and noise() up to round-off.
+template <typename M>
+concept FusedPropagationModel = DifferentiableProcessModel<M> &&
+    requires(const M& model, const typename M::State& x, const typename M::Input& u, double dt,
+             const Matrix<M::kStateDim>& P, Matrix<M::kStateDim>& FPFt, Matrix<M::kStateDim>& Q) {
+  { model.propagate(x, u, dt, P, FPFt, Q) } -> std::convertible_to<typename M::State>;
+};
+
 /// A measurement model over an N-dimensional state (UKF).
 template <typename M, int N>
 concept MeasurementModel = requires(const M& model, const Vector<N>& x, Eigen::Index row) {
@@ -65,6 +80,33 @@ template <typename M, int N>
 concept DifferentiableMeasurementModel = MeasurementModel<M, N> &&
     requires(const M& model, const Vector<N>& x) {
   { model.jacobian(x) } -> std::convertible_to<MeasurementJacobian<N>>;
+};
+
+/// Largest stacked measurement the filters keep on the stack (fixed-maximum-size Eigen
+/// temporaries, no heap allocation per update); larger stacks use heap-sized temporaries.
+inline constexpr int kMaxStackRows = 16;
+
+/// Optional allocation-free interface of a measurement model: the values of predict() and
+/// noise() written into storage the filter provides, already sized size() (x size() rows):
+/// ```
+/// void predict_into(const State& x, Eigen::Ref<Eigen::VectorXd> z) const;  // h(x)
+/// void noise_into(Eigen::Ref<Eigen::MatrixXd> R) const;                     // R
+/// ```
+template <typename M, int N>
+concept InPlaceMeasurementModel = MeasurementModel<M, N> &&
+    requires(const M& model, const Vector<N>& x, Eigen::Ref<Eigen::VectorXd> z,
+             Eigen::Ref<Eigen::MatrixXd> R) {
+  model.predict_into(x, z);
+  model.noise_into(R);
+};
+
+/// InPlaceMeasurementModel with the Jacobian written in place as well (EKF):
+/// `void jacobian_into(const State& x, Eigen::Ref<MeasurementJacobian<N>> H) const;`
+template <typename M, int N>
+concept InPlaceDifferentiableMeasurementModel = InPlaceMeasurementModel<M, N> &&
+    DifferentiableMeasurementModel<M, N> &&
+    requires(const M& model, const Vector<N>& x, Eigen::Ref<MeasurementJacobian<N>> H) {
+  model.jacobian_into(x, H);
 };
 
 }  // namespace tagnav::filter

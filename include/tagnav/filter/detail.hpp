@@ -35,8 +35,8 @@ template <typename Model, typename DerivedA, typename DerivedB>
 }
 
 /// Wraps the angle rows of a measurement residual in place.
-template <typename Measurement>
-void wrap_measurement_angles(const Measurement& model, Eigen::VectorXd& residual) {
+template <typename Measurement, typename Derived>
+void wrap_measurement_angles(const Measurement& model, Eigen::MatrixBase<Derived>& residual) {
   for (Eigen::Index row = 0; row < residual.size(); ++row) {
     if (model.is_angle(row)) residual(row) = wrap(residual(row));
   }

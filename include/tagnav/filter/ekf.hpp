@@ -73,9 +73,18 @@ class Ekf {
   PredictResult predict(const Input& u, double dt) {
     if (!(dt >= 0.0) || !std::isfinite(dt)) return {PredictStatus::kNegativeDt};
     if (dt == 0.0) return {PredictStatus::kOk};
-    const Covariance F = process_.jacobian(x_, u, dt);
-    State x = process_.predict(x_, u, dt);
-    Covariance P = F * P_ * F.transpose() + noise_scale_ * process_.noise(x_, u, dt);
+    State x;
+    Covariance P;
+    if constexpr (FusedPropagationModel<Process>) {
+      Covariance Q;
+      x = process_.propagate(x_, u, dt, P_, P, Q);
+      P += noise_scale_ * Q;
+    } else {
+      const Covariance F = process_.jacobian(x_, u, dt);
+      x = process_.predict(x_, u, dt);
+      P.noalias() = F * P_ * F.transpose();
+      P += noise_scale_ * process_.noise(x_, u, dt);
+    }
     math::symmetrise(P);
     if (!x.allFinite() || !P.allFinite()) return {PredictStatus::kNotFinite};
     detail::wrap_state_angles<Process>(x);
@@ -85,14 +94,41 @@ class Ekf {
   }
 
   /// Measurement update with measured values z (same row order as the model).
-  template <DifferentiableMeasurementModel<kN> Measurement>
-  UpdateResult update(const Measurement& model, const Eigen::VectorXd& z) {
+  template <DifferentiableMeasurementModel<kN> Measurement, typename DerivedZ>
+  UpdateResult update(const Measurement& model, const Eigen::MatrixBase<DerivedZ>& z) {
+    // A model with the in-place interface (concepts.hpp) and at most kMaxStackRows rows keeps
+    // every temporary on the stack; otherwise heap-sized Eigen temporaries.
+    if constexpr (InPlaceDifferentiableMeasurementModel<Measurement, kN>) {
+      if (model.size() <= kMaxStackRows) return update_impl<kMaxStackRows>(model, z);
+    }
+    return update_impl<Eigen::Dynamic>(model, z);
+  }
+
+ private:
+  template <int MaxRows, typename Measurement, typename DerivedZ>
+  UpdateResult update_impl(const Measurement& model, const Eigen::MatrixBase<DerivedZ>& z) {
+    using RowVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, MaxRows, 1>;
+    using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxRows, MaxRows>;
+    using Jacobian = Eigen::Matrix<double, Eigen::Dynamic, kN, 0, MaxRows, kN>;
+    using Gain = Eigen::Matrix<double, kN, Eigen::Dynamic, 0, kN, MaxRows>;
     UpdateResult result;
     const Eigen::Index m = model.size();
     if (m == 0) return result;  // kEmpty
-    const Eigen::VectorXd z_hat = model.predict(x_);
-    const MeasurementJacobian<kN> H = model.jacobian(x_);
-    const Eigen::MatrixXd R = model.noise();
+    RowVector z_hat;
+    Jacobian H;
+    RowMatrix R;
+    if constexpr (MaxRows != Eigen::Dynamic) {
+      z_hat.resize(m);
+      H.resize(m, kN);
+      R.resize(m, m);
+      model.predict_into(x_, z_hat);
+      model.jacobian_into(x_, H);
+      model.noise_into(R);
+    } else {
+      z_hat = model.predict(x_);
+      H = model.jacobian(x_);
+      R = model.noise();
+    }
     if (z.size() != m || z_hat.size() != m || H.rows() != m || R.rows() != m || R.cols() != m) {
       result.status = UpdateStatus::kDimensionMismatch;
       return result;
@@ -101,18 +137,21 @@ class Ekf {
       result.status = UpdateStatus::kNotFinite;
       return result;
     }
-    result.innovation = z - z_hat;  // S eq. (14)
-    detail::wrap_measurement_angles(model, result.innovation);
+    RowVector innovation = z - z_hat;  // S eq. (14)
+    detail::wrap_measurement_angles(model, innovation);
 
-    const Eigen::Matrix<double, Eigen::Dynamic, kN> HP = H * P_;
-    result.innovation_covariance = HP * H.transpose() + R;  // S eq. (13), bracket
-    math::symmetrise(result.innovation_covariance);
-    const Eigen::LLT<Eigen::MatrixXd> llt(result.innovation_covariance);
-    if (llt.info() != Eigen::Success) {
+    const Jacobian HP = H * P_;
+    RowMatrix S = HP * H.transpose() + R;  // S eq. (13), bracket
+    math::symmetrise(S);
+    const Eigen::LLT<RowMatrix> llt(S);
+    const bool factored = llt.info() == Eigen::Success;
+    if (factored) result.nis = math::mahalanobis_squared(llt, innovation);
+    result.innovation = innovation;
+    result.innovation_covariance = S;
+    if (!factored) {
       result.status = UpdateStatus::kInnovationNotPositiveDefinite;
       return result;
     }
-    result.nis = math::mahalanobis_squared(llt, result.innovation);
     if (gate_.enabled()) {
       result.gate_threshold = gate_.threshold(static_cast<int>(m));
       if (result.nis > result.gate_threshold) {
@@ -121,8 +160,8 @@ class Ekf {
       }
     }
     // K = P H^T S^-1 = (S^-1 H P)^T  (S eq. 13), by solving with the factor of S.
-    const Eigen::Matrix<double, kN, Eigen::Dynamic> K = llt.solve(HP).transpose();
-    State x = x_ + K * result.innovation;  // S eq. (14)
+    const Gain K = llt.solve(HP).transpose();
+    State x = x_ + K * innovation;  // S eq. (14)
     Covariance P;
     if (options_.joseph_form) {
       const Covariance I_KH = Covariance::Identity() - K * H;
@@ -142,7 +181,6 @@ class Ekf {
     return result;
   }
 
- private:
   Process process_;
   State x_;
   Covariance P_;

@@ -23,6 +23,32 @@
 #include "tagnav/filter/types.hpp"
 
 namespace tagnav::filter {
+namespace detail {
+
+/// Lower Cholesky factor L of a fixed-size SPD matrix (P = L L^T; the strict upper triangle of
+/// L is zero), the column-by-column Cholesky–Banachiewicz recurrence Eigen's unblocked LLT
+/// uses, without its dynamic blocks and L1 norm: for N = 5 it is a few dozen fused loops the
+/// compiler unrolls. Only the lower triangle of P is read. Returns false (L unspecified) when
+/// a pivot is not positive or not finite.
+template <int N>
+[[nodiscard]] bool cholesky_lower(const Matrix<N>& P, Matrix<N>& L) {
+  L.setZero();
+  for (int j = 0; j < N; ++j) {
+    double pivot = P(j, j);
+    for (int k = 0; k < j; ++k) pivot -= L(j, k) * L(j, k);
+    if (!(pivot > 0.0) || !std::isfinite(pivot)) return false;
+    const double d = std::sqrt(pivot);
+    L(j, j) = d;
+    for (int i = j + 1; i < N; ++i) {
+      double v = P(i, j);
+      for (int k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
+      L(i, j) = v / d;
+    }
+  }
+  return true;
+}
+
+}  // namespace detail
 
 /// Merwe scaled sigma-point parameters (dimensionless).
 struct MerweParameters {
@@ -60,9 +86,16 @@ class MerweSigmaPoints {
   /// Writes the 2N + 1 points (columns) for mean x and covariance P. Returns false, leaving
   /// `points` unspecified, when P has no Cholesky factor (not symmetric positive-definite).
   [[nodiscard]] bool generate(const Vector<N>& x, const Matrix<N>& P, Points& points) const {
-    const Eigen::LLT<Matrix<N>> llt(P);
-    if (llt.info() != Eigen::Success) return false;
-    const Matrix<N> L = scale_ * Matrix<N>(llt.matrixL());  // columns: S eq. (22) erratum
+    Matrix<N> L;
+    if (!detail::cholesky_lower(P, L)) return false;
+    return generate_from_factor(x, L, points);
+  }
+
+  /// As generate(), from an existing lower Cholesky factor L of P (P = L L^T), e.g. the one
+  /// a filter already computed to check its last update. Returns false when L is not finite.
+  [[nodiscard]] bool generate_from_factor(const Vector<N>& x, const Matrix<N>& L_of_P,
+                                          Points& points) const {
+    const Matrix<N> L = scale_ * L_of_P;  // columns: S eq. (22) erratum
     if (!L.allFinite()) return false;
     points.col(0) = x;
     for (int i = 0; i < N; ++i) {

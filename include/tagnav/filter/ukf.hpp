@@ -64,6 +64,40 @@ template <typename DerivedRow, typename DerivedW>
   return math::wrap_angle(angles(0) + offset);
 }
 
+/// Weighted mean of one row of sigma-point angles θ_0 … θ_2n (the layout of
+/// MerweSigmaPoints: χ_0, then +L columns, then −L columns) with the circular-mean semantics
+/// of circular_mean(), without trigonometry in the common case. When every pair is symmetric
+/// about θ_0, d_{1+j} = −d_{1+n+j} with d_i = wrap(θ_i − θ_0) (up to kSymmetry: true for any
+/// angle that the model moves by a constant, e.g. ψ + ωz T, and for an identity measurement
+/// of it), the weighted sine sum Σ w_i sin d_i vanishes pairwise; and with the equal positive
+/// W_i (i ≥ 1) of the Merwe set and Σ W = 1 the resultant Σ w_i cos d_i ≥ 1 − Σ_{i≥1} w_i
+/// d_i²/2 is positive when Σ_{i≥1} w_i d_i² < 2. atan2 then returns θ_0 + Σ w_i d_i (which
+/// is θ_0 up to round-off): that sum is used. Otherwise the full circular mean.
+template <typename DerivedRow, typename DerivedW>
+[[nodiscard]] double sigma_angle_mean(const Eigen::MatrixBase<DerivedRow>& angles,
+                                      const Eigen::MatrixBase<DerivedW>& weights) {
+  // Pairs equal to this (radians) are symmetric; an asymmetry e changes the circular mean by
+  // O(e d²), far below 1e-9 rad for round-off-level e.
+  constexpr double kSymmetry = 1e-12;
+  const Eigen::Index n = (angles.size() - 1) / 2;
+  const double theta0 = angles(0);
+  double mean_offset = 0.0;
+  double spread = 0.0;  // Σ_{i≥1} w_i d_i²
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double d_plus = wrap(angles(1 + j) - theta0);
+    const double d_minus = wrap(angles(1 + n + j) - theta0);
+    const double w_plus = weights(1 + j);
+    const double w_minus = weights(1 + n + j);
+    if (!(std::abs(d_plus + d_minus) <= kSymmetry) || w_plus != w_minus || !(w_plus > 0.0)) {
+      return circular_mean(angles, weights);
+    }
+    mean_offset += w_plus * d_plus + w_minus * d_minus;
+    spread += w_plus * d_plus * d_plus + w_minus * d_minus * d_minus;
+  }
+  if (!(spread < 2.0)) return circular_mean(angles, weights);
+  return wrap(theta0 + mean_offset);
+}
+
 }  // namespace detail
 
 /// Unscented Kalman filter for a process model `Process` (see concepts.hpp).
@@ -100,6 +134,7 @@ class Ukf {
     x_ = x;
     detail::wrap_state_angles<Process>(x_);
     P_ = math::symmetrised(P);
+    factor_valid_ = false;
   }
 
   /// Multiplies the process noise Q by `scale` > 0 (federated information sharing, S eq. 34).
@@ -111,50 +146,72 @@ class Ukf {
     if (!(dt >= 0.0) || !std::isfinite(dt)) return {PredictStatus::kNegativeDt};
     if (dt == 0.0) return {PredictStatus::kOk};
     typename SigmaPoints::Points points;
-    if (!sigma_.generate(x_, P_, points)) return {PredictStatus::kCholeskyFailed};
+    if (!sigma_points_of_current(points)) return {PredictStatus::kCholeskyFailed};
     for (int i = 0; i < kPoints; ++i) points.col(i) = process_.predict(points.col(i), u, dt);
     const State x = state_mean(points);
     Covariance P = noise_scale_ * process_.noise(x_, u, dt);
-    const auto& wc = sigma_.covariance_weights();
-    for (int i = 0; i < kPoints; ++i) {
-      const State d = detail::state_difference<Process>(points.col(i), x);
-      P.noalias() += wc(i) * d * d.transpose();  // S eq. (26)
-    }
+    add_weighted_outer_products(points, x, P);  // S eq. (26)
     math::symmetrise(P);
     if (!x.allFinite() || !P.allFinite()) return {PredictStatus::kNotFinite};
     // With W_0^c >= 0 every term is PSD; only a negative W_0^c can break definiteness.
-    if (wc(0) < 0.0 && Eigen::LLT<Covariance>(P).info() != Eigen::Success) {
-      return {PredictStatus::kNotPositiveDefinite};
-    }
+    Covariance L;
+    const bool checked = sigma_.covariance_weights()(0) < 0.0;
+    if (checked && !detail::cholesky_lower(P, L)) return {PredictStatus::kNotPositiveDefinite};
     x_ = x;
     P_ = P;
+    factor_valid_ = checked;
+    if (checked) L_ = L;
     return {PredictStatus::kOk};
   }
 
   /// Measurement update with measured values z (S eq. 27–33).
-  template <MeasurementModel<kN> Measurement>
-  UpdateResult update(const Measurement& model, const Eigen::VectorXd& z) {
+  template <MeasurementModel<kN> Measurement, typename DerivedZ>
+  UpdateResult update(const Measurement& model, const Eigen::MatrixBase<DerivedZ>& z) {
+    // A model with the in-place interface (concepts.hpp) and at most kMaxStackRows rows keeps
+    // every temporary on the stack; otherwise heap-sized Eigen temporaries.
+    if constexpr (InPlaceMeasurementModel<Measurement, kN>) {
+      if (model.size() <= kMaxStackRows) return update_impl<kMaxStackRows>(model, z);
+    }
+    return update_impl<Eigen::Dynamic>(model, z);
+  }
+
+ private:
+  template <int MaxRows, typename Measurement, typename DerivedZ>
+  UpdateResult update_impl(const Measurement& model, const Eigen::MatrixBase<DerivedZ>& z) {
+    using RowVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, MaxRows, 1>;
+    using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxRows, MaxRows>;
+    using RowPoints = Eigen::Matrix<double, Eigen::Dynamic, kPoints, 0, MaxRows, kPoints>;
+    using Gain = Eigen::Matrix<double, kN, Eigen::Dynamic, 0, kN, MaxRows>;
     UpdateResult result;
     const Eigen::Index m = model.size();
     if (m == 0) return result;  // kEmpty
     typename SigmaPoints::Points points;
-    if (!sigma_.generate(x_, P_, points)) {  // fresh points from the predicted state
+    if (!sigma_points_of_current(points)) {  // fresh points from the predicted state
       result.status = UpdateStatus::kCholeskyFailed;
       return result;
     }
-    const Eigen::MatrixXd R = model.noise();
+    RowMatrix R;
+    RowPoints Z(m, kPoints);
+    if constexpr (MaxRows != Eigen::Dynamic) {
+      R.resize(m, m);
+      model.noise_into(R);
+      for (int i = 0; i < kPoints; ++i) model.predict_into(points.col(i), Z.col(i));  // S eq. (27)
+    } else {
+      R = model.noise();
+      if (R.rows() == m && R.cols() == m) {
+        for (int i = 0; i < kPoints; ++i) {
+          const Eigen::VectorXd zi = model.predict(points.col(i));  // S eq. (27)
+          if (zi.size() != m) {
+            result.status = UpdateStatus::kDimensionMismatch;
+            return result;
+          }
+          Z.col(i) = zi;
+        }
+      }
+    }
     if (z.size() != m || R.rows() != m || R.cols() != m) {
       result.status = UpdateStatus::kDimensionMismatch;
       return result;
-    }
-    Eigen::Matrix<double, Eigen::Dynamic, kPoints> Z(m, kPoints);
-    for (int i = 0; i < kPoints; ++i) {
-      const Eigen::VectorXd zi = model.predict(points.col(i));  // S eq. (27)
-      if (zi.size() != m) {
-        result.status = UpdateStatus::kDimensionMismatch;
-        return result;
-      }
-      Z.col(i) = zi;
     }
     if (!z.allFinite() || !R.allFinite() || !Z.allFinite()) {
       result.status = UpdateStatus::kNotFinite;
@@ -162,33 +219,36 @@ class Ukf {
     }
     const auto& wm = sigma_.mean_weights();
     const auto& wc = sigma_.covariance_weights();
-    Eigen::VectorXd z_mean = Z * wm;  // S eq. (28)
+    RowVector z_mean = Z * wm;  // S eq. (28)
     for (Eigen::Index row = 0; row < m; ++row) {
-      if (model.is_angle(row)) z_mean(row) = detail::circular_mean(Z.row(row), wm);
+      if (model.is_angle(row)) z_mean(row) = detail::sigma_angle_mean(Z.row(row), wm);
     }
     // Deviations from the means, angle rows wrapped.
-    for (int i = 0; i < kPoints; ++i) {
-      Eigen::VectorXd dz = Z.col(i) - z_mean;
-      detail::wrap_measurement_angles(model, dz);
-      Z.col(i) = dz;
+    Z.colwise() -= z_mean;
+    for (Eigen::Index row = 0; row < m; ++row) {
+      if (!model.is_angle(row)) continue;
+      for (int i = 0; i < kPoints; ++i) Z(row, i) = detail::wrap(Z(row, i));
     }
     typename SigmaPoints::Points dX;
     for (int i = 0; i < kPoints; ++i) {
       dX.col(i) = detail::state_difference<Process>(points.col(i), x_);
     }
     // x_ is the mean of the fresh points exactly (χ_0 = x̄, symmetric pairs).
-    result.innovation_covariance = Z * wc.asDiagonal() * Z.transpose() + R;  // S eq. (29)
-    math::symmetrise(result.innovation_covariance);
-    const Eigen::Matrix<double, kN, Eigen::Dynamic> Pxz =
-        dX * wc.asDiagonal() * Z.transpose();  // S eq. (30), corrected
-    const Eigen::LLT<Eigen::MatrixXd> llt(result.innovation_covariance);
+    const RowPoints Zw = Z * wc.asDiagonal();
+    RowMatrix S = Zw * Z.transpose() + R;  // S eq. (29)
+    math::symmetrise(S);
+    const Gain Pxz = dX * Zw.transpose();  // S eq. (30), corrected
+    const Eigen::LLT<RowMatrix> llt(S);
     if (llt.info() != Eigen::Success) {
+      result.innovation_covariance = S;
       result.status = UpdateStatus::kInnovationNotPositiveDefinite;
       return result;
     }
-    result.innovation = z - z_mean;
-    detail::wrap_measurement_angles(model, result.innovation);
-    result.nis = math::mahalanobis_squared(llt, result.innovation);
+    RowVector innovation = z - z_mean;
+    detail::wrap_measurement_angles(model, innovation);
+    result.nis = math::mahalanobis_squared(llt, innovation);
+    result.innovation = innovation;
+    result.innovation_covariance = S;
     if (gate_.enabled()) {
       result.gate_threshold = gate_.threshold(static_cast<int>(m));
       if (result.nis > result.gate_threshold) {
@@ -197,34 +257,62 @@ class Ukf {
       }
     }
     // K = P_XZ P_ZZ^-1 = (P_ZZ^-1 P_XZ^T)^T (S eq. 31), P_ZZ symmetric.
-    const Eigen::Matrix<double, kN, Eigen::Dynamic> K = llt.solve(Pxz.transpose()).transpose();
-    State x = x_ + K * result.innovation;                                  // S eq. (32)
-    Covariance P = P_ - K * result.innovation_covariance * K.transpose();  // S eq. (33), corrected
+    const Gain K = llt.solve(Pxz.transpose()).transpose();
+    State x = x_ + K * innovation;              // S eq. (32)
+    Covariance P = P_ - K * S * K.transpose();  // S eq. (33), corrected
     math::symmetrise(P);
     if (!x.allFinite() || !P.allFinite()) {
       result.status = UpdateStatus::kNotFinite;
       return result;
     }
-    if (Eigen::LLT<Covariance>(P).info() != Eigen::Success) {
+    Covariance L;
+    if (!detail::cholesky_lower(P, L)) {
       result.status = UpdateStatus::kCovarianceNotPositiveDefinite;
       return result;
     }
     detail::wrap_state_angles<Process>(x);
     x_ = x;
     P_ = P;
+    L_ = L;  // the next predict draws its sigma points from this factor
+    factor_valid_ = true;
     result.status = UpdateStatus::kOk;
     return result;
   }
 
- private:
+  // Sigma points of (x_, P_), from the cached factor of P_ when the last call computed one.
+  [[nodiscard]] bool sigma_points_of_current(typename SigmaPoints::Points& points) const {
+    if (factor_valid_) return sigma_.generate_from_factor(x_, L_, points);
+    return sigma_.generate(x_, P_, points);
+  }
+
   // Weighted mean of propagated points; circular mean for angle components (S eq. 25).
   [[nodiscard]] State state_mean(const typename SigmaPoints::Points& points) const {
     const auto& wm = sigma_.mean_weights();
     State x = points * wm;
     for (int i = 0; i < kN; ++i) {
-      if (Process::is_angle(i)) x(i) = detail::circular_mean(points.row(i), wm);
+      if (Process::is_angle(i)) x(i) = detail::sigma_angle_mean(points.row(i), wm);
     }
     return x;
+  }
+
+  // P += Σ_i W_i^c (χ_i − x)(χ_i − x)^T (S eq. 26), angle deviations wrapped. Only the lower
+  // triangle is summed (15 dot products of length 2N + 1 for N = 5 instead of 2N + 1 rank-1
+  // updates of the full matrix) and mirrored, so the sum is exactly symmetric.
+  void add_weighted_outer_products(const typename SigmaPoints::Points& points, const State& x,
+                                   Covariance& P) const {
+    typename SigmaPoints::Points deviations;
+    for (int i = 0; i < kPoints; ++i) {
+      deviations.col(i) = detail::state_difference<Process>(points.col(i), x);
+    }
+    const auto& wc = sigma_.covariance_weights();
+    const typename SigmaPoints::Points weighted = deviations * wc.asDiagonal();
+    for (int j = 0; j < kN; ++j) {
+      for (int i = j; i < kN; ++i) {
+        const double sum = weighted.row(i).dot(deviations.row(j));
+        P(i, j) += sum;
+        if (i != j) P(j, i) += sum;
+      }
+    }
   }
 
   Process process_;
@@ -234,6 +322,8 @@ class Ukf {
   SigmaPoints sigma_;
   ChiSquareGate gate_;
   double noise_scale_ = 1.0;
+  Covariance L_ = Covariance::Zero();  ///< lower Cholesky factor of P_ when factor_valid_
+  bool factor_valid_ = false;
 };
 
 }  // namespace tagnav::filter
