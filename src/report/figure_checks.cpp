@@ -8,6 +8,7 @@
 
 #include "tagnav/core/error.hpp"
 #include "tagnav/report/figure.hpp"
+#include "text_format.hpp"
 
 namespace tagnav::report {
 namespace {
@@ -18,6 +19,12 @@ bool valid_id(const std::string& id) {
     return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
   });
 }
+
+// A mean over seeds lies within their min..max in real arithmetic, but floating-point summation
+// can put it a few ulps outside (the mean of three 0.1 is 0.10000000000000002). Relative to the
+// spread's magnitude, 1e-9 accepts that rounding for any practical number of seeds (error about
+// n * 1.1e-16) and still rejects a wrong or swapped bound.
+constexpr double kSpreadRoundingTolerance = 1e-9;
 
 // Decimals beyond 17 add no information to a double and printf would pad with noise.
 constexpr int kMaxPrecision = 17;
@@ -43,9 +50,12 @@ void check_series(const std::string& where, const Series& series) {
     const double low = series.y_low[i], y = series.y[i], high = series.y_high[i];
     // NaN anywhere means "no value" there; ordering is checked where all three exist.
     if (std::isnan(low) || std::isnan(y) || std::isnan(high)) continue;
-    TAGNAV_CHECK(low <= y && y <= high,
+    const double slack =
+        kSpreadRoundingTolerance * std::max({std::abs(low), std::abs(y), std::abs(high)});
+    TAGNAV_CHECK(low - slack <= y && y <= high + slack,
                  in + ": point " + std::to_string(i) + " needs y_low <= y <= y_high, got " +
-                     std::to_string(low) + ", " + std::to_string(y) + ", " + std::to_string(high));
+                     detail::shortest_double(low) + ", " + detail::shortest_double(y) + ", " +
+                     detail::shortest_double(high));
   }
 }
 

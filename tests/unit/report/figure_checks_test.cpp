@@ -91,6 +91,20 @@ TEST(FigureValidate, RejectsYOutsideItsSpread) {
   EXPECT_THAT(rejection(above), HasSubstr("point 2 needs y_low <= y <= y_high"));
 }
 
+TEST(FigureValidate, AcceptsAMeanRoundedJustOutsideItsSpread) {
+  // Three seeds with the same error: the floating-point mean lands one ulp above them.
+  const double seed = 0.1;
+  const double mean = (seed + seed + seed) / 3.0;
+  ASSERT_GT(mean, seed);
+  Figure figure = good_figure();
+  figure.series[0].y[0] = mean;
+  figure.series[0].y_low[0] = seed;
+  figure.series[0].y_high[0] = seed;
+  EXPECT_NO_THROW(validate(figure));
+  figure.series[0].y[0] = seed * (1 + 1e-6);  // far beyond rounding: a wrong bound
+  EXPECT_THAT(rejection(figure), HasSubstr("point 0 needs y_low <= y <= y_high, got 0.1, "));
+}
+
 TEST(FigureValidate, RejectsNonFiniteAbscissae) {
   Figure figure = good_figure();
   figure.series[1].x[1] = kNaN;
