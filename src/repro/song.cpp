@@ -104,8 +104,9 @@ report::ExperimentReport reproduce_song(const ReproOptions& options) {
       seeds +
       ". Ranging: LS-SVM (S §3) trained per seed on the simulated tunnel calibration "
       "session (S §6.1). Filters with their documented default settings (S gives no Q, R or "
-      "initial covariance); DR starts from the truth at the first sample (S: GPS before the "
-      "tunnel). Errors are horizontal, scored in the tunnel. Published values beside ours; "
+      "initial covariance); DR, Fusion-EKF and FUKF start from the truth at the first sample "
+      "(S: GPS before the tunnel), RFID-EKF and multi-lateration initialise from RFID. Errors are "
+      "horizontal, scored in the tunnel. Published values beside ours; "
       "ours are the mean over seeds with the min..max spread. Wall time " +
       std::string(timing) + ".";
   return out;

@@ -61,12 +61,26 @@ double truth_speed_at(const std::vector<io::GroundTruthRecord>& truth, double t)
   return a.speed + w * (b.speed - a.speed);
 }
 
+// Methods that dead-reckon with the in-vehicle sensors between RFID updates (S §5.1: "the DR
+// method is used to estimate the vehicle's position, and the RFID data is used to compensate
+// for the accumulated errors").
+bool uses_vehicle_sensors(const std::string& method) {
+  return method == "dr" || method == "fusion-ekf" || method == "fukf";
+}
+
 YAML::Node method_config(const std::string& method, const io::Dataset& dataset) {
   YAML::Node config(YAML::NodeType::Map);
-  if (method == "dr" && dataset.groundtruth.size() >= 2) {
-    // S §6.3.1: "the GPS is available outside the tunnel" - DR starts from where the car is
-    // (position, velocity and heading at the first truth sample), with the documented initial
-    // uncertainties (docs/methods/dr.md). The other methods initialise themselves from RFID.
+  if (uses_vehicle_sensors(method) && dataset.groundtruth.size() >= 2) {
+    // S §6.3.1: "the GPS is available outside the tunnel". A dead-reckoning method needs a
+    // starting point and the drive starts outside: DR, Fusion-EKF and FUKF start from the
+    // state at the first truth sample (position, velocity, heading). Its uncertainty is a
+    // GPS fix's: the documented 3 m and 0.3 rad (S §6.3.3: low-cost GPS about 3 m), and
+    // 0.1 m/s for the velocity (GPS Doppler) instead of the 2 m/s default meant for a start
+    // from wheel speed alone: with 2 m/s the unobservable lateral velocity (the wheel measures
+    // only the speed along ψ) ran away to ~1.5 m/s in the first second of some drives (DR,
+    // seed 2 of song_pattern3: 63 m RMS; docs/reproduction/song.md). The RFID-only methods
+    // initialise from RFID, as S Fig. 12 shows (large errors before the tunnel).
+    constexpr double kGpsVelocitySigmaMps = 0.1;
     const auto& first = dataset.groundtruth.front();
     YAML::Node initial(YAML::NodeType::Map);
     initial["position"].push_back(first.position.x());
@@ -74,6 +88,7 @@ YAML::Node method_config(const std::string& method, const io::Dataset& dataset) 
     initial["velocity"].push_back(first.speed * std::cos(first.yaw));
     initial["velocity"].push_back(first.speed * std::sin(first.yaw));
     initial["yaw"] = first.yaw;
+    initial["sigma_velocity_mps"] = kGpsVelocitySigmaMps;
     config["initial"] = initial;
   }
   return config;

@@ -92,8 +92,9 @@ struct DriveOutcome {
 [[nodiscard]] std::shared_ptr<const ranging::RangingModel> tunnel_ranging_model(std::uint64_t seed);
 
 /// Simulates the job's drive once and runs each method on it with its default configuration
-/// (S states no filter settings), except that `dr` starts from the truth at the first sample
-/// (S §6.3.1: GPS is available outside the tunnel; DR has no other way to get a position).
+/// (S states no filter settings), except that the methods that dead-reckon with the in-vehicle
+/// sensors (`dr`, `fusion-ekf`, `fukf`) start from the truth at the first sample (S §6.3.1:
+/// GPS is available outside the tunnel, where every drive starts).
 [[nodiscard]] DriveOutcome run_drive(const DriveJob& job, const ranging::RangingModel& ranging);
 
 /// Mean and spread over seeds of one figure.

@@ -4,12 +4,17 @@
 // Read as residuals on S's normalised 0-255 RSS scale, the paper's numbers are consistent with
 // the spread of four tags' 5-minute means (a few units) and with the ripple a multipath
 // channel puts on a log-linear law (about twice that); read as metres they would be errors
-// of 4-10 m at distances of 0.1-9 m, larger than the distances themselves. So the primary
-// columns are RSSI residuals r - r_model(d) in 0-255 units, on the fitted location means
-// (S: "the average value of RSS is considered as the true RSS value of this location").
-// A least-squares fit has zero mean residual on its own data, while S's means are 1-2 units:
-// we also score each model on an independent second session (other tags, other placements),
-// where means are non-zero, and give the distance errors [m] beside them.
+// of 4-10 m at distances of 0.1-9 m, larger than most of the distances themselves. So the
+// primary columns are RSS residuals (measured - fitted) in 0-255 units on the fitted location
+// means (S: "the average value of RSS is considered as the true RSS value of this location"),
+// of the curve each method fits to the RSS-distance relationship (S §6.1: "we fit the curve
+// that shows the relationship of RSS with distance ... using LSSVM", Fig. 6): for the LS-SVM
+// that is S eq. (1)-(9) with distance as input and RSS as output. The RSS -> distance LS-SVM
+// the estimators use (S §3) is scored in metres beside it, and its RSS residual through the
+// numerical inverse is given too (regression of d on r is not the inverse of r on d where
+// the curve is flat, so that figure is larger).
+// A least-squares fit has ~zero mean residual on its own data, while S's means are 1-2 units:
+// we also score each model on an independent second session (other tags, other placements).
 #include <array>
 #include <cmath>
 #include <string>
@@ -40,14 +45,24 @@ constexpr std::array<Site, 3> kSites{{
 }};
 
 struct ModelFigures {
-  double fit_mean = 0, fit_std = 0;      // RSSI residual on the training means
-  double test_mean = 0, test_std = 0;    // RSSI residual on the second session
+  double fit_mean = 0, fit_std = 0;      // RSS residual on the training means
+  double test_mean = 0, test_std = 0;    // RSS residual on the second session
   double dist_mean = 0, dist_std = 0;    // distance error on the training means [m]
   double tdist_mean = 0, tdist_std = 0;  // distance error on the second session [m]
 };
 struct SiteSeed {
   ModelFigures lssvm, propagation;
+  double inverse_std = 0;  // RSS residual STD of the RSS -> distance LS-SVM via its inverse
 };
+
+// The same samples with distance as the input and RSS as the output (the LS-SVM fitters
+// regress the `distance` field on the `rssi` field).
+ranging::SampleSet swapped(const ranging::SampleSet& set) {
+  ranging::SampleSet out;
+  out.source = set.source + " (RSS as a function of distance)";
+  for (const auto& s : set.samples) out.samples.push_back({s.rssi, s.distance, s.tag_id, s.line});
+  return out;
+}
 
 ranging::SampleSet sample_set(const sim::CalibrationData& data, const std::string& source) {
   ranging::SampleSet set;
@@ -73,7 +88,16 @@ SiteSeed run_site(const Site& site, std::uint64_t seed) {
       sample_set(sim::generate_calibration_samples(options), std::string(site.name) + " session 2");
   const auto compared = ranging::compare_models(
       train, test, {ranging::ModelKind::kLssvm, ranging::ModelKind::kLogDistance});
-  return {figures(compared[0]), figures(compared[1])};
+  SiteSeed out{figures(compared[0]), figures(compared[1]), compared[0].train.rssi_residual.std};
+  // RSS residual of the LS-SVM curve RSS(d): measured - fitted, the sign of the log-distance
+  // model's rssi_residual (the fitter reports fitted - measured as its "distance error").
+  const auto forward =
+      ranging::compare_models(swapped(train), swapped(test), {ranging::ModelKind::kLssvm})[0];
+  out.lssvm.fit_mean = -forward.train.distance_error.mean;
+  out.lssvm.fit_std = forward.train.distance_error.std;
+  out.lssvm.test_mean = -forward.test.distance_error.mean;
+  out.lssvm.test_std = forward.test.distance_error.std;
+  return out;
 }
 
 template <class Get>
@@ -134,7 +158,8 @@ void run_table1(const ReproOptions& options, ProgressCounter& progress,
                      "LS-SVM distance mean [m]",
                      "LS-SVM distance STD [m]",
                      "propagation distance mean [m]",
-                     "propagation distance STD [m]"};
+                     "propagation distance STD [m]",
+                     "LS-SVM RSS->distance, RSS STD via inverse (fit)"};
 
   report::Figure figure;
   figure.id = "song_table1_std";
@@ -173,7 +198,8 @@ void run_table1(const ReproOptions& options, ProgressCounter& progress,
                             mean_of([](const SiteSeed& r) { return r.lssvm.tdist_mean; }),
                             mean_of([](const SiteSeed& r) { return r.lssvm.tdist_std; }),
                             mean_of([](const SiteSeed& r) { return r.propagation.tdist_mean; }),
-                            mean_of([](const SiteSeed& r) { return r.propagation.tdist_std; })});
+                            mean_of([](const SiteSeed& r) { return r.propagation.tdist_std; }),
+                            mean_of([](const SiteSeed& r) { return r.inverse_std; })});
     x.push_back(static_cast<double>(s + 1));
     lssvm_std.push_back(l_std);
     prop_std.push_back(p_std);
@@ -184,19 +210,21 @@ void run_table1(const ReproOptions& options, ProgressCounter& progress,
   table.caption =
       "Simulated S §6.1 protocol (45 locations 0.1-9 m, 4 tags, 300 readings each, one mean "
       "per location and tag = 180 training points) in each calibration channel "
-      "(`sim::calibration_channel`). LS-SVM: RSS -> distance, (γ, σ) by closed-form LOO; "
+      "(`sim::calibration_channel`). LS-SVM (S eq. 1-9, (γ, σ) by closed-form LOO) fitted to "
+      "the RSS-distance curve with distance as input; "
       "propagation model: log-distance law fitted by least squares (the Friis form with a "
       "fitted exponent: on a normalised 0-255 scale n = 2 has no physical meaning). Errors are "
-      "RSS residuals r - r_model(d) on the training means (LS-SVM through its numerical "
-      "inverse); mean over " +
+      "RSS residuals r - r_model(d) on the training means; mean over " +
       seeds_text +
       ", min/max the spread. Our means are ~0 by "
       "construction of a least-squares fit; S's non-zero means are not reproduced (see the "
       "second-session table).";
   session.caption =
       "Each model fitted on session 1 (as in the main table) and scored on an independent "
-      "session 2 (other seed: other tags' r(1), other placements and fading); distance errors "
-      "d_model(r) - d on both. Mean over " +
+      "session 2 (other seed: other tags' r(1), other placements and fading). Distance errors "
+      "d_model(r) - d of the RSS -> distance LS-SVM the estimators use and of the inverted "
+      "log-distance law, on session 1 (fit) and session 2; last column: that LS-SVM's RSS "
+      "residual through its numerical inverse. Mean over " +
       seeds_text + ".";
   figure.series.push_back(spread_series("LS-SVM (tagnav)", x, lssvm_std));
   figure.series.push_back(spread_series("propagation model (tagnav)", x, prop_std));

@@ -35,26 +35,37 @@ ChannelOptions song_channel() {
   c.tx_jitter_s = 0.02;               // PROVISIONAL
   c.air_time_s = 0.005;               // PROVISIONAL
   c.capture_threshold_db = 6.0;       // PROVISIONAL
+  // PROVISIONAL, calibrated (docs/reproduction/song.md run 2): S §6.3.1 "wild values ...
+  // RSS measurements severely contaminated with large temporal variations" and §6.3.2
+  // "sometimes the tags can fail".
+  c.outlier_probability = 0.15;
+  c.outlier_sigma_db = 12.0;
+  c.dead_tag_fraction = 0.05;
   return c;
 }
 
 SensorOptions song_sensors() {
   SensorOptions s;
-  s.imu.rate_hz = 100.0;                                      // S §6: IMU-440 at 100 Hz
-  s.imu.accel_noise_mps2 = 0.1;                               // S §6: 0.1 m/s^2 (1 sigma)
-  s.imu.gyro_noise_radps = deg_to_rad(0.2);                   // S §6: 0.2 deg/s (1 sigma)
-  s.imu.accel_bias_mps2 = 0.02;                               // PROVISIONAL
-  s.imu.accel_bias_walk_mps2_per_sqrt_s = 0.001;              // PROVISIONAL
+  s.imu.rate_hz = 100.0;                     // S §6: IMU-440 at 100 Hz
+  s.imu.accel_noise_mps2 = 0.1;              // S §6: 0.1 m/s^2 (1 sigma)
+  s.imu.gyro_noise_radps = deg_to_rad(0.2);  // S §6: 0.2 deg/s (1 sigma)
+  // PROVISIONAL, calibrated (song.md runs 1-3): the residual bias the filters see (none of
+  // S's filters estimates biases); 0.02 m/s^2 made DR drift ~0.5 b t^2 = 49 m in a 70 s drive.
+  s.imu.accel_bias_mps2 = 0.008;
+  s.imu.accel_bias_walk_mps2_per_sqrt_s = 0.0005;
   s.imu.gyro_bias_radps = deg_to_rad(0.05);                   // PROVISIONAL
   s.imu.gyro_bias_walk_radps_per_sqrt_s = deg_to_rad(0.002);  // PROVISIONAL
   s.wheel.rate_hz = 100.0;                                    // S §6: wheel speed 100 Hz
   s.wheel.noise_mps = 0.1;                                    // PROVISIONAL
-  s.wheel.scale_factor_error = 0.01;                          // PROVISIONAL
-  s.compass.rate_hz = 10.0;                                   // S §6: compass 10 Hz
-  s.compass.noise_rad = deg_to_rad(1.0);                      // PROVISIONAL
-  s.compass.bias_rad = deg_to_rad(0.5);                       // PROVISIONAL
-  s.compass.disturbance_sigma_rad = deg_to_rad(2.0);          // PROVISIONAL: tunnel steel
-  s.compass.disturbance_decorrelation_m = 10.0;               // PROVISIONAL
+  // PROVISIONAL, calibrated (song.md run 3): an uncalibrated tyre radius, 3 % +- 1 % per run,
+  // the distance-proportional part of S's DR error (6 m over ~130 m in Tables 3 and 4).
+  s.wheel.scale_factor_error = 0.03;
+  s.wheel.scale_factor_sigma = 0.01;
+  s.compass.rate_hz = 10.0;               // S §6: compass 10 Hz
+  s.compass.noise_rad = deg_to_rad(1.0);  // PROVISIONAL
+  s.compass.bias_rad = deg_to_rad(3.5);   // PROVISIONAL, calibrated (song.md run 1): tunnel steel
+  s.compass.disturbance_sigma_rad = deg_to_rad(2.0);  // PROVISIONAL: tunnel steel
+  s.compass.disturbance_decorrelation_m = 10.0;       // PROVISIONAL
   return s;
 }
 
