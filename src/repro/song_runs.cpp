@@ -77,7 +77,7 @@ YAML::Node method_config(const std::string& method, const io::Dataset& dataset) 
     // GPS fix's: the documented 3 m and 0.3 rad (S §6.3.3: low-cost GPS about 3 m), and
     // 0.1 m/s for the velocity (GPS Doppler) instead of the 2 m/s default meant for a start
     // from wheel speed alone: with 2 m/s the unobservable lateral velocity (the wheel measures
-    // only the speed along ψ) ran away to ~1.5 m/s in the first second of some drives (DR,
+    // only the speed along ψ) ran away to ~3 m/s in the first 0.4 s of some drives (DR,
     // seed 2 of song_pattern3: 63 m RMS; docs/reproduction/song.md). The RFID-only methods
     // initialise from RFID, as S Fig. 12 shows (large errors before the tunnel).
     constexpr double kGpsVelocitySigmaMps = 0.1;
