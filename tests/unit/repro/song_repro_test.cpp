@@ -100,10 +100,11 @@ TEST(SongRepro, Table1LssvmBeatsPropagationModel) {
   EXPECT_NO_THROW((void)table_named(report, "song_table1_second_session"));
 }
 
-// S Table 3 on one seed: structure, and the paper's ordering Fusion-EKF, FUKF < RFID-EKF, DR.
+// S Table 3 over seeds 1-3: structure, and the paper's ordering Fusion-EKF, FUKF < RFID-EKF,
+// DR (seed 1 alone has Fusion-EKF only 5 % below DR; the three-seed mean is 0.64 x DR).
 TEST(SlowSongRepro, Table3Ordering) {
   ReproOptions options;
-  options.seeds = {1};
+  options.seeds = {1, 2, 3};
   options.threads = 2;
   options.only = {"table3"};
   const auto report = reproduce_song(options);
@@ -117,15 +118,37 @@ TEST(SlowSongRepro, Table3Ordering) {
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
     EXPECT_TRUE(std::isfinite(number(t, r, "RMS [m]"))) << r;
     EXPECT_TRUE(std::isfinite(number(t, r, "max [m]"))) << r;
+    EXPECT_LE(number(t, r, "RMS min"), number(t, r, "RMS [m]")) << r;
+    EXPECT_LE(number(t, r, "RMS [m]"), number(t, r, "RMS max")) << r;
   }
+  // Output rates of S Table 3 (1 Hz RFID-EKF, 10 Hz otherwise), a 10 % band for the epochs
+  // at the ends of the scored window.
   EXPECT_NEAR(number(t, 0, "rate [Hz]"), 1.0, 0.1);
-  EXPECT_NEAR(number(t, 1, "rate [Hz]"), 10.0, 0.5);
+  EXPECT_NEAR(number(t, 1, "rate [Hz]"), 10.0, 1.0);
   const double rfid = number(t, 0, "RMS [m]"), fusion = number(t, 1, "RMS [m]"),
                fukf = number(t, 2, "RMS [m]"), dr = number(t, 3, "RMS [m]");
   EXPECT_LT(fusion, dr);
   EXPECT_LT(fusion, rfid);
   EXPECT_LT(fukf, rfid);
   EXPECT_LT(fukf, dr);
+}
+
+// S Fig. 16 on seed 1: the filtered speed beats the raw wheel speed (S: "significantly
+// improved"; ours 0.06 vs 0.11 m/s RMS), and the time line has all three curves.
+TEST(SlowSongRepro, Fig16FilteredSpeedBeatsRawWheel) {
+  ReproOptions options;
+  options.seeds = {1};
+  options.only = {"fig16"};
+  const auto report = reproduce_song(options);
+  expect_valid(report);
+  const auto& t = table_named(report, "song_fig16_speed");
+  ASSERT_EQ(t.rows.size(), 3U);
+  EXPECT_EQ(text(t, 0, "speed source"), "raw wheel speed");
+  EXPECT_EQ(text(t, 1, "speed source"), "FUKF estimate");
+  EXPECT_LT(number(t, 1, "RMS [m/s]"), number(t, 0, "RMS [m/s]"));
+  ASSERT_EQ(report.figures.size(), 1U);
+  ASSERT_EQ(report.figures[0].series.size(), 3U);
+  for (const auto& series : report.figures[0].series) EXPECT_GT(series.x.size(), 100U);
 }
 
 }  // namespace
