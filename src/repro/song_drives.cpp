@@ -173,6 +173,14 @@ DriveExperiment table2_experiment(const std::vector<std::uint64_t>& seeds) {
     out.messages.push_back(
         "S Table 2 prints the multi-lateration maximum as 20.28 m, its text as 20.18 m; the table "
         "value is used.");
+    char buffer[512];
+    std::snprintf(buffer, sizeof buffer,
+                  "S Table 2: RFID-EKF RMS gain over multi-lateration %.0f %% (S: 48 %%). With the "
+                  "default random-walk Q (25 m^2/s) and R (1 m) the 1 Hz EKF follows the ranges "
+                  "like a per-epoch fix plus a lag (docs/methods/rfid-ekf.md, "
+                  "docs/reproduction/song.md).",
+                  gain.mean);
+    out.messages.emplace_back(buffer);
   };
   return e;
 }
@@ -233,7 +241,7 @@ DriveExperiment table3_experiment(const std::vector<std::uint64_t>& seeds) {
     auto ratio = [&](std::size_t a, std::size_t b) {
       return figures[a].rms.mean / figures[b].rms.mean;
     };
-    char buffer[320];
+    char buffer[512];
     std::snprintf(
         buffer, sizeof buffer,
         "S Table 3 RMS ratios, tagnav (published): Fusion-EKF/RFID-EKF %.2f (0.48), "

@@ -239,6 +239,10 @@ void run_table1(const ReproOptions& options, ProgressCounter& progress,
   out.messages.push_back(
       "S Table 1 read as RSS residuals on S's normalised 0-255 scale (SPEC §5.2): in metres the "
       "published STDs (3-10) would exceed most calibration distances (0.1-9 m).");
+  out.messages.push_back(
+      "S Table 1's LS-SVM margin over the propagation model is not largest in the tunnel in S's "
+      "own numbers (STD difference 4.12 / 5.15 / 4.91, ratio 2.01 / 2.65 / 1.89); what they show "
+      "is the propagation model worst in the tunnel (10.43).");
 }
 
 }  // namespace tagnav::repro::song
