@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <numeric>
@@ -132,6 +133,33 @@ TEST(TogashiRuns, FourAntennaRunKeepsTheCornerAntennasOfTheSameDrive) {
   EXPECT_GT(eight.scored, 0u);
   EXPECT_GT(four.scored, 0u);
   EXPECT_GT(result.packets_per_s.size(), 5u);
+}
+
+// T Fig. 8: "the maximum number of received signals remains around 33" as spacing shrinks.
+// The profile's air time (13 ms) was calibrated on it (docs/reproduction/togashi.md); measured
+// per-seed maxima at 0.25 m, seeds 1-5 (release): mean 33.0. "Around 33" read as +-15 %.
+constexpr double kFig8Maximum = 33.0;
+constexpr double kFig8Tolerance = 0.15;
+
+TEST(TogashiRuns, ProfileSaturatesNearTheFig8Maximum) {
+  // GIVEN the backstreet at 0.25 m spacing with the togashi profile, seeds 1-5
+  double max_sum = 0.0;
+  double median_sum = 0.0;
+  const std::vector<std::uint64_t> seeds{1, 2, 3, 4, 5};
+  for (const std::uint64_t seed : seeds) {
+    const io::Dataset dataset = sim::simulate(drive_scenario({Course::kBack, 0.25}), seed);
+    std::vector<int> counts;
+    for (double t = 1.0; t <= dataset.imu.back().t; t += 1.0)
+      counts.push_back(packets_in_interval(dataset, t, 1.0));
+    std::sort(counts.begin(), counts.end());
+    max_sum += counts.back();
+    median_sum += counts[counts.size() / 2];
+  }
+  const double n = static_cast<double>(seeds.size());
+  // THEN the decoded packets per 1 s estimation peak near T's 33, and the typical count is
+  // well below the offered load (640 tags in range / 3 s = 213 packets/s): collisions bound it
+  EXPECT_NEAR(max_sum / n, kFig8Maximum, kFig8Tolerance * kFig8Maximum);
+  EXPECT_LT(median_sum / n, kFig8Maximum);
 }
 
 TEST(TogashiRuns, ParallelDrivesGiveTheSameResultsAsSequentialOnes) {
