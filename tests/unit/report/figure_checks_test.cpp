@@ -130,7 +130,9 @@ TEST(TableValidate, RejectsBadIdsRowWidthsColumnsAndPrecision) {
   id.id = "Song Table 3";
   EXPECT_THAT(rejection(id), HasSubstr("must match [a-z0-9_-]+"));
   Table width = good_table();
-  width.rows[1].push_back(2.0);
+  // A fresh three-cell row rather than push_back: GCC 12 at -O2 reports a false
+  // maybe-uninitialized on the reallocating move of std::variant<std::string, double>.
+  width.rows[1] = {width.rows[1][0], width.rows[1][1], Cell{2.0}};
   EXPECT_THAT(rejection(width), HasSubstr("row 1 has 3 cells for 2 columns"));
   Table columns = good_table();
   columns.columns.clear();
