@@ -10,6 +10,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <string>
@@ -48,17 +49,25 @@ motion:
 // a trained LS-SVM file, whose prediction costs ~60 ns a reading (docs/performance.md).
 const char* const kConfig = "{ranging: {r1: 170, exponent: 8.5}}";
 
-// The simulated drive on disk, written on first use and removed at exit.
+// The simulated drive on disk, written on first use and removed at exit. With the
+// environment variable TAGNAV_LOCATE_BENCH_DATASET set to a directory, that dataset is used
+// as it is (e.g. one drive shared by builds compared before and after a change; a missing
+// directory is written first and kept).
 class HourDrive {
  public:
-  HourDrive()
-      : directory_(std::filesystem::temp_directory_path() /
-                   ("tagnav_locate_bench_" + std::to_string(::getpid()))) {
+  HourDrive() {
+    const char* given = std::getenv("TAGNAV_LOCATE_BENCH_DATASET");
+    keep_ = given != nullptr && *given != '\0';
+    directory_ = keep_ ? std::filesystem::path(given)
+                       : std::filesystem::temp_directory_path() /
+                             ("tagnav_locate_bench_" + std::to_string(::getpid()));
+    if (keep_ && std::filesystem::exists(directory_ / "dataset.yaml")) return;
     const tagnav::sim::Scenario scenario =
         tagnav::sim::parse_scenario(kScenario, "locate_bench.cpp");
     tagnav::io::write_dataset(tagnav::sim::simulate(scenario, scenario.seed), directory_.string());
   }
   ~HourDrive() {
+    if (keep_) return;
     std::error_code ignored;
     std::filesystem::remove_all(directory_, ignored);
   }
@@ -68,6 +77,7 @@ class HourDrive {
 
  private:
   std::filesystem::path directory_;
+  bool keep_ = false;
 };
 
 const HourDrive& hour_drive() {
