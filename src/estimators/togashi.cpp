@@ -97,6 +97,7 @@ void TogashiOptions::validate() const {
   require(positive_finite(max_blend_gap_s), "max_blend_gap_s", "must be > 0 [s]");
   require(positive_finite(track_window_s), "track_window_s", "must be > 0 [s]");
   require(track_min_fixes >= 2, "track_min_fixes", "must be >= 2");
+  require(positive_finite(velocity_time_constant_s), "velocity_time_constant_s", "must be > 0 [s]");
   require(lane_sigma_m >= 0.0 && std::isfinite(lane_sigma_m), "lane_sigma_m", "must be >= 0 [m]");
   imu.validate();
 }
@@ -157,6 +158,19 @@ TogashiOptions TogashiOptions::from_yaml(const YAML::Node& node, const std::stri
       {"lever_arm_rotation", boolean(options.lever_arm_rotation)},
       {"track_window_s", number(options.track_window_s)},
       {"track_min_fixes", integer(options.track_min_fixes)},
+      {"velocity_source",
+       [&options, &source](const YAML::Node& value, const std::string& key) {
+         const std::string name = read_scalar<std::string>(value, key, source, "a string");
+         if (name == "track") {
+           options.velocity_source = TogashiVelocitySource::kTrack;
+         } else if (name == "imu-propagated") {
+           options.velocity_source = TogashiVelocitySource::kImuPropagated;
+         } else {
+           throw Error(source, line_of(value), key,
+                       "expected 'track' or 'imu-propagated', got '" + name + "'");
+         }
+       }},
+      {"velocity_time_constant_s", number(options.velocity_time_constant_s)},
       {"require_imu", boolean(options.require_imu)},
       {"lane_sigma_m", number(options.lane_sigma_m)},
       {"imu",
@@ -351,6 +365,51 @@ bool TogashiEstimator::estimate_motion(double t, Motion& motion) const {
   return motion.velocity_ref.allFinite();
 }
 
+bool TogashiEstimator::propagate_velocity(double t, bool have_track, Motion& motion) {
+  // T SIII: "The displacements are estimated from the integration of the acceleration data
+  // ... transformed ... using the gyro sensor data and direction of gravity." The velocity is
+  // carried from epoch to epoch by the level-frame acceleration integral (rotated to ENU by
+  // the yaw offset psi0); the track fit, whose velocity is only as good as a few metre-level
+  // fixes, corrects it slowly (complementary blend). docs/methods/togashi.md, "Displacement".
+  const bool carried =
+      have_velocity_ && t - velocity_t_ <= options_.max_blend_gap_s && imu_.covers(velocity_t_, t);
+  if (!carried) {
+    have_velocity_ = false;
+    velocity_corrections_ = 0;
+    if (!have_track) return false;
+  }
+  const double yaw_offset = have_track ? motion.yaw_offset : velocity_yaw_offset_;
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  if (carried) {
+    velocity = velocity_enu_ + rotate_z(yaw_offset, imu_.velocity_change_level(velocity_t_, t));
+  }
+  if (have_track) {
+    const Eigen::Vector3d track_velocity =
+        motion.velocity_ref +
+        rotate_z(motion.yaw_offset, imu_.velocity_change_level(motion.t_ref, t));
+    // Gain 1/(k+1) first (the running mean of the corrections, so the first one sets the
+    // velocity and early ones are not discounted), then the fading memory 1 - exp(-dt/tau).
+    const double fading = 1.0 - std::exp(-(t - velocity_t_) / options_.velocity_time_constant_s);
+    const double gain =
+        carried ? std::max(1.0 / static_cast<double>(velocity_corrections_ + 1), fading) : 1.0;
+    velocity += gain * (track_velocity - velocity);
+    ++velocity_corrections_;
+  }
+  if (!velocity.allFinite()) {
+    have_velocity_ = false;
+    velocity_corrections_ = 0;
+    return false;
+  }
+  have_velocity_ = true;
+  velocity_t_ = t;
+  velocity_enu_ = velocity;
+  velocity_yaw_offset_ = yaw_offset;
+  motion.velocity_ref = velocity;
+  motion.t_ref = t;
+  motion.yaw_offset = yaw_offset;
+  return true;
+}
+
 void TogashiEstimator::run_epoch(double t, std::vector<Estimate>& out) {
   const std::size_t antenna_count = lever_arms_.size();
   TogashiEpoch epoch;
@@ -365,12 +424,23 @@ void TogashiEstimator::run_epoch(double t, std::vector<Estimate>& out) {
   while (!track_.empty() && track_.front().t < t - options_.track_window_s) track_.pop_front();
 
   Motion motion;
-  const bool tracking = options_.compensate_displacement && estimate_motion(t, motion);
+  bool tracking = false;
+  if (options_.compensate_displacement) {
+    const bool have_track = estimate_motion(t, motion);
+    tracking = options_.velocity_source == TogashiVelocitySource::kTrack
+                   ? have_track
+                   : propagate_velocity(t, have_track, motion);
+  }
   epoch.bootstrap = options_.compensate_displacement && !tracking;
   const double window = epoch.bootstrap ? options_.bootstrap_window_s : options_.reception_window_s;
   if (options_.require_imu && !imu_.covers(t, t)) {
     no_fix(epoch, "no_imu");
     return;
+  }
+  if (tracking && imu_.covers(t - options_.reception_window_s, t)) {
+    epoch.window_displacement_enu = imu_.displacement(
+        t - options_.reception_window_s, t, motion.velocity_ref, motion.t_ref, motion.yaw_offset);
+    epoch.has_window_displacement = true;
   }
 
   // Per antenna: virtual tag positions (T eq. (2)) and what the track fit needs.

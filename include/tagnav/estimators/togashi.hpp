@@ -31,6 +31,17 @@ enum class TogashiCentreMethod {
   kRigidFit,      ///< all-antenna least-squares rigid fit (2-D Umeyama), also gives yaw
 };
 
+/// Where the velocity for T eq. (2)'s displacement (and eq. (7)) comes from.
+enum class TogashiVelocitySource {
+  /// Least-squares fit of the recent fixes (with the IMU acceleration integrals), re-made at
+  /// every epoch: each epoch's velocity is as good as a few metre-level fixes allow.
+  kTrack,
+  /// IMU-propagated velocity (T SIII: "integration of the acceleration data"): carried from
+  /// epoch to epoch by the gravity-removed level-frame acceleration, the track fit only as a
+  /// slow complementary correction with time constant `velocity_time_constant_s`.
+  kImuPropagated,
+};
+
 /// Options of the `togashi` estimator (YAML keys = member names; docs/methods/togashi.md).
 struct TogashiOptions {
   double estimation_interval_s = 1.0;  ///< T Tab. IV: one estimate per second [s], > 0
@@ -63,8 +74,14 @@ struct TogashiOptions {
   bool lever_arm_rotation = true;  ///< displace each antenna, not only the centre (turning car)
   double track_window_s = 5.0;     ///< fixes used for the velocity/heading fit [s], > 0
   int track_min_fixes = 3;         ///< fixes needed in that window, >= 2 (docs: calibration)
-  bool require_imu = true;         ///< no IMU over the window -> no fix
-  ImuDisplacementOptions imu;      ///< YAML map `imu:` (gravity_mps2, tilt_from_accelerometer, ...)
+  /// "track" | "imu-propagated" (docs/methods/togashi.md, "Displacement").
+  TogashiVelocitySource velocity_source = TogashiVelocitySource::kTrack;
+  /// Complementary blend of the IMU-propagated velocity with the track fit's velocity: gain
+  /// max(1/(k+1), 1 - exp(-dt/tau)) at the k-th correction (a running mean first, then a
+  /// fading memory of time constant tau) [s], > 0. Only for velocity_source imu-propagated.
+  double velocity_time_constant_s = 5.0;
+  bool require_imu = true;     ///< no IMU over the window -> no fix
+  ImuDisplacementOptions imu;  ///< YAML map `imu:` (gravity_mps2, tilt_from_accelerometer, ...)
 
   double lane_sigma_m = 0.0;  ///< lateral 1-sigma for lane_prob [m]; 0 = crisp (prob 1 in a lane)
 
@@ -89,6 +106,10 @@ struct TogashiEpoch {
   std::size_t pairs_rejected = 0;            ///< coincident virtual tags
   std::size_t beyond_cutoff = 0;             ///< signals dropped by B
   int max_exponent_reached = 0;              ///< largest m over the antennas
+  /// Eq. (2)'s centre displacement v(t_n - reception_window_s, t_n) from the velocity in use
+  /// [m]: that of the oldest reception the window can hold; zero when not tracking.
+  Eigen::Vector3d window_displacement_enu = Eigen::Vector3d::Zero();
+  bool has_window_displacement = false;  ///< tracking and the IMU covers the whole window
   Eigen::Vector3d fix_enu = Eigen::Vector3d::Zero();    ///< C'(t_n) [m]
   Eigen::Vector3d final_enu = Eigen::Vector3d::Zero();  ///< C''(t_n) [m]
 };
@@ -143,6 +164,9 @@ class TogashiEstimator final : public Estimator {
   void run_epoch(double t, std::vector<Estimate>& out);
   void no_fix(TogashiEpoch& epoch, const std::string& reason);
   [[nodiscard]] bool estimate_motion(double t, Motion& motion) const;
+  /// velocity_source imu-propagated: the carried velocity at t, corrected by the track fit
+  /// when there is one (`have_track`); false when there is neither.
+  [[nodiscard]] bool propagate_velocity(double t, bool have_track, Motion& motion);
   [[nodiscard]] double distance_from_rssi(double rssi, const site::Tag& tag) const;
 
   EstimatorContext context_;
@@ -154,6 +178,12 @@ class TogashiEstimator final : public Estimator {
   bool started_ = false;
   double last_event_t_ = 0.0;
   double next_epoch_t_ = 0.0;
+  // IMU-propagated velocity (velocity_source imu-propagated): ENU velocity at velocity_t_.
+  bool have_velocity_ = false;
+  double velocity_t_ = 0.0;
+  Eigen::Vector3d velocity_enu_ = Eigen::Vector3d::Zero();
+  double velocity_yaw_offset_ = 0.0;
+  std::size_t velocity_corrections_ = 0;  ///< track corrections since the velocity was (re)set
   bool have_final_ = false;
   bool final_tracking_ = false;  ///< the last final position was made with a track (eq. (2))
   double final_t_ = 0.0;
