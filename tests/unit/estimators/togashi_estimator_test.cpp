@@ -327,6 +327,54 @@ TEST(TogashiOptions, YamlSetsOptionsAndRejectsUnknownKeysWithTheirLine) {
   EXPECT_NO_THROW((void)TogashiOptions::from_yaml(YAML::Node()));
 }
 
+TEST(TogashiOptions, YamlReadsTheVelocitySourceAndItsTimeConstant) {
+  const TogashiOptions defaults;
+  EXPECT_EQ(defaults.velocity_source, TogashiVelocitySource::kTrack);  // measured: docs
+  const TogashiOptions options = TogashiOptions::from_yaml(
+      YAML::Load("velocity_source: imu-propagated\nvelocity_time_constant_s: 2.5\n"));
+  EXPECT_EQ(options.velocity_source, TogashiVelocitySource::kImuPropagated);
+  EXPECT_DOUBLE_EQ(options.velocity_time_constant_s, 2.5);
+  EXPECT_EQ(TogashiOptions::from_yaml(YAML::Load("velocity_source: track\n")).velocity_source,
+            TogashiVelocitySource::kTrack);
+  try {
+    (void)TogashiOptions::from_yaml(YAML::Load("epsilon_m: 0.05\nvelocity_source: gps\n"),
+                                    "cfg.yaml");
+    FAIL() << "unknown velocity source accepted";
+  } catch (const Error& error) {
+    EXPECT_EQ(error.where().field, "velocity_source");
+    EXPECT_EQ(error.where().line, 2u);
+  }
+  try {
+    (void)TogashiOptions::from_yaml(YAML::Load("velocity_time_constant_s: 0\n"), "cfg.yaml");
+    FAIL() << "zero time constant accepted";
+  } catch (const Error& error) {
+    EXPECT_EQ(error.where().field, "velocity_time_constant_s");
+    EXPECT_EQ(error.where().line, 1u);
+  }
+}
+
+TEST(TogashiEstimator, ImuPropagatedVelocityOnAStraightDriveStaysLaneLevel) {
+  // GIVEN the noise-free straight drive at 8 m/s (exact IMU: the carried velocity only keeps
+  // the error of the corrections it was made from)
+  double rms_sum = 0.0;
+  for (const unsigned seed : {1u, 2u, 3u, 4u}) {
+    StraightDrive drive;
+    drive.seed = seed;
+    drive.build();
+    TogashiOptions options;
+    options.velocity_source = TogashiVelocitySource::kImuPropagated;
+    TogashiEstimator estimator(drive.context(), options);
+    const std::vector<Estimate> estimates = run(estimator, drive.events);
+    // THEN the velocity appears with the first track, as for the track source
+    ASSERT_EQ(estimates.size(), 10u) << "seed " << seed;
+    for (const Estimate& estimate : estimates)
+      EXPECT_EQ(estimate.has_velocity, estimate.t > kFirstTrackedEpoch) << estimate.t;
+    rms_sum += rms_error_after(estimates, drive, kFirstTrackedEpoch);
+  }
+  // AND the error stays lane-level on average (the same bound as the track source above)
+  EXPECT_LT(rms_sum / 4.0, kLaneLevelM);
+}
+
 TEST(TogashiEstimator, RegistryCreatesItAndContextIsChecked) {
   StraightDrive drive;
   drive.build();
