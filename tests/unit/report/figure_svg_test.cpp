@@ -5,7 +5,6 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <regex>
 #include <string>
 #include <vector>
 
@@ -44,16 +43,20 @@ Figure sample_figure() {
   return figure;
 }
 
-// The body of the gnuplot plot group whose <title> is `name` (one per plotted series).
+// The body of the gnuplot plot group whose <title> is `name` (one per plotted series). Plain
+// string search: std::regex trips GCC 12's -Wmaybe-uninitialized at -O1 (the ASan build).
 std::vector<std::string> plot_groups(const std::string& svg, const std::string& name) {
+  const std::string group = "<g id=\"gnuplot_plot_";
   std::vector<std::string> groups;
-  const std::regex group(R"(<g id="gnuplot_plot_\d+" ><title>([^<]*)</title>)");
-  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), group); it != std::sregex_iterator();
-       ++it) {
-    if ((*it)[1] != name) continue;
-    const auto begin = static_cast<std::size_t>(it->position(0));
-    const auto end = svg.find("<g id=\"gnuplot_plot_", begin + 1);
-    groups.push_back(svg.substr(begin, end == std::string::npos ? std::string::npos : end - begin));
+  for (auto begin = svg.find(group); begin != std::string::npos;) {
+    const auto next = svg.find(group, begin + 1);
+    const std::string body = svg.substr(begin, next == std::string::npos ? next : next - begin);
+    const auto title = body.find("<title>");
+    const auto title_end = body.find("</title>");
+    if (title != std::string::npos && title_end != std::string::npos &&
+        body.substr(title + 7, title_end - title - 7) == name)
+      groups.push_back(body);
+    begin = next;
   }
   return groups;
 }
