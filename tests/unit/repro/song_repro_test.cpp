@@ -64,8 +64,9 @@ TEST(SongRepro, RejectsUnknownExperimentAndBadOptions) {
 
 // S Table 1 on one seed: three situations, published columns with S's values, finite figures,
 // LS-SVM's residual STD below the propagation model's everywhere (S: by a factor 1.9-2.6) and
-// the propagation model worst in the tunnel (S §6.1: multipath).
-TEST(SongRepro, Table1LssvmBeatsPropagationModel) {
+// the propagation model worst in the tunnel (S §6.1: multipath). Slow: 31 s in Debug on a
+// loaded 2-core machine (three LS-SVM hyper-parameter searches per model direction).
+TEST(SlowSongRepro, Table1LssvmBeatsPropagationModel) {
   ReproOptions options;
   options.seeds = {1};
   options.threads = 2;
