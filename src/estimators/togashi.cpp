@@ -251,7 +251,8 @@ void TogashiEstimator::ingest(const io::RfidRecord& record) {
     ++summary_.rejected["invalid_distance"];
     return;
   }
-  receptions_.push_back(Reception{record.t, record.antenna, tag->position_enu, distance});
+  receptions_.push_back(
+      Reception{record.t, record.antenna, tag->position_enu, distance, std::log(distance)});
   ++summary_.events_used;
 }
 
@@ -456,10 +457,44 @@ void TogashiEstimator::run_epoch(double t, std::vector<Estimate>& out) {
   std::size_t in_window = 0;
   bool all_have_imu = true;
   const double yaw_level_now = tracking ? imu_.yaw_level(t) : 0.0;  // once per epoch
+  const bool rotate_arms = tracking && options_.lever_arm_rotation;
+  std::vector<Eigen::Vector3d> arm_now(rotate_arms ? antenna_count : 0);
+  for (std::size_t r = 0; r < arm_now.size(); ++r)
+    arm_now[r] = rotate_z(motion.yaw_offset + yaw_level_now, lever_arms_[r]);
+  // One packet is received by several antennas at the same s_h (receptions are in time
+  // order): the IMU quantities at s_h are computed once per distinct reception time.
+  struct AtReceptionTime {
+    double t = std::numeric_limits<double>::quiet_NaN();
+    bool covered = false;
+    Eigen::Vector3d centre_displacement = Eigen::Vector3d::Zero();  ///< v(s_h, t_n)
+    Eigen::Vector3d level_position = Eigen::Vector3d::Zero();       ///< P_a(s_h)
+    double cos_yaw = 1.0;                                           ///< ENU yaw at s_h
+    double sin_yaw = 0.0;
+  } at;
   for (const Reception& reception : receptions_) {
     if (reception.t <= t - window || reception.t > t) continue;
     ++in_window;
-    const bool covered = imu_.covers(reception.t, t);
+    if (!(reception.t == at.t)) {
+      at.t = reception.t;
+      at.covered = imu_.covers(reception.t, t);
+      at.level_position =
+          at.covered ? imu_.level_integrals(reception.t).position : Eigen::Vector3d::Zero();
+      if (tracking && at.covered) {
+        // T eq. (2) moves the tag with the car: the tag keeps the offset it had from the
+        // antenna at reception, P_h = Q_h + (x(t_n) - x(s_h)). The paper writes
+        // Q_h - v(s_h, t_n); with v(t_{n-1}, t_n) the forward displacement in eq. (7), that
+        // sign only holds if v in eq. (2) points backwards in time (docs/methods/togashi.md,
+        // "Errata").
+        at.centre_displacement =
+            imu_.displacement(reception.t, t, motion.velocity_ref, motion.t_ref, motion.yaw_offset);
+        if (rotate_arms) {
+          const double yaw_then = motion.yaw_offset + imu_.yaw_level(reception.t);
+          at.cos_yaw = std::cos(yaw_then);
+          at.sin_yaw = std::sin(yaw_then);
+        }
+      }
+    }
+    const bool covered = at.covered;
     if ((options_.require_imu || tracking) && !covered) continue;
     if (options_.distance_cutoff_m > 0.0 && reception.distance_m > options_.distance_cutoff_m) {
       ++epoch.beyond_cutoff;  // T Fig. 10
@@ -467,25 +502,20 @@ void TogashiEstimator::run_epoch(double t, std::vector<Estimate>& out) {
     }
     Eigen::Vector3d displacement = Eigen::Vector3d::Zero();
     if (tracking) {
-      // T eq. (2) moves the tag with the car: the tag keeps the offset it had from the antenna
-      // at reception, P_h = Q_h + (x(t_n) - x(s_h)). The paper writes Q_h - v(s_h, t_n); with
-      // v(t_{n-1}, t_n) the forward displacement in eq. (7), that sign only holds if v in
-      // eq. (2) points backwards in time (docs/methods/togashi.md, "Errata").
-      displacement =
-          imu_.displacement(reception.t, t, motion.velocity_ref, motion.t_ref, motion.yaw_offset);
-      if (options_.lever_arm_rotation) {
-        const Eigen::Vector3d& arm = lever_arms_[static_cast<std::size_t>(reception.antenna)];
-        const double yaw_then = motion.yaw_offset + imu_.yaw_level(reception.t);
-        const double yaw_now = motion.yaw_offset + yaw_level_now;
-        displacement += rotate_z(yaw_now, arm) - rotate_z(yaw_then, arm);
+      displacement = at.centre_displacement;
+      if (rotate_arms) {
+        // Each antenna's own displacement in a turn: (R(psi(t_n)) - R(psi(s_h))) b_r.
+        const auto antenna = static_cast<std::size_t>(reception.antenna);
+        const Eigen::Vector3d& arm = lever_arms_[antenna];
+        const Eigen::Vector3d arm_then(at.cos_yaw * arm.x() - at.sin_yaw * arm.y(),
+                                       at.sin_yaw * arm.x() + at.cos_yaw * arm.y(), arm.z());
+        displacement += arm_now[antenna] - arm_then;
       }
     }
     all_have_imu = all_have_imu && covered;
-    const Eigen::Vector3d level_position =
-        covered ? imu_.level_integrals(reception.t).position : Eigen::Vector3d::Zero();
     signals[static_cast<std::size_t>(reception.antenna)].push_back(
-        Signal{reception.tag_enu + displacement, reception.distance_m,
-               std::log(reception.distance_m), reception.t, displacement, level_position});
+        Signal{reception.tag_enu + displacement, reception.distance_m, reception.log_distance,
+               reception.t, displacement, at.level_position});
   }
   if (in_window == 0) {
     no_fix(epoch, "no_signals");

@@ -140,6 +140,7 @@ class TogashiEstimator final : public Estimator {
     int antenna = 0;
     Eigen::Vector3d tag_enu = Eigen::Vector3d::Zero();
     double distance_m = 0.0;
+    double log_distance = 0.0;  ///< ln d, once per reception (eq. (4) works on ln d_a d_b)
   };
   /// One fix as the track fit sees it: C' with the eq. (2) compensation taken out again, so
   /// that it does not depend on the velocity used to make it (no feedback loop), and the
