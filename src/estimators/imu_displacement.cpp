@@ -181,7 +181,19 @@ double ImuDisplacement::yaw_level(double t) const {
 
 Eigen::Vector3d ImuDisplacement::displacement(double s, double t, const Eigen::Vector3d& v_ref_enu,
                                               double t_ref, double yaw_offset) const {
-  const Eigen::Vector3d level = acceleration_displacement_level(s, t, t_ref);
+  TAGNAV_CHECK(covers(std::min({s, t, t_ref}), std::max({s, t, t_ref})),
+               "IMU displacement queried outside the covered history");
+  return displacement_from(integrals_at(s), integrals_at(t), integrals_at(t_ref), s, t, v_ref_enu,
+                           yaw_offset);
+}
+
+Eigen::Vector3d ImuDisplacement::displacement_from(const LevelIntegrals& at_s,
+                                                   const LevelIntegrals& at_t,
+                                                   const LevelIntegrals& at_ref, double s, double t,
+                                                   const Eigen::Vector3d& v_ref_enu,
+                                                   double yaw_offset) {
+  // P_a(t) - P_a(s) - V_a(t_ref) (t - s), rotated from L to ENU by the yaw offset.
+  const Eigen::Vector3d level = at_t.position - at_s.position - at_ref.velocity * (t - s);
   const double c = std::cos(yaw_offset);
   const double sn = std::sin(yaw_offset);
   const Eigen::Vector3d rotated(c * level.x() - sn * level.y(), sn * level.x() + c * level.y(),

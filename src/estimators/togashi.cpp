@@ -467,26 +467,34 @@ void TogashiEstimator::run_epoch(double t, std::vector<Estimate>& out) {
     double t = std::numeric_limits<double>::quiet_NaN();
     bool covered = false;
     Eigen::Vector3d centre_displacement = Eigen::Vector3d::Zero();  ///< v(s_h, t_n)
-    Eigen::Vector3d level_position = Eigen::Vector3d::Zero();       ///< P_a(s_h)
+    ImuDisplacement::LevelIntegrals level;                          ///< V_a, P_a at s_h
     double cos_yaw = 1.0;                                           ///< ENU yaw at s_h
     double sin_yaw = 0.0;
   } at;
+  bool have_epoch_integrals = false;  // at t_n and t_ref, once the first reception needs them
+  ImuDisplacement::LevelIntegrals at_epoch;
+  ImuDisplacement::LevelIntegrals at_ref;
   for (const Reception& reception : receptions_) {
     if (reception.t <= t - window || reception.t > t) continue;
     ++in_window;
     if (!(reception.t == at.t)) {
       at.t = reception.t;
       at.covered = imu_.covers(reception.t, t);
-      at.level_position =
-          at.covered ? imu_.level_integrals(reception.t).position : Eigen::Vector3d::Zero();
+      at.level = at.covered ? imu_.level_integrals(reception.t) : ImuDisplacement::LevelIntegrals{};
       if (tracking && at.covered) {
         // T eq. (2) moves the tag with the car: the tag keeps the offset it had from the
         // antenna at reception, P_h = Q_h + (x(t_n) - x(s_h)). The paper writes
         // Q_h - v(s_h, t_n); with v(t_{n-1}, t_n) the forward displacement in eq. (7), that
         // sign only holds if v in eq. (2) points backwards in time (docs/methods/togashi.md,
         // "Errata").
-        at.centre_displacement =
-            imu_.displacement(reception.t, t, motion.velocity_ref, motion.t_ref, motion.yaw_offset);
+        // covers(s_h, t_n) and the track's covers(t_ref, t_n) cover all three times.
+        if (!have_epoch_integrals) {
+          at_epoch = imu_.level_integrals(t);
+          at_ref = imu_.level_integrals(motion.t_ref);
+          have_epoch_integrals = true;
+        }
+        at.centre_displacement = ImuDisplacement::displacement_from(
+            at.level, at_epoch, at_ref, reception.t, t, motion.velocity_ref, motion.yaw_offset);
         if (rotate_arms) {
           const double yaw_then = motion.yaw_offset + imu_.yaw_level(reception.t);
           at.cos_yaw = std::cos(yaw_then);
@@ -515,7 +523,7 @@ void TogashiEstimator::run_epoch(double t, std::vector<Estimate>& out) {
     all_have_imu = all_have_imu && covered;
     signals[static_cast<std::size_t>(reception.antenna)].push_back(
         Signal{reception.tag_enu + displacement, reception.distance_m, reception.log_distance,
-               reception.t, displacement, at.level_position});
+               reception.t, displacement, at.level.position});
   }
   if (in_window == 0) {
     no_fix(epoch, "no_signals");

@@ -73,6 +73,13 @@ class ImuDisplacement {
   /// offset `yaw_offset` = ENU yaw - L yaw [rad] (formula in the file comment).
   [[nodiscard]] Eigen::Vector3d displacement(double s, double t, const Eigen::Vector3d& v_ref_enu,
                                              double t_ref, double yaw_offset) const;
+  /// The same displacement from integrals already evaluated at s, t and t_ref (identical
+  /// arithmetic): a caller querying many s against one t and t_ref evaluates those once.
+  [[nodiscard]] static Eigen::Vector3d displacement_from(const LevelIntegrals& at_s,
+                                                         const LevelIntegrals& at_t,
+                                                         const LevelIntegrals& at_ref, double s,
+                                                         double t, const Eigen::Vector3d& v_ref_enu,
+                                                         double yaw_offset);
 
  private:
   struct State {
