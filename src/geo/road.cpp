@@ -281,6 +281,12 @@ RoadCoordinates Road::coordinates_on(std::size_t segment, double t,
   return rc;
 }
 
+bool Road::near_centreline_box(const Eigen::Vector3d& p_enu, double margin_m) const {
+  const Eigen::Vector2d p = p_enu.head<2>();
+  return (p.array() >= (grid_min_.array() - margin_m)).all() &&
+         (p.array() <= (grid_max_.array() + margin_m)).all();
+}
+
 RoadCoordinates Road::project(const Eigen::Vector3d& p_enu) const {
   const Eigen::Vector2d p = p_enu.head<2>();
   const double margin = kGridMarginCells * cell_m_;

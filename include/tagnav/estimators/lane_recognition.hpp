@@ -21,6 +21,11 @@ struct LaneRecognitionOptions {
   /// Map matching: an offset beyond a road edge is snapped onto that edge (the car is on the
   /// road), so it gets the edge lane; false: off-road positions get lane -1.
   bool clamp_to_road = true;
+  /// Map matching stops here: a position more than this beyond a road edge is not on this
+  /// road and gets lane -1 even when clamping [m], > 0. It also spares the projection of
+  /// positions far from the road (a drifting dead-reckoned track), which costs a linear scan
+  /// over the road's segments there.
+  double max_offroad_m = 10.0;
   /// Positions whose foot point lies beyond the centreline ends by more than this get lane -1
   /// (not on this road) [m], >= 0.
   double max_station_overrun_m = 0.0;

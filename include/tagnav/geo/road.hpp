@@ -98,6 +98,11 @@ class Road {
   /// Lane index containing a lateral offset, or -1 when outside the road. Lanes are half-open
   /// [right boundary, left boundary) except the leftmost, which also contains the left edge.
   [[nodiscard]] int lane_at_offset(double offset_m) const;
+  /// Whether the horizontal position of p lies within `margin_m` of the bounding box of the
+  /// centreline: a cheap test that rules out points far from the road before project(),
+  /// which answers them with a linear scan. A point outside is farther than margin_m from
+  /// every centreline point.
+  [[nodiscard]] bool near_centreline_box(const Eigen::Vector3d& p_enu, double margin_m) const;
   /// Lane index of an ENU point (projection, then lane_at_offset); -1 when the point lies
   /// outside the road laterally or before the start / after the end of the road.
   [[nodiscard]] int lane_at(const Eigen::Vector3d& p_enu) const;
