@@ -47,6 +47,18 @@ constexpr RunConfig kFour{4, 0.0};
 // Fig. 7 bins of the received-signal count.
 constexpr int kSignalBin = 5;
 
+// A figure's frame: id, title and axes (series are added by each experiment).
+Figure make_figure(std::string id, std::string title, std::string x_label, std::string y_label,
+                   bool log_x) {
+  Figure figure;
+  figure.id = std::move(id);
+  figure.title = std::move(title);
+  figure.x_label = std::move(x_label);
+  figure.y_label = std::move(y_label);
+  figure.log_x = log_x;
+  return figure;
+}
+
 const std::vector<ExperimentInfo>& experiments() {
   static const std::vector<ExperimentInfo> list{
       {"fig5", "T Fig. 5: error time line, 4 antennas, spacings 0.25-5 m, both courses"},
@@ -248,11 +260,9 @@ void plan_experiment(Plan& plan, const std::string& id) {
 // --- Figures and tables -------------------------------------------------------------------------
 
 void fig5(const Plan& plan, report::ExperimentReport& out) {
-  Figure figure;
-  figure.id = "togashi_fig5_timeline";
-  figure.title = "T Fig. 5: error time line, 4 antennas";
-  figure.x_label = "time since start of drive [s]";
-  figure.y_label = "horizontal error [m]";
+  Figure figure =
+      make_figure("togashi_fig5_timeline", "T Fig. 5: error time line, 4 antennas",
+                  "time since start of drive [s]", "horizontal error [m]", /*log_x=*/false);
   Table table;
   table.id = "togashi_fig5";
   table.title = "T Fig. 5: mean error per course and spacing, 4 antennas";
@@ -298,18 +308,12 @@ void fig5(const Plan& plan, report::ExperimentReport& out) {
 }
 
 void fig6(const Plan& plan, report::ExperimentReport& out) {
-  Figure error;
-  error.id = "togashi_fig6_error_vs_spacing";
-  error.title = "T Fig. 6: error vs tag spacing, 8 antennas";
-  error.x_label = "tag spacing [m]";
-  error.y_label = "mean horizontal error [m]";
-  error.log_x = true;
-  Figure availability;
-  availability.id = "togashi_fig6_availability";
-  availability.title = "T Fig. 6 (text): fix availability vs tag spacing, 8 antennas";
-  availability.x_label = "tag spacing [m]";
-  availability.y_label = "epochs with a fix [%]";
-  availability.log_x = true;
+  Figure error =
+      make_figure("togashi_fig6_error_vs_spacing", "T Fig. 6: error vs tag spacing, 8 antennas",
+                  "tag spacing [m]", "mean horizontal error [m]", /*log_x=*/true);
+  Figure availability = make_figure("togashi_fig6_availability",
+                                    "T Fig. 6 (text): fix availability vs tag spacing, 8 antennas",
+                                    "tag spacing [m]", "epochs with a fix [%]", /*log_x=*/true);
   Table table;
   table.id = "togashi_fig6";
   table.title = "T Fig. 6: error and fix availability vs tag spacing, 8 antennas";
@@ -387,11 +391,10 @@ void fig6(const Plan& plan, report::ExperimentReport& out) {
 }
 
 void fig7(const Plan& plan, report::ExperimentReport& out) {
-  Figure figure;
-  figure.id = "togashi_fig7_error_vs_signals";
-  figure.title = "T Fig. 7: error vs received signals, 8 antennas, backstreet";
-  figure.x_label = "received signals per estimation (decoded packets in 1 s)";
-  figure.y_label = "horizontal error [m]";
+  Figure figure = make_figure("togashi_fig7_error_vs_signals",
+                              "T Fig. 7: error vs received signals, 8 antennas, backstreet",
+                              "received signals per estimation (decoded packets in 1 s)",
+                              "horizontal error [m]", /*log_x=*/false);
   Table table;
   table.id = "togashi_fig7";
   table.title = "T Fig. 7: error by received-signal count, 8 antennas, backstreet";
@@ -466,12 +469,9 @@ void fig7(const Plan& plan, report::ExperimentReport& out) {
 }
 
 void fig8(const Plan& plan, report::ExperimentReport& out) {
-  Figure figure;
-  figure.id = "togashi_fig8_signals_vs_spacing";
-  figure.title = "T Fig. 8: received signals vs tag spacing, 8 antennas, backstreet";
-  figure.x_label = "tag spacing [m]";
-  figure.y_label = "received signals per estimation";
-  figure.log_x = true;
+  Figure figure = make_figure("togashi_fig8_signals_vs_spacing",
+                              "T Fig. 8: received signals vs tag spacing, 8 antennas, backstreet",
+                              "tag spacing [m]", "received signals per estimation", /*log_x=*/true);
   Table table;
   table.id = "togashi_fig8";
   table.title = "T Fig. 8: received signals per 1 s estimation, backstreet";
@@ -537,11 +537,9 @@ void fig8(const Plan& plan, report::ExperimentReport& out) {
 }
 
 void fig9(const Plan& plan, report::ExperimentReport& out) {
-  Figure figure;
-  figure.id = "togashi_fig9_antennas";
-  figure.title = "T Fig. 9: error vs number of antennas, backstreet";
-  figure.x_label = "on-car antennas";
-  figure.y_label = "mean horizontal error [m]";
+  Figure figure =
+      make_figure("togashi_fig9_antennas", "T Fig. 9: error vs number of antennas, backstreet",
+                  "on-car antennas", "mean horizontal error [m]", /*log_x=*/false);
   Table table;
   table.id = "togashi_fig9";
   table.title = "T Fig. 9: 4 vs 8 antennas, backstreet";
@@ -588,11 +586,10 @@ void fig9(const Plan& plan, report::ExperimentReport& out) {
 }
 
 void fig10(const Plan& plan, report::ExperimentReport& out) {
-  Figure figure;
-  figure.id = "togashi_fig10_cutoff";
-  figure.title = "T Fig. 10: error vs distance cut-off B, 8 antennas, backstreet";
-  figure.x_label = "cut-off B [m] (40 = none: the communication range)";
-  figure.y_label = "mean horizontal error [m]";
+  Figure figure = make_figure("togashi_fig10_cutoff",
+                              "T Fig. 10: error vs distance cut-off B, 8 antennas, backstreet",
+                              "cut-off B [m] (40 = none: the communication range)",
+                              "mean horizontal error [m]", /*log_x=*/false);
   Table table;
   table.id = "togashi_fig10";
   table.title = "T Fig. 10: distance cut-off B, 8 antennas, backstreet";
