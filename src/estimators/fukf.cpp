@@ -63,6 +63,7 @@ FukfOptions FukfOptions::from_yaml(const YAML::Node& node) {
 FukfEstimator::FukfEstimator(const EstimatorContext& context, const FukfOptions& options)
     : SongDriver(context, options.common), options_(options) {
   options_.validate();
+  require_range_conversion();
   betas_ = options_.beta_few_tags;
 }
 

@@ -41,6 +41,8 @@ FusionEkfEstimator::FusionEkfEstimator(const EstimatorContext& context,
                                        const FusionEkfOptions& options, std::string name)
     : SongDriver(context, options.common), options_(options), name_(std::move(name)) {
   options_.validate();
+  // dr needs ranges too unless the initial position is given: it starts from a multilateration fix.
+  if (options_.use_ranges || !options_.common.initial.position) require_range_conversion();
 }
 
 void FusionEkfEstimator::predict_to(double t) {

@@ -34,6 +34,7 @@ MultilaterationEstimator::MultilaterationEstimator(const EstimatorContext& conte
                                                    const MultilaterationEstimatorOptions& options)
     : SongDriver(context, options.common), options_(options) {
   options_.validate();
+  require_range_conversion();
 }
 
 bool MultilaterationEstimator::on_imu(const io::ImuRecord&) {

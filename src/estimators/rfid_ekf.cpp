@@ -30,6 +30,7 @@ RfidEkfOptions RfidEkfOptions::from_yaml(const YAML::Node& node) {
 RfidEkfEstimator::RfidEkfEstimator(const EstimatorContext& context, const RfidEkfOptions& options)
     : SongDriver(context, options.common), options_(options) {
   options_.validate();
+  require_range_conversion();
 }
 
 bool RfidEkfEstimator::on_imu(const io::ImuRecord&) {

@@ -23,6 +23,9 @@
 namespace tagnav::estimators::song {
 namespace {
 
+// T Table V: about -70 dBm at 1 m, the log-distance default on dBm datasets.
+constexpr double kDefaultR1Dbm = -70.0;
+
 void require(bool ok, const char* field, const std::string& expected) {
   if (!ok) throw Error("", 0, field, expected);
 }
@@ -60,7 +63,7 @@ void MultilaterationOptions::validate() const {
 }
 
 void RangingOptions::validate() const {
-  require(std::isfinite(r1), "ranging.r1", "expected a finite RSSI at 1 m");
+  require(!r1 || std::isfinite(*r1), "ranging.r1", "expected a finite RSSI at 1 m");
   require(positive_finite(exponent), "ranging.exponent", "expected a path-loss exponent > 0");
   require(positive_finite(range_sigma_m), "ranging.range_sigma_m", "expected > 0 [m]");
   require(non_negative_finite(min_range_m), "ranging.min_range_m", "expected >= 0 [m]");
@@ -603,6 +606,25 @@ SongDriver::SongDriver(const EstimatorContext& context, const CommonOptions& com
   if (context_.tags == nullptr) {
     throw Error("tags.csv", 0, "tag_id", "the Song methods need the tag database");
   }
+  default_r1_ = common_.ranging.r1.value_or(kDefaultR1Dbm);
+}
+
+void SongDriver::require_range_conversion() const {
+  const bool dbm = context_.meta == nullptr || context_.meta->rssi_unit == io::RssiUnit::kDbm;
+  if (context_.ranging == nullptr && !common_.ranging.r1 && !dbm) {
+    const auto& tags = context_.tags->tags();
+    const bool every_tag_has_r1 =
+        !tags.empty() && std::all_of(tags.begin(), tags.end(),
+                                     [](const site::Tag& tag) { return tag.r1.has_value(); });
+    // Without this the default -70 dBm at 1 m turns every 0-255 reading into a range out of
+    // limits and the filter silently never initialises.
+    if (!every_tag_has_r1) {
+      throw Error("dataset.yaml", 0, "rssi_unit",
+                  "RSSI is not in dBm, so the log-distance default (r1 = -70 dBm at 1 m) does "
+                  "not apply: give a ranging model (--ranging MODEL.txt, see tagnav calibrate) "
+                  "or ranging: {r1: ..., exponent: ...} in --config");
+    }
+  }
 }
 
 std::optional<RangeObservation> SongDriver::convert(const io::RfidRecord& rfid) {
@@ -632,7 +654,7 @@ std::optional<RangeObservation> SongDriver::convert(const io::RfidRecord& rfid) 
     range.range_m = context_.ranging->distance(rfid.rssi);
     if (r.sigma_from_model) sigma = context_.ranging->sigma_distance(rfid.rssi);
   } else {
-    const double r1 = tag->r1.value_or(r.r1);
+    const double r1 = tag->r1.value_or(default_r1_);
     range.range_m = std::pow(10.0, (r1 - rfid.rssi) / (10.0 * r.exponent));
   }
   if (!std::isfinite(range.range_m) || range.range_m < r.min_range_m ||

@@ -185,7 +185,10 @@ struct MultilaterationResult {
 /// otherwise the log-distance law d = 10^((r1 − rssi)/(10 n)) with the tag's own r1 when
 /// tags.csv gives one, else `r1` below.
 struct RangingOptions {
-  double r1 = -70.0;              ///< RSSI at 1 m, dataset RSSI unit (T Table V: about −70 dBm)
+  /// RSSI at 1 m in the dataset's RSSI unit; unset = −70 dBm (T Table V) on dBm datasets.
+  /// Other units (S's normalised 0–255) have no such default: a ranging model, this value,
+  /// or a per-tag r1 in tags.csv is required, else construction fails with an Error.
+  std::optional<double> r1;
   double exponent = 2.0;          ///< path-loss exponent n > 0
   bool sigma_from_model = false;  ///< true: R from the ranging model's sigma_distance()
   double range_sigma_m = 1.0;     ///< constant range 1σ (S uses one constant R) [m]
@@ -258,6 +261,7 @@ class SongDriver : public Estimator {
   // Not copyable: the rejection cache points into this driver's own summary.
   SongDriver(const SongDriver&) = delete;
   SongDriver& operator=(const SongDriver&) = delete;
+
   void process(const io::Event& event, std::vector<Estimate>& out) final;
   void finish(std::vector<Estimate>& out) final;
   [[nodiscard]] const RunSummary& summary() const final { return summary_; }
@@ -274,6 +278,9 @@ class SongDriver : public Estimator {
   };
 
  protected:
+  /// For the methods that use ranges: throws tagnav::Error when RSSI cannot become a range
+  /// (no ranging model, no r1 option, a dataset not in dBm and tags without their own r1).
+  void require_range_conversion() const;
   /// An IMU sample (time-checked, finite). Return true when used.
   virtual bool on_imu(const io::ImuRecord& imu) = 0;
   /// One group of measurements at group.t; account for every event with accept()/reject().
@@ -332,6 +339,7 @@ class SongDriver : public Estimator {
 
   EstimatorContext context_;
   CommonOptions common_;
+  double default_r1_ = 0.0;  ///< r1 for tags without their own (RangingOptions::r1 resolved)
   RunSummary summary_;
   std::optional<Group> pending_;
   std::optional<double> last_t_;

@@ -219,6 +219,36 @@ TEST(SongMethods, RejectUnknownAndInvalidOptionsNamingTheKey) {
   EXPECT_THROW((void)make_estimator("dr", drive.context(), YAML::Load("use_ranges: true")), Error);
 }
 
+// On a 0-255 dataset the dBm default r1 would turn every reading into a range out of limits
+// and the filter would silently never initialise: every method that needs ranges refuses to
+// start without a way to convert RSSI, and says how to give one.
+TEST(SongMethods, RefuseNormalisedRssiWithoutARangingModel) {
+  DriveOptions options;
+  options.duration_s = 1.0;
+  Drive drive = make_drive(options);
+  drive.meta.rssi_unit = io::RssiUnit::kNormalised255;
+  for (const char* method : kMethods) {
+    const std::string name = method;
+    const bool needs_ranges = name != "dr";
+    if (needs_ranges) {
+      try {
+        (void)make_estimator(method, drive.context(), YAML::Node());
+        FAIL() << method << " accepted 0-255 RSSI with the dBm default";
+      } catch (const Error& e) {
+        EXPECT_EQ(e.where().field, "rssi_unit") << method;
+        EXPECT_NE(std::string(e.what()).find("--ranging"), std::string::npos) << method;
+      }
+    }
+    // An explicit r1 (here in the 0-255 unit) is a way to convert.
+    EXPECT_NO_THROW((void)make_estimator(method, drive.context(), YAML::Load("ranging: {r1: 170}")))
+        << method;
+  }
+  // dr needs ranges only for its first fix: with the initial position given it runs without.
+  EXPECT_NO_THROW(
+      (void)make_estimator("dr", drive.context(), YAML::Load("initial: {position: [0, 0]}")));
+  EXPECT_THROW((void)make_estimator("dr", drive.context(), YAML::Node()), Error);
+}
+
 TEST(Fukf, ChoosesTheInformationSharingCoefficientsByTagCount) {
   // GIVEN 6 m wall spacing (>= 4 tags in view) THEN beta = 0.8 / 0.2; GIVEN tags every 30 m
   // (S's reduced layout, mostly < 4 tags) THEN mostly 0.05 / 0.95 (S §5.4).
