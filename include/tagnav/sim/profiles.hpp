@@ -5,10 +5,11 @@
 /// reader / NWI-01 tags at 433 MHz, normalised 0-255 RSS, Crossbow IMU-440 at 100 Hz, wheel
 /// speed 100 Hz, compass 10 Hz), plus S §6.1's three calibration channels.
 ///
-/// Values the papers state are cited; every other value is PROVISIONAL (marked so below):
-/// the papers do not give them, and they are to be calibrated by the estimator work so that
-/// each paper's own method lands near its published figures (SPEC §3 "Profiles"). Change
-/// them here only, with the runs that justify the change recorded in docs/reproduction/togashi.md and docs/reproduction/song.md (values in src/sim/profiles_togashi.cpp and profiles_song.cpp).
+/// Values the papers state are cited; every other value is PROVISIONAL (so marked in
+/// src/sim/profiles_togashi.cpp and profiles_song.cpp, the only place they are set) until a
+/// figure of the paper constrains it: each is calibrated once so that the paper's own method
+/// lands near its published figures (SPEC §3 "Profiles"), with the runs recorded in
+/// docs/reproduction/togashi.md and docs/reproduction/song.md.
 
 #include <string>
 #include <string_view>
