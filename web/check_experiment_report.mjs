@@ -5,8 +5,7 @@
 // table with its number of body rows.
 // Usage: node check_experiment_report.mjs REPORT.html SCREENSHOT.png figure:ID:TRACES... table:ID:ROWS...
 // Exit 0 when all checks pass; prints one line per failed check otherwise.
-import { chromium } from 'playwright-core';
-import { pathToFileURL } from 'node:url';
+import { openReport } from './open_report.mjs';
 
 const [report, screenshot, ...specs] = process.argv.slice(2);
 if (!report || !screenshot || specs.length === 0) {
@@ -25,22 +24,9 @@ for (const spec of specs) {
   (kind === 'figure' ? figures : tables).push({ id, expected });
 }
 
-const browser = await chromium.launch({
-  executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-  args: ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run', '--disable-quic',
-         '--disable-background-networking', '--disable-component-update', '--disable-sync'],
-});
 const failures = [];
+const { browser, page } = await openReport(report, failures);
 try {
-  const page = await browser.newPage({ viewport: { width: 1300, height: 900 } });
-  page.on('console', (msg) => { if (msg.type() === 'error') failures.push(`console error: ${msg.text()}`); });
-  page.on('pageerror', (err) => failures.push(`page error: ${err.message}`));
-  page.on('request', (req) => {
-    if (!req.url().startsWith('file:') && !req.url().startsWith('data:')) failures.push(`network request: ${req.url()}`);
-  });
-  await page.goto(pathToFileURL(report).href, { waitUntil: 'load' });
-  await page.waitForTimeout(500);
-
   const charts = await page.evaluate(() => document.querySelectorAll('.js-plotly-plot').length);
   if (charts !== figures.length) failures.push(`${charts} plotly charts on the page, expected ${figures.length}`);
   for (const { id, expected } of figures) {

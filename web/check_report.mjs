@@ -3,8 +3,7 @@
 // figure rendered as an SVG with its expected series, the summary table listing each method.
 // Usage: node check_report.mjs REPORT.html SCREENSHOT.png METHOD [METHOD ...]
 // Exit 0 when all checks pass; prints one line per failed check otherwise.
-import { chromium } from 'playwright-core';
-import { pathToFileURL } from 'node:url';
+import { openReport } from './open_report.mjs';
 
 const [report, screenshot, ...methods] = process.argv.slice(2);
 if (!report || !screenshot) {
@@ -12,22 +11,9 @@ if (!report || !screenshot) {
   process.exit(2);
 }
 
-const browser = await chromium.launch({
-  executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-  args: ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run', '--disable-quic',
-         '--disable-background-networking', '--disable-component-update', '--disable-sync'],
-});
 const failures = [];
+const { browser, page } = await openReport(report, failures);
 try {
-  const page = await browser.newPage({ viewport: { width: 1300, height: 900 } });
-  page.on('console', (msg) => { if (msg.type() === 'error') failures.push(`console error: ${msg.text()}`); });
-  page.on('pageerror', (err) => failures.push(`page error: ${err.message}`));
-  page.on('request', (req) => {
-    if (!req.url().startsWith('file:') && !req.url().startsWith('data:')) failures.push(`network request: ${req.url()}`);
-  });
-  await page.goto(pathToFileURL(report).href, { waitUntil: 'load' });
-  await page.waitForTimeout(500);
-
   const figures = ['map', 'error', 'cdf', 'lane', 'signals'];
   for (const id of figures) {
     const info = await page.evaluate((figId) => {
