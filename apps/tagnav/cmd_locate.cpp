@@ -70,6 +70,7 @@ void print_summary(const estimators::RunResult& run, double duration_s, bool jso
     nlohmann::json doc = {{"method", run.method},
                           {"events_total", run.events_total},
                           {"events_used", summary.events_used},
+                          {"ignored", summary.ignored},
                           {"rejected", summary.rejected},
                           {"estimates", run.estimates.size()},
                           {"epochs_without_fix", summary.epochs_without_fix},
@@ -81,6 +82,9 @@ void print_summary(const estimators::RunResult& run, double duration_s, bool jso
   out << run.method << ": " << run.estimates.size() << " estimates, " << summary.epochs_without_fix
       << " epochs without fix; " << run.events_total << " events (" << summary.events_used
       << " used";
+  // Ignored: valid input the method does not use (docs/methods); rejected: bad input.
+  for (const auto& [reason, count] : summary.ignored)
+    out << ", " << count << " ignored: " << reason;
   for (const auto& [reason, count] : summary.rejected)
     out << ", " << count << " rejected: " << reason;
   out << "); " << std::fixed << std::setprecision(3) << run.wall_time_s * 1e3 << " ms";
@@ -176,8 +180,11 @@ void run_follow(const LocateOptions& options) {
   emit();
   run.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   run.summary = estimator->summary();
+  // Refused before reaching the estimator: rejected, and part of the input total so that
+  // used + ignored + rejected = events_total still holds.
   if (bad_lines > 0) run.summary.rejected["malformed line"] += bad_lines;
   if (out_of_order > 0) run.summary.rejected["timestamp goes back in time"] += out_of_order;
+  run.events_total += bad_lines + out_of_order;
   print_summary(run, run.events_total > 0 ? last_t - first_t : 0.0, options.json, std::cerr);
 }
 

@@ -112,7 +112,7 @@ bool FukfEstimator::initialise(double t) {
 
 bool FukfEstimator::on_imu(const io::ImuRecord& imu) {
   if (!locals_ && !(options_.common.initial.position && initialise(imu.t))) {
-    reject("before initialisation");
+    ignore("before initialisation");
     return false;
   }
   predict_to(imu.t);
@@ -131,7 +131,7 @@ void FukfEstimator::apply(int j, const song::FusionMeasurement& measurement, std
 void FukfEstimator::on_group(const Group& group) {
   if (!locals_) {
     if (!initialise(group.t)) {
-      reject("before initialisation", group.events());
+      ignore("before initialisation", group.events());
       return;
     }
     if (!options_.common.initial.position) {

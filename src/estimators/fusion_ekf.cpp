@@ -76,7 +76,7 @@ bool FusionEkfEstimator::on_imu(const io::ImuRecord& imu) {
   // A configured initial state starts the filter at the first event; an automatic one waits
   // for a multilateration fix (on_group).
   if (!ekf_ && !(options_.common.initial.position && initialise(imu.t))) {
-    reject("before initialisation");
+    ignore("before initialisation");
     return false;
   }
   predict_to(imu.t);
@@ -94,7 +94,7 @@ void FusionEkfEstimator::apply(const song::FusionMeasurement& measurement, std::
 void FusionEkfEstimator::on_group(const Group& group) {
   if (!ekf_) {
     if (!initialise(group.t)) {
-      reject("before initialisation", group.events());
+      ignore("before initialisation", group.events());
       return;
     }
     if (!options_.common.initial.position) {
@@ -111,14 +111,16 @@ void FusionEkfEstimator::on_group(const Group& group) {
   if (options_.use_ranges) {
     stacked.ranges = group.ranges;
   } else {
-    reject("ranges not used by " + name_, group.ranges.size());
+    // dr by design, fusion-ekf with use_ranges: false by configuration.
+    ignore(name_ == "dr" ? "ranges not used by dr" : "ranges not used by configuration",
+           group.ranges.size());
   }
   if (group.wheel_speed_mps) {
     if (options_.use_wheel) {
       stacked.has_wheel = true;
       stacked.wheel_speed_mps = *group.wheel_speed_mps;
     } else {
-      reject("wheel not used by configuration");
+      ignore("wheel not used by configuration");
     }
   }
   if (group.compass_yaw_rad) {
@@ -126,7 +128,7 @@ void FusionEkfEstimator::on_group(const Group& group) {
       stacked.has_compass = true;
       stacked.compass_yaw_rad = *group.compass_yaw_rad;
     } else {
-      reject("compass not used by configuration");
+      ignore("compass not used by configuration");
     }
   }
   if (!options_.common.sequential_updates) {

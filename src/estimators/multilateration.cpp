@@ -38,13 +38,13 @@ MultilaterationEstimator::MultilaterationEstimator(const EstimatorContext& conte
 }
 
 bool MultilaterationEstimator::on_imu(const io::ImuRecord&) {
-  reject("not used by multilateration");
+  ignore("not used by multilateration");  // S eq. (38): ranges only
   return false;
 }
 
 void MultilaterationEstimator::on_group(const Group& group) {
   accept(group.ranges.size());  // kept in the recent-range window (SongDriver)
-  if (group.wheel_speed_mps) reject("not used by multilateration");
+  if (group.wheel_speed_mps) ignore("not used by multilateration");
   if (group.compass_yaw_rad) accept();  // rotates off-centre lever arms
 }
 

@@ -34,7 +34,7 @@ RfidEkfEstimator::RfidEkfEstimator(const EstimatorContext& context, const RfidEk
 }
 
 bool RfidEkfEstimator::on_imu(const io::ImuRecord&) {
-  reject("not used by rfid-ekf");
+  ignore("not used by rfid-ekf");  // S §4.2: RFID only
   return false;
 }
 
@@ -48,13 +48,13 @@ void RfidEkfEstimator::apply(const song::PositionRangeMeasurement& measurement) 
 void RfidEkfEstimator::on_group(const Group& group) {
   // Compass readings only rotate the lever arm of an off-centre antenna (S: reader at the
   // centre, then unused); wheel readings are not part of this method.
-  if (group.wheel_speed_mps) reject("not used by rfid-ekf");
+  if (group.wheel_speed_mps) ignore("not used by rfid-ekf");
   if (group.compass_yaw_rad) accept();
   if (group.ranges.empty()) return;
   if (!ekf_) {
     const auto init = initial_state(group.t);
     if (!init) {
-      reject("before initialisation", group.ranges.size());
+      ignore("before initialisation", group.ranges.size());
       return;
     }
     filter::EkfOptions ekf_options;

@@ -40,6 +40,14 @@ MethodResult make_method_result(const estimators::RunResult& run, const eval::Me
                               " estimates fall outside the ground truth's time span and were not "
                               "scored (estimates of another dataset?)");
   }
+  if (!run.summary.ignored.empty()) {
+    // Not a warning: input the method does not use by design or configuration.
+    std::string ignored;
+    for (const auto& [reason, count] : run.summary.ignored) {
+      ignored += (ignored.empty() ? "" : ", ") + std::to_string(count) + " " + reason;
+    }
+    result.messages.push_back("input events ignored (not used by this method): " + ignored);
+  }
   for (const auto& [reason, count] : run.summary.rejected) {
     result.messages.push_back(std::to_string(count) + " input events rejected: " + reason);
   }

@@ -51,12 +51,30 @@ struct EstimatorContext {
   const ranging::RangingModel* ranging = nullptr;  ///< may be null: the method picks its default
 };
 
-/// Accounting of the input: every event is used or rejected with a reason (SPEC §7).
+/// Accounting of the input (SPEC §7): every event fed is counted exactly once, as used,
+/// ignored or rejected, so events_used + Σ ignored + Σ rejected = events fed.
 struct RunSummary {
-  std::size_t events_used = 0;
-  std::map<std::string, std::size_t> rejected;  ///< reason -> count
-  std::size_t epochs = 0;                       ///< estimates emitted
-  std::size_t epochs_without_fix = 0;           ///< output times where no fix could be made
+  std::size_t events_used = 0;  ///< contributed to the estimate (or to its initialisation)
+  /// reason -> count: valid events the method does not use, by design or by configuration
+  /// (a sensor the method has no model for, IMU before the filter is initialised, a sensor
+  /// switched off in the options). Nothing is wrong with the input.
+  std::map<std::string, std::size_t> ignored;
+  /// reason -> count: events refused because of what they contain (NaN, unknown tag or
+  /// antenna, time going backwards, absurd value, range out of limits, gated outlier).
+  std::map<std::string, std::size_t> rejected;
+  std::size_t epochs = 0;              ///< estimates emitted
+  std::size_t epochs_without_fix = 0;  ///< output times where no fix could be made
+
+  /// Σ of the counts of one reason map (ignored or rejected).
+  [[nodiscard]] static std::size_t total(const std::map<std::string, std::size_t>& counts) {
+    std::size_t sum = 0;
+    for (const auto& [reason, count] : counts) sum += count;
+    return sum;
+  }
+  /// events_used + Σ ignored + Σ rejected.
+  [[nodiscard]] std::size_t events_accounted() const {
+    return events_used + total(ignored) + total(rejected);
+  }
 };
 
 /// A streaming estimator.

@@ -38,8 +38,11 @@ struct RunResult {
   std::string method;
   std::vector<Estimate> estimates;
   RunSummary summary;
-  double wall_time_s = 0.0;      ///< processing time, excluding dataset loading
-  std::size_t events_total = 0;  ///< events fed (used + rejected)
+  double wall_time_s = 0.0;  ///< processing time, excluding dataset loading
+  /// Input events: those fed to the estimator (= summary.events_accounted(): used + ignored +
+  /// rejected) plus any the caller refused before feeding and added to summary.rejected
+  /// (`locate --follow`: malformed lines, timestamps going back), so the sum still holds.
+  std::size_t events_total = 0;
 };
 
 /// Progress: fraction of events processed, in [0, 1]; called at most ~100 times per run.

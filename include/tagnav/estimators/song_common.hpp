@@ -258,7 +258,7 @@ class OptionReader {
 class SongDriver : public Estimator {
  public:
   SongDriver(const EstimatorContext& context, const CommonOptions& common);
-  // Not copyable: the rejection cache points into this driver's own summary.
+  // Not copyable: the counter cache points into this driver's own summary.
   SongDriver(const SongDriver&) = delete;
   SongDriver& operator=(const SongDriver&) = delete;
 
@@ -283,29 +283,28 @@ class SongDriver : public Estimator {
   void require_range_conversion() const;
   /// An IMU sample (time-checked, finite). Return true when used.
   virtual bool on_imu(const io::ImuRecord& imu) = 0;
-  /// One group of measurements at group.t; account for every event with accept()/reject().
+  /// One group of measurements at group.t; account for every event with accept(), ignore()
+  /// or reject().
   virtual void on_group(const Group& group) = 0;
   /// The estimate at output time t (>= every processed event time), or nullopt (no fix).
   virtual std::optional<Estimate> estimate_at(double t) = 0;
 
   void accept(std::size_t events = 1) { summary_.events_used += events; }
+  /// Events refused for what they contain (RunSummary::rejected).
   void reject(const std::string& reason, std::size_t events = 1) {
     if (events > 0) summary_.rejected[reason] += events;
   }
   /// As above for a reason with static storage (a string literal): its counter is found by
-  /// the pointer after the first use, so the per-event rejections of a method that ignores a
-  /// sensor (rfid-ekf: every IMU sample) build no std::string and search no map.
+  /// the pointer after the first use (no std::string built, no map searched per event).
   void reject(const char* reason, std::size_t events = 1) {
-    if (events == 0) return;
-    for (const auto& [key, count] : reject_counters_) {
-      if (key == reason) {
-        *count += events;
-        return;
-      }
-    }
-    std::size_t& count = summary_.rejected[reason];
-    count += events;
-    reject_counters_.emplace_back(reason, &count);
+    count_cached(summary_.rejected, reason, events);
+  }
+  /// Valid events this method does not use by design or configuration
+  /// (RunSummary::ignored); `reason` a string literal (cached like reject()), so the
+  /// per-event calls of a method without a model for a sensor (rfid-ekf: every IMU sample)
+  /// stay cheap.
+  void ignore(const char* reason, std::size_t events = 1) {
+    count_cached(summary_.ignored, reason, events);
   }
   /// Accounts for one filter update of `events` events: used when applied, else rejected
   /// with the filter's status. Returns whether it was applied.
@@ -333,6 +332,19 @@ class SongDriver : public Estimator {
   [[nodiscard]] MotionInput input_at(double t) const;
 
  private:
+  void count_cached(std::map<std::string, std::size_t>& counts, const char* reason,
+                    std::size_t events) {
+    if (events == 0) return;
+    for (const auto& counter : counters_) {
+      if (counter.reason == reason && counter.map == &counts) {
+        *counter.count += events;
+        return;
+      }
+    }
+    std::size_t& count = counts[reason];
+    count += events;
+    counters_.push_back({reason, &counts, &count});
+  }
   void flush_pending();
   void emit_until(double t, bool inclusive, std::vector<Estimate>& out);
   std::optional<RangeObservation> convert(const io::RfidRecord& rfid);
@@ -353,7 +365,12 @@ class SongDriver : public Estimator {
     RangeObservation range;
   };
   std::vector<RecentRange> recent_;
-  std::vector<std::pair<const char*, std::size_t*>> reject_counters_;  ///< into summary_.rejected
+  struct Counter {
+    const char* reason;
+    const std::map<std::string, std::size_t>* map;  ///< summary_.ignored or summary_.rejected
+    std::size_t* count;                             ///< into *map (map nodes never move)
+  };
+  std::vector<Counter> counters_;
 };
 
 /// Copies position/velocity/yaw/covariance of a 5-state into an Estimate.

@@ -10,7 +10,8 @@ namespace tagnav::report {
 
 /// Summary cells (RMS, mean, median, max, p95, lateral RMS, lane rate, availability, output
 /// rate, run time, real-time multiple) and messages for anything a reader must know: no fix
-/// at all, estimates outside the ground truth's time span, rejected input by reason.
+/// at all, estimates outside the ground truth's time span, rejected input by reason, and one
+/// line listing the input the method ignored by design or configuration (not an error).
 /// `drive_duration_s` is the span of the input (for the real-time multiple), > 0.
 [[nodiscard]] MethodResult make_method_result(const estimators::RunResult& run,
                                               const eval::Metrics& metrics,

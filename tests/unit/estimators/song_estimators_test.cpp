@@ -6,7 +6,10 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
 #include <string>
+#include <variant>
+#include <vector>
 
 #include "tagnav/core/error.hpp"
 #include "tagnav/estimators/fukf.hpp"
@@ -25,10 +28,25 @@ using testing::run;
 
 const char* const kMethods[] = {"multilateration", "rfid-ekf", "fusion-ekf", "fukf", "dr"};
 
+// used + Σ ignored + Σ rejected, summed here rather than with RunSummary::events_accounted()
+// so that the helper is checked too.
 std::size_t accounted(const RunSummary& summary) {
   std::size_t total = summary.events_used;
+  for (const auto& [reason, count] : summary.ignored) total += count;
   for (const auto& [reason, count] : summary.rejected) total += count;
   return total;
+}
+
+std::size_t count_of(const std::map<std::string, std::size_t>& counts, const std::string& key) {
+  const auto it = counts.find(key);
+  return it == counts.end() ? 0 : it->second;
+}
+
+template <class Record>
+std::size_t events_of_type(const std::vector<io::Event>& events) {
+  std::size_t n = 0;
+  for (const auto& event : events) n += std::holds_alternative<Record>(event) ? 1 : 0;
+  return n;
 }
 
 bool all_finite(const std::vector<Estimate>& estimates) {
@@ -52,6 +70,7 @@ TEST(SongMethods, AreRegisteredAndAccountForEveryEvent) {
     ASSERT_EQ(estimator->name(), method);
     const auto output = run(*estimator, drive.events);
     EXPECT_EQ(accounted(output.summary), drive.events.size()) << method;
+    EXPECT_EQ(output.summary.events_accounted(), drive.events.size()) << method;
     EXPECT_TRUE(all_finite(output.estimates)) << method;
     const bool one_hz =
         std::string(method) == "multilateration" || std::string(method) == "rfid-ekf";
@@ -92,6 +111,66 @@ TEST(SongMethods, ReachThePapersOrdersOfAccuracy) {
   EXPECT_LT(error["multilateration"], 3.0);
   // DR starts from the first fix and then drifts; 30 s with S's sensors stays within metres.
   EXPECT_LT(error["dr"], 10.0);
+}
+
+TEST(SongMethods, SplitIgnoredFromRejectedOnACleanDrive) {
+  // GIVEN a clean 20 s drive (nothing wrong in it); WHEN each method runs with defaults;
+  // THEN used + ignored + rejected = events fed, nothing is rejected, and what a method has
+  // no model for is ignored: every IMU and wheel event for the RFID-only methods, every range
+  // after the initial fix for dr.
+  DriveOptions options;
+  options.duration_s = 20.0;
+  const Drive drive = make_drive(options);
+  const std::size_t imu = events_of_type<io::ImuRecord>(drive.events);
+  const std::size_t wheel = events_of_type<io::WheelRecord>(drive.events);
+  const std::size_t rfid = events_of_type<io::RfidRecord>(drive.events);
+  for (const char* method : kMethods) {
+    auto estimator = make_estimator(method, drive.context(), YAML::Node());
+    const auto output = run(*estimator, drive.events);
+    const RunSummary& summary = output.summary;
+    EXPECT_EQ(summary.events_used + RunSummary::total(summary.ignored) +
+                  RunSummary::total(summary.rejected),
+              drive.events.size())
+        << method;
+    EXPECT_EQ(RunSummary::total(summary.rejected), 0u) << method;
+    const std::string name = method;
+    if (name == "rfid-ekf" || name == "multilateration") {
+      EXPECT_EQ(count_of(summary.ignored, "not used by " + name), imu + wheel) << method;
+    }
+    if (name == "dr") {
+      const std::size_t ignored_ranges = count_of(summary.ignored, "ranges not used by dr");
+      EXPECT_GT(ignored_ranges, rfid / 2) << "dr uses ranges only for its first fix";
+      EXPECT_LT(ignored_ranges, rfid);
+    }
+  }
+}
+
+TEST(SongMethods, RfidEkfIgnoresWheelSpeedAndRejectsANaNReading) {
+  // GIVEN a drive with one extra wheel reading and one NaN RSSI reading; WHEN rfid-ekf runs;
+  // THEN every wheel reading (the extra one too) is ignored ("not used by rfid-ekf"), the NaN
+  // reading is rejected ("non-finite value"), and the sum still holds.
+  DriveOptions options;
+  options.duration_s = 10.0;
+  const Drive drive = make_drive(options);
+  std::vector<io::Event> events;
+  for (std::size_t i = 0; i < drive.events.size(); ++i) {
+    events.push_back(drive.events[i]);
+    if (i == 400) {
+      const double t = io::event_time(drive.events[i]);
+      events.emplace_back(io::RfidRecord{t, 0, 100, std::numeric_limits<double>::quiet_NaN()});
+    }
+  }
+  auto estimator = make_estimator("rfid-ekf", drive.context(), YAML::Node());
+  const auto output = run(*estimator, events);
+  const RunSummary& summary = output.summary;
+  const std::size_t wheel = events_of_type<io::WheelRecord>(events);
+  const std::size_t imu = events_of_type<io::ImuRecord>(events);
+  ASSERT_GT(wheel, 0u);
+  EXPECT_EQ(count_of(summary.ignored, "not used by rfid-ekf"), wheel + imu);
+  EXPECT_EQ(count_of(summary.rejected, "non-finite value"), 1u);
+  EXPECT_EQ(count_of(summary.ignored, "non-finite value"), 0u);
+  EXPECT_EQ(RunSummary::total(summary.rejected), 1u);
+  EXPECT_EQ(summary.events_accounted(), events.size());
 }
 
 TEST(SongMethods, CountBadInputAndKeepRunning) {
