@@ -7,7 +7,8 @@
 //     $B/libtagnav_{report,eval,estimators,filter,sim,ranging,io,site,geo,math,core}.a \
 //     -lyaml-cpp -lGeographicLib -lpthread -o /tmp/togashi_diagnose
 // Diagnostics: one drive (course spacing noise_free [yaml-options] [seeds]); env V=1 prints
-// epochs, CONST=1 drops the speed phases, AIR=x sets the air time, H=x the antenna height.
+// epochs, CONST=1 drops the speed phases, AIR=x sets the air time, H=x the antenna height,
+// SLOPE=g a constant road gradient.
 #include <yaml-cpp/yaml.h>
 #include <cmath>
 #include <cstdio>
@@ -47,6 +48,9 @@ int main(int argc, char** argv) {
       imu.gyro_bias_walk_radps_per_sqrt_s = 0;
     }
     if (getenv("CONST")) sc.motion.phases.clear();
+    // SLOPE=g: a constant road gradient (rise over run) from the start, to test the level
+    // frame on a non-flat road.
+    if (getenv("SLOPE")) sc.road.centreline.gradient = {{0.0, std::stod(getenv("SLOPE"))}};
     if (getenv("AIR")) sc.channel.air_time_s = std::stod(getenv("AIR"));
     io::Dataset ds = sim::simulate(sc, seed);
     estimators::DatasetContext ctx(ds, nullptr);
@@ -72,8 +76,9 @@ int main(int argc, char** argv) {
         std::printf("t %.0f err %.2f lat %+.2f along %+.2f yawerr %.1f deg sig %d\n", e.t,
                     e.horizontal_m, e.lateral_m, e.along_m, e.yaw_error_rad * 57.3, e.signals_used);
       for (auto& ep : est.epochs()) {
-        std::printf("epoch %.0f fix %d boot %d m %d:", ep.t, ep.fix, ep.bootstrap,
-                    ep.max_exponent_reached);
+        std::printf("epoch %.0f fix %d boot %d m %d recomp %d (%.3f m):", ep.t, ep.fix,
+                    ep.bootstrap, ep.max_exponent_reached, ep.recompensation_iterations,
+                    ep.recompensation_change_m);
         for (size_t a = 0; a < ep.antenna_enu.size(); ++a) {
           // truth antenna position
           const auto& gt = ds.groundtruth;

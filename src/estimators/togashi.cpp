@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <Eigen/LU>
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -22,6 +24,8 @@ namespace {
 // Epochs further ahead than this many intervals are skipped in one step (counted as epochs
 // without fix), so a corrupt timestamp far in the future cannot make the loop run for ages.
 constexpr double kMaxEpochsPerEvent = 1e5;
+// bootstrap_extrapolation: two fixes give a velocity (the fit's slope).
+constexpr int kBootstrapExtrapolationFixes = 2;
 
 void require(bool ok, const char* field, const std::string& expected) {
   if (!ok) throw Error("", 0, field, expected);
@@ -98,6 +102,11 @@ void TogashiOptions::validate() const {
   require(positive_finite(track_window_s), "track_window_s", "must be > 0 [s]");
   require(track_min_fixes >= 2, "track_min_fixes", "must be >= 2");
   require(positive_finite(velocity_time_constant_s), "velocity_time_constant_s", "must be > 0 [s]");
+  require(positive_finite(track_acceleration_window_s), "track_acceleration_window_s",
+          "must be > 0 [s]");
+  require(recompensation_max_iterations >= 1, "recompensation_max_iterations", "must be >= 1");
+  require(positive_finite(recompensation_tolerance_m), "recompensation_tolerance_m",
+          "must be > 0 [m]");
   require(lane_sigma_m >= 0.0 && std::isfinite(lane_sigma_m), "lane_sigma_m", "must be >= 0 [m]");
   imu.validate();
 }
@@ -171,6 +180,13 @@ TogashiOptions TogashiOptions::from_yaml(const YAML::Node& node, const std::stri
          }
        }},
       {"velocity_time_constant_s", number(options.velocity_time_constant_s)},
+      {"recompensate_bootstrap", boolean(options.recompensate_bootstrap)},
+      {"recompensation_max_iterations", integer(options.recompensation_max_iterations)},
+      {"recompensation_tolerance_m", number(options.recompensation_tolerance_m)},
+      {"track_compensated_only", boolean(options.track_compensated_only)},
+      {"bootstrap_extrapolation", boolean(options.bootstrap_extrapolation)},
+      {"track_fit_acceleration", boolean(options.track_fit_acceleration)},
+      {"track_acceleration_window_s", number(options.track_acceleration_window_s)},
       {"require_imu", boolean(options.require_imu)},
       {"lane_sigma_m", number(options.lane_sigma_m)},
       {"imu",
@@ -317,7 +333,7 @@ void TogashiEstimator::no_fix(TogashiEpoch& epoch, const std::string& reason) {
   epochs_.push_back(std::move(epoch));
 }
 
-bool TogashiEstimator::estimate_motion(double t, Motion& motion) const {
+bool TogashiEstimator::estimate_motion(double t, Motion& motion, int min_fixes) const {
   // "Velocity at the start of the interval from the filtered track": a fix made from
   // receptions at times s is, before compensation, the weighted mixture of where the antennas
   // were at those times. With U_k the uncompensated fix, T_k the weighted mean reception time
@@ -326,13 +342,23 @@ bool TogashiEstimator::estimate_motion(double t, Motion& motion) const {
   // over the recent fixes gives v_ref at t_ref (the latest fix), psi0 being the circular mean
   // of (fix yaw - IMU level-frame yaw). docs/methods/togashi.md, "Displacement".
   std::vector<const TrackFix*> fixes;
+  std::vector<const TrackFix*> long_fixes;  // track_fit_acceleration
+  int compensated = 0;
   for (const TrackFix& fix : track_) {
-    if (fix.has_imu && fix.t >= t - options_.track_window_s && fix.t < t &&
-        imu_.covers(fix.earliest_reception_t, t)) {
+    if (!fix.has_imu || fix.t >= t || !imu_.covers(fix.earliest_reception_t, t)) continue;
+    if (fix.t >= t - options_.track_window_s) {
       fixes.push_back(&fix);
+      compensated += fix.compensated ? 1 : 0;
     }
+    if (options_.track_fit_acceleration && fix.t >= t - options_.track_acceleration_window_s)
+      long_fixes.push_back(&fix);
   }
-  if (static_cast<int>(fixes.size()) < options_.track_min_fixes) return false;
+  if (options_.track_compensated_only && compensated >= options_.track_min_fixes) {
+    // Bootstrap fixes lag and their rigid-fit yaw errs by tens of degrees (smeared receptions):
+    // once enough compensated fixes exist they alone give v_ref and psi0.
+    std::erase_if(fixes, [](const TrackFix* fix) { return !fix->compensated; });
+  }
+  if (static_cast<int>(fixes.size()) < min_fixes) return false;
   double sin_sum = 0.0;
   double cos_sum = 0.0;
   for (const TrackFix* fix : fixes) {
@@ -342,16 +368,44 @@ bool TogashiEstimator::estimate_motion(double t, Motion& motion) const {
   }
   motion.yaw_offset = std::atan2(sin_sum, cos_sum);
   motion.t_ref = fixes.back()->t;
+  motion.acceleration = Eigen::Vector3d::Zero();
   const ImuDisplacement::LevelIntegrals at_ref = imu_.level_integrals(motion.t_ref);
+  const auto track_point = [&](const TrackFix& fix, double tau) -> Eigen::Vector3d {
+    const Eigen::Vector3d accel_part =
+        fix.mean_level_position - at_ref.position - at_ref.velocity * tau;
+    return fix.uncompensated_enu - rotate_z(motion.yaw_offset, accel_part);
+  };
+  // track_fit_acceleration: a constant ENU acceleration error c (tilted level frame, g sin of
+  // the tilt, or accelerometer bias) makes the points y_k bend by c tau^2 / 2. It is constant
+  // over the drive, so it is fitted over the long window (its noise falls as the window
+  // squared), then removed from the short window's points before the velocity fit.
+  constexpr int kExtraFixesForAcceleration = 2;  // 3 unknowns per axis, >= 2 redundant points
+  if (options_.track_fit_acceleration &&
+      static_cast<int>(long_fixes.size()) >=
+          options_.track_min_fixes + kExtraFixesForAcceleration) {
+    Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
+    Eigen::Matrix<double, 3, 2> right = Eigen::Matrix<double, 3, 2>::Zero();
+    for (const TrackFix* fix : long_fixes) {
+      const double tau = fix->mean_reception_t - motion.t_ref;
+      const Eigen::Vector3d design(1.0, tau, 0.5 * tau * tau);
+      normal += design * design.transpose();
+      right += design * track_point(*fix, tau).head<2>().transpose();
+    }
+    const Eigen::FullPivLU<Eigen::Matrix3d> lu(normal);
+    constexpr double kMinRcond = 1e-9;  // reception times bunched: keep c = 0
+    if (lu.rcond() > kMinRcond) {
+      const Eigen::Matrix<double, 3, 2> solution = lu.solve(right);
+      if (solution.allFinite()) motion.acceleration.head<2>() = solution.row(2).transpose();
+    }
+  }
   double sum_tau = 0.0;
   double sum_tau2 = 0.0;
   Eigen::Vector3d sum_y = Eigen::Vector3d::Zero();
   Eigen::Vector3d sum_tau_y = Eigen::Vector3d::Zero();
   for (const TrackFix* fix : fixes) {
     const double tau = fix->mean_reception_t - motion.t_ref;
-    const Eigen::Vector3d accel_part =
-        fix->mean_level_position - at_ref.position - at_ref.velocity * tau;
-    const Eigen::Vector3d y = fix->uncompensated_enu - rotate_z(motion.yaw_offset, accel_part);
+    Eigen::Vector3d y = track_point(*fix, tau);
+    if (options_.track_fit_acceleration) y -= 0.5 * motion.acceleration * tau * tau;
     sum_tau += tau;
     sum_tau2 += tau * tau;
     sum_y += y;
@@ -364,6 +418,18 @@ bool TogashiEstimator::estimate_motion(double t, Motion& motion) const {
   if (!(determinant > kMinTimeSpread * n * n)) return false;
   motion.velocity_ref = (n * sum_tau_y - sum_tau * sum_y) / determinant;
   return motion.velocity_ref.allFinite();
+}
+
+Eigen::Vector3d TogashiEstimator::motion_displacement(double s, double t,
+                                                      const Motion& motion) const {
+  Eigen::Vector3d displacement =
+      imu_.displacement(s, t, motion.velocity_ref, motion.t_ref, motion.yaw_offset);
+  if (options_.track_fit_acceleration) {
+    const double a = t - motion.t_ref;
+    const double b = s - motion.t_ref;
+    displacement += 0.5 * motion.acceleration * (a * a - b * b);
+  }
+  return displacement;
 }
 
 bool TogashiEstimator::propagate_velocity(double t, bool have_track, Motion& motion) {
@@ -419,15 +485,27 @@ void TogashiEstimator::run_epoch(double t, std::vector<Estimate>& out) {
   epoch.antenna_valid.assign(antenna_count, false);
   epoch.antenna_enu.assign(antenna_count, Eigen::Vector3d::Zero());
 
-  const double longest_window = std::max(options_.reception_window_s, options_.bootstrap_window_s);
+  // Re-compensating the bootstrap re-solves fixes up to track_window_s old with the full
+  // reception window, so their receptions are kept that much longer.
+  const double longest_window = std::max(options_.reception_window_s, options_.bootstrap_window_s) +
+                                (options_.recompensate_bootstrap ? options_.track_window_s : 0.0);
   while (!receptions_.empty() && receptions_.front().t <= t - longest_window)
     receptions_.pop_front();
-  while (!track_.empty() && track_.front().t < t - options_.track_window_s) track_.pop_front();
+  const double track_keep_s =
+      options_.track_fit_acceleration
+          ? std::max(options_.track_window_s, options_.track_acceleration_window_s)
+          : options_.track_window_s;
+  while (!track_.empty() && track_.front().t < t - track_keep_s) track_.pop_front();
 
   Motion motion;
   bool tracking = false;
   if (options_.compensate_displacement) {
-    const bool have_track = estimate_motion(t, motion);
+    bool have_track = estimate_motion(t, motion, options_.track_min_fixes);
+    if (have_track && options_.recompensate_bootstrap &&
+        options_.velocity_source == TogashiVelocitySource::kTrack) {
+      epoch.recompensation_iterations =
+          recompensate_bootstrap_fixes(t, motion, epoch.recompensation_change_m);
+    }
     tracking = options_.velocity_source == TogashiVelocitySource::kTrack
                    ? have_track
                    : propagate_velocity(t, have_track, motion);
@@ -439,11 +517,137 @@ void TogashiEstimator::run_epoch(double t, std::vector<Estimate>& out) {
     return;
   }
   if (tracking && imu_.covers(t - options_.reception_window_s, t)) {
-    epoch.window_displacement_enu = imu_.displacement(
-        t - options_.reception_window_s, t, motion.velocity_ref, motion.t_ref, motion.yaw_offset);
+    epoch.window_displacement_enu = motion_displacement(t - options_.reception_window_s, t, motion);
     epoch.has_window_displacement = true;
   }
 
+  const FixSolution solution = solve_fix(t, window, tracking, motion, epoch);
+  if (!solution.ok) {
+    no_fix(epoch, solution.reason);
+    return;
+  }
+
+  // T eq. (6)-(7): blend with the dead-reckoned previous final position. A final position
+  // made without a track (bootstrap) lags by the reception age, so the blend restarts (eq. 6).
+  Eigen::Vector3d final_position = solution.centre;
+  Motion extrapolation;
+  if (epoch.bootstrap && options_.bootstrap_extrapolation &&
+      estimate_motion(t, extrapolation, kBootstrapExtrapolationFixes) &&
+      imu_.covers(solution.track_fix.mean_reception_t, t)) {
+    // A bootstrap fix is, uncompensated, where the car was at the weighted mean reception
+    // time T_k (~ half the bootstrap window ago): carried to t_n with a velocity fitted on
+    // the fixes so far (too few for eq. (2), enough to undo most of the lag).
+    final_position = solution.centre +
+                     motion_displacement(solution.track_fix.mean_reception_t, t, extrapolation);
+    epoch.bootstrap_extrapolated = true;
+  }
+  if (options_.dead_reckoning_blend && have_final_ && final_tracking_ && tracking &&
+      t - final_t_ <= options_.max_blend_gap_s && imu_.covers(final_t_, t)) {
+    const Eigen::Vector3d displacement = motion_displacement(final_t_, t, motion);
+    final_position = togashi::blend_with_dead_reckoning(solution.centre, final_enu_, displacement);
+  }
+
+  Estimate estimate;
+  estimate.t = t;
+  estimate.position = final_position;
+  estimate.has_yaw = true;
+  estimate.yaw = solution.yaw;
+  if (tracking) {
+    Eigen::Vector3d velocity =
+        motion.velocity_ref +
+        rotate_z(motion.yaw_offset, imu_.velocity_change_level(motion.t_ref, t));
+    if (options_.track_fit_acceleration) velocity += motion.acceleration * (t - motion.t_ref);
+    estimate.has_velocity = true;
+    estimate.velocity = velocity.head<2>();
+  }
+  estimate.signals_used = solution.signals_used;
+  if (context_.road != nullptr) {
+    const LaneRecognition lane =
+        recognise_lane(*context_.road, final_position, options_.lane_sigma_m);
+    estimate.lane = lane.lane;
+    estimate.lane_prob = lane.lane >= 0 ? lane.probability : 0.0;
+  }
+  out.push_back(estimate);
+  ++summary_.epochs;
+
+  track_.push_back(solution.track_fix);
+  have_final_ = true;
+  final_tracking_ = tracking;
+  final_t_ = t;
+  final_enu_ = final_position;
+  epoch.fix = true;
+  epoch.fix_enu = solution.centre;
+  epoch.final_enu = final_position;
+  epochs_.push_back(std::move(epoch));
+}
+
+int TogashiEstimator::recompensate_bootstrap_fixes(double t, Motion& motion,
+                                                   double& last_change_m) {
+  // The first track is fitted on bootstrap fixes (receptions uncompensated, smeared over the
+  // bootstrap window): its velocity errs by ~1.5 m/s sideways on T's drives, and eq. (2) turns
+  // that into metres for 3 s old receptions. Solve those epochs again with eq. (2) and the
+  // track's velocity over the full reception window, refit, and repeat to the fixed point
+  // v -> fixes -> track -> v. Only data up to t is used (the epochs are older than t).
+  last_change_m = 0.0;
+  std::vector<std::size_t> targets;
+  for (std::size_t k = 0; k < track_.size(); ++k) {
+    if (!track_[k].compensated && !track_[k].recompensation_tried) targets.push_back(k);
+  }
+  if (targets.empty()) return 0;
+  const double window = options_.reception_window_s;
+  // Convergence measure: eq. (2)'s displacement over the window changes, to first order, by
+  // window x the change of the velocity at t.
+  const auto velocity_at = [&](const Motion& m) -> Eigen::Vector3d {
+    Eigen::Vector3d v =
+        m.velocity_ref + rotate_z(m.yaw_offset, imu_.velocity_change_level(m.t_ref, t));
+    if (options_.track_fit_acceleration) v += m.acceleration * (t - m.t_ref);
+    return v;
+  };
+  const std::vector<TrackFix> original = [&] {
+    std::vector<TrackFix> copy;
+    for (const std::size_t k : targets) copy.push_back(track_[k]);
+    return copy;
+  }();
+  int iterations = 0;
+  bool converged = false;
+  while (iterations < options_.recompensation_max_iterations && !converged) {
+    ++iterations;
+    bool any_solved = false;
+    for (std::size_t i = 0; i < targets.size(); ++i) {
+      TogashiEpoch scratch;
+      scratch.signals_per_antenna.assign(lever_arms_.size(), 0);
+      scratch.antenna_valid.assign(lever_arms_.size(), false);
+      scratch.antenna_enu.assign(lever_arms_.size(), Eigen::Vector3d::Zero());
+      const FixSolution solution = solve_fix(original[i].t, window, true, motion, scratch);
+      if (solution.ok && solution.track_fix.has_imu) {
+        track_[targets[i]] = solution.track_fix;
+        any_solved = true;
+      } else {
+        track_[targets[i]] = original[i];
+      }
+    }
+    Motion next;
+    if (!any_solved || !estimate_motion(t, next, options_.track_min_fixes)) {
+      // Keep the bootstrap fixes and the motion fitted on them (the fit run_epoch made from
+      // these same fixes, so it exists).
+      for (std::size_t i = 0; i < targets.size(); ++i) track_[targets[i]] = original[i];
+      Motion bootstrap_motion;
+      if (estimate_motion(t, bootstrap_motion, options_.track_min_fixes)) motion = bootstrap_motion;
+      break;
+    }
+    last_change_m = window * (velocity_at(next) - velocity_at(motion)).head<2>().norm();
+    motion = next;
+    converged = last_change_m < options_.recompensation_tolerance_m;
+  }
+  for (const std::size_t k : targets) track_[k].recompensation_tried = true;
+  return iterations;
+}
+
+TogashiEstimator::FixSolution TogashiEstimator::solve_fix(double t, double window, bool tracking,
+                                                          const Motion& motion,
+                                                          TogashiEpoch& epoch) const {
+  const std::size_t antenna_count = lever_arms_.size();
+  FixSolution solution;
   // Per antenna: virtual tag positions (T eq. (2)) and what the track fit needs.
   struct Signal {
     Eigen::Vector3d position;        ///< virtual tag position P_h
@@ -474,8 +678,12 @@ void TogashiEstimator::run_epoch(double t, std::vector<Estimate>& out) {
   bool have_epoch_integrals = false;  // at t_n and t_ref, once the first reception needs them
   ImuDisplacement::LevelIntegrals at_epoch;
   ImuDisplacement::LevelIntegrals at_ref;
-  for (const Reception& reception : receptions_) {
-    if (reception.t <= t - window || reception.t > t) continue;
+  // Receptions are in time order: start at the first one inside (t - window, t].
+  const auto first =
+      std::upper_bound(receptions_.begin(), receptions_.end(), t - window,
+                       [](double time, const Reception& reception) { return time < reception.t; });
+  for (auto it = first; it != receptions_.end() && it->t <= t; ++it) {
+    const Reception& reception = *it;
     ++in_window;
     if (!(reception.t == at.t)) {
       at.t = reception.t;
@@ -495,6 +703,11 @@ void TogashiEstimator::run_epoch(double t, std::vector<Estimate>& out) {
         }
         at.centre_displacement = ImuDisplacement::displacement_from(
             at.level, at_epoch, at_ref, reception.t, t, motion.velocity_ref, motion.yaw_offset);
+        if (options_.track_fit_acceleration) {
+          const double a = t - motion.t_ref;
+          const double b = reception.t - motion.t_ref;
+          at.centre_displacement += 0.5 * motion.acceleration * (a * a - b * b);
+        }
         if (rotate_arms) {
           const double yaw_then = motion.yaw_offset + imu_.yaw_level(reception.t);
           at.cos_yaw = std::cos(yaw_then);
@@ -526,8 +739,8 @@ void TogashiEstimator::run_epoch(double t, std::vector<Estimate>& out) {
                reception.t, displacement, at.level.position});
   }
   if (in_window == 0) {
-    no_fix(epoch, "no_signals");
-    return;
+    solution.reason = "no_signals";
+    return solution;
   }
 
   // Per antenna: eq. (3) for every pair, eq. (4) over the pairs.
@@ -592,8 +805,8 @@ void TogashiEstimator::run_epoch(double t, std::vector<Estimate>& out) {
     const bool any_pair =
         std::any_of(epoch.signals_per_antenna.begin(), epoch.signals_per_antenna.end(),
                     [](int count) { return count >= 2; });
-    no_fix(epoch, any_pair ? "antennas_without_position" : "too_few_signals");
-    return;
+    solution.reason = any_pair ? "antennas_without_position" : "too_few_signals";
+    return solution;
   }
 
   // T eq. (5): vehicle centre; the rigid fit always gives the yaw for the track.
@@ -603,44 +816,12 @@ void TogashiEstimator::run_epoch(double t, std::vector<Estimate>& out) {
           ? rigid
           : togashi::centre_from_antenna_pairs(valid_antennas, valid_arms);
   if (!centre.valid || !rigid.valid || !centre.centre.allFinite()) {
-    no_fix(epoch, "degenerate_antenna_geometry");
-    return;
+    solution.reason = "degenerate_antenna_geometry";
+    return solution;
   }
-
-  // T eq. (6)-(7): blend with the dead-reckoned previous final position. A final position
-  // made without a track (bootstrap) lags by the reception age, so the blend restarts (eq. 6).
-  Eigen::Vector3d final_position = centre.centre;
-  if (options_.dead_reckoning_blend && have_final_ && final_tracking_ && tracking &&
-      t - final_t_ <= options_.max_blend_gap_s && imu_.covers(final_t_, t)) {
-    const Eigen::Vector3d displacement =
-        imu_.displacement(final_t_, t, motion.velocity_ref, motion.t_ref, motion.yaw_offset);
-    final_position = togashi::blend_with_dead_reckoning(centre.centre, final_enu_, displacement);
-  }
-
-  Estimate estimate;
-  estimate.t = t;
-  estimate.position = final_position;
-  estimate.has_yaw = true;
-  estimate.yaw = centre.yaw;
-  if (tracking) {
-    const Eigen::Vector3d velocity =
-        motion.velocity_ref +
-        rotate_z(motion.yaw_offset, imu_.velocity_change_level(motion.t_ref, t));
-    estimate.has_velocity = true;
-    estimate.velocity = velocity.head<2>();
-  }
-  estimate.signals_used = signals_used;
-  if (context_.road != nullptr) {
-    const LaneRecognition lane =
-        recognise_lane(*context_.road, final_position, options_.lane_sigma_m);
-    estimate.lane = lane.lane;
-    estimate.lane_prob = lane.lane >= 0 ? lane.probability : 0.0;
-  }
-  out.push_back(estimate);
-  ++summary_.epochs;
 
   const double antennas_used = static_cast<double>(valid_antennas.size());
-  TrackFix track_fix;
+  TrackFix& track_fix = solution.track_fix;
   track_fix.t = t;
   track_fix.has_imu = all_have_imu && imu_.covers(earliest_reception_t, t);
   track_fix.uncompensated_enu = centre.centre - compensation_sum / antennas_used;
@@ -648,15 +829,12 @@ void TogashiEstimator::run_epoch(double t, std::vector<Estimate>& out) {
   track_fix.mean_level_position = level_position_sum / antennas_used;
   track_fix.earliest_reception_t = earliest_reception_t;
   track_fix.yaw = rigid.yaw;
-  track_.push_back(track_fix);
-  have_final_ = true;
-  final_tracking_ = tracking;
-  final_t_ = t;
-  final_enu_ = final_position;
-  epoch.fix = true;
-  epoch.fix_enu = centre.centre;
-  epoch.final_enu = final_position;
-  epochs_.push_back(std::move(epoch));
+  track_fix.compensated = tracking;
+  solution.ok = true;
+  solution.centre = centre.centre;
+  solution.yaw = centre.yaw;
+  solution.signals_used = signals_used;
+  return solution;
 }
 
 std::unique_ptr<Estimator> make_togashi_estimator(const EstimatorContext& context,

@@ -80,7 +80,31 @@ struct TogashiOptions {
   /// max(1/(k+1), 1 - exp(-dt/tau)) at the k-th correction (a running mean first, then a
   /// fading memory of time constant tau) [s], > 0. Only for velocity_source imu-propagated.
   double velocity_time_constant_s = 5.0;
-  bool require_imu = true;     ///< no IMU over the window -> no fix
+  /// Re-compensation of the bootstrap (docs/methods/togashi.md, "Displacement"): at the first
+  /// epoch with a track, the stored bootstrap epochs are solved again (eq. (2)-(5)) with the
+  /// track's velocity over the full reception window, the track is refitted from those fixes,
+  /// and this repeats until eq. (2)'s window displacement changes by less than
+  /// `recompensation_tolerance_m` or `recompensation_max_iterations` is reached. Causal: only
+  /// receptions and IMU samples up to the current epoch are used.
+  bool recompensate_bootstrap = false;
+  int recompensation_max_iterations = 10;    ///< >= 1
+  double recompensation_tolerance_m = 0.01;  ///< [m], > 0
+  /// Velocity and heading offset from compensated fixes only (eq. (2) applied), once at least
+  /// `track_min_fixes` of them are in the track window; bootstrap fixes are used until then.
+  bool track_compensated_only = false;
+  /// Bootstrap epochs (no track yet, receptions uncompensated) output their fix carried from
+  /// its weighted mean reception time to t_n with the velocity of a fit on the fixes so far
+  /// (from the second fix on), instead of the fix itself, which lags by ~speed x half the
+  /// bootstrap window. Eq. (2) still waits for `track_min_fixes`.
+  bool bootstrap_extrapolation = true;
+  /// Estimates a constant ENU horizontal acceleration error c of the IMU integrals (a tilted
+  /// level frame, g sin(tilt), or an accelerometer bias) from the fixes of the last
+  /// `track_acceleration_window_s` (U_k - ... = p + v tau + c tau^2 / 2, at least
+  /// `track_min_fixes` + 2 fixes; c = 0 before), and removes it from eq. (2) and eq. (7): a
+  /// level frame corrected by the track instead of assumed flat.
+  bool track_fit_acceleration = false;
+  double track_acceleration_window_s = 30.0;  ///< [s], > 0 (the IMU history bounds it)
+  bool require_imu = true;                    ///< no IMU over the window -> no fix
   ImuDisplacementOptions imu;  ///< YAML map `imu:` (gravity_mps2, tilt_from_accelerometer, ...)
 
   double lane_sigma_m = 0.0;  ///< lateral 1-sigma for lane_prob [m]; 0 = crisp (prob 1 in a lane)
@@ -99,6 +123,7 @@ struct TogashiEpoch {
   bool fix = false;
   std::string no_fix_reason;                 ///< empty when fix
   bool bootstrap = false;                    ///< no track yet: receptions used without eq. (2)
+  bool bootstrap_extrapolated = false;       ///< bootstrap_extrapolation moved the output
   std::vector<int> signals_per_antenna;      ///< receptions used per antenna
   std::vector<bool> antenna_valid;           ///< antenna got an eq. (4) position
   std::vector<Eigen::Vector3d> antenna_enu;  ///< X'_r [m] (valid ones)
@@ -106,6 +131,10 @@ struct TogashiEpoch {
   std::size_t pairs_rejected = 0;            ///< coincident virtual tags
   std::size_t beyond_cutoff = 0;             ///< signals dropped by B
   int max_exponent_reached = 0;              ///< largest m over the antennas
+  /// Re-compensation of the bootstrap at this epoch (recompensate_bootstrap): fixed-point
+  /// iterations run (0 = none) and the last change of the window displacement [m].
+  int recompensation_iterations = 0;
+  double recompensation_change_m = 0.0;
   /// Eq. (2)'s centre displacement v(t_n - reception_window_s, t_n) from the velocity in use
   /// [m]: that of the oldest reception the window can hold; zero when not tracking.
   Eigen::Vector3d window_displacement_enu = Eigen::Vector3d::Zero();
@@ -153,18 +182,41 @@ class TogashiEstimator final : public Estimator {
     Eigen::Vector3d mean_level_position =
         Eigen::Vector3d::Zero();  ///< sum w (P_a(s_a) + P_a(s_b)) / 2
     double earliest_reception_t = 0.0;
-    double yaw = 0.0;  ///< rigid-fit yaw
+    double yaw = 0.0;          ///< rigid-fit yaw
+    bool compensated = false;  ///< made with eq. (2) (a track existed), not a bootstrap fix
+    bool recompensation_tried = false;  ///< recompensate_bootstrap already re-solved it
   };
   struct Motion {  ///< velocity and heading from the track, for eq. (2) and eq. (7)
     Eigen::Vector3d velocity_ref = Eigen::Vector3d::Zero();  ///< ENU velocity at t_ref [m/s]
     double t_ref = 0.0;
     double yaw_offset = 0.0;  ///< ENU yaw - IMU level-frame yaw [rad]
+    /// Constant ENU acceleration correction of the track fit (track_fit_acceleration) [m/s^2]
+    Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();
+  };
+  /// One eq. (2)-(5) solution at epoch t from the receptions of (t - window, t].
+  struct FixSolution {
+    bool ok = false;
+    std::string reason;                                ///< no-fix reason when !ok
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();  ///< C'(t)
+    double yaw = 0.0;                                  ///< eq. (5) centre method's yaw
+    int signals_used = 0;
+    TrackFix track_fix;
   };
 
   void ingest(const io::RfidRecord& record);
   void run_epoch(double t, std::vector<Estimate>& out);
   void no_fix(TogashiEpoch& epoch, const std::string& reason);
-  [[nodiscard]] bool estimate_motion(double t, Motion& motion) const;
+  /// The track fit over the fixes before t; false with fewer than `min_fixes`.
+  [[nodiscard]] bool estimate_motion(double t, Motion& motion, int min_fixes) const;
+  /// T eq. (2)-(5) at epoch t (eq. (2) with `motion` when `tracking`); fills the per-antenna
+  /// fields of `epoch`. Does not change the estimator's state.
+  [[nodiscard]] FixSolution solve_fix(double t, double window, bool tracking, const Motion& motion,
+                                      TogashiEpoch& epoch) const;
+  /// recompensate_bootstrap: re-solves the bootstrap fixes of the track with the velocity of
+  /// `motion` until the fixed point; updates `motion` and the track. Returns the iterations.
+  int recompensate_bootstrap_fixes(double t, Motion& motion, double& last_change_m);
+  /// Eq. (2)'s displacement from s to t with `motion` (the IMU covers s, t and t_ref).
+  [[nodiscard]] Eigen::Vector3d motion_displacement(double s, double t, const Motion& motion) const;
   /// velocity_source imu-propagated: the carried velocity at t, corrected by the track fit
   /// when there is one (`have_track`); false when there is neither.
   [[nodiscard]] bool propagate_velocity(double t, bool have_track, Motion& motion);
