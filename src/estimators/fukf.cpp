@@ -23,6 +23,9 @@ void FukfOptions::validate() const {
   if (!(compass_sigma_rad > 0.0) || !std::isfinite(compass_sigma_rad)) {
     throw Error("", 0, "compass_sigma_rad", "expected > 0 [rad]");
   }
+  if (!(nonholonomic_sigma_mps >= 0.0) || !std::isfinite(nonholonomic_sigma_mps)) {
+    throw Error("", 0, "nonholonomic_sigma_mps", "expected >= 0 [m/s] (0 = off)");
+  }
   for (const auto& [field, betas] :
        {std::pair{"beta_few_tags", beta_few_tags}, std::pair{"beta_many_tags", beta_many_tags}}) {
     const std::array<double, 2> values = {betas(0), betas(1)};
@@ -44,6 +47,7 @@ FukfOptions FukfOptions::from_yaml(const YAML::Node& node) {
   reader.read_motion_noise(options.process_noise);
   reader.read("wheel_sigma_mps", options.wheel_sigma_mps);
   reader.read("compass_sigma_rad", options.compass_sigma_rad);
+  reader.read("nonholonomic_sigma_mps", options.nonholonomic_sigma_mps);
   reader.read("beta_few_tags", options.beta_few_tags);
   reader.read("beta_many_tags", options.beta_many_tags);
   reader.read("tag_threshold", options.tag_threshold);
@@ -149,6 +153,8 @@ void FukfEstimator::on_group(const Group& group) {
   if (group.wheel_speed_mps) {
     vehicle.has_wheel = true;
     vehicle.wheel_speed_mps = *group.wheel_speed_mps;
+    vehicle.has_nonholonomic = options_.nonholonomic_sigma_mps > 0.0;  // not in S
+    vehicle.nonholonomic_sigma_mps = options_.nonholonomic_sigma_mps;
   }
   if (group.compass_yaw_rad) {
     vehicle.has_compass = true;
@@ -156,7 +162,7 @@ void FukfEstimator::on_group(const Group& group) {
   }
   if (!options_.common.sequential_updates) {
     apply(0, rfid, rfid.ranges.size());
-    apply(1, vehicle, static_cast<std::size_t>(vehicle.size()));
+    apply(1, vehicle, vehicle.events());
     return;
   }
   for (const auto& range : rfid.ranges) {
@@ -171,6 +177,7 @@ void FukfEstimator::on_group(const Group& group) {
   }
   if (vehicle.has_compass) {
     vehicle.has_wheel = false;
+    vehicle.has_nonholonomic = false;
     apply(1, vehicle, 1);
   }
 }

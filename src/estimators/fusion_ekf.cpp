@@ -19,6 +19,9 @@ void FusionEkfOptions::validate() const {
   if (!(compass_sigma_rad > 0.0) || !std::isfinite(compass_sigma_rad)) {
     throw Error("", 0, "compass_sigma_rad", "expected > 0 [rad]");
   }
+  if (!(nonholonomic_sigma_mps >= 0.0) || !std::isfinite(nonholonomic_sigma_mps)) {
+    throw Error("", 0, "nonholonomic_sigma_mps", "expected >= 0 [m/s] (0 = off)");
+  }
 }
 
 FusionEkfOptions FusionEkfOptions::from_yaml(const YAML::Node& node) {
@@ -28,6 +31,7 @@ FusionEkfOptions FusionEkfOptions::from_yaml(const YAML::Node& node) {
   reader.read_motion_noise(options.process_noise);
   reader.read("wheel_sigma_mps", options.wheel_sigma_mps);
   reader.read("compass_sigma_rad", options.compass_sigma_rad);
+  reader.read("nonholonomic_sigma_mps", options.nonholonomic_sigma_mps);
   reader.read("use_ranges", options.use_ranges);
   reader.read("use_wheel", options.use_wheel);
   reader.read("use_compass", options.use_compass);
@@ -119,6 +123,8 @@ void FusionEkfEstimator::on_group(const Group& group) {
     if (options_.use_wheel) {
       stacked.has_wheel = true;
       stacked.wheel_speed_mps = *group.wheel_speed_mps;
+      stacked.has_nonholonomic = options_.nonholonomic_sigma_mps > 0.0;  // not in S
+      stacked.nonholonomic_sigma_mps = options_.nonholonomic_sigma_mps;
     } else {
       ignore("wheel not used by configuration");
     }
@@ -132,7 +138,7 @@ void FusionEkfEstimator::on_group(const Group& group) {
     }
   }
   if (!options_.common.sequential_updates) {
-    apply(stacked, static_cast<std::size_t>(stacked.size()));
+    apply(stacked, stacked.events());
     return;
   }
   // Sequential option: one row at a time, each relinearised at the updated state.
@@ -145,12 +151,13 @@ void FusionEkfEstimator::on_group(const Group& group) {
   song::FusionMeasurement rest = stacked;
   rest.ranges.clear();
   if (rest.has_wheel) {
-    song::FusionMeasurement wheel = rest;
+    song::FusionMeasurement wheel = rest;  // with the non-holonomic row when on
     wheel.has_compass = false;
     apply(wheel, 1);
   }
   if (rest.has_compass) {
     rest.has_wheel = false;
+    rest.has_nonholonomic = false;
     apply(rest, 1);
   }
 }

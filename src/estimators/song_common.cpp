@@ -361,7 +361,8 @@ RangePrediction predict_range(const RangeObservation& range, double pe, double p
 }
 
 Eigen::Index FusionMeasurement::size() const {
-  return static_cast<Eigen::Index>(ranges.size()) + (has_wheel ? 1 : 0) + (has_compass ? 1 : 0);
+  return static_cast<Eigen::Index>(ranges.size()) + (has_wheel ? 1 : 0) +
+         (has_nonholonomic ? 1 : 0) + (has_compass ? 1 : 0);
 }
 
 bool FusionMeasurement::is_angle(Eigen::Index row) const {
@@ -374,6 +375,8 @@ void FusionMeasurement::predict_into(const State& x, Eigen::Ref<Eigen::VectorXd>
     z(row++) = predict_range(range, x(kPe), x(kPn), x(kYaw), geometry).range_m;
   }
   if (has_wheel) z(row++) = x(kVe) * std::cos(x(kYaw)) + x(kVn) * std::sin(x(kYaw));  // S eq. (17)
+  // Lateral velocity in the body frame (not in S).
+  if (has_nonholonomic) z(row++) = -x(kVe) * std::sin(x(kYaw)) + x(kVn) * std::cos(x(kYaw));
   if (has_compass) z(row++) = x(kYaw);
 }
 
@@ -402,6 +405,14 @@ void FusionMeasurement::jacobian_into(const State& x,
     H(row, kYaw) = -x(kVe) * s + x(kVn) * c;
     ++row;
   }
+  if (has_nonholonomic) {
+    const double c = std::cos(x(kYaw));
+    const double s = std::sin(x(kYaw));
+    H(row, kVe) = -s;
+    H(row, kVn) = c;
+    H(row, kYaw) = -x(kVe) * c - x(kVn) * s;
+    ++row;
+  }
   if (has_compass) H(row, kYaw) = 1.0;
 }
 
@@ -420,6 +431,10 @@ void FusionMeasurement::noise_into(Eigen::Ref<Eigen::MatrixXd> R) const {
   }
   if (has_wheel) {
     R(row, row) = wheel_sigma_mps * wheel_sigma_mps;
+    ++row;
+  }
+  if (has_nonholonomic) {
+    R(row, row) = nonholonomic_sigma_mps * nonholonomic_sigma_mps;
     ++row;
   }
   if (has_compass) R(row, row) = compass_sigma_rad * compass_sigma_rad;
@@ -441,6 +456,7 @@ void FusionMeasurement::measured_into(Eigen::Ref<Eigen::VectorXd> z) const {
   Eigen::Index row = 0;
   for (const auto& range : ranges) z(row++) = range.range_m;
   if (has_wheel) z(row++) = wheel_speed_mps;
+  if (has_nonholonomic) z(row++) = 0.0;  // no sideways slip
   if (has_compass) z(row++) = compass_yaw_rad;
 }
 

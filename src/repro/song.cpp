@@ -23,6 +23,9 @@ std::vector<ExperimentInfo> song_experiments() {
       {"table3", "S Table 3: RFID-EKF, Fusion-EKF, FUKF and DR in the straight tunnel"},
       {"table4", "S Table 4: the seven motion patterns x four algorithms"},
       {"fig16", "S Fig. 16: speed error, raw wheel speed vs filtered estimate"},
+      {"nonholonomic",
+       "Not in S: Tables 3-4 for Fusion-EKF, DR and FUKF without / with the non-holonomic "
+       "pseudo-measurement (our option; only with --only nonholonomic)"},
   };
 }
 
@@ -38,9 +41,10 @@ report::ExperimentReport reproduce_song(const ReproOptions& options) {
       throw Error("", 0, "only", "unknown Song experiment '" + id + "' (known: " + names + ")");
     }
   }
+  // The ablation beyond the paper runs only when asked for (--only nonholonomic).
   auto selected = [&](const std::string& id) {
-    return options.only.empty() ||
-           std::find(options.only.begin(), options.only.end(), id) != options.only.end();
+    if (options.only.empty()) return id != "nonholonomic";
+    return std::find(options.only.begin(), options.only.end(), id) != options.only.end();
   };
 
   std::vector<song::DriveExperiment> drives;
@@ -48,6 +52,7 @@ report::ExperimentReport reproduce_song(const ReproOptions& options) {
   if (selected("table3")) drives.push_back(song::table3_experiment(options.seeds));
   if (selected("table4")) drives.push_back(song::table4_experiment(options.seeds));
   if (selected("fig16")) drives.push_back(song::fig16_experiment(options.seeds));
+  if (selected("nonholonomic")) drives.push_back(song::nonholonomic_experiment(options.seeds));
 
   std::size_t drive_jobs = 0;
   for (const auto& d : drives) drive_jobs += d.jobs.size();

@@ -128,7 +128,8 @@ DriveExperiment table2_experiment(const std::vector<std::uint64_t>& seeds) {
                       Layout::kPreset,
                       seed,
                       {"rfid-ekf", "multilateration"},
-                      false});
+                      false,
+                      {}});
   }
   e.assemble = [seeds](const std::vector<DriveOutcome>& outcomes, report::ExperimentReport& out) {
     std::vector<std::size_t> all(outcomes.size());
@@ -193,8 +194,9 @@ DriveExperiment table3_experiment(const std::vector<std::uint64_t>& seeds) {
                       Layout::kPreset,
                       seed,
                       {"rfid-ekf", "fusion-ekf", "dr", "fukf"},
-                      false});
-    e.jobs.push_back({"song_straight_clustered", Layout::kPreset, seed, {"fukf"}, false});
+                      false,
+                      {}});
+    e.jobs.push_back({"song_straight_clustered", Layout::kPreset, seed, {"fukf"}, false, {}});
   }
   e.assemble = [seeds](const std::vector<DriveOutcome>& outcomes, report::ExperimentReport& out) {
     std::vector<std::size_t> walls, clustered;
@@ -268,8 +270,9 @@ DriveExperiment table4_experiment(const std::vector<std::uint64_t>& seeds) {
   for (int p = 1; p <= 7; ++p) {
     const std::string preset = pattern_preset(p);
     for (const auto seed : seeds) {
-      e.jobs.push_back({preset, Layout::kPreset, seed, {"rfid-ekf", "fusion-ekf", "dr"}, false});
-      e.jobs.push_back({preset, Layout::kClustered, seed, {"fukf"}, false});
+      e.jobs.push_back(
+          {preset, Layout::kPreset, seed, {"rfid-ekf", "fusion-ekf", "dr"}, false, {}});
+      e.jobs.push_back({preset, Layout::kClustered, seed, {"fukf"}, false, {}});
     }
   }
   const std::size_t n_seeds = seeds.size();
@@ -341,7 +344,8 @@ DriveExperiment fig16_experiment(const std::vector<std::uint64_t>& seeds) {
                       Layout::kPreset,
                       seeds[i],
                       {"fukf", "fusion-ekf"},
-                      i == 0});
+                      i == 0,
+                      {}});
   }
   e.assemble = [seeds](const std::vector<DriveOutcome>& outcomes, report::ExperimentReport& out) {
     // Raw wheel samples at 100 Hz are thinned to the filters' 10 Hz for the time line.
@@ -406,6 +410,71 @@ DriveExperiment fig16_experiment(const std::vector<std::uint64_t>& seeds) {
                     "\"significantly improved over the measured results of wheel sensors\".";
     out.tables.push_back(std::move(table));
     out.figures.push_back(std::move(figure));
+  };
+  return e;
+}
+
+DriveExperiment nonholonomic_experiment(const std::vector<std::uint64_t>& seeds) {
+  // Not in S: the Table 3 and Table 4 drives of the three methods that use the vehicle
+  // sensors, each run without and with the non-holonomic pseudo-measurement (σ below),
+  // everything else as in those tables (same drives, seeds, starts and layouts).
+  constexpr const char* kOn = "{nonholonomic_sigma_mps: 0.2}";
+  struct Group {
+    std::string label, preset, fukf_preset;
+    Layout fukf_layout;  // as Tables 3 and 4 run FUKF
+  };
+  std::vector<Group> groups{
+      {"Table 3", "song_straight_walls", "song_straight_clustered", Layout::kPreset}};
+  for (int p = 1; p <= 7; ++p) {
+    groups.push_back({"Table 4 pattern " + std::to_string(p), pattern_preset(p), pattern_preset(p),
+                      Layout::kClustered});
+  }
+  DriveExperiment e;
+  e.id = "nonholonomic";
+  // Job order: group-major, then seed, then (off, on) x (walls: fusion-ekf, dr; clustered: fukf).
+  for (const auto& group : groups) {
+    for (const auto seed : seeds) {
+      for (const char* options : {"", kOn}) {
+        e.jobs.push_back(
+            {group.preset, Layout::kPreset, seed, {"fusion-ekf", "dr"}, false, options});
+        e.jobs.push_back({group.fukf_preset, group.fukf_layout, seed, {"fukf"}, false, options});
+      }
+    }
+  }
+  const std::size_t n_seeds = seeds.size();
+  e.assemble = [seeds, groups, n_seeds](const std::vector<DriveOutcome>& outcomes,
+                                        report::ExperimentReport& out) {
+    report::Table table;
+    table.id = "song_nonholonomic";
+    table.title =
+        "Not in S: non-holonomic pseudo-measurement (lateral velocity 0, sigma 0.2 m/s) off / on";
+    table.columns = {"drives",     "algorithm",  "RMS off [m]", "RMS off min", "RMS off max",
+                     "RMS on [m]", "RMS on min", "RMS on max",  "max off [m]", "max on [m]"};
+    const char* names[3] = {"Fusion-EKF", "DR", "FUKF"};
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      for (std::size_t m = 0; m < 3; ++m) {
+        RowFigures f[2];
+        for (std::size_t on = 0; on < 2; ++on) {
+          RowSpec row;
+          row.method = m == 2 ? 0 : m;
+          for (std::size_t s = 0; s < n_seeds; ++s) {
+            row.jobs.push_back(((g * n_seeds + s) * 2 + on) * 2 + (m == 2 ? 1 : 0));
+          }
+          f[on] = row_figures(row, outcomes);
+        }
+        table.rows.push_back({groups[g].label, std::string(names[m]), f[0].rms.mean, f[0].rms.min,
+                              f[0].rms.max, f[1].rms.mean, f[1].rms.min, f[1].rms.max,
+                              f[0].max.mean, f[1].max.mean});
+      }
+    }
+    table.caption =
+        "Beyond the paper (docs/reproduction/song.md): the Table 3 (song_straight_walls; FUKF "
+        "song_straight_clustered's layout) and Table 4 (song_pattern1..7) drives, " +
+        seeds_text(seeds) +
+        ", same starts (truth, GPS-like sigma) and scoring; 'on' adds the velocity component "
+        "perpendicular to the heading = 0 (sigma 0.2 m/s) to every wheel update of Fusion-EKF, "
+        "DR and FUKF's wheel + compass local filter.";
+    out.tables.push_back(std::move(table));
   };
   return e;
 }

@@ -27,6 +27,9 @@ struct DriveExperiment {
 [[nodiscard]] DriveExperiment table3_experiment(const std::vector<std::uint64_t>& seeds);
 [[nodiscard]] DriveExperiment table4_experiment(const std::vector<std::uint64_t>& seeds);
 [[nodiscard]] DriveExperiment fig16_experiment(const std::vector<std::uint64_t>& seeds);
+/// Not in S: Tables 3-4's vehicle-sensor methods without / with the non-holonomic
+/// pseudo-measurement (an ablation of our option, docs/reproduction/song.md).
+[[nodiscard]] DriveExperiment nonholonomic_experiment(const std::vector<std::uint64_t>& seeds);
 
 /// Jobs table1 runs (three channels per seed).
 [[nodiscard]] std::size_t table1_job_count(const ReproOptions& options);

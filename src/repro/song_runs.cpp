@@ -68,8 +68,14 @@ bool uses_vehicle_sensors(const std::string& method) {
   return method == "dr" || method == "fusion-ekf" || method == "fukf";
 }
 
-YAML::Node method_config(const std::string& method, const io::Dataset& dataset) {
+YAML::Node method_config(const std::string& method, const io::Dataset& dataset,
+                         const std::string& vehicle_method_options) {
   YAML::Node config(YAML::NodeType::Map);
+  if (uses_vehicle_sensors(method) && !vehicle_method_options.empty()) {
+    for (const auto& entry : YAML::Load(vehicle_method_options)) {
+      config[entry.first.as<std::string>()] = entry.second;
+    }
+  }
   if (uses_vehicle_sensors(method) && dataset.groundtruth.size() >= 2) {
     // S §6.3.1: "the GPS is available outside the tunnel". A dead-reckoning method needs a
     // starting point and the drive starts outside: DR, Fusion-EKF and FUKF start from the
@@ -154,8 +160,8 @@ DriveOutcome run_drive(const DriveJob& job, const ranging::RangingModel& ranging
   eval::MetricsOptions windowed;
   windowed.window = outcome.window;
   for (const std::string& method : job.methods) {
-    const estimators::RunResult run =
-        estimators::run_method(method, method_config(method, dataset), dataset, context);
+    const estimators::RunResult run = estimators::run_method(
+        method, method_config(method, dataset, job.vehicle_method_options), dataset, context);
     MethodOutcome m;
     m.method = method;
     m.in_tunnel = eval::evaluate(run.estimates, dataset.groundtruth, context.road(), windowed);

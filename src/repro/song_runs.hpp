@@ -52,6 +52,10 @@ struct DriveJob {
   std::uint64_t seed = 1;
   std::vector<std::string> methods;
   bool keep_series = false;  ///< keep per-epoch errors and raw wheel errors (Fig. 16)
+  /// YAML map of options merged into the configuration of the methods that use the vehicle
+  /// sensors (dr, fusion-ekf, fukf); empty = none, the paper's settings. Only the
+  /// beyond-the-paper ablations set it (the `nonholonomic` experiment).
+  std::string vehicle_method_options;
 };
 
 /// One method's result on one drive.

@@ -32,6 +32,9 @@ struct FukfOptions {
   song::MotionNoise process_noise;
   double wheel_sigma_mps = 0.1;
   double compass_sigma_rad = 0.035;
+  /// Not in S: σ [m/s] of the non-holonomic pseudo-measurement in local filter 2 (with the
+  /// wheel speed); 0 = off, S's model (docs/methods/fusion-ekf.md).
+  double nonholonomic_sigma_mps = 0.0;
   filter::MerweParameters sigma_points;       ///< α = 1, β = 2, κ = 0 (sigma_points.hpp)
   Eigen::Vector2d beta_few_tags{0.05, 0.95};  ///< [β1, β2] with < tag_threshold tags (S §5.4)
   Eigen::Vector2d beta_many_tags{0.8, 0.2};   ///< [β1, β2] otherwise

@@ -30,7 +30,10 @@ struct FusionEkfOptions {
   song::MotionNoise process_noise;
   double wheel_sigma_mps = 0.1;      ///< wheel speed 1σ [m/s]
   double compass_sigma_rad = 0.035;  ///< compass 1σ [rad] (2°)
-  bool use_ranges = true;            ///< false: ranges only initialise (the `dr` method)
+  /// Not in S: σ [m/s] of the non-holonomic pseudo-measurement (velocity perpendicular to ψ
+  /// = 0) applied with every wheel update; 0 = off, S's model (docs/methods/fusion-ekf.md).
+  double nonholonomic_sigma_mps = 0.0;
+  bool use_ranges = true;  ///< false: ranges only initialise (the `dr` method)
   bool use_wheel = true;
   bool use_compass = true;
   bool joseph_form = true;  ///< Joseph-form covariance update (else P − K S K^T)

@@ -103,18 +103,28 @@ struct RangePrediction {
                                             double yaw, const RangeGeometry& geometry);
 
 /// Stacked measurement on the 5-state model: ranges (S eq. 17/19), then the wheel speed
-/// ve cos ψ + vn sin ψ (S eq. 17/20), then the compass ψ (an angle row).
+/// ve cos ψ + vn sin ψ (S eq. 17/20), then (beyond S, optional) the non-holonomic
+/// pseudo-measurement −ve sin ψ + vn cos ψ = 0, then the compass ψ (an angle row).
 struct FusionMeasurement {
   std::vector<RangeObservation> ranges;
   RangeGeometry geometry;
   bool has_wheel = false;
   double wheel_speed_mps = 0.0;
   double wheel_sigma_mps = 0.1;
+  /// Not in S: a car does not slide sideways, so the velocity component perpendicular to ψ
+  /// is measured as 0 with σ `nonholonomic_sigma_mps`. The 5-state model otherwise leaves
+  /// that component unobserved (the wheel row sees only the component along ψ).
+  bool has_nonholonomic = false;
+  double nonholonomic_sigma_mps = 0.2;
   bool has_compass = false;
   double compass_yaw_rad = 0.0;
   double compass_sigma_rad = 0.035;
 
   [[nodiscard]] Eigen::Index size() const;
+  /// Input events behind the rows (size() without the pseudo-measurement row).
+  [[nodiscard]] std::size_t events() const {
+    return static_cast<std::size_t>(size()) - (has_nonholonomic ? 1 : 0);
+  }
   [[nodiscard]] bool is_angle(Eigen::Index row) const;
   [[nodiscard]] Eigen::VectorXd predict(const State& x) const;
   [[nodiscard]] filter::MeasurementJacobian<kStateDim> jacobian(const State& x) const;

@@ -266,6 +266,60 @@ TEST(SongMethods, SequentialUpdatesTrackLikeStackedOnes) {
   }
 }
 
+// RMS of the estimated velocity's component perpendicular to the true heading [m/s] (the
+// test drive's truth has no sideways slip: its velocity is along its yaw).
+double lateral_velocity_rms(const Drive& drive, const std::vector<Estimate>& estimates) {
+  std::vector<double> lateral;
+  for (const auto& e : estimates) {
+    const double yaw = drive.at(e.t).yaw;
+    lateral.push_back(-e.velocity.x() * std::sin(yaw) + e.velocity.y() * std::cos(yaw));
+  }
+  return rms(lateral);
+}
+
+TEST(SongMethods, NonholonomicOptionHoldsTheLateralVelocityAndAccountsForEveryEvent) {
+  // GIVEN the test drive, a configured start with the default initial σv = 2 m/s (the start
+  // under which the unobserved lateral velocity ran away in the reproduction, song.md);
+  // WHEN dr / fusion-ekf / fukf run with the pseudo-measurement (not in S), stacked and
+  // sequential; THEN the lateral velocity stays near the truth's 0, well below the run
+  // without it, and the pseudo-row is not counted as an input event (the sum still holds).
+  DriveOptions options;
+  options.duration_s = 20.0;
+  const Drive drive = make_drive(options);
+  const auto& start = drive.truth.front();
+  const std::string initial = "initial: {position: [" + std::to_string(start.p.x()) + ", " +
+                              std::to_string(start.p.y()) + "], velocity: [" +
+                              std::to_string(start.v.x()) + ", " + std::to_string(start.v.y()) +
+                              "], yaw: " + std::to_string(start.yaw) + "}";
+  for (const char* method : {"dr", "fusion-ekf", "fukf"}) {
+    for (const char* sequential : {"false", "true"}) {
+      const std::string common = "{" + initial + ", sequential_updates: " + sequential;
+      auto off = make_estimator(method, drive.context(), YAML::Load(common + "}"));
+      auto on = make_estimator(method, drive.context(),
+                               YAML::Load(common + ", nonholonomic_sigma_mps: 0.2}"));
+      const auto out_off = run(*off, drive.events);
+      const auto out_on = run(*on, drive.events);
+      const std::string label = std::string(method) + " sequential " + sequential;
+      EXPECT_EQ(out_on.summary.events_accounted(), drive.events.size()) << label;
+      EXPECT_EQ(out_on.summary.events_used, out_off.summary.events_used) << label;
+      EXPECT_TRUE(all_finite(out_on.estimates)) << label;
+      const double lateral_off = lateral_velocity_rms(drive, out_off.estimates);
+      const double lateral_on = lateral_velocity_rms(drive, out_on.estimates);
+      // Measured 0.030 m/s with it, 0.06-0.40 without (dr the most: nothing else holds
+      // its velocity). The bound leaves ~65 % margin over the 100 Hz, σ 0.2 m/s rows.
+      constexpr double kLateralOnMps = 0.05;
+      EXPECT_LT(lateral_on, kLateralOnMps) << label;
+      EXPECT_LT(lateral_on, 0.5 * lateral_off) << label;
+      if (std::string(method) == "dr") {
+        // Without sideways drift DR follows the truth (no compass bias on this drive).
+        EXPECT_LT(rms(position_errors(drive, out_on.estimates)),
+                  0.5 * rms(position_errors(drive, out_off.estimates)))
+            << label;
+      }
+    }
+  }
+}
+
 TEST(SongMethods, RejectUnknownAndInvalidOptionsNamingTheKey) {
   DriveOptions options;
   options.duration_s = 1.0;

@@ -77,6 +77,35 @@ TEST(FusionMeasurement, JacobianMatchesCentralDifferences) {
   EXPECT_FALSE(m.is_angle(2));
 }
 
+TEST(FusionMeasurement, NonholonomicRowMatchesCentralDifferencesAndIsTheLateralVelocity) {
+  // GIVEN wheel + non-holonomic + compass rows (the pseudo-measurement is not in S); THEN the
+  // analytic Jacobian matches central differences, the new row predicts the body-frame
+  // lateral velocity (hand-worked: ψ = 90°, v = [ve, vn] = [1, 5] -> lateral −ve = −1),
+  // measures 0, carries its σ², is not an angle row, and is not an input event.
+  FusionMeasurement m;
+  m.has_wheel = true;
+  m.has_nonholonomic = true;
+  m.nonholonomic_sigma_mps = 0.25;
+  m.has_compass = true;
+  for (double yaw : {0.4, kPi - 1e-4, -kPi + 1e-4, -1.2}) {
+    const State x = (State() << 0.5, -0.2, 7.0, -2.0, yaw).finished();
+    const auto h = [&](const Eigen::VectorXd& v) -> Eigen::VectorXd { return m.predict(State(v)); };
+    const Eigen::MatrixXd H =
+        filter::numerical_jacobian(h, x, [&](Eigen::Index row) { return m.is_angle(row); });
+    EXPECT_LT((H - m.jacobian(x)).cwiseAbs().maxCoeff(), kJacobianTol) << yaw;
+  }
+  const State x = (State() << 0.0, 0.0, 1.0, 5.0, kPi / 2).finished();
+  const Eigen::VectorXd z = m.predict(x);
+  ASSERT_EQ(m.size(), 3);
+  EXPECT_NEAR(z(0), 5.0, 1e-12);   // along ψ (wheel)
+  EXPECT_NEAR(z(1), -1.0, 1e-12);  // perpendicular to ψ, positive to the left
+  EXPECT_EQ(m.measured()(1), 0.0);
+  EXPECT_DOUBLE_EQ(m.noise()(1, 1), 0.25 * 0.25);
+  EXPECT_FALSE(m.is_angle(1));
+  EXPECT_TRUE(m.is_angle(2));
+  EXPECT_EQ(m.events(), 2u);
+}
+
 TEST(PositionRangeMeasurement, HandWorkedJacobianUsesPnInTheSecondColumn) {
   // Tag at (3, 4), vehicle at the origin: D = 5, H = [(0 − 3)/5, (0 − 4)/5] = [−0.6, −0.8].
   // S §4.2 prints (pe − y_i)/D_i in the second column, which would give 0 − 4 with pe: the

@@ -17,7 +17,8 @@ TEST(SongRepro, ListsThePapersExperiments) {
     ids.insert(info.id);
     EXPECT_FALSE(info.description.empty()) << info.id;
   }
-  EXPECT_EQ(ids, (std::set<std::string>{"table1", "table2", "table3", "table4", "fig16"}));
+  EXPECT_EQ(ids, (std::set<std::string>{"table1", "table2", "table3", "table4", "fig16",
+                                        "nonholonomic"}));
 }
 
 TEST(SongRepro, RejectsUnknownExperimentAndBadOptions) {
