@@ -2,8 +2,6 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <Eigen/LU>
-
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -102,8 +100,6 @@ void TogashiOptions::validate() const {
   require(positive_finite(track_window_s), "track_window_s", "must be > 0 [s]");
   require(track_min_fixes >= 2, "track_min_fixes", "must be >= 2");
   require(positive_finite(velocity_time_constant_s), "velocity_time_constant_s", "must be > 0 [s]");
-  require(positive_finite(track_acceleration_window_s), "track_acceleration_window_s",
-          "must be > 0 [s]");
   require(recompensation_max_iterations >= 1, "recompensation_max_iterations", "must be >= 1");
   require(positive_finite(recompensation_tolerance_m), "recompensation_tolerance_m",
           "must be > 0 [m]");
@@ -185,8 +181,6 @@ TogashiOptions TogashiOptions::from_yaml(const YAML::Node& node, const std::stri
       {"recompensation_tolerance_m", number(options.recompensation_tolerance_m)},
       {"track_compensated_only", boolean(options.track_compensated_only)},
       {"bootstrap_extrapolation", boolean(options.bootstrap_extrapolation)},
-      {"track_fit_acceleration", boolean(options.track_fit_acceleration)},
-      {"track_acceleration_window_s", number(options.track_acceleration_window_s)},
       {"require_imu", boolean(options.require_imu)},
       {"lane_sigma_m", number(options.lane_sigma_m)},
       {"imu",
@@ -342,16 +336,13 @@ bool TogashiEstimator::estimate_motion(double t, Motion& motion, int min_fixes) 
   // over the recent fixes gives v_ref at t_ref (the latest fix), psi0 being the circular mean
   // of (fix yaw - IMU level-frame yaw). docs/methods/togashi.md, "Displacement".
   std::vector<const TrackFix*> fixes;
-  std::vector<const TrackFix*> long_fixes;  // track_fit_acceleration
   int compensated = 0;
   for (const TrackFix& fix : track_) {
-    if (!fix.has_imu || fix.t >= t || !imu_.covers(fix.earliest_reception_t, t)) continue;
-    if (fix.t >= t - options_.track_window_s) {
+    if (fix.has_imu && fix.t >= t - options_.track_window_s && fix.t < t &&
+        imu_.covers(fix.earliest_reception_t, t)) {
       fixes.push_back(&fix);
       compensated += fix.compensated ? 1 : 0;
     }
-    if (options_.track_fit_acceleration && fix.t >= t - options_.track_acceleration_window_s)
-      long_fixes.push_back(&fix);
   }
   if (options_.track_compensated_only && compensated >= options_.track_min_fixes) {
     // Bootstrap fixes lag and their rigid-fit yaw errs by tens of degrees (smeared receptions):
@@ -368,44 +359,19 @@ bool TogashiEstimator::estimate_motion(double t, Motion& motion, int min_fixes) 
   }
   motion.yaw_offset = std::atan2(sin_sum, cos_sum);
   motion.t_ref = fixes.back()->t;
-  motion.acceleration = Eigen::Vector3d::Zero();
   const ImuDisplacement::LevelIntegrals at_ref = imu_.level_integrals(motion.t_ref);
   const auto track_point = [&](const TrackFix& fix, double tau) -> Eigen::Vector3d {
     const Eigen::Vector3d accel_part =
         fix.mean_level_position - at_ref.position - at_ref.velocity * tau;
     return fix.uncompensated_enu - rotate_z(motion.yaw_offset, accel_part);
   };
-  // track_fit_acceleration: a constant ENU acceleration error c (tilted level frame, g sin of
-  // the tilt, or accelerometer bias) makes the points y_k bend by c tau^2 / 2. It is constant
-  // over the drive, so it is fitted over the long window (its noise falls as the window
-  // squared), then removed from the short window's points before the velocity fit.
-  constexpr int kExtraFixesForAcceleration = 2;  // 3 unknowns per axis, >= 2 redundant points
-  if (options_.track_fit_acceleration &&
-      static_cast<int>(long_fixes.size()) >=
-          options_.track_min_fixes + kExtraFixesForAcceleration) {
-    Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
-    Eigen::Matrix<double, 3, 2> right = Eigen::Matrix<double, 3, 2>::Zero();
-    for (const TrackFix* fix : long_fixes) {
-      const double tau = fix->mean_reception_t - motion.t_ref;
-      const Eigen::Vector3d design(1.0, tau, 0.5 * tau * tau);
-      normal += design * design.transpose();
-      right += design * track_point(*fix, tau).head<2>().transpose();
-    }
-    const Eigen::FullPivLU<Eigen::Matrix3d> lu(normal);
-    constexpr double kMinRcond = 1e-9;  // reception times bunched: keep c = 0
-    if (lu.rcond() > kMinRcond) {
-      const Eigen::Matrix<double, 3, 2> solution = lu.solve(right);
-      if (solution.allFinite()) motion.acceleration.head<2>() = solution.row(2).transpose();
-    }
-  }
   double sum_tau = 0.0;
   double sum_tau2 = 0.0;
   Eigen::Vector3d sum_y = Eigen::Vector3d::Zero();
   Eigen::Vector3d sum_tau_y = Eigen::Vector3d::Zero();
   for (const TrackFix* fix : fixes) {
     const double tau = fix->mean_reception_t - motion.t_ref;
-    Eigen::Vector3d y = track_point(*fix, tau);
-    if (options_.track_fit_acceleration) y -= 0.5 * motion.acceleration * tau * tau;
+    const Eigen::Vector3d y = track_point(*fix, tau);
     sum_tau += tau;
     sum_tau2 += tau * tau;
     sum_y += y;
@@ -422,14 +388,7 @@ bool TogashiEstimator::estimate_motion(double t, Motion& motion, int min_fixes) 
 
 Eigen::Vector3d TogashiEstimator::motion_displacement(double s, double t,
                                                       const Motion& motion) const {
-  Eigen::Vector3d displacement =
-      imu_.displacement(s, t, motion.velocity_ref, motion.t_ref, motion.yaw_offset);
-  if (options_.track_fit_acceleration) {
-    const double a = t - motion.t_ref;
-    const double b = s - motion.t_ref;
-    displacement += 0.5 * motion.acceleration * (a * a - b * b);
-  }
-  return displacement;
+  return imu_.displacement(s, t, motion.velocity_ref, motion.t_ref, motion.yaw_offset);
 }
 
 bool TogashiEstimator::propagate_velocity(double t, bool have_track, Motion& motion) {
@@ -491,11 +450,7 @@ void TogashiEstimator::run_epoch(double t, std::vector<Estimate>& out) {
                                 (options_.recompensate_bootstrap ? options_.track_window_s : 0.0);
   while (!receptions_.empty() && receptions_.front().t <= t - longest_window)
     receptions_.pop_front();
-  const double track_keep_s =
-      options_.track_fit_acceleration
-          ? std::max(options_.track_window_s, options_.track_acceleration_window_s)
-          : options_.track_window_s;
-  while (!track_.empty() && track_.front().t < t - track_keep_s) track_.pop_front();
+  while (!track_.empty() && track_.front().t < t - options_.track_window_s) track_.pop_front();
 
   Motion motion;
   bool tracking = false;
@@ -556,7 +511,6 @@ void TogashiEstimator::run_epoch(double t, std::vector<Estimate>& out) {
     Eigen::Vector3d velocity =
         motion.velocity_ref +
         rotate_z(motion.yaw_offset, imu_.velocity_change_level(motion.t_ref, t));
-    if (options_.track_fit_acceleration) velocity += motion.acceleration * (t - motion.t_ref);
     estimate.has_velocity = true;
     estimate.velocity = velocity.head<2>();
   }
@@ -600,7 +554,6 @@ int TogashiEstimator::recompensate_bootstrap_fixes(double t, Motion& motion,
   const auto velocity_at = [&](const Motion& m) -> Eigen::Vector3d {
     Eigen::Vector3d v =
         m.velocity_ref + rotate_z(m.yaw_offset, imu_.velocity_change_level(m.t_ref, t));
-    if (options_.track_fit_acceleration) v += m.acceleration * (t - m.t_ref);
     return v;
   };
   const std::vector<TrackFix> original = [&] {
@@ -703,11 +656,6 @@ TogashiEstimator::FixSolution TogashiEstimator::solve_fix(double t, double windo
         }
         at.centre_displacement = ImuDisplacement::displacement_from(
             at.level, at_epoch, at_ref, reception.t, t, motion.velocity_ref, motion.yaw_offset);
-        if (options_.track_fit_acceleration) {
-          const double a = t - motion.t_ref;
-          const double b = reception.t - motion.t_ref;
-          at.centre_displacement += 0.5 * motion.acceleration * (a * a - b * b);
-        }
         if (rotate_arms) {
           const double yaw_then = motion.yaw_offset + imu_.yaw_level(reception.t);
           at.cos_yaw = std::cos(yaw_then);

@@ -97,14 +97,7 @@ struct TogashiOptions {
   /// (from the second fix on), instead of the fix itself, which lags by ~speed x half the
   /// bootstrap window. Eq. (2) still waits for `track_min_fixes`.
   bool bootstrap_extrapolation = true;
-  /// Estimates a constant ENU horizontal acceleration error c of the IMU integrals (a tilted
-  /// level frame, g sin(tilt), or an accelerometer bias) from the fixes of the last
-  /// `track_acceleration_window_s` (U_k - ... = p + v tau + c tau^2 / 2, at least
-  /// `track_min_fixes` + 2 fixes; c = 0 before), and removes it from eq. (2) and eq. (7): a
-  /// level frame corrected by the track instead of assumed flat.
-  bool track_fit_acceleration = false;
-  double track_acceleration_window_s = 30.0;  ///< [s], > 0 (the IMU history bounds it)
-  bool require_imu = true;                    ///< no IMU over the window -> no fix
+  bool require_imu = true;     ///< no IMU over the window -> no fix
   ImuDisplacementOptions imu;  ///< YAML map `imu:` (gravity_mps2, tilt_from_accelerometer, ...)
 
   double lane_sigma_m = 0.0;  ///< lateral 1-sigma for lane_prob [m]; 0 = crisp (prob 1 in a lane)
@@ -190,8 +183,6 @@ class TogashiEstimator final : public Estimator {
     Eigen::Vector3d velocity_ref = Eigen::Vector3d::Zero();  ///< ENU velocity at t_ref [m/s]
     double t_ref = 0.0;
     double yaw_offset = 0.0;  ///< ENU yaw - IMU level-frame yaw [rad]
-    /// Constant ENU acceleration correction of the track fit (track_fit_acceleration) [m/s^2]
-    Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();
   };
   /// One eq. (2)-(5) solution at epoch t from the receptions of (t - window, t].
   struct FixSolution {

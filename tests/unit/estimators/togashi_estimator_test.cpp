@@ -397,3 +397,149 @@ TEST(TogashiEstimator, RegistryCreatesItAndContextIsChecked) {
 
 }  // namespace
 }  // namespace tagnav::estimators
+
+namespace tagnav::estimators {
+namespace {
+
+double error_at(const std::vector<Estimate>& estimates, const StraightDrive& drive, double t) {
+  for (const Estimate& estimate : estimates) {
+    if (estimate.t == t) return (estimate.position - drive.centre(t)).head<2>().norm();
+  }
+  return INFINITY;
+}
+
+// Bootstrap epochs (no track yet) use their receptions uncompensated and lag by about the
+// speed times half the 1 s bootstrap window; the third epoch already has two fixes, whose
+// velocity carries its fix to t_n (bootstrap_extrapolation). Measured (seeds 1-4, 8 m/s):
+// epoch 3 error 1.50 / 1.85 / 0.67 / 1.73 m with it, 5.82 / 7.05 / 4.48 / 6.40 m without;
+// the tracked epochs are unchanged (eq. (2) still waits for three fixes).
+constexpr double kExtrapolatedBootstrapBoundM = 2.5;
+constexpr double kLaggingBootstrapM = 4.0;
+
+TEST(TogashiBootstrap, ExtrapolationUndoesTheLagOfTheBootstrapFixes) {
+  for (const unsigned seed : {1u, 2u, 3u, 4u}) {
+    // GIVEN the noise-free straight drive at 8 m/s
+    StraightDrive drive;
+    drive.seed = seed;
+    drive.build();
+    TogashiOptions off;
+    off.bootstrap_extrapolation = false;
+    // WHEN the estimator runs with its defaults and without the extrapolation
+    TogashiEstimator with(drive.context(), TogashiOptions{});
+    TogashiEstimator without(drive.context(), off);
+    const std::vector<Estimate> a = run(with, drive.events);
+    const std::vector<Estimate> b = run(without, drive.events);
+    ASSERT_EQ(a.size(), b.size());
+    // THEN only the bootstrap epoch with two earlier fixes (t = 3) moved, from the lag to
+    // within the bound
+    ASSERT_EQ(with.epochs().size(), 10u);
+    for (const TogashiEpoch& epoch : with.epochs())
+      EXPECT_EQ(epoch.bootstrap_extrapolated, epoch.t == 3.0) << "seed " << seed << " " << epoch.t;
+    EXPECT_GT(error_at(b, drive, 3.0), kLaggingBootstrapM) << "seed " << seed;
+    EXPECT_LT(error_at(a, drive, 3.0), kExtrapolatedBootstrapBoundM) << "seed " << seed;
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      if (a[k].t == 3.0) continue;
+      EXPECT_EQ(a[k].position, b[k].position) << "seed " << seed << " t " << a[k].t;
+    }
+  }
+}
+
+// Re-compensating the bootstrap at the first tracked epoch: measured 4-6 fixed-point
+// iterations to a change below 1 cm; tracked RMS 1.30 / 0.63 / 1.17 / 0.61 m (seeds 1-4)
+// against 1.37 / 0.75 / 1.16 / 0.98 m without (on T's courses it does not help:
+// docs/methods/togashi.md, Findings).
+constexpr int kRecompensationIterationCap = 10;
+
+TEST(TogashiBootstrap, RecompensationConvergesOnceAndBeatsTheBootstrapFitHere) {
+  double rms_with = 0.0;
+  double rms_without = 0.0;
+  for (const unsigned seed : {1u, 2u, 3u, 4u}) {
+    // GIVEN the noise-free straight drive
+    StraightDrive drive;
+    drive.seed = seed;
+    drive.build();
+    TogashiOptions options;
+    options.recompensate_bootstrap = true;
+    options.recompensation_max_iterations = kRecompensationIterationCap;
+    // WHEN the estimator re-compensates its bootstrap epochs
+    TogashiEstimator with(drive.context(), options);
+    TogashiEstimator without(drive.context(), TogashiOptions{});
+    const std::vector<Estimate> a = run(with, drive.events);
+    const std::vector<Estimate> b = run(without, drive.events);
+    ASSERT_EQ(a.size(), 10u);
+    // THEN it happens exactly once, at the first tracked epoch, and reaches the tolerance
+    // before the iteration cap
+    int epochs_recompensated = 0;
+    for (const TogashiEpoch& epoch : with.epochs()) {
+      if (epoch.recompensation_iterations == 0) continue;
+      ++epochs_recompensated;
+      EXPECT_DOUBLE_EQ(epoch.t, 4.0) << "seed " << seed;
+      EXPECT_LT(epoch.recompensation_iterations, kRecompensationIterationCap) << "seed " << seed;
+      EXPECT_LT(epoch.recompensation_change_m, options.recompensation_tolerance_m);
+    }
+    EXPECT_EQ(epochs_recompensated, 1) << "seed " << seed;
+    // AND the bootstrap epochs' own estimates are unchanged (causal: they were already out)
+    for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ(a[k].position, b[k].position) << seed;
+    rms_with += rms_error_after(a, drive, kFirstTrackedEpoch);
+    rms_without += rms_error_after(b, drive, kFirstTrackedEpoch);
+  }
+  // AND on this drive the tracked epochs are better on average than from the bootstrap fit
+  EXPECT_LT(rms_with, rms_without);
+}
+
+TEST(TogashiBootstrap, CompensatedOnlyTrackDropsBootstrapFixesOnlyOnceThreeCompensatedExist) {
+  // GIVEN the noise-free straight drive; fixes at t = 1, 2, 3 are bootstrap fixes, those from
+  // t = 4 on compensated, so the 5 s track window holds three compensated fixes first at t = 7
+  StraightDrive drive;
+  drive.build();
+  TogashiOptions options;
+  options.track_compensated_only = true;
+  TogashiEstimator with(drive.context(), options);
+  TogashiEstimator without(drive.context(), TogashiOptions{});
+  const std::vector<Estimate> a = run(with, drive.events);
+  const std::vector<Estimate> b = run(without, drive.events);
+  ASSERT_EQ(a.size(), 10u);
+  ASSERT_EQ(b.size(), 10u);
+  // THEN the estimates are the defaults' bit for bit before t = 7 and differ from then on
+  constexpr double kFirstEpochWithThreeCompensatedFixes = 7.0;
+  bool any_differs = false;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    if (a[k].t < kFirstEpochWithThreeCompensatedFixes) {
+      EXPECT_EQ(a[k].position, b[k].position) << a[k].t;
+    } else {
+      any_differs = any_differs || a[k].position != b[k].position;
+    }
+  }
+  EXPECT_TRUE(any_differs);
+  // AND it stays lane-level
+  EXPECT_LT(rms_error_after(a, drive, kFirstTrackedEpoch), kLaneLevelM);
+}
+
+TEST(TogashiOptions, YamlReadsTheBootstrapOptions) {
+  const TogashiOptions defaults;
+  EXPECT_TRUE(defaults.bootstrap_extrapolation);  // measured: docs/methods/togashi.md
+  EXPECT_FALSE(defaults.recompensate_bootstrap);
+  EXPECT_FALSE(defaults.track_compensated_only);
+  const TogashiOptions options = TogashiOptions::from_yaml(
+      YAML::Load("bootstrap_extrapolation: false\nrecompensate_bootstrap: true\n"
+                 "recompensation_max_iterations: 4\nrecompensation_tolerance_m: 0.05\n"
+                 "track_compensated_only: true\n"));
+  EXPECT_FALSE(options.bootstrap_extrapolation);
+  EXPECT_TRUE(options.recompensate_bootstrap);
+  EXPECT_EQ(options.recompensation_max_iterations, 4);
+  EXPECT_DOUBLE_EQ(options.recompensation_tolerance_m, 0.05);
+  EXPECT_TRUE(options.track_compensated_only);
+  try {
+    (void)TogashiOptions::from_yaml(
+        YAML::Load("recompensate_bootstrap: true\nrecompensation_max_iterations: 0\n"), "cfg.yaml");
+    FAIL() << "zero iterations accepted";
+  } catch (const Error& error) {
+    EXPECT_EQ(error.where().field, "recompensation_max_iterations");
+    EXPECT_EQ(error.where().line, 2u);
+  }
+  EXPECT_THROW((void)TogashiOptions::from_yaml(YAML::Load("recompensation_tolerance_m: 0\n")),
+               Error);
+}
+
+}  // namespace
+}  // namespace tagnav::estimators
