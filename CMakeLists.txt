@@ -27,6 +27,16 @@ find_package(nlohmann_json 3.10 REQUIRED)
 
 include(cmake/TagnavWarnings.cmake)
 
+# Compile through ccache when it is installed (scripts/install-deps.sh installs it): a rebuild
+# of an unchanged file, also from another checkout on the same machine (CI clones), is a cache
+# hit. CCACHE_BASEDIR makes the cache key independent of where the tree is checked out.
+# Off unless asked for; the presets in CMakePresets.json ask for it.
+option(TAGNAV_CCACHE "Compile through ccache when it is found" OFF)
+find_program(TAGNAV_CCACHE_PROGRAM ccache)
+if(TAGNAV_CCACHE AND TAGNAV_CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CMAKE_COMMAND};-E;env;CCACHE_BASEDIR=${PROJECT_SOURCE_DIR};CCACHE_NOHASHDIR=true;${TAGNAV_CCACHE_PROGRAM}")
+endif()
+
 add_subdirectory(src)
 add_subdirectory(apps/tagnav)
 

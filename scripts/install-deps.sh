@@ -6,7 +6,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev libgeographiclib-dev libcli11-dev libyaml-cpp-dev libnanoflann-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
-  clang-format gnuplot-nox
+  clang-format gnuplot-nox ccache
 )
 if [ "${1:-}" = "--with-browser" ]; then packages+=(chromium); fi
 missing=()

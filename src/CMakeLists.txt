@@ -74,8 +74,21 @@ ${preset_table}  };
 }  // namespace tagnav::repro::detail
 ")
 target_sources(tagnav_repro PRIVATE "${PROJECT_BINARY_DIR}/generated/embedded_presets.cpp")
-set_source_files_properties("${PROJECT_BINARY_DIR}/generated/embedded_presets.cpp"
-                            PROPERTIES OBJECT_DEPENDS "${TAGNAV_PRESET_FILES}")
+# ccache (see the top-level CMakeLists.txt) does not see into .incbin: the content digest of
+# the embedded files goes onto the command line, which ccache hashes, and editing an embedded
+# file re-runs the configure step that recomputes it.
+function(tagnav_embed_digest source)
+  set(digests "")
+  foreach(file IN LISTS ARGN)
+    file(SHA256 "${file}" digest)
+    string(APPEND digests "${digest}")
+  endforeach()
+  string(SHA256 digest "${digests}")
+  set_property(DIRECTORY "${PROJECT_SOURCE_DIR}" APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${ARGN})
+  set_source_files_properties("${source}" PROPERTIES OBJECT_DEPENDS "${ARGN}"
+                              COMPILE_DEFINITIONS "TAGNAV_EMBEDDED_DIGEST=${digest}")
+endfunction()
+tagnav_embed_digest("${PROJECT_BINARY_DIR}/generated/embedded_presets.cpp" ${TAGNAV_PRESET_FILES})
 
 # The report inlines plotly.js (npm package plotly.js-dist-min, installed into web/ by
 # scripts/install-deps.sh) into the binary, so a report is one self-contained file.
@@ -84,8 +97,7 @@ if(NOT EXISTS "${TAGNAV_PLOTLY_JS}")
   message(FATAL_ERROR "plotly.js not found at ${TAGNAV_PLOTLY_JS}: run scripts/install-deps.sh")
 endif()
 target_compile_definitions(tagnav_report PRIVATE TAGNAV_PLOTLY_JS_PATH="${TAGNAV_PLOTLY_JS}")
-set_source_files_properties("${CMAKE_CURRENT_SOURCE_DIR}/report/embedded_assets.cpp"
-                            PROPERTIES OBJECT_DEPENDS "${TAGNAV_PLOTLY_JS}")
+tagnav_embed_digest("${CMAKE_CURRENT_SOURCE_DIR}/report/embedded_assets.cpp" "${TAGNAV_PLOTLY_JS}")
 if(TARGET tagnav_geo AND GeographicLib_INCLUDE_DIRS)
   get_target_property(geo_type tagnav_geo TYPE)
   if(NOT geo_type STREQUAL "INTERFACE_LIBRARY")

@@ -35,4 +35,10 @@ foreach(module IN LISTS unit_modules)
   endif()
 endforeach()
 
+# simulate_test.cpp lists scenarios/ at test discovery, which runs without the CTest
+# environment: it gets the source tree on its command line (not from __FILE__, which ccache's
+# base-dir rewrite makes relative to the build directory).
+set_source_files_properties("${CMAKE_CURRENT_SOURCE_DIR}/unit/sim/simulate_test.cpp"
+                            PROPERTIES COMPILE_DEFINITIONS "TAGNAV_TEST_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
+
 add_subdirectory(cli)

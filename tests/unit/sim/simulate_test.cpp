@@ -24,11 +24,9 @@ namespace fs = std::filesystem;
 
 fs::path source_dir() {
   const char* dir = std::getenv("TAGNAV_SOURCE_DIR");
-  // Test discovery runs without the CTest environment: fall back to this file's location
-  // (tests/unit/sim/ under the source tree).
-  return dir != nullptr
-             ? fs::path(dir)
-             : fs::path(__FILE__).parent_path().parent_path().parent_path().parent_path();
+  // Test discovery runs without the CTest environment: fall back to the source tree the
+  // build was configured from (tests/CMakeLists.txt).
+  return dir != nullptr ? fs::path(dir) : fs::path(TAGNAV_TEST_SOURCE_DIR);
 }
 
 std::string slurp(const fs::path& path) {
