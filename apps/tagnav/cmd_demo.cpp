@@ -1,13 +1,15 @@
 // tagnav demo: the main job on the built-in default scenario (scenarios/default.yaml, embedded
-// at build time with the other presets, repro/presets.hpp): simulate a drive, run every method,
-// evaluate each against the ground truth, write DIR/dataset, DIR/estimates/<method>.csv and
-// DIR/report.html, and print a summary table.
+// at build time with the other presets, repro/presets.hpp): simulate a drive, survey the site
+// (repro/site_survey.hpp) and fit a ranging model to it, run every method with that model,
+// evaluate each against the ground truth, write DIR/dataset, DIR/survey/,
+// DIR/estimates/<method>.csv and DIR/report.html, and print a summary table.
 
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -22,9 +24,11 @@
 #include "tagnav/eval/estimates_io.hpp"
 #include "tagnav/eval/metrics.hpp"
 #include "tagnav/io/dataset_io.hpp"
+#include "tagnav/ranging/calibration.hpp"
 #include "tagnav/report/html_report.hpp"
 #include "tagnav/report/method_result.hpp"
 #include "tagnav/repro/presets.hpp"
+#include "tagnav/repro/site_survey.hpp"
 #include "tagnav/sim/scenario.hpp"
 #include "tagnav/sim/simulate.hpp"
 
@@ -35,6 +39,7 @@ struct DemoOptions {
   std::string output = "demo";
   std::string scenario;  // empty: the built-in default
   std::optional<std::uint64_t> seed;
+  bool survey = true;
   bool json = false;
 };
 
@@ -43,6 +48,18 @@ std::string cell(double value, const char* format) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, format, value);
   return buffer;
+}
+
+// The configuration each method runs with. With a survey, the range-based Song methods
+// (their common `ranging:` options, docs/methods/fusion-ekf.md) take the survey's usable reach
+// as their range limit and the model's σ(d) as the range noise R; togashi has no such option
+// (its eq. (4) weighting discounts far tags by itself) and keeps its defaults.
+YAML::Node method_config(const std::string& method, const repro::SiteSurvey* survey) {
+  YAML::Node config(YAML::NodeType::Map);
+  if (survey == nullptr || method == "togashi") return config;
+  config["ranging"]["max_range_m"] = survey->usable_range_m;
+  config["ranging"]["sigma_from_model"] = true;
+  return config;
 }
 
 void run_demo(const DemoOptions& options, const GlobalOptions& global) {
@@ -61,18 +78,39 @@ void run_demo(const DemoOptions& options, const GlobalOptions& global) {
     });
   }
   fs::create_directories(fs::path(options.output) / "estimates");
+  fs::create_directories(fs::path(options.output) / "configs");
   io::write_dataset(dataset, (fs::path(options.output) / "dataset").string());
   const double duration = dataset.groundtruth.empty()
                               ? 0.0
                               : dataset.groundtruth.back().t - dataset.groundtruth.front().t;
 
-  const estimators::DatasetContext context(dataset, nullptr);
+  // The site survey: what a user does on a real site before `tagnav calibrate` and
+  // `tagnav locate --ranging`. Without it each method falls back to its built-in default
+  // ranging (T eq. (1) for togashi, a generic log-distance law for the Song methods).
+  std::optional<repro::SiteSurvey> survey;
+  if (options.survey) {
+    Progress progress(global.quiet, "demo: site survey");
+    survey = repro::survey_site(scenario, seed);
+    const fs::path dir = fs::path(options.output) / "survey";
+    fs::create_directories(dir);
+    std::ofstream samples(dir / "samples.csv", std::ios::binary | std::ios::trunc);
+    samples << "# " << survey->samples.source << '\n';
+    ranging::write_samples_csv(samples, survey->samples.samples);
+    std::ofstream model(dir / "ranging.model", std::ios::binary | std::ios::trunc);
+    survey->model->save(model);
+    if (!samples || !model) throw Error(dir.string(), 0, "", "cannot write the site survey");
+  }
+  const estimators::DatasetContext context(dataset, survey ? survey->model.get() : nullptr);
   report::ReportInput report;
   report.title = "tagnav demo";
-  report.subtitle = "Built-in default scenario '" + scenario.name + "' (" + scenario.description +
-                    "), seed " + std::to_string(seed) + "; " + std::to_string(dataset.tags.size()) +
-                    " tags, " + std::to_string(dataset.rfid.size()) + " RFID receptions, " +
-                    cell(duration, "%.1f") + " s. Every method with its default configuration.";
+  report.subtitle =
+      "Built-in default scenario '" + scenario.name + "' (" + scenario.description + "), seed " +
+      std::to_string(seed) + "; " + std::to_string(dataset.tags.size()) + " tags, " +
+      std::to_string(dataset.rfid.size()) + " RFID receptions, " + cell(duration, "%.1f") +
+      " s. Defaults for every method, plus the survey's range limit and σ(d) for the range-based "
+      "ones (configs/); ranging: " +
+      (survey ? survey->description : std::string("each method's built-in default (--no-survey)")) +
+      ".";
   report.dataset = &dataset;
   nlohmann::json json_rows = nlohmann::json::array();
 
@@ -83,8 +121,16 @@ void run_demo(const DemoOptions& options, const GlobalOptions& global) {
     {
       Progress progress(global.quiet, "demo: " + method + " (" + std::to_string(i + 1) + "/" +
                                           std::to_string(methods.size()) + ")");
-      run = estimators::run_method(method, YAML::Node(YAML::NodeType::Map), dataset, context,
+      const YAML::Node config = method_config(method, survey ? &*survey : nullptr);
+      run = estimators::run_method(method, config, dataset, context,
                                    [&](double fraction) { progress.update(fraction); });
+      // What `tagnav locate DIR/dataset --method M --config DIR/configs/M.yaml --ranging
+      // DIR/survey/ranging.model` needs to give the same estimates.
+      std::ofstream file(fs::path(options.output) / "configs" / (method + ".yaml"),
+                         std::ios::binary | std::ios::trunc);
+      file << "# tagnav demo: configuration of " << method << "\n"
+           << (config.size() == 0 ? std::string("{}") : YAML::Dump(config)) << '\n';
+      if (!file) throw Error(options.output + "/configs", 0, method, "cannot write the config");
     }
     eval::write_estimates_file(
         (fs::path(options.output) / "estimates" / (method + ".csv")).string(), run.estimates);
@@ -103,11 +149,21 @@ void run_demo(const DemoOptions& options, const GlobalOptions& global) {
   report::write_html_report_file(report, report_path);
 
   if (options.json) {
-    std::cout << nlohmann::json{{"output", options.output}, {"seed", seed}, {"methods", json_rows}}
+    nlohmann::json ranging_json = nullptr;
+    if (survey) {
+      ranging_json = {{"model", (fs::path(options.output) / "survey" / "ranging.model").string()},
+                      {"description", survey->description},
+                      {"distance_rms_m", survey->statistics.distance_error.rms}};
+    }
+    std::cout << nlohmann::json{{"output", options.output},
+                                {"seed", seed},
+                                {"ranging", ranging_json},
+                                {"methods", json_rows}}
                      .dump(2)
               << '\n';
     return;
   }
+  if (survey) std::printf("ranging: %s\n\n", survey->description.c_str());
   std::printf("%-16s %9s %9s %9s %9s %9s %12s\n", "method", "RMS [m]", "p95 [m]", "lane rate",
               "avail.", "rate [Hz]", "run [ms]");
   for (const auto& method : report.methods) {
@@ -123,8 +179,10 @@ void run_demo(const DemoOptions& options, const GlobalOptions& global) {
         cell(value("lane rate"), "%.3f").c_str(), cell(value("availability"), "%.3f").c_str(),
         cell(value("rate [Hz]"), "%.2f").c_str(), cell(value("run time [ms]"), "%.1f").c_str());
   }
-  std::printf("\nwrote %s/dataset, %s/estimates/*.csv and %s\n", options.output.c_str(),
-              options.output.c_str(), report_path.c_str());
+  std::printf("\nwrote %s/dataset,%s %s/configs/*.yaml, %s/estimates/*.csv and %s\n",
+              options.output.c_str(),
+              survey ? (" " + options.output + "/survey/{samples.csv,ranging.model},").c_str() : "",
+              options.output.c_str(), options.output.c_str(), report_path.c_str());
 }
 
 }  // namespace
@@ -134,12 +192,18 @@ void add_demo_command(CLI::App& app, GlobalOptions& global) {
   CLI::App* command = app.add_subcommand(
       "demo",
       "The main job, no arguments needed: simulate the built-in default scenario (a two-lane "
-      "tunnel with tags and a drive with lane changes), run every method, evaluate, write "
-      "DIR/report.html and print a summary table.");
+      "tunnel with tags and a drive with lane changes), survey the site and fit a ranging "
+      "model (S §6.1's protocol in the scenario's channel, out to 30 m), run every method, "
+      "evaluate, write DIR/report.html and print a summary table.");
   command->add_option("-o,--output", options->output, "Output directory")->capture_default_str();
   command->add_option("--scenario", options->scenario,
                       "Use this scenario file instead of the built-in default (docs/scenarios.md)");
   command->add_option("--seed", options->seed, "Random seed (default: the scenario's own)");
+  command->add_flag(
+      "!--no-survey", options->survey,
+      "Skip the simulated site survey: each method then ranges with its built-in default "
+      "(T eq. (1) for togashi, a generic log-distance law for the Song methods) instead of a "
+      "model fitted to the scenario's channel (written to DIR/survey/ranging.model)");
   command->add_flag("--json", options->json, "Print the summary as JSON");
   command->callback([options, &global] { run_demo(*options, global); });
 }

@@ -22,6 +22,10 @@ void CalibrationOptions::validate() const {
     throw Error("", 0, "rate_hz", "expected a rate in (0, 1000] Hz");
   if (reader_height_m < 0.0 || tag_height_m < 0.0)
     throw Error("", 0, "height", "expected heights >= 0 m");
+  for (const double d : distances) {
+    if (!(d > 0.0) || d > 10000.0)
+      throw Error("", 0, "distances", "expected distances in (0, 10000] m");
+  }
 }
 
 std::vector<double> calibration_distances() {
@@ -44,7 +48,7 @@ CalibrationData generate_calibration_samples(const CalibrationOptions& options,
   const RandomStream random(options.seed, Stream::kCalibration);
   const auto samples_per_location =
       static_cast<std::uint64_t>(std::floor(options.duration_s * options.rate_hz));
-  const auto distances = calibration_distances();
+  const auto distances = options.distances.empty() ? calibration_distances() : options.distances;
   for (std::size_t location = 0; location < distances.size(); ++location) {
     const double d = distances[location];
     for (int t = 0; t < options.tags; ++t) {

@@ -5,8 +5,16 @@ add_test(NAME cli.demo
          COMMAND sh -c "\"$<TARGET_FILE:tagnav_cli>\" --quiet demo -o \"$1\" 2>&1; echo \"[exit $?]\""
                  sh "${TAGNAV_DEMO_DIR}")
 set_tests_properties(cli.demo PROPERTIES
-  PASS_REGULAR_EXPRESSION "togashi.*multilateration.*rfid-ekf.*fusion-ekf.*fukf.*dr.*wrote.*\\[exit 0\\]"
+  PASS_REGULAR_EXPRESSION "ranging: lssvm model fitted on a simulated site survey.*togashi.*multilateration.*rfid-ekf.*fusion-ekf.*fukf.*dr.*wrote.*survey.*configs.*\\[exit 0\\]"
   FIXTURES_SETUP demo_output LABELS "cli;demo" TIMEOUT 300)
+
+# What the demo writes is enough to re-run a method by hand: `locate` with the demo's config
+# and surveyed ranging model gives the demo's estimates byte for byte.
+add_test(NAME cli.demo.rerun_with_survey
+         COMMAND sh -c "\"$1\" --quiet locate \"$2/dataset\" --method fukf --config \"$2/configs/fukf.yaml\" --ranging \"$2/survey/ranging.model\" -o \"$2/fukf-rerun.csv\" && cmp \"$2/estimates/fukf.csv\" \"$2/fukf-rerun.csv\" && echo identical-estimates"
+                 sh "$<TARGET_FILE:tagnav_cli>" "${TAGNAV_DEMO_DIR}")
+set_tests_properties(cli.demo.rerun_with_survey PROPERTIES
+  FIXTURES_REQUIRED demo_output PASS_REGULAR_EXPRESSION "identical-estimates" LABELS "cli;demo")
 
 find_program(TAGNAV_CHROMIUM chromium)
 find_program(TAGNAV_NODE node)

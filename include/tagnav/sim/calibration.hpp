@@ -23,6 +23,9 @@ struct CalibrationOptions {
   double rate_hz = 1.0;          ///< reading rate (S: RFID output 1 Hz), > 0
   double reader_height_m = 1.0;  ///< PROVISIONAL: both on stands 1 m above the floor
   double tag_height_m = 1.0;     ///< PROVISIONAL
+  /// Reader-tag distances along the site [m], each in (0, 10000]; empty = S §6.1's
+  /// (calibration_distances()). A survey of a long-range channel (T: 40 m) needs more.
+  std::vector<double> distances;
   std::uint64_t seed = 1;
   void validate() const;  ///< throws tagnav::Error
 };
