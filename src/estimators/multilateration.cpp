@@ -25,6 +25,7 @@ MultilaterationEstimatorOptions MultilaterationEstimatorOptions::from_yaml(const
   reader.read("window_s", options.window_s);
   reader.read("max_iterations", options.solver.max_iterations);
   reader.read("tolerance_m", options.solver.tolerance_m);
+  reader.read("reject_wild_fixes", options.solver.reject_wild_fixes);
   reader.finish();
   options.validate();
   return options;

@@ -606,7 +606,7 @@ MultilaterationResult multilaterate(const std::vector<RangeObservation>& ranges,
     longest_m = std::max(longest_m, ranges[i].range_m + 3.0 * ranges[i].sigma_m);
     nearest_anchor_m = std::min(nearest_anchor_m, (p - anchors[i]).norm());
   }
-  if (nearest_anchor_m > longest_m) return result;
+  if (options.reject_wild_fixes && nearest_anchor_m > longest_m) return result;
   result.position = p;
   result.covariance = llt.solve(Eigen::Matrix2d::Identity());
   result.rms_residual_m = std::sqrt(e.squaredNorm() / static_cast<double>(n));

@@ -120,6 +120,10 @@ report::Figure rms_figure(const std::string& id, const std::string& title,
 
 }  // namespace
 
+// S eq. (38) read plainly: the linear least-squares solution of the equation group, kept
+// whatever it is (no Gauss-Newton, no wild-fix rejection; docs/methods/multilateration.md).
+constexpr const char* kPlainEq38 = "multilateration {max_iterations: 0, reject_wild_fixes: false}";
+
 DriveExperiment table2_experiment(const std::vector<std::uint64_t>& seeds) {
   DriveExperiment e;
   e.id = "table2";
@@ -127,15 +131,17 @@ DriveExperiment table2_experiment(const std::vector<std::uint64_t>& seeds) {
     e.jobs.push_back({"song_comprehensive_walls",
                       Layout::kPreset,
                       seed,
-                      {"rfid-ekf", "multilateration"},
+                      {"rfid-ekf", "multilateration", kPlainEq38},
                       false,
                       {}});
   }
   e.assemble = [seeds](const std::vector<DriveOutcome>& outcomes, report::ExperimentReport& out) {
     std::vector<std::size_t> all(outcomes.size());
     for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
-    const std::vector<RowSpec> rows{{"RFID-EKF", 0, all, {9.27, 5.07, 1.0}},
-                                    {"multi-lateration", 1, all, {20.28, 9.72, 1.0}}};
+    const std::vector<RowSpec> rows{
+        {"RFID-EKF", 0, all, {9.27, 5.07, 1.0}},
+        {"multi-lateration", 1, all, {20.28, 9.72, 1.0}},
+        {"multi-lateration, plain S eq. (38) (not our default)", 2, all, {20.28, 9.72, 1.0}}};
     report::Table table;
     table.id = "song_table2";
     table.title = "S Table 2: RFID-EKF vs multi-lateration, comprehensive tunnel, in the tunnel";
@@ -145,21 +151,29 @@ DriveExperiment table2_experiment(const std::vector<std::uint64_t>& seeds) {
                                                "RMS gain (published) [%]"});
     std::vector<RowFigures> figures;
     for (const auto& row : rows) figures.push_back(row_figures(row, outcomes));
-    std::vector<double> gains;
-    for (const auto& o : outcomes) {
-      const double ekf = o.methods[0].in_tunnel.horizontal.rms;
-      const double ml = o.methods[1].in_tunnel.horizontal.rms;
-      gains.push_back(o.methods[1].in_tunnel.epochs_scored > 0 && ml > 0 ? 100.0 * (1.0 - ekf / ml)
-                                                                         : std::nan(""));
-    }
-    const Spread gain = spread(gains);
+    // Gain of the RFID-EKF over the multi-lateration of row `ml_row` (1 or 2), per seed.
+    auto gain_over = [&](std::size_t ml_row) {
+      std::vector<double> gains;
+      for (const auto& o : outcomes) {
+        const double ekf = o.methods[0].in_tunnel.horizontal.rms;
+        const auto& ml = o.methods[ml_row].in_tunnel;
+        gains.push_back(ml.epochs_scored > 0 && ml.horizontal.rms > 0
+                            ? 100.0 * (1.0 - ekf / ml.horizontal.rms)
+                            : std::nan(""));
+      }
+      return spread(gains);
+    };
+    const Spread gain = gain_over(1);
+    const Spread gain_plain = gain_over(2);
     for (std::size_t i = 0; i < rows.size(); ++i) {
       std::vector<report::Cell> cells{rows[i].label};
       append_error_cells(cells, figures[i], rows[i].published);
       cells.push_back(figures[i].availability.mean);
-      // The gain is a property of the pair: shown on the RFID-EKF row, NaN ("–") below.
-      cells.emplace_back(i == 0 ? gain.mean : std::nan(""));
-      cells.emplace_back(i == 0 ? 100.0 * (1.0 - 5.07 / 9.72) : std::nan(""));
+      // The gain is a property of a pair: on the RFID-EKF row over our multi-lateration (as
+      // before), on the plain row over that one, NaN ("–") on our multi-lateration's row.
+      const double ours = i == 0 ? gain.mean : i == 2 ? gain_plain.mean : std::nan("");
+      cells.emplace_back(ours);
+      cells.emplace_back(i == 1 ? std::nan("") : 100.0 * (1.0 - 5.07 / 9.72));
       table.rows.push_back(std::move(cells));
     }
     const std::string what = "song_comprehensive_walls (42 walls tags, 8 km/h), " +
@@ -167,20 +181,24 @@ DriveExperiment table2_experiment(const std::vector<std::uint64_t>& seeds) {
                              window_text(outcomes, all) + " for the first seed; S: 7-68 s), 1 Hz.";
     table.caption = what +
                     " Availability: share of 1 Hz epochs with a fix. Gain = 1 - RMS(EKF)/"
-                    "RMS(multi-lateration) per seed, mean (S: \"about 48 %\").";
+                    "RMS(multi-lateration) per seed, mean (S: \"about 48 %\"); on the last row "
+                    "the same EKF's gain over that multi-lateration. Last row: S eq. (38) read "
+                    "plainly, linear least squares kept whatever it is (no Gauss-Newton, no "
+                    "wild-fix rejection: multilateration {max_iterations: 0, reject_wild_fixes: "
+                    "false}), S's published figures repeated beside it.";
     out.tables.push_back(std::move(table));
     out.figures.push_back(
         rms_figure("song_table2_rms", "S Table 2: RMS error in the tunnel", rows, figures, what));
     out.messages.push_back(
         "S Table 2 prints the multi-lateration maximum as 20.28 m, its text as 20.18 m; the table "
         "value is used.");
-    char buffer[512];
+    char buffer[640];
     std::snprintf(buffer, sizeof buffer,
-                  "S Table 2: RFID-EKF RMS gain over multi-lateration %.0f %% (S: 48 %%). With the "
-                  "default random-walk Q (25 m^2/s) and R (1 m) the 1 Hz EKF follows the ranges "
-                  "like a per-epoch fix plus a lag (docs/methods/rfid-ekf.md, "
-                  "docs/reproduction/song.md).",
-                  gain.mean);
+                  "S Table 2: RFID-EKF RMS gain over our multi-lateration %.0f %%, over S's plain "
+                  "eq. (38) %.0f %% (S: 48 %%). Ours drops the wild fixes the plain reading keeps; "
+                  "the 1 Hz random-walk EKF lags and linearises once per update "
+                  "(docs/reproduction/song.md).",
+                  gain.mean, gain_plain.mean);
     out.messages.emplace_back(buffer);
   };
   return e;

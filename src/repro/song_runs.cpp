@@ -159,11 +159,19 @@ DriveOutcome run_drive(const DriveJob& job, const ranging::RangingModel& ranging
 
   eval::MetricsOptions windowed;
   windowed.window = outcome.window;
-  for (const std::string& method : job.methods) {
-    const estimators::RunResult run = estimators::run_method(
-        method, method_config(method, dataset, job.vehicle_method_options), dataset, context);
+  for (const std::string& entry : job.methods) {
+    // "name" or "name {options}": a YAML map merged into the method's configuration.
+    const std::size_t space = entry.find(' ');
+    const std::string method = entry.substr(0, space);
+    YAML::Node config = method_config(method, dataset, job.vehicle_method_options);
+    if (space != std::string::npos) {
+      for (const auto& option : YAML::Load(entry.substr(space + 1))) {
+        config[option.first.as<std::string>()] = option.second;
+      }
+    }
+    const estimators::RunResult run = estimators::run_method(method, config, dataset, context);
     MethodOutcome m;
-    m.method = method;
+    m.method = entry;
     m.in_tunnel = eval::evaluate(run.estimates, dataset.groundtruth, context.road(), windowed);
     m.in_tunnel.per_epoch.clear();
     m.in_tunnel.cdf.clear();

@@ -50,6 +50,8 @@ struct DriveJob {
   std::string preset;  ///< scenarios/<preset>.yaml (embedded)
   Layout layout = Layout::kPreset;
   std::uint64_t seed = 1;
+  /// Method names, each optionally followed by a space and a YAML map of options merged into
+  /// its configuration ("multilateration {max_iterations: 0}").
   std::vector<std::string> methods;
   bool keep_series = false;  ///< keep per-epoch errors and raw wheel errors (Fig. 16)
   /// YAML map of options merged into the configuration of the methods that use the vehicle

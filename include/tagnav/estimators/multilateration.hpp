@@ -25,8 +25,9 @@ struct MultilaterationEstimatorOptions {
     c.output_rate_hz = 1.0;  // S: RFID at 1 Hz
     return c;
   }();
-  double window_s = 1.0;                ///< ranges older than this at an epoch are not used [s]
-  song::MultilaterationOptions solver;  ///< YAML keys max_iterations, tolerance_m
+  double window_s = 1.0;  ///< ranges older than this at an epoch are not used [s]
+  song::MultilaterationOptions
+      solver;  ///< YAML keys max_iterations, tolerance_m, reject_wild_fixes
   void validate() const;
   [[nodiscard]] static MultilaterationEstimatorOptions from_yaml(const YAML::Node& node);
 };

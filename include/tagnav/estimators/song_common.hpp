@@ -173,8 +173,12 @@ template <class Filter, class Measurement>
 
 /// Multilateration (S eq. 38, squares corrected: r_i² = (x − x_i)² + (y − y_i)²).
 struct MultilaterationOptions {
-  int max_iterations = 10;    ///< Gauss–Newton iterations after the linear start
+  int max_iterations = 10;    ///< Gauss–Newton iterations after the linear start (0: linear only)
   double tolerance_m = 1e-6;  ///< stop when the step is below this [m]
+  /// true: no fix when the solution lies farther from every tag than its longest range
+  /// + 3σ (it cannot explain the ranges). Not in S: S's plain eq. (38) (max_iterations 0,
+  /// this false) keeps such wild fixes.
+  bool reject_wild_fixes = true;
   void validate() const;
 };
 struct MultilaterationResult {

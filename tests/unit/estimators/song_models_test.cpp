@@ -133,6 +133,32 @@ TEST(PredictRange, StaysFiniteWithTheTagAtTheAntenna) {
   EXPECT_TRUE(p.gradient.allFinite());
 }
 
+TEST(Multilaterate, PlainEq38KeepsAWildFixThatTheDefaultRejects) {
+  // GIVEN three nearly collinear tags (0.5 m off one line over 20 m) and ranges no point
+  // can explain (1 m to tags 10 m apart); WHEN solved linearly (S's plain eq. 38,
+  // max_iterations 0); THEN the solution lies far from every tag: the default rejects it
+  // (no fix), reject_wild_fixes: false keeps it as S would.
+  RangeGeometry geometry;
+  geometry.horizontal = true;
+  std::vector<RangeObservation> ranges;
+  for (const Eigen::Vector3d& tag :
+       {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(10, 0, 0), Eigen::Vector3d(20, 0.5, 0)}) {
+    RangeObservation r;
+    r.p_tag_enu = tag;
+    r.range_m = 1.0;
+    r.sigma_m = 1.0;
+    ranges.push_back(r);
+  }
+  MultilaterationOptions plain;
+  plain.max_iterations = 0;
+  EXPECT_FALSE(multilaterate(ranges, geometry, 0.0, plain).ok);
+  plain.reject_wild_fixes = false;
+  const MultilaterationResult wild = multilaterate(ranges, geometry, 0.0, plain);
+  ASSERT_TRUE(wild.ok);
+  // Farther from every tag than the longest range + 3 sigma = 4 m: what the check catches.
+  for (const auto& r : ranges) EXPECT_GT((wild.position - r.p_tag_enu.head<2>()).norm(), 4.0);
+}
+
 TEST(Multilaterate, RecoversThePositionFromExactRanges) {
   const Eigen::Vector2d truth(4.2, 0.7);
   RangeGeometry geometry;
