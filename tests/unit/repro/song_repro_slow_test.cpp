@@ -117,6 +117,29 @@ TEST(SongReproRuns, Table3Ordering) {
   EXPECT_LT(fukf, dr);
 }
 
+// S Table 2 over seeds 1-5 with the plain reading of S eq. (38) beside our multi-lateration
+// (docs/reproduction/song.md "Table 2: why"): the plain reading keeps wild fixes (mean max
+// 29 m against our 8 m; S 20 m), is worse than ours (5.6 vs 3.5 m), and the RFID-EKF beats
+// it (4.4 m) as S's did (ours it does not beat: 3.5 m).
+TEST(SongReproRuns, Table2PlainEq38KeepsTheWildFixesTheEkfDamps) {
+  ReproOptions options;
+  options.seeds = {1, 2, 3, 4, 5};
+  options.threads = 2;
+  options.only = {"table2"};
+  const auto report = reproduce_song(options);
+  expect_valid(report);
+  const auto& t = table_named(report, "song_table2");
+  ASSERT_EQ(t.rows.size(), 3U);
+  EXPECT_EQ(text(t, 1, "algorithm"), "multi-lateration");
+  EXPECT_NE(text(t, 2, "algorithm").find("plain S eq. (38)"), std::string::npos);
+  const double ekf = number(t, 0, "RMS [m]"), ours = number(t, 1, "RMS [m]"),
+               plain = number(t, 2, "RMS [m]");
+  // A wild fix is tens of metres: twice our maximum is a clear margin (measured 3.5 x).
+  EXPECT_GT(number(t, 2, "max [m]"), 2.0 * number(t, 1, "max [m]"));
+  EXPECT_GT(plain, ours);
+  EXPECT_LT(ekf, plain);
+}
+
 // S Fig. 16 on seed 1: the filtered speed beats the raw wheel speed (S: "significantly
 // improved"; ours 0.06 vs 0.11 m/s RMS), and the time line has all three curves.
 TEST(SongReproRuns, Fig16FilteredSpeedBeatsRawWheel) {
