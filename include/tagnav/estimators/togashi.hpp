@@ -45,9 +45,11 @@ enum class TogashiVelocitySource {
 /// Options of the `togashi` estimator (YAML keys = member names; docs/methods/togashi.md).
 struct TogashiOptions {
   double estimation_interval_s = 1.0;  ///< T Tab. IV: one estimate per second [s], > 0
-  /// Receptions used at t_n: those in (t_n - window, t_n] [s], > 0; recommended >= the tags'
-  /// transmit interval (3 s, T Tab. IV) so that every tag in range can contribute once.
-  double reception_window_s = 3.0;
+  /// Receptions used at t_n: those in (t_n - window, t_n] [s], > 0. Default: the signals since
+  /// the previous estimate (T Tab. IV: T = 1 s), the per-estimation count of T Figs. 7-8; a
+  /// window of the tags' 3 s transmit interval lets every tag in range contribute but ages
+  /// the receptions eq. (2) has to move (docs/methods/togashi.md, Findings).
+  double reception_window_s = 1.0;
   /// Window while no track exists yet to give the velocity for eq. (2) [s], > 0: receptions
   /// are then used uncompensated, so a short window limits the smear.
   double bootstrap_window_s = 1.0;

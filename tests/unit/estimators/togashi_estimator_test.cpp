@@ -153,6 +153,9 @@ TEST(TogashiEstimator, StationaryCarWithExactRangesKeepsItsLane) {
   TogashiOptions options;
   options.compensate_displacement = false;
   options.dead_reckoning_blend = false;
+  // One transmit interval, so that every tag in range is heard once (a stopped car gains
+  // nothing from the 1 s default, which only limits the age of receptions eq. (2) moves).
+  options.reception_window_s = 3.0;
   TogashiEstimator estimator(drive.context(), options);
   const std::vector<Estimate> estimates = run(estimator, drive.events);
   ASSERT_EQ(estimates.size(), 10u);
@@ -170,8 +173,10 @@ TEST(TogashiEstimator, DisplacementCompensationMattersAtSpeed) {
   // 11-13 m RMS against ~1 m with it.
   StraightDrive drive;
   drive.build();
-  TogashiEstimator with(drive.context(), TogashiOptions{});
-  TogashiOptions off;
+  TogashiOptions on;
+  on.reception_window_s = 3.0;  // one transmit interval: the case eq. (2) matters most for
+  TogashiEstimator with(drive.context(), on);
+  TogashiOptions off = on;
   off.compensate_displacement = false;
   off.dead_reckoning_blend = false;
   TogashiEstimator without(drive.context(), off);

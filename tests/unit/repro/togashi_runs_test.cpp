@@ -78,11 +78,15 @@ TEST(TogashiRuns, PacketCountIsDistinctTransmissionsInTheInterval) {
 //   fitted on metre-level fixes gives a velocity whose heading errs by 10-25 deg, which moves
 //   3 s old receptions sideways by metres; the preset's accelerating start also tilts the IMU
 //   level frame by a/g (imu.tilt_from_accelerometer).
-// Measured on this drive (release build): mean 3.45 / 3.77 m for seeds 1 / 2 (2.3-5.5 m over
-// seeds 1-5), mean |lateral| 2.14 / 1.44 m. The bounds pin that level (a regression, not the
-// SPEC's lane level, which this implementation does not reach on T's courses; reported).
-constexpr double kNoiseFreeMeanBoundM = 4.5;
-constexpr double kNoiseFreeLateralBoundM = 2.5;
+// Measured on this drive (release build, 2026-12-14, defaults with bootstrap_extrapolation
+// and the 1 s reception window): mean 2.31 / 2.32 m for seeds 1 / 2, mean |lateral|
+// 1.77 / 1.23 m (before: 3.45 / 3.77 m and 2.14 / 1.44 m; with the extrapolation but the 3 s
+// window 3.10 / 3.23 m and 2.29 / 1.42 m). The bounds pin that level plus a margin small
+// enough that either earlier state fails them (a regression, not the SPEC's lane level,
+// which this implementation does not reach on T's courses; reported).
+constexpr double kRegressionMarginM = 0.25;
+constexpr double kNoiseFreeMeanBoundM = 2.32 + kRegressionMarginM;
+constexpr double kNoiseFreeLateralBoundM = 1.77 + kRegressionMarginM;
 
 TEST(TogashiRuns, NoiseFreeBackstreetHasAFixEveryEpochAndTheMethodsFloor) {
   // GIVEN the backstreet at 2 m spacing without any noise, T's 8 antennas
