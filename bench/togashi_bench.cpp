@@ -82,7 +82,11 @@ BENCHMARK(BM_TogashiEpochCore)->Unit(benchmark::kMicrosecond);
 
 // The whole streaming estimator (tag look-up, IMU displacement per reception, eq. (2)-(7)) on
 // a 20 s straight drive with ~33 receptions per antenna in each 3 s window; time per epoch.
+// Argument: the reception window in tenths of a second (10 = the default 1 s since
+// 2026-12-14, 30 = the 3 s window the earlier measurements in docs/performance.md used).
 void BM_TogashiEstimatorPerEpoch(benchmark::State& state) {
+  TogashiOptions options;
+  options.reception_window_s = static_cast<double>(state.range(0)) / 10.0;
   io::DatasetMeta meta;
   meta.antennas = eight_antennas();
   std::vector<site::Tag> tag_list;
@@ -124,7 +128,7 @@ void BM_TogashiEstimatorPerEpoch(benchmark::State& state) {
   std::size_t epochs = 0;
   double signals = 0.0;
   for (auto _ : state) {
-    TogashiEstimator estimator(context, TogashiOptions{});
+    TogashiEstimator estimator(context, options);
     std::vector<Estimate> out;
     for (const auto& [t, event] : timed) estimator.process(event, out);
     estimator.finish(out);
@@ -139,6 +143,6 @@ void BM_TogashiEstimatorPerEpoch(benchmark::State& state) {
   state.counters["signals_per_antenna"] =
       signals / static_cast<double>(std::max<std::size_t>(epochs, 1)) / kAntennas;
 }
-BENCHMARK(BM_TogashiEstimatorPerEpoch)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TogashiEstimatorPerEpoch)->Arg(10)->Arg(30)->Unit(benchmark::kMillisecond);
 
 }  // namespace

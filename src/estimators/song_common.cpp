@@ -246,8 +246,43 @@ void OptionReader::read_motion_noise(MotionNoise& noise) {
 // --- motion model, S eq. (16) -----------------------------------------------------------------
 
 State MotionModel::predict(const State& x, const Input& u, double dt) const {
-  const double c = std::cos(x(kYaw));
-  const double s = std::sin(x(kYaw));
+  return predict_with(x, std::cos(x(kYaw)), std::sin(x(kYaw)), u, dt);
+}
+
+void MotionModel::predict_points(Eigen::Matrix<double, kStateDim, 2 * kStateDim + 1>& points,
+                                 const Input& u, double dt) const {
+  // A pair whose ψ is symmetric about χ0's to this [rad] takes the angle-addition path; the
+  // ± of Merwe points (sigma_points.hpp) is exact up to one rounding of ψ0 ± δ (~1e-16 rad).
+  constexpr double kPairSymmetryRad = 1e-9;
+  const double psi0 = points(kYaw, 0);
+  const double c0 = std::cos(psi0);
+  const double s0 = std::sin(psi0);
+  for (int i = 0; i < kStateDim; ++i) {
+    const int plus = 1 + i;
+    const int minus = 1 + kStateDim + i;
+    const double psi_plus = points(kYaw, plus);
+    const double psi_minus = points(kYaw, minus);
+    const double cp = std::cos(psi_plus);
+    const double sp = std::sin(psi_plus);
+    double cm = 0.0;
+    double sm = 0.0;
+    if (std::abs(psi_plus + psi_minus - 2.0 * psi0) <= kPairSymmetryRad) {
+      // δ = ψ+ − ψ0: cos δ, sin δ by angle subtraction, then ψ− = ψ0 − δ by angle addition.
+      const double cd = cp * c0 + sp * s0;
+      const double sd = sp * c0 - cp * s0;
+      cm = c0 * cd + s0 * sd;
+      sm = s0 * cd - c0 * sd;
+    } else {
+      cm = std::cos(psi_minus);
+      sm = std::sin(psi_minus);
+    }
+    points.col(plus) = predict_with(points.col(plus), cp, sp, u, dt);
+    points.col(minus) = predict_with(points.col(minus), cm, sm, u, dt);
+  }
+  points.col(0) = predict_with(points.col(0), c0, s0, u, dt);
+}
+
+State MotionModel::predict_with(const State& x, double c, double s, const Input& u, double dt) {
   const double ae = u(0) * c - u(1) * s;  // body -> ENU acceleration
   const double an = u(0) * s + u(1) * c;
   State next;

@@ -75,6 +75,16 @@ struct MotionModel {
   /// cos ψ, sin ψ once instead of once each in f, F and Q.
   [[nodiscard]] State propagate(const State& x, const Input& u, double dt, const StateMatrix& P,
                                 StateMatrix& FPFt, StateMatrix& Q) const;
+  /// The UKF time update of all 2n + 1 Merwe points at once (filter::BatchPropagationModel):
+  /// for the pairs χ0 ± δ_i the minus point's cos ψ, sin ψ follow from χ0's and the plus
+  /// point's by angle addition, so 6 sincos instead of 11. A pair that is not symmetric in ψ
+  /// (to 1e-9 rad) is evaluated directly.
+  void predict_points(Eigen::Matrix<double, kStateDim, 2 * kStateDim + 1>& points, const Input& u,
+                      double dt) const;
+
+ private:
+  [[nodiscard]] static State predict_with(const State& x, double c, double s, const Input& u,
+                                          double dt);
 };
 
 /// One range from an antenna to a tag (converted from RSSI).

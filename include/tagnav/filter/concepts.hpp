@@ -66,6 +66,20 @@ concept FusedPropagationModel = DifferentiableProcessModel<M> &&
   { model.propagate(x, u, dt, P, FPFt, Q) } -> std::convertible_to<typename M::State>;
 };
 
+/// Optional fast path of a process model for the UKF time update (S eq. 24): every sigma
+/// point (the columns of `points`, overwritten with f of each) in one call, so that terms
+/// shared between points (e.g. the sincos of the ± pairs' angles) are evaluated once:
+/// ```
+/// void predict_points(Eigen::Matrix<double, N, Count>& points, const Input& u, double dt) const;
+/// ```
+/// It must equal predict() column by column up to round-off.
+template <typename M, int Count>
+concept BatchPropagationModel = ProcessModel<M> &&
+    requires(const M& model, Eigen::Matrix<double, M::kStateDim, Count>& points,
+             const typename M::Input& u, double dt) {
+  model.predict_points(points, u, dt);
+};
+
 /// A measurement model over an N-dimensional state (UKF).
 template <typename M, int N>
 concept MeasurementModel = requires(const M& model, const Vector<N>& x, Eigen::Index row) {

@@ -147,7 +147,11 @@ class Ukf {
     if (dt == 0.0) return {PredictStatus::kOk};
     typename SigmaPoints::Points points;
     if (!sigma_points_of_current(points)) return {PredictStatus::kCholeskyFailed};
-    for (int i = 0; i < kPoints; ++i) points.col(i) = process_.predict(points.col(i), u, dt);
+    if constexpr (BatchPropagationModel<Process, kPoints>) {
+      process_.predict_points(points, u, dt);
+    } else {
+      for (int i = 0; i < kPoints; ++i) points.col(i) = process_.predict(points.col(i), u, dt);
+    }
     const State x = state_mean(points);
     Covariance P = noise_scale_ * process_.noise(x_, u, dt);
     add_weighted_outer_products(points, x, P);  // S eq. (26)

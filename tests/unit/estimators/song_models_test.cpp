@@ -7,6 +7,7 @@
 
 #include "tagnav/estimators/song_common.hpp"
 #include "tagnav/filter/numerical_jacobian.hpp"
+#include "tagnav/filter/sigma_points.hpp"
 
 namespace tagnav::estimators::song {
 namespace {
@@ -52,6 +53,35 @@ TEST(MotionModel, HandWorkedStepAndZeroDt) {
   EXPECT_EQ(model.noise(x, MotionInput::Zero(), 0.0), StateMatrix::Zero());
   EXPECT_TRUE(model.noise(x, MotionInput::Zero(), 0.1)
                   .isApprox(model.noise(x, MotionInput::Zero(), 0.1).transpose()));
+}
+
+TEST(MotionModel, BatchOfSigmaPointsEqualsPointByPointPrediction) {
+  // Angle addition instead of sincos for the minus points: a few ulps of O(1..100) values.
+  constexpr double kAngleAdditionRoundOff = 1e-12;
+  MotionModel model;
+  const MotionInput u(0.7, -0.4, 0.15);
+  const filter::MerweSigmaPoints<kStateDim> sigma;
+  StateMatrix P = StateMatrix::Identity();
+  P(kYaw, kYaw) = 0.3;
+  P(kYaw, kVe) = P(kVe, kYaw) = 0.2;  // correlated, so every column moves ψ
+  for (double yaw : {0.3, kPi - 1e-3, -kPi + 1e-3, -1.2}) {
+    const State x = (State() << 10.0, -5.0, 8.0, 3.0, yaw).finished();
+    filter::MerweSigmaPoints<kStateDim>::Points points;
+    ASSERT_TRUE(sigma.generate(x, P, points));
+    auto batch = points;
+    model.predict_points(batch, u, 0.1);
+    for (int i = 0; i < points.cols(); ++i) {
+      const State one = model.predict(points.col(i), u, 0.1);
+      EXPECT_LT((batch.col(i) - one).cwiseAbs().maxCoeff(), kAngleAdditionRoundOff)
+          << "yaw " << yaw << " point " << i;
+    }
+    // A set that is not ± symmetric in ψ takes the direct path: exactly predict().
+    points(kYaw, 1) += 0.5;
+    batch = points;
+    model.predict_points(batch, u, 0.1);
+    EXPECT_EQ(State(batch.col(1)), model.predict(points.col(1), u, 0.1));
+    EXPECT_EQ(State(batch.col(1 + kStateDim)), model.predict(points.col(1 + kStateDim), u, 0.1));
+  }
 }
 
 TEST(FusionMeasurement, JacobianMatchesCentralDifferences) {
