@@ -17,15 +17,7 @@ void FukfOptions::validate() const {
   common.validate();
   process_noise.validate();
   sigma_points.validate(song::kStateDim);
-  if (!(wheel_sigma_mps > 0.0) || !std::isfinite(wheel_sigma_mps)) {
-    throw Error("", 0, "wheel_sigma_mps", "expected > 0 [m/s]");
-  }
-  if (!(compass_sigma_rad > 0.0) || !std::isfinite(compass_sigma_rad)) {
-    throw Error("", 0, "compass_sigma_rad", "expected > 0 [rad]");
-  }
-  if (!(nonholonomic_sigma_mps >= 0.0) || !std::isfinite(nonholonomic_sigma_mps)) {
-    throw Error("", 0, "nonholonomic_sigma_mps", "expected >= 0 [m/s] (0 = off)");
-  }
+  song::validate_sensor_noise(wheel_sigma_mps, compass_sigma_rad, nonholonomic_sigma_mps);
   for (const auto& [field, betas] :
        {std::pair{"beta_few_tags", beta_few_tags}, std::pair{"beta_many_tags", beta_many_tags}}) {
     const std::array<double, 2> values = {betas(0), betas(1)};
@@ -45,9 +37,8 @@ FukfOptions FukfOptions::from_yaml(const YAML::Node& node) {
   song::OptionReader reader(node, "");
   reader.read_common(options.common);
   reader.read_motion_noise(options.process_noise);
-  reader.read("wheel_sigma_mps", options.wheel_sigma_mps);
-  reader.read("compass_sigma_rad", options.compass_sigma_rad);
-  reader.read("nonholonomic_sigma_mps", options.nonholonomic_sigma_mps);
+  reader.read_sensor_noise(options.wheel_sigma_mps, options.compass_sigma_rad,
+                           options.nonholonomic_sigma_mps);
   reader.read("beta_few_tags", options.beta_few_tags);
   reader.read("beta_many_tags", options.beta_many_tags);
   reader.read("tag_threshold", options.tag_threshold);

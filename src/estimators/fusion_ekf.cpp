@@ -13,15 +13,7 @@ namespace tagnav::estimators {
 void FusionEkfOptions::validate() const {
   common.validate();
   process_noise.validate();
-  if (!(wheel_sigma_mps > 0.0) || !std::isfinite(wheel_sigma_mps)) {
-    throw Error("", 0, "wheel_sigma_mps", "expected > 0 [m/s]");
-  }
-  if (!(compass_sigma_rad > 0.0) || !std::isfinite(compass_sigma_rad)) {
-    throw Error("", 0, "compass_sigma_rad", "expected > 0 [rad]");
-  }
-  if (!(nonholonomic_sigma_mps >= 0.0) || !std::isfinite(nonholonomic_sigma_mps)) {
-    throw Error("", 0, "nonholonomic_sigma_mps", "expected >= 0 [m/s] (0 = off)");
-  }
+  song::validate_sensor_noise(wheel_sigma_mps, compass_sigma_rad, nonholonomic_sigma_mps);
 }
 
 FusionEkfOptions FusionEkfOptions::from_yaml(const YAML::Node& node) {
@@ -29,9 +21,8 @@ FusionEkfOptions FusionEkfOptions::from_yaml(const YAML::Node& node) {
   song::OptionReader reader(node, "");
   reader.read_common(options.common);
   reader.read_motion_noise(options.process_noise);
-  reader.read("wheel_sigma_mps", options.wheel_sigma_mps);
-  reader.read("compass_sigma_rad", options.compass_sigma_rad);
-  reader.read("nonholonomic_sigma_mps", options.nonholonomic_sigma_mps);
+  reader.read_sensor_noise(options.wheel_sigma_mps, options.compass_sigma_rad,
+                           options.nonholonomic_sigma_mps);
   reader.read("use_ranges", options.use_ranges);
   reader.read("use_wheel", options.use_wheel);
   reader.read("use_compass", options.use_compass);

@@ -233,6 +233,26 @@ void OptionReader::read_common(CommonOptions& common) {
   }
 }
 
+void OptionReader::read_sensor_noise(double& wheel_sigma_mps, double& compass_sigma_rad,
+                                     double& nonholonomic_sigma_mps) {
+  read("wheel_sigma_mps", wheel_sigma_mps);
+  read("compass_sigma_rad", compass_sigma_rad);
+  read("nonholonomic_sigma_mps", nonholonomic_sigma_mps);
+}
+
+void validate_sensor_noise(double wheel_sigma_mps, double compass_sigma_rad,
+                           double nonholonomic_sigma_mps) {
+  if (!(wheel_sigma_mps > 0.0) || !std::isfinite(wheel_sigma_mps)) {
+    throw Error("", 0, "wheel_sigma_mps", "expected > 0 [m/s]");
+  }
+  if (!(compass_sigma_rad > 0.0) || !std::isfinite(compass_sigma_rad)) {
+    throw Error("", 0, "compass_sigma_rad", "expected > 0 [rad]");
+  }
+  if (!(nonholonomic_sigma_mps >= 0.0) || !std::isfinite(nonholonomic_sigma_mps)) {
+    throw Error("", 0, "nonholonomic_sigma_mps", "expected >= 0 [m/s] (0 = off)");
+  }
+}
+
 void OptionReader::read_motion_noise(MotionNoise& noise) {
   OptionReader q = child("process_noise");
   q.read("accel_sigma_mps2", noise.accel_sigma_mps2);

@@ -247,6 +247,11 @@ struct CommonOptions {
 
 /// Reads a YAML map of options, remembering which keys were read so that unknown keys can
 /// be reported (tagnav::Error naming the key and the YAML line).
+/// Checks the in-vehicle sensor noise of the 5-state filters (wheel σ > 0 [m/s], compass
+/// σ > 0 [rad], non-holonomic σ >= 0 [m/s], 0 = off); throws tagnav::Error naming the key.
+void validate_sensor_noise(double wheel_sigma_mps, double compass_sigma_rad,
+                           double nonholonomic_sigma_mps);
+
 class OptionReader {
  public:
   OptionReader(const YAML::Node& node, std::string prefix);
@@ -269,6 +274,10 @@ class OptionReader {
   /// imu_timeout_s, ranging:, geometry:, initial:).
   void read_common(CommonOptions& common);
   void read_motion_noise(MotionNoise& noise);
+  /// Reads the in-vehicle sensor noise keys the 5-state filters share: wheel_sigma_mps,
+  /// compass_sigma_rad, nonholonomic_sigma_mps.
+  void read_sensor_noise(double& wheel_sigma_mps, double& compass_sigma_rad,
+                         double& nonholonomic_sigma_mps);
 
  private:
   struct Impl;
