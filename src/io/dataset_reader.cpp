@@ -6,7 +6,9 @@
 #include <array>
 #include <cerrno>
 #include <cstring>
+#include <exception>
 #include <filesystem>
+#include <future>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -550,7 +552,10 @@ ValidationReport validate_dataset(const std::string& directory, Dataset* dataset
     have_tags = have_tags || load == Load::kFailed;
   }
 
-  // Sensor files.
+  // Sensor files. Each is read and parsed into its own log, merged below in file order, so
+  // that imu.csv (in a recorded drive two thirds of the bytes: 100 Hz × 7 columns) is parsed
+  // on a second thread while this one does the others; the report is the same as a
+  // sequential read's (IssueLog::append keeps the per-file caps).
   struct SensorFile {
     const char* name;
     const char* what;
@@ -562,38 +567,56 @@ ValidationReport validate_dataset(const std::string& directory, Dataset* dataset
        {"wheel.csv", "wheel speed", &data.meta.wheel, declared.wheel},
        {"compass.csv", "compass", &data.meta.compass, declared.compass},
        {"rfid.csv", "RFID", &data.meta.rfid, declared.rfid}}};
-  for (std::size_t i = 0; i < sensors.size(); ++i) {
+  std::array<IssueLog, 4> sensor_logs;
+  const auto read_sensor = [&](std::size_t i) {
     const SensorFile& sensor = sensors[i];
+    IssueLog& sensor_log = sensor_logs[i];
     const std::string file = path_in(directory, sensor.name);
     FileBuffer buffer;
-    const Load load = load_file(file, buffer, log);
+    const Load load = load_file(file, buffer, sensor_log);
     sensor.info->present = load != Load::kAbsent;
     if (load == Load::kAbsent) {
-      log.warning(file, 0, "",
-                  std::string("absent: the dataset has no ") + sensor.what + " data" +
-                      (sensor.declared ? " although dataset.yaml declares it under sensors" : ""));
-      continue;
+      sensor_log.warning(
+          file, 0, "",
+          std::string("absent: the dataset has no ") + sensor.what + " data" +
+              (sensor.declared ? " although dataset.yaml declares it under sensors" : ""));
+      return;
     }
-    if (load == Load::kFailed) continue;
+    if (load == Load::kFailed) return;
     switch (i) {
       case 0:
-        parse_imu(buffer.view(), file, log, data.imu);
+        parse_imu(buffer.view(), file, sensor_log, data.imu);
         break;
       case 1:
-        parse_wheel(buffer.view(), file, log, data.wheel);
+        parse_wheel(buffer.view(), file, sensor_log, data.wheel);
         break;
       case 2:
-        parse_compass(buffer.view(), file, log, data.compass);
+        parse_compass(buffer.view(), file, sensor_log, data.compass);
         break;
       default:
         if (!have_tags) {
-          log.error(tags_file, 0, "",
-                    "missing: rfid.csv refers to tag ids, which tags.csv defines");
+          sensor_log.error(tags_file, 0, "",
+                           "missing: rfid.csv refers to tag ids, which tags.csv defines");
         }
-        parse_rfid(buffer.view(), file, log, data.meta, have_tags ? &tag_ids : nullptr, data.rfid);
+        parse_rfid(buffer.view(), file, sensor_log, data.meta, have_tags ? &tag_ids : nullptr,
+                   data.rfid);
         break;
     }
+  };
+  {
+    // The tasks touch disjoint members of `data` (imu vs. wheel/compass/rfid and their
+    // SensorInfo) and only read data.meta's antennas and RSSI range, fixed above.
+    std::future<void> imu = std::async(std::launch::async, read_sensor, std::size_t{0});
+    std::exception_ptr failure;
+    try {
+      for (std::size_t i = 1; i < sensors.size(); ++i) read_sensor(i);
+    } catch (...) {
+      failure = std::current_exception();
+    }
+    imu.get();  // rethrows the IMU task's exception (e.g. bad_alloc), after joining it
+    if (failure) std::rethrow_exception(failure);
   }
+  for (auto& sensor_log : sensor_logs) log.append(std::move(sensor_log));
 
   // groundtruth.csv (optional, silent when absent: recorded drives rarely have it).
   {

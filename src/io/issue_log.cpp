@@ -32,6 +32,31 @@ std::size_t IssueLog::error_count(const std::string& file) const {
   return it == per_file_.end() ? 0 : it->second.errors;
 }
 
+void IssueLog::append(IssueLog&& other) {
+  // other kept the first min(count, cap) issues of each file in order; of those, this log
+  // keeps as many as its own cap still allows, and counts the rest.
+  std::map<std::string, PerFile> kept_from_other;
+  const auto take = [&](std::vector<Issue>& from, std::vector<Issue>& to,
+                        std::size_t PerFile::*counter) {
+    for (auto& issue : from) {
+      ++(kept_from_other[issue.where.file].*counter);
+      auto& count = per_file_[issue.where.file].*counter;
+      if (count++ < cap_) to.push_back(std::move(issue));
+    }
+  };
+  take(other.report_.errors, report_.errors, &PerFile::errors);
+  take(other.report_.warnings, report_.warnings, &PerFile::warnings);
+  for (const auto& [file, counts] : other.per_file_) {
+    const PerFile& kept = kept_from_other[file];
+    per_file_[file].errors += counts.errors - kept.errors;  // logged there beyond its cap
+    per_file_[file].warnings += counts.warnings - kept.warnings;
+  }
+  error_count_ += other.error_count_;
+  other.report_ = ValidationReport{};
+  other.per_file_.clear();
+  other.error_count_ = 0;
+}
+
 void IssueLog::finish(ValidationReport& report) {
   for (const auto& [file, counts] : per_file_) {
     if (counts.errors > cap_) {

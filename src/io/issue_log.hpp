@@ -25,6 +25,11 @@ class IssueLog {
   /// Errors logged for one file (kept or not).
   [[nodiscard]] std::size_t error_count(const std::string& file) const;
 
+  /// Appends what `other` logged, as if it had been logged here after everything so far: the
+  /// per-file cap applies to the sum (so a file parsed on another thread into its own log
+  /// reads the same as one parsed here). `other` is left empty.
+  void append(IssueLog&& other);
+
   /// Moves everything into `report`, one "... N more" issue per file that hit the cap.
   void finish(ValidationReport& report);
 

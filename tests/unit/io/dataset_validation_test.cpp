@@ -316,6 +316,36 @@ TEST_F(DatasetValidation, ErrorsAreCappedPerFile) {
               Contains(IssueAt("wheel.csv", 0, "", "... 150 more errors in this file not shown")));
 }
 
+TEST_F(DatasetValidation, ImuParsedOnItsOwnThreadReportsInFileOrderWithItsCap) {
+  // imu.csv is parsed on a second thread into its own log (dataset_reader.cpp); the report
+  // must read as a sequential one: imu.csv's issues before wheel.csv's, capped per file.
+  std::string imu = "t,ax,ay,az,gx,gy,gz\n";
+  constexpr int kBadImuRows = 120;
+  for (int i = 0; i < kBadImuRows; ++i) imu += std::to_string(i) + ",x,0,9.8,0,0,0\n";
+  test::write_text(file("imu.csv"), imu);
+  test::write_text(file("wheel.csv"), "t,speed\n0,fast\n1,10\n");
+  const auto report = validate();
+  std::ptrdiff_t last_imu = -1;
+  std::ptrdiff_t first_wheel = -1;
+  std::size_t imu_errors = 0;
+  for (std::size_t i = 0; i < report.errors.size(); ++i) {
+    const auto& issue = report.errors[i];
+    if (issue.where.file.ends_with("imu.csv")) {
+      ++imu_errors;
+      if (issue.where.line > 0) last_imu = static_cast<std::ptrdiff_t>(i);
+    }
+    if (issue.where.file.ends_with("wheel.csv") && first_wheel < 0) {
+      first_wheel = static_cast<std::ptrdiff_t>(i);
+    }
+  }
+  EXPECT_EQ(imu_errors, kMaxIssuesPerFile + 1);  // 50 shown + one "... N more"
+  EXPECT_THAT(report.errors, Contains(IssueAt("imu.csv", 0, "",
+                                              "... 70 more errors in this file "
+                                              "not shown")));
+  ASSERT_GE(first_wheel, 0);
+  EXPECT_LT(last_imu, first_wheel);
+}
+
 TEST_F(DatasetValidation, LenientCsvDetailsAreAccepted) {
   // Comments, blank lines, CRLF, spaces around fields, '+' signs, exponent notation and
   // columns in another order are all fine; an extra column is a warning.
