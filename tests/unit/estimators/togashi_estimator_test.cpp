@@ -522,7 +522,8 @@ TEST(TogashiBootstrap, CompensatedOnlyTrackDropsBootstrapFixesOnlyOnceThreeCompe
 
 TEST(TogashiOptions, YamlReadsTheBootstrapOptions) {
   const TogashiOptions defaults;
-  EXPECT_TRUE(defaults.bootstrap_extrapolation);  // measured: docs/methods/togashi.md
+  EXPECT_TRUE(defaults.bootstrap_extrapolation);       // measured: docs/methods/togashi.md
+  EXPECT_DOUBLE_EQ(defaults.reception_window_s, 1.0);  // T = 1 s; measured, same page
   EXPECT_FALSE(defaults.recompensate_bootstrap);
   EXPECT_FALSE(defaults.track_compensated_only);
   const TogashiOptions options = TogashiOptions::from_yaml(

@@ -52,6 +52,7 @@ TEST(TogashiVelocity, ImuPropagatedDisplacementOverTheWindowFollowsTheTruth) {
   TogashiOptions options;
   options.velocity_source = TogashiVelocitySource::kImuPropagated;
   options.imu.tilt_from_accelerometer = false;
+  options.reception_window_s = 3.0;  // the window the bounds were measured over (default 1 s)
   for (const std::uint64_t seed : {1u, 2u}) {
     const io::Dataset dataset = sim::simulate(scenario, seed);
     // WHEN the estimator runs with the IMU-propagated velocity
