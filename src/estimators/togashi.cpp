@@ -304,10 +304,10 @@ void TogashiEstimator::process(const io::Event& event, std::vector<Estimate>& ou
     } else {
       ++summary_.events_used;
     }
-  } else if (std::holds_alternative<io::WheelRecord>(event)) {
-    ++summary_.rejected["wheel_not_used_by_method"];  // T has a gyro/accelerometer only
   } else {
-    ++summary_.rejected["compass_not_used_by_method"];
+    // Wheel speed and compass: valid input that T's method does not use (a gyro/accelerometer
+    // only, T Table III), so ignored, not rejected (RunSummary).
+    ++summary_.ignored["not used by togashi"];
   }
 }
 

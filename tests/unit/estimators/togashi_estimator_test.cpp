@@ -280,10 +280,9 @@ TEST(TogashiEstimator, EveryEventIsAccountedFor) {
   EXPECT_EQ(summary.rejected.at("unknown_antenna"), 1u);
   EXPECT_EQ(summary.rejected.at("invalid_rssi"), 1u);
   EXPECT_EQ(summary.rejected.at("out_of_order"), 1u);
-  EXPECT_EQ(summary.rejected.at("wheel_not_used_by_method"), 1u);
-  std::size_t rejected = 0;
-  for (const auto& [reason, count] : summary.rejected) rejected += count;
-  EXPECT_EQ(summary.events_used + rejected, drive.events.size() + 5);
+  EXPECT_EQ(summary.rejected.size(), 4u) << "valid wheel input is ignored, not rejected";
+  EXPECT_EQ(summary.ignored.at("not used by togashi"), 1u);
+  EXPECT_EQ(summary.events_accounted(), drive.events.size() + 5);
 }
 
 // --- configuration ----------------------------------------------------------------------------
