@@ -50,13 +50,16 @@ std::string cell(double value, const char* format) {
   return buffer;
 }
 
-// The configuration each method runs with. With a survey, the range-based Song methods
-// (their common `ranging:` options, docs/methods/fusion-ekf.md) take the survey's usable reach
-// as their range limit and the model's σ(d) as the range noise R; togashi has no such option
-// (its eq. (4) weighting discounts far tags by itself) and keeps its defaults.
+// Each method is calibrated as its own paper calibrates it. The survey is S §6.1's step, so
+// the Song methods (multilateration, rfid-ekf, fusion-ekf, fukf, dr) range with its LS-SVM,
+// take its usable reach as their range limit and its σ(d) as R (their common `ranging:`
+// options, docs/methods/fusion-ekf.md). togashi keeps T eq. (1) with the tags' pre-measured
+// RSSI at 1 m (T's calibration) and its defaults.
+bool uses_survey(const std::string& method) { return method != "togashi"; }
+
 YAML::Node method_config(const std::string& method, const repro::SiteSurvey* survey) {
   YAML::Node config(YAML::NodeType::Map);
-  if (survey == nullptr || method == "togashi") return config;
+  if (survey == nullptr || !uses_survey(method)) return config;
   config["ranging"]["max_range_m"] = survey->usable_range_m;
   config["ranging"]["sigma_from_model"] = true;
   return config;
@@ -100,16 +103,18 @@ void run_demo(const DemoOptions& options, const GlobalOptions& global) {
     survey->model->save(model);
     if (!samples || !model) throw Error(dir.string(), 0, "", "cannot write the site survey");
   }
-  const estimators::DatasetContext context(dataset, survey ? survey->model.get() : nullptr);
+  const estimators::DatasetContext surveyed(dataset, survey ? survey->model.get() : nullptr);
+  const estimators::DatasetContext unsurveyed(dataset, nullptr);
   report::ReportInput report;
   report.title = "tagnav demo";
   report.subtitle =
       "Built-in default scenario '" + scenario.name + "' (" + scenario.description + "), seed " +
       std::to_string(seed) + "; " + std::to_string(dataset.tags.size()) + " tags, " +
       std::to_string(dataset.rfid.size()) + " RFID receptions, " + cell(duration, "%.1f") +
-      " s. Defaults for every method, plus the survey's range limit and σ(d) for the range-based "
-      "ones (configs/); ranging: " +
-      (survey ? survey->description : std::string("each method's built-in default (--no-survey)")) +
+      " s. Defaults for every method, plus the survey's range limit and σ(d) for the Song "
+      "methods (configs/); ranging: " +
+      (survey ? survey->description + " for the Song methods, T eq. (1) for togashi"
+              : std::string("each method's built-in default (--no-survey)")) +
       ".";
   report.dataset = &dataset;
   nlohmann::json json_rows = nlohmann::json::array();
@@ -122,20 +127,24 @@ void run_demo(const DemoOptions& options, const GlobalOptions& global) {
       Progress progress(global.quiet, "demo: " + method + " (" + std::to_string(i + 1) + "/" +
                                           std::to_string(methods.size()) + ")");
       const YAML::Node config = method_config(method, survey ? &*survey : nullptr);
+      const estimators::DatasetContext& context = uses_survey(method) ? surveyed : unsurveyed;
       run = estimators::run_method(method, config, dataset, context,
                                    [&](double fraction) { progress.update(fraction); });
       // What `tagnav locate DIR/dataset --method M --config DIR/configs/M.yaml --ranging
       // DIR/survey/ranging.model` needs to give the same estimates.
       std::ofstream file(fs::path(options.output) / "configs" / (method + ".yaml"),
                          std::ios::binary | std::ios::trunc);
-      file << "# tagnav demo: configuration of " << method << "\n"
+      file << "# tagnav demo: configuration of " << method
+           << (survey && uses_survey(method) ? ", run with --ranging survey/ranging.model"
+                                             : ", run without --ranging")
+           << "\n"
            << (config.size() == 0 ? std::string("{}") : YAML::Dump(config)) << '\n';
       if (!file) throw Error(options.output + "/configs", 0, method, "cannot write the config");
     }
     eval::write_estimates_file(
         (fs::path(options.output) / "estimates" / (method + ".csv")).string(), run.estimates);
     const eval::Metrics metrics =
-        eval::evaluate(run.estimates, dataset.groundtruth, context.road());
+        eval::evaluate(run.estimates, dataset.groundtruth, surveyed.road());
     report.methods.push_back(report::make_method_result(run, metrics, duration));
     json_rows.push_back({{"method", method},
                          {"estimates", run.estimates.size()},
@@ -163,7 +172,10 @@ void run_demo(const DemoOptions& options, const GlobalOptions& global) {
               << '\n';
     return;
   }
-  if (survey) std::printf("ranging: %s\n\n", survey->description.c_str());
+  if (survey) {
+    std::printf("ranging: %s for the Song methods, T eq. (1) for togashi\n\n",
+                survey->description.c_str());
+  }
   std::printf("%-16s %9s %9s %9s %9s %9s %12s\n", "method", "RMS [m]", "p95 [m]", "lane rate",
               "avail.", "rate [Hz]", "run [ms]");
   for (const auto& method : report.methods) {
