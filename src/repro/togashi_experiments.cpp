@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "tagnav/core/error.hpp"
+#include "tagnav/estimators/togashi.hpp"
 #include "tagnav/ranging/path_loss_model.hpp"
 #include "tagnav/repro/experiment.hpp"
 #include "tagnav/repro/parallel.hpp"
@@ -70,6 +71,14 @@ const std::vector<ExperimentInfo>& experiments() {
       {"table5", "T Table V: RSSI -> distance by eq. (1) at +-0 and +1 dB"},
   };
   return list;
+}
+
+// The estimator's reception window (every run uses the default), for captions and columns.
+double reception_window_s() { return estimators::TogashiOptions{}.reception_window_s; }
+std::string reception_window_text() {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g s", reception_window_s());
+  return text;
 }
 
 std::string number(double value, int decimals = 2) {
@@ -371,7 +380,9 @@ void fig6(const Plan& plan, report::ExperimentReport& out) {
       "images to read values off): 0.7 m at 0.5 m, about 1.5 m below 2 m.";
   availability.caption =
       "Share of the 1 s estimation epochs of the drive with a fix (an antenna needs two "
-      "receptions in the 3 s window, every antenna needs a position for eq. (5)). T: at 10 m "
+      "receptions in the " +
+      reception_window_text() +
+      " reception window, every antenna needs a position for eq. (5)). T: at 10 m "
       "\"the number of successful position estimations is too small\", at 20 m no estimate.";
   table.caption = "Errors: mean over seeds of the per-seed mean; fixes: mean over seeds.";
   out.figures.push_back(std::move(error));
@@ -459,7 +470,9 @@ void fig7(const Plan& plan, report::ExperimentReport& out) {
       "Every scored epoch (first and last of a run excluded) of the 8-antenna backstreet "
       "runs, all spacings and seeds. The count is the number of decoded packets (tag "
       "transmissions) in the 1 s before the estimation; each antenna's eq. (4) uses the "
-      "readings of the 3 s reception window. Bin mean: all epochs of the bin pooled; bars: "
+      "readings of the " +
+      reception_window_text() +
+      " reception window. Bin mean: all epochs of the bin pooled; bars: "
       "min..max of the per-seed bin means. T: \"when the number of received RFID signals is "
       "larger than 20, the localization error decreases to less than 1 m\" (an upper bound, "
       "drawn as a line).";
@@ -481,7 +494,7 @@ void fig8(const Plan& plan, report::ExperimentReport& out) {
                    "median",
                    "lower quartile",
                    "mean",
-                   "readings per antenna in 3 s",
+                   "readings per antenna per reception window",
                    "published"};
   const std::vector<std::pair<std::string, double>> stats{
       {"max", 1.0}, {"upper quartile", 0.75}, {"median", 0.5}, {"lower quartile", 0.25}};
@@ -502,9 +515,11 @@ void fig8(const Plan& plan, report::ExperimentReport& out) {
       const RunResult& run = plan.run(Course::kBack, spacing, s, kEight);
       double duration = 0.0;
       for (const togashi::EpochResult& e : run.timeline) duration = std::max(duration, e.t);
-      // Readings per antenna in a 3 s window: all readings / 8 antennas / (duration / 3 s).
-      window_readings.push_back(
-          duration > 0.0 ? static_cast<double>(drive.readings) / 8.0 / (duration / 3.0) : kNaN);
+      // Readings per antenna in one reception window: all readings / 8 antennas /
+      // (duration / window).
+      window_readings.push_back(duration > 0.0 ? static_cast<double>(drive.readings) / 8.0 /
+                                                     (duration / reception_window_s())
+                                               : kNaN);
     }
     std::vector<Cell> row{spacing};
     for (std::size_t k = 0; k < stats.size(); ++k) {
@@ -531,7 +546,8 @@ void fig8(const Plan& plan, report::ExperimentReport& out) {
       "quartile; both are shown.";
   table.caption =
       "Means over seeds. The last numeric column is what one antenna's eq. (4) works with: "
-      "its readings in the 3 s reception window (readings / 8 / (duration / 3 s)).";
+      "its readings in the " +
+      reception_window_text() + " reception window (readings / 8 / (duration / window)).";
   out.figures.push_back(std::move(figure));
   out.tables.push_back(std::move(table));
 }
