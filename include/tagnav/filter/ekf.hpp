@@ -19,6 +19,7 @@
 #include "tagnav/filter/detail.hpp"
 #include "tagnav/filter/gating.hpp"
 #include "tagnav/filter/types.hpp"
+#include "tagnav/filter/update_rows.hpp"
 #include "tagnav/math/covariance.hpp"
 
 namespace tagnav::filter {
@@ -96,21 +97,18 @@ class Ekf {
   /// Measurement update with measured values z (same row order as the model).
   template <DifferentiableMeasurementModel<kN> Measurement, typename DerivedZ>
   UpdateResult update(const Measurement& model, const Eigen::MatrixBase<DerivedZ>& z) {
-    // A model with the in-place interface (concepts.hpp) and at most kMaxStackRows rows keeps
-    // every temporary on the stack; otherwise heap-sized Eigen temporaries.
-    if constexpr (InPlaceDifferentiableMeasurementModel<Measurement, kN>) {
-      if (model.size() <= kMaxStackRows) return update_impl<kMaxStackRows>(model, z);
-    }
-    return update_impl<Eigen::Dynamic>(model, z);
+    return detail::with_row_capacity<InPlaceDifferentiableMeasurementModel<Measurement, kN>>(
+        model.size(), [&](auto rows) { return update_impl<decltype(rows)::value>(model, z); });
   }
 
  private:
   template <int MaxRows, typename Measurement, typename DerivedZ>
   UpdateResult update_impl(const Measurement& model, const Eigen::MatrixBase<DerivedZ>& z) {
-    using RowVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, MaxRows, 1>;
-    using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxRows, MaxRows>;
-    using Jacobian = Eigen::Matrix<double, Eigen::Dynamic, kN, 0, MaxRows, kN>;
-    using Gain = Eigen::Matrix<double, kN, Eigen::Dynamic, 0, kN, MaxRows>;
+    using Types = detail::UpdateTypes<kN, MaxRows>;
+    using RowVector = typename Types::RowVector;
+    using RowMatrix = typename Types::RowMatrix;
+    using Jacobian = typename Types::template RowsBy<kN>;
+    using Gain = typename Types::Gain;
     UpdateResult result;
     const Eigen::Index m = model.size();
     if (m == 0) return result;  // kEmpty
@@ -152,13 +150,7 @@ class Ekf {
       result.status = UpdateStatus::kInnovationNotPositiveDefinite;
       return result;
     }
-    if (gate_.enabled()) {
-      result.gate_threshold = gate_.threshold(static_cast<int>(m));
-      if (result.nis > result.gate_threshold) {
-        result.status = UpdateStatus::kGated;
-        return result;
-      }
-    }
+    if (detail::gated(gate_, m, result)) return result;
     // K = P H^T S^-1 = (S^-1 H P)^T  (S eq. 13), by solving with the factor of S.
     const Gain K = llt.solve(HP).transpose();
     State x = x_ + K * innovation;  // S eq. (14)

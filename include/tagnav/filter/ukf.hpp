@@ -29,6 +29,7 @@
 #include "tagnav/filter/gating.hpp"
 #include "tagnav/filter/sigma_points.hpp"
 #include "tagnav/filter/types.hpp"
+#include "tagnav/filter/update_rows.hpp"
 #include "tagnav/math/angles.hpp"
 #include "tagnav/math/covariance.hpp"
 
@@ -171,21 +172,18 @@ class Ukf {
   /// Measurement update with measured values z (S eq. 27–33).
   template <MeasurementModel<kN> Measurement, typename DerivedZ>
   UpdateResult update(const Measurement& model, const Eigen::MatrixBase<DerivedZ>& z) {
-    // A model with the in-place interface (concepts.hpp) and at most kMaxStackRows rows keeps
-    // every temporary on the stack; otherwise heap-sized Eigen temporaries.
-    if constexpr (InPlaceMeasurementModel<Measurement, kN>) {
-      if (model.size() <= kMaxStackRows) return update_impl<kMaxStackRows>(model, z);
-    }
-    return update_impl<Eigen::Dynamic>(model, z);
+    return detail::with_row_capacity<InPlaceMeasurementModel<Measurement, kN>>(
+        model.size(), [&](auto rows) { return update_impl<decltype(rows)::value>(model, z); });
   }
 
  private:
   template <int MaxRows, typename Measurement, typename DerivedZ>
   UpdateResult update_impl(const Measurement& model, const Eigen::MatrixBase<DerivedZ>& z) {
-    using RowVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, MaxRows, 1>;
-    using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxRows, MaxRows>;
-    using RowPoints = Eigen::Matrix<double, Eigen::Dynamic, kPoints, 0, MaxRows, kPoints>;
-    using Gain = Eigen::Matrix<double, kN, Eigen::Dynamic, 0, kN, MaxRows>;
+    using Types = detail::UpdateTypes<kN, MaxRows>;
+    using RowVector = typename Types::RowVector;
+    using RowMatrix = typename Types::RowMatrix;
+    using RowPoints = typename Types::template RowsBy<kPoints>;
+    using Gain = typename Types::Gain;
     UpdateResult result;
     const Eigen::Index m = model.size();
     if (m == 0) return result;  // kEmpty
@@ -253,13 +251,7 @@ class Ukf {
     result.nis = math::mahalanobis_squared(llt, innovation);
     result.innovation = innovation;
     result.innovation_covariance = S;
-    if (gate_.enabled()) {
-      result.gate_threshold = gate_.threshold(static_cast<int>(m));
-      if (result.nis > result.gate_threshold) {
-        result.status = UpdateStatus::kGated;
-        return result;
-      }
-    }
+    if (detail::gated(gate_, m, result)) return result;
     // K = P_XZ P_ZZ^-1 = (P_ZZ^-1 P_XZ^T)^T (S eq. 31), P_ZZ symmetric.
     const Gain K = llt.solve(Pxz.transpose()).transpose();
     State x = x_ + K * innovation;              // S eq. (32)
