@@ -124,6 +124,22 @@ TogashiOptions TogashiOptions::from_yaml(const YAML::Node& node, const std::stri
       target = read_scalar<bool>(value, key, source, "true or false");
     };
   };
+  // A key whose value names one of `names` (an enum option); the error lists them.
+  auto choice = [&]<typename Enum>(Enum& target, std::vector<std::pair<std::string, Enum>> names) {
+    return [&target, &source, names = std::move(names)](const YAML::Node& value,
+                                                        const std::string& key) {
+      const std::string name = read_scalar<std::string>(value, key, source, "a string");
+      std::string expected;
+      for (const auto& [known, e] : names) {
+        if (known == name) {
+          target = e;
+          return;
+        }
+        expected += (expected.empty() ? "'" : " or '") + known + "'";
+      }
+      throw Error(source, line_of(value), key, "expected " + expected + ", got '" + name + "'");
+    };
+  };
   auto& imu = options.imu;
   const std::vector<std::pair<std::string, Setter>> imu_setters = {
       {"gravity_mps2", number(imu.gravity_mps2)},
@@ -145,17 +161,8 @@ TogashiOptions TogashiOptions::from_yaml(const YAML::Node& node, const std::stri
       {"epsilon_m", number(options.weighting.epsilon_m)},
       {"max_exponent", integer(options.weighting.max_exponent)},
       {"centre_method",
-       [&options, &source](const YAML::Node& value, const std::string& key) {
-         const std::string method = read_scalar<std::string>(value, key, source, "a string");
-         if (method == "antenna-pairs") {
-           options.centre_method = TogashiCentreMethod::kAntennaPairs;
-         } else if (method == "rigid-fit") {
-           options.centre_method = TogashiCentreMethod::kRigidFit;
-         } else {
-           throw Error(source, line_of(value), key,
-                       "expected 'antenna-pairs' or 'rigid-fit', got '" + method + "'");
-         }
-       }},
+       choice(options.centre_method, {{"antenna-pairs", TogashiCentreMethod::kAntennaPairs},
+                                      {"rigid-fit", TogashiCentreMethod::kRigidFit}})},
       {"min_antennas", integer(options.min_antennas)},
       {"dead_reckoning_blend", boolean(options.dead_reckoning_blend)},
       {"max_blend_gap_s", number(options.max_blend_gap_s)},
@@ -163,18 +170,9 @@ TogashiOptions TogashiOptions::from_yaml(const YAML::Node& node, const std::stri
       {"lever_arm_rotation", boolean(options.lever_arm_rotation)},
       {"track_window_s", number(options.track_window_s)},
       {"track_min_fixes", integer(options.track_min_fixes)},
-      {"velocity_source",
-       [&options, &source](const YAML::Node& value, const std::string& key) {
-         const std::string name = read_scalar<std::string>(value, key, source, "a string");
-         if (name == "track") {
-           options.velocity_source = TogashiVelocitySource::kTrack;
-         } else if (name == "imu-propagated") {
-           options.velocity_source = TogashiVelocitySource::kImuPropagated;
-         } else {
-           throw Error(source, line_of(value), key,
-                       "expected 'track' or 'imu-propagated', got '" + name + "'");
-         }
-       }},
+      {"velocity_source", choice(options.velocity_source,
+                                 {{"track", TogashiVelocitySource::kTrack},
+                                  {"imu-propagated", TogashiVelocitySource::kImuPropagated}})},
       {"velocity_time_constant_s", number(options.velocity_time_constant_s)},
       {"recompensate_bootstrap", boolean(options.recompensate_bootstrap)},
       {"recompensation_max_iterations", integer(options.recompensation_max_iterations)},
