@@ -1,7 +1,7 @@
 # One static library per module folder (src/<module>/*.cpp, globbed so a new concept file
 # needs no CMake edit). Each module links only the modules to its left in the dependency
 # order of docs/architecture.md, which the linker then enforces:
-#   core -> math -> geo -> site -> io -> ranging -> sim | filter -> estimators -> eval -> report -> repro -> apps
+#   core -> math -> geo -> site -> io -> ranging -> sim | filter -> estimators -> bound -> eval -> report -> repro -> apps
 # tagnav::tagnav is the whole library.
 function(tagnav_module name)
   cmake_parse_arguments(ARG "" "" "DEPENDS;PUBLIC_LIBS;PRIVATE_LIBS" ${ARGN})
@@ -32,7 +32,8 @@ tagnav_module(ranging DEPENDS io)
 tagnav_module(sim DEPENDS io site geo PRIVATE_LIBS yaml-cpp)
 tagnav_module(filter DEPENDS math)
 tagnav_module(estimators DEPENDS filter ranging io site geo PUBLIC_LIBS yaml-cpp)
-tagnav_module(eval DEPENDS estimators io geo sim)
+tagnav_module(bound DEPENDS estimators sim ranging io site geo filter math PRIVATE_LIBS yaml-cpp)
+tagnav_module(eval DEPENDS bound estimators io geo sim)
 tagnav_module(report DEPENDS eval estimators io geo PRIVATE_LIBS nlohmann_json::nlohmann_json)
 tagnav_module(repro DEPENDS report eval estimators sim ranging io PRIVATE_LIBS yaml-cpp)
 
@@ -107,6 +108,6 @@ endif()
 
 add_library(tagnav INTERFACE)
 target_link_libraries(tagnav INTERFACE tagnav_core tagnav_math tagnav_geo tagnav_site tagnav_io
-                                       tagnav_ranging tagnav_sim tagnav_filter tagnav_estimators
+                                       tagnav_ranging tagnav_sim tagnav_filter tagnav_estimators tagnav_bound
                                        tagnav_eval tagnav_report tagnav_repro yaml-cpp)
 add_library(tagnav::tagnav ALIAS tagnav)
