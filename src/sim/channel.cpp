@@ -72,6 +72,8 @@ void ChannelOptions::validate() const {
           "expected a probability in [0, 1]");
   require(outlier_sigma_db >= 0.0 && outlier_sigma_db < 100.0, "outlier_sigma_db",
           "expected 0 <= sigma < 100 dB");
+  require(std::isfinite(outlier_offset_db) && std::abs(outlier_offset_db) <= 100.0,
+          "outlier_offset_db", "expected an offset in [-100, 100] dB");
   require(outage_rate_per_min >= 0.0 && std::isfinite(outage_rate_per_min), "outage_rate_per_min",
           "expected a rate >= 0 per minute");
   require(outage_mean_duration_s > 0.0, "outage_mean_duration_s", "expected a positive duration");

@@ -155,7 +155,8 @@ std::vector<io::RfidRecord> simulate_rfid(const Trajectory& trajectory, const ge
       const std::uint64_t key = static_cast<std::uint64_t>(a) * 4;
       if (options.outlier_probability > 0.0 &&
           channel.uniform(p.tag_id, p.index, key + 1) < options.outlier_probability) {
-        power += options.outlier_sigma_db * channel.normal(p.tag_id, p.index, key + 2);
+        power += options.outlier_offset_db +
+                 options.outlier_sigma_db * channel.normal(p.tag_id, p.index, key + 2);
         ++st.outliers;
       }
       records.push_back({t, static_cast<int>(a), p.tag_id, to_output_unit(options, power)});

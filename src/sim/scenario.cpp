@@ -502,6 +502,22 @@ MotionSpec parse_motion(MapReader motion, const RoadScenario& road, const Centre
 // ---------------------------------------------------------------------------------------
 // channel and sensors
 
+// `outages: [{start_s, duration_s}]` of a channel or a sensor section, appended to `out`.
+void parse_outages(MapReader& section, std::vector<Outage>& out) {
+  const YAML::Node outages = section.node("outages");
+  if (!outages.IsDefined()) return;
+  if (!outages.IsSequence()) section.fail("outages", "expected a list of {start_s, duration_s}");
+  for (std::size_t i = 0; i < outages.size(); ++i) {
+    MapReader outage(outages[i], section.context(),
+                     section.field("outages[" + std::to_string(i) + "]"));
+    Outage o{outage.number("start_s"), outage.number("duration_s")};
+    if (o.start_s < 0.0) outage.fail("start_s", "expected a time >= 0 s");
+    if (!(o.duration_s > 0.0)) outage.fail("duration_s", "expected a duration > 0 s");
+    outage.finish();
+    out.push_back(o);
+  }
+}
+
 void parse_channel(MapReader channel, ChannelOptions& c, const RoadScenario& road) {
   const std::string propagation = channel.text(
       "propagation", c.propagation == PropagationModel::kImage ? "image" : "log_distance");
@@ -567,22 +583,11 @@ void parse_channel(MapReader channel, ChannelOptions& c, const RoadScenario& roa
   c.dead_tag_fraction = channel.number("dead_tag_fraction", c.dead_tag_fraction);
   c.outlier_probability = channel.number("outlier_probability", c.outlier_probability);
   c.outlier_sigma_db = channel.number("outlier_sigma_db", c.outlier_sigma_db);
+  c.outlier_offset_db = channel.number("outlier_offset_db", c.outlier_offset_db);
   c.outage_rate_per_min = channel.number("outage_rate_per_min", c.outage_rate_per_min);
   c.outage_mean_duration_s = channel.number("outage_mean_duration_s", c.outage_mean_duration_s);
   c.write_tag_r1 = channel.boolean("write_tag_r1", c.write_tag_r1);
-  const YAML::Node outages = channel.node("outages");
-  if (outages.IsDefined()) {
-    if (!outages.IsSequence()) channel.fail("outages", "expected a list of {start_s, duration_s}");
-    for (std::size_t i = 0; i < outages.size(); ++i) {
-      MapReader outage(outages[i], channel.context(),
-                       channel.field("outages[" + std::to_string(i) + "]"));
-      Outage o{outage.number("start_s"), outage.number("duration_s")};
-      if (o.start_s < 0.0) outage.fail("start_s", "expected a time >= 0 s");
-      if (!(o.duration_s > 0.0)) outage.fail("duration_s", "expected a duration > 0 s");
-      outage.finish();
-      c.outages.push_back(o);
-    }
-  }
+  parse_outages(channel, c.outages);
   channel.finish();
   at_yaml(channel, [&] { c.validate(); });
 }
@@ -603,6 +608,7 @@ void parse_sensors(MapReader sensors, SensorOptions& s) {
         deg_to_rad(imu.number("gyro_bias_deg_s", math::rad_to_deg(o.gyro_bias_radps)));
     o.gyro_bias_walk_radps_per_sqrt_s = deg_to_rad(imu.number(
         "gyro_bias_walk_deg_s_per_sqrt_s", math::rad_to_deg(o.gyro_bias_walk_radps_per_sqrt_s)));
+    parse_outages(imu, o.outages);
     imu.finish();
     at_yaml(
         imu, [&] { o.validate(); }, sensor_yaml_key);

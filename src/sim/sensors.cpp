@@ -27,6 +27,11 @@ void ImuOptions::validate() const {
   require(finite_nonnegative(gyro_bias_radps), "gyro_bias_radps", "expected a 1-sigma >= 0");
   require(finite_nonnegative(gyro_bias_walk_radps_per_sqrt_s), "gyro_bias_walk_radps_per_sqrt_s",
           "expected a density >= 0");
+  for (const Outage& outage : outages) {
+    require(std::isfinite(outage.start_s) && outage.start_s >= 0.0 &&
+                std::isfinite(outage.duration_s) && outage.duration_s > 0.0,
+            "outages", "expected start_s >= 0 and duration_s > 0");
+  }
 }
 
 void WheelOptions::validate() const {
@@ -102,7 +107,9 @@ std::vector<io::ImuRecord> simulate_imu(const Trajectory& trajectory, const ImuO
       record.accel[axis] += accel_bias[axis] + options.accel_noise_mps2 * noise.normal(k, a, 0);
       record.gyro[axis] += gyro_bias[axis] + options.gyro_noise_radps * noise.normal(k, a, 1);
     }
-    records.push_back(record);
+    // The sample is drawn (noise and bias walk are addressed by k) and then dropped, so an
+    // outage leaves every other sample exactly as without it.
+    if (!in_any_outage(options.outages, times[k])) records.push_back(record);
   }
   return records;
 }
@@ -119,7 +126,9 @@ std::vector<io::WheelRecord> simulate_wheel(const Trajectory& trajectory,
   for (std::size_t k = 0; k < times.size(); ++k) {
     const TruthState truth = trajectory.at(times[k]);
     const double measured = scale * truth.speed_mps + options.noise_mps * noise.normal(k);
-    records.push_back({times[k], std::max(0.0, measured)});  // an odometer reads no negative speed
+    // An odometer counts wheel pulses: it reads no negative speed, and a wheel that does not
+    // turn (a standstill) gives no pulse at all, so it reads exactly 0, not noise.
+    records.push_back({times[k], truth.speed_mps > 0.0 ? std::max(0.0, measured) : 0.0});
   }
   return records;
 }

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "tagnav/io/dataset.hpp"
+#include "tagnav/sim/outage.hpp"
 #include "tagnav/sim/random.hpp"
 
 namespace tagnav::sim {
@@ -49,12 +50,6 @@ struct ImageModelOptions {
   double frequency_hz = 433e6;       ///< carrier [Hz] (wavelength c / f)
 };
 
-/// A receiver outage interval.
-struct Outage {
-  double start_s = 0.0;     ///< [s]
-  double duration_s = 0.0;  ///< [s], > 0
-};
-
 /// All channel parameters. Units in the names; validate() names the broken constraint.
 struct ChannelOptions {
   PropagationModel propagation = PropagationModel::kLogDistance;
@@ -79,9 +74,12 @@ struct ChannelOptions {
   /// A packet survives an overlap when it is at least this much stronger than every
   /// overlapping packet (capture effect) [dB]; infinity = pure ALOHA (any overlap kills both).
   double capture_threshold_db = std::numeric_limits<double>::infinity();
-  double dead_tag_fraction = 0.0;       ///< share of tags that never transmit, in [0, 1]
-  double outlier_probability = 0.0;     ///< per reading, in [0, 1]
-  double outlier_sigma_db = 15.0;       ///< 1-sigma of an outlier's offset [dB]
+  double dead_tag_fraction = 0.0;    ///< share of tags that never transmit, in [0, 1]
+  double outlier_probability = 0.0;  ///< per reading, in [0, 1]
+  double outlier_sigma_db = 15.0;    ///< 1-sigma of an outlier's offset [dB], in [0, 100)
+  /// Mean of an outlier's offset [dB], in [-100, 100]: 0 = symmetric outliers; e.g. +20 with
+  /// sigma 0 = every outlier reads exactly 20 dB too strong (a reflection that adds power).
+  double outlier_offset_db = 0.0;
   std::vector<Outage> outages;          ///< fixed receiver outages
   double outage_rate_per_min = 0.0;     ///< random outages (Poisson) [1/min], >= 0
   double outage_mean_duration_s = 1.0;  ///< exponential mean duration [s], > 0

@@ -3,8 +3,10 @@
 /// In-vehicle sensor models of the simulator (docs/simulator.md), one per sensor with its
 /// own rate (PX4-ECL sensor_simulator style):
 ///  - IMU: specific force incl. gravity and angular rate in body axes, from the closed-form
-///    trajectory, plus white noise, a turn-on bias and a bias random walk per axis;
-///  - wheel speed: |v| (1 + scale-factor error) + white noise, clamped at 0;
+///    trajectory, plus white noise, a turn-on bias and a bias random walk per axis; optional
+///    outages (no samples);
+///  - wheel speed: |v| (1 + scale-factor error) + white noise, clamped at 0, exactly 0 at a
+///    standstill (no wheel pulses);
 ///  - compass: yaw + fixed bias + disturbance (AR(1) in travelled distance, e.g. the steel of
 ///    a tunnel) + white noise, wrapped to (-pi, pi].
 /// Every option struct has defaults (a quiet sensor) and validate().
@@ -13,6 +15,7 @@
 #include <vector>
 
 #include "tagnav/io/records.hpp"
+#include "tagnav/sim/outage.hpp"
 #include "tagnav/sim/trajectory.hpp"
 
 namespace tagnav::sim {
@@ -27,7 +30,9 @@ struct ImuOptions {
   double accel_bias_walk_mps2_per_sqrt_s = 0.0;  ///< bias random walk density
   double gyro_bias_radps = 0.0;                  ///< 1-sigma turn-on bias per axis [rad/s]
   double gyro_bias_walk_radps_per_sqrt_s = 0.0;  ///< bias random walk density
-  void validate() const;                         ///< throws tagnav::Error naming the field
+  /// Intervals without IMU samples (fault injection); the biases keep walking through them.
+  std::vector<Outage> outages;
+  void validate() const;  ///< throws tagnav::Error naming the field
 };
 
 /// Wheel-speed (odometer) model.

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <map>
 
+#include "tagnav/core/error.hpp"
 #include "tagnav/sim/centreline.hpp"
 #include "tagnav/sim/profiles.hpp"
 #include "tagnav/site/layout.hpp"
@@ -126,6 +127,36 @@ TEST(Rfid, FaultsAreInjectedAsConfigured) {
   EXPECT_GT(stats.outage, 0U);
   EXPECT_NEAR(static_cast<double>(stats.outliers) / static_cast<double>(stats.readings), 0.05,
               0.01);
+}
+
+TEST(Rfid, OutlierOffsetShiftsEveryOutlierByExactlyThatMuch) {
+  // GIVEN the same drive and seed without outliers and with every reading an outlier of
+  // offset +20 dB and no spread (quantisation off, so the shift is not rounded)
+  const Course course(8.0, 10.0);
+  const auto tags = course.tags(2.0);
+  ChannelOptions clean = channel_profile(Profile::kTogashi);
+  clean.quantisation_step = 0.0;
+  ChannelOptions shifted = clean;
+  shifted.outlier_probability = 1.0;
+  shifted.outlier_sigma_db = 0.0;
+  shifted.outlier_offset_db = 20.0;
+  RfidStats stats;
+  const auto a = simulate_rfid(course.trajectory, course.road, tags, kEightAntennas, clean, 3);
+  const auto b =
+      simulate_rfid(course.trajectory, course.road, tags, kEightAntennas, shifted, 3, &stats);
+  // THEN the same packets are read (outliers are applied after the sensitivity test) and each
+  // reads 20 dB stronger
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(stats.outliers, b.size());
+  constexpr double kDbRoundOffTol = 1e-9;  // one addition on values of order 100 dB
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].tag_id, b[i].tag_id);
+    EXPECT_NEAR(b[i].rssi - a[i].rssi, 20.0, kDbRoundOffTol);
+  }
+  // and the offset is validated
+  shifted.outlier_offset_db = 150.0;
+  EXPECT_THROW(shifted.validate(), Error);
 }
 
 TEST(Rfid, SameSeedSameReadingsOtherSeedOtherReadings) {

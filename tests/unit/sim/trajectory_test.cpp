@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "tagnav/core/error.hpp"
 #include "tagnav/math/angles.hpp"
 #include "tagnav/sim/centreline.hpp"
 #include "tagnav/sim/sensors.hpp"
@@ -258,6 +259,85 @@ TEST(Sensors, NoiseFigures) {
   // and the wheel reads 2 % high on average (noise mean 0.05/sqrt(N) ~ 5e-4)
   EXPECT_NEAR(sum_v / static_cast<double>(speeds.size()), 10.2, 0.002);
   EXPECT_EQ(samples.size(), sample_times(100.0, trajectory.duration_s()).size());
+}
+
+TEST(Trajectory, StopAndGoHoldsStillThroughTheStop) {
+  // GIVEN a straight drive at 10 m/s that brakes to a standstill over 4 s, stands 20 s and
+  // pulls away to 10 m/s over 4 s (the stop-and-go presets)
+  const Centreline centreline(straight_spec(300.0));
+  MotionSpec motion;
+  motion.start_station_m = 5.0;
+  motion.initial_speed_mps = 10.0;
+  motion.phases = {{SpeedPhaseKind::kConstant, 3.0, 0.0},
+                   {SpeedPhaseKind::kDecelerate, 4.0, 0.0},
+                   {SpeedPhaseKind::kConstant, 20.0, 0.0},
+                   {SpeedPhaseKind::kAccelerate, 4.0, 10.0}};
+  motion.duration_s = 40.0;
+  const Trajectory trajectory(centreline, motion);
+  EXPECT_NEAR(trajectory.duration_s(), 40.0, kClosedFormTol);
+  // THEN through the stop [7, 27] s the car does not move, reads no speed, and the IMU feels
+  // gravity only (the raised-cosine phases end with zero speed and acceleration)
+  const TruthState stop = trajectory.at(7.0);
+  // 30 m at 10 m/s, then the braking phase's mean speed 5 m/s over 4 s.
+  EXPECT_NEAR(stop.travelled_m, 30.0 + 20.0, 1e-9);
+  for (double t = 7.0; t <= 27.0; t += 0.5) {
+    const TruthState s = trajectory.at(t);
+    EXPECT_NEAR((s.position_enu - stop.position_enu).norm(), 0.0, kClosedFormTol) << t;
+    EXPECT_EQ(s.speed_mps, 0.0) << t;
+    EXPECT_NEAR(s.acceleration_enu.norm(), 0.0, kClosedFormTol) << t;
+    EXPECT_NEAR((s.specific_force_body() - Eigen::Vector3d(0.0, 0.0, kGravity)).norm(), 0.0,
+                kClosedFormTol);
+    EXPECT_NEAR(s.yaw_rad, 0.0, kClosedFormTol);
+  }
+  // and it moves again afterwards
+  EXPECT_GT(trajectory.at(31.0).travelled_m, stop.travelled_m + 15.0);
+  // A noisy odometer reads exactly 0 while the wheel does not turn, and noise when it does.
+  WheelOptions wheel;
+  wheel.noise_mps = 0.1;
+  std::size_t moving_nonzero = 0, moving = 0;
+  for (const auto& w : simulate_wheel(trajectory, wheel, 5)) {
+    if (w.t > 7.0 + 1e-9 && w.t < 27.0 - 1e-9) {
+      EXPECT_EQ(w.speed, 0.0) << w.t;
+    } else if (w.t < 6.0 || w.t > 28.0) {
+      ++moving;
+      moving_nonzero += w.speed > 0.0 ? 1 : 0;
+    }
+  }
+  EXPECT_EQ(moving_nonzero, moving);
+}
+
+TEST(Sensors, ImuOutageDropsSamplesAndLeavesTheOthersUnchanged) {
+  // GIVEN a noisy IMU with and without a 2 s outage on the same seed
+  const Centreline centreline(straight_spec(400.0));
+  MotionSpec motion;
+  motion.initial_speed_mps = 10.0;
+  motion.duration_s = 30.0;
+  const Trajectory trajectory(centreline, motion);
+  ImuOptions imu;
+  imu.accel_noise_mps2 = 0.1;
+  imu.gyro_noise_radps = 0.004;
+  imu.gyro_bias_walk_radps_per_sqrt_s = 1e-4;
+  const auto full = simulate_imu(trajectory, imu, 9);
+  imu.outages = {{12.0, 2.0}};
+  const auto gap = simulate_imu(trajectory, imu, 9);
+  // THEN the samples in [12, 14) s are missing and every other one is identical
+  std::size_t j = 0;
+  std::size_t dropped = 0;
+  for (const auto& sample : full) {
+    if (sample.t >= 12.0 && sample.t < 14.0) {
+      ++dropped;
+      continue;
+    }
+    ASSERT_LT(j, gap.size());
+    EXPECT_EQ(gap[j].t, sample.t);
+    EXPECT_EQ(gap[j].accel, sample.accel);
+    EXPECT_EQ(gap[j].gyro, sample.gyro);
+    ++j;
+  }
+  EXPECT_EQ(dropped, 200U);  // 2 s at 100 Hz
+  EXPECT_EQ(j, gap.size());
+  imu.outages = {{-1.0, 2.0}};
+  EXPECT_THROW(imu.validate(), Error);
 }
 
 }  // namespace
