@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -24,6 +25,7 @@
 #include "tagnav/io/dataset_io.hpp"
 #include "tagnav/io/event_line.hpp"
 #include "tagnav/io/event_stream.hpp"
+#include "tagnav/io/plausibility.hpp"
 #include "tagnav/ranging/ranging_model.hpp"
 
 namespace tagnav::cli {
@@ -36,6 +38,7 @@ struct LocateOptions {
   std::string ranging;
   std::string output;
   bool follow = false;
+  double max_time_jump_s = io::StreamGuardOptions{}.max_time_jump_s;
   bool json = false;
 };
 
@@ -121,14 +124,25 @@ void run_batch(const LocateOptions& options, const GlobalOptions& global) {
 }
 
 // Streaming: one event per line on stdin, one estimate row per epoch on the output as soon as
-// it exists. Bad lines are reported with their line number and counted, never fatal.
+// it exists. Bad lines are reported with their line number and counted, never fatal; every
+// event passes io::StreamGuard (the limits `validate` applies to files, time order and the
+// maximum forward jump) before it reaches the method.
 void run_follow(const LocateOptions& options) {
-  const io::Dataset dataset = io::read_dataset(options.dataset);
+  // Only dataset.yaml and tags.csv: the sensor files of DIR are not the live input.
+  const io::Dataset dataset = io::read_dataset_site(options.dataset);
   const std::unique_ptr<ranging::RangingModel> model =
       options.ranging.empty() ? nullptr : ranging::load_ranging_model_file(options.ranging);
   const estimators::DatasetContext context(dataset, model.get());
   const auto estimator =
       estimators::make_estimator(options.method, context.context(), load_config(options.config));
+  io::StreamGuardOptions guard_options;
+  guard_options.max_time_jump_s = options.max_time_jump_s;
+  try {
+    guard_options.validate();
+  } catch (const Error&) {
+    throw Error("", 0, "--max-time-jump", "must be a finite number of seconds > 0");
+  }
+  io::StreamGuard guard({&dataset.meta, &dataset.tags}, guard_options);
 
   std::ofstream file;
   std::ostream* out = &std::cout;
@@ -143,8 +157,9 @@ void run_follow(const LocateOptions& options) {
   run.method = estimator->name();
   std::vector<estimators::Estimate> fresh;
   std::string line;
-  std::size_t line_number = 0, bad_lines = 0, out_of_order = 0;
-  double last_t = -std::numeric_limits<double>::infinity(), first_t = 0.0;
+  std::size_t line_number = 0, skipped_bytes = 0, refused_total = 0;
+  std::map<std::string, std::size_t> refused;  // reason -> count, before the method
+  double first_t = 0.0;
   const auto start = std::chrono::steady_clock::now();
   auto emit = [&] {
     if (context.road() != nullptr)
@@ -154,24 +169,42 @@ void run_follow(const LocateOptions& options) {
     run.estimates.insert(run.estimates.end(), fresh.begin(), fresh.end());
     fresh.clear();
   };
-  while (std::getline(std::cin, line)) {
+  auto refuse = [&](const std::string& reason, const std::string& message) {
+    ++refused[reason];
+    ++refused_total;
+    std::cerr << "tagnav: <stdin>:" << line_number << ": " << message << '\n';
+  };
+  while (true) {
+    const io::LineStatus status = io::read_event_line(std::cin, line, skipped_bytes);
+    if (status == io::LineStatus::kEnd) break;
     ++line_number;
+    if (status == io::LineStatus::kTooLong) {
+      refuse("line too long", "line of " + std::to_string(line.size() + skipped_bytes) +
+                                  " bytes longer than " + std::to_string(io::kMaxEventLineBytes) +
+                                  " ('" + io::echo_token(line) + "'; line skipped)");
+      continue;
+    }
     const auto parsed = io::parse_event_line(line);
     if (!parsed.error.empty()) {
-      ++bad_lines;
-      std::cerr << "tagnav: <stdin>:" << line_number << ": " << parsed.error << " (line skipped)\n";
+      refuse("malformed line", parsed.error + " (line skipped)");
       continue;
     }
     if (!parsed.event) continue;
-    const double t = io::event_time(*parsed.event);
-    if (t < last_t) {
-      ++out_of_order;
-      std::cerr << "tagnav: <stdin>:" << line_number << ": t = " << t << " goes back in time (last "
-                << last_t << "); event skipped\n";
+    if (status == io::LineStatus::kUnterminated) {
+      // The input ended inside this line: its last number may be cut ("9.8" of "9.81").
+      refuse("cut line at end of input",
+             "input ends without a newline: the last line may be cut ('" + io::echo_token(line) +
+                 "'; event skipped)");
       continue;
     }
-    if (run.events_total == 0) first_t = t;
-    last_t = t;
+    if (const auto refusal = guard.admit(*parsed.event)) {
+      // Time refusals name their field already ("t = 0.2 goes back in time ...").
+      const bool named = refusal->message.starts_with(refusal->field + " ");
+      refuse(refusal->reason,
+             (named ? "" : refusal->field + ": ") + refusal->message + "; event skipped");
+      continue;
+    }
+    if (run.events_total == 0) first_t = io::event_time(*parsed.event);
     ++run.events_total;
     estimator->process(*parsed.event, fresh);
     emit();
@@ -182,10 +215,10 @@ void run_follow(const LocateOptions& options) {
   run.summary = estimator->summary();
   // Refused before reaching the estimator: rejected, and part of the input total so that
   // used + ignored + rejected = events_total still holds.
-  if (bad_lines > 0) run.summary.rejected["malformed line"] += bad_lines;
-  if (out_of_order > 0) run.summary.rejected["timestamp goes back in time"] += out_of_order;
-  run.events_total += bad_lines + out_of_order;
-  print_summary(run, run.events_total > 0 ? last_t - first_t : 0.0, options.json, std::cerr);
+  for (const auto& [reason, count] : refused) run.summary.rejected[reason] += count;
+  const double duration = run.events_total > 0 ? guard.last_time() - first_t : 0.0;
+  run.events_total += refused_total;
+  print_summary(run, duration, options.json, options.json ? std::cout : std::cerr);
 }
 
 }  // namespace
@@ -216,8 +249,16 @@ void add_locate_command(CLI::App& app, GlobalOptions& global) {
       "--follow", options->follow,
       "Read events from stdin, one per line (imu,t,ax,ay,az,gx,gy,gz | wheel,t,speed | "
       "compass,t,yaw | rfid,t,antenna,tag_id,rssi) and write estimates as they come; "
-      "DIR supplies dataset.yaml and tags.csv");
-  command->add_flag("--json", options->json, "Print the run summary as JSON on stdout");
+      "DIR supplies dataset.yaml and tags.csv (its sensor files are not read). Every event "
+      "passes the limits `validate` applies to files; refused lines are reported and counted");
+  command
+      ->add_option("--max-time-jump", options->max_time_jump_s,
+                   "With --follow: largest forward time step [s] between consecutive events; "
+                   "an event further ahead is refused, not adopted as the new clock")
+      ->capture_default_str();
+  command->add_flag("--json", options->json,
+                    "Print the run summary as JSON on stdout (with --follow and -o -, the "
+                    "estimates come first, then the JSON)");
   command->callback([options, &global] {
     if (options->follow) {
       run_follow(*options);

@@ -31,6 +31,7 @@
 #include "tagnav/geo/local_frame.hpp"
 #include "tagnav/io/dataset_io.hpp"
 #include "tagnav/io/dataset_summary.hpp"
+#include "tagnav/io/plausibility.hpp"
 #include "text_format.hpp"
 
 namespace tagnav::io {
@@ -160,6 +161,11 @@ class Row {
 
   bool symmetric(std::size_t slot, double& out, double max_abs, std::string_view unit) const {
     return number(slot, out, -max_abs, max_abs, unit);
+  }
+
+  /// number() within one of the limits shared with live input (plausibility.hpp).
+  bool within(std::size_t slot, double& out, const FieldLimit& limit) const {
+    return number(slot, out, limit.lo, limit.hi, limit.unit, limit.kind);
   }
 
   /// Absent column or empty field -> nullopt (true); otherwise as number().
@@ -310,14 +316,12 @@ constexpr const char* kYawUnit = "rad (yaw from east, counter-clockwise; degrees
 void parse_imu(std::string_view text, const std::string& file, IssueLog& log,
                std::vector<ImuRecord>& out) {
   parse_records(text, file, kImuColumns, true, log, out, [](const Row& row, ImuRecord& r) {
-    bool ok = row.symmetric(0, r.t, limits::kMaxAbsTime_s, "s");
+    bool ok = row.within(0, r.t, plausibility::kTime);
     for (Eigen::Index i = 0; i < 3; ++i) {
-      ok &= row.symmetric(1 + static_cast<std::size_t>(i), r.accel[i], limits::kMaxAbsAccel_mps2,
-                          "m/s^2");
+      ok &= row.within(1 + static_cast<std::size_t>(i), r.accel[i], plausibility::kAccel[i]);
     }
     for (Eigen::Index i = 0; i < 3; ++i) {
-      ok &= row.symmetric(4 + static_cast<std::size_t>(i), r.gyro[i], limits::kMaxAbsGyro_radps,
-                          "rad/s");
+      ok &= row.within(4 + static_cast<std::size_t>(i), r.gyro[i], plausibility::kGyro[i]);
     }
     return ok;
   });
@@ -326,8 +330,8 @@ void parse_imu(std::string_view text, const std::string& file, IssueLog& log,
 void parse_wheel(std::string_view text, const std::string& file, IssueLog& log,
                  std::vector<WheelRecord>& out) {
   parse_records(text, file, kWheelColumns, true, log, out, [](const Row& row, WheelRecord& r) {
-    bool ok = row.symmetric(0, r.t, limits::kMaxAbsTime_s, "s");
-    ok &= row.symmetric(1, r.speed, limits::kMaxAbsSpeed_mps, "m/s");
+    bool ok = row.within(0, r.t, plausibility::kTime);
+    ok &= row.within(1, r.speed, plausibility::kSpeed);
     return ok;
   });
 }
@@ -335,8 +339,8 @@ void parse_wheel(std::string_view text, const std::string& file, IssueLog& log,
 void parse_compass(std::string_view text, const std::string& file, IssueLog& log,
                    std::vector<CompassRecord>& out) {
   parse_records(text, file, kCompassColumns, true, log, out, [](const Row& row, CompassRecord& r) {
-    bool ok = row.symmetric(0, r.t, limits::kMaxAbsTime_s, "s");
-    ok &= row.symmetric(1, r.yaw, limits::kMaxAbsYaw_rad, kYawUnit);
+    bool ok = row.within(0, r.t, plausibility::kTime);
+    ok &= row.within(1, r.yaw, plausibility::kYaw);
     return ok;
   });
 }
@@ -350,7 +354,7 @@ void parse_rfid(std::string_view text, const std::string& file, IssueLog& log,
                     : "dataset.yaml vehicle.antennas declares 0.." + std::to_string(antennas - 1);
   const std::string rssi_unit(to_string(meta.rssi_unit));
   parse_records(text, file, kRfidColumns, false, log, out, [&](const Row& row, RfidRecord& r) {
-    bool ok = row.symmetric(0, r.t, limits::kMaxAbsTime_s, "s");
+    bool ok = row.within(0, r.t, plausibility::kTime);
     std::int64_t antenna = 0;
     if (!row.integer(1, antenna, 0, std::numeric_limits<int>::max(),
                      "a non-negative antenna index")) {
@@ -492,7 +496,9 @@ void parse_tags(std::string_view text, const std::string& file, IssueLog& log,
 
 }  // namespace
 
-ValidationReport validate_dataset(const std::string& directory, Dataset* dataset) {
+namespace {
+// `sensors` false: dataset.yaml and tags.csv only (read_dataset_site).
+ValidationReport validate_parts(const std::string& directory, Dataset* dataset, bool sensors) {
   Dataset local;
   Dataset& data = dataset != nullptr ? *dataset : local;
   data = Dataset{};
@@ -550,6 +556,11 @@ ValidationReport validate_dataset(const std::string& directory, Dataset* dataset
       }
     }
     have_tags = have_tags || load == Load::kFailed;
+  }
+
+  if (!sensors) {
+    log.finish(report);
+    return report;
   }
 
   // Sensor files. Each is read and parsed into its own log, merged below in file order, so
@@ -629,6 +640,18 @@ ValidationReport validate_dataset(const std::string& directory, Dataset* dataset
 
   log.finish(report);
   return report;
+}
+}  // namespace
+
+ValidationReport validate_dataset(const std::string& directory, Dataset* dataset) {
+  return validate_parts(directory, dataset, true);
+}
+
+Dataset read_dataset_site(const std::string& directory) {
+  Dataset dataset;
+  ValidationReport report = validate_parts(directory, &dataset, false);
+  if (!report.ok()) throw Error(std::move(report.errors));
+  return dataset;
 }
 
 Dataset read_dataset(const std::string& directory) {

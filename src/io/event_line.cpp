@@ -4,6 +4,8 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <istream>
 #include <vector>
 
 namespace tagnav::io {
@@ -45,6 +47,47 @@ constexpr std::array<std::string_view, 8> kImuColumns = {"t", "ax", "ay", "az", 
 
 }  // namespace
 
+std::string echo_token(std::string_view token) {
+  std::string out;
+  const bool cut = token.size() > kMaxEchoedTokenChars;
+  if (cut) token = token.substr(0, kMaxEchoedTokenChars);
+  for (const char c : token) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte >= 0x20 && byte < 0x7f) {
+      out += c;
+    } else {
+      std::array<char, 5> hex{};
+      std::snprintf(hex.data(), hex.size(), "\\x%02X", static_cast<unsigned>(byte));
+      out += hex.data();
+    }
+  }
+  if (cut) out += "...";
+  return out;
+}
+
+LineStatus read_event_line(std::istream& in, std::string& line, std::size_t& skipped,
+                           std::size_t max_bytes) {
+  line.clear();
+  skipped = 0;
+  std::streambuf* buffer = in.rdbuf();
+  bool any = false;
+  while (true) {
+    const int c = buffer->sbumpc();
+    if (c == std::char_traits<char>::eof()) {
+      in.setstate(std::ios::eofbit);
+      if (!any) return LineStatus::kEnd;
+      return skipped > 0 ? LineStatus::kTooLong : LineStatus::kUnterminated;
+    }
+    any = true;
+    if (c == '\n') return skipped > 0 ? LineStatus::kTooLong : LineStatus::kLine;
+    if (line.size() < max_bytes) {
+      line += static_cast<char>(c);
+    } else {
+      ++skipped;
+    }
+  }
+}
+
 EventLineResult parse_event_line(std::string_view line) {
   line = trim(line);
   if (line.empty() || line.front() == '#') return {};
@@ -53,12 +96,14 @@ EventLineResult parse_event_line(std::string_view line) {
   const std::string_view sensor = fields[0];
   auto expect = [&](std::size_t n, const char* columns) -> std::string {
     if (count == n) return {};
-    return "'" + std::string(sensor) + "' needs " + std::to_string(n - 1) + " values (" + columns +
-           "), got " + std::to_string(count > kMaxFields ? count : count - 1);
+    return "'" + echo_token(sensor) + "' needs " + std::to_string(n - 1) + " values (" + columns +
+           "), got " +
+           (count > kMaxFields ? "more than " + std::to_string(kMaxFields - 1)
+                               : std::to_string(count - 1));
   };
   auto bad_number = [](std::string_view column, std::string_view text) {
     return EventLineResult{
-        {}, std::string(column) + ": not a finite number: '" + std::string(text) + "'"};
+        {}, std::string(column) + ": not a finite number: '" + echo_token(text) + "'"};
   };
   if (sensor == "imu") {
     if (auto error = expect(8, "t,ax,ay,az,gx,gy,gz"); !error.empty()) return {{}, error};
@@ -88,16 +133,15 @@ EventLineResult parse_event_line(std::string_view line) {
     RfidRecord record;
     if (!parse_double(fields[1], record.t)) return bad_number("t", fields[1]);
     if (!parse_unsigned(fields[2], record.antenna)) {
-      return {{}, "antenna: not a non-negative integer: '" + std::string(fields[2]) + "'"};
+      return {{}, "antenna: not a non-negative integer: '" + echo_token(fields[2]) + "'"};
     }
     if (!parse_unsigned(fields[3], record.tag_id)) {
-      return {{}, "tag_id: not a non-negative integer: '" + std::string(fields[3]) + "'"};
+      return {{}, "tag_id: not a non-negative integer: '" + echo_token(fields[3]) + "'"};
     }
     if (!parse_double(fields[4], record.rssi)) return bad_number("rssi", fields[4]);
     return {record, {}};
   }
-  return {{},
-          "unknown sensor '" + std::string(sensor) + "' (expected imu, wheel, compass or rfid)"};
+  return {{}, "unknown sensor '" + echo_token(sensor) + "' (expected imu, wheel, compass or rfid)"};
 }
 
 namespace {

@@ -43,6 +43,11 @@ struct ValidationReport {
 /// converted to ENU via the origin. Missing optional files leave their vectors empty.
 [[nodiscard]] Dataset read_dataset(const std::string& directory);
 
+/// Reads only dataset.yaml and tags.csv (validated as read_dataset does); the sensor and
+/// ground-truth vectors stay empty. For live input (`tagnav locate --follow`), whose events
+/// come from elsewhere. Throws tagnav::Error as read_dataset.
+[[nodiscard]] Dataset read_dataset_site(const std::string& directory);
+
 /// Reads and validates without throwing on data errors; `dataset` receives what could be read
 /// (rows with an error are left out). Checks: dataset.yaml keys, types and ranges; CSV
 /// headers, field counts, numbers (NaN/Inf rejected), time order (strictly increasing,

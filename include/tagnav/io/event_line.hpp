@@ -10,6 +10,8 @@
 ///
 /// Blank lines and lines starting with '#' carry no event.
 
+#include <cstddef>
+#include <iosfwd>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -24,8 +26,36 @@ struct EventLineResult {
   std::string error;  ///< empty on success; otherwise what was wrong and what was expected
 };
 
+/// Longest event line accepted [bytes, without the newline]. The longest valid line (an imu
+/// line of eight 24-character numbers) is about 210 bytes; a longer one is junk and is
+/// skipped without being held in memory.
+inline constexpr std::size_t kMaxEventLineBytes = 1024;
+
+/// Characters of a bad token echoed in an error message; a longer token is cut and ends in
+/// "..." so that junk input cannot flood the error output.
+inline constexpr std::size_t kMaxEchoedTokenChars = 64;
+
+/// `token` for an error message: at most kMaxEchoedTokenChars characters (then "..."),
+/// non-printable bytes as \xHH.
+[[nodiscard]] std::string echo_token(std::string_view token);
+
+/// Outcome of reading one line of live input.
+enum class LineStatus {
+  kLine,          ///< a complete line (newline-terminated) is in `line`
+  kTooLong,       ///< longer than the limit: skipped up to its newline; `line` has its start
+  kUnterminated,  ///< the input ended inside a line (no final newline): a cut event
+  kEnd,           ///< end of input, nothing read
+};
+
+/// Reads one line from `in` into `line` (without the newline), keeping at most `max_bytes`
+/// bytes in memory whatever the line's length. `skipped` receives the bytes of a too-long
+/// line beyond the kept ones.
+LineStatus read_event_line(std::istream& in, std::string& line, std::size_t& skipped,
+                           std::size_t max_bytes = kMaxEventLineBytes);
+
 /// Parses one line (without its newline). Numbers must be finite; antenna and tag_id are
-/// non-negative integers. Never throws on bad input.
+/// non-negative integers. Never throws on bad input; bad tokens are echoed cut (echo_token).
+/// Plausibility limits are not checked here (plausibility.hpp: StreamGuard).
 [[nodiscard]] EventLineResult parse_event_line(std::string_view line);
 
 /// The line for an event (inverse of parse_event_line, round-trip exact).
