@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "tagnav/core/error.hpp"
+#include "tagnav/geo/road.hpp"
 #include "tagnav/io/dataset_io.hpp"
 #include "tagnav/io/dataset_summary.hpp"
 #include "text_format.hpp"
@@ -377,7 +378,21 @@ class MetaReader {
     if (!value.IsMap()) return;
     if (!has_centreline) error(value, path + ".centreline", "missing (expected >= 2 points)");
     if (!has_lanes) error(value, path + ".lane_widths_m", "missing (expected >= 1 lane width)");
-    if (ok && has_centreline && has_lanes) meta.road = std::move(road);
+    if (!(ok && has_centreline && has_lanes)) return;
+    // The checks geo::Road makes (a turn of 90 degrees or more at one vertex, points closer
+    // than 1 mm in plan) refuse the road in every method; report them here, where `validate`
+    // sees them, instead of letting the dataset pass.
+    try {
+      const geo::Road check(road);
+    } catch (const Error& e) {
+      for (const Issue& issue : e.issues()) {
+        const std::string& field = issue.where.field;
+        const YAML::Node& at = value["centreline"];
+        error(at, field.rfind("road.", 0) == 0 ? path + field.substr(4) : path, issue.message);
+      }
+      return;
+    }
+    meta.road = std::move(road);
   }
 
   void read_provenance(const YAML::Node& value, DatasetMeta& meta) {

@@ -92,6 +92,20 @@ TEST(Plausibility, FileReaderGivesTheSameMessageAsTheStream) {
   EXPECT_TRUE(found) << "validate did not refuse gx = 36";
 }
 
+TEST(Plausibility, ValidateRefusesARoadEveryMethodRefuses) {
+  // issue 15 "Why" 6: a centreline turning by 90 degrees at one vertex passed validate, then
+  // every method refused it (geo::Road).
+  test::ScratchDir dir;
+  test::write_text(dir.file("dataset.yaml"),
+                   "format_version: 1\nroad:\n  centreline: [[0, 0, 0], [10, 0, 0], [10, 10, 0]]\n"
+                   "  lane_widths_m: [3.5]\n");
+  const ValidationReport report = validate_dataset(dir.str());
+  ASSERT_FALSE(report.ok());
+  EXPECT_EQ(report.errors.front().where.field, "road.centreline[1]");
+  EXPECT_THAT(report.errors.front().message, HasSubstr("turns by 90 degrees or more"));
+  EXPECT_GT(report.errors.front().where.line, 0u);
+}
+
 TEST(StreamGuard, RefusesAFutureTimestampWithoutAdoptingIt) {
   const DatasetMeta meta = two_antenna_meta();
   StreamGuard guard({&meta, nullptr});
