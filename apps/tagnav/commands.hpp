@@ -23,5 +23,6 @@ void add_report_command(CLI::App& app, GlobalOptions& global);
 void add_export_command(CLI::App& app, GlobalOptions& global);
 void add_evaluate_command(CLI::App& app, GlobalOptions& global);
 void add_reproduce_command(CLI::App& app, GlobalOptions& global);
+void add_bound_command(CLI::App& app, GlobalOptions& global);
 
 }  // namespace tagnav::cli

@@ -90,6 +90,15 @@ void read_channel(Section& c, sim::ChannelOptions& channel) {
   if (const auto profile = c.text("profile")) {
     channel = sim::channel_profile(sim::profile_from_name(*profile));
   }
+  if (const auto propagation = c.text("propagation")) {
+    if (*propagation == "log_distance") {
+      channel.propagation = sim::PropagationModel::kLogDistance;
+    } else if (*propagation == "image") {
+      channel.propagation = sim::PropagationModel::kImage;
+    } else {
+      throw Error("", 0, "channel.propagation", "expected log_distance or image");
+    }
+  }
   c.number("r1_dbm", channel.r1_dbm);
   c.number("r1_spread_db", channel.r1_spread_db);
   c.number("path_loss_exponent", channel.path_loss_exponent);
@@ -109,6 +118,7 @@ void read_channel(Section& c, sim::ChannelOptions& channel) {
   c.number("quantisation_step", channel.quantisation_step);
   c.number("outlier_probability", channel.outlier_probability);
   c.number("outlier_sigma_db", channel.outlier_sigma_db);
+  c.number("outlier_offset_db", channel.outlier_offset_db);
   c.number("normalised_dbm_at_0", channel.normalised_dbm_at_0);
   c.number("normalised_dbm_at_255", channel.normalised_dbm_at_255);
   c.finish();

@@ -34,10 +34,8 @@ using detail::Vector;
 // A noise-free wheel or compass reading would make the update singular: their variances
 // never go below this (1 µm/s, 1 µrad), far below any real sensor.
 constexpr double kMinSensorVariance = 1e-12;
-// Central-difference step of the image model's gradient [m]: small against the carrier
-// wavelength (0.7-1 m at 312-433 MHz), large against round-off of the coherent sum.
-constexpr double kImageGradientStepM = 1e-3;
-constexpr double kMinDistanceM = 0.1;  // the channel's near-field clamp (sim/channel.cpp)
+constexpr double kSpeedOfLight = 299792458.0;  // [m/s]
+constexpr double kMinDistanceM = 0.1;          // the channel's near-field clamp (sim/channel.cpp)
 
 [[noreturn]] void bad(const std::string& field, const std::string& message) {
   throw Error("", 0, field, message);
@@ -120,8 +118,13 @@ SensorModel sensor_model(const io::Dataset& dataset, const ChannelInformation& i
 // Gradient of the mean RSSI [dB] of one reading with respect to the state.
 class ReadingGeometry {
  public:
-  ReadingGeometry(const sim::ChannelOptions& channel, const std::optional<geo::Road>& road)
-      : channel_(channel), road_(road) {}
+  ReadingGeometry(const sim::ChannelOptions& channel, const std::optional<geo::Road>& road,
+                  double image_baseline_m)
+      : channel_(channel),
+        road_(road),
+        half_baseline_m_(0.5 * (image_baseline_m > 0.0
+                                    ? image_baseline_m
+                                    : kSpeedOfLight / channel.image.frequency_hz)) {}
 
   Vector gradient(const detail::TruthSample& truth, const Eigen::Vector3d& lever,
                   const Eigen::Vector3d& p_tag_enu, double r1_dbm) const {
@@ -151,9 +154,9 @@ class ReadingGeometry {
       };
       for (int axis = 0; axis < 2; ++axis) {
         Eigen::Vector3d step = Eigen::Vector3d::Zero();
-        step(axis) = kImageGradientStepM;
+        step(axis) = half_baseline_m_;
         grad(axis) =
-            (mean_at(p_antenna + step) - mean_at(p_antenna - step)) / (2.0 * kImageGradientStepM);
+            (mean_at(p_antenna + step) - mean_at(p_antenna - step)) / (2.0 * half_baseline_m_);
       }
     }
     Vector h = Vector::Zero();
@@ -166,6 +169,7 @@ class ReadingGeometry {
  private:
   const sim::ChannelOptions& channel_;
   const std::optional<geo::Road>& road_;
+  double half_baseline_m_;
 };
 
 double rms(const std::vector<double>& squares) {
@@ -193,6 +197,8 @@ void BoundOptions::validate() const {
   require(no_imu_yaw_rate_psd_radps_per_sqrt_hz > 0.0 &&
               std::isfinite(no_imu_yaw_rate_psd_radps_per_sqrt_hz),
           "no_imu_yaw_rate_psd_radps_per_sqrt_hz", "expected a positive density");
+  require(image_gradient_baseline_m >= 0.0 && image_gradient_baseline_m <= 10.0,
+          "image_gradient_baseline_m", "expected a baseline in [0, 10] m (0 = one wavelength)");
   require(std::isfinite(summary_start_s) && std::isfinite(summary_end_s), "summary_start_s",
           "expected finite summary window bounds");
 }
@@ -272,7 +278,7 @@ BoundResult compute_bound(const io::Dataset& dataset, const ChannelInformation& 
   result.reading = density.information();
   result.source = information.source;
   const double reading_variance = 1.0 / result.reading.fisher_per_db2;
-  const ReadingGeometry geometry(information.channel, road);
+  const ReadingGeometry geometry(information.channel, road, options.image_gradient_baseline_m);
 
   // The nodes of the recursion in time order; at equal times measurements come before the
   // epoch (so the filtering bound at an epoch includes them).

@@ -69,14 +69,16 @@ RssiNoiseDensity::RssiNoiseDensity(const sim::ChannelOptions& channel, bool r1_k
                               : 0.0;
   const double epsilon = channel.outlier_probability;
   const double sigma_o = channel.outlier_sigma_db;
-  const bool outliers = epsilon > 0.0 && sigma_o > 0.0;
+  const double offset_o = channel.outlier_offset_db;
+  const bool outliers = epsilon > 0.0 && (sigma_o > 0.0 || offset_o != 0.0);
   step_db_ = channel.quantisation_step;
   if (channel.unit == io::RssiUnit::kNormalised255) {
     step_db_ *= (channel.normalised_dbm_at_255 - channel.normalised_dbm_at_0) / 255.0;
   }
 
   const double half_width = kTailSigmas * sigma_g + (fading ? kFadingSpanDb : 0.0) +
-                            (outliers ? kTailSigmas * sigma_o : 0.0) + 2.0 * step_db_;
+                            (outliers ? kTailSigmas * sigma_o + std::abs(offset_o) : 0.0) +
+                            2.0 * step_db_;
   dx_db_ = std::min(kMaxGridStepDb, sigma_g / 10.0);
   const auto n = static_cast<std::size_t>(std::ceil(2.0 * half_width / dx_db_)) + 1;
   x0_db_ = -half_width;
@@ -98,22 +100,31 @@ RssiNoiseDensity::RssiNoiseDensity(const sim::ChannelOptions& channel, bool r1_k
   }
   pdf_ = base;
   if (outliers) {
-    // The outlier part is the base density convolved with N(0, σ_o^2): computed on a grid
-    // ~50 points per σ_o (its kernel is wide and smooth) and interpolated back.
-    const auto factor =
-        std::max<std::size_t>(1, static_cast<std::size_t>(std::floor(sigma_o / (50.0 * dx_db_))));
-    const std::size_t coarse_n = n / factor + 1;
-    std::vector<double> coarse(coarse_n, 0.0);
-    for (std::size_t i = 0; i < n; ++i) coarse[i / factor] += base[i] / static_cast<double>(factor);
-    coarse = convolve_gaussian(coarse, dx_db_ * static_cast<double>(factor), sigma_o);
+    // The outlier part is the base density shifted by the mean offset and convolved with
+    // N(0, σ_o^2) (sim/rfid.cpp adds offset + σ_o n to an outlier): the convolution on a
+    // grid ~50 points per σ_o (its kernel is wide and smooth), then interpolated back.
+    std::vector<double> wide = base;
+    std::size_t factor = 1;
+    if (sigma_o > 0.0) {
+      factor =
+          std::max<std::size_t>(1, static_cast<std::size_t>(std::floor(sigma_o / (50.0 * dx_db_))));
+      std::vector<double> coarse(n / factor + 1, 0.0);
+      for (std::size_t i = 0; i < n; ++i)
+        coarse[i / factor] += base[i] / static_cast<double>(factor);
+      wide = convolve_gaussian(coarse, dx_db_ * static_cast<double>(factor), sigma_o);
+    }
+    const std::size_t wide_n = wide.size();
     for (std::size_t i = 0; i < n; ++i) {
       // Coarse cell c holds the mass of fine points [c f, (c + 1) f): its centre.
-      const double position = (static_cast<double>(i) - 0.5 * static_cast<double>(factor - 1)) /
-                              static_cast<double>(factor);
-      const double clamped = std::clamp(position, 0.0, static_cast<double>(coarse_n - 1));
-      const auto c = std::min(static_cast<std::size_t>(clamped), coarse_n - 2);
-      const double w = clamped - static_cast<double>(c);
-      const double outlier = (1.0 - w) * coarse[c] + w * coarse[c + 1];
+      const double fine = static_cast<double>(i) - offset_o / dx_db_;
+      const double position =
+          (fine - 0.5 * static_cast<double>(factor - 1)) / static_cast<double>(factor);
+      double outlier = 0.0;
+      if (position >= 0.0 && position <= static_cast<double>(wide_n - 1)) {
+        const auto c = std::min(static_cast<std::size_t>(position), wide_n - 2);
+        const double w = position - static_cast<double>(c);
+        outlier = (1.0 - w) * wide[c] + w * wide[c + 1];
+      }
       pdf_[i] = (1.0 - epsilon) * base[i] + epsilon * outlier;
     }
   }

@@ -87,7 +87,13 @@ struct BoundOptions {
   /// acceleration densities of a constant-speed, constant-yaw-rate model.
   double no_imu_accel_psd_mps2_per_sqrt_hz = 1.0;      ///< > 0 [m/s^2/sqrt(Hz)]
   double no_imu_yaw_rate_psd_radps_per_sqrt_hz = 0.2;  ///< > 0 [rad/s/sqrt(Hz)]
-  bool use_rfid = true;                                ///< count the RSSI readings
+  /// Image (tunnel) channel only: baseline [m] of the central difference that gives the
+  /// gradient of the mean RSSI with respect to the antenna position. 0 = one carrier
+  /// wavelength c/f, which averages out the sub-wavelength interference ripple no estimator
+  /// can know (docs/bound.md "Tunnels"); 1e-3 gives the exact gradient of the coherent sum.
+  /// In [0, 10].
+  double image_gradient_baseline_m = 0.0;
+  bool use_rfid = true;     ///< count the RSSI readings
   bool use_imu = true;      ///< IMU as the motion input (else the no-IMU motion model)
   bool use_wheel = true;    ///< wheel speed (when the sensor is present)
   bool use_compass = true;  ///< compass (when the sensor is present)

@@ -108,6 +108,7 @@ TEST(RssiNoiseDensity, ScoreOfSimulatorNoiseHasZeroMeanAndVarianceJ) {
   c.rician_k_db = 6.0;
   c.outlier_probability = 0.1;
   c.outlier_sigma_db = 10.0;
+  c.outlier_offset_db = 8.0;  // reflections that add power (sim: outlier_offset_db)
   c.quantisation_step = 1.0;
   const RssiNoiseDensity density(c, true);
   std::mt19937_64 random(20261217);
@@ -121,7 +122,9 @@ TEST(RssiNoiseDensity, ScoreOfSimulatorNoiseHasZeroMeanAndVarianceJ) {
     double value = mu + c.shadowing_sigma_db * normal(random);
     const double x = normal(random), y = normal(random);
     value += sim::fading_gain_db(c, x, y);
-    if (uniform(random) < c.outlier_probability) value += c.outlier_sigma_db * normal(random);
+    if (uniform(random) < c.outlier_probability) {
+      value += c.outlier_offset_db + c.outlier_sigma_db * normal(random);
+    }
     const double reading = std::round(value);
     const double score = (std::log(density.likelihood(reading, mu + kMuStep)) -
                           std::log(density.likelihood(reading, mu - kMuStep))) /

@@ -1,0 +1,137 @@
+#pragma once
+/// \file
+/// `tight` (SPEC §4.3 "tight"; docs/methods/tight.md): tagnav's own method. One filter for
+/// the whole vehicle — position, speed along body x, heading, gyro / accelerometer / wheel /
+/// compass biases (tight_model.hpp) — propagated with every IMU sample, updated by every
+/// RSSI reading at its own reception time in the RSSI domain (h = r1 − 10 n log10 d with the
+/// antenna's lever arm, Huber-reweighted, χ²-gated) and by wheel, compass and zero-velocity
+/// rows. It starts without GNSS from a multi-hypothesis search over the road (station ×
+/// lateral position × direction [× speed]) and commits when one hypothesis dominates; it
+/// smooths (fixed-interval RTS with `smooth: true`, fixed-lag with `smoother_lag_s`) and
+/// gives lanes as probabilities from an HMM over the filter's cross-track distribution.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tagnav/estimators/estimator.hpp"
+#include "tagnav/estimators/tight_filter.hpp"
+#include "tagnav/estimators/tight_model.hpp"
+
+namespace YAML {
+class Node;
+}
+
+namespace tagnav::estimators {
+
+/// Options of `tight` (YAML keys = member names; nested maps as named). Units in the names.
+struct TightOptions {
+  double output_rate_hz = 10.0;  ///< estimate epochs per second, (0, 1000]
+  /// RSSI law: unset r1 / exponent come from the ranging model (a log-distance fit of its
+  /// expected_rssi), else −70 dBm / 2 on dBm data (T Table V). Per-tag r1 (tags.csv) wins.
+  struct Ranging {
+    std::optional<double> r1;        ///< RSSI at 1 m, dataset unit
+    std::optional<double> exponent;  ///< path-loss exponent n > 0
+    /// Readings whose law-implied distance exceeds this are not used (receiver-sensitivity
+    /// truncation biases them; they carry little position information) [m], > 0.
+    double max_range_m = 30.0;
+    /// true: the RSSI σ from the ranging model's σ(d) (through dh/dd), else `rssi_sigma`.
+    bool sigma_from_model = false;
+  } ranging;
+  double rssi_sigma = 4.0;    ///< RSSI 1σ in the dataset unit (shadowing + fading), > 0
+  double huber_k = 1.5;       ///< Huber threshold [σ of the innovation], 0 = Gaussian
+  double gate_probability = 0.9999;  ///< χ² gate of every row, in [0, 1); 0 = off
+  double wheel_sigma_mps = 0.1;      ///< wheel speed 1σ [m/s], > 0
+  double compass_sigma_rad = 0.05;   ///< compass 1σ [rad], > 0
+  bool use_wheel = true;
+  bool use_compass = true;
+  double imu_timeout_s = 0.2;  ///< older IMU input is replaced by zero [s], > 0
+  double vehicle_height_m = 0.0;  ///< ENU z of the vehicle centre when the road is unknown [m]
+  /// Zero-velocity update: wheel below wheel_threshold_mps and |gyro z| below
+  /// gyro_threshold_radps => speed 0 (σ sigma_mps) and yaw rate 0 (gyro bias observed).
+  struct ZeroVelocity {
+    bool enabled = true;
+    double wheel_threshold_mps = 0.01;
+    double gyro_threshold_radps = 0.02;
+    double sigma_mps = 0.01;
+  } zero_velocity;
+  tight::ProcessNoise process_noise;  ///< imu_rate_hz is taken from the dataset when stated
+  /// Prior 1σ of the sensor error states.
+  struct Biases {
+    double gyro_bias_sigma_radps = 0.005;
+    double accel_bias_sigma_mps2 = 0.05;
+    double wheel_scale_sigma = 0.05;
+    double compass_bias_sigma_rad = 0.1;
+  } biases;
+  /// A known start (`initial:` map): position given => no search.
+  struct Initial {
+    std::optional<Eigen::Vector2d> position;  ///< [m]
+    std::optional<double> yaw;                ///< [rad]; unset: compass, else road heading
+    double speed_mps = 0.0;
+    double sigma_position_m = 1.0;
+    double sigma_yaw_rad = 0.1;
+    double sigma_speed_mps = 1.0;
+  } initial;
+  /// The start search (no initial position).
+  struct Start {
+    double window_s = 0.5;         ///< readings gathered before the hypotheses are laid [s]
+    double station_step_m = 1.0;   ///< along-track spacing of the hypotheses [m]
+    double lateral_step_m = 1.75;  ///< largest lateral spacing [m]
+    double commit_log_ratio = 10.0;  ///< log-likelihood lead over the best distinct rival
+    double min_time_s = 0.5;         ///< scored at least this long before committing [s]
+    double prune_log_ratio = 30.0;   ///< hypotheses this far behind the best are dropped
+    double separation_m = 1.5;       ///< rivals closer than this are the same hypothesis [m]
+    double max_wait_s = 6.0;         ///< no commit by then: the search restarts [s]
+    int max_hypotheses = 3000;       ///< cap (the station step is widened to fit)
+  } start;
+  bool smooth = false;          ///< fixed-interval RTS over the whole drive (output at finish)
+  double smoother_lag_s = 0.0;  ///< > 0: fixed-lag smoothing, estimates delayed by the lag [s]
+  /// Lane HMM (needs a road).
+  struct Lanes {
+    bool enabled = true;
+    double change_rate_per_s = 0.05;  ///< prior rate of changes to a neighbouring lane [1/s]
+    /// Exponent on each epoch's emission: consecutive epochs share most of their evidence,
+    /// so full-weight emissions would count it many times. In (0, 1].
+    double emission_exponent = 0.3;
+  } lanes;
+
+  /// Throws tagnav::Error naming the field.
+  void validate() const;
+  /// Reads a YAML map (null = defaults); unknown keys throw tagnav::Error naming the key.
+  [[nodiscard]] static TightOptions from_yaml(const YAML::Node& node);
+};
+
+/// The `tight` streaming estimator.
+class TightEstimator : public Estimator {
+ public:
+  /// Throws tagnav::Error when the context has no tags or the RSSI law cannot be resolved.
+  TightEstimator(const EstimatorContext& context, const TightOptions& options);
+  ~TightEstimator() override;
+  TightEstimator(const TightEstimator&) = delete;
+  TightEstimator& operator=(const TightEstimator&) = delete;
+
+  [[nodiscard]] std::string name() const override { return "tight"; }
+  void process(const io::Event& event, std::vector<Estimate>& out) override;
+  void finish(std::vector<Estimate>& out) override;
+  [[nodiscard]] const RunSummary& summary() const override;
+
+  /// The RSSI law in use (after resolving options, ranging model and defaults).
+  [[nodiscard]] const tight::RssiLaw& law() const;
+  /// The committed filter, or null while searching (for tests and diagnostics).
+  [[nodiscard]] const tight::TightFilter* filter() const;
+  /// Hypotheses alive in the start search (0 once committed).
+  [[nodiscard]] std::size_t hypotheses() const;
+  /// Time of the commit, if it happened.
+  [[nodiscard]] std::optional<double> commit_time() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Registry factory.
+[[nodiscard]] std::unique_ptr<Estimator> make_tight_estimator(const EstimatorContext& context,
+                                                              const YAML::Node& config);
+
+}  // namespace tagnav::estimators

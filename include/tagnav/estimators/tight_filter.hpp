@@ -1,0 +1,82 @@
+#pragma once
+/// \file
+/// The filter of the `tight` method (docs/methods/tight.md): an EKF on the 8-state model of
+/// tight_model.hpp with one scalar update per reading (Huber reweighting, χ² gate), and the
+/// bookkeeping of the fixed-interval / fixed-lag RTS smoother: across each output interval it
+/// carries the previous epoch's state jointly with the current one (the cross-covariance
+/// C = Cov(x_k, x_{k−1} | Z_1:k)), so that readings at their own times between epochs keep
+/// the smoother exact (tight_smoother.hpp).
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "tagnav/estimators/tight_model.hpp"
+
+namespace tagnav::estimators::tight {
+
+/// Robust update settings of one scalar row.
+struct RowNoise {
+  double sigma = 1.0;                 ///< 1σ of the measurement, > 0
+  double huber_k = 0.0;               ///< Huber threshold in σ of the innovation; 0 = Gaussian
+  double gate_nis = 0.0;              ///< χ² (1 dof) gate on the NIS; 0 = off
+  bool angle = false;                 ///< residual wrapped to (−π, π]
+};
+
+/// What one scalar update did.
+struct RowOutcome {
+  bool applied = false;
+  bool gated = false;     ///< refused by the χ² gate
+  bool failed = false;    ///< non-positive or non-finite innovation variance
+  double nis = 0.0;       ///< y² / S (before reweighting)
+  /// Robust log-likelihood of the innovation (Huber-penalised Gaussian; a gated row costs
+  /// the gate), used to score start hypotheses.
+  double log_likelihood = 0.0;
+};
+
+/// One output epoch of the filter with what the smoother needs.
+struct EpochRecord {
+  double t = 0.0;
+  State x = State::Zero();               ///< x_k|k
+  StateMatrix P = StateMatrix::Zero();   ///< P_k|k
+  bool has_previous = false;             ///< false for the first epoch
+  State x_previous = State::Zero();      ///< x_k−1|k (previous epoch given readings to k)
+  StateMatrix P_previous = StateMatrix::Zero();
+  StateMatrix C = StateMatrix::Zero();   ///< Cov(x_k, x_k−1 | Z_1:k)
+  int signals_used = 0;                  ///< RSSI rows applied in (t_k−1, t_k]
+};
+
+/// EKF with scalar rows and the smoother's lag bookkeeping.
+class TightFilter {
+ public:
+  TightFilter(const State& x, const StateMatrix& P, const ProcessNoise& noise);
+
+  /// Time update over dt >= 0 with the IMU input held (zero-order hold).
+  void predict(const ImuInput& u, double dt);
+  /// One scalar row: z measured, prediction from the models.
+  RowOutcome update(const ScalarPrediction& prediction, double z, const RowNoise& noise);
+  /// Closes the current output epoch at time t (the filter must be at t) and starts the next.
+  [[nodiscard]] EpochRecord close_epoch(double t);
+  /// Adds to the RSSI rows counted in the current epoch.
+  void count_signal() { ++signals_in_epoch_; }
+
+  [[nodiscard]] const State& state() const noexcept { return x_; }
+  [[nodiscard]] const StateMatrix& covariance() const noexcept { return P_; }
+  /// Σ robust log-likelihood of all rows so far.
+  [[nodiscard]] double log_likelihood() const noexcept { return log_likelihood_; }
+  /// Symmetrises P and restores positive-definiteness after a numerical failure (returns
+  /// true when P had to be repaired).
+  bool repair();
+
+ private:
+  State x_;
+  StateMatrix P_;
+  ProcessNoise noise_;
+  bool has_epoch_ = false;
+  State x_lag_ = State::Zero();
+  StateMatrix P_lag_ = StateMatrix::Zero();
+  StateMatrix C_ = StateMatrix::Zero();  ///< Cov(x_current, x_lag)
+  int signals_in_epoch_ = 0;
+  double log_likelihood_ = 0.0;
+};
+
+}  // namespace tagnav::estimators::tight

@@ -1,0 +1,112 @@
+#pragma once
+/// \file
+/// Models of the `tight` method (SPEC §4.3 "tight", docs/methods/tight.md): the 8-state
+/// vehicle model propagated with each IMU sample, and the scalar measurement models — RSSI
+/// of one reading at one antenna in its own (log-normal) domain, wheel speed, compass,
+/// zero velocity and zero yaw rate. Pure functions of the state: no event loop, no options
+/// parsing, so a later event pipeline can host them unchanged.
+
+#include <Eigen/Core>
+#include <vector>
+
+namespace tagnav::estimators::tight {
+
+/// State order. Speed is along body x (non-holonomic by construction: the car does not
+/// slide sideways), so the horizontal velocity is v [cos ψ, sin ψ].
+enum StateIndex : int {
+  kPe = 0,       ///< east position of the vehicle centre [m]
+  kPn,           ///< north position [m]
+  kSpeed,        ///< speed along body x [m/s]
+  kYaw,          ///< ψ, body x from east, CCW [rad] (docs/conventions.md)
+  kGyroBias,     ///< gyro z bias [rad/s]: ω_true = ω_measured − b_g
+  kAccelBias,    ///< accelerometer x bias [m/s²]: a_true = f_x − b_a − g sin θ
+  kWheelScale,   ///< wheel scale error s: wheel = (1 + s) v
+  kCompassBias,  ///< compass bias [rad]: compass = ψ + b_c
+  kStateDim
+};
+
+using State = Eigen::Matrix<double, kStateDim, 1>;
+using StateMatrix = Eigen::Matrix<double, kStateDim, kStateDim>;
+using Row = Eigen::Matrix<double, 1, kStateDim>;
+
+/// Standard gravity [m/s²].
+inline constexpr double kGravity = 9.80665;
+
+/// IMU input held over one propagation step.
+struct ImuInput {
+  double yaw_rate_radps = 0.0;  ///< gyro z, measured [rad/s]
+  double accel_x_mps2 = 0.0;    ///< specific force along body x, measured [m/s²]
+  double pitch_rad = 0.0;       ///< road pitch along body x (+ nose up) [rad]; 0 without a road
+};
+
+/// Process noise of the propagation (white over each step plus random walks).
+struct ProcessNoise {
+  double accel_sigma_mps2 = 0.1;    ///< accelerometer noise per sample, 1σ [m/s²]
+  double gyro_sigma_radps = 0.0035;  ///< gyro noise per sample, 1σ [rad/s]
+  double imu_rate_hz = 100.0;       ///< the rate the per-sample σ refers to [Hz], > 0
+  double q_speed_m2ps3 = 0.05;      ///< model error on the speed [m²/s³]
+  double q_yaw_rad2ps = 1e-5;       ///< model error on ψ [rad²/s]
+  double q_position_m2ps = 1e-3;    ///< model error on position (path vs. body x) [m²/s]
+  double gyro_bias_walk = 4e-5;     ///< gyro bias random walk [rad/s/√s]
+  double accel_bias_walk = 1e-3;    ///< accel bias random walk [m/s²/√s]
+  double wheel_scale_walk = 1e-5;   ///< wheel scale random walk [1/√s]
+  double compass_bias_walk = 2e-3;  ///< compass bias random walk [rad/√s] (tunnel steel)
+};
+
+/// x' = f(x, u, dt): midpoint integration of ṗ = v [cos ψ, sin ψ], v̇ = f_x − b_a − g sin θ,
+/// ψ̇ = ω − b_g; biases constant. `F` (optional) receives ∂f/∂x, analytic.
+[[nodiscard]] State propagate(const State& x, const ImuInput& u, double dt,
+                              StateMatrix* F = nullptr);
+
+/// Q(dt) of the step, Q(0) = 0.
+[[nodiscard]] StateMatrix process_noise(const State& x, const ProcessNoise& noise, double dt);
+
+/// The RSSI the filter expects at a distance, in the dataset's RSSI unit. Either the
+/// log-distance law h = r1 − 10 n log10 d (S's 0–255 scale is a linear map of dBm, so the
+/// same form holds there with scaled r1 and n), or — when `table` is filled — a ranging
+/// model's forward map h(d) tabulated on a log10 d grid (monotone, smoothed), with r1 its
+/// value at 1 m. A tag's own r1 shifts either curve by (r1_tag − r1).
+struct RssiLaw {
+  double r1 = -70.0;            ///< RSSI at 1 m (T Table V: −70 dBm)
+  double exponent = 2.0;        ///< n (T eq. 1: 2); unused with a table
+  double min_distance_m = 0.1;  ///< distance floor (near field; keeps h and H finite) [m]
+  std::vector<double> table;    ///< h at log10 d = table_log10_d0 + i · table_step
+  double table_log10_d0 = -1.0;
+  double table_step = 0.02;
+
+  /// h(d) and dh/dd for a tag with RSSI `r1_tag` at 1 m.
+  void evaluate(double distance_m, double r1_tag, double& h, double& dh_dd) const;
+  /// The distance at which the law expects `rssi` (the inverse; clamped to the table).
+  [[nodiscard]] double implied_distance(double rssi, double r1_tag) const;
+};
+
+/// One RSSI reading to update with.
+struct RssiReading {
+  Eigen::Vector3d p_tag_enu = Eigen::Vector3d::Zero();       ///< [m]
+  Eigen::Vector3d p_antenna_body = Eigen::Vector3d::Zero();  ///< lever arm [m]
+  double vehicle_height_m = 0.0;  ///< ENU z of the vehicle centre at the reading [m]
+  double r1 = -70.0;              ///< this tag's RSSI at 1 m
+  double rssi = 0.0;              ///< measured
+};
+
+/// Scalar measurement prediction with its Jacobian row.
+struct ScalarPrediction {
+  double value = 0.0;
+  Row H = Row::Zero();
+  double distance_m = 0.0;  ///< RSSI rows: tag–antenna 3-D distance [m]
+};
+
+/// h = r1 − 10 n log10 |p_tag − (p + R(ψ) l)| with the antenna at [pe, pn, z] + R_z(ψ) l;
+/// H has entries on pe, pn, ψ (the height is taken as known).
+[[nodiscard]] ScalarPrediction predict_rssi(const State& x, const RssiReading& reading,
+                                            const RssiLaw& law);
+/// wheel = (1 + s) v.
+[[nodiscard]] ScalarPrediction predict_wheel(const State& x);
+/// compass = ψ + b_c (an angle: residuals wrapped).
+[[nodiscard]] ScalarPrediction predict_compass(const State& x);
+/// zero velocity: v (measured 0 when stopped).
+[[nodiscard]] ScalarPrediction predict_speed(const State& x);
+/// zero yaw rate when stopped: measured gyro z = b_g.
+[[nodiscard]] ScalarPrediction predict_gyro_bias(const State& x);
+
+}  // namespace tagnav::estimators::tight
