@@ -29,6 +29,7 @@ struct CalibrateOptions {
   int folds = 5;
   std::uint64_t seed = ranging::CrossValidationOptions{}.seed;
   std::size_t prototypes = 0;  // 0 = exact LS-SVM unless the sample count needs fixed-size
+  std::size_t exact_max = ranging::LssvmOptions{}.max_exact_samples;
   std::optional<double> r1;
 };
 
@@ -104,9 +105,17 @@ void run_calibrate(const CalibrateOptions& o) {
   ranging::ModelKind kind = ranging::parse_model_kind(o.model);
   ranging::CalibrationOptions options;
   options.free_space.r1 = o.r1;
+  options.lssvm.max_exact_samples = o.exact_max;
   if (kind == ranging::ModelKind::kLssvm &&
       (o.prototypes > 0 || set.samples.size() > options.lssvm.max_exact_samples)) {
     kind = ranging::ModelKind::kLssvmFixedSize;  // exact O(N³) solve too large, or asked for
+    // Said where a user looks, not only in the JSON: the model differs from the one asked for.
+    std::cerr << "tagnav: calibrate: using the fixed-size (Nystrom) LS-SVM: "
+              << (o.prototypes > 0
+                      ? "--prototypes given"
+                      : std::to_string(set.samples.size()) + " samples exceed --exact-max " +
+                            std::to_string(o.exact_max))
+              << '\n';
   }
   if (o.prototypes > 0) options.fixed_size.prototypes = o.prototypes;
   options.validate();
@@ -214,6 +223,11 @@ void add_calibrate_command(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--prototypes", options->prototypes,
                   "LS-SVM: use the fixed-size (Nystrom) model with this many prototypes")
       ->check(CLI::Range(2, 100000));
+  cmd->add_option("--exact-max", options->exact_max,
+                  "lssvm: largest sample count fitted by the exact O(N^3) LS-SVM; above it the "
+                  "fixed-size (Nystrom) model is used and said so on stderr")
+      ->check(CLI::Range(std::size_t{3}, std::size_t{100000}))
+      ->capture_default_str();
   cmd->add_option("--r1", options->r1, "free-space: fixed RSSI at 1 m instead of fitting it");
   cmd->callback([options] {
     if (options->folds == 1) throw Error("", 0, "--folds", "must be 0 (none) or >= 2");

@@ -40,6 +40,28 @@ std::vector<std::string_view> split(std::string_view line) {
 
 enum class Column { kDistance, kRssi, kTagId };
 
+// A decimal number with an optional leading '+' ("+17", as spreadsheets write it); the whole
+// field must be consumed. Out of range (1e400) is told apart from not a number.
+std::string parse_number(std::string_view field, double& value) {
+  std::string_view digits = field;
+  if (digits.size() > 1 && digits.front() == '+' && digits[1] != '-' && digits[1] != '+') {
+    digits.remove_prefix(1);
+  }
+  const char* end = digits.data() + digits.size();
+  const auto r = std::from_chars(digits.data(), end, value);
+  if (r.ec == std::errc::result_out_of_range && r.ptr == end) {
+    return "'" + std::string(field) + "' is out of range for a double";
+  }
+  if (r.ec != std::errc() || r.ptr != end || digits.empty()) {
+    return "expected a number, found '" + std::string(field) + "'";
+  }
+  return {};
+}
+
+// A UTF-8 byte order mark (spreadsheet exports) before the header would otherwise be part of
+// the first column's name.
+constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
+
 }  // namespace
 
 SampleSet read_samples_csv(std::istream& in, const std::string& source_name) {
@@ -50,7 +72,10 @@ SampleSet read_samples_csv(std::istream& in, const std::string& source_name) {
   std::size_t line = 0;
   while (std::getline(in, text)) {
     ++line;
-    const std::string_view content = trim(text);
+    std::string_view content = trim(text);
+    if (line == 1 && content.substr(0, kUtf8Bom.size()) == kUtf8Bom) {
+      content = trim(content.substr(kUtf8Bom.size()));
+    }
     if (content.empty() || content.front() == '#') continue;
     const auto fields = split(content);
     if (columns.empty()) {
@@ -100,10 +125,8 @@ SampleSet read_samples_csv(std::istream& in, const std::string& source_name) {
       }
       const char* name = columns[i] == Column::kDistance ? "distance" : "rssi";
       double value = 0.0;
-      const auto r = std::from_chars(field.data(), end, value);
-      if (r.ec != std::errc() || r.ptr != end || field.empty()) {
-        throw Error(source_name, line, name,
-                    "expected a number, found '" + std::string(field) + "'");
+      if (const std::string problem = parse_number(field, value); !problem.empty()) {
+        throw Error(source_name, line, name, problem);
       }
       (columns[i] == Column::kDistance ? sample.distance : sample.rssi) = value;
     }
@@ -139,9 +162,12 @@ void validate_samples(const SampleSet& set) {
       throw Error(set.source, s.line, "distance", "not a finite number");
     }
     if (!std::isfinite(s.rssi)) throw Error(set.source, s.line, "rssi", "not a finite number");
-    if (s.distance < 0.0) {
+    // Both model families refuse the same distances: log models need log10 d, and a
+    // distance of 0 (antenna on the tag) or beyond any RFID link is a unit or column mix-up.
+    if (!(s.distance > 0.0) || s.distance > kMaxSampleDistance_m) {
       std::ostringstream what;
-      what << "distance must be >= 0 m, found " << s.distance;
+      what << "distance must be > 0 m and <= " << kMaxSampleDistance_m << " m, found "
+           << s.distance;
       throw Error(set.source, s.line, "distance", what.str());
     }
   }
@@ -157,6 +183,15 @@ void validate_samples(const SampleSet& set) {
     what << "all " << set.samples.size() << " samples have the same RSSI (" << first
          << "): distance cannot be learnt from it";
     throw Error(set.source, 0, "rssi", what.str());
+  }
+  const double first_distance = set.samples.front().distance;
+  if (std::all_of(set.samples.begin(), set.samples.end(),
+                  [&](const Sample& s) { return s.distance == first_distance; })) {
+    std::ostringstream what;
+    what << "all " << set.samples.size() << " samples are at the same distance (" << first_distance
+         << " m, line " << set.samples.front().line
+         << "): RSSI vs distance cannot be learnt from one distance";
+    throw Error(set.source, set.samples.front().line, "distance", what.str());
   }
 }
 

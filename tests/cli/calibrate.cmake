@@ -32,7 +32,7 @@ set_tests_properties(cli.calibrate.curve_file PROPERTIES FIXTURES_REQUIRED calib
 
 tagnav_cli_fail_test(calibrate.nan "bad_nan.csv:3: rssi: not a finite number"
   calibrate "${ranging_data}/bad_nan.csv" -o "${ranging_out}/x.txt")
-tagnav_cli_fail_test(calibrate.negative_distance "bad_negative.csv:3: distance: distance must be >= 0 m"
+tagnav_cli_fail_test(calibrate.negative_distance "bad_negative.csv:3: distance: distance must be > 0 m and <= 1000 m"
   calibrate "${ranging_data}/bad_negative.csv" -o "${ranging_out}/x.txt")
 tagnav_cli_fail_test(calibrate.too_few "need at least 3 samples to fit a ranging model, found 2"
   calibrate "${ranging_data}/bad_two.csv" -o "${ranging_out}/x.txt")
@@ -46,5 +46,22 @@ tagnav_cli_fail_test(calibrate.unknown_model "--model: svm not in"
   calibrate "${ranging_data}/lab_samples.csv" --model svm -o "${ranging_out}/x.txt")
 tagnav_cli_fail_test(calibrate.one_fold "--folds: must be 0 \\(none\\) or >= 2"
   calibrate "${ranging_data}/lab_samples.csv" --folds 1 -o "${ranging_out}/x.txt")
-tagnav_cli_fail_test(calibrate.log_needs_positive_distance "distance: the log-distance model needs distance > 0"
+# Distance 0 is refused the same way by both model families (issue 15 "Why" 7), at file:line.
+tagnav_cli_fail_test(calibrate.log_needs_positive_distance "zero_distance.csv:2: distance: distance must be > 0 m"
   calibrate "${ranging_data}/zero_distance.csv" --model log-distance -o "${ranging_out}/x.txt")
+tagnav_cli_fail_test(calibrate.lssvm_zero_distance "zero_distance.csv:2: distance: distance must be > 0 m"
+  calibrate "${ranging_data}/zero_distance.csv" --model lssvm -o "${ranging_out}/x.txt")
+
+# Issue 15 "Why" 7: calibration input a user's spreadsheet produces.
+tagnav_cli_test(calibrate.plus_sign "model log-distance .*fitted to 4 samples"
+  calibrate "${ranging_data}/plus_sign.csv" --model log-distance --folds 0 -o "${ranging_out}/plus.txt")
+tagnav_cli_test(calibrate.utf8_bom "model log-distance .*fitted to 4 samples"
+  calibrate "${ranging_data}/bom.csv" --model log-distance --folds 0 -o "${ranging_out}/bom.txt")
+tagnav_cli_fail_test(calibrate.huge_number "huge_number.csv:3: rssi: '1e400' is out of range for a double"
+  calibrate "${ranging_data}/huge_number.csv" -o "${ranging_out}/x.txt")
+tagnav_cli_fail_test(calibrate.one_distance "one_distance.csv:2: distance: all 4 samples are at the same distance"
+  calibrate "${ranging_data}/one_distance.csv" -o "${ranging_out}/x.txt")
+tagnav_cli_fail_test(calibrate.far_distance "far_distance.csv:4: distance: distance must be > 0 m and <= 1000 m, found 1e\\+09"
+  calibrate "${ranging_data}/far_distance.csv" -o "${ranging_out}/x.txt")
+tagnav_cli_test(calibrate.exact_max_switch "using the fixed-size \\(Nystrom\\) LS-SVM: 45 samples exceed --exact-max 40.*lssvm-fixed-size"
+  calibrate "${ranging_data}/lab_samples.csv" --exact-max 40 --folds 0 -o "${ranging_out}/switch.txt")

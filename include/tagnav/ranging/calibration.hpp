@@ -22,11 +22,16 @@ namespace tagnav::ranging {
 
 /// One calibration sample: the RSSI received at a known distance.
 struct Sample {
-  double distance = 0.0;            ///< true antenna–tag distance [m], ≥ 0
+  double distance = 0.0;            ///< true antenna–tag distance [m], (0, kMaxSampleDistance_m]
   double rssi = 0.0;                ///< received signal strength (RSSI unit of the file)
   std::optional<io::TagId> tag_id;  ///< transmitting tag, when known
   std::size_t line = 0;             ///< 1-based line in the source file (0 = not from a file)
 };
+
+/// Largest calibration distance accepted [m]: no RFID link of either paper reaches 100 m
+/// (T: 40 m range, S: 9 m); 1000 m leaves room for any active tag while a value in
+/// millimetres or a swapped column is still refused.
+inline constexpr double kMaxSampleDistance_m = 1000.0;
 
 /// A sample set and where it came from (named in errors).
 struct SampleSet {
@@ -35,9 +40,11 @@ struct SampleSet {
 };
 
 /// Reads `distance,rssi[,tag_id]` CSV: a header row naming the columns (any order, extra
-/// columns rejected), `#` comment lines and blank lines ignored. Throws tagnav::Error with
-/// file, line and field on a malformed row, a non-finite number, a negative distance, fewer
-/// than 3 samples or when every sample has the same RSSI.
+/// columns rejected), `#` comment lines and blank lines ignored, a UTF-8 byte order mark
+/// skipped, numbers with an optional leading '+'. Throws tagnav::Error with file, line and
+/// field on a malformed row, a non-finite or out-of-range number, a distance outside
+/// (0, kMaxSampleDistance_m], fewer than 3 samples, every sample at the same RSSI or at the
+/// same distance.
 [[nodiscard]] SampleSet read_samples_csv(std::istream& in, const std::string& source_name);
 /// Convenience: opens and reads a file (throws tagnav::Error if it cannot be opened).
 [[nodiscard]] SampleSet read_samples_file(const std::string& path);
@@ -45,7 +52,8 @@ struct SampleSet {
 void write_samples_csv(std::ostream& out, const std::vector<Sample>& samples);
 
 /// The checks read_samples_csv applies, for samples built in code (e.g. by the simulator):
-/// finite values, distance ≥ 0, at least 3 samples, not all RSSI equal. Throws tagnav::Error.
+/// finite values, 0 < distance ≤ kMaxSampleDistance_m, at least 3 samples, not all RSSI
+/// equal, not all distances equal. Throws tagnav::Error.
 void validate_samples(const SampleSet& set);
 
 /// Summary of a list of errors.

@@ -40,7 +40,26 @@ TEST(SampleCsv, BadSamplesGiveClearErrors) {
   EXPECT_THAT(read_error("distance,rssi\n1,-40\n2,nan\n3,-50\n"),
               AllOf(HasSubstr("s.csv:3"), HasSubstr("rssi"), HasSubstr("not a finite number")));
   EXPECT_THAT(read_error("distance,rssi\n1,-40\n-2,-45\n3,-50\n"),
-              AllOf(HasSubstr("s.csv:3"), HasSubstr("distance"), HasSubstr(">= 0")));
+              AllOf(HasSubstr("s.csv:3"), HasSubstr("distance"), HasSubstr("> 0 m")));
+  // Issue 15 "Why" 7: one rule for every model (0 and absurd distances), '+', BOM, 1e400.
+  EXPECT_THAT(read_error("distance,rssi\n1,-40\n0,-45\n3,-50\n"),
+              AllOf(HasSubstr("s.csv:3"), HasSubstr("distance must be > 0 m")));
+  EXPECT_THAT(read_error("distance,rssi\n1,-40\n1e9,-45\n3,-50\n"),
+              AllOf(HasSubstr("s.csv:3"), HasSubstr("<= 1000 m")));
+  EXPECT_THAT(read_error("distance,rssi\n2,-40\n2,-45\n2,-50\n"),
+              AllOf(HasSubstr("s.csv:2"), HasSubstr("all 3 samples are at the same distance")));
+  EXPECT_THAT(read_error("distance,rssi\n1,-40\n2,-1e400\n3,-50\n"),
+              AllOf(HasSubstr("s.csv:3"), HasSubstr("out of range for a double")));
+  EXPECT_THAT(read_error("distance,rssi\n1,-40\n2,++4\n3,-50\n"), HasSubstr("expected a number"));
+  {
+    std::istringstream in(
+        "\xEF\xBB\xBF"
+        "distance,rssi\n+1,-40\n2,-45\n3,+5\n");
+    const SampleSet set = read_samples_csv(in, "bom.csv");
+    ASSERT_EQ(set.samples.size(), 3u);
+    EXPECT_EQ(set.samples[0].distance, 1.0);
+    EXPECT_EQ(set.samples[2].rssi, 5.0);
+  }
   EXPECT_THAT(read_error("distance,rssi\n1,-40\n2,-45\n"),
               HasSubstr("need at least 3 samples to fit a ranging model, found 2"));
   EXPECT_THAT(read_error("distance,rssi\n1,-40\n2,-40\n3,-40\n"),

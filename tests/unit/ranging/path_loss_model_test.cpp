@@ -99,7 +99,7 @@ TEST(LogDistanceFit, RejectsUnusableSamples) {
   auto set = testing::log_distance_samples({1.0, 2.0, 3.0}, -40.0, 2.0, 0.0, 1, 1);
   set.samples[1].distance = 0.0;
   EXPECT_THAT([&] { (void)fit_log_distance(set); },
-              ::testing::ThrowsMessage<Error>(HasSubstr("distance > 0")));
+              ::testing::ThrowsMessage<Error>(HasSubstr("distance must be > 0 m")));
   auto same = testing::log_distance_samples({2.0, 2.0, 2.0}, -40.0, 2.0, 0.0, 1, 1);
   same.samples[0].rssi = -41.0;
   EXPECT_THAT([&] { (void)fit_log_distance(same); },
