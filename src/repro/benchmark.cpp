@@ -1,0 +1,335 @@
+// `tagnav benchmark`: every method on every benchmark preset over several seeds, with the
+// demo's protocol (include/tagnav/repro/benchmark.hpp). Two parallel phases: one job per
+// (preset, seed) simulates the drive and surveys its site; one job per (preset, seed, method)
+// runs and scores the method on it, so a slow method does not hold a whole drive's queue.
+#include "tagnav/repro/benchmark.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <numeric>
+#include <optional>
+#include <set>
+
+#include "song_runs.hpp"
+#include "tagnav/core/error.hpp"
+#include "tagnav/estimators/registry.hpp"
+#include "tagnav/estimators/run.hpp"
+#include "tagnav/eval/metrics.hpp"
+#include "tagnav/geo/road.hpp"
+#include "tagnav/io/dataset.hpp"
+#include "tagnav/repro/parallel.hpp"
+#include "tagnav/repro/presets.hpp"
+#include "tagnav/repro/site_survey.hpp"
+#include "tagnav/sim/simulate.hpp"
+
+namespace tagnav::repro {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// One simulated drive, shared read-only by the method jobs of phase 2.
+struct Drive {
+  std::string preset;
+  std::uint64_t seed = 0;
+  io::Dataset dataset;
+  std::optional<SiteSurvey> survey;
+  std::pair<double, double> window{0.0, 0.0};
+  double duration_s = 0.0;
+};
+
+// Serialises the progress calls of the worker threads (BenchmarkOptions::progress).
+class Progress {
+ public:
+  Progress(const ReproProgress& callback, std::size_t total) : callback_(callback), total_(total) {}
+  void done(const std::string& stage) {
+    const std::lock_guard lock(mutex_);
+    ++done_;
+    if (callback_ && total_ > 0) {
+      callback_(stage, static_cast<double>(done_) / static_cast<double>(total_));
+    }
+  }
+
+ private:
+  const ReproProgress& callback_;
+  std::size_t total_;
+  std::size_t done_ = 0;
+  std::mutex mutex_;
+};
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// The time the vehicle centre spends between the first and the last tag station: S §6.3.1's
+// in-tunnel window, derived as the Song reproduction derives it (song::in_tunnel_window).
+std::pair<double, double> tagged_window(const io::Dataset& dataset, const geo::Road* road) {
+  std::vector<double> truth_t, truth_station;
+  double first = std::numeric_limits<double>::infinity();
+  double last = -std::numeric_limits<double>::infinity();
+  for (const auto& row : dataset.groundtruth) truth_t.push_back(row.t);
+  if (road != nullptr) {
+    for (const auto& tag : dataset.tags.tags()) {
+      const double s = road->project(tag.position_enu).station_m;
+      first = std::min(first, s);
+      last = std::max(last, s);
+    }
+    for (const auto& row : dataset.groundtruth) {
+      truth_station.push_back(road->project(row.position).station_m);
+    }
+  }
+  return song::in_tunnel_window(truth_t, truth_station, first, last);
+}
+
+Drive simulate_drive(const std::string& preset, std::uint64_t seed, bool survey) {
+  Drive drive;
+  drive.preset = preset;
+  drive.seed = seed;
+  const sim::Scenario scenario = preset_scenario(preset);
+  drive.dataset = sim::simulate(scenario, seed);
+  if (survey) drive.survey = survey_site(scenario, seed);
+  const estimators::DatasetContext context(drive.dataset, nullptr);
+  drive.window = tagged_window(drive.dataset, context.road());
+  if (drive.dataset.groundtruth.size() >= 2) {
+    drive.duration_s = drive.dataset.groundtruth.back().t - drive.dataset.groundtruth.front().t;
+  }
+  return drive;
+}
+
+BenchmarkRun run_one(const Drive& drive, const std::string& method) {
+  const bool surveyed =
+      drive.survey.has_value() && protocol_uses_survey(method, drive.dataset.meta.rssi_unit);
+  const estimators::DatasetContext context(drive.dataset,
+                                           surveyed ? drive.survey->model.get() : nullptr);
+  const YAML::Node config = protocol_method_config(method, drive.survey ? &*drive.survey : nullptr);
+  BenchmarkRun out;
+  out.preset = drive.preset;
+  out.method = method;
+  out.seed = drive.seed;
+  out.window = drive.window;
+  out.drive_s = drive.duration_s;
+  estimators::RunResult run;
+  try {
+    run = estimators::run_method(method, config, drive.dataset, context);
+  } catch (const Error& error) {
+    // A method that cannot use this input (e.g. a ranging law for another RSSI unit) is a
+    // result of the benchmark, not the end of it.
+    out.error = error.what();
+    out.rms_m = out.p95_m = out.max_m = out.lateral_rms_m = out.lane_rate = kNaN;
+    return out;
+  }
+  out.estimates = run.estimates.size();
+  out.run_time_s = run.wall_time_s;
+  // A non-finite position is a failure the table must show, not an error the metrics should
+  // average: counted here and left out of the scores.
+  const auto bad = std::remove_if(
+      run.estimates.begin(), run.estimates.end(),
+      [](const estimators::Estimate& e) { return !std::isfinite(e.t) || !e.position.allFinite(); });
+  out.non_finite = static_cast<std::size_t>(run.estimates.end() - bad);
+  run.estimates.erase(bad, run.estimates.end());
+
+  eval::MetricsOptions options;
+  options.window = drive.window;
+  const eval::Metrics m =
+      eval::evaluate(run.estimates, drive.dataset.groundtruth, context.road(), options);
+  out.scored = m.epochs_scored;
+  const bool any = m.horizontal.count > 0;
+  out.rms_m = any ? m.horizontal.rms : kNaN;
+  out.p95_m = any ? m.horizontal.p95 : kNaN;
+  out.max_m = any ? m.horizontal.max : kNaN;
+  out.lateral_rms_m = m.lateral_abs.count > 0 ? m.lateral_abs.rms : kNaN;
+  out.lane_rate = m.lane_epochs > 0 ? m.lane_rate : kNaN;
+  out.availability = m.fix_availability;
+  return out;
+}
+
+template <typename F>
+SeedSpread spread_of(const std::vector<const BenchmarkRun*>& runs, F&& value) {
+  std::vector<double> values;
+  values.reserve(runs.size());
+  for (const BenchmarkRun* run : runs) values.push_back(value(*run));
+  return seed_spread(values);
+}
+
+BenchmarkCell make_cell(const std::string& preset, const std::string& method,
+                        const std::vector<const BenchmarkRun*>& runs) {
+  BenchmarkCell cell;
+  cell.preset = preset;
+  cell.method = method;
+  cell.rms_m = spread_of(runs, [](const BenchmarkRun& r) { return r.rms_m; });
+  cell.p95_m = spread_of(runs, [](const BenchmarkRun& r) { return r.p95_m; });
+  cell.lateral_rms_m = spread_of(runs, [](const BenchmarkRun& r) { return r.lateral_rms_m; });
+  cell.lane_rate = spread_of(runs, [](const BenchmarkRun& r) { return r.lane_rate; });
+  cell.availability = spread_of(runs, [](const BenchmarkRun& r) { return r.availability; });
+  cell.run_time_s = spread_of(runs, [](const BenchmarkRun& r) { return r.run_time_s; });
+  // Worst seed: a seed without any fix is worse than any finite RMS.
+  const BenchmarkRun* worst = nullptr;
+  for (const BenchmarkRun* run : runs) {
+    cell.non_finite += run->non_finite;
+    if (cell.error.empty()) cell.error = run->error;
+    const bool run_missing = !std::isfinite(run->rms_m);
+    const bool worst_missing = worst != nullptr && !std::isfinite(worst->rms_m);
+    if (worst == nullptr || (run_missing && !worst_missing) ||
+        (!run_missing && !worst_missing && run->rms_m > worst->rms_m)) {
+      worst = run;
+    }
+  }
+  if (worst != nullptr) {
+    cell.worst_seed = worst->seed;
+    cell.worst_rms_m = worst->rms_m;
+  }
+  return cell;
+}
+
+void check_unique(const std::vector<std::string>& names, const char* field) {
+  std::set<std::string> seen;
+  for (const auto& name : names) {
+    if (!seen.insert(name).second) throw Error("", 0, field, "'" + name + "' is given twice");
+  }
+}
+
+}  // namespace
+
+void BenchmarkOptions::validate() const {
+  if (seeds.empty()) throw Error("", 0, "seeds", "at least one seed is needed");
+  std::set<std::uint64_t> unique_seeds(seeds.begin(), seeds.end());
+  if (unique_seeds.size() != seeds.size())
+    throw Error("", 0, "seeds", "a seed is given twice (each seed is one drive)");
+  if (threads == 0) throw Error("", 0, "threads", "must be >= 1");
+  check_unique(presets, "presets");
+  check_unique(methods, "methods");
+  const auto known_presets = preset_names();
+  for (const auto& preset : presets) {
+    if (std::find(known_presets.begin(), known_presets.end(), preset) == known_presets.end()) {
+      throw Error("", 0, "presets",
+                  "unknown preset '" + preset + "' (`tagnav benchmark --list` lists them)");
+    }
+  }
+  const auto known_methods = estimators::method_names();
+  for (const auto& method : methods) {
+    if (std::find(known_methods.begin(), known_methods.end(), method) == known_methods.end()) {
+      std::string list;
+      for (const auto& m : known_methods) list += (list.empty() ? "" : ", ") + m;
+      throw Error("", 0, "methods", "unknown method '" + method + "' (known: " + list + ")");
+    }
+  }
+}
+
+std::vector<std::string> default_benchmark_presets() {
+  return {
+      // T (Tables II-IV): both courses at 0.5 m, the main street at 2 m, 8 antennas.
+      "togashi_main_0p5",
+      "togashi_main_2",
+      "togashi_back_0p5",
+      "togashi_main_0p5_noise_free",
+      "togashi_main_0p5_stop_and_go",
+      // S (Fig. 8): the straight tunnel in both layouts, the comprehensive tunnel, dBm start.
+      "song_straight_walls",
+      "song_straight_clustered",
+      "song_comprehensive_walls",
+      "song_straight_walls_dbm_start",
+      // Beyond the papers: three lanes, the demo drive and its fault variants, long tunnels.
+      "multilane_lane_changes",
+      "default",
+      "default_noise_free",
+      "default_dead_tags_30",
+      "default_outliers_5pct_20db",
+      "default_rfid_outage_10s",
+      "default_imu_outage_2s",
+      "default_stop_and_go",
+      "tunnel_straight_1km",
+      "tunnel_curved_2km",
+  };
+}
+
+bool protocol_uses_survey(const std::string& method, io::RssiUnit unit) {
+  return method != "togashi" || unit != io::RssiUnit::kDbm;
+}
+
+YAML::Node protocol_method_config(const std::string& method, const SiteSurvey* survey) {
+  YAML::Node config(YAML::NodeType::Map);
+  if (survey == nullptr || method == "togashi") return config;
+  config["ranging"]["max_range_m"] = survey->usable_range_m;
+  config["ranging"]["sigma_from_model"] = true;
+  return config;
+}
+
+SeedSpread seed_spread(const std::vector<double>& values) {
+  SeedSpread s;
+  std::vector<double> finite;
+  for (const double v : values) {
+    if (std::isfinite(v)) {
+      finite.push_back(v);
+    } else {
+      ++s.missing;
+    }
+  }
+  s.count = finite.size();
+  if (finite.empty()) {
+    s.mean = s.min = s.max = s.sd = kNaN;
+    return s;
+  }
+  const double n = static_cast<double>(finite.size());
+  s.mean = std::accumulate(finite.begin(), finite.end(), 0.0) / n;
+  s.min = *std::min_element(finite.begin(), finite.end());
+  s.max = *std::max_element(finite.begin(), finite.end());
+  double sum2 = 0.0;
+  for (const double v : finite) sum2 += (v - s.mean) * (v - s.mean);
+  s.sd = finite.size() > 1 ? std::sqrt(sum2 / (n - 1.0)) : 0.0;
+  return s;
+}
+
+BenchmarkResult run_benchmark(const BenchmarkOptions& options) {
+  options.validate();
+  const auto start = std::chrono::steady_clock::now();
+  BenchmarkResult result;
+  result.presets = options.presets.empty() ? default_benchmark_presets() : options.presets;
+  result.methods = options.methods.empty() ? estimators::method_names() : options.methods;
+  result.seeds = options.seeds;
+  result.threads = options.threads;
+  result.survey = options.survey;
+  const std::size_t n_presets = result.presets.size();
+  const std::size_t n_seeds = result.seeds.size();
+  const std::size_t n_methods = result.methods.size();
+
+  Progress progress(options.progress, n_presets * n_seeds * (1 + n_methods));
+  // Phase 1: the drives.
+  std::vector<Drive> drives(n_presets * n_seeds);
+  parallel_for(drives.size(), options.threads, [&](std::size_t i) {
+    const std::string& preset = result.presets[i / n_seeds];
+    const std::uint64_t seed = result.seeds[i % n_seeds];
+    drives[i] = simulate_drive(preset, seed, options.survey);
+    progress.done("simulate " + preset + " seed " + std::to_string(seed));
+  });
+  // Phase 2: every method on every drive.
+  result.runs.resize(drives.size() * n_methods);
+  parallel_for(result.runs.size(), options.threads, [&](std::size_t i) {
+    const Drive& drive = drives[i / n_methods];
+    const std::string& method = result.methods[i % n_methods];
+    result.runs[i] = run_one(drive, method);
+    progress.done(method + " on " + drive.preset + " seed " + std::to_string(drive.seed));
+  });
+
+  for (std::size_t p = 0; p < n_presets; ++p) {
+    result.tags.push_back(drives[p * n_seeds].dataset.tags.size());
+    double duration = 0.0;
+    for (std::size_t s = 0; s < n_seeds; ++s) duration += drives[p * n_seeds + s].duration_s;
+    result.drive_s.push_back(duration / static_cast<double>(n_seeds));
+    for (std::size_t m = 0; m < n_methods; ++m) {
+      std::vector<const BenchmarkRun*> runs;
+      for (std::size_t s = 0; s < n_seeds; ++s) {
+        runs.push_back(&result.runs[(p * n_seeds + s) * n_methods + m]);
+      }
+      result.cells.push_back(make_cell(result.presets[p], result.methods[m], runs));
+    }
+  }
+  result.wall_time_s = seconds_since(start);
+  return result;
+}
+
+}  // namespace tagnav::repro

@@ -1,0 +1,196 @@
+// tagnav benchmark (repro/benchmark.hpp): a small run (1 preset x 2 methods x 1 seed) writes
+// its files with one row per preset x method, the scores obey their invariants, the numbers do
+// not depend on the thread count, every preset of the default set exists, and bad options
+// name their field.
+#include "tagnav/repro/benchmark.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "tagnav/core/error.hpp"
+#include "tagnav/repro/presets.hpp"
+#include "tagnav/repro/site_survey.hpp"
+
+namespace tagnav::repro {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::size_t count_lines(const std::string& text) {
+  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+}
+
+std::size_t count_of(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+BenchmarkOptions small_options(unsigned threads) {
+  BenchmarkOptions options;
+  options.presets = {"togashi_main_2"};  // the shortest paper drive (~8 s)
+  options.methods = {"togashi", "rfid-ekf"};
+  options.seeds = {1};
+  options.threads = threads;
+  return options;
+}
+
+TEST(Benchmark, SmallRunWritesOneRowPerPresetAndMethod) {
+  // GIVEN one preset, two methods and one seed
+  const BenchmarkOptions options = small_options(2);
+  std::size_t progress_calls = 0;
+  double last_fraction = 0.0;
+  BenchmarkOptions with_progress = options;
+  with_progress.progress = [&](std::string_view, double fraction) {
+    ++progress_calls;
+    EXPECT_GE(fraction, last_fraction);  // calls are serialised and monotone
+    last_fraction = fraction;
+  };
+  // WHEN the benchmark runs
+  const BenchmarkResult result = run_benchmark(with_progress);
+  // THEN there is one cell per preset x method and one run per preset x method x seed
+  ASSERT_EQ(result.cells.size(), 2U);
+  ASSERT_EQ(result.runs.size(), 2U);
+  EXPECT_EQ(progress_calls, 1U + 2U);  // one drive, two method runs
+  EXPECT_DOUBLE_EQ(last_fraction, 1.0);
+  ASSERT_EQ(result.tags.size(), 1U);
+  EXPECT_GT(result.tags.front(), 0U);
+  for (const BenchmarkRun& run : result.runs) {
+    // and every score obeys its invariants
+    EXPECT_GT(run.scored, 0U) << run.method;
+    EXPECT_LE(run.scored, run.estimates) << run.method;
+    EXPECT_TRUE(std::isfinite(run.rms_m)) << run.method;
+    EXPECT_GE(run.rms_m, 0.0) << run.method;
+    EXPECT_GE(run.p95_m, 0.0) << run.method;
+    EXPECT_LE(run.p95_m, run.max_m) << run.method;
+    EXPECT_LE(run.rms_m, run.max_m) << run.method;
+    EXPECT_GE(run.availability, 0.0) << run.method;
+    EXPECT_LE(run.availability, 1.0) << run.method;
+    EXPECT_GE(run.lane_rate, 0.0) << run.method;
+    EXPECT_LE(run.lane_rate, 1.0) << run.method;
+    EXPECT_GE(run.run_time_s, 0.0) << run.method;
+    EXPECT_EQ(run.non_finite, 0U) << run.method;
+    EXPECT_LT(run.window.first, run.window.second) << run.method;
+  }
+  for (const BenchmarkCell& cell : result.cells) {
+    EXPECT_EQ(cell.rms_m.count, 1U);
+    EXPECT_EQ(cell.rms_m.missing, 0U);
+    EXPECT_EQ(cell.worst_seed, 1U);
+    EXPECT_DOUBLE_EQ(cell.worst_rms_m, cell.rms_m.mean);
+  }
+
+  // WHEN the outputs are written
+  const fs::path dir = fs::temp_directory_path() / ("tagnav_benchmark_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  const BenchmarkOutputs outputs = write_benchmark_outputs(result, dir);
+  // THEN README.md has a Markdown row per preset x method and links the page and the CSVs
+  const std::string readme = slurp(dir / "README.md");
+  EXPECT_EQ(count_of(readme, "| togashi_main_2 | togashi |"), 1U) << readme;
+  EXPECT_EQ(count_of(readme, "| togashi_main_2 | rfid-ekf |"), 1U) << readme;
+  EXPECT_NE(readme.find("[benchmark.html](benchmark.html)"), std::string::npos);
+  EXPECT_NE(readme.find("[benchmark.csv](benchmark.csv)"), std::string::npos);
+  EXPECT_EQ(readme.find("report.html"), std::string::npos);
+  // and the CSVs have a header and one row per cell / run
+  EXPECT_EQ(count_lines(slurp(dir / "benchmark.csv")), 1U + 2U);
+  EXPECT_EQ(count_lines(slurp(dir / "benchmark_runs.csv")), 1U + 2U);
+  EXPECT_EQ(slurp(dir / "benchmark.csv").rfind("preset,method,seeds", 0), 0U);
+  // and the page is one self-contained file named benchmark.html
+  EXPECT_TRUE(fs::exists(dir / "benchmark.html"));
+  EXPECT_FALSE(fs::exists(dir / "report.html"));
+  EXPECT_NE(slurp(dir / "benchmark.html").find("rfid-ekf"), std::string::npos);
+  for (const auto& file : outputs.files) EXPECT_TRUE(fs::exists(file)) << file;
+  fs::remove_all(dir);
+
+  // AND one thread gives the same numbers (only run times differ)
+  const BenchmarkResult serial = run_benchmark(small_options(1));
+  ASSERT_EQ(serial.runs.size(), result.runs.size());
+  for (std::size_t i = 0; i < serial.runs.size(); ++i) {
+    EXPECT_EQ(serial.runs[i].method, result.runs[i].method);
+    EXPECT_EQ(serial.runs[i].estimates, result.runs[i].estimates);
+    EXPECT_EQ(serial.runs[i].rms_m, result.runs[i].rms_m);
+    EXPECT_EQ(serial.runs[i].lateral_rms_m, result.runs[i].lateral_rms_m);
+  }
+}
+
+TEST(Benchmark, SeedSpreadSkipsMissingValues) {
+  const SeedSpread s = seed_spread({1.0, std::nan(""), 3.0, 2.0});
+  EXPECT_EQ(s.count, 3U);
+  EXPECT_EQ(s.missing, 1U);
+  EXPECT_DOUBLE_EQ(s.mean, 2.0);
+  EXPECT_DOUBLE_EQ(s.min, 1.0);
+  EXPECT_DOUBLE_EQ(s.max, 3.0);
+  EXPECT_DOUBLE_EQ(s.sd, 1.0);  // sample sd of {1, 2, 3}
+  const SeedSpread none = seed_spread({std::nan("")});
+  EXPECT_EQ(none.count, 0U);
+  EXPECT_TRUE(std::isnan(none.mean));
+  EXPECT_DOUBLE_EQ(seed_spread({4.0}).sd, 0.0);
+}
+
+TEST(Benchmark, DefaultPresetsExistAndParse) {
+  const auto known = preset_names();
+  const auto defaults = default_benchmark_presets();
+  EXPECT_GE(defaults.size(), 10U);
+  for (const auto& name : defaults) {
+    EXPECT_NE(std::find(known.begin(), known.end(), name), known.end()) << name;
+    EXPECT_NO_THROW((void)preset_scenario(name)) << name;
+  }
+}
+
+TEST(Benchmark, ProtocolConfigFollowsTheDemo) {
+  SiteSurvey survey;
+  survey.usable_range_m = 12.0;
+  EXPECT_EQ(protocol_method_config("togashi", &survey).size(), 0U);
+  EXPECT_EQ(protocol_method_config("rfid-ekf", nullptr).size(), 0U);
+  const YAML::Node config = protocol_method_config("fukf", &survey);
+  EXPECT_DOUBLE_EQ(config["ranging"]["max_range_m"].as<double>(), 12.0);
+  EXPECT_TRUE(config["ranging"]["sigma_from_model"].as<bool>());
+  // togashi keeps T eq. (1) on dBm data; S's 0-255 scale needs the surveyed model
+  EXPECT_FALSE(protocol_uses_survey("togashi", io::RssiUnit::kDbm));
+  EXPECT_TRUE(protocol_uses_survey("togashi", io::RssiUnit::kNormalised255));
+  EXPECT_TRUE(protocol_uses_survey("fusion-ekf", io::RssiUnit::kDbm));
+}
+
+TEST(Benchmark, BadOptionsNameTheirField) {
+  auto field_of = [](const BenchmarkOptions& options) {
+    try {
+      options.validate();
+    } catch (const Error& e) {
+      return e.where().field;
+    }
+    return std::string("(no error)");
+  };
+  BenchmarkOptions options = small_options(1);
+  options.seeds = {};
+  EXPECT_EQ(field_of(options), "seeds");
+  options.seeds = {2, 2};
+  EXPECT_EQ(field_of(options), "seeds");
+  options = small_options(0);
+  EXPECT_EQ(field_of(options), "threads");
+  options = small_options(1);
+  options.methods = {"togashi", "kalman-magic"};
+  EXPECT_EQ(field_of(options), "methods");
+  options = small_options(1);
+  options.presets = {"no_such_road"};
+  EXPECT_EQ(field_of(options), "presets");
+  options = small_options(1);
+  options.presets = {"default", "default"};
+  EXPECT_EQ(field_of(options), "presets");
+}
+
+}  // namespace
+}  // namespace tagnav::repro
