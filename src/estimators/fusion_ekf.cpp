@@ -2,8 +2,10 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include "tagnav/core/error.hpp"
@@ -14,9 +16,10 @@ void FusionEkfOptions::validate() const {
   common.validate();
   process_noise.validate();
   song::validate_sensor_noise(wheel_sigma_mps, compass_sigma_rad, nonholonomic_sigma_mps);
+  sigma_points.validate(song::kStateDim);
 }
 
-FusionEkfOptions FusionEkfOptions::from_yaml(const YAML::Node& node) {
+FusionEkfOptions FusionEkfOptions::read(const YAML::Node& node, bool ukf) {
   FusionEkfOptions options;
   song::OptionReader reader(node, "");
   reader.read_common(options.common);
@@ -26,51 +29,77 @@ FusionEkfOptions FusionEkfOptions::from_yaml(const YAML::Node& node) {
   reader.read("use_ranges", options.use_ranges);
   reader.read("use_wheel", options.use_wheel);
   reader.read("use_compass", options.use_compass);
-  reader.read("joseph_form", options.joseph_form);
+  if (ukf) {
+    song::OptionReader sigma = reader.child("ukf");
+    sigma.read("alpha", options.sigma_points.alpha);
+    sigma.read("beta", options.sigma_points.beta);
+    sigma.read("kappa", options.sigma_points.kappa);
+    sigma.finish();
+  } else {
+    reader.read("joseph_form", options.joseph_form);
+  }
   reader.finish();
   options.validate();
   return options;
 }
 
-FusionEkfEstimator::FusionEkfEstimator(const EstimatorContext& context,
-                                       const FusionEkfOptions& options, std::string name)
+FusionEkfOptions FusionEkfOptions::from_yaml(const YAML::Node& node) { return read(node, false); }
+
+FusionEkfOptions FusionEkfOptions::ukf_from_yaml(const YAML::Node& node) {
+  return read(node, true);
+}
+
+template <class Filter>
+FusionFilterEstimator<Filter>::FusionFilterEstimator(const EstimatorContext& context,
+                                                     const FusionEkfOptions& options,
+                                                     std::string name)
     : SongDriver(context, options.common), options_(options), name_(std::move(name)) {
   options_.validate();
   // dr needs ranges too unless the initial position is given: it starts from a multilateration fix.
   if (options_.use_ranges || !options_.common.initial.position) require_range_conversion();
 }
 
-void FusionEkfEstimator::predict_to(double t) {
+template <class Filter>
+void FusionFilterEstimator<Filter>::predict_to(double t) {
   const double dt = t - t_filter_;
   if (dt > 0.0) {
     // Zero-order hold: the input valid at the start of the interval.
-    const auto result = ekf_->predict(input_at(t_filter_), dt);
+    const auto result = filter_->predict(input_at(t_filter_), dt);
     if (!result.ok()) {
       // Cannot happen with finite inputs; keep the state and restart the covariance.
       const auto init = initial_state(t);
-      if (init) ekf_->reset(ekf_->state(), init->second);
+      if (init) filter_->reset(filter_->state(), init->second);
     }
   }
   t_filter_ = std::max(t_filter_, t);
 }
 
-bool FusionEkfEstimator::initialise(double t) {
+template <class Filter>
+bool FusionFilterEstimator<Filter>::initialise(double t) {
   const auto init = initial_state(t);
   if (!init) return false;
-  filter::EkfOptions ekf_options;
-  ekf_options.gate_probability = options_.common.gate_probability;
-  ekf_options.joseph_form = options_.joseph_form;
   song::MotionModel model;
   model.noise_options = options_.process_noise;
-  ekf_.emplace(model, init->first, init->second, ekf_options);
+  if constexpr (std::is_same_v<Filter, filter::Ukf<song::MotionModel>>) {
+    filter::UkfOptions ukf_options;
+    ukf_options.sigma = options_.sigma_points;
+    ukf_options.gate_probability = options_.common.gate_probability;
+    filter_.emplace(model, init->first, init->second, ukf_options);
+  } else {
+    filter::EkfOptions ekf_options;
+    ekf_options.gate_probability = options_.common.gate_probability;
+    ekf_options.joseph_form = options_.joseph_form;
+    filter_.emplace(model, init->first, init->second, ekf_options);
+  }
   t_filter_ = t;
   return true;
 }
 
-bool FusionEkfEstimator::on_imu(const io::ImuRecord& imu) {
+template <class Filter>
+bool FusionFilterEstimator<Filter>::on_imu(const io::ImuRecord& imu) {
   // A configured initial state starts the filter at the first event; an automatic one waits
   // for a multilateration fix (on_group).
-  if (!ekf_ && !(options_.common.initial.position && initialise(imu.t))) {
+  if (!filter_ && !(options_.common.initial.position && initialise(imu.t))) {
     ignore("before initialisation");
     return false;
   }
@@ -79,15 +108,18 @@ bool FusionEkfEstimator::on_imu(const io::ImuRecord& imu) {
   return true;
 }
 
-void FusionEkfEstimator::apply(const song::FusionMeasurement& measurement, std::size_t events) {
+template <class Filter>
+void FusionFilterEstimator<Filter>::apply(const song::FusionMeasurement& measurement,
+                                          std::size_t events) {
   if (measurement.size() == 0) return;
-  if (account_update(song::update_with_measured(*ekf_, measurement), events)) {
+  if (account_update(song::update_with_measured(*filter_, measurement), events)) {
     signals_since_output_ += static_cast<int>(measurement.ranges.size());
   }
 }
 
-void FusionEkfEstimator::on_group(const Group& group) {
-  if (!ekf_) {
+template <class Filter>
+void FusionFilterEstimator<Filter>::on_group(const Group& group) {
+  if (!filter_) {
     if (!initialise(group.t)) {
       ignore("before initialisation", group.events());
       return;
@@ -98,7 +130,6 @@ void FusionEkfEstimator::on_group(const Group& group) {
     }
   }
   predict_to(group.t);
-
   song::FusionMeasurement stacked;  // S eq. (17): one stacked update per timestamp
   stacked.geometry = options_.common.geometry;
   stacked.wheel_sigma_mps = options_.wheel_sigma_mps;
@@ -153,9 +184,10 @@ void FusionEkfEstimator::on_group(const Group& group) {
   }
 }
 
-std::optional<Estimate> FusionEkfEstimator::estimate_at(double t) {
-  if (!ekf_) return std::nullopt;
-  filter::Ekf<song::MotionModel> ahead = *ekf_;
+template <class Filter>
+std::optional<Estimate> FusionFilterEstimator<Filter>::estimate_at(double t) {
+  if (!filter_) return std::nullopt;
+  Filter ahead = *filter_;
   if (t > t_filter_) ahead.predict(input_at(t_filter_), t - t_filter_);
   Estimate estimate =
       song::make_estimate(t, ahead.state(), ahead.covariance(),
@@ -164,9 +196,17 @@ std::optional<Estimate> FusionEkfEstimator::estimate_at(double t) {
   return estimate;
 }
 
+template class FusionFilterEstimator<filter::Ekf<song::MotionModel>>;
+template class FusionFilterEstimator<filter::Ukf<song::MotionModel>>;
+
 std::unique_ptr<Estimator> make_fusion_ekf_estimator(const EstimatorContext& context,
                                                      const YAML::Node& config) {
   return std::make_unique<FusionEkfEstimator>(context, FusionEkfOptions::from_yaml(config));
+}
+
+std::unique_ptr<Estimator> make_fusion_ukf_estimator(const EstimatorContext& context,
+                                                     const YAML::Node& config) {
+  return std::make_unique<FusionUkfEstimator>(context, FusionEkfOptions::ukf_from_yaml(config));
 }
 
 }  // namespace tagnav::estimators

@@ -11,6 +11,7 @@
 #include "tagnav/estimators/fusion_ekf.hpp"
 #include "tagnav/estimators/multilateration.hpp"
 #include "tagnav/estimators/rfid_ekf.hpp"
+#include "tagnav/estimators/tight.hpp"
 #include "tagnav/estimators/togashi.hpp"
 
 namespace tagnav::estimators {
@@ -25,6 +26,7 @@ const std::vector<std::pair<std::string, Factory>>& factories() {
       {"togashi", make_togashi_estimator},   {"multilateration", make_multilateration_estimator},
       {"rfid-ekf", make_rfid_ekf_estimator}, {"fusion-ekf", make_fusion_ekf_estimator},
       {"fukf", make_fukf_estimator},         {"dr", make_dr_estimator},
+      {"ukf", make_fusion_ukf_estimator},    {"tight", make_tight_estimator},
   };
   return table;
 }

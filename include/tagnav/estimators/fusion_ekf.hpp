@@ -3,15 +3,21 @@
 /// `fusion-ekf` (S §4.3, eq. 16–17): an EKF on the state [pe, pn, ve, vn, ψ] driven by the
 /// IMU inputs [ax, ay, ωz] through the motion model of S eq. (16) (last row ψ + ωz T), with
 /// RFID ranges, wheel speed ve cos ψ + vn sin ψ and compass ψ as measurements; 10 Hz output.
-/// docs/methods/fusion-ekf.md. The same machinery with ranges switched off is `dr` (dr.hpp).
+/// docs/methods/fusion-ekf.md. The same machinery with ranges switched off is `dr` (dr.hpp),
+/// and with a UKF in place of the EKF it is `ukf` (docs/methods/ukf.md): one centralised UKF
+/// over every sensor with the stacked update of S eq. (17) — the non-federated reference that
+/// fukf's federation (S §5) can be compared with.
 
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "tagnav/estimators/estimator.hpp"
 #include "tagnav/estimators/song_common.hpp"
 #include "tagnav/filter/ekf.hpp"
+#include "tagnav/filter/sigma_points.hpp"
+#include "tagnav/filter/ukf.hpp"
 
 namespace YAML {
 class Node;
@@ -36,23 +42,34 @@ struct FusionEkfOptions {
   bool use_ranges = true;  ///< false: ranges only initialise (the `dr` method)
   bool use_wheel = true;
   bool use_compass = true;
-  bool joseph_form = true;  ///< Joseph-form covariance update (else P − K S K^T)
+  bool joseph_form = true;  ///< EKF only: Joseph-form covariance update (else P − K S K^T)
+  /// UKF only (`ukf` method, YAML map `ukf:` with alpha, beta, kappa): the Merwe scaled
+  /// sigma points, α = 1, β = 2, κ = 0 by default (sigma_points.hpp), as in fukf.
+  filter::MerweParameters sigma_points;
   /// Throws tagnav::Error naming the field.
   void validate() const;
   /// Reads a YAML map (null = defaults); unknown keys throw tagnav::Error naming the key.
+  /// The EKF's keys: every key above but `ukf:`.
   [[nodiscard]] static FusionEkfOptions from_yaml(const YAML::Node& node);
+  /// The `ukf` method's keys: every key above but `joseph_form`.
+  [[nodiscard]] static FusionEkfOptions ukf_from_yaml(const YAML::Node& node);
+
+ private:
+  [[nodiscard]] static FusionEkfOptions read(const YAML::Node& node, bool ukf);
 };
 
-/// The Fusion-EKF streaming estimator.
-class FusionEkfEstimator : public song::SongDriver {
+/// The centralised 5-state fusion filter behind `fusion-ekf`, `dr` and `ukf`: one filter of
+/// type `Filter` (filter::Ekf or filter::Ukf over song::MotionModel) predicted with every IMU
+/// sample and updated once per timestamp with the stacked measurement of S eq. (17).
+/// Defined for those two filters only (explicit instantiations in fusion_ekf.cpp).
+template <class Filter>
+class FusionFilterEstimator : public song::SongDriver {
  public:
-  FusionEkfEstimator(const EstimatorContext& context, const FusionEkfOptions& options,
-                     std::string name = "fusion-ekf");
+  FusionFilterEstimator(const EstimatorContext& context, const FusionEkfOptions& options,
+                        std::string name);
   [[nodiscard]] std::string name() const override { return name_; }
   /// The filter, once initialised (for tests and diagnostics).
-  [[nodiscard]] const filter::Ekf<song::MotionModel>* filter() const {
-    return ekf_ ? &*ekf_ : nullptr;
-  }
+  [[nodiscard]] const Filter* filter() const { return filter_ ? &*filter_ : nullptr; }
 
  protected:
   bool on_imu(const io::ImuRecord& imu) override;
@@ -66,13 +83,31 @@ class FusionEkfEstimator : public song::SongDriver {
 
   FusionEkfOptions options_;
   std::string name_;
-  std::optional<filter::Ekf<song::MotionModel>> ekf_;
+  std::optional<Filter> filter_;
   double t_filter_ = 0.0;
   int signals_since_output_ = 0;
 };
 
-/// Registry factory.
+/// The Fusion-EKF streaming estimator (also `dr`, named so).
+class FusionEkfEstimator : public FusionFilterEstimator<filter::Ekf<song::MotionModel>> {
+ public:
+  FusionEkfEstimator(const EstimatorContext& context, const FusionEkfOptions& options,
+                     std::string name = "fusion-ekf")
+      : FusionFilterEstimator(context, options, std::move(name)) {}
+};
+
+/// The `ukf` streaming estimator: fusion-ekf's model, inputs and stacked update, with the
+/// UKF of S §5.3 (eq. 21–33) as the one filter.
+class FusionUkfEstimator : public FusionFilterEstimator<filter::Ukf<song::MotionModel>> {
+ public:
+  FusionUkfEstimator(const EstimatorContext& context, const FusionEkfOptions& options)
+      : FusionFilterEstimator(context, options, "ukf") {}
+};
+
+/// Registry factories.
 [[nodiscard]] std::unique_ptr<Estimator> make_fusion_ekf_estimator(const EstimatorContext& context,
+                                                                   const YAML::Node& config);
+[[nodiscard]] std::unique_ptr<Estimator> make_fusion_ukf_estimator(const EstimatorContext& context,
                                                                    const YAML::Node& config);
 
 }  // namespace tagnav::estimators
