@@ -163,10 +163,9 @@ struct TightEstimator::Impl {
     }
     law.table.clear();
     const auto& tags = context.tags->tags();
-    const bool every_tag_has_r1 = !tags.empty() && std::all_of(tags.begin(), tags.end(),
-                                                               [](const site::Tag& tag) {
-                                                                 return tag.r1.has_value();
-                                                               });
+    const bool every_tag_has_r1 =
+        !tags.empty() && std::all_of(tags.begin(), tags.end(),
+                                     [](const site::Tag& tag) { return tag.r1.has_value(); });
     if (!dbm && (!options.ranging.exponent || (!options.ranging.r1 && !every_tag_has_r1))) {
       throw Error("dataset.yaml", 0, "rssi_unit",
                   "RSSI is not in dBm, so the default law (r1 = -70 dBm at 1 m, n = 2) does not "
@@ -200,6 +199,41 @@ struct TightEstimator::Impl {
     h.road.height_m = road->point_at(rc.station_m, rc.offset_m, 0.0).z();
     h.road.gradient = road->gradient_at(rc.station_m);
     h.road.heading_rad = road->heading_at(rc.station_m);
+  }
+
+  // The road-surface constraint (TightOptions::RoadConstraint): pseudo-measurements, not
+  // events, so nothing to account for.
+  void constrain_to_road(Hypothesis& h) {
+    const geo::Road* road = context.road;
+    if (road == nullptr || !options.road_constraint.enabled) return;
+    const State& x = h.filter.state();
+    const geo::RoadCoordinates rc = road->project(Eigen::Vector3d(x(0), x(1), h.road.height_m));
+    const double limit = std::max(0.5 * road->width_m() - options.road_constraint.margin_m, 0.0);
+    if (std::abs(rc.offset_m) > limit) {
+      const Eigen::Vector3d normal = road->normal_at(rc.station_m);
+      const Eigen::Vector3d centre = road->point_at(rc.station_m, 0.0);
+      tight::ScalarPrediction offset;
+      offset.value = normal.x() * (x(0) - centre.x()) + normal.y() * (x(1) - centre.y());
+      offset.H(tight::kPe) = normal.x();
+      offset.H(tight::kPn) = normal.y();
+      tight::RowNoise noise;
+      noise.sigma = options.road_constraint.sigma_m;
+      static_cast<void>(h.filter.update(offset, std::copysign(limit, offset.value), noise));
+    }
+    if (options.road_constraint.heading_sigma_rad > 0.0) {
+      const double heading = road->heading_at(rc.station_m);
+      const double yaw = h.filter.state()(tight::kYaw);
+      const double along = std::abs(math::angle_difference(yaw, heading)) <= 0.5 * std::numbers::pi
+                               ? heading
+                               : math::wrap_angle(heading + std::numbers::pi);
+      tight::RowNoise noise;
+      noise.sigma = options.road_constraint.heading_sigma_rad;
+      noise.angle = true;
+      tight::ScalarPrediction prediction;
+      prediction.value = yaw;
+      prediction.H(tight::kYaw) = 1.0;
+      static_cast<void>(h.filter.update(prediction, along, noise));
+    }
   }
 
   tight::ImuInput input_for(Hypothesis& h) {
@@ -246,11 +280,13 @@ struct TightEstimator::Impl {
         ++summary.epochs_without_fix;
         if (phase == Phase::kSearching) {
           advance(te);
+          for (Hypothesis& h : bank) constrain_to_road(h);
           for (Hypothesis& h : bank) static_cast<void>(h.filter.close_epoch(te));
         }
         continue;
       }
       advance(te);
+      constrain_to_road(bank.front());
       bank.front().filter.repair();
       on_record(bank.front().filter.close_epoch(te), out);
     }
@@ -274,7 +310,8 @@ struct TightEstimator::Impl {
     emit(record.t, record.x, record.P, record.signals_used, out);
   }
 
-  void emit(double t, const State& x, const StateMatrix& P, int signals, std::vector<Estimate>& out) {
+  void emit(double t, const State& x, const StateMatrix& P, int signals,
+            std::vector<Estimate>& out) {
     Estimate e;
     e.t = t;
     double z = options.vehicle_height_m;
@@ -284,7 +321,8 @@ struct TightEstimator::Impl {
     }
     e.position = Eigen::Vector3d(x(tight::kPe), x(tight::kPn), z);
     e.has_velocity = true;
-    e.velocity = x(tight::kSpeed) * Eigen::Vector2d(std::cos(x(tight::kYaw)), std::sin(x(tight::kYaw)));
+    e.velocity =
+        x(tight::kSpeed) * Eigen::Vector2d(std::cos(x(tight::kYaw)), std::sin(x(tight::kYaw)));
     e.has_yaw = true;
     e.yaw = x(tight::kYaw);
     e.has_covariance = true;
@@ -299,8 +337,8 @@ struct TightEstimator::Impl {
       const LaneRecognition lane = recognise_lane(*context.road, e.position);
       const double sigma =
           std::max(lateral_sigma(*context.road, lane.station_m, e.covariance), 0.05);
-      const auto emission =
-          tight::lane_emission(*context.road, lane.offset_m, sigma, options.lanes.emission_exponent);
+      const auto emission = tight::lane_emission(*context.road, lane.offset_m, sigma,
+                                                 options.lanes.emission_exponent);
       const auto& belief = lane_hmm->step(last_lane_t ? t - *last_lane_t : 0.0, emission);
       last_lane_t = t;
       const auto best = std::max_element(belief.begin(), belief.end());
@@ -410,10 +448,11 @@ struct TightEstimator::Impl {
       return;
     }
     advance(record.t);
-    const bool stopped = options.zero_velocity.enabled &&
-                         std::abs(record.speed) <= options.zero_velocity.wheel_threshold_mps &&
-                         imu && std::abs(imu->gyro.z()) <= options.zero_velocity.gyro_threshold_radps + 
-                         std::abs(bank.front().filter.state()(tight::kGyroBias));
+    const bool stopped =
+        options.zero_velocity.enabled &&
+        std::abs(record.speed) <= options.zero_velocity.wheel_threshold_mps && imu &&
+        std::abs(imu->gyro.z()) <= options.zero_velocity.gyro_threshold_radps +
+                                       std::abs(bank.front().filter.state()(tight::kGyroBias));
     update_all([](Hypothesis& h) { return tight::predict_wheel(h.filter.state()); }, record.speed,
                plain_noise(options.wheel_sigma_mps), false, "wheel gated (chi-square)");
     if (stopped) {
@@ -499,9 +538,8 @@ struct TightEstimator::Impl {
     tight::StartPriors priors;
     priors.wheel_speed_mps = options.use_wheel ? wheel : std::nullopt;
     priors.compass_yaw_rad = options.use_compass ? compass : std::nullopt;
-    const std::vector<tight::StartHypothesis> laid =
-        tight::lay_hypotheses(context.road, *context.tags, seeds, priors, options.start,
-                              options.ranging.max_range_m);
+    const std::vector<tight::StartHypothesis> laid = tight::lay_hypotheses(
+        context.road, *context.tags, seeds, priors, options.start, options.ranging.max_range_m);
     if (laid.empty()) return false;
     bank.clear();
     const StateMatrix P_bias = bias_covariance();
@@ -594,11 +632,10 @@ struct TightEstimator::Impl {
     close_epochs(t, false, out);
     if (const auto* rfid = std::get_if<io::RfidRecord>(&event)) {
       const site::Tag* tag = context.tags->find(rfid->tag_id);
-      const bool antenna_ok =
-          context.meta == nullptr || context.meta->antennas.empty()
-              ? rfid->antenna == 0
-              : rfid->antenna >= 0 &&
-                    static_cast<std::size_t>(rfid->antenna) < context.meta->antennas.size();
+      const bool antenna_ok = context.meta == nullptr || context.meta->antennas.empty()
+                                  ? rfid->antenna == 0
+                                  : rfid->antenna >= 0 && static_cast<std::size_t>(rfid->antenna) <
+                                                              context.meta->antennas.size();
       if (tag != nullptr && antenna_ok) {
         const double r1 = tag->r1.value_or(law.r1);
         const double implied = law.implied_distance(rfid->rssi, r1);
@@ -704,10 +741,11 @@ struct TightEstimator::Impl {
     std::vector<std::vector<double>> emissions;
     for (const Estimate& e : estimates) {
       const LaneRecognition lane = recognise_lane(*context.road, e.position);
-      const double sigma = std::max(lateral_sigma(*context.road, lane.station_m, e.covariance), 0.05);
+      const double sigma =
+          std::max(lateral_sigma(*context.road, lane.station_m, e.covariance), 0.05);
       times.push_back(e.t);
-      emissions.push_back(
-          tight::lane_emission(*context.road, lane.offset_m, sigma, options.lanes.emission_exponent));
+      emissions.push_back(tight::lane_emission(*context.road, lane.offset_m, sigma,
+                                               options.lanes.emission_exponent));
     }
     const auto posterior = lane_hmm->smooth(times, emissions);
     for (std::size_t k = 0; k < estimates.size(); ++k) {
@@ -729,8 +767,9 @@ void TightEstimator::finish(std::vector<Estimate>& out) { impl_->finish(out); }
 const RunSummary& TightEstimator::summary() const { return impl_->summary; }
 const tight::RssiLaw& TightEstimator::law() const { return impl_->law; }
 const tight::TightFilter* TightEstimator::filter() const {
-  return impl_->phase == Impl::Phase::kCommitted && !impl_->bank.empty() ? &impl_->bank.front().filter
-                                                                        : nullptr;
+  return impl_->phase == Impl::Phase::kCommitted && !impl_->bank.empty()
+             ? &impl_->bank.front().filter
+             : nullptr;
 }
 std::size_t TightEstimator::hypotheses() const {
   return impl_->phase == Impl::Phase::kSearching ? impl_->bank.size() : 0;

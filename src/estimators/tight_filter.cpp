@@ -57,7 +57,8 @@ RowOutcome TightFilter::update(const ScalarPrediction& prediction, double z,
     // Huber: weight k/|e| on the residual = the measurement variance inflated by |e|/k
     // (one IRLS step at the prior; [Huber64]).
     r_eff = r * e / noise.huber_k;
-    outcome.log_likelihood = log_norm - 0.5 * (2.0 * noise.huber_k * e - noise.huber_k * noise.huber_k);
+    outcome.log_likelihood =
+        log_norm - 0.5 * (2.0 * noise.huber_k * e - noise.huber_k * noise.huber_k);
     S = hph + r_eff;
   } else {
     outcome.log_likelihood = log_norm - 0.5 * outcome.nis;

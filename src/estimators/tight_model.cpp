@@ -44,8 +44,8 @@ StateMatrix process_noise(const State& x, const ProcessNoise& noise, double dt) 
   // Per-sample white noise σ at rate f has density σ²/f; over dt the increment of v (ψ) has
   // variance σ² dt / f. Speed and heading errors move the position through v and ψ.
   const double sample_s = 1.0 / noise.imu_rate_hz;
-  const double q_v = noise.accel_sigma_mps2 * noise.accel_sigma_mps2 * sample_s +
-                     noise.q_speed_m2ps3;
+  const double q_v =
+      noise.accel_sigma_mps2 * noise.accel_sigma_mps2 * sample_s + noise.q_speed_m2ps3;
   const double q_psi =
       noise.gyro_sigma_radps * noise.gyro_sigma_radps * sample_s + noise.q_yaw_rad2ps;
   const double c = std::cos(x(kYaw));

@@ -54,8 +54,7 @@ void TightOptions::validate() const {
   require(positive(biases.gyro_bias_sigma_radps), "biases.gyro_bias_sigma_radps", "expected > 0");
   require(positive(biases.accel_bias_sigma_mps2), "biases.accel_bias_sigma_mps2", "expected > 0");
   require(positive(biases.wheel_scale_sigma), "biases.wheel_scale_sigma", "expected > 0");
-  require(positive(biases.compass_bias_sigma_rad), "biases.compass_bias_sigma_rad",
-          "expected > 0");
+  require(positive(biases.compass_bias_sigma_rad), "biases.compass_bias_sigma_rad", "expected > 0");
   require(!initial.position || initial.position->allFinite(), "initial.position",
           "expected finite [x, y] [m]");
   require(!initial.yaw || std::isfinite(*initial.yaw), "initial.yaw", "expected finite [rad]");
@@ -75,6 +74,10 @@ void TightOptions::validate() const {
           "start.max_wait_s", "expected > start.window_s + start.min_time_s [s]");
   require(start.max_hypotheses >= 1 && start.max_hypotheses <= 100000, "start.max_hypotheses",
           "expected 1..100000");
+  require(non_negative(road_constraint.margin_m), "road_constraint.margin_m", "expected >= 0 [m]");
+  require(positive(road_constraint.sigma_m), "road_constraint.sigma_m", "expected > 0 [m]");
+  require(non_negative(road_constraint.heading_sigma_rad), "road_constraint.heading_sigma_rad",
+          "expected >= 0 [rad] (0 = off)");
   require(non_negative(smoother_lag_s), "smoother_lag_s", "expected >= 0 [s] (0 = no lag)");
   require(!(smooth && smoother_lag_s > 0.0), "smoother_lag_s",
           "expected 0 with smooth: true (fixed-interval or fixed-lag, not both)");
@@ -156,6 +159,14 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
     s.read("max_wait_s", o.start.max_wait_s);
     s.read("max_hypotheses", o.start.max_hypotheses);
     s.finish();
+  }
+  {
+    song::OptionReader r = reader.child("road_constraint");
+    r.read("enabled", o.road_constraint.enabled);
+    r.read("margin_m", o.road_constraint.margin_m);
+    r.read("sigma_m", o.road_constraint.sigma_m);
+    r.read("heading_sigma_rad", o.road_constraint.heading_sigma_rad);
+    r.finish();
   }
   reader.read("smooth", o.smooth);
   reader.read("smoother_lag_s", o.smoother_lag_s);

@@ -108,7 +108,8 @@ std::vector<StartHypothesis> lay_hypotheses(const geo::Road* road, const site::T
     for (int lane = 0; lane < road->lane_count(); ++lane) {
       const double lo = road->boundary_offset_m(lane);
       const double hi = road->boundary_offset_m(lane + 1);
-      const int parts = std::max(1, static_cast<int>(std::ceil((hi - lo) / options.lateral_step_m)));
+      const int parts =
+          std::max(1, static_cast<int>(std::ceil((hi - lo) / options.lateral_step_m)));
       for (int k = 0; k < parts; ++k) {
         laterals.emplace_back(lo + (hi - lo) * (k + 0.5) / parts, (hi - lo) / parts);
       }

@@ -39,14 +39,14 @@ struct TightOptions {
     /// true: the RSSI σ from the ranging model's σ(d) (through dh/dd), else `rssi_sigma`.
     bool sigma_from_model = false;
   } ranging;
-  double rssi_sigma = 4.0;    ///< RSSI 1σ in the dataset unit (shadowing + fading), > 0
-  double huber_k = 1.5;       ///< Huber threshold [σ of the innovation], 0 = Gaussian
+  double rssi_sigma = 4.0;           ///< RSSI 1σ in the dataset unit (shadowing + fading), > 0
+  double huber_k = 1.5;              ///< Huber threshold [σ of the innovation], 0 = Gaussian
   double gate_probability = 0.9999;  ///< χ² gate of every row, in [0, 1); 0 = off
   double wheel_sigma_mps = 0.1;      ///< wheel speed 1σ [m/s], > 0
   double compass_sigma_rad = 0.05;   ///< compass 1σ [rad], > 0
   bool use_wheel = true;
   bool use_compass = true;
-  double imu_timeout_s = 0.2;  ///< older IMU input is replaced by zero [s], > 0
+  double imu_timeout_s = 0.2;     ///< older IMU input is replaced by zero [s], > 0
   double vehicle_height_m = 0.0;  ///< ENU z of the vehicle centre when the road is unknown [m]
   /// Zero-velocity update: wheel below wheel_threshold_mps and |gyro z| below
   /// gyro_threshold_radps => speed 0 (σ sigma_mps) and yaw rate 0 (gyro bias observed).
@@ -75,9 +75,9 @@ struct TightOptions {
   } initial;
   /// The start search (no initial position).
   struct Start {
-    double window_s = 0.5;         ///< readings gathered before the hypotheses are laid [s]
-    double station_step_m = 1.0;   ///< along-track spacing of the hypotheses [m]
-    double lateral_step_m = 1.75;  ///< largest lateral spacing [m]
+    double window_s = 0.5;           ///< readings gathered before the hypotheses are laid [s]
+    double station_step_m = 1.0;     ///< along-track spacing of the hypotheses [m]
+    double lateral_step_m = 1.75;    ///< largest lateral spacing [m]
     double commit_log_ratio = 10.0;  ///< log-likelihood lead over the best distinct rival
     double min_time_s = 0.5;         ///< scored at least this long before committing [s]
     double prune_log_ratio = 30.0;   ///< hypotheses this far behind the best are dropped
@@ -85,6 +85,16 @@ struct TightOptions {
     double max_wait_s = 6.0;         ///< no commit by then: the search restarts [s]
     int max_hypotheses = 3000;       ///< cap (the station step is widened to fit)
   } start;
+  /// Road-surface constraint (needs a road): the car stays on the road, so at every epoch a
+  /// lateral offset beyond (half width − margin_m) is pulled back to it by a pseudo-
+  /// measurement of σ sigma_m; heading_sigma_rad > 0 adds a soft prior that the car heads
+  /// along the road (either direction) at every epoch.
+  struct RoadConstraint {
+    bool enabled = true;
+    double margin_m = 0.6;
+    double sigma_m = 0.2;
+    double heading_sigma_rad = 0.0;
+  } road_constraint;
   bool smooth = false;          ///< fixed-interval RTS over the whole drive (output at finish)
   double smoother_lag_s = 0.0;  ///< > 0: fixed-lag smoothing, estimates delayed by the lag [s]
   /// Lane HMM (needs a road).

@@ -16,18 +16,18 @@ namespace tagnav::estimators::tight {
 
 /// Robust update settings of one scalar row.
 struct RowNoise {
-  double sigma = 1.0;                 ///< 1σ of the measurement, > 0
-  double huber_k = 0.0;               ///< Huber threshold in σ of the innovation; 0 = Gaussian
-  double gate_nis = 0.0;              ///< χ² (1 dof) gate on the NIS; 0 = off
-  bool angle = false;                 ///< residual wrapped to (−π, π]
+  double sigma = 1.0;     ///< 1σ of the measurement, > 0
+  double huber_k = 0.0;   ///< Huber threshold in σ of the innovation; 0 = Gaussian
+  double gate_nis = 0.0;  ///< χ² (1 dof) gate on the NIS; 0 = off
+  bool angle = false;     ///< residual wrapped to (−π, π]
 };
 
 /// What one scalar update did.
 struct RowOutcome {
   bool applied = false;
-  bool gated = false;     ///< refused by the χ² gate
-  bool failed = false;    ///< non-positive or non-finite innovation variance
-  double nis = 0.0;       ///< y² / S (before reweighting)
+  bool gated = false;   ///< refused by the χ² gate
+  bool failed = false;  ///< non-positive or non-finite innovation variance
+  double nis = 0.0;     ///< y² / S (before reweighting)
   /// Robust log-likelihood of the innovation (Huber-penalised Gaussian; a gated row costs
   /// the gate), used to score start hypotheses.
   double log_likelihood = 0.0;
@@ -36,13 +36,13 @@ struct RowOutcome {
 /// One output epoch of the filter with what the smoother needs.
 struct EpochRecord {
   double t = 0.0;
-  State x = State::Zero();               ///< x_k|k
-  StateMatrix P = StateMatrix::Zero();   ///< P_k|k
-  bool has_previous = false;             ///< false for the first epoch
-  State x_previous = State::Zero();      ///< x_k−1|k (previous epoch given readings to k)
+  State x = State::Zero();              ///< x_k|k
+  StateMatrix P = StateMatrix::Zero();  ///< P_k|k
+  bool has_previous = false;            ///< false for the first epoch
+  State x_previous = State::Zero();     ///< x_k−1|k (previous epoch given readings to k)
   StateMatrix P_previous = StateMatrix::Zero();
-  StateMatrix C = StateMatrix::Zero();   ///< Cov(x_k, x_k−1 | Z_1:k)
-  int signals_used = 0;                  ///< RSSI rows applied in (t_k−1, t_k]
+  StateMatrix C = StateMatrix::Zero();  ///< Cov(x_k, x_k−1 | Z_1:k)
+  int signals_used = 0;                 ///< RSSI rows applied in (t_k−1, t_k]
 };
 
 /// EKF with scalar rows and the smoother's lag bookkeeping.
