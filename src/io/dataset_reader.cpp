@@ -497,8 +497,8 @@ void parse_tags(std::string_view text, const std::string& file, IssueLog& log,
 }  // namespace
 
 namespace {
-// `sensors` false: dataset.yaml and tags.csv only (read_dataset_site).
-ValidationReport validate_parts(const std::string& directory, Dataset* dataset, bool sensors) {
+// `with_sensors` false: dataset.yaml and tags.csv only (read_dataset_site).
+ValidationReport validate_parts(const std::string& directory, Dataset* dataset, bool with_sensors) {
   Dataset local;
   Dataset& data = dataset != nullptr ? *dataset : local;
   data = Dataset{};
@@ -558,7 +558,7 @@ ValidationReport validate_parts(const std::string& directory, Dataset* dataset, 
     have_tags = have_tags || load == Load::kFailed;
   }
 
-  if (!sensors) {
+  if (!with_sensors) {
     log.finish(report);
     return report;
   }
