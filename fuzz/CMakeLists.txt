@@ -1,0 +1,59 @@
+# libFuzzer targets for the parsers (issue 15, docs/reliability.md "Fuzzing"). Built only with
+# -DTAGNAV_BUILD_FUZZ=ON and clang, in a build directory of their own:
+#   cmake -S . -B build/fuzz -G Ninja -DCMAKE_CXX_COMPILER=clang++-14 -DTAGNAV_BUILD_FUZZ=ON \
+#         -DTAGNAV_SANITIZE=ON -DTAGNAV_BUILD_TESTS=OFF -DTAGNAV_BUILD_BENCH=OFF \
+#         -DTAGNAV_BUILD_PYTHON=OFF -DTAGNAV_CCACHE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+#         "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1"
+#   cmake --build build/fuzz --target tagnav_fuzz -j2
+#   fuzz/run.sh build/fuzz 5        # every target for 5 s (CI); longer by hand
+# Each target gets a seed corpus built from tests/data (and scenarios/) at configure time in
+# <build>/fuzz/corpus/<target>/.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "TAGNAV_BUILD_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++-14")
+endif()
+
+# Coverage instrumentation for the libraries the targets reach (the sanitizers come from
+# TAGNAV_SANITIZE through tagnav::sanitize).
+set(fuzz_modules core math geo site io ranging sim)
+foreach(module IN LISTS fuzz_modules)
+  target_compile_options(tagnav_${module} PRIVATE -fsanitize=fuzzer-no-link)
+endforeach()
+
+add_custom_target(tagnav_fuzz)
+set(corpus_root "${CMAKE_CURRENT_BINARY_DIR}/corpus")
+# tagnav_fuzz_target(NAME MODULE)
+function(tagnav_fuzz_target name module)
+  add_executable(tagnav_fuzz_${name} ${name}_fuzz.cpp)
+  target_link_libraries(tagnav_fuzz_${name} PRIVATE tagnav::${module} tagnav::warnings
+                                                    tagnav::sanitize)
+  target_compile_options(tagnav_fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  target_link_options(tagnav_fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  target_compile_definitions(tagnav_fuzz_${name} PRIVATE TAGNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(tagnav_fuzz tagnav_fuzz_${name})
+  file(MAKE_DIRECTORY "${corpus_root}/${name}")
+endfunction()
+
+tagnav_fuzz_target(event_line io)
+tagnav_fuzz_target(dataset io)
+tagnav_fuzz_target(samples_csv ranging)
+tagnav_fuzz_target(ranging_model ranging)
+tagnav_fuzz_target(scenario_yaml sim)
+
+# Seed corpora from the test data.
+set(data "${PROJECT_SOURCE_DIR}/tests/data")
+file(GLOB event_seeds "${CMAKE_CURRENT_SOURCE_DIR}/corpus/event_line/*")
+file(COPY ${event_seeds} DESTINATION "${corpus_root}/event_line")
+foreach(dataset_dir valid_small faulty_small)
+  file(GLOB dataset_files "${data}/${dataset_dir}/*.csv" "${data}/${dataset_dir}/*.yaml")
+  foreach(dataset_file IN LISTS dataset_files)
+    get_filename_component(file_name "${dataset_file}" NAME)
+    file(READ "${dataset_file}" content)
+    file(WRITE "${corpus_root}/dataset/${dataset_dir}_${file_name}" "${file_name}\n${content}")
+  endforeach()
+endforeach()
+file(GLOB sample_seeds "${data}/ranging/*.csv")
+file(COPY ${sample_seeds} DESTINATION "${corpus_root}/samples_csv")
+file(GLOB model_seeds "${CMAKE_CURRENT_SOURCE_DIR}/corpus/ranging_model/*")
+file(COPY ${model_seeds} DESTINATION "${corpus_root}/ranging_model")
+file(GLOB scenario_seeds "${PROJECT_SOURCE_DIR}/scenarios/*.yaml")
+file(COPY ${scenario_seeds} DESTINATION "${corpus_root}/scenario_yaml")
