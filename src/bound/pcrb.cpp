@@ -185,6 +185,8 @@ void BoundOptions::validate() const {
   require(epoch_interval_s >= 0.001 && epoch_interval_s <= 60.0, "epoch_interval_s",
           "expected an interval in [0.001, 60] s");
   require(max_step_s > 0.0 && max_step_s <= 1.0, "max_step_s", "expected a step in (0, 1] s");
+  require(batch_s >= 0.0 && batch_s <= max_step_s, "batch_s",
+          "expected a batch in [0, max_step_s] s (0 = no batching)");
   require(start_position_sigma_m > 0.0 && std::isfinite(start_position_sigma_m),
           "start_position_sigma_m", "expected a positive σ in metres");
   require(start_speed_sigma_mps > 0.0 && std::isfinite(start_speed_sigma_mps),
@@ -280,8 +282,7 @@ BoundResult compute_bound(const io::Dataset& dataset, const ChannelInformation& 
   const double reading_variance = 1.0 / result.reading.fisher_per_db2;
   const ReadingGeometry geometry(information.channel, road, options.image_gradient_baseline_m);
 
-  // The nodes of the recursion in time order; at equal times measurements come before the
-  // epoch (so the filtering bound at an epoch includes them).
+  // The measurements, each with its own time.
   std::vector<Node> nodes;
   struct Reading {
     Eigen::Vector3d lever;
@@ -316,45 +317,89 @@ BoundResult compute_bound(const io::Dataset& dataset, const ChannelInformation& 
       if (t >= t0 && t <= t1) nodes.push_back({t, NodeKind::kCompass, i});
     }
   }
+  std::stable_sort(nodes.begin(), nodes.end(),
+                   [](const Node& a, const Node& b) { return a.t < b.t; });
+
+  // The grid of the recursion: the epochs and, with batching, boundaries every batch_s (else
+  // every measurement time). A measurement joins the first grid time at or after it, so the
+  // filtering bound at an epoch includes every measurement up to the epoch.
   const auto n_epochs =
       static_cast<std::size_t>(std::floor((t1 - t0) / options.epoch_interval_s + 1e-9)) + 1;
+  std::vector<double> grid;
   for (std::size_t k = 0; k < n_epochs; ++k) {
-    nodes.push_back({t0 + static_cast<double>(k) * options.epoch_interval_s, NodeKind::kEpoch, k});
+    grid.push_back(t0 + static_cast<double>(k) * options.epoch_interval_s);
   }
-  std::stable_sort(nodes.begin(), nodes.end(), [](const Node& a, const Node& b) {
-    return a.t != b.t ? a.t < b.t : static_cast<int>(a.kind) < static_cast<int>(b.kind);
-  });
+  if (options.batch_s > 0.0) {
+    const auto n_batches = static_cast<std::size_t>(std::ceil((t1 - t0) / options.batch_s));
+    for (std::size_t k = 1; k <= n_batches; ++k) {
+      grid.push_back(std::min(t1, t0 + static_cast<double>(k) * options.batch_s));
+    }
+  } else {
+    for (const Node& node : nodes) grid.push_back(node.t);
+  }
+  grid.push_back(t1);
+  std::sort(grid.begin(), grid.end());
+  constexpr double kSameTimeS = 1e-9;  // grid times closer than this are one (round-off)
+  grid.erase(
+      std::unique(grid.begin(), grid.end(), [](double a, double b) { return b - a < kSameTimeS; }),
+      grid.end());
+  auto grid_index = [&](double t) {
+    return static_cast<std::size_t>(std::lower_bound(grid.begin(), grid.end(), t - kSameTimeS) -
+                                    grid.begin());
+  };
+  std::vector<std::ptrdiff_t> epoch_at(grid.size(), -1);
+  for (std::size_t k = 0; k < n_epochs; ++k) {
+    epoch_at[grid_index(t0 + static_cast<double>(k) * options.epoch_interval_s)] =
+        static_cast<std::ptrdiff_t>(k);
+  }
+  // first[i] .. first[i + 1]: the nodes applied at grid time i.
+  std::vector<std::size_t> first(grid.size() + 1, 0);
+  {
+    std::size_t j = 0;
+    for (std::size_t i = 0; i < grid.size(); ++i) {
+      first[i] = j;
+      while (j < nodes.size() && nodes[j].t <= grid[i] + kSameTimeS) ++j;
+    }
+    first[grid.size()] = j;
+    TAGNAV_CHECK(j == nodes.size(), "measurements beyond the grid");
+  }
 
-  auto measurement = [&](const Node& node, double& variance) -> Vector {
+  // Information row of a measurement, mapped to the state at its grid time t_g >= t: the
+  // deterministic motion over the short gap gives x(t) = Φ(t, t_g) x(t_g) with
+  // Φ ≈ I - A (t_g - t) to first order (the process noise over <= batch_s is neglected:
+  // docs/bound.md). A_grid: the motion Jacobian at the grid time.
+  auto measurement = [&](const Node& node, double t_grid, const Matrix& A_grid,
+                         double& variance) -> Vector {
     Vector h = Vector::Zero();
     switch (node.kind) {
       case NodeKind::kReading: {
         const Reading& r = readings[node.index];
         variance = reading_variance;
-        return geometry.gradient(truth.at(node.t), r.lever, r.p_tag_enu, r.r1_dbm);
+        h = geometry.gradient(truth.at(node.t), r.lever, r.p_tag_enu, r.r1_dbm);
+        break;
       }
-      case NodeKind::kWheel: {
+      case NodeKind::kWheel:
         // z = v (1 + s) + n, linearised at s = 0.
         h(kSpeed) = 1.0;
         h(kWheelScale) = truth.at(node.t).speed;
         variance = sensors.wheel_variance;
-        return h;
-      }
-      case NodeKind::kCompass: {
+        break;
+      case NodeKind::kCompass:
         h(kYaw) = 1.0;
         h(kCompassBias) = 1.0;
         if (sensors.compass_disturbance) h(kCompassDisturbance) = 1.0;
         variance = sensors.compass_variance;
-        return h;
-      }
+        break;
       case NodeKind::kEpoch:
+        variance = 0.0;
         break;
     }
-    variance = 0.0;
+    const double gap = t_grid - node.t;
+    if (gap > kSameTimeS) h = (h - gap * (A_grid.transpose() * h)).eval();
     return h;
   };
 
-  // Steps between two node times (<= max_step_s each), linearised at mid-step.
+  // Steps between two grid times (<= max_step_s each), linearised at mid-step.
   constexpr std::size_t kMaxSubsteps = 4096;
   auto for_each_step = [&](double ta, double tb, bool reverse, auto&& apply) {
     const double span = tb - ta;
@@ -376,46 +421,54 @@ BoundResult compute_bound(const io::Dataset& dataset, const ChannelInformation& 
   std::vector<Matrix> filtered(n_epochs, Matrix::Zero());
   std::vector<std::size_t> counts(n_epochs, 0);
   std::size_t since_epoch = 0;
-  double t_previous = t0;
-  const std::size_t report_every = std::max<std::size_t>(1, nodes.size() / 100);
-  for (std::size_t i = 0; i < nodes.size(); ++i) {
-    const Node& node = nodes[i];
-    for_each_step(t_previous, node.t, false,
-                  [&](const Matrix& F, const Matrix& Q) { forward.predict(F, Q); });
-    t_previous = node.t;
-    if (node.kind == NodeKind::kEpoch) {
-      filtered[node.index] = forward.covariance();
-      counts[node.index] = since_epoch;
-      since_epoch = 0;
-    } else {
+  const std::size_t report_every = std::max<std::size_t>(1, grid.size() / 100);
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    if (i > 0) {
+      for_each_step(grid[i - 1], grid[i], false,
+                    [&](const Matrix& F, const Matrix& Q) { forward.predict(F, Q); });
+    }
+    const Matrix A_grid = first[i + 1] > first[i]
+                              ? detail::continuous_jacobian(truth.at(grid[i]), sensors.motion)
+                              : Matrix::Zero();
+    for (std::size_t j = first[i]; j < first[i + 1]; ++j) {
       double variance = 0.0;
-      const Vector h = measurement(node, variance);
+      const Vector h = measurement(nodes[j], grid[i], A_grid, variance);
       forward.update(h, variance);
-      if (node.kind == NodeKind::kReading) ++since_epoch;
+      if (nodes[j].kind == NodeKind::kReading) ++since_epoch;
+    }
+    if (epoch_at[i] >= 0) {
+      const auto k = static_cast<std::size_t>(epoch_at[i]);
+      filtered[k] = forward.covariance();
+      counts[k] = since_epoch;
+      since_epoch = 0;
     }
     if (progress && i % report_every == 0) {
-      progress("forward", static_cast<double>(i) / static_cast<double>(nodes.size()));
+      progress("forward", static_cast<double>(i) / static_cast<double>(grid.size()));
     }
   }
 
   // Backward pass: the information of the later measurements, combined at each epoch.
   BackwardInformation<kDim> backward;
   std::vector<Matrix> smoothed(n_epochs, Matrix::Zero());
-  for (std::size_t i = nodes.size(); i-- > 0;) {
-    const Node& node = nodes[i];
-    if (node.kind == NodeKind::kEpoch) {
-      smoothed[node.index] = backward.smoothed(filtered[node.index]);
-    } else {
+  for (std::size_t i = grid.size(); i-- > 0;) {
+    if (epoch_at[i] >= 0) {
+      const auto k = static_cast<std::size_t>(epoch_at[i]);
+      smoothed[k] = backward.smoothed(filtered[k]);
+    }
+    const Matrix A_grid = first[i + 1] > first[i]
+                              ? detail::continuous_jacobian(truth.at(grid[i]), sensors.motion)
+                              : Matrix::Zero();
+    for (std::size_t j = first[i]; j < first[i + 1]; ++j) {
       double variance = 0.0;
-      const Vector h = measurement(node, variance);
+      const Vector h = measurement(nodes[j], grid[i], A_grid, variance);
       backward.update(h, variance);
     }
     if (i > 0) {
-      for_each_step(nodes[i - 1].t, node.t, true,
+      for_each_step(grid[i - 1], grid[i], true,
                     [&](const Matrix& F, const Matrix& Q) { backward.retrodict(F, Q); });
     }
     if (progress && i % report_every == 0) {
-      progress("backward", 1.0 - static_cast<double>(i) / static_cast<double>(nodes.size()));
+      progress("backward", 1.0 - static_cast<double>(i) / static_cast<double>(grid.size()));
     }
   }
 

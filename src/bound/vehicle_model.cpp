@@ -37,6 +37,21 @@ TruthSample TruthTrack::at(double t) const {
           (1.0 - w) * speed_[i] + w * speed_[i + 1]};
 }
 
+Matrix continuous_jacobian(const TruthSample& truth, const MotionNoise& noise) {
+  const double c = std::cos(truth.yaw), s = std::sin(truth.yaw), v = truth.speed;
+  Matrix A = Matrix::Zero();
+  A(kPe, kSpeed) = c;
+  A(kPe, kYaw) = -v * s;
+  A(kPn, kSpeed) = s;
+  A(kPn, kYaw) = v * c;
+  if (noise.gyro_bias) A(kYaw, kGyroBias) = -1.0;
+  if (noise.accel_bias) A(kSpeed, kAccelBias) = -1.0;
+  if (noise.disturbance_sigma_rad > 0.0) {
+    A(kCompassDisturbance, kCompassDisturbance) = -std::abs(v) / noise.disturbance_length_m;
+  }
+  return A;
+}
+
 void transition(const TruthSample& truth, const MotionNoise& noise, double dt, Matrix& F,
                 Matrix& Q) {
   // Continuous model along the truth (docs/bound.md): p' = v (cos ψ, sin ψ),
@@ -68,10 +83,10 @@ void transition(const TruthSample& truth, const MotionNoise& noise, double dt, M
   }
   // F = exp(A dt) and Q = ∫ exp(A τ) Qc exp(A τ)^T dτ to second / third order in dt.
   const Matrix Adt = A * dt;
-  F = Matrix::Identity() + Adt + 0.5 * Adt * Adt;
-  const Matrix Qc = qc.asDiagonal();
-  const Matrix AQ = A * Qc;
-  Q = Qc * dt + 0.5 * (AQ + AQ.transpose()) * dt * dt + (AQ * A.transpose()) * (dt * dt * dt / 3.0);
+  F = Matrix::Identity() + Adt + 0.5 * Adt.lazyProduct(Adt);
+  const Matrix AQ = A * qc.asDiagonal();
+  Q = Matrix(qc.asDiagonal()) * dt + 0.5 * (AQ + AQ.transpose()) * dt * dt +
+      AQ.lazyProduct(A.transpose()) * (dt * dt * dt / 3.0);
   Q = (0.5 * (Q + Q.transpose())).eval();
 }
 

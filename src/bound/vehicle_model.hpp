@@ -61,6 +61,9 @@ struct MotionNoise {
   double disturbance_length_m = 1.0;   ///< its decorrelation distance [m]
 };
 
+/// Continuous-time Jacobian A of the motion model at the truth (dx/dt = A x + noise).
+[[nodiscard]] Matrix continuous_jacobian(const TruthSample& truth, const MotionNoise& noise);
+
 /// Discrete transition F and noise Q over [t, t + dt] linearised at the truth at mid-step
 /// (second-order series in dt: dt <= BoundOptions::max_step_s keeps the error ~ (A dt)^3).
 void transition(const TruthSample& truth, const MotionNoise& noise, double dt, Matrix& F,

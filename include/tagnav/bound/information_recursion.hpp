@@ -32,7 +32,10 @@ class ForwardRecursion {
 
   /// x_{k+1} = F x_k + w, w ~ N(0, Q): P = F P F^T + Q.
   void predict(const Matrix& F, const Matrix& Q) {
-    P_ = F * P_ * F.transpose() + Q;
+    // Coefficient-based (lazy) products: for fixed sizes below ~16 they beat the blocked
+    // GEMM kernel several times over.
+    const Matrix FP = F.lazyProduct(P_);
+    P_ = FP.lazyProduct(F.transpose()) + Q;
     P_ = (0.5 * (P_ + P_.transpose())).eval();
   }
 
@@ -66,9 +69,10 @@ class BackwardInformation {
   /// Moves the information back over the step x_{k+1} = F x_k + w, w ~ N(0, Q):
   /// Y_k = F^T (I + Y_{k+1} Q)^-1 Y_{k+1} F (Y may be singular, Q may be singular).
   void retrodict(const Matrix& F, const Matrix& Q) {
-    const Matrix M = Matrix::Identity() + Y_ * Q;
+    const Matrix M = Matrix::Identity() + Y_.lazyProduct(Q);
     const Matrix G = M.partialPivLu().solve(Y_);  // (I + Y Q)^-1 Y, symmetric
-    Y_ = F.transpose() * G * F;
+    const Matrix GF = G.lazyProduct(F);
+    Y_ = F.transpose().lazyProduct(GF);
     Y_ = (0.5 * (Y_ + Y_.transpose())).eval();
   }
 

@@ -78,8 +78,13 @@ struct ReadingInformation {
 
 /// Options of the bound. Units in the names; validate() names the broken constraint.
 struct BoundOptions {
-  double epoch_interval_s = 0.1;        ///< output epochs every this [s], in [0.001, 60]
-  double max_step_s = 0.05;             ///< longest propagation step (linearisation) [s], in (0, 1]
+  double epoch_interval_s = 0.1;  ///< output epochs every this [s], in [0.001, 60]
+  double max_step_s = 0.05;       ///< longest propagation step (linearisation) [s], in (0, 1]
+  /// Measurements share one recursion step per batch of this length [s], in [0, max_step_s]:
+  /// each is mapped to the batch's end through the deterministic motion over the gap (the
+  /// process noise over <= batch_s is neglected, docs/bound.md). 0 = every measurement at
+  /// its own time (exact, slower on 100 Hz wheel data).
+  double batch_s = 0.05;
   double start_position_sigma_m = 3.0;  ///< prior σ per horizontal axis [m], > 0
   double start_speed_sigma_mps = 2.0;   ///< prior σ of the speed [m/s], > 0
   double start_yaw_sigma_rad = 0.3;     ///< prior σ of the heading [rad], > 0

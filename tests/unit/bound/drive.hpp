@@ -23,6 +23,8 @@ struct DriveSpec {
   double truth_rate_hz = 100.0;
   double imu_rate_hz = 100.0;
   double antenna_height_m = 0.5;
+  double wheel_rate_hz = 0.0;    ///< 0 = no wheel.csv
+  double compass_rate_hz = 0.0;  ///< 0 = no compass.csv
   std::vector<Eigen::Vector3d> antennas{
       {1.5, 0.7, 0.5}, {1.5, -0.7, 0.5}, {-1.5, 0.7, 0.5}, {-1.5, -0.7, 0.5}};
 };
@@ -64,6 +66,14 @@ inline io::Dataset make_drive(const DriveSpec& spec) {
     r.t = k / spec.imu_rate_hz;
     r.accel = {0.0, 0.0, 9.80665};
     d.imu.push_back(r);
+  }
+  if (spec.wheel_rate_hz > 0.0) {
+    const auto n = static_cast<int>(std::round(spec.duration_s * spec.wheel_rate_hz));
+    for (int k = 0; k <= n; ++k) d.wheel.push_back({k / spec.wheel_rate_hz, spec.speed_mps});
+  }
+  if (spec.compass_rate_hz > 0.0) {
+    const auto n = static_cast<int>(std::round(spec.duration_s * spec.compass_rate_hz));
+    for (int k = 0; k <= n; ++k) d.compass.push_back({k / spec.compass_rate_hz, spec.yaw_rad});
   }
   const auto n_readings = static_cast<int>(std::floor(spec.duration_s / spec.reading_period_s));
   for (int k = 1; k <= n_readings; ++k) {

@@ -58,6 +58,7 @@ TEST(EfficientEstimator, EkfMonteCarloErrorWithinAFewPercentOfTheBound) {
   options.start_speed_sigma_mps = 0.3;
   options.start_yaw_sigma_rad = 0.05;
   options.max_step_s = 0.01;  // the EKF's own IMU step
+  options.batch_s = 0.0;      // every reading at its own time, as the EKF
   const BoundResult bound = compute_bound(drive, info, options);
 
   // WHEN an EKF with the same model runs over many noise draws (fixed seed)

@@ -167,6 +167,31 @@ TEST(Bound, DecreasesWithMoreAntennasAndMoreTags) {
       << r_dense.rms_horizontal_m << " vs " << r4.rms_horizontal_m;
 }
 
+TEST(Bound, BatchingAgreesWithEveryMeasurementAtItsOwnTime) {
+  // Readings every 0.13 s (off the 0.05 s batch grid), wheel at 100 Hz, compass at 10 Hz.
+  DriveSpec spec;
+  spec.reading_period_s = 0.13;
+  spec.wheel_rate_hz = 100.0;
+  spec.compass_rate_hz = 10.0;
+  ChannelInformation info = gaussian_information(2.0);
+  info.sensors.wheel.noise_mps = 0.1;
+  info.sensors.wheel.scale_factor_sigma = 0.01;
+  info.sensors.compass.noise_rad = 0.02;
+  info.sensors.compass.bias_sigma_rad = 0.05;
+  BoundOptions exact;
+  exact.batch_s = 0.0;
+  const BoundResult a = compute_bound(make_drive(spec), info, exact);
+  const BoundResult b = compute_bound(make_drive(spec), info, {});
+  ASSERT_EQ(a.epochs.size(), b.epochs.size());
+  // The neglected process noise over <= 50 ms gaps: 0.05 m/s^2 white acceleration moves
+  // the speed by ~1e-3 m/s, far below the bound's own scale (~0.1 m): 1 % per epoch.
+  for (std::size_t k = 0; k < a.epochs.size(); ++k) {
+    EXPECT_NEAR(b.epochs[k].horizontal_m / a.epochs[k].horizontal_m, 1.0, 0.01) << k;
+    EXPECT_NEAR(b.epochs[k].smooth_horizontal_m / a.epochs[k].smooth_horizontal_m, 1.0, 0.01);
+  }
+  EXPECT_NEAR(b.rms_horizontal_m / a.rms_horizontal_m, 1.0, 2e-3);
+}
+
 TEST(Bound, RfidOffLeavesDeadReckoningGrowth) {
   BoundOptions options;
   options.use_rfid = false;
