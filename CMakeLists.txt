@@ -7,6 +7,7 @@ option(TAGNAV_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(TAGNAV_BUILD_SLOW_TESTS "Build the long statistical tests (*_slow_test.cpp, CTest label slow)" ON)
 option(TAGNAV_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(TAGNAV_BUILD_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+option(TAGNAV_BUILD_PYTHON "Build the Python module (python/) when pybind11 and numpy are found" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -19,8 +20,13 @@ endif()
 # Debian 12 ships GeographicLib's CMake find-module (not a config file) here.
 list(APPEND CMAKE_MODULE_PATH "/usr/share/cmake/geographiclib" "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 
+include(GNUInstallDirs)
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(GeographicLib REQUIRED)
+# An imported target over whatever GeographicLib provides (Debian: a find-module giving only
+# variables), so the exported package names a target, not this machine's library path.
+include(cmake/TagnavGeographicLib.cmake)
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nanoflann REQUIRED)
@@ -43,12 +49,20 @@ add_subdirectory(apps/tagnav)
 if(TAGNAV_BUILD_FUZZ)
   add_subdirectory(fuzz)
 endif()
+# cmake --install: headers, every module library, the CLI and the CMake package (tagnav::*).
+include(cmake/TagnavInstall.cmake)
 
 if(TAGNAV_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+  include(cmake/TagnavInstallTests.cmake)
+endif()
+
+# After the tests block: its CTest cases need enable_testing() first.
+if(TAGNAV_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 if(TAGNAV_BUILD_BENCH)

@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev libgeographiclib-dev libcli11-dev libyaml-cpp-dev libnanoflann-dev
   libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev
   clang-format gnuplot-nox ccache
+  python3-dev pybind11-dev python3-numpy python3-pytest python3-matplotlib
 )
 if [ "${1:-}" = "--with-browser" ]; then packages+=(chromium); fi
 missing=()

@@ -9,18 +9,22 @@ function(tagnav_module name)
   set(target tagnav_${name})
   if(sources)
     add_library(${target} STATIC ${sources})
-    target_include_directories(${target} PUBLIC "${PROJECT_SOURCE_DIR}/include")
+    target_include_directories(${target} PUBLIC "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>"
+                                                "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
     target_compile_definitions(${target} PUBLIC TAGNAV_VERSION="${PROJECT_VERSION}")
     list(TRANSFORM ARG_DEPENDS PREPEND tagnav_ OUTPUT_VARIABLE deps)
     target_link_libraries(${target} PUBLIC ${deps} ${ARG_PUBLIC_LIBS} tagnav::sanitize
                                     PRIVATE ${ARG_PRIVATE_LIBS} tagnav::warnings)
   else()
     add_library(${target} INTERFACE)
-    target_include_directories(${target} INTERFACE "${PROJECT_SOURCE_DIR}/include")
+    target_include_directories(${target} INTERFACE "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>"
+                                                   "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
     list(TRANSFORM ARG_DEPENDS PREPEND tagnav_ OUTPUT_VARIABLE deps)
     target_link_libraries(${target} INTERFACE ${deps} ${ARG_PUBLIC_LIBS})
   endif()
   add_library(tagnav::${name} ALIAS ${target})
+  # Installed and exported as tagnav::<name> by cmake/TagnavInstall.cmake.
+  set_property(GLOBAL APPEND PROPERTY TAGNAV_MODULES ${name})
 endfunction()
 
 tagnav_module(core PUBLIC_LIBS Eigen3::Eigen)
