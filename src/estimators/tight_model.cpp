@@ -56,7 +56,7 @@ StateMatrix process_noise(const State& x, const ProcessNoise& noise, double dt) 
   // direction with v² q_ψ.
   const double along = q_v * dt * dt * dt / 3.0;
   const double cross = v * v * q_psi * dt * dt * dt / 3.0;
-  const double qp = noise.q_position_m2ps * dt;
+  const double qp = noise.q_position_m2pm * std::abs(v) * dt;
   Q(kPe, kPe) = c * c * along + s * s * cross + qp;
   Q(kPn, kPn) = s * s * along + c * c * cross + qp;
   Q(kPe, kPn) = Q(kPn, kPe) = c * s * (along - cross);

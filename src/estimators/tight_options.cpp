@@ -46,7 +46,7 @@ void TightOptions::validate() const {
   require(positive(q.imu_rate_hz), "process_noise.imu_rate_hz", "expected > 0 [Hz]");
   require(positive(q.q_speed_m2ps3), "process_noise.q_speed_m2ps3", "expected > 0");
   require(positive(q.q_yaw_rad2ps), "process_noise.q_yaw_rad2ps", "expected > 0");
-  require(positive(q.q_position_m2ps), "process_noise.q_position_m2ps", "expected > 0");
+  require(non_negative(q.q_position_m2pm), "process_noise.q_position_m2pm", "expected >= 0");
   require(non_negative(q.gyro_bias_walk), "process_noise.gyro_bias_walk", "expected >= 0");
   require(non_negative(q.accel_bias_walk), "process_noise.accel_bias_walk", "expected >= 0");
   require(non_negative(q.wheel_scale_walk), "process_noise.wheel_scale_walk", "expected >= 0");
@@ -122,7 +122,7 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
     q.read("imu_rate_hz", o.process_noise.imu_rate_hz);
     q.read("q_speed_m2ps3", o.process_noise.q_speed_m2ps3);
     q.read("q_yaw_rad2ps", o.process_noise.q_yaw_rad2ps);
-    q.read("q_position_m2ps", o.process_noise.q_position_m2ps);
+    q.read("q_position_m2pm", o.process_noise.q_position_m2pm);
     q.read("gyro_bias_walk", o.process_noise.gyro_bias_walk);
     q.read("accel_bias_walk", o.process_noise.accel_bias_walk);
     q.read("wheel_scale_walk", o.process_noise.wheel_scale_walk);

@@ -46,11 +46,12 @@ struct ProcessNoise {
   double imu_rate_hz = 100.0;        ///< the rate the per-sample σ refers to [Hz], > 0
   double q_speed_m2ps3 = 0.05;       ///< model error on the speed [m²/s³]
   double q_yaw_rad2ps = 1e-5;        ///< model error on ψ [rad²/s]
-  double q_position_m2ps = 1e-3;     ///< model error on position (path vs. body x) [m²/s]
-  double gyro_bias_walk = 4e-5;      ///< gyro bias random walk [rad/s/√s]
-  double accel_bias_walk = 1e-3;     ///< accel bias random walk [m/s²/√s]
-  double wheel_scale_walk = 1e-5;    ///< wheel scale random walk [1/√s]
-  double compass_bias_walk = 2e-3;   ///< compass bias random walk [rad/√s] (tunnel steel)
+  /// Model error on position per metre travelled (path vs. body x) [m²/m]: none when stopped.
+  double q_position_m2pm = 1e-4;
+  double gyro_bias_walk = 4e-5;     ///< gyro bias random walk [rad/s/√s]
+  double accel_bias_walk = 1e-3;    ///< accel bias random walk [m/s²/√s]
+  double wheel_scale_walk = 1e-5;   ///< wheel scale random walk [1/√s]
+  double compass_bias_walk = 2e-3;  ///< compass bias random walk [rad/√s] (tunnel steel)
 };
 
 /// x' = f(x, u, dt): midpoint integration of ṗ = v [cos ψ, sin ψ], v̇ = f_x − b_a − g sin θ,

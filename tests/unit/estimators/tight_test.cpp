@@ -1,0 +1,389 @@
+// Tests of the `tight` method (docs/methods/tight.md): model Jacobians against central
+// differences, filter invariants, the start search, the smoother, standstill and a
+// fixed-seed regression figure, on a synthetic drive whose truth and noise are explicit.
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <vector>
+
+#include "tagnav/core/error.hpp"
+#include "tagnav/estimators/tight.hpp"
+#include "tagnav/estimators/tight_filter.hpp"
+#include "tagnav/estimators/tight_lanes.hpp"
+#include "tagnav/estimators/tight_model.hpp"
+#include "tagnav/estimators/tight_smoother.hpp"
+#include "tagnav/geo/road.hpp"
+#include "tagnav/io/dataset.hpp"
+#include "tagnav/site/tag_database.hpp"
+
+namespace tagnav::estimators {
+namespace {
+
+using tight::State;
+using tight::StateMatrix;
+
+// Central differences with step 1e-6 on O(1..100) quantities: truncation ~1e-12 relative,
+// round-off ~1e-10 / 1e-6 = 1e-4 absolute on values of ~100 (RSSI in dBm) -> 1e-5 relative.
+constexpr double kJacobianStep = 1e-6;
+constexpr double kJacobianTol = 1e-5;
+
+template <class Function>
+Eigen::MatrixXd numerical_jacobian(Function f, const State& x) {
+  const Eigen::VectorXd f0 = f(x);
+  Eigen::MatrixXd J(f0.size(), tight::kStateDim);
+  for (int i = 0; i < tight::kStateDim; ++i) {
+    State plus = x;
+    State minus = x;
+    plus(i) += kJacobianStep;
+    minus(i) -= kJacobianStep;
+    Eigen::VectorXd diff = f(plus) - f(minus);
+    J.col(i) = diff / (2.0 * kJacobianStep);
+  }
+  return J;
+}
+
+State sample_state(double yaw) {
+  State x;
+  x << 3.0, -2.0, 7.5, yaw, 0.002, 0.03, 0.02, -0.05;
+  return x;
+}
+
+TEST(TightModel, PropagationJacobianMatchesCentralDifferences) {
+  tight::ImuInput u{0.08, 0.4, 0.01};
+  for (double yaw : {0.3, std::numbers::pi - 1e-3, -2.0}) {
+    const State x = sample_state(yaw);
+    StateMatrix F;
+    static_cast<void>(tight::propagate(x, u, 0.05, &F));
+    const Eigen::MatrixXd numeric = numerical_jacobian(
+        [&](const State& s) -> Eigen::VectorXd {
+          State next = tight::propagate(s, u, 0.05);
+          // Unwrap ψ against the unperturbed result so the difference sees no 2π jump.
+          next(tight::kYaw) =
+              tight::propagate(x, u, 0.05)(tight::kYaw) +
+              std::remainder(next(tight::kYaw) - tight::propagate(x, u, 0.05)(tight::kYaw),
+                             2.0 * std::numbers::pi);
+          return next;
+        },
+        x);
+    EXPECT_LT((F - numeric).cwiseAbs().maxCoeff(), kJacobianTol) << "yaw " << yaw;
+  }
+}
+
+TEST(TightModel, RssiJacobianMatchesCentralDifferencesForBothLaws) {
+  tight::RssiReading reading;
+  reading.p_tag_enu = Eigen::Vector3d(6.0, 1.0, 0.0);
+  reading.p_antenna_body = Eigen::Vector3d(1.75, -0.75, 0.5);
+  reading.r1 = -68.0;
+  tight::RssiLaw log_law;
+  log_law.exponent = 2.3;
+  tight::RssiLaw table_law;  // a concave tabulated law, like a fitted tunnel curve
+  table_law.table_log10_d0 = -1.0;
+  table_law.table_step = 0.02;
+  for (int i = 0; i < 150; ++i) {
+    const double u = -1.0 + 0.02 * i;
+    table_law.table.push_back(-70.0 - 15.0 * u - 3.0 * u * u);
+  }
+  table_law.r1 = -70.0;
+  for (const tight::RssiLaw* law : {&log_law, &table_law}) {
+    for (double yaw : {0.4, std::numbers::pi - 1e-4, -1.2}) {
+      const State x = sample_state(yaw);
+      const tight::ScalarPrediction prediction = tight::predict_rssi(x, reading, *law);
+      const Eigen::MatrixXd numeric = numerical_jacobian(
+          [&](const State& s) {
+            Eigen::VectorXd v(1);
+            v(0) = tight::predict_rssi(s, reading, *law).value;
+            return v;
+          },
+          x);
+      // A table is piecewise linear in log d: its slope jumps at grid points, so the
+      // central difference agrees to the change of slope over one step (~1e-4 relative).
+      const double tol = law->table.empty() ? kJacobianTol : 1e-3;
+      EXPECT_LT((prediction.H - numeric.row(0)).cwiseAbs().maxCoeff(), tol) << "yaw " << yaw;
+    }
+  }
+}
+
+TEST(TightModel, RssiLawHandCaseAndInverse) {
+  tight::RssiLaw law;  // -70 dBm at 1 m, n = 2 (T Table V)
+  double h = 0.0;
+  double slope = 0.0;
+  law.evaluate(10.0, -70.0, h, slope);
+  EXPECT_NEAR(h, -90.0, 1e-12);                                    // −70 − 20 log10(10)
+  EXPECT_NEAR(slope, -20.0 / (10.0 * std::numbers::ln10), 1e-12);  // −20 / (d ln 10)
+  EXPECT_NEAR(law.implied_distance(-90.0, -70.0), 10.0, 1e-9);
+  // A tag right under an antenna: the distance floor keeps h and H finite.
+  tight::RssiReading reading;
+  reading.p_tag_enu = Eigen::Vector3d(3.0, -2.0, 0.0);
+  const tight::ScalarPrediction under = tight::predict_rssi(sample_state(0.0), reading, law);
+  EXPECT_TRUE(std::isfinite(under.value));
+  EXPECT_TRUE(under.H.allFinite());
+}
+
+TEST(TightModel, WheelAndCompassJacobians) {
+  const State x = sample_state(0.7);
+  const auto wheel = tight::predict_wheel(x);
+  EXPECT_NEAR(wheel.value, 1.02 * 7.5, 1e-12);
+  EXPECT_NEAR(wheel.H(tight::kSpeed), 1.02, 1e-12);
+  EXPECT_NEAR(wheel.H(tight::kWheelScale), 7.5, 1e-12);
+  const auto compass = tight::predict_compass(x);
+  EXPECT_NEAR(compass.value, 0.65, 1e-12);
+  EXPECT_EQ(compass.H(tight::kYaw), 1.0);
+  EXPECT_EQ(compass.H(tight::kCompassBias), 1.0);
+}
+
+TEST(TightFilter, ZeroStepPredictIsIdentityAndHugeNoiseLeavesStateUnchanged) {
+  const State x = sample_state(0.2);
+  const StateMatrix P = StateMatrix::Identity() * 0.5;
+  tight::TightFilter filter(x, P, {});
+  filter.predict({0.1, 0.2, 0.0}, 0.0);
+  EXPECT_EQ(filter.state(), x);
+  EXPECT_EQ(filter.covariance(), P);
+  tight::RowNoise noise;
+  noise.sigma = 1e12;  // a useless measurement
+  const auto outcome = filter.update(tight::predict_wheel(x), 100.0, noise);
+  EXPECT_TRUE(outcome.applied);
+  EXPECT_LT((filter.state() - x).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(TightFilter, GateRefusesAnOutlierAndCountsItInTheLikelihood) {
+  tight::TightFilter filter(sample_state(0.0), StateMatrix::Identity() * 0.01, {});
+  tight::RowNoise noise;
+  noise.sigma = 0.1;
+  noise.gate_nis = 10.83;  // χ²(1) at 0.999
+  const auto outcome = filter.update(tight::predict_speed(filter.state()), 20.0, noise);
+  EXPECT_TRUE(outcome.gated);
+  EXPECT_FALSE(outcome.applied);
+  EXPECT_EQ(filter.state()(tight::kSpeed), 7.5);
+  // The gated row costs the gate: log N at the gate, S = P_vv + σ² = 0.02.
+  EXPECT_NEAR(filter.log_likelihood(), -0.5 * std::log(2.0 * std::numbers::pi * 0.02) - 0.5 * 10.83,
+              1e-12);
+}
+
+TEST(TightLanes, HmmFollowsEvidenceAndStaysNormalised) {
+  geo::RoadSpec spec;
+  spec.centreline = {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(100, 0, 0)};
+  spec.lane_widths_m = {3.5, 3.5};
+  const geo::Road road(spec);
+  tight::LaneHmm hmm(2, 0.05);
+  std::vector<double> belief;
+  for (int k = 0; k < 20; ++k) belief = hmm.step(0.1, tight::lane_emission(road, -1.7, 0.4, 0.3));
+  EXPECT_GT(belief[0], 0.99);
+  EXPECT_NEAR(belief[0] + belief[1], 1.0, 1e-12);
+  for (int k = 0; k < 40; ++k) belief = hmm.step(0.1, tight::lane_emission(road, 1.7, 0.4, 0.3));
+  EXPECT_GT(belief[1], 0.99);  // a lane change is followed within a few seconds
+}
+
+// --- a synthetic drive on a straight two-lane road ---------------------------------------------
+
+struct Drive {
+  geo::Road road;
+  site::TagDatabase tags;
+  io::DatasetMeta meta;
+  std::vector<io::Event> events;
+  double x0 = 0.0;
+  double speed = 0.0;
+  double y = -1.75;  // lane 0 centre
+  [[nodiscard]] EstimatorContext context() const {
+    EstimatorContext c;
+    c.meta = &meta;
+    c.tags = &tags;
+    c.road = &road;
+    return c;
+  }
+  [[nodiscard]] Eigen::Vector2d truth(double t) const { return {x0 + speed * t, y}; }
+};
+
+geo::RoadSpec straight_road() {
+  geo::RoadSpec spec;
+  spec.centreline = {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(300, 0, 0)};
+  spec.lane_widths_m = {3.5, 3.5};
+  return spec;
+}
+
+// Tags every 2 m on the three lane boundaries (T Fig. 1), transmitting once a second at their
+// own phase; four corner antennas; RSSI = −70 − 20 log10 d + N(0, 2 dB) within 20 m; IMU and
+// wheel at 100 Hz, compass at 10 Hz with biases the filter has to learn.
+Drive make_drive(double x0, double speed, double duration_s, unsigned seed) {
+  Drive drive{geo::Road(straight_road()), {}, {}, {}, x0, speed};
+  drive.meta.antennas = {Eigen::Vector3d(1.5, 0.75, 0.5), Eigen::Vector3d(1.5, -0.75, 0.5),
+                         Eigen::Vector3d(-1.5, -0.75, 0.5), Eigen::Vector3d(-1.5, 0.75, 0.5)};
+  std::vector<site::Tag> tags;
+  io::TagId id = 1;
+  for (double x = 0.0; x <= 300.0; x += 2.0) {
+    for (double y : {-3.5, 0.0, 3.5}) {
+      site::Tag tag;
+      tag.id = id++;
+      tag.position_enu = Eigen::Vector3d(x, y, 0.0);
+      tags.push_back(tag);
+    }
+  }
+  drive.tags = site::TagDatabase(tags);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  const int steps = static_cast<int>(std::round(duration_s * 100.0));
+  for (int k = 0; k <= steps; ++k) {
+    const double t = k / 100.0;
+    io::ImuRecord imu;
+    imu.t = t;
+    imu.accel = Eigen::Vector3d(0.02 + 0.05 * gauss(rng), 0.05 * gauss(rng), 9.81);
+    imu.gyro = Eigen::Vector3d(0.0, 0.0, 0.001 + 0.003 * gauss(rng));
+    drive.events.emplace_back(imu);
+    for (const site::Tag& tag : tags) {
+      const int phase = static_cast<int>(tag.id * 37 % 100);
+      if (k % 100 != phase) continue;
+      const Eigen::Vector2d p = drive.truth(t);
+      for (int a = 0; a < 4; ++a) {
+        const Eigen::Vector3d& l = drive.meta.antennas[static_cast<std::size_t>(a)];
+        const Eigen::Vector3d antenna(p.x() + l.x(), p.y() + l.y(), l.z());
+        const double d = (antenna - tag.position_enu).norm();
+        if (d > 20.0) continue;
+        drive.events.emplace_back(
+            io::RfidRecord{t, a, tag.id, -70.0 - 20.0 * std::log10(d) + 2.0 * gauss(rng)});
+      }
+    }
+    drive.events.emplace_back(io::WheelRecord{t, 1.02 * speed + 0.05 * speed * gauss(rng)});
+    if (k % 10 == 0) drive.events.emplace_back(io::CompassRecord{t, 0.03 + 0.02 * gauss(rng)});
+  }
+  return drive;
+}
+
+struct RunOut {
+  std::vector<Estimate> estimates;
+  RunSummary summary;
+  std::optional<double> commit_time;
+};
+
+RunOut run(const Drive& drive, const std::string& yaml) {
+  TightEstimator estimator(drive.context(), TightOptions::from_yaml(YAML::Load(yaml)));
+  RunOut out;
+  for (const io::Event& event : drive.events) estimator.process(event, out.estimates);
+  estimator.finish(out.estimates);
+  out.summary = estimator.summary();
+  out.commit_time = estimator.commit_time();
+  return out;
+}
+
+double rms_error(const Drive& drive, const std::vector<Estimate>& estimates) {
+  double sum = 0.0;
+  for (const Estimate& e : estimates)
+    sum += (e.position.head<2>() - drive.truth(e.t)).squaredNorm();
+  return estimates.empty() ? 1e9 : std::sqrt(sum / static_cast<double>(estimates.size()));
+}
+
+constexpr double kDriveX0 = 20.0;
+constexpr double kDriveSpeed = 8.0;
+constexpr double kDriveSeconds = 10.0;
+const char* const kKnownStart =
+    "initial: {position: [20.0, -1.75], yaw: 0.0, speed_mps: 8.0, sigma_position_m: 1.0}";
+
+TEST(TightEstimator, CovarianceStaysSymmetricPositiveDefiniteAndEveryEventIsAccounted) {
+  const Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 7);
+  const RunOut out = run(drive, kKnownStart);
+  ASSERT_GT(out.estimates.size(), 90u);
+  for (const Estimate& e : out.estimates) {
+    ASSERT_TRUE(e.position.allFinite() && e.covariance.allFinite());
+    EXPECT_LT((e.covariance - e.covariance.transpose()).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_EQ(Eigen::LLT<Eigen::Matrix2d>(e.covariance).info(), Eigen::Success);
+  }
+  EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
+}
+
+TEST(TightEstimator, StartSearchCommitsToTheRightStation) {
+  const Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 11);
+  const RunOut out = run(drive, "{}");
+  ASSERT_TRUE(out.commit_time.has_value());
+  EXPECT_LT(*out.commit_time, 2.0);  // within the first two seconds
+  ASSERT_FALSE(out.estimates.empty());
+  // The first estimate after the commit is at the right station and in the right lane.
+  const Estimate& first = out.estimates.front();
+  EXPECT_LT((first.position.head<2>() - drive.truth(first.t)).norm(), 1.0);
+  EXPECT_EQ(first.lane, 0);
+}
+
+TEST(TightEstimator, StartSearchRefusesAFlatLikelihood) {
+  // An RSSI σ of 1000 dB makes every hypothesis explain the readings equally well: no
+  // hypothesis may be committed to, so there is no estimate at all.
+  const Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 11);
+  const RunOut out = run(drive, "{rssi_sigma: 1000, huber_k: 0, start: {max_wait_s: 3}}");
+  EXPECT_FALSE(out.commit_time.has_value());
+  EXPECT_TRUE(out.estimates.empty());
+  EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
+}
+
+TEST(TightEstimator, SmootherIsNoWorseThanTheFilter) {
+  const Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 5);
+  const RunOut filtered = run(drive, kKnownStart);
+  const RunOut smoothed = run(drive, std::string("{smooth: true, ") + (kKnownStart) + "}");
+  const RunOut lagged = run(drive, std::string("{smoother_lag_s: 1.0, ") + (kKnownStart) + "}");
+  ASSERT_EQ(filtered.estimates.size(), smoothed.estimates.size());
+  ASSERT_EQ(filtered.estimates.size(), lagged.estimates.size());
+  const double rms_filter = rms_error(drive, filtered.estimates);
+  const double rms_smooth = rms_error(drive, smoothed.estimates);
+  const double rms_lag = rms_error(drive, lagged.estimates);
+  EXPECT_LT(rms_smooth, rms_filter);
+  EXPECT_LE(rms_lag, rms_filter);
+  // The smoothed covariance is never larger than the filtered one (trace).
+  for (std::size_t k = 0; k < filtered.estimates.size(); ++k) {
+    EXPECT_LE(smoothed.estimates[k].covariance.trace(),
+              filtered.estimates[k].covariance.trace() * (1.0 + 1e-9));
+  }
+}
+
+TEST(TightEstimator, StandstillHolds) {
+  // GIVEN a parked car (wheel 0, gyro bias only) WHEN located for 25 s THEN the estimate
+  // moves less than 0.1 m over the last 20 s (issue 14's standstill target).
+  const Drive drive = make_drive(50.0, 0.0, 25.0, 3);
+  const RunOut out = run(
+      drive, "initial: {position: [50.0, -1.75], yaw: 0.0, speed_mps: 0.0, sigma_position_m: 1.0}");
+  ASSERT_FALSE(out.estimates.empty());
+  const Estimate* at5 = nullptr;
+  for (const Estimate& e : out.estimates) {
+    if (e.t >= 5.0 && at5 == nullptr) at5 = &e;
+  }
+  ASSERT_NE(at5, nullptr);
+  double drift = 0.0;
+  for (const Estimate& e : out.estimates) {
+    if (e.t >= 5.0) drift = std::max(drift, (e.position - at5->position).head<2>().norm());
+  }
+  EXPECT_LT(drift, 0.1);
+  EXPECT_LT(std::abs(out.estimates.back().velocity.norm()), 0.05);
+}
+
+TEST(TightEstimator, RegressionOnAFixedSeedDrive) {
+  // Measured 2026-12-17 on this drive: filtered RMS 0.17 m. The bound leaves a margin of
+  // 0.1 m for platform differences in libm; a change beyond it is a change in the method.
+  const Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 21);
+  const RunOut out = run(drive, kKnownStart);
+  EXPECT_LT(rms_error(drive, out.estimates), 0.27);
+  for (const Estimate& e : out.estimates) EXPECT_EQ(e.lane, 0);
+}
+
+TEST(TightOptions, UnknownKeysAndBadValuesNameTheField) {
+  EXPECT_THROW(static_cast<void>(TightOptions::from_yaml(YAML::Load("{rssi_sigmaa: 3}"))), Error);
+  EXPECT_THROW(static_cast<void>(TightOptions::from_yaml(YAML::Load("{rssi_sigma: -1}"))), Error);
+  EXPECT_THROW(
+      static_cast<void>(TightOptions::from_yaml(YAML::Load("{smooth: true, smoother_lag_s: 2}"))),
+      Error);
+  try {
+    static_cast<void>(TightOptions::from_yaml(YAML::Load("{start: {station_step_m: 0}}")));
+    FAIL() << "expected an Error";
+  } catch (const Error& error) {
+    EXPECT_NE(std::string(error.what()).find("start.station_step_m"), std::string::npos);
+  }
+}
+
+TEST(TightOptions, NormalisedRssiNeedsALaw) {
+  Drive drive = make_drive(kDriveX0, kDriveSpeed, 1.0, 1);
+  drive.meta.rssi_unit = io::RssiUnit::kNormalised255;
+  EXPECT_THROW(TightEstimator(drive.context(), TightOptions{}), Error);
+  const TightEstimator ok(drive.context(),
+                          TightOptions::from_yaml(YAML::Load("ranging: {r1: 170, exponent: 8.5}")));
+  EXPECT_EQ(ok.law().r1, 170.0);
+}
+
+}  // namespace
+}  // namespace tagnav::estimators
