@@ -39,7 +39,7 @@ tagnav_module(estimators DEPENDS filter ranging io site geo PUBLIC_LIBS yaml-cpp
 tagnav_module(bound DEPENDS estimators sim ranging io site geo filter math PRIVATE_LIBS yaml-cpp)
 tagnav_module(eval DEPENDS bound estimators io geo sim)
 tagnav_module(report DEPENDS eval estimators io geo PRIVATE_LIBS nlohmann_json::nlohmann_json)
-tagnav_module(repro DEPENDS report eval estimators sim ranging io PRIVATE_LIBS yaml-cpp)
+tagnav_module(repro DEPENDS report eval bound estimators sim ranging io PRIVATE_LIBS yaml-cpp)
 
 # The scenario presets (scenarios/*.yaml) are embedded into tagnav_repro, one .incbin each
 # (see src/repro/presets.cpp), so `tagnav reproduce` runs exactly the files users can read.

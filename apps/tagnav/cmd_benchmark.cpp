@@ -30,6 +30,7 @@ struct BenchmarkCliOptions {
   unsigned seed_count = 3;
   unsigned threads = 0;  // 0: hardware concurrency
   bool survey = true;
+  bool bound = true;
   bool list = false;
   bool json = false;
 };
@@ -68,6 +69,7 @@ void run_benchmark_command(const BenchmarkCliOptions& cli, const GlobalOptions& 
   options.threads =
       cli.threads != 0 ? cli.threads : std::max(1U, std::thread::hardware_concurrency());
   options.survey = cli.survey;
+  options.bound = cli.bound;
   options.validate();
 
   Progress progress(global.quiet || cli.json, "benchmark:");
@@ -90,6 +92,11 @@ void run_benchmark_command(const BenchmarkCliOptions& cli, const GlobalOptions& 
                        {"lane_rate", spread_json(cell.lane_rate)},
                        {"availability", spread_json(cell.availability)},
                        {"run_time_s", spread_json(cell.run_time_s)},
+                       {"bound_m", spread_json(cell.bound_m)},
+                       {"bound_cross_m", spread_json(cell.bound_cross_m)},
+                       {"rms_over_bound", spread_json(cell.rms_over_bound)},
+                       {"lateral_over_bound", spread_json(cell.lateral_over_bound)},
+                       {"error", cell.error},
                        {"worst_seed", cell.worst_seed},
                        {"worst_rms_m", number(cell.worst_rms_m)},
                        {"non_finite", cell.non_finite}});
@@ -99,6 +106,7 @@ void run_benchmark_command(const BenchmarkCliOptions& cli, const GlobalOptions& 
                                 {"seeds", result.seeds},
                                 {"threads", result.threads},
                                 {"survey", result.survey},
+                                {"bound", result.bound},
                                 {"wall_time_s", result.wall_time_s},
                                 {"output", cli.output},
                                 {"messages", written.messages},
@@ -128,7 +136,8 @@ void add_benchmark_command(CLI::App& app, GlobalOptions& global) {
       "standstill, long-tunnel and dBm-start variants) over several seeds, with the demo's\n"
       "protocol (site survey for the ranging methods, no GNSS start). Writes DIR/README.md\n"
       "(Markdown table), DIR/benchmark.csv, DIR/benchmark_runs.csv and DIR/benchmark.html:\n"
-      "RMS (mean, min-max, worst seed), p95, lateral RMS, lane rate, availability, run time.\n"
+      "RMS (mean, min-max, worst seed), p95, lateral RMS, lane rate, availability, the PCRB\n"
+      "(tagnav bound) and RMS/bound, run time.\n"
       "See docs/accuracy.md.");
   cmd->add_option("-o,--output", options->output, "Output directory")->capture_default_str();
   cmd->add_option("--presets", options->presets,
@@ -147,6 +156,8 @@ void add_benchmark_command(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("-j,--threads", options->threads, "Worker threads (default: all cores)");
   cmd->add_flag("!--no-survey", options->survey,
                 "No site survey: every method ranges with its built-in default model");
+  cmd->add_flag("!--no-bound", options->bound,
+                "Skip the posterior Cramér-Rao bound of each drive (no bound, RMS/bound columns)");
   cmd->add_flag("--list", options->list,
                 "List the embedded presets (the default benchmark set marked) and exit");
   cmd->add_flag("--json", options->json, "Print every cell as JSON instead of Markdown");

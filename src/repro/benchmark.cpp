@@ -17,6 +17,7 @@
 #include <set>
 
 #include "song_runs.hpp"
+#include "tagnav/bound/pcrb.hpp"
 #include "tagnav/core/error.hpp"
 #include "tagnav/estimators/registry.hpp"
 #include "tagnav/estimators/run.hpp"
@@ -41,6 +42,9 @@ struct Drive {
   std::optional<SiteSurvey> survey;
   std::pair<double, double> window{0.0, 0.0};
   double duration_s = 0.0;
+  double bound_m = kNaN;        // RMS over the window of the filtering PCRB, horizontal
+  double bound_cross_m = kNaN;  // and cross-track
+  std::string bound_error;      // why there is no bound ("" = there is one, or not asked)
 };
 
 // Serialises the progress calls of the worker threads (BenchmarkOptions::progress).
@@ -86,7 +90,7 @@ std::pair<double, double> tagged_window(const io::Dataset& dataset, const geo::R
   return song::in_tunnel_window(truth_t, truth_station, first, last);
 }
 
-Drive simulate_drive(const std::string& preset, std::uint64_t seed, bool survey) {
+Drive simulate_drive(const std::string& preset, std::uint64_t seed, bool survey, bool bound) {
   Drive drive;
   drive.preset = preset;
   drive.seed = seed;
@@ -98,7 +102,26 @@ Drive simulate_drive(const std::string& preset, std::uint64_t seed, bool survey)
   if (drive.dataset.groundtruth.size() >= 2) {
     drive.duration_s = drive.dataset.groundtruth.back().t - drive.dataset.groundtruth.front().t;
   }
+  if (bound) {
+    // The physical limit of this very drive (the readings it decoded, the preset's channel
+    // and sensors), summarised over the window the methods are scored in.
+    bound::BoundOptions options;
+    options.summary_start_s = drive.window.first;
+    options.summary_end_s = drive.window.second;
+    try {
+      const bound::BoundResult result =
+          bound::compute_bound(drive.dataset, bound::channel_information(scenario), options);
+      drive.bound_m = result.rms_horizontal_m;
+      drive.bound_cross_m = result.rms_cross_m;
+    } catch (const Error& error) {
+      drive.bound_error = error.what();
+    }
+  }
   return drive;
+}
+
+double ratio(double value, double bound) {
+  return std::isfinite(value) && std::isfinite(bound) && bound > 0.0 ? value / bound : kNaN;
 }
 
 BenchmarkRun run_one(const Drive& drive, const std::string& method) {
@@ -113,6 +136,9 @@ BenchmarkRun run_one(const Drive& drive, const std::string& method) {
   out.seed = drive.seed;
   out.window = drive.window;
   out.drive_s = drive.duration_s;
+  out.bound_m = drive.bound_m;
+  out.bound_cross_m = drive.bound_cross_m;
+  out.rms_over_bound = out.lateral_over_bound = kNaN;
   estimators::RunResult run;
   try {
     run = estimators::run_method(method, config, drive.dataset, context);
@@ -145,6 +171,8 @@ BenchmarkRun run_one(const Drive& drive, const std::string& method) {
   out.lateral_rms_m = m.lateral_abs.count > 0 ? m.lateral_abs.rms : kNaN;
   out.lane_rate = m.lane_epochs > 0 ? m.lane_rate : kNaN;
   out.availability = m.fix_availability;
+  out.rms_over_bound = ratio(out.rms_m, out.bound_m);
+  out.lateral_over_bound = ratio(out.lateral_rms_m, out.bound_cross_m);
   return out;
 }
 
@@ -167,6 +195,11 @@ BenchmarkCell make_cell(const std::string& preset, const std::string& method,
   cell.lane_rate = spread_of(runs, [](const BenchmarkRun& r) { return r.lane_rate; });
   cell.availability = spread_of(runs, [](const BenchmarkRun& r) { return r.availability; });
   cell.run_time_s = spread_of(runs, [](const BenchmarkRun& r) { return r.run_time_s; });
+  cell.bound_m = spread_of(runs, [](const BenchmarkRun& r) { return r.bound_m; });
+  cell.bound_cross_m = spread_of(runs, [](const BenchmarkRun& r) { return r.bound_cross_m; });
+  cell.rms_over_bound = spread_of(runs, [](const BenchmarkRun& r) { return r.rms_over_bound; });
+  cell.lateral_over_bound =
+      spread_of(runs, [](const BenchmarkRun& r) { return r.lateral_over_bound; });
   // Worst seed: a seed without any fix is worse than any finite RMS.
   const BenchmarkRun* worst = nullptr;
   for (const BenchmarkRun* run : runs) {
@@ -293,6 +326,7 @@ BenchmarkResult run_benchmark(const BenchmarkOptions& options) {
   result.seeds = options.seeds;
   result.threads = options.threads;
   result.survey = options.survey;
+  result.bound = options.bound;
   const std::size_t n_presets = result.presets.size();
   const std::size_t n_seeds = result.seeds.size();
   const std::size_t n_methods = result.methods.size();
@@ -303,7 +337,7 @@ BenchmarkResult run_benchmark(const BenchmarkOptions& options) {
   parallel_for(drives.size(), options.threads, [&](std::size_t i) {
     const std::string& preset = result.presets[i / n_seeds];
     const std::uint64_t seed = result.seeds[i % n_seeds];
-    drives[i] = simulate_drive(preset, seed, options.survey);
+    drives[i] = simulate_drive(preset, seed, options.survey, options.bound);
     progress.done("simulate " + preset + " seed " + std::to_string(seed));
   });
   // Phase 2: every method on every drive.
@@ -315,6 +349,12 @@ BenchmarkResult run_benchmark(const BenchmarkOptions& options) {
     progress.done(method + " on " + drive.preset + " seed " + std::to_string(drive.seed));
   });
 
+  for (const Drive& drive : drives) {
+    if (!drive.bound_error.empty()) {
+      result.messages.push_back("no bound for " + drive.preset + " seed " +
+                                std::to_string(drive.seed) + ": " + drive.bound_error);
+    }
+  }
   for (std::size_t p = 0; p < n_presets; ++p) {
     result.tags.push_back(drives[p * n_seeds].dataset.tags.size());
     double duration = 0.0;

@@ -75,6 +75,26 @@ report::Figure rms_figure(const BenchmarkResult& result) {
   return figure;
 }
 
+report::Figure ratio_figure(const BenchmarkResult& result) {
+  report::Figure figure = rms_figure(result);
+  figure.id = "benchmark_rms_over_bound";
+  figure.title = "Efficiency: horizontal RMS / PCRB per preset and method (mean, min..max)";
+  figure.y_label = "RMS / bound (1 = the physical limit)";
+  for (std::size_t m = 0; m < result.methods.size(); ++m) {
+    report::Series& series = figure.series[m];
+    for (std::size_t p = 0; p < result.presets.size(); ++p) {
+      const SeedSpread& r = result.cells[p * result.methods.size() + m].rms_over_bound;
+      series.y[p] = r.mean;
+      series.y_low[p] = r.count > 0 ? r.min : std::nan("");
+      series.y_high[p] = r.count > 0 ? r.max : std::nan("");
+    }
+  }
+  figure.caption =
+      "Each point is the mean over seeds of RMS / bound, the bound being the drive's own "
+      "posterior Cramér-Rao bound (RMS of the filtering σ over the scored window). Log scale.";
+  return figure;
+}
+
 void replace_file(const fs::path& from, const fs::path& to) {
   std::error_code error;
   fs::rename(from, to, error);
@@ -121,15 +141,18 @@ report::ExperimentReport benchmark_report(const BenchmarkResult& result) {
       "centre is between the first and the last tag station. RMS, p95 and lateral RMS are "
       "means over seeds; min–max and the worst seed show the spread.";
 
+  out.messages = result.messages;
   report::Table table;
   table.id = "benchmark";
   table.title = "Accuracy per preset and method";
-  table.columns = {"preset",  "method",          "RMS [m]",   "RMS min–max [m]", "worst seed (RMS)",
-                   "p95 [m]", "lateral RMS [m]", "lane rate", "availability",    "run time [ms]"};
+  table.columns = {"preset",           "method",    "RMS [m]",         "RMS min–max [m]",
+                   "worst seed (RMS)", "p95 [m]",   "lateral RMS [m]", "lane rate",
+                   "availability",     "bound [m]", "RMS/bound",       "run time [ms]"};
   for (const BenchmarkCell& cell : result.cells) {
     table.rows.push_back({cell.preset, cell.method, cell.rms_m.mean, range_text(cell.rms_m),
                           worst_text(cell), cell.p95_m.mean, cell.lateral_rms_m.mean,
-                          cell.lane_rate.mean, cell.availability.mean, cell.run_time_s.mean * 1e3});
+                          cell.lane_rate.mean, cell.availability.mean, cell.bound_m.mean,
+                          cell.rms_over_bound.mean, cell.run_time_s.mean * 1e3});
     if (cell.rms_m.missing > 0) {
       out.messages.push_back(cell.method + " on " + cell.preset + ": no fix at all in " +
                              std::to_string(cell.rms_m.missing) + " of " +
@@ -148,8 +171,12 @@ report::ExperimentReport benchmark_report(const BenchmarkResult& result) {
   table.caption =
       "Lane rate: share of scored epochs in the true lane (on a one-lane road: the share "
       "of estimates on the road). Availability: scored estimates over the epochs the "
-      "method's output rate should give in the window. Run time: the estimator's processing "
-      "time per drive (machine-dependent; the drives are simulated once and not timed).";
+      "method's output rate should give in the window. Bound: the drive's posterior "
+      "Cramér-Rao bound (tagnav bound, docs/bound.md: the preset's own channel and sensors, "
+      "the readings the drive decoded), RMS over the window of the filtering horizontal σ, mean "
+      "over seeds; RMS/bound is the mean over seeds of each seed's ratio (1 = as good as any "
+      "estimator could be). Run time: the estimator's processing time per drive "
+      "(machine-dependent; the drives are simulated once and not timed).";
   out.tables.push_back(std::move(table));
 
   report::Table presets;
@@ -169,6 +196,7 @@ report::ExperimentReport benchmark_report(const BenchmarkResult& result) {
   out.tables.push_back(std::move(presets));
 
   out.figures.push_back(rms_figure(result));
+  if (result.bound) out.figures.push_back(ratio_figure(result));
   return out;
 }
 
@@ -177,8 +205,9 @@ report::Table benchmark_cells_table(const BenchmarkResult& result) {
   table.id = "benchmark_cells";
   table.title = "Accuracy per preset and method, every statistic";
   table.columns = {"preset", "method", "seeds", "seeds_without_fix"};
-  const char* metrics[] = {"rms_m",     "p95_m",        "lateral_rms_m",
-                           "lane_rate", "availability", "run_time_s"};
+  const char* metrics[] = {
+      "rms_m",      "p95_m",   "lateral_rms_m", "lane_rate",      "availability",
+      "run_time_s", "bound_m", "bound_cross_m", "rms_over_bound", "lateral_over_bound"};
   for (const char* metric : metrics) {
     for (const char* stat : {"mean", "min", "max", "sd"}) {
       table.columns.push_back(std::string(metric) + "_" + stat);
@@ -190,8 +219,10 @@ report::Table benchmark_cells_table(const BenchmarkResult& result) {
     std::vector<report::Cell> row{cell.preset, cell.method,
                                   static_cast<double>(result.seeds.size()),
                                   static_cast<double>(cell.rms_m.missing)};
-    for (const SeedSpread* s : {&cell.rms_m, &cell.p95_m, &cell.lateral_rms_m, &cell.lane_rate,
-                                &cell.availability, &cell.run_time_s}) {
+    for (const SeedSpread* s :
+         {&cell.rms_m, &cell.p95_m, &cell.lateral_rms_m, &cell.lane_rate, &cell.availability,
+          &cell.run_time_s, &cell.bound_m, &cell.bound_cross_m, &cell.rms_over_bound,
+          &cell.lateral_over_bound}) {
       row.insert(row.end(), {s->mean, s->min, s->max, s->sd});
     }
     row.insert(row.end(), {static_cast<double>(cell.worst_seed), cell.worst_rms_m,
@@ -205,17 +236,35 @@ report::Table benchmark_runs_table(const BenchmarkResult& result) {
   report::Table table;
   table.id = "benchmark_runs";
   table.title = "Every run";
-  table.columns = {"preset",      "method",       "seed",       "window_from_s",
-                   "window_to_s", "estimates",    "scored",     "non_finite",
-                   "rms_m",       "p95_m",        "max_m",      "lateral_rms_m",
-                   "lane_rate",   "availability", "run_time_s", "drive_s"};
+  table.columns = {"preset",      "method",        "seed",           "window_from_s",
+                   "window_to_s", "estimates",     "scored",         "non_finite",
+                   "rms_m",       "p95_m",         "max_m",          "lateral_rms_m",
+                   "lane_rate",   "availability",  "run_time_s",     "drive_s",
+                   "bound_m",     "bound_cross_m", "rms_over_bound", "lateral_over_bound",
+                   "error"};
   table.precision = 6;
   for (const BenchmarkRun& run : result.runs) {
-    table.rows.push_back({run.preset, run.method, static_cast<double>(run.seed), run.window.first,
-                          run.window.second, static_cast<double>(run.estimates),
-                          static_cast<double>(run.scored), static_cast<double>(run.non_finite),
-                          run.rms_m, run.p95_m, run.max_m, run.lateral_rms_m, run.lane_rate,
-                          run.availability, run.run_time_s, run.drive_s});
+    table.rows.push_back({run.preset,
+                          run.method,
+                          static_cast<double>(run.seed),
+                          run.window.first,
+                          run.window.second,
+                          static_cast<double>(run.estimates),
+                          static_cast<double>(run.scored),
+                          static_cast<double>(run.non_finite),
+                          run.rms_m,
+                          run.p95_m,
+                          run.max_m,
+                          run.lateral_rms_m,
+                          run.lane_rate,
+                          run.availability,
+                          run.run_time_s,
+                          run.drive_s,
+                          run.bound_m,
+                          run.bound_cross_m,
+                          run.rms_over_bound,
+                          run.lateral_over_bound,
+                          run.error});
   }
   return table;
 }

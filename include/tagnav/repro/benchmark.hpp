@@ -44,6 +44,8 @@ struct BenchmarkOptions {
   /// Survey each drive's site for the ranging methods (the demo's protocol); false = every
   /// method ranges with its built-in default model.
   bool survey = true;
+  /// Compute each drive's PCRB (bound/pcrb.hpp) for the bound and RMS/bound columns.
+  bool bound = true;
   /// Called from the worker threads one call at a time: stage ("simulate song_straight_walls
   /// seed 2", "locate ...") and the fraction of the whole run done, in [0, 1].
   ReproProgress progress;
@@ -91,6 +93,12 @@ struct BenchmarkRun {
   double availability = 0.0;   ///< fix availability in [0, 1] (eval::Metrics)
   double run_time_s = 0.0;     ///< estimator processing time [s]
   double drive_s = 0.0;        ///< duration of the drive [s]
+  /// The drive's posterior Cramér-Rao bound (bound/pcrb.hpp, the preset's own channel and
+  /// sensors), RMS over the scored window of the filtering σ [m]; NaN when not computed.
+  double bound_m = 0.0;             ///< horizontal
+  double bound_cross_m = 0.0;       ///< cross-track
+  double rms_over_bound = 0.0;      ///< rms_m / bound_m
+  double lateral_over_bound = 0.0;  ///< lateral_rms_m / bound_cross_m
 };
 
 /// Mean and spread over seeds of one figure (NaN values are left out and counted apart).
@@ -108,6 +116,7 @@ struct BenchmarkCell {
   std::string preset;
   std::string method;
   SeedSpread rms_m, p95_m, lateral_rms_m, lane_rate, availability, run_time_s;
+  SeedSpread bound_m, bound_cross_m, rms_over_bound, lateral_over_bound;
   std::uint64_t worst_seed = 0;  ///< seed of the largest RMS (a seed without fix counts worst)
   double worst_rms_m = 0.0;      ///< its RMS (NaN when that seed has no fix)
   std::size_t non_finite = 0;    ///< non-finite estimates over all seeds
@@ -121,12 +130,14 @@ struct BenchmarkResult {
   std::vector<std::uint64_t> seeds;
   unsigned threads = 1;
   bool survey = true;
+  bool bound = true;
   std::vector<BenchmarkRun> runs;    ///< preset-major, then seed, then method
   std::vector<BenchmarkCell> cells;  ///< preset-major, then method: presets x methods
   /// Per preset (aligned with `presets`): tags and the mean drive duration over seeds.
   std::vector<std::size_t> tags;
   std::vector<double> drive_s;
-  double wall_time_s = 0.0;  ///< the whole run [s]
+  double wall_time_s = 0.0;           ///< the whole run [s]
+  std::vector<std::string> messages;  ///< e.g. drives whose bound could not be computed
 };
 
 /// Runs the benchmark (options.validate() first). Results do not depend on the number of
@@ -134,8 +145,9 @@ struct BenchmarkResult {
 [[nodiscard]] BenchmarkResult run_benchmark(const BenchmarkOptions& options);
 
 /// The tables and figures of a result: table "benchmark" (one row per preset x method:
-/// RMS mean, min..max and worst seed, p95, lateral RMS, lane rate, availability, run time),
-/// one figure of RMS per preset and method with the min..max band.
+/// RMS mean, min..max and worst seed, p95, lateral RMS, lane rate, availability, bound,
+/// RMS/bound, run time), table "benchmark_presets", figures of RMS (and RMS/bound) per preset
+/// and method with the min..max band.
 [[nodiscard]] report::ExperimentReport benchmark_report(const BenchmarkResult& result);
 
 /// Every number of the cells as one CSV table (one row per preset x method, mean/min/max/sd

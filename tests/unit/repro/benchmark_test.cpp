@@ -86,7 +86,16 @@ TEST(Benchmark, SmallRunWritesOneRowPerPresetAndMethod) {
     EXPECT_GE(run.run_time_s, 0.0) << run.method;
     EXPECT_EQ(run.non_finite, 0U) << run.method;
     EXPECT_LT(run.window.first, run.window.second) << run.method;
+    // and the drive's bound is there, positive, and the ratios are the ratios
+    EXPECT_TRUE(std::isfinite(run.bound_m)) << run.method;
+    EXPECT_GT(run.bound_m, 0.0) << run.method;
+    EXPECT_GT(run.bound_cross_m, 0.0) << run.method;
+    EXPECT_LE(run.bound_cross_m, run.bound_m) << run.method;  // one axis of the horizontal σ
+    EXPECT_DOUBLE_EQ(run.rms_over_bound, run.rms_m / run.bound_m) << run.method;
+    EXPECT_DOUBLE_EQ(run.lateral_over_bound, run.lateral_rms_m / run.bound_cross_m);
   }
+  // The bound is the drive's, not the method's.
+  EXPECT_EQ(result.runs[0].bound_m, result.runs[1].bound_m);
   for (const BenchmarkCell& cell : result.cells) {
     EXPECT_EQ(cell.rms_m.count, 1U);
     EXPECT_EQ(cell.rms_m.missing, 0U);
@@ -105,6 +114,7 @@ TEST(Benchmark, SmallRunWritesOneRowPerPresetAndMethod) {
   EXPECT_NE(readme.find("[benchmark.html](benchmark.html)"), std::string::npos);
   EXPECT_NE(readme.find("[benchmark.csv](benchmark.csv)"), std::string::npos);
   EXPECT_EQ(readme.find("report.html"), std::string::npos);
+  EXPECT_NE(readme.find("RMS/bound"), std::string::npos);
   // and the CSVs have a header and one row per cell / run
   EXPECT_EQ(count_lines(slurp(dir / "benchmark.csv")), 1U + 2U);
   EXPECT_EQ(count_lines(slurp(dir / "benchmark_runs.csv")), 1U + 2U);
