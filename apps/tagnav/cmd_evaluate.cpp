@@ -12,7 +12,9 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "tagnav/bound/pcrb.hpp"
 #include "tagnav/core/error.hpp"
+#include "tagnav/eval/efficiency.hpp"
 #include "tagnav/eval/estimates_io.hpp"
 #include "tagnav/eval/metrics.hpp"
 #include "tagnav/geo/road.hpp"
@@ -28,6 +30,10 @@ struct EvaluateOptions {
   bool exclude_ends = false;
   std::vector<double> window;
   bool per_epoch = false;
+  std::string bound_csv;  // --bound: a `tagnav bound -o` CSV; empty = computed when possible
+  bool no_bound = false;
+  std::optional<eval::Efficiency> efficiency;  // filled by run_evaluate
+  std::string bound_source;
 };
 
 std::string number(double value) {
@@ -74,6 +80,27 @@ void print_json(const eval::Metrics& metrics, const EvaluateOptions& options, st
           << ", \"signals_used\": " << epoch.signals_used << "}";
     }
     out << (metrics.per_epoch.empty() ? "]" : "\n  ]");
+  }
+  if (options.efficiency && options.efficiency->valid()) {
+    // RMS / PCRB (docs/bound.md): 1 = the best any unbiased estimator could do.
+    const eval::Efficiency& e = *options.efficiency;
+    std::string source;
+    for (const char c : options.bound_source) {
+      if (c == '"' || c == '\\') source += '\\';
+      source += c;
+    }
+    out << ",\n  \"efficiency\": {\"bound_source\": \"" << source << "\", \"epochs\": " << e.epochs
+        << ", \"rms_horizontal_m\": " << number(e.rms_horizontal_m)
+        << ", \"bound_horizontal_m\": " << number(e.bound_horizontal_m)
+        << ", \"ratio_horizontal\": " << number(e.ratio_horizontal)
+        << ", \"smooth_bound_horizontal_m\": " << number(e.smooth_bound_horizontal_m)
+        << ", \"smooth_ratio_horizontal\": " << number(e.smooth_ratio_horizontal)
+        << ", \"cross_epochs\": " << e.cross_epochs
+        << ", \"rms_cross_m\": " << (e.cross_epochs ? number(e.rms_cross_m) : "null")
+        << ", \"bound_cross_m\": " << (e.cross_epochs ? number(e.bound_cross_m) : "null")
+        << ", \"ratio_cross\": " << (e.cross_epochs ? number(e.ratio_cross) : "null") << "}";
+  } else {
+    out << ",\n  \"efficiency\": null";
   }
   out << "\n}\n";
 }
@@ -143,10 +170,45 @@ void run_evaluate(const EvaluateOptions& options) {
   }
   const eval::Metrics metrics =
       eval::evaluate(estimates, dataset.groundtruth, road ? &*road : nullptr, metrics_options);
+  // Efficiency against the PCRB: from --bound, else computed from the dataset with the
+  // documented defaults (docs/bound.md) when it has what the bound needs.
+  EvaluateOptions printed = options;
+  std::string bound_note;
+  if (!options.no_bound) {
+    std::optional<bound::BoundResult> bound;
+    if (!options.bound_csv.empty()) {
+      bound = bound::read_bound_csv(options.bound_csv);
+      printed.bound_source = options.bound_csv;
+    } else if (dataset.groundtruth.size() >= 2 && !dataset.meta.antennas.empty() &&
+               !dataset.rfid.empty()) {
+      try {
+        bound = bound::compute_bound(dataset, bound::channel_information(dataset), {});
+        printed.bound_source = "computed, dataset defaults";
+      } catch (const Error& e) {
+        bound_note = std::string("efficiency: - (bound not computed: ") + e.what() + ")\n";
+      }
+    }
+    if (bound) printed.efficiency = eval::efficiency(metrics, *bound);
+  }
   if (options.json) {
-    print_json(metrics, options, std::cout);
+    print_json(metrics, printed, std::cout);
   } else {
     print_text(metrics, std::cout);
+    if (printed.efficiency && printed.efficiency->valid()) {
+      const eval::Efficiency& e = *printed.efficiency;
+      std::cout << "efficiency (RMS / PCRB, bound " << printed.bound_source << ", " << e.epochs
+                << " epochs): horizontal " << fixed(e.rms_horizontal_m, 3) << " / "
+                << fixed(e.bound_horizontal_m, 3) << " m = " << fixed(e.ratio_horizontal, 2)
+                << "x (smoothing bound " << fixed(e.smooth_bound_horizontal_m, 3)
+                << " m: " << fixed(e.smooth_ratio_horizontal, 2) << "x)";
+      if (e.cross_epochs > 0) {
+        std::cout << "; cross-track " << fixed(e.rms_cross_m, 3) << " / "
+                  << fixed(e.bound_cross_m, 3) << " m = " << fixed(e.ratio_cross, 2) << "x";
+      }
+      std::cout << "\n";
+    } else if (!bound_note.empty()) {
+      std::cout << bound_note;
+    }
   }
 }
 
@@ -172,6 +234,11 @@ void add_evaluate_command(CLI::App& app, GlobalOptions& /*global*/) {
                    "Score only estimates with T0 <= t <= T1 [s] (Song: 7 68)")
       ->expected(2);
   command->add_flag("--per-epoch", options->per_epoch, "With --json: also list every scored epoch");
+  command->add_option(
+      "--bound", options->bound_csv,
+      "PCRB CSV (tagnav bound -o) for RMS / bound; default: computed from the "
+      "dataset with docs/bound.md's defaults when it has ground truth and antennas");
+  command->add_flag("--no-bound", options->no_bound, "Do not compute or print the efficiency");
   command->callback([options] { run_evaluate(*options); });
 }
 

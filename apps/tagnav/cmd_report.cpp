@@ -5,12 +5,15 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "commands.hpp"
+#include "tagnav/bound/pcrb.hpp"
 #include "tagnav/core/error.hpp"
 #include "tagnav/estimators/run.hpp"
+#include "tagnav/eval/efficiency.hpp"
 #include "tagnav/eval/estimates_io.hpp"
 #include "tagnav/eval/metrics.hpp"
 #include "tagnav/io/dataset_io.hpp"
@@ -27,6 +30,8 @@ struct ReportOptions {
   std::string output = "report.html";
   std::string title;
   bool exclude_ends = false;
+  std::string bound_csv;  // --bound; empty = computed from the dataset when possible
+  bool no_bound = false;
 };
 
 void run_report(const ReportOptions& options) {
@@ -48,6 +53,24 @@ void run_report(const ReportOptions& options) {
                               : 0.0;
   eval::MetricsOptions metrics_options;
   metrics_options.exclude_ends = options.exclude_ends;
+  // The PCRB of the drive (docs/bound.md): drawn beside the error curves, and RMS / bound in
+  // the summary table.
+  std::optional<bound::BoundResult> bound;
+  if (!options.no_bound) {
+    if (!options.bound_csv.empty()) {
+      bound = bound::read_bound_csv(options.bound_csv);
+      input.bound_source = "from " + std::filesystem::path(options.bound_csv).filename().string();
+    } else if (dataset.groundtruth.size() >= 2 && !dataset.meta.antennas.empty() &&
+               !dataset.rfid.empty()) {
+      try {
+        bound = bound::compute_bound(dataset, bound::channel_information(dataset), {});
+        input.bound_source = "dataset defaults";
+      } catch (const Error& e) {
+        input.messages.push_back(std::string("bound not computed: ") + e.what());
+      }
+    }
+    if (bound) input.bound = &*bound;
+  }
   for (std::size_t i = 0; i < options.estimates.size(); ++i) {
     const std::string& path = options.estimates[i];
     estimators::RunResult run;
@@ -58,6 +81,14 @@ void run_report(const ReportOptions& options) {
     const eval::Metrics metrics =
         eval::evaluate(run.estimates, dataset.groundtruth, context.road(), metrics_options);
     auto result = report::make_method_result(run, metrics, duration);
+    if (bound) {
+      const eval::Efficiency e = eval::efficiency(metrics, *bound);
+      const double nan = std::nan("");
+      result.summary.emplace_back("bound RMS [m]", e.valid() ? e.bound_horizontal_m : nan);
+      result.summary.emplace_back("RMS / bound", e.valid() ? e.ratio_horizontal : nan);
+      result.summary.emplace_back("lateral RMS / bound",
+                                  e.valid() && e.cross_epochs > 0 ? e.ratio_cross : nan);
+    }
     if (!run.estimates.empty() && metrics.epochs_scored == 0 && !dataset.groundtruth.empty()) {
       const std::string warning = path +
                                   ": no estimate falls within the ground truth's time span (" +
@@ -99,6 +130,10 @@ void add_report_command(CLI::App& app, GlobalOptions& /*global*/) {
   command->add_option("--title", options->title, "Report title");
   command->add_flag("--exclude-ends", options->exclude_ends,
                     "Do not score the first and last estimate (T §IV)");
+  command->add_option("--bound", options->bound_csv,
+                      "PCRB CSV (tagnav bound -o) drawn beside the errors; default: computed from "
+                      "the dataset with docs/bound.md's defaults when it has ground truth");
+  command->add_flag("--no-bound", options->no_bound, "Leave the bound out of the report");
   command->callback([options] { run_report(*options); });
 }
 

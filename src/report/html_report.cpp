@@ -88,6 +88,32 @@ json signals_trace(const io::Dataset& dataset) {
   return trace;
 }
 
+// plotly.js 3 draws only {text: ...} titles (the string shorthand of v1/v2 is ignored).
+json title(const std::string& text) { return json{{"text", text}}; }
+
+json axis(const std::string& text) { return json{{"title", title(text)}}; }
+
+// The PCRB beside the error curves: filtering (what an on-car estimator could know) and
+// smoothing (the whole drive), both 1-sigma horizontal.
+void add_bound_traces(const bound::BoundResult& bound, const std::string& source,
+                      json& error_traces) {
+  std::vector<double> t, filtering, smoothing;
+  for (const auto& epoch : bound.epochs) {
+    t.push_back(epoch.t);
+    filtering.push_back(round_mm(std::max(epoch.horizontal_m, 1e-3)));
+    smoothing.push_back(round_mm(std::max(epoch.smooth_horizontal_m, 1e-3)));
+  }
+  const std::string suffix = source.empty() ? "" : " (" + source + ")";
+  json f = xy_trace("PCRB filtering, 1-sigma" + suffix, t, filtering, "lines");
+  f["line"] = {{"color", "#555"}, {"width", 2}, {"dash", "dash"}};
+  f["legendgroup"] = "bound";
+  json sm = xy_trace("PCRB smoothing, 1-sigma" + suffix, t, smoothing, "lines");
+  sm["line"] = {{"color", "#999"}, {"width", 2}, {"dash", "dot"}};
+  sm["legendgroup"] = "bound";
+  error_traces.push_back(f);
+  error_traces.push_back(sm);
+}
+
 std::string format_cell(double value) {
   if (!std::isfinite(value)) return "&ndash;";
   char buffer[32];
@@ -181,40 +207,54 @@ void write_html_report(const ReportInput& input, std::ostream& out) {
     }
   }
 
-  json map_layout = {{"title", "Road, tags and trajectories (ENU, m)"},
-                     {"xaxis", {{"title", "east [m]"}}},
-                     {"yaxis", {{"title", "north [m]"}, {"scaleanchor", "x"}, {"scaleratio", 1}}},
-                     {"height", 560},
-                     {"legend", {{"orientation", "h"}}}};
+  if (input.bound != nullptr && !input.bound->epochs.empty()) {
+    add_bound_traces(*input.bound, input.bound_source, error_traces);
+  }
+
+  // Equal x/y scale on the map: y is anchored to x (1 m = 1 m on screen); plotly widens the
+  // range of the shorter side to fill the plot instead of stretching it.
+  json map_layout = {{"title", title("Road, tags and trajectories (ENU)")},
+                     {"xaxis", {{"title", title("east [m]")}, {"constrain", "range"}}},
+                     {"yaxis",
+                      {{"title", title("north [m]")},
+                       {"scaleanchor", "x"},
+                       {"scaleratio", 1},
+                       {"constrain", "range"}}},
+                     {"height", 600},
+                     // Below the x axis title, not over it.
+                     {"legend", {{"orientation", "h"}, {"y", -0.18}, {"yanchor", "top"}}}};
   if (has_extent) {
     map_layout["xaxis"]["range"] = {min_x - margin, max_x + margin};
     map_layout["yaxis"]["range"] = {min_y - margin, max_y + margin};
   }
-  const json figures = {{"map", {{"data", map_traces}, {"layout", map_layout}}},
-                        {"error",
-                         {{"data", error_traces},
-                          {"layout",
-                           {{"title", "Horizontal position error over time"},
-                            {"xaxis", {{"title", "t [s]"}}},
-                            {"yaxis", {{"title", "error [m] (log)"}, {"type", "log"}}}}}}},
-                        {"cdf",
-                         {{"data", cdf_traces},
-                          {"layout",
-                           {{"title", "Error CDF"},
-                            {"xaxis", {{"title", "error [m] (log)"}, {"type", "log"}}},
-                            {"yaxis", {{"title", "share of epochs"}, {"range", {0, 1}}}}}}}},
-                        {"lane",
-                         {{"data", lane_traces},
-                          {"layout",
-                           {{"title", "Lane over time (0 = rightmost)"},
-                            {"xaxis", {{"title", "t [s]"}}},
-                            {"yaxis", {{"title", "lane"}, {"dtick", 1}}}}}}},
-                        {"signals",
-                         {{"data", json::array({signals_trace(dataset)})},
-                          {"layout",
-                           {{"title", "Received RFID packets per second (all antennas)"},
-                            {"xaxis", {{"title", "t [s]"}}},
-                            {"yaxis", {{"title", "packets"}}}}}}}};
+  const json figures = {
+      {"map", {{"data", map_traces}, {"layout", map_layout}}},
+      {"error",
+       {{"data", error_traces},
+        {"layout",
+         {{"title", title(input.bound != nullptr ? "Horizontal position error over time, with the "
+                                                   "posterior Cramer-Rao bound"
+                                                 : "Horizontal position error over time")},
+          {"xaxis", axis("time t [s]")},
+          {"yaxis", {{"title", title("horizontal error [m] (log scale)")}, {"type", "log"}}}}}}},
+      {"cdf",
+       {{"data", cdf_traces},
+        {"layout",
+         {{"title", title("Cumulative distribution of the horizontal error")},
+          {"xaxis", {{"title", title("horizontal error [m] (log scale)")}, {"type", "log"}}},
+          {"yaxis", {{"title", title("share of epochs [-]")}, {"range", {0, 1}}}}}}}},
+      {"lane",
+       {{"data", lane_traces},
+        {"layout",
+         {{"title", title("Lane over time (0 = rightmost)")},
+          {"xaxis", axis("time t [s]")},
+          {"yaxis", {{"title", title("lane index [-]")}, {"dtick", 1}}}}}}},
+      {"signals",
+       {{"data", json::array({signals_trace(dataset)})},
+        {"layout",
+         {{"title", title("Received RFID packets per second (all antennas)")},
+          {"xaxis", axis("time t [s]")},
+          {"yaxis", axis("received packets [1/s]")}}}}}};
 
   // --- summary table
   std::vector<std::string> columns;

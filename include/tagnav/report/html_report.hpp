@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "tagnav/bound/pcrb.hpp"
 #include "tagnav/estimators/estimator.hpp"
 #include "tagnav/io/dataset.hpp"
 
@@ -33,6 +34,10 @@ struct ReportInput {
   const io::Dataset* dataset = nullptr;  ///< required: road, tags, ground truth, RFID
   std::vector<MethodResult> methods;
   std::vector<std::string> messages;  ///< report-level notes and warnings
+  /// The posterior Cramér–Rao bound of the drive (docs/bound.md), drawn beside the error
+  /// curves (filtering and smoothing σ); null = none. Must outlive the call.
+  const bound::BoundResult* bound = nullptr;
+  std::string bound_source;  ///< shown in the legend (e.g. "computed, dataset defaults")
 };
 
 /// Writes the whole HTML document. Throws tagnav::InternalError if dataset is null.
