@@ -50,6 +50,15 @@ std::string json_stats(const eval::ErrorStats& stats) {
          ", \"p95\": " + number(stats.p95) + ", \"max\": " + number(stats.max) + "}";
 }
 
+// NEES and 95 % ellipse coverage of the reported covariance (null when the method reports none).
+std::string json_consistency(const eval::Consistency& c) {
+  if (c.epochs == 0) return "null";
+  return "{\"epochs\": " + std::to_string(c.epochs) + ", \"nees_mean\": " + number(c.nees_mean) +
+         ", \"nees_median\": " + number(c.nees_median) +
+         ", \"coverage_95\": " + number(c.coverage_95) + ", \"expected_coverage\": 0.95" +
+         ", \"non_pd\": " + std::to_string(c.non_pd) + "}";
+}
+
 void print_json(const eval::Metrics& metrics, const EvaluateOptions& options, std::ostream& out) {
   out << "{\n  \"estimates\": " << metrics.estimates_total
       << ",\n  \"epochs_scored\": " << metrics.epochs_scored
@@ -67,7 +76,9 @@ void print_json(const eval::Metrics& metrics, const EvaluateOptions& options, st
       << ",\n  \"output_rate_hz\": " << number(metrics.output_rate_hz)
       << ",\n  \"expected_interval_s\": " << number(metrics.expected_interval_s)
       << ",\n  \"expected_epochs\": " << metrics.expected_epochs
-      << ",\n  \"fix_availability\": " << number(metrics.fix_availability);
+      << ",\n  \"fix_availability\": " << number(metrics.fix_availability)
+      << ",\n  \"epochs_without_signal\": " << metrics.epochs_without_signal
+      << ",\n  \"consistency\": " << json_consistency(metrics.consistency);
   if (options.per_epoch) {
     out << ",\n  \"per_epoch\": [";
     for (std::size_t i = 0; i < metrics.per_epoch.size(); ++i) {
@@ -77,7 +88,8 @@ void print_json(const eval::Metrics& metrics, const EvaluateOptions& options, st
           << ", \"lateral_m\": " << (epoch.has_road ? number(epoch.lateral_m) : "null")
           << ", \"along_m\": " << (epoch.has_road ? number(epoch.along_m) : "null")
           << ", \"lane\": " << epoch.lane_estimated << ", \"lane_true\": " << epoch.lane_true
-          << ", \"signals_used\": " << epoch.signals_used << "}";
+          << ", \"signals_used\": " << epoch.signals_used
+          << ", \"nees\": " << (epoch.has_covariance ? number(epoch.nees) : "null") << "}";
     }
     out << (metrics.per_epoch.empty() ? "]" : "\n  ]");
   }
@@ -151,6 +163,19 @@ void print_text(const eval::Metrics& metrics, std::ostream& out) {
       << " Hz; fix availability: " << fixed(100.0 * metrics.fix_availability, 1) << " % ("
       << metrics.epochs_scored << " of " << metrics.expected_epochs << " expected at "
       << fixed(metrics.expected_interval_s, 3) << " s)\n";
+  if (metrics.epochs_without_signal > 0) {
+    out << "without an RFID signal: " << metrics.epochs_without_signal << " of "
+        << metrics.epochs_scored << " scored epochs (signals_used = 0: predictions, no fix)\n";
+  }
+  const eval::Consistency& c = metrics.consistency;
+  if (c.epochs > 0) {
+    out << "consistency: truth inside the reported 95 % ellipse in "
+        << fixed(100.0 * c.coverage_95, 1) << " % of " << c.epochs
+        << " epochs (expected 95 %); NEES mean " << fixed(c.nees_mean, 2) << ", median "
+        << fixed(c.nees_median, 2) << " (expected 2, 1.39)\n";
+  } else {
+    out << "consistency: - (no covariance reported)\n";
+  }
 }
 
 void run_evaluate(const EvaluateOptions& options) {

@@ -14,6 +14,9 @@ void RfidEkfOptions::validate() const {
   if (!(q_position_m2ps > 0.0) || !std::isfinite(q_position_m2ps)) {
     throw Error("", 0, "q_position_m2ps", "expected a random-walk density > 0 [m^2/s]");
   }
+  if (!(outage_after_s > 0.0) || !std::isfinite(outage_after_s)) {
+    throw Error("", 0, "outage_after_s", "expected a time > 0 [s]");
+  }
 }
 
 RfidEkfOptions RfidEkfOptions::from_yaml(const YAML::Node& node) {
@@ -21,6 +24,7 @@ RfidEkfOptions RfidEkfOptions::from_yaml(const YAML::Node& node) {
   song::OptionReader reader(node, "");
   reader.read_common(options.common);
   reader.read("q_position_m2ps", options.q_position_m2ps);
+  reader.read("outage_after_s", options.outage_after_s);
   reader.read("joseph_form", options.joseph_form);
   reader.finish();
   options.validate();
@@ -42,7 +46,36 @@ void RfidEkfEstimator::apply(const song::PositionRangeMeasurement& measurement) 
   const std::size_t events = measurement.ranges.size();
   if (account_update(song::update_with_measured(*ekf_, measurement), events)) {
     signals_since_output_ += static_cast<int>(events);
+    record_fix(t_filter_);
   }
+}
+
+double RfidEkfEstimator::outage_variance(double t) const {
+  const double gap = t - last_fix_t_;
+  if (!(gap > options_.outage_after_s)) return 0.0;
+  // A car moving at v leaves the random walk's √(q·gap) behind: it is v·gap away.
+  const double speed =
+      track_speed_mps_ >= 0.0 ? track_speed_mps_ : std::sqrt(options_.q_position_m2ps);
+  return speed * speed * gap * gap;
+}
+
+void RfidEkfEstimator::record_fix(double t) {
+  // Track speed from the filtered positions over >= 2 s (shorter spans are noise-dominated),
+  // smoothed over a few samples.
+  constexpr double kMinSpan_s = 2.0;
+  constexpr double kSmoothing = 0.3;
+  const Eigen::Vector2d position = ekf_->state();
+  const double span = t - speed_ref_t_;
+  if (span >= kMinSpan_s) {
+    const double sample = (position - speed_ref_position_).norm() / span;
+    track_speed_mps_ = track_speed_mps_ < 0.0
+                           ? sample
+                           : (1.0 - kSmoothing) * track_speed_mps_ + kSmoothing * sample;
+    speed_ref_t_ = t;
+    speed_ref_position_ = position;
+  }
+  last_fix_t_ = t;
+  inflated_variance_ = 0.0;
 }
 
 void RfidEkfEstimator::on_group(const Group& group) {
@@ -63,10 +96,18 @@ void RfidEkfEstimator::on_group(const Group& group) {
     ekf_.emplace(RandomWalkModel{options_.q_position_m2ps}, init->first.head<2>(),
                  init->second.topLeftCorner<2, 2>(), ekf_options);
     t_filter_ = group.t;
+    last_fix_t_ = speed_ref_t_ = group.t;
+    speed_ref_position_ = ekf_->state();
     if (!options_.common.initial.position) {
       accept(group.ranges.size());  // these ranges made the initial fix; not reused
       return;
     }
+  }
+  if (const double outage = outage_variance(group.t); outage > inflated_variance_) {
+    // After an outage the first ranges must be able to pull the state back.
+    ekf_->reset(ekf_->state(),
+                ekf_->covariance() + (outage - inflated_variance_) * filter::Matrix<2>::Identity());
+    inflated_variance_ = outage;
   }
   ekf_->predict({}, group.t - t_filter_);  // S eq. (11)–(12)
   t_filter_ = group.t;
@@ -94,6 +135,9 @@ std::optional<Estimate> RfidEkfEstimator::estimate_at(double t) {
                                       options_.common.geometry.vehicle_height_m);
   estimate.has_covariance = true;
   estimate.covariance = ahead.covariance();
+  if (const double outage = outage_variance(t); outage > inflated_variance_) {
+    estimate.covariance += (outage - inflated_variance_) * filter::Matrix<2>::Identity();
+  }
   estimate.signals_used = signals_since_output_;
   signals_since_output_ = 0;
   return estimate;

@@ -1,5 +1,6 @@
 #include "tagnav/eval/metrics.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -111,7 +112,7 @@ Metrics evaluate(const std::vector<estimators::Estimate>& estimates,
     }
   }
 
-  std::vector<double> horizontal, lateral, along, speed, yaw;
+  std::vector<double> horizontal, lateral, along, speed, yaw, nees;
   double lateral_sum = 0.0;
   double along_sum = 0.0;
   std::size_t lane_correct = 0;
@@ -126,6 +127,21 @@ Metrics evaluate(const std::vector<estimators::Estimate>& estimates,
     epoch.signals_used = estimate->signals_used;
     epoch.horizontal_m = (estimate->position - reference.position).head<2>().norm();
     horizontal.push_back(epoch.horizontal_m);
+    if (estimate->signals_used == 0) ++metrics.epochs_without_signal;
+    if (estimate->has_covariance) {
+      const Eigen::Matrix2d& P = estimate->covariance;
+      const Eigen::LLT<Eigen::Matrix2d> llt(P);
+      const bool spd = P.allFinite() && std::abs(P(0, 1) - P(1, 0)) <= 1e-9 * P.norm() &&
+                       llt.info() == Eigen::Success;
+      if (spd) {
+        const Eigen::Vector2d e = (estimate->position - reference.position).head<2>();
+        epoch.has_covariance = true;
+        epoch.nees = e.dot(llt.solve(e));  // solve, don't invert
+        nees.push_back(epoch.nees);
+      } else {
+        ++metrics.consistency.non_pd;
+      }
+    }
     if (road != nullptr) {
       const geo::RoadCoordinates at_estimate = road->project(estimate->position);
       const geo::RoadCoordinates at_truth = road->project(reference.position);
@@ -171,6 +187,15 @@ Metrics evaluate(const std::vector<estimators::Estimate>& estimates,
   for (std::size_t i = 0; i < sorted.size(); ++i) {
     metrics.cdf.emplace_back(sorted[i],
                              static_cast<double>(i + 1) / static_cast<double>(sorted.size()));
+  }
+  if (!nees.empty()) {
+    Consistency& c = metrics.consistency;
+    c.epochs = nees.size();
+    const auto inside =
+        std::count_if(nees.begin(), nees.end(), [](double value) { return value <= kNees95; });
+    c.coverage_95 = static_cast<double>(inside) / static_cast<double>(nees.size());
+    c.nees_mean = std::accumulate(nees.begin(), nees.end(), 0.0) / static_cast<double>(nees.size());
+    c.nees_median = percentile(std::move(nees), 0.5);
   }
   metrics.horizontal = error_stats(std::move(horizontal));
   metrics.lateral_abs = error_stats(std::move(lateral));

@@ -45,6 +45,13 @@ struct RfidEkfOptions {
   /// Random-walk density [m²/s]: a car at v m/s moves v m per second, so q ≈ v² keeps the
   /// model honest; 25 m²/s (5 m/√s) suits tunnel speeds of 5–10 m/s.
   double q_position_m2ps = 25.0;
+  /// RFID outage [s]: after this long without an applied range update the random walk no
+  /// longer describes the car, which drifts away at its speed, not by diffusion. The
+  /// covariance then also grows by (v̂ · gap)² (v̂: the speed of the filter's own track over
+  /// the last fixes, √q before there is one), so σ stays honest during an outage and the
+  /// first fix after it is not gated away. > 0; the default (3 s) is above the gaps between
+  /// tag clusters 30 m apart at tunnel speeds, so normal runs are unchanged.
+  double outage_after_s = 3.0;
   bool joseph_form = true;
   void validate() const;
   [[nodiscard]] static RfidEkfOptions from_yaml(const YAML::Node& node);
@@ -66,11 +73,20 @@ class RfidEkfEstimator : public song::SongDriver {
 
  private:
   void apply(const song::PositionRangeMeasurement& measurement);
+  /// Outage variance [m²] per axis at time t on top of the random walk's (outage_after_s).
+  [[nodiscard]] double outage_variance(double t) const;
+  /// Records an applied update at time t (the outage clock and the track speed).
+  void record_fix(double t);
 
   RfidEkfOptions options_;
   std::optional<filter::Ekf<RandomWalkModel>> ekf_;
   double t_filter_ = 0.0;
   int signals_since_output_ = 0;
+  double last_fix_t_ = 0.0;         // time of the last applied range update [s]
+  double inflated_variance_ = 0.0;  // outage variance already added to the filter [m²]
+  double speed_ref_t_ = 0.0;        // start of the current track-speed sample [s]
+  Eigen::Vector2d speed_ref_position_ = Eigen::Vector2d::Zero();
+  double track_speed_mps_ = -1.0;  // smoothed track speed, < 0 = none yet
 };
 
 [[nodiscard]] std::unique_ptr<Estimator> make_rfid_ekf_estimator(const EstimatorContext& context,

@@ -60,7 +60,28 @@ struct EpochError {
   bool has_yaw = false;
   double yaw_error_rad = 0.0;  ///< wrapped yaw_est - yaw_true [rad]
   int signals_used = 0;
+  /// The estimate reports a horizontal covariance that is symmetric positive definite.
+  bool has_covariance = false;
+  /// Normalised estimation error squared eᵀ P⁻¹ e of the horizontal position (2 degrees of
+  /// freedom; expected 2 when the covariance is honest) [-]; 0 without covariance.
+  double nees = 0.0;
 };
+
+/// Whether a method's reported horizontal covariance matches its errors ([BarShalom01]
+/// §5.4): over the scored epochs with a covariance, the mean NEES (expected 2) and the share
+/// of epochs whose truth lies inside the reported 95 % ellipse (expected 0.95; below means
+/// overconfident, above underconfident).
+struct Consistency {
+  std::size_t epochs = 0;    ///< scored epochs with a positive-definite covariance
+  double nees_mean = 0.0;    ///< mean NEES [-], expected 2
+  double nees_median = 0.0;  ///< median NEES [-], expected 2 ln 2 = 1.386
+  double coverage_95 = 0.0;  ///< share with NEES <= kNees95, expected 0.95
+  std::size_t non_pd = 0;    ///< estimates flagged has_covariance whose matrix is not SPD
+};
+
+/// 95 % quantile of the chi-square distribution with 2 degrees of freedom, −2 ln 0.05: the
+/// NEES bound of the 95 % ellipse.
+inline constexpr double kNees95 = 5.991464547107979;
 
 /// All metrics of one run.
 struct Metrics {
@@ -81,6 +102,11 @@ struct Metrics {
   std::size_t expected_epochs = 0;   ///< output epochs the scored time span should hold
   double fix_availability = 0.0;     ///< epochs_scored / expected_epochs, in [0, 1]
   std::vector<std::pair<double, double>> cdf;  ///< (horizontal error [m], fraction <= it)
+  Consistency consistency;  ///< honesty of the reported covariance (count 0 when none)
+  /// Scored estimates that used no RFID signal (signals_used = 0): predictions, not fixes.
+  /// For an RFID-only method (rfid-ekf, multilateration, togashi) these are epochs without a
+  /// fix; for the IMU-driven methods they are dead reckoning between fixes.
+  std::size_t epochs_without_signal = 0;
   std::vector<EpochError> per_epoch;
 };
 
