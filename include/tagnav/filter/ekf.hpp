@@ -6,10 +6,11 @@
 /// Measurement update (stacked rows, S eq. 13–15) in Joseph form
 ///   P = (I - K H) P (I - K H)^T + K R K^T,
 /// which stays symmetric positive-semidefinite for any gain (S eq. 15's (I - K H) P does
-/// not), followed by symmetrisation. K is computed by solving with the Cholesky factor of S,
-/// never by inverting it. Angle components of the state and angle rows of the measurement
-/// are wrapped. A failed factorisation or a non-finite result leaves the filter unchanged
-/// and is reported in the result.
+/// not), followed by symmetrisation; it is evaluated as (I - K H) P + (K R - (I - K H) P H^T) K^T,
+/// the same expression expanded, with N x m products only. K is computed by solving with the
+/// Cholesky factor of S, never by inverting it. Angle components of the state and angle rows of the
+/// measurement are wrapped. A failed factorisation or a non-finite result leaves the filter
+/// unchanged and is reported in the result.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -30,6 +31,9 @@ struct EkfOptions {
   double gate_probability = 0.0;
   /// true: Joseph-form covariance update; false: P - K S K^T (cheaper, symmetrised).
   bool joseph_form = true;
+  /// true: every update's UpdateResult carries the NIS, the innovation and S (two heap
+  /// copies per update); false: the NIS only when the gate is on, innovation and S empty.
+  bool diagnostics = false;
   /// Throws tagnav::Error naming the field when a value is out of range.
   void validate() const;
 };
@@ -98,13 +102,24 @@ class Ekf {
   template <DifferentiableMeasurementModel<kN> Measurement, typename DerivedZ>
   UpdateResult update(const Measurement& model, const Eigen::MatrixBase<DerivedZ>& z) {
     return detail::with_row_capacity<InPlaceDifferentiableMeasurementModel<Measurement, kN>>(
-        model.size(), [&](auto rows) { return update_impl<decltype(rows)::value>(model, z); });
+        model.size(), [&](auto rows, auto max_rows) {
+          constexpr int kRows = decltype(rows)::value;
+          if constexpr (detail::kRowsFit<kRows, DerivedZ>) {
+            return update_impl<kRows, decltype(max_rows)::value>(model, z);
+          } else {
+            return detail::result_with(UpdateStatus::kDimensionMismatch);
+          }
+        });
   }
 
  private:
-  template <int MaxRows, typename Measurement, typename DerivedZ>
+  // One update of `Rows` rows (exact, or Eigen::Dynamic with capacity MaxRows), see
+  // update_rows.hpp. The arithmetic is written for the small sizes it runs on: a Cholesky of
+  // S and two substitutions instead of Eigen's blocked LLT, and the Joseph form expanded so
+  // that no N x N product with I - K H is formed (see the comment there).
+  template <int Rows, int MaxRows, typename Measurement, typename DerivedZ>
   UpdateResult update_impl(const Measurement& model, const Eigen::MatrixBase<DerivedZ>& z) {
-    using Types = detail::UpdateTypes<kN, MaxRows>;
+    using Types = detail::UpdateTypes<kN, Rows, MaxRows>;
     using RowVector = typename Types::RowVector;
     using RowMatrix = typename Types::RowMatrix;
     using Jacobian = typename Types::template RowsBy<kN>;
@@ -141,25 +156,37 @@ class Ekf {
     const Jacobian HP = H * P_;
     RowMatrix S = HP * H.transpose() + R;  // S eq. (13), bracket
     math::symmetrise(S);
-    const Eigen::LLT<RowMatrix> llt(S);
-    const bool factored = llt.info() == Eigen::Success;
-    if (factored) result.nis = math::mahalanobis_squared(llt, innovation);
-    result.innovation = innovation;
-    result.innovation_covariance = S;
+    RowMatrix L(m, m);
+    const bool factored = detail::small_cholesky(S, L);
+    const bool want_nis = options_.diagnostics || gate_.enabled();
+    if (factored && want_nis) result.nis = detail::small_mahalanobis_squared(L, innovation);
+    if (options_.diagnostics) {
+      result.innovation = innovation;
+      result.innovation_covariance = S;
+    }
     if (!factored) {
       result.status = UpdateStatus::kInnovationNotPositiveDefinite;
       return result;
     }
     if (detail::gated(gate_, m, result)) return result;
-    // K = P H^T S^-1 = (S^-1 H P)^T  (S eq. 13), by solving with the factor of S.
-    const Gain K = llt.solve(HP).transpose();
+    // K^T = S^-1 H P (S eq. 13, K = P H^T S^-1 with P, S symmetric), by the two triangular
+    // solves with the factor of S.
+    Jacobian Kt = HP;
+    detail::forward_substitute(L, Kt);
+    detail::backward_substitute(L, Kt);
+    const Gain K = Kt.transpose();
     State x = x_ + K * innovation;  // S eq. (14)
-    Covariance P;
+    Covariance P = P_;
+    P.noalias() -= K * HP;  // (I - K H) P = P - K S K^T: the simple form
     if (options_.joseph_form) {
-      const Covariance I_KH = Covariance::Identity() - K * H;
-      P = I_KH * P_ * I_KH.transpose() + K * R * K.transpose();  // Joseph form of S eq. (15)
-    } else {
-      P = P_ - K * HP;  // = P - K S K^T
+      // Joseph form of S eq. (15), (I - K H) P (I - K H)^T + K R K^T, expanded exactly (for
+      // any K) around A P = (I - K H) P, already in P:
+      //   A P A^T + K R K^T = A P - (A P) H^T K^T + K R K^T = A P + (K R - (A P) H^T) K^T,
+      // N x m products only. With the optimal K the bracket vanishes (the simple form); for
+      // a perturbed K its first-order effect on P cancels, which is why Joseph is kept.
+      Gain B = K * R;
+      B.noalias() -= P * H.transpose();
+      P.noalias() += B * K.transpose();
     }
     math::symmetrise(P);
     if (!x.allFinite() || !P.allFinite()) {

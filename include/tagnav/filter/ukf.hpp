@@ -9,7 +9,7 @@
 /// z̄ (eq. 28), P_ZZ (eq. 29), P_XZ = Σ W_i^c (χ_i − x̄)(Z_i − z̄)^T (eq. 30 as corrected —
 /// the paper prints the product of two state sums), K = P_XZ P_ZZ^-1 by a Cholesky solve
 /// (eq. 31), x = x̄ + K (z − z̄) (eq. 32), P = P⁻ − K P_ZZ K^T (eq. 33 as corrected — the
-/// paper prints +), symmetrised.
+/// paper prints +; evaluated as P⁻ − P_XZ K^T, the same since K P_ZZ = P_XZ), symmetrised.
 ///
 /// Angles: the mean of angle components (state or measurement rows) is the weighted
 /// circular mean atan2(Σ W sin, Σ W cos); deviations from the mean and the innovation are
@@ -39,6 +39,9 @@ namespace tagnav::filter {
 struct UkfOptions {
   MerweParameters sigma;          ///< α, β, κ (defaults 1, 2, 0; see sigma_points.hpp)
   double gate_probability = 0.0;  ///< chi-square gate probability in (0, 1); 0 = off
+  /// true: every update's UpdateResult carries the NIS, the innovation and P_ZZ (two heap
+  /// copies per update); false: the NIS only when the gate is on, innovation and P_ZZ empty.
+  bool diagnostics = false;
   /// Throws tagnav::Error naming the field when out of range.
   void validate(int state_dim) const;
 };
@@ -173,16 +176,26 @@ class Ukf {
   template <MeasurementModel<kN> Measurement, typename DerivedZ>
   UpdateResult update(const Measurement& model, const Eigen::MatrixBase<DerivedZ>& z) {
     return detail::with_row_capacity<InPlaceMeasurementModel<Measurement, kN>>(
-        model.size(), [&](auto rows) { return update_impl<decltype(rows)::value>(model, z); });
+        model.size(), [&](auto rows, auto max_rows) {
+          constexpr int kRows = decltype(rows)::value;
+          if constexpr (detail::kRowsFit<kRows, DerivedZ>) {
+            return update_impl<kRows, decltype(max_rows)::value>(model, z);
+          } else {
+            return detail::result_with(UpdateStatus::kDimensionMismatch);
+          }
+        });
   }
 
  private:
-  template <int MaxRows, typename Measurement, typename DerivedZ>
+  // One update of `Rows` rows (exact, or Eigen::Dynamic with capacity MaxRows), see
+  // update_rows.hpp: small fixed-size products, a Cholesky of P_ZZ and two substitutions.
+  template <int Rows, int MaxRows, typename Measurement, typename DerivedZ>
   UpdateResult update_impl(const Measurement& model, const Eigen::MatrixBase<DerivedZ>& z) {
-    using Types = detail::UpdateTypes<kN, MaxRows>;
+    using Types = detail::UpdateTypes<kN, Rows, MaxRows>;
     using RowVector = typename Types::RowVector;
     using RowMatrix = typename Types::RowMatrix;
     using RowPoints = typename Types::template RowsBy<kPoints>;
+    using RowsByState = typename Types::template RowsBy<kN>;
     using Gain = typename Types::Gain;
     UpdateResult result;
     const Eigen::Index m = model.size();
@@ -240,36 +253,46 @@ class Ukf {
     RowMatrix S = Zw * Z.transpose() + R;  // S eq. (29)
     math::symmetrise(S);
     const Gain Pxz = dX * Zw.transpose();  // S eq. (30), corrected
-    const Eigen::LLT<RowMatrix> llt(S);
-    if (llt.info() != Eigen::Success) {
-      result.innovation_covariance = S;
+    RowMatrix L(m, m);
+    const bool factored = detail::small_cholesky(S, L);
+    if (!factored) {
+      if (options_.diagnostics) result.innovation_covariance = S;
       result.status = UpdateStatus::kInnovationNotPositiveDefinite;
       return result;
     }
     RowVector innovation = z - z_mean;
     detail::wrap_measurement_angles(model, innovation);
-    result.nis = math::mahalanobis_squared(llt, innovation);
-    result.innovation = innovation;
-    result.innovation_covariance = S;
+    if (options_.diagnostics || gate_.enabled()) {
+      result.nis = detail::small_mahalanobis_squared(L, innovation);
+    }
+    if (options_.diagnostics) {
+      result.innovation = innovation;
+      result.innovation_covariance = S;
+    }
     if (detail::gated(gate_, m, result)) return result;
-    // K = P_XZ P_ZZ^-1 = (P_ZZ^-1 P_XZ^T)^T (S eq. 31), P_ZZ symmetric.
-    const Gain K = llt.solve(Pxz.transpose()).transpose();
-    State x = x_ + K * innovation;              // S eq. (32)
-    Covariance P = P_ - K * S * K.transpose();  // S eq. (33), corrected
+    // K^T = P_ZZ^-1 P_XZ^T (S eq. 31, K = P_XZ P_ZZ^-1, P_ZZ symmetric), two substitutions.
+    RowsByState Kt = Pxz.transpose();
+    detail::forward_substitute(L, Kt);
+    detail::backward_substitute(L, Kt);
+    State x = x_;
+    x.noalias() += Kt.transpose() * innovation;  // S eq. (32)
+    // S eq. (33), corrected: P = P⁻ − K P_ZZ K^T, with K P_ZZ = P_XZ.
+    Covariance P = P_;
+    P.noalias() -= Pxz * Kt;
     math::symmetrise(P);
     if (!x.allFinite() || !P.allFinite()) {
       result.status = UpdateStatus::kNotFinite;
       return result;
     }
-    Covariance L;
-    if (!detail::cholesky_lower(P, L)) {
+    Covariance L_P;
+    if (!detail::cholesky_lower(P, L_P)) {
       result.status = UpdateStatus::kCovarianceNotPositiveDefinite;
       return result;
     }
     detail::wrap_state_angles<Process>(x);
     x_ = x;
     P_ = P;
-    L_ = L;  // the next predict draws its sigma points from this factor
+    L_ = L_P;  // the next predict draws its sigma points from this factor
     factor_valid_ = true;
     result.status = UpdateStatus::kOk;
     return result;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <type_traits>
 
 #include "tagnav/filter/ekf.hpp"
 #include "tagnav/filter/ukf.hpp"
@@ -23,6 +24,20 @@ template <typename Filter>
 class Consistency : public ::testing::Test {};
 using Filters = ::testing::Types<Ekf<ConstantVelocity>, Ukf<ConstantVelocity>>;
 TYPED_TEST_SUITE(Consistency, Filters);
+
+// The NIS is a diagnostic the filters compute only when asked (EkfOptions / UkfOptions).
+template <typename Filter>
+auto options_with_diagnostics() {
+  if constexpr (std::is_same_v<Filter, Ekf<ConstantVelocity>>) {
+    EkfOptions options;
+    options.diagnostics = true;
+    return options;
+  } else {
+    UkfOptions options;
+    options.diagnostics = true;
+    return options;
+  }
+}
 
 TYPED_TEST(Consistency, AveragedNeesAndNisLieWithinChiSquareBounds) {
   constexpr int kRuns = 60;
@@ -44,7 +59,7 @@ TYPED_TEST(Consistency, AveragedNeesAndNisLieWithinChiSquareBounds) {
     Vector<4> x0 = truth;
     const Vector<4> w(gauss(rng), gauss(rng), gauss(rng), gauss(rng));
     x0 += P0_root.matrixL() * w;
-    TypeParam filter(model, x0, P0);
+    TypeParam filter(model, x0, P0, options_with_diagnostics<TypeParam>());
     for (int k = 0; k < kSteps; ++k) {
       const Eigen::Vector2d u(0.3, -0.2);
       // Truth: the model's own process noise, sampled from its Q (same for both filters).

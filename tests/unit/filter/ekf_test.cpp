@@ -107,7 +107,9 @@ TEST(Ekf, WrapsHeadingResidualAcrossPlusMinusPi) {
   // State heading just below +pi, compass just above -pi: the residual is +0.02, not -2pi.
   const double pi = std::numbers::pi;
   const Vector<3> x0(3.0, 4.0, pi - 0.01);
-  Ekf<Unicycle> ekf(Unicycle{}, x0, Matrix<3>::Identity() * 0.01);
+  EkfOptions options;
+  options.diagnostics = true;  // the innovation is returned only when asked
+  Ekf<Unicycle> ekf(Unicycle{}, x0, Matrix<3>::Identity() * 0.01, options);
   const auto result = ekf.update(RangeAndHeading{}, Eigen::Vector2d(5.0, -pi + 0.01));
   ASSERT_TRUE(result.applied());
   EXPECT_NEAR(result.innovation(1), 0.02, 1e-12);

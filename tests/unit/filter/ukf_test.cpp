@@ -98,7 +98,9 @@ TEST(Ukf, MeanOfHeadingAcrossPlusMinusPiStaysNearPi) {
   // mean would land near 0; the circular mean stays at the true heading.
   const Vector<3> x0(0.0, 0.0, kPi - 0.01);
   const Matrix<3> P0 = Vector<3>(1.0, 1.0, 0.04).asDiagonal();
-  Ukf<Unicycle> ukf(Unicycle{}, x0, P0);
+  UkfOptions options;
+  options.diagnostics = true;  // the innovation is returned only when asked
+  Ukf<Unicycle> ukf(Unicycle{}, x0, P0, options);
   ASSERT_TRUE(ukf.predict(Eigen::Vector2d(0.0, 0.1), 0.1).ok());  // heading + 0.01
   EXPECT_NEAR(std::abs(ukf.state()(2)), kPi, 1e-9);
   EXPECT_NEAR(ukf.covariance()(2, 2), 0.04 + Unicycle{}.noise(x0, {}, 0.1)(2, 2), 1e-9);
