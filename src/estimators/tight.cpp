@@ -379,10 +379,13 @@ struct TightEstimator::Impl {
     }
     r.sigma = options.rssi_sigma;
     if (options.ranging.sigma_from_model && context.ranging != nullptr) {
-      // σ_rssi = |dh/dd| σ_d = 10 n / (ln 10 d) σ_d.
+      // σ_rssi = |dh/dd| σ_d at the model's distance for this reading.
       const double d = context.ranging->distance(rfid.rssi);
       const double sigma_d = context.ranging->sigma_distance(rfid.rssi);
-      const double sigma = 10.0 * law.exponent / std::numbers::ln10 * sigma_d / std::max(d, 0.1);
+      double h = 0.0;
+      double slope = 0.0;
+      law.evaluate(d, r.reading.r1, h, slope);
+      const double sigma = std::abs(slope) * sigma_d;
       if (sigma > 0.0 && std::isfinite(sigma)) r.sigma = sigma;
     }
     return r;

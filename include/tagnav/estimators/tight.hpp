@@ -93,7 +93,7 @@ struct TightOptions {
     bool enabled = true;
     double margin_m = 0.6;
     double sigma_m = 0.2;
-    double heading_sigma_rad = 0.0;
+    double heading_sigma_rad = 0.1;
   } road_constraint;
   bool smooth = false;          ///< fixed-interval RTS over the whole drive (output at finish)
   double smoother_lag_s = 0.0;  ///< > 0: fixed-lag smoothing, estimates delayed by the lag [s]
