@@ -42,12 +42,15 @@ CsvReader::CsvReader(std::string_view text, std::string file, std::span<const Co
     : text_(text), file_(std::move(file)), columns_(columns), log_(log) {
   TAGNAV_CHECK(columns.size() <= kMaxSlots, "too many columns in a CSV spec");
   slot_of_column_.fill(-1);
+  // A UTF-8 byte-order mark (spreadsheet exports) is not part of the first column's name.
+  if (text_.starts_with(kUtf8Bom)) pos_ = kUtf8Bom.size();
   std::string_view header;
   if (!next_line(header)) {
     log_.error(file_, 0, "",
                "empty file (expected a header row '" + expected_header(columns) + "')");
     return;
   }
+  if (unterminated_) report_truncated();
   header_line_ = line_;
   bool header_ok = true;
   header_fields_ = split(header, [&](std::size_t index, std::string_view name) {
@@ -92,6 +95,15 @@ CsvReader::CsvReader(std::string_view text, std::string file, std::span<const Co
   ok_ = header_ok;
 }
 
+void CsvReader::report_truncated() {
+  // Every writer ends a row with a newline; a last line without one is where a copy or a
+  // download stopped, possibly inside its last field ("12.345" cut to "12.3" still parses),
+  // so the row is refused rather than read short.
+  log_.error(file_, line_, "",
+             "no newline at the end of the last line: the file looks truncated (a row may be "
+             "cut inside a field); end the file with a newline if it is complete");
+}
+
 bool CsvReader::next_line(std::string_view& out) {
   while (pos_ < text_.size()) {
     const char* begin = text_.data() + pos_;
@@ -107,6 +119,7 @@ bool CsvReader::next_line(std::string_view& out) {
     std::size_t first = 0;
     while (first < line.size() && (line[first] == ' ' || line[first] == '\t')) ++first;
     if (first == line.size() || line[first] == '#') continue;
+    unterminated_ = newline == nullptr;
     out = line;
     return true;
   }
@@ -128,7 +141,12 @@ bool CsvReader::next() {
                  "expected " + std::to_string(header_fields_) +
                      " fields (as in the header on line " + std::to_string(header_line_) +
                      "), found " + std::to_string(count));
+      if (unterminated_) report_truncated();
       continue;
+    }
+    if (unterminated_) {
+      report_truncated();
+      return false;
     }
     ++rows_;
     return true;

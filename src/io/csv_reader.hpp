@@ -3,7 +3,8 @@
 // Format (docs/dataset-format.md): one header row naming the columns (any order), data rows
 // with the same number of comma-separated fields, blank lines and lines whose first
 // non-blank character is '#' ignored, optional CR before LF, spaces/tabs around fields
-// ignored. No quoting: no tagnav field contains a comma.
+// ignored. No quoting: no tagnav field contains a comma. A UTF-8 byte-order mark at the start
+// is skipped; a last row without a final newline is refused as truncated (file:line).
 
 #include <array>
 #include <cstddef>
@@ -24,6 +25,8 @@ struct ColumnSpec {
 
 class CsvReader {
  public:
+  /// Skipped at the start of a file (spreadsheet exports write it before the header).
+  static constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
   /// Most columns one file may have (header longer than this is an error).
   static constexpr std::size_t kMaxColumns = 64;
   /// Most known columns (slots) per file.
@@ -58,6 +61,8 @@ class CsvReader {
  private:
   /// Next non-blank, non-comment line into `out`; false at end.
   bool next_line(std::string_view& out);
+  /// Logs the truncation error for the current (last, newline-less) line.
+  void report_truncated();
 
   std::string_view text_;
   std::size_t pos_ = 0;
@@ -65,6 +70,7 @@ class CsvReader {
   std::span<const ColumnSpec> columns_;
   IssueLog& log_;
   bool ok_ = false;
+  bool unterminated_ = false;  // the line last returned by next_line() has no newline
   std::size_t line_ = 0;
   std::size_t header_line_ = 0;
   std::size_t header_fields_ = 0;

@@ -148,7 +148,8 @@ class Row {
         error(slot, quote(text) + " is not finite (expected a finite number)");
         return false;
       case NumberStatus::kOutOfRange:
-        error(slot, quote(text) + " overflows a double");
+        error(slot,
+              quote(text) + " is out of range for a double (nonzero magnitudes 5e-324 to 1.8e308)");
         return false;
     }
     if (out < lo || out > hi) {
@@ -189,6 +190,9 @@ class Row {
         error(slot, "missing value (expected an integer)");
         return false;
       case NumberStatus::kOutOfRange:
+        error(slot,
+              "integer " + quote(text) + " is out of range (expected " + std::string(what) + ")");
+        return false;
       case NumberStatus::kNonFinite:
       case NumberStatus::kBad:
         error(slot, "bad integer " + quote(text) + " (expected " + std::string(what) + ")");

@@ -59,7 +59,7 @@ TEST_F(DatasetValidation, NanAndInfAreRejected) {
 
 TEST_F(DatasetValidation, OverflowingNumber) {
   replace_line(file("compass.csv"), 2, "0,1e999");
-  EXPECT_THAT(validate().errors, Contains(IssueAt("compass.csv", 2, "yaw", "overflows")));
+  EXPECT_THAT(validate().errors, Contains(IssueAt("compass.csv", 2, "yaw", "out of range")));
 }
 
 TEST_F(DatasetValidation, MissingColumn) {

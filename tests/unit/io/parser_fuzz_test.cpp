@@ -122,6 +122,7 @@ TEST(ParserFuzz, HugeLineWithoutNewline) {
   const ValidationReport report = validate_no_throw(dir.str());
   EXPECT_THAT(report.errors,
               ::testing::Contains(test::IssueAt("imu.csv", 2, "", "expected 7 fields")));
+  EXPECT_THAT(report.errors, ::testing::Contains(test::IssueAt("imu.csv", 2, "", "truncated")));
 }
 
 }  // namespace
