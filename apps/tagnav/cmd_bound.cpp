@@ -3,6 +3,7 @@
 // (same seed semantics as `tagnav simulate`) and bounded with its own channel and sensors; a
 // dataset directory is bounded with the documented defaults, overridden by --config.
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -31,6 +32,7 @@ struct BoundCommandOptions {
   bound::BoundOptions bound;
   bool json = false;
   bool quiet = false;
+  bool expected = false;
 };
 
 std::string json_string(const std::string& text) {
@@ -106,6 +108,23 @@ void run_bound(BoundCommandOptions& options, const GlobalOptions& global) {
   } else {
     const sim::Scenario scenario = sim::load_scenario(options.input);
     seed = options.seed.value_or(scenario.seed);
+    if (options.expected) {
+      if (!options.config.empty()) {
+        throw Error("", 0, "--config", "--expected uses the scenario's own channel and sensors");
+      }
+      const bound::BoundResult result =
+          bound::compute_expected_bound(scenario, *seed, options.bound, callback);
+      progress.done();
+      if (!options.output.empty()) bound::write_bound_csv(result, options.output);
+      double start = result.epochs.empty() ? 0.0 : result.epochs.front().t;
+      double end = result.epochs.empty() ? 0.0 : result.epochs.back().t;
+      if (options.bound.summary_end_s >= options.bound.summary_start_s) {
+        start = std::max(start, options.bound.summary_start_s);
+        end = std::min(end, options.bound.summary_end_s);
+      }
+      print_summary(result, options.input, seed, options, start, end);
+      return;
+    }
     dataset = sim::simulate(scenario, *seed, [&](std::string_view, double fraction) {
       progress.update(fraction, "simulate");
     });
@@ -160,6 +179,9 @@ void add_bound_command(CLI::App& app, GlobalOptions& global) {
       ->add_option("--without", options->without,
                    "Leave sensors out (ablation): rfid, imu, wheel, compass (repeatable)")
       ->check(CLI::IsMember({"rfid", "imu", "wheel", "compass"}));
+  command->add_flag("--expected", options->expected,
+                    "Scenario only: bound from the expected decoded readings (no noise drawn; "
+                    "fast, for planning) instead of one simulated drive");
   command->add_flag("--json", options->json, "Print the summary as JSON");
   command->add_flag("-q,--quiet", options->quiet, "No progress output on stderr");
   command->callback([options, &global] { run_bound(*options, global); });

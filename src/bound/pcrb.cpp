@@ -251,6 +251,17 @@ void summarise(BoundResult& result, double start_s, double end_s) {
 
 BoundResult compute_bound(const io::Dataset& dataset, const ChannelInformation& information,
                           const BoundOptions& options, const ProgressCallback& progress) {
+  return detail::compute_weighted_bound(dataset, nullptr, information, options, progress);
+}
+
+namespace detail {
+
+BoundResult compute_weighted_bound(const io::Dataset& dataset,
+                                   const std::vector<double>* reading_weights,
+                                   const ChannelInformation& information,
+                                   const BoundOptions& options, const ProgressCallback& progress) {
+  TAGNAV_CHECK(reading_weights == nullptr || reading_weights->size() == dataset.rfid.size(),
+               "one weight per reading");
   options.validate();
   information.channel.validate();
   information.sensors.validate();
@@ -288,11 +299,17 @@ BoundResult compute_bound(const io::Dataset& dataset, const ChannelInformation& 
     Eigen::Vector3d lever;
     Eigen::Vector3d p_tag_enu;
     double r1_dbm;
+    double weight;  // expected number of such readings (1 for a decoded one)
   };
+  // Expected readings below this weight carry no measurable information.
+  constexpr double kMinReadingWeight = 1e-6;
   std::vector<Reading> readings;
   if (options.use_rfid) {
     readings.reserve(dataset.rfid.size());
-    for (const auto& r : dataset.rfid) {
+    for (std::size_t i = 0; i < dataset.rfid.size(); ++i) {
+      const auto& r = dataset.rfid[i];
+      const double weight = reading_weights != nullptr ? (*reading_weights)[i] : 1.0;
+      if (weight < kMinReadingWeight) continue;
       const site::Tag* tag = dataset.tags.find(r.tag_id);
       if (tag == nullptr || r.antenna < 0 ||
           static_cast<std::size_t>(r.antenna) >= antennas.size() || r.t < t0 || r.t > t1) {
@@ -301,7 +318,7 @@ BoundResult compute_bound(const io::Dataset& dataset, const ChannelInformation& 
       }
       nodes.push_back({r.t, NodeKind::kReading, readings.size()});
       readings.push_back({antennas[static_cast<std::size_t>(r.antenna)], tag->position_enu,
-                          tag->r1.value_or(information.channel.r1_dbm)});
+                          tag->r1.value_or(information.channel.r1_dbm), weight});
     }
     result.readings_used = readings.size();
   }
@@ -374,7 +391,7 @@ BoundResult compute_bound(const io::Dataset& dataset, const ChannelInformation& 
     switch (node.kind) {
       case NodeKind::kReading: {
         const Reading& r = readings[node.index];
-        variance = reading_variance;
+        variance = reading_variance / r.weight;  // w readings carry w times the information
         h = geometry.gradient(truth.at(node.t), r.lever, r.p_tag_enu, r.r1_dbm);
         break;
       }
@@ -503,6 +520,8 @@ BoundResult compute_bound(const io::Dataset& dataset, const ChannelInformation& 
   detail::summarise(result, options.summary_start_s, options.summary_end_s);
   return result;
 }
+
+}  // namespace detail
 
 BoundResult compute_scenario_bound(const sim::Scenario& scenario, std::uint64_t seed,
                                    const BoundOptions& options, const ProgressCallback& progress) {

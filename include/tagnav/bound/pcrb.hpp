@@ -154,6 +154,19 @@ struct BoundResult {
                                                  const BoundOptions& options,
                                                  const ProgressCallback& progress = {});
 
+/// The bound of `scenario`'s drive from its EXPECTED decoded readings, without drawing any
+/// noise: each live tag transmits at its phase + k T_tx (the seed's phases, dead tags and
+/// outages); a transmission is decoded with probability P(strongest antenna >= sensitivity)
+/// e^{-2G} (ALOHA with capture on the mean powers) and each antenna reads it with P(its
+/// power >= sensitivity) under the reading noise density; the readings' information is
+/// weighted by these probabilities. Smooth in the design parameters (no shadowing or
+/// collision draws), for planning sweeps; docs/bound.md compares it with the
+/// decoded-readings bound (within ~3 % on the Togashi presets, up to ~25 % higher in the
+/// Song tunnel).
+[[nodiscard]] BoundResult compute_expected_bound(const sim::Scenario& scenario, std::uint64_t seed,
+                                                 const BoundOptions& options,
+                                                 const ProgressCallback& progress = {});
+
 /// Version of the bound CSV format (first line `# tagnav bound v1`).
 inline constexpr int kBoundCsvVersion = 1;
 
