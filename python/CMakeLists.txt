@@ -45,7 +45,6 @@ message(STATUS "tagnav Python module: ${Python3_EXECUTABLE} (Python ${Python3_VE
 # them. Only these static libraries get -fPIC (the rest of the build is unchanged), and
 # -fno-semantic-interposition keeps GCC inlining and calling their functions directly as
 # without -fPIC: nothing interposes symbols of a static library.
-option(TAGNAV_PYTHON_BOUND "Bind the bound module (tagnav.bound) into the Python module" OFF)
 # The modules the binding uses, and every static library they link (transitively).
 set(tagnav_python_modules core math geo site io ranging sim filter estimators eval)
 if(TARGET tagnav_bound)
@@ -87,7 +86,7 @@ set(TAGNAV_PYTHON_BUILD_DIR "${CMAKE_CURRENT_BINARY_DIR}")
 set_target_properties(tagnav_python PROPERTIES OUTPUT_NAME _tagnav
                       LIBRARY_OUTPUT_DIRECTORY "${TAGNAV_PYTHON_BUILD_DIR}/tagnav")
 # tagnav.bound (python/src/bound_binding.cpp) needs the bound module.
-if(TARGET tagnav_bound AND TAGNAV_PYTHON_BOUND)
+if(TARGET tagnav_bound)
   target_compile_definitions(tagnav_python PRIVATE TAGNAV_PYTHON_BOUND=1)
 endif()
 

@@ -14,6 +14,7 @@ import argparse
 import json
 import os
 import pathlib
+import resource
 import statistics
 import subprocess
 import sys
@@ -54,27 +55,37 @@ def main():
 
     results = {}
     for method in args.methods.split(","):
-        results[method] = {"cli": [], "python": []}
+        results[method] = {"cli": [], "python": [], "cli_cpu": [], "python_cpu": []}
     for _ in range(args.repetitions):
         for method in results:
             cli_out, py_out = work / f"{method}_cli.csv", work / f"{method}_py.csv"
+            children = resource.getrusage(resource.RUSAGE_CHILDREN)
             start = time.perf_counter()
             subprocess.run([args.cli, "--quiet", "locate", str(dataset), "--method", method,
                             "--config", str(config), "-o", str(cli_out)], check=True,
                            capture_output=True)
             results[method]["cli"].append(time.perf_counter() - start)
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            results[method]["cli_cpu"].append(after.ru_utime + after.ru_stime
+                                              - children.ru_utime - children.ru_stime)
+            cpu = time.process_time()  # all threads of this process (imu.csv has its own)
             start = time.perf_counter()
             run = tagnav.locate(tagnav.read_dataset(dataset), method, config=CONFIG)
             run.write_csv(py_out)
             results[method]["python"].append(time.perf_counter() - start)
+            results[method]["python_cpu"].append(time.process_time() - cpu)
             if cli_out.read_bytes() != py_out.read_bytes():
                 raise SystemExit(f"{method}: Python's estimates differ from the CLI's")
 
-    print(f"{'method':<12}{'CLI [s]':>10}{'Python [s]':>12}{'ratio':>8}   (median of "
-          f"{args.repetitions}, parse + run + write)")
+    print(f"medians of {args.repetitions}, parse + run + write of estimates.csv [s]; "
+          f"load average {os.getloadavg()[0]:.1f}")
+    print(f"{'method':<12}{'CLI wall':>10}{'Py wall':>10}{'ratio':>7}"
+          f"{'CLI CPU':>10}{'Py CPU':>10}{'ratio':>7}")
     for method, times in results.items():
-        cli, py = statistics.median(times["cli"]), statistics.median(times["python"])
-        print(f"{method:<12}{cli:>10.3f}{py:>12.3f}{py / cli:>8.3f}")
+        m = {key: statistics.median(values) for key, values in times.items()}
+        print(f"{method:<12}{m['cli']:>10.3f}{m['python']:>10.3f}{m['python'] / m['cli']:>7.3f}"
+              f"{m['cli_cpu']:>10.3f}{m['python_cpu']:>10.3f}"
+              f"{m['python_cpu'] / m['cli_cpu']:>7.3f}")
     for path in work.iterdir():
         path.unlink()
     work.rmdir()

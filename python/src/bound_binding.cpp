@@ -6,57 +6,61 @@
 
 #if TAGNAV_PYTHON_BOUND
 
+#include <pybind11/stl.h>
+
+#include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "tagnav/bound/pcrb.hpp"
 #include "tagnav/core/error.hpp"
+#include "tagnav/eval/efficiency.hpp"
 #include "tagnav/sim/scenario.hpp"
+#include "tagnav/sim/simulate.hpp"
 
 namespace tagnav::python {
 namespace {
 
-// Sets a BoundOptions field from the dict `options` (None / missing = its default).
+// BoundOptions from the dict `options` (keys = the field names; missing = the default).
 bound::BoundOptions bound_options(const py::dict& options) {
   bound::BoundOptions o;
+  const std::pair<const char*, double*> numbers[] = {
+      {"epoch_interval_s", &o.epoch_interval_s},
+      {"max_step_s", &o.max_step_s},
+      {"batch_s", &o.batch_s},
+      {"start_position_sigma_m", &o.start_position_sigma_m},
+      {"start_speed_sigma_mps", &o.start_speed_sigma_mps},
+      {"start_yaw_sigma_rad", &o.start_yaw_sigma_rad},
+      {"no_imu_accel_psd_mps2_per_sqrt_hz", &o.no_imu_accel_psd_mps2_per_sqrt_hz},
+      {"no_imu_yaw_rate_psd_radps_per_sqrt_hz", &o.no_imu_yaw_rate_psd_radps_per_sqrt_hz},
+      {"image_gradient_baseline_m", &o.image_gradient_baseline_m},
+      {"summary_start_s", &o.summary_start_s},
+      {"summary_end_s", &o.summary_end_s}};
+  const std::pair<const char*, bool*> flags[] = {{"use_rfid", &o.use_rfid},
+                                                 {"use_imu", &o.use_imu},
+                                                 {"use_wheel", &o.use_wheel},
+                                                 {"use_compass", &o.use_compass}};
   for (const auto& item : options) {
     const std::string key = py::str(item.first);
-    const py::handle value = item.second;
-    auto number = [&](double& field) { field = value.cast<double>(); };
-    auto flag = [&](bool& field) { field = value.cast<bool>(); };
+    bool known = false;
     try {
-      if (key == "epoch_interval_s") {
-        number(o.epoch_interval_s);
-      } else if (key == "max_step_s") {
-        number(o.max_step_s);
-      } else if (key == "start_position_sigma_m") {
-        number(o.start_position_sigma_m);
-      } else if (key == "start_speed_sigma_mps") {
-        number(o.start_speed_sigma_mps);
-      } else if (key == "start_yaw_sigma_rad") {
-        number(o.start_yaw_sigma_rad);
-      } else if (key == "no_imu_accel_psd_mps2_per_sqrt_hz") {
-        number(o.no_imu_accel_psd_mps2_per_sqrt_hz);
-      } else if (key == "no_imu_yaw_rate_psd_radps_per_sqrt_hz") {
-        number(o.no_imu_yaw_rate_psd_radps_per_sqrt_hz);
-      } else if (key == "use_rfid") {
-        flag(o.use_rfid);
-      } else if (key == "use_imu") {
-        flag(o.use_imu);
-      } else if (key == "use_wheel") {
-        flag(o.use_wheel);
-      } else if (key == "use_compass") {
-        flag(o.use_compass);
-      } else if (key == "summary_start_s") {
-        number(o.summary_start_s);
-      } else if (key == "summary_end_s") {
-        number(o.summary_end_s);
-      } else {
-        throw Error("<bound options>", 0, key, "unknown option (docs/bound.md)");
+      for (const auto& [name, field] : numbers) {
+        if (key == name) {
+          *field = item.second.cast<double>();
+          known = true;
+        }
+      }
+      for (const auto& [name, field] : flags) {
+        if (key == name) {
+          *field = item.second.cast<bool>();
+          known = true;
+        }
       }
     } catch (const py::cast_error&) {
       throw Error("<bound options>", 0, key, "has the wrong type");
     }
+    if (!known) throw Error("<bound options>", 0, key, "unknown option (docs/bound.md)");
   }
   o.validate();
   return o;
@@ -108,29 +112,84 @@ py::dict result_to_dict(const bound::BoundResult& r) {
 
 }  // namespace
 
+py::object efficiency_dict(const io::Dataset& dataset, const eval::Metrics& metrics,
+                           const std::optional<std::string>& bound_csv) {
+  // The rule of `tagnav evaluate` (apps/tagnav/cmd_evaluate.cpp): --bound CSV, else the
+  // bound computed with the dataset defaults when the dataset has truth, antennas and RSSI.
+  std::optional<bound::BoundResult> bound;
+  std::string source;
+  if (bound_csv) {
+    bound = bound::read_bound_csv(*bound_csv);
+    source = *bound_csv;
+  } else if (dataset.groundtruth.size() >= 2 && !dataset.meta.antennas.empty() &&
+             !dataset.rfid.empty()) {
+    try {
+      py::gil_scoped_release release;
+      bound = bound::compute_bound(dataset, bound::channel_information(dataset), {});
+      source = "computed, dataset defaults";
+    } catch (const Error&) {
+      return py::none();  // the CLI prints a note and leaves efficiency out
+    }
+  }
+  if (!bound) return py::none();
+  const eval::Efficiency e = eval::efficiency(metrics, *bound);
+  if (!e.valid()) return py::none();
+  py::dict d;
+  d["bound_source"] = source;
+  d["epochs"] = e.epochs;
+  d["rms_horizontal_m"] = e.rms_horizontal_m;
+  d["bound_horizontal_m"] = e.bound_horizontal_m;
+  d["ratio_horizontal"] = e.ratio_horizontal;
+  d["smooth_bound_horizontal_m"] = e.smooth_bound_horizontal_m;
+  d["smooth_ratio_horizontal"] = e.smooth_ratio_horizontal;
+  d["cross_epochs"] = e.cross_epochs;
+  auto cross = [&](double value) -> py::object {
+    if (e.cross_epochs == 0) return py::none();
+    return py::float_(value);
+  };
+  d["rms_cross_m"] = cross(e.rms_cross_m);
+  d["bound_cross_m"] = cross(e.bound_cross_m);
+  d["ratio_cross"] = cross(e.ratio_cross);
+  return d;
+}
+
 void bind_bound(py::module_& m) {
+  // A dataset with the dataset-only channel defaults, or a scenario (file or text) that is
+  // simulated with `seed` and bounded with its own channel: `tagnav bound DATASET | SCENARIO`.
   m.def(
       "_bound",
-      [](const SharedDataset& dataset, const std::optional<std::string>& scenario_text,
-         const std::string& scenario_source, bool scenario_is_file, const py::dict& options) {
+      [](const SharedDataset* dataset, const std::optional<std::string>& scenario,
+         const std::string& scenario_source, bool scenario_is_file,
+         std::optional<std::uint64_t> seed, const std::optional<std::string>& config,
+         const py::dict& options) {
         const bound::BoundOptions o = bound_options(options);
-        std::optional<sim::Scenario> scenario;
-        if (scenario_text) {
-          scenario = scenario_is_file ? sim::load_scenario(*scenario_text)
-                                      : sim::parse_scenario(*scenario_text, scenario_source);
+        std::optional<sim::Scenario> parsed;
+        if (scenario) {
+          parsed = scenario_is_file ? sim::load_scenario(*scenario)
+                                    : sim::parse_scenario(*scenario, scenario_source);
+        } else if (seed) {
+          throw Error("", 0, "seed", "seed only applies to a scenario");
         }
-        const auto data = dataset.data;
+        std::shared_ptr<const io::Dataset> data = dataset != nullptr ? dataset->data : nullptr;
         bound::BoundResult result;
         {
           py::gil_scoped_release release;
-          const bound::ChannelInformation information =
-              scenario ? bound::channel_information(*scenario) : bound::channel_information(*data);
+          bound::ChannelInformation information;
+          if (parsed) {
+            data =
+                std::make_shared<io::Dataset>(sim::simulate(*parsed, seed.value_or(parsed->seed)));
+            information = bound::channel_information(*parsed);
+          } else {
+            information = bound::channel_information(*data);
+          }
+          if (config) information = bound::read_channel_information(*config, information);
           result = bound::compute_bound(*data, information, o);
         }
         return result_to_dict(result);
       },
-      py::arg("dataset"), py::arg("scenario").none(true), py::arg("scenario_source"),
-      py::arg("scenario_is_file"), py::arg("options"));
+      py::arg("dataset").none(true), py::arg("scenario").none(true), py::arg("scenario_source"),
+      py::arg("scenario_is_file"), py::arg("seed").none(true), py::arg("config").none(true),
+      py::arg("options"));
 }
 
 }  // namespace tagnav::python

@@ -8,10 +8,12 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "tagnav/estimators/estimator.hpp"
+#include "tagnav/eval/metrics.hpp"
 #include "tagnav/io/dataset.hpp"
 #include "tagnav/ranging/ranging_model.hpp"
 
@@ -77,5 +79,10 @@ void bind_dataset(py::module_& m);
 void bind_run(py::module_& m);
 void bind_ranging(py::module_& m);
 void bind_bound(py::module_& m);  ///< only with TAGNAV_PYTHON_BOUND (bound_binding.cpp)
+/// `tagnav evaluate`'s "efficiency" (RMS / PCRB): against the bound CSV `bound_csv` when
+/// given, else against the bound computed from the dataset with its defaults when it has
+/// what the bound needs; None when there is no bound. Only with TAGNAV_PYTHON_BOUND.
+[[nodiscard]] py::object efficiency_dict(const io::Dataset& dataset, const eval::Metrics& metrics,
+                                         const std::optional<std::string>& bound_csv);
 
 }  // namespace tagnav::python

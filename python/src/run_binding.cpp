@@ -336,7 +336,8 @@ void bind_run(py::module_& m) {
       "_evaluate",
       [](const SharedDataset& dataset, const py::object& estimates, const std::string& source,
          bool exclude_ends, std::optional<std::pair<double, double>> window,
-         double expected_interval_s, double max_truth_gap_s) {
+         double expected_interval_s, double max_truth_gap_s, bool efficiency,
+         const std::optional<std::string>& bound_csv) {
         const auto data = dataset.data;
         if (data->groundtruth.empty())
           throw Error("groundtruth.csv", 0, "", "the dataset has no ground truth to score against");
@@ -353,10 +354,19 @@ void bind_run(py::module_& m) {
           const estimators::DatasetContext context(*data, nullptr);
           metrics = eval::evaluate(rows, data->groundtruth, context.road(), options);
         }
-        return metrics_to_dict(metrics);
+        py::dict result = metrics_to_dict(metrics);
+        result["efficiency"] = py::none();
+#if TAGNAV_PYTHON_BOUND
+        if (efficiency) result["efficiency"] = efficiency_dict(*data, metrics, bound_csv);
+#else
+        if (bound_csv) throw Error(*bound_csv, 0, "bound", "this build has no bound module");
+        static_cast<void>(efficiency);
+#endif
+        return result;
       },
       py::arg("dataset"), py::arg("estimates"), py::arg("source"), py::arg("exclude_ends"),
-      py::arg("window").none(true), py::arg("expected_interval_s"), py::arg("max_truth_gap_s"));
+      py::arg("window").none(true), py::arg("expected_interval_s"), py::arg("max_truth_gap_s"),
+      py::arg("efficiency"), py::arg("bound_csv").none(true));
 
   m.def(
       "read_estimates",

@@ -39,6 +39,7 @@ __all__ = [
     "InternalError",
     "LocateResult",
     "RangingModel",
+    "bound",
     "calibrate",
     "estimates_dtype",
     "evaluate",
@@ -161,6 +162,8 @@ def evaluate(
     window=None,
     expected_interval_s=0.0,
     max_truth_gap_s=1.0,
+    efficiency=True,
+    bound=None,
 ):
     """Scores estimates against the dataset's ground truth, as ``tagnav evaluate --json``.
 
@@ -169,7 +172,10 @@ def evaluate(
     last estimate (T §IV-A); window: (t0, t1) [s] (S: 7-68 s). Returns the metrics dict of
     ``--json`` plus ``per_epoch`` (dict of arrays: t, horizontal_m, lateral_m, along_m,
     speed_error_mps, yaw_error_rad, lane, lane_true, signals_used; NaN = not available) and
-    ``cdf`` (error_m, fraction).
+    ``cdf`` (error_m, fraction). ``efficiency`` (RMS / PCRB, docs/bound.md) is computed as
+    the CLI does: against ``bound`` (a ``tagnav bound -o`` CSV, ``--bound``) when given,
+    else against the bound of the dataset with its defaults; ``efficiency=False`` (the CLI's
+    ``--no-bound``) or a build without the bound module gives None.
     """
     source = "estimates"
     if isinstance(estimates, LocateResult):
@@ -185,6 +191,8 @@ def evaluate(
         None if window is None else (float(window[0]), float(window[1])),
         float(expected_interval_s),
         float(max_truth_gap_s),
+        bool(efficiency),
+        None if bound is None else _os.fspath(bound),
     )
 
 
@@ -257,3 +265,34 @@ def calibrate(distance, rssi, model="lssvm", tag_id=None, r1=None, prototypes=No
     )
     fitted.fit = summary
     return fitted
+
+
+def bound(data, config=None, seed=None, **options):
+    """The posterior Cramér-Rao bound of a drive (docs/bound.md), as ``tagnav bound``.
+
+    data: a :class:`Dataset` or dataset directory (the channel then takes the dataset-only
+    defaults of docs/bound.md), or a scenario file / dict, simulated with ``seed`` (default:
+    its own) and bounded with the scenario's own channel and sensors. config: a YAML file with
+    ``channel:`` / ``sensors:`` maps overriding them (``--config``). options: the fields of
+    ``bound::BoundOptions`` (epoch_interval_s, batch_s, summary_start_s, summary_end_s,
+    use_rfid, use_imu, use_wheel, use_compass, ...). Returns a dict: ``epochs`` (arrays t,
+    along_m, cross_m, horizontal_m, smooth_*, speed_mps, yaw_rad, readings: 1-sigma bounds)
+    and the RMS summaries (rms_horizontal_m, smooth_rms_horizontal_m, ...).
+    """
+    if not hasattr(_tagnav, "_bound"):
+        raise NotImplementedError("this build of tagnav has no bound module")
+    dataset, scenario, source, is_file = None, None, "", False
+    if isinstance(data, Dataset):
+        dataset = data
+    elif isinstance(data, dict):
+        scenario, source = _json.dumps(data, default=_json_default), "<scenario dict>"
+    elif isinstance(data, (str, _os.PathLike)) and _os.path.isdir(data):
+        dataset = Dataset.read(_os.fspath(data))
+    elif isinstance(data, (str, _os.PathLike)):
+        scenario, source, is_file = _os.fspath(data), _os.fspath(data), True
+    else:
+        raise TypeError("data: expected a Dataset, a dataset directory, a scenario file or dict")
+    return _tagnav._bound(
+        dataset, scenario, source, is_file, seed,
+        None if config is None else _os.fspath(config), options,
+    )
