@@ -24,14 +24,14 @@ target_compile_features(tagnav INTERFACE cxx_std_20)
 set_target_properties(tagnav_warnings PROPERTIES EXPORT_NAME warnings)
 set_target_properties(tagnav_sanitize PROPERTIES EXPORT_NAME sanitize)
 
+# The include directory comes from each module's $<INSTALL_INTERFACE:...> (src/CMakeLists.txt).
 # tagnav_warnings / tagnav_sanitize are exported because the static libraries name them in
 # their link interface ($<LINK_ONLY:...>); only tagnav::sanitize carries anything to a consumer
 # (the -fsanitize link flags of an ASan build, which its objects need).
 install(TARGETS ${tagnav_module_targets} tagnav tagnav_warnings tagnav_sanitize
         EXPORT tagnavTargets
         ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}"
-        LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}"
-        INCLUDES DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
+        LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}")
 install(DIRECTORY "${PROJECT_SOURCE_DIR}/include/tagnav" DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}"
         FILES_MATCHING PATTERN "*.hpp")
 install(EXPORT tagnavTargets NAMESPACE tagnav:: FILE tagnavTargets.cmake
