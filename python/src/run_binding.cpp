@@ -78,9 +78,22 @@ py::dict metrics_to_dict(const eval::Metrics& m) {
   d["expected_interval_s"] = m.expected_interval_s;
   d["expected_epochs"] = m.expected_epochs;
   d["fix_availability"] = m.fix_availability;
+  // NEES and 95 % ellipse coverage of the reported covariance (None without covariance).
+  if (m.consistency.epochs == 0) {
+    d["consistency"] = py::none();
+  } else {
+    py::dict c;
+    c["epochs"] = m.consistency.epochs;
+    c["nees_mean"] = m.consistency.nees_mean;
+    c["nees_median"] = m.consistency.nees_median;
+    c["coverage_95"] = m.consistency.coverage_95;
+    c["expected_coverage"] = 0.95;
+    c["non_pd"] = m.consistency.non_pd;
+    d["consistency"] = c;
+  }
 
   const auto n = static_cast<py::ssize_t>(m.per_epoch.size());
-  py::array_t<double> t(n), horizontal(n), lateral(n), along(n), speed(n), yaw(n);
+  py::array_t<double> t(n), horizontal(n), lateral(n), along(n), speed(n), yaw(n), nees(n);
   py::array_t<std::int32_t> lane(n), lane_true(n), signals(n);
   for (py::ssize_t i = 0; i < n; ++i) {
     const auto& e = m.per_epoch[static_cast<std::size_t>(i)];
@@ -90,6 +103,7 @@ py::dict metrics_to_dict(const eval::Metrics& m) {
     along.mutable_data()[i] = e.has_road ? e.along_m : kNaN;
     speed.mutable_data()[i] = e.has_speed ? e.speed_error_mps : kNaN;
     yaw.mutable_data()[i] = e.has_yaw ? e.yaw_error_rad : kNaN;
+    nees.mutable_data()[i] = e.has_covariance ? e.nees : kNaN;
     lane.mutable_data()[i] = e.lane_estimated;
     lane_true.mutable_data()[i] = e.lane_true;
     signals.mutable_data()[i] = e.signals_used;
@@ -104,6 +118,7 @@ py::dict metrics_to_dict(const eval::Metrics& m) {
   per_epoch["lane"] = lane;
   per_epoch["lane_true"] = lane_true;
   per_epoch["signals_used"] = signals;
+  per_epoch["nees"] = nees;
   d["per_epoch"] = per_epoch;
 
   const auto c = static_cast<py::ssize_t>(m.cdf.size());

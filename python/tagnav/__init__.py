@@ -171,8 +171,9 @@ def evaluate(
     estimates.csv (t, x, y required), or an estimates.csv path. exclude_ends: drop the first and
     last estimate (T §IV-A); window: (t0, t1) [s] (S: 7-68 s). Returns the metrics dict of
     ``--json`` plus ``per_epoch`` (dict of arrays: t, horizontal_m, lateral_m, along_m,
-    speed_error_mps, yaw_error_rad, lane, lane_true, signals_used; NaN = not available) and
-    ``cdf`` (error_m, fraction). ``efficiency`` (RMS / PCRB, docs/bound.md) is computed as
+    speed_error_mps, yaw_error_rad, lane, lane_true, signals_used, nees; NaN = not available),
+    ``cdf`` (error_m, fraction) and ``consistency`` (NEES, 95 % coverage; None without
+    covariance). ``efficiency`` (RMS / PCRB, docs/bound.md) is computed as
     the CLI does: against ``bound`` (a ``tagnav bound -o`` CSV, ``--bound``) when given,
     else against the bound of the dataset with its defaults; ``efficiency=False`` (the CLI's
     ``--no-bound``) or a build without the bound module gives None.

@@ -35,10 +35,10 @@ def test_metrics_equal_the_cli_json(tmp_path, song_drive, options, flags):
             assert_same_value(metrics[key], value, key)
     per_epoch = metrics["per_epoch"]
     assert len(per_epoch["t"]) == len(cli["per_epoch"]) == metrics["epochs_scored"] > 0
-    for name in ("t", "horizontal_m", "lateral_m", "along_m", "lane", "lane_true",
-                 "signals_used"):
-        expected = [row[name] for row in cli["per_epoch"]]
+    for name in cli["per_epoch"][0]:
+        expected = [np.nan if row[name] is None else row[name] for row in cli["per_epoch"]]
         np.testing.assert_array_equal(per_epoch[name], expected, err_msg=name)
+    assert metrics["consistency"]["epochs"] > 0  # fusion-ekf reports a covariance
     # The error CDF is the sorted horizontal errors.
     np.testing.assert_array_equal(metrics["cdf"]["error_m"], np.sort(per_epoch["horizontal_m"]))
     assert metrics["cdf"]["fraction"][-1] == 1.0
