@@ -56,7 +56,9 @@ FusionFilterEstimator<Filter>::FusionFilterEstimator(const EstimatorContext& con
     : SongDriver(context, options.common), options_(options), name_(std::move(name)) {
   options_.validate();
   // dr needs ranges too unless the initial position is given: it starts from a multilateration fix.
-  if (options_.use_ranges || !options_.common.initial.position) require_range_conversion();
+  if (options_.use_ranges || !options_.common.initial.position) {
+    require_range_conversion(!options_.use_ranges);
+  }
 }
 
 template <class Filter>

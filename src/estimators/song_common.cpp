@@ -680,7 +680,7 @@ SongDriver::SongDriver(const EstimatorContext& context, const CommonOptions& com
   default_r1_ = common_.ranging.r1.value_or(kDefaultR1Dbm);
 }
 
-void SongDriver::require_range_conversion() const {
+void SongDriver::require_range_conversion(bool only_for_start) const {
   const bool dbm = context_.meta == nullptr || context_.meta->rssi_unit == io::RssiUnit::kDbm;
   if (context_.ranging == nullptr && !common_.ranging.r1 && !dbm) {
     const auto& tags = context_.tags->tags();
@@ -690,10 +690,14 @@ void SongDriver::require_range_conversion() const {
     // Without this the default -70 dBm at 1 m turns every 0-255 reading into a range out of
     // limits and the filter silently never initialises.
     if (!every_tag_has_r1) {
-      throw Error("dataset.yaml", 0, "rssi_unit",
-                  "RSSI is not in dBm, so the log-distance default (r1 = -70 dBm at 1 m) does "
-                  "not apply: give a ranging model (--ranging MODEL.txt, see tagnav calibrate) "
-                  "or ranging: {r1: ..., exponent: ...} in --config");
+      throw Error(
+          "dataset.yaml", 0, "rssi_unit",
+          "RSSI is not in dBm, so the log-distance default (r1 = -70 dBm at 1 m) does "
+          "not apply: give a ranging model (--ranging MODEL.txt, see tagnav calibrate) "
+          "or ranging: {r1: ..., exponent: ...} in --config" +
+              std::string(only_for_start ? "; or, since this method ranges only for its first "
+                                           "fix, initial: {position: [x, y]} in --config"
+                                         : ""));
     }
   }
 }

@@ -313,7 +313,9 @@ class SongDriver : public Estimator {
  protected:
   /// For the methods that use ranges: throws tagnav::Error when RSSI cannot become a range
   /// (no ranging model, no r1 option, a dataset not in dBm and tags without their own r1).
-  void require_range_conversion() const;
+  /// `only_for_start`: the method ranges only for its first fix (dr), so the message also
+  /// offers a configured initial position.
+  void require_range_conversion(bool only_for_start = false) const;
   /// An IMU sample (time-checked, finite). Return true when used.
   virtual bool on_imu(const io::ImuRecord& imu) = 0;
   /// One group of measurements at group.t; account for every event with accept(), ignore()
