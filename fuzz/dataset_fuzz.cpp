@@ -18,8 +18,8 @@
 
 namespace {
 
-constexpr std::array<const char*, 7> kFiles{"dataset.yaml", "tags.csv",    "rfid.csv",
-                                            "imu.csv",      "wheel.csv",   "compass.csv",
+constexpr std::array<const char*, 7> kFiles{"dataset.yaml",   "tags.csv",  "rfid.csv",
+                                            "imu.csv",        "wheel.csv", "compass.csv",
                                             "groundtruth.csv"};
 
 std::string read_file(const std::filesystem::path& path) {
