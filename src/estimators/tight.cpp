@@ -759,14 +759,113 @@ struct TightEstimator::Impl {
   }
 };
 
+namespace {
+
+// Refits the log-distance law to the readings against the antenna positions of a smoothed
+// track (the M step of the self-calibration EM): least squares of RSSI on −10 log10 d over
+// the readings within the law's range, then once more without the residuals beyond 3σ.
+// Returns false when fewer than kMinCalibrationReadings remain or the fit is degenerate.
+bool refit_law(const std::vector<io::Event>& events, const std::vector<Estimate>& track,
+               const EstimatorContext& context, double max_range_m, tight::RssiLaw& law) {
+  constexpr std::size_t kMinCalibrationReadings = 50;
+  constexpr double kTrimSigmas = 3.0;
+  if (track.size() < 2) return false;
+  struct Pair {
+    double x;  // −10 log10 d
+    double y;  // RSSI, own-r1 offset removed
+  };
+  std::vector<Pair> pairs;
+  std::size_t k = 0;
+  for (const io::Event& event : events) {
+    const auto* rfid = std::get_if<io::RfidRecord>(&event);
+    if (rfid == nullptr) continue;
+    while (k + 1 < track.size() && track[k + 1].t <= rfid->t) ++k;
+    if (k + 1 >= track.size() || rfid->t < track[k].t) continue;
+    const site::Tag* tag = context.tags->find(rfid->tag_id);
+    if (tag == nullptr) continue;
+    Eigen::Vector3d lever = Eigen::Vector3d::Zero();
+    if (context.meta != nullptr && !context.meta->antennas.empty()) {
+      if (rfid->antenna < 0 ||
+          static_cast<std::size_t>(rfid->antenna) >= context.meta->antennas.size()) {
+        continue;
+      }
+      lever = context.meta->antennas[static_cast<std::size_t>(rfid->antenna)];
+    }
+    const Estimate& a = track[k];
+    const Estimate& b = track[k + 1];
+    const double f = (rfid->t - a.t) / std::max(b.t - a.t, 1e-9);
+    const Eigen::Vector3d p = (1.0 - f) * a.position + f * b.position;
+    const double yaw = a.yaw + f * math::angle_difference(b.yaw, a.yaw);
+    const Eigen::Vector3d antenna(p.x() + std::cos(yaw) * lever.x() - std::sin(yaw) * lever.y(),
+                                  p.y() + std::sin(yaw) * lever.x() + std::cos(yaw) * lever.y(),
+                                  p.z() + lever.z());
+    const double d = std::max((antenna - tag->position_enu).norm(), law.min_distance_m);
+    if (d > max_range_m) continue;
+    const double offset = tag->r1 ? *tag->r1 - law.r1 : 0.0;
+    pairs.push_back({-10.0 * std::log10(d), rfid->rssi - offset});
+  }
+  double r1 = 0.0;
+  double n = 0.0;
+  double sigma = std::numeric_limits<double>::infinity();
+  for (int round = 0; round < 2; ++round) {
+    double sx = 0, sy = 0, sxx = 0, sxy = 0, count = 0;
+    for (const Pair& q : pairs) {
+      if (round > 0 && std::abs(q.y - (r1 + n * q.x)) > kTrimSigmas * sigma) continue;
+      sx += q.x;
+      sy += q.y;
+      sxx += q.x * q.x;
+      sxy += q.x * q.y;
+      ++count;
+    }
+    const double det = count * sxx - sx * sx;
+    if (count < kMinCalibrationReadings || !(det > 0.0)) return false;
+    n = (count * sxy - sx * sy) / det;  // y = r1 + n x with x = −10 log10 d
+    r1 = (sy - n * sx) / count;
+    double ss = 0.0;
+    for (const Pair& q : pairs) ss += (q.y - (r1 + n * q.x)) * (q.y - (r1 + n * q.x));
+    sigma = std::sqrt(ss / static_cast<double>(pairs.size()));
+  }
+  if (!(n > 0.0) || !std::isfinite(r1)) return false;
+  law.table.clear();
+  law.r1 = r1;
+  law.exponent = n;
+  return true;
+}
+
+}  // namespace
+
 TightEstimator::TightEstimator(const EstimatorContext& context, const TightOptions& options)
-    : impl_(std::make_unique<Impl>(context, options)) {}
+    : impl_(std::make_unique<Impl>(context, options)), context_(context), options_(options) {}
 TightEstimator::~TightEstimator() = default;
 
 void TightEstimator::process(const io::Event& event, std::vector<Estimate>& out) {
+  if (options_.self_calibration.passes > 0) events_.push_back(event);
   impl_->process(event, out);
 }
-void TightEstimator::finish(std::vector<Estimate>& out) { impl_->finish(out); }
+
+void TightEstimator::finish(std::vector<Estimate>& out) {
+  if (options_.self_calibration.passes == 0) {
+    impl_->finish(out);
+    return;
+  }
+  // E step: the smoothed drive with the current law; M step: refit the law to it.
+  std::vector<Estimate> track;
+  impl_->finish(track);
+  for (int pass = 0; pass < options_.self_calibration.passes; ++pass) {
+    tight::RssiLaw law = impl_->law;
+    if (!refit_law(events_, track, context_, options_.ranging.max_range_m, law)) break;
+    auto next = std::make_unique<Impl>(context_, options_);
+    next->law = law;
+    std::vector<Estimate> next_track;
+    for (const io::Event& event : events_) next->process(event, next_track);
+    next->finish(next_track);
+    if (next_track.empty()) break;  // the new law found no start: keep the previous pass
+    impl_ = std::move(next);
+    track = std::move(next_track);
+  }
+  out.insert(out.end(), track.begin(), track.end());
+  events_.clear();
+}
 const RunSummary& TightEstimator::summary() const { return impl_->summary; }
 const tight::RssiLaw& TightEstimator::law() const { return impl_->law; }
 const tight::TightFilter* TightEstimator::filter() const {

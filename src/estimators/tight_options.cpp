@@ -78,6 +78,10 @@ void TightOptions::validate() const {
   require(positive(road_constraint.sigma_m), "road_constraint.sigma_m", "expected > 0 [m]");
   require(non_negative(road_constraint.heading_sigma_rad), "road_constraint.heading_sigma_rad",
           "expected >= 0 [rad] (0 = off)");
+  require(self_calibration.passes >= 0 && self_calibration.passes <= 10, "self_calibration.passes",
+          "expected 0..10");
+  require(self_calibration.passes == 0 || smooth, "self_calibration.passes",
+          "expected smooth: true (the law is refitted against the smoothed drive)");
   require(non_negative(smoother_lag_s), "smoother_lag_s", "expected >= 0 [s] (0 = no lag)");
   require(!(smooth && smoother_lag_s > 0.0), "smoother_lag_s",
           "expected 0 with smooth: true (fixed-interval or fixed-lag, not both)");
@@ -167,6 +171,11 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
     r.read("sigma_m", o.road_constraint.sigma_m);
     r.read("heading_sigma_rad", o.road_constraint.heading_sigma_rad);
     r.finish();
+  }
+  {
+    song::OptionReader c = reader.child("self_calibration");
+    c.read("passes", o.self_calibration.passes);
+    c.finish();
   }
   reader.read("smooth", o.smooth);
   reader.read("smoother_lag_s", o.smoother_lag_s);

@@ -95,6 +95,13 @@ struct TightOptions {
     double sigma_m = 0.2;
     double heading_sigma_rad = 0.1;
   } road_constraint;
+  /// Site self-calibration (issue 14 item 6), offline: with `smooth: true`, after the drive
+  /// the log-distance law (r1, n) is refitted to the readings against the *smoothed* antenna
+  /// positions and the whole drive is run again with it, `passes` times (an EM loop over the
+  /// law; no ground truth). 0 = off. Events are kept in memory for the re-runs.
+  struct SelfCalibration {
+    int passes = 0;  ///< 0..10
+  } self_calibration;
   bool smooth = false;          ///< fixed-interval RTS over the whole drive (output at finish)
   double smoother_lag_s = 0.0;  ///< > 0: fixed-lag smoothing, estimates delayed by the lag [s]
   /// Lane HMM (needs a road).
@@ -138,6 +145,9 @@ class TightEstimator : public Estimator {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  EstimatorContext context_;
+  TightOptions options_;
+  std::vector<io::Event> events_;  ///< kept for the self-calibration re-runs only
 };
 
 /// Registry factory.

@@ -362,12 +362,35 @@ TEST(TightEstimator, RegressionOnAFixedSeedDrive) {
   for (const Estimate& e : out.estimates) EXPECT_EQ(e.lane, 0);
 }
 
+TEST(TightEstimator, SelfCalibrationRecoversAMisSetLaw) {
+  // GIVEN a law set 6 dB too strong (r1 = −64 instead of the drive's −70 dBm) WHEN the drive
+  // is smoothed with two self-calibration passes THEN the refitted law is within 1 dB and
+  // 0.15 of the exponent (2 dB noise, ~2 400 readings) and the track is no worse.
+  const Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 9);
+  const std::string start = std::string(", ") + kKnownStart + "}";
+  const std::string mis_set = "{ranging: {r1: -64, exponent: 2.0}, smooth: true";
+  TightEstimator estimator(
+      drive.context(),
+      TightOptions::from_yaml(YAML::Load(mis_set + ", self_calibration: {passes: 2}" + start)));
+  std::vector<Estimate> calibrated;
+  for (const io::Event& event : drive.events) estimator.process(event, calibrated);
+  estimator.finish(calibrated);
+  EXPECT_NEAR(estimator.law().r1, -70.0, 1.0);
+  EXPECT_NEAR(estimator.law().exponent, 2.0, 0.15);
+  EXPECT_EQ(estimator.summary().events_accounted(), drive.events.size());
+  const RunOut plain = run(drive, mis_set + start);
+  EXPECT_LE(rms_error(drive, calibrated), rms_error(drive, plain.estimates));
+}
+
 TEST(TightOptions, UnknownKeysAndBadValuesNameTheField) {
   EXPECT_THROW(static_cast<void>(TightOptions::from_yaml(YAML::Load("{rssi_sigmaa: 3}"))), Error);
   EXPECT_THROW(static_cast<void>(TightOptions::from_yaml(YAML::Load("{rssi_sigma: -1}"))), Error);
   EXPECT_THROW(
       static_cast<void>(TightOptions::from_yaml(YAML::Load("{smooth: true, smoother_lag_s: 2}"))),
       Error);
+  EXPECT_THROW(
+      static_cast<void>(TightOptions::from_yaml(YAML::Load("{self_calibration: {passes: 2}}"))),
+      Error);  // needs smooth: true
   try {
     static_cast<void>(TightOptions::from_yaml(YAML::Load("{start: {station_step_m: 0}}")));
     FAIL() << "expected an Error";
