@@ -16,6 +16,7 @@
 #include <optional>
 #include <set>
 
+#include "benchmark_drive.hpp"
 #include "song_runs.hpp"
 #include "tagnav/bound/pcrb.hpp"
 #include "tagnav/core/error.hpp"
@@ -33,19 +34,6 @@ namespace tagnav::repro {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// One simulated drive, shared read-only by the method jobs of phase 2.
-struct Drive {
-  std::string preset;
-  std::uint64_t seed = 0;
-  io::Dataset dataset;
-  std::optional<SiteSurvey> survey;
-  std::pair<double, double> window{0.0, 0.0};
-  double duration_s = 0.0;
-  double bound_m = kNaN;        // RMS over the window of the filtering PCRB, horizontal
-  double bound_cross_m = kNaN;  // and cross-track
-  std::string bound_error;      // why there is no bound ("" = there is one, or not asked)
-};
 
 // Serialises the progress calls of the worker threads (BenchmarkOptions::progress).
 class Progress {
@@ -90,11 +78,15 @@ std::pair<double, double> tagged_window(const io::Dataset& dataset, const geo::R
   return song::in_tunnel_window(truth_t, truth_station, first, last);
 }
 
-Drive simulate_drive(const std::string& preset, std::uint64_t seed, bool survey, bool bound) {
+}  // namespace
+
+namespace detail {
+
+Drive simulate_drive(const sim::Scenario& scenario, const std::string& label, std::uint64_t seed,
+                     bool survey, bool bound) {
   Drive drive;
-  drive.preset = preset;
+  drive.preset = label;
   drive.seed = seed;
-  const sim::Scenario scenario = preset_scenario(preset);
   drive.dataset = sim::simulate(scenario, seed);
   if (survey) drive.survey = survey_site(scenario, seed);
   const estimators::DatasetContext context(drive.dataset, nullptr);
@@ -120,9 +112,11 @@ Drive simulate_drive(const std::string& preset, std::uint64_t seed, bool survey,
   return drive;
 }
 
+namespace {
 double ratio(double value, double bound) {
   return std::isfinite(value) && std::isfinite(bound) && bound > 0.0 ? value / bound : kNaN;
 }
+}  // namespace
 
 BenchmarkRun run_one(const Drive& drive, const std::string& method) {
   const bool surveyed =
@@ -146,7 +140,8 @@ BenchmarkRun run_one(const Drive& drive, const std::string& method) {
     // A method that cannot use this input (e.g. a ranging law for another RSSI unit) is a
     // result of the benchmark, not the end of it.
     out.error = error.what();
-    out.rms_m = out.p95_m = out.max_m = out.lateral_rms_m = out.lane_rate = kNaN;
+    out.rms_m = out.p95_m = out.max_m = out.lateral_rms_m = out.lateral_p95_m = out.lane_rate =
+        kNaN;
     return out;
   }
   out.estimates = run.estimates.size();
@@ -169,12 +164,19 @@ BenchmarkRun run_one(const Drive& drive, const std::string& method) {
   out.p95_m = any ? m.horizontal.p95 : kNaN;
   out.max_m = any ? m.horizontal.max : kNaN;
   out.lateral_rms_m = m.lateral_abs.count > 0 ? m.lateral_abs.rms : kNaN;
+  out.lateral_p95_m = m.lateral_abs.count > 0 ? m.lateral_abs.p95 : kNaN;
   out.lane_rate = m.lane_epochs > 0 ? m.lane_rate : kNaN;
   out.availability = m.fix_availability;
   out.rms_over_bound = ratio(out.rms_m, out.bound_m);
   out.lateral_over_bound = ratio(out.lateral_rms_m, out.bound_cross_m);
   return out;
 }
+
+}  // namespace detail
+
+namespace {
+
+using detail::Drive;
 
 template <typename F>
 SeedSpread spread_of(const std::vector<const BenchmarkRun*>& runs, F&& value) {
@@ -337,7 +339,8 @@ BenchmarkResult run_benchmark(const BenchmarkOptions& options) {
   parallel_for(drives.size(), options.threads, [&](std::size_t i) {
     const std::string& preset = result.presets[i / n_seeds];
     const std::uint64_t seed = result.seeds[i % n_seeds];
-    drives[i] = simulate_drive(preset, seed, options.survey, options.bound);
+    drives[i] = detail::simulate_drive(preset_scenario(preset), preset, seed, options.survey,
+                                       options.bound);
     progress.done("simulate " + preset + " seed " + std::to_string(seed));
   });
   // Phase 2: every method on every drive.
@@ -345,7 +348,7 @@ BenchmarkResult run_benchmark(const BenchmarkOptions& options) {
   parallel_for(result.runs.size(), options.threads, [&](std::size_t i) {
     const Drive& drive = drives[i / n_methods];
     const std::string& method = result.methods[i % n_methods];
-    result.runs[i] = run_one(drive, method);
+    result.runs[i] = detail::run_one(drive, method);
     progress.done(method + " on " + drive.preset + " seed " + std::to_string(drive.seed));
   });
 

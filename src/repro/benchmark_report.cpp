@@ -9,6 +9,7 @@
 #include <string>
 #include <system_error>
 
+#include "benchmark_drive.hpp"
 #include "tagnav/core/error.hpp"
 #include "tagnav/repro/benchmark.hpp"
 
@@ -269,6 +270,36 @@ report::Table benchmark_runs_table(const BenchmarkResult& result) {
   return table;
 }
 
+namespace detail {
+
+void write_text_file(const fs::path& path, const std::string& text) { write_text(path, text); }
+
+std::vector<fs::path> write_outputs_as(const report::ExperimentReport& report, const fs::path& dir,
+                                       const std::string& html_name,
+                                       std::vector<std::string>* messages) {
+  const report::ExperimentOutputs written = report::write_experiment_outputs(report, dir);
+  if (messages != nullptr) *messages = written.messages;
+  std::vector<fs::path> files;
+  for (const auto& file : written.files) {
+    if (file.filename() != "report.html") files.push_back(file);
+  }
+  replace_file(dir / "report.html", dir / html_name);
+  files.push_back(dir / html_name);
+  std::string readme = read_text(dir / "README.md");
+  const std::string link = "[report.html](report.html)";
+  const auto at = readme.find(link);
+  const std::string own = "[" + html_name + "](" + html_name + ")";
+  if (at != std::string::npos) {
+    readme.replace(at, link.size(), own);
+  } else {
+    readme += "\nEvery table and figure, interactive: " + own + ".\n";
+  }
+  write_text(dir / "README.md", readme);
+  return files;
+}
+
+}  // namespace detail
+
 BenchmarkOutputs write_benchmark_outputs(const BenchmarkResult& result,
                                          const std::filesystem::path& dir) {
   const report::ExperimentReport report = benchmark_report(result);
@@ -276,24 +307,10 @@ BenchmarkOutputs write_benchmark_outputs(const BenchmarkResult& result,
   const report::Table runs = benchmark_runs_table(result);
   report::validate(cells);
   report::validate(runs);
-  const report::ExperimentOutputs written = report::write_experiment_outputs(report, dir);
   BenchmarkOutputs outputs;
-  outputs.messages = written.messages;
-  for (const auto& file : written.files) {
-    if (file.filename() == "report.html") continue;
-    outputs.files.push_back(file);
-  }
   // The interactive page is benchmark.html, beside benchmark.csv; README.md links to it.
-  replace_file(dir / "report.html", dir / "benchmark.html");
-  outputs.files.push_back(dir / "benchmark.html");
+  outputs.files = detail::write_outputs_as(report, dir, "benchmark.html", &outputs.messages);
   std::string readme = read_text(dir / "README.md");
-  const std::string link = "[report.html](report.html)";
-  const auto at = readme.find(link);
-  if (at != std::string::npos) {
-    readme.replace(at, link.size(), "[benchmark.html](benchmark.html)");
-  } else {
-    readme += "\nEvery table and figure, interactive: [benchmark.html](benchmark.html).\n";
-  }
   readme +=
       "\nEvery statistic per preset and method: [benchmark.csv](benchmark.csv); every "
       "run (preset x method x seed): [benchmark_runs.csv](benchmark_runs.csv).\n";

@@ -89,6 +89,7 @@ struct BenchmarkRun {
   double p95_m = 0.0;          ///< horizontal 95th percentile [m]
   double max_m = 0.0;          ///< horizontal maximum [m]
   double lateral_rms_m = 0.0;  ///< RMS of the cross-track error [m] (NaN without a road)
+  double lateral_p95_m = 0.0;  ///< 95th percentile of |cross-track error| [m] (NaN: none)
   double lane_rate = 0.0;      ///< share of scored epochs in the true lane (NaN: no lanes)
   double availability = 0.0;   ///< fix availability in [0, 1] (eval::Metrics)
   double run_time_s = 0.0;     ///< estimator processing time [s]
