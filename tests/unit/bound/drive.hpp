@@ -19,7 +19,7 @@ struct DriveSpec {
   double tags_from_m = -20.0;
   double tags_to_m = 140.0;
   double range_m = 15.0;
-  double reading_period_s = 0.2;
+  double reading_period_s = 0.5;
   double truth_rate_hz = 100.0;
   double imu_rate_hz = 100.0;
   double antenna_height_m = 0.5;

@@ -1,6 +1,7 @@
 // Validation (c) of docs/bound.md: on a mildly nonlinear case (RSSI ranging from 4
 // antennas, IMU-driven motion) an EKF is nearly efficient, so its Monte-Carlo error must
-// come within a few percent of the PCRB computed for the same drive and noise.
+// come within a few percent of the PCRB computed for the same drive and noise. Label `slow`
+// (0.6 s in Release; minutes unoptimised under ASan, where it checks numbers, not memory).
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -43,6 +44,7 @@ double mean_rssi(const State& x, const Eigen::Vector3d& lever, const Eigen::Vect
 TEST(EfficientEstimator, EkfMonteCarloErrorWithinAFewPercentOfTheBound) {
   // GIVEN a 10 s straight drive at 10 m/s, tags every 4 m on both edges, 4 antennas
   DriveSpec spec;
+  spec.reading_period_s = 0.2;
   const io::Dataset drive = make_drive(spec);
   ChannelInformation info;
   info.channel.shadowing_sigma_db = kRssiSigmaDb;

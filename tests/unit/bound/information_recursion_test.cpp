@@ -7,8 +7,6 @@
 #include <Eigen/Dense>
 #include <vector>
 
-#include "tagnav/filter/ekf.hpp"
-
 namespace tagnav::bound {
 namespace {
 
@@ -39,36 +37,28 @@ Matrix process_noise() {
   return Q;
 }
 
-// The linear model in the filter module's form, so the reference covariance comes from
-// tagnav::filter::Ekf (an independent implementation of the Kalman recursions).
-struct LinearProcess {
-  static constexpr int kStateDim = kN;
-  using State = filter::Vector<kN>;
-  using Input = Eigen::Matrix<double, 1, 1>;
-  static bool is_angle(int) { return false; }
-  [[nodiscard]] State predict(const State& x, const Input&, double) const {
-    return transition_matrix() * x;
-  }
-  [[nodiscard]] filter::Matrix<kN> noise(const State&, const Input&, double) const {
-    return process_noise();
-  }
-  [[nodiscard]] filter::Matrix<kN> jacobian(const State&, const Input&, double) const {
-    return transition_matrix();
-  }
-};
-
 struct ScalarMeasurement {
   Vector h;
   double variance;
-  [[nodiscard]] Eigen::Index size() const { return 1; }
-  [[nodiscard]] bool is_angle(Eigen::Index) const { return false; }
-  [[nodiscard]] Eigen::VectorXd predict(const filter::Vector<kN>& x) const {
-    return Eigen::VectorXd::Constant(1, h.dot(x));
+};
+
+// The reference: the textbook Kalman covariance recursion written out independently of the
+// bound's rank-one form (gain K = P h / (h^T P h + r), Joseph update
+// P = (I - K h^T) P (I - K h^T)^T + K r K^T).
+class TextbookKalman {
+ public:
+  explicit TextbookKalman(const Matrix& P0) : P_(P0) {}
+  void predict(const Matrix& F, const Matrix& Q) { P_ = F * P_ * F.transpose() + Q; }
+  void update(const ScalarMeasurement& m) {
+    const double s = m.h.dot(P_ * m.h) + m.variance;
+    const Vector K = P_ * m.h / s;
+    const Matrix I_KH = Matrix::Identity() - K * m.h.transpose();
+    P_ = I_KH * P_ * I_KH.transpose() + K * m.variance * K.transpose();
   }
-  [[nodiscard]] Eigen::MatrixXd noise() const { return Eigen::MatrixXd::Constant(1, 1, variance); }
-  [[nodiscard]] filter::MeasurementJacobian<kN> jacobian(const filter::Vector<kN>&) const {
-    return h.transpose();
-  }
+  [[nodiscard]] const Matrix& covariance() const { return P_; }
+
+ private:
+  Matrix P_;
 };
 
 // Measurements of a varying geometry: direction cosines of a bearing that turns with k.
@@ -99,13 +89,13 @@ constexpr int kSteps = 200;
 
 TEST(ForwardRecursion, EqualsKalmanCovarianceOnLinearGaussianModel) {
   ForwardRecursion<kN> bound(prior());
-  filter::Ekf<LinearProcess> kalman(LinearProcess{}, filter::Vector<kN>::Zero(), prior());
+  TextbookKalman kalman(prior());
   for (int k = 1; k <= kSteps; ++k) {
     bound.predict(transition_matrix(), process_noise());
-    ASSERT_TRUE(kalman.predict(LinearProcess::Input::Zero(), kDt).ok());
+    kalman.predict(transition_matrix(), process_noise());
     for (const auto& m : measurements_at(k)) {
       bound.update(m.h, m.variance);
-      ASSERT_TRUE(kalman.update(m, Eigen::VectorXd::Zero(1)).applied());
+      kalman.update(m);
     }
     const double difference = (bound.covariance() - kalman.covariance()).cwiseAbs().maxCoeff();
     ASSERT_LT(difference, kExactTolerance) << "step " << k;

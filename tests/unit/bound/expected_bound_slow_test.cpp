@@ -1,5 +1,6 @@
 // compute_expected_bound (no noise drawn) against the bound of simulated drives with the
 // readings they actually decoded, on a Togashi preset (docs/bound.md "Expected readings").
+// Label `slow` (six simulated/expected drives).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
