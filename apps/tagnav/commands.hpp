@@ -24,6 +24,7 @@ void add_export_command(CLI::App& app, GlobalOptions& global);
 void add_evaluate_command(CLI::App& app, GlobalOptions& global);
 void add_reproduce_command(CLI::App& app, GlobalOptions& global);
 void add_benchmark_command(CLI::App& app, GlobalOptions& global);
+void add_plan_command(CLI::App& app, GlobalOptions& global);
 void add_bound_command(CLI::App& app, GlobalOptions& global);
 
 }  // namespace tagnav::cli

@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   tagnav::cli::add_evaluate_command(app, global);
   tagnav::cli::add_reproduce_command(app, global);
   tagnav::cli::add_benchmark_command(app, global);
+  tagnav::cli::add_plan_command(app, global);
   tagnav::cli::add_bound_command(app, global);
 
   try {
