@@ -78,6 +78,7 @@ py::dict metrics_to_dict(const eval::Metrics& m) {
   d["expected_interval_s"] = m.expected_interval_s;
   d["expected_epochs"] = m.expected_epochs;
   d["fix_availability"] = m.fix_availability;
+  d["epochs_without_signal"] = m.epochs_without_signal;
   // NEES and 95 % ellipse coverage of the reported covariance (None without covariance).
   if (m.consistency.epochs == 0) {
     d["consistency"] = py::none();
