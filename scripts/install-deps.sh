@@ -9,7 +9,15 @@ packages=(
   clang-format gnuplot-nox ccache
   python3-dev pybind11-dev python3-numpy python3-pytest python3-matplotlib
 )
-if [ "${1:-}" = "--with-browser" ]; then packages+=(chromium); fi
+# Extras for CI: --with-browser (headless Chromium for the report check), --with-fuzz (clang and
+# its sanitizer/libFuzzer runtime for fuzz/).
+for extra in "$@"; do
+  case "$extra" in
+    --with-browser) packages+=(chromium) ;;
+    --with-fuzz) packages+=(clang-14 libclang-rt-14-dev) ;;
+    *) echo "install-deps: unknown option $extra (known: --with-browser, --with-fuzz)" >&2; exit 2 ;;
+  esac
+done
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
