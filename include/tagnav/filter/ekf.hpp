@@ -90,7 +90,7 @@ class Ekf {
       P.noalias() = F * P_ * F.transpose();
       P += noise_scale_ * process_.noise(x_, u, dt);
     }
-    math::symmetrise(P);
+    detail::symmetrise(P);
     if (!x.allFinite() || !P.allFinite()) return {PredictStatus::kNotFinite};
     detail::wrap_state_angles<Process>(x);
     x_ = x;
@@ -155,7 +155,7 @@ class Ekf {
 
     const Jacobian HP = H * P_;
     RowMatrix S = HP * H.transpose() + R;  // S eq. (13), bracket
-    math::symmetrise(S);
+    detail::symmetrise(S);
     RowMatrix L(m, m);
     const bool factored = detail::small_cholesky(S, L);
     const bool want_nis = options_.diagnostics || gate_.enabled();
@@ -188,7 +188,7 @@ class Ekf {
       B.noalias() -= P * H.transpose();
       P.noalias() += B * K.transpose();
     }
-    math::symmetrise(P);
+    detail::symmetrise(P);
     if (!x.allFinite() || !P.allFinite()) {
       result.status = UpdateStatus::kNotFinite;
       return result;

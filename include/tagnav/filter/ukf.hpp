@@ -159,7 +159,7 @@ class Ukf {
     const State x = state_mean(points);
     Covariance P = noise_scale_ * process_.noise(x_, u, dt);
     add_weighted_outer_products(points, x, P);  // S eq. (26)
-    math::symmetrise(P);
+    detail::symmetrise(P);
     if (!x.allFinite() || !P.allFinite()) return {PredictStatus::kNotFinite};
     // With W_0^c >= 0 every term is PSD; only a negative W_0^c can break definiteness.
     Covariance L;
@@ -251,7 +251,7 @@ class Ukf {
     // x_ is the mean of the fresh points exactly (χ_0 = x̄, symmetric pairs).
     const RowPoints Zw = Z * wc.asDiagonal();
     RowMatrix S = Zw * Z.transpose() + R;  // S eq. (29)
-    math::symmetrise(S);
+    detail::symmetrise(S);
     const Gain Pxz = dX * Zw.transpose();  // S eq. (30), corrected
     RowMatrix L(m, m);
     const bool factored = detail::small_cholesky(S, L);
@@ -279,7 +279,7 @@ class Ukf {
     // S eq. (33), corrected: P = P⁻ − K P_ZZ K^T, with K P_ZZ = P_XZ.
     Covariance P = P_;
     P.noalias() -= Pxz * Kt;
-    math::symmetrise(P);
+    detail::symmetrise(P);
     if (!x.allFinite() || !P.allFinite()) {
       result.status = UpdateStatus::kNotFinite;
       return result;

@@ -81,13 +81,35 @@ inline constexpr bool kRowsFit =
   return result;
 }
 
+/// Small helpers on the per-step path are forced inline: at -O2 GCC otherwise keeps a few
+/// of them (symmetrisation, the substitutions) as calls inside the update, ~10 % of an EKF step.
+#if defined(__GNUC__)
+#define TAGNAV_FILTER_INLINE [[gnu::always_inline]] inline
+#else
+#define TAGNAV_FILTER_INLINE inline
+#endif
+
+/// (A + A^T)/2 in place, entry by entry over the lower triangle: the same arithmetic as
+/// math::symmetrise (0.5 · (a_ij + a_ji), bit for bit) without its temporary.
+template <typename Mat>
+TAGNAV_FILTER_INLINE void symmetrise(Mat& A) {
+  const Eigen::Index n = A.rows();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      const double v = 0.5 * (A(i, j) + A(j, i));
+      A(i, j) = v;
+      A(j, i) = v;
+    }
+  }
+}
+
 /// Lower Cholesky factor of a small SPD matrix S (S = L L^T), written to the lower triangle
 /// of L (L must have S's size; its strict upper triangle is left as it was and never read).
 /// Only the lower triangle of S is read. The column-by-column recurrence of Eigen's
 /// unblocked LLT, on compile-time sizes where S has them. False (L unspecified) when a pivot
 /// is not positive or not finite, e.g. S not positive-definite or containing NaN.
 template <typename MatS, typename MatL>
-[[nodiscard]] bool small_cholesky(const MatS& S, MatL& L) {
+[[nodiscard]] TAGNAV_FILTER_INLINE bool small_cholesky(const MatS& S, MatL& L) {
   const Eigen::Index m = S.rows();
   for (Eigen::Index j = 0; j < m; ++j) {
     double pivot = S(j, j);
@@ -106,7 +128,7 @@ template <typename MatS, typename MatL>
 
 /// Solves L Y = B in place (B becomes Y; forward substitution), L the lower factor above.
 template <typename MatL, typename MatB>
-void forward_substitute(const MatL& L, MatB& B) {
+TAGNAV_FILTER_INLINE void forward_substitute(const MatL& L, MatB& B) {
   const Eigen::Index m = L.rows();
   for (Eigen::Index c = 0; c < B.cols(); ++c) {
     for (Eigen::Index i = 0; i < m; ++i) {
@@ -119,7 +141,7 @@ void forward_substitute(const MatL& L, MatB& B) {
 
 /// Solves L^T X = Y in place (Y becomes X; back substitution).
 template <typename MatL, typename MatB>
-void backward_substitute(const MatL& L, MatB& B) {
+TAGNAV_FILTER_INLINE void backward_substitute(const MatL& L, MatB& B) {
   const Eigen::Index m = L.rows();
   for (Eigen::Index c = 0; c < B.cols(); ++c) {
     for (Eigen::Index i = m - 1; i >= 0; --i) {
@@ -132,7 +154,7 @@ void backward_substitute(const MatL& L, MatB& B) {
 
 /// y^T S^-1 y from the lower factor L of S: |L^-1 y|² (solve, don't invert).
 template <typename MatL, typename VecY>
-[[nodiscard]] double small_mahalanobis_squared(const MatL& L, VecY w) {
+[[nodiscard]] TAGNAV_FILTER_INLINE double small_mahalanobis_squared(const MatL& L, VecY w) {
   forward_substitute(L, w);
   return w.squaredNorm();
 }
