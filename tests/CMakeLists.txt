@@ -42,3 +42,9 @@ set_source_files_properties("${CMAKE_CURRENT_SOURCE_DIR}/unit/sim/simulate_test.
                             PROPERTIES COMPILE_DEFINITIONS "TAGNAV_TEST_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
 
 add_subdirectory(cli)
+
+# The module direction of docs/architecture.md for #include lines (the linker checks it only
+# for libraries): every tagnav header a module includes belongs to it or to a dependency.
+add_test(NAME architecture.include_direction
+         COMMAND "${CMAKE_COMMAND}" "-DSOURCE_DIR=${PROJECT_SOURCE_DIR}" -P
+                 "${CMAKE_CURRENT_SOURCE_DIR}/tools/check_include_direction.cmake")

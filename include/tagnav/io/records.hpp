@@ -6,13 +6,14 @@
 /// counter-clockwise in radians, time in seconds on one clock.
 
 #include <Eigen/Core>
-#include <cstdint>
 #include <variant>
+
+#include "tagnav/site/tag_id.hpp"
 
 namespace tagnav::io {
 
-/// A tag identifier: a non-negative integer as printed in tags.csv / rfid.csv.
-using TagId = std::uint64_t;
+/// A tag identifier (site/tag_id.hpp), as printed in tags.csv / rfid.csv.
+using TagId = site::TagId;
 
 /// One received RFID packet at one antenna (rfid.csv row).
 struct RfidRecord {

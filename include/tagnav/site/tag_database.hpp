@@ -8,11 +8,9 @@
 #include <optional>
 #include <vector>
 
-#include "tagnav/io/records.hpp"
+#include "tagnav/site/tag_id.hpp"
 
 namespace tagnav::site {
-
-using io::TagId;
 
 /// One fixed tag.
 struct Tag {

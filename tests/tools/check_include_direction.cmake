@@ -1,0 +1,46 @@
+# Checks that every #include "tagnav/<module>/..." in include/tagnav/<m>/ and src/<m>/ names m
+# itself or a module m depends on (transitively) in src/CMakeLists.txt, so the direction of
+# docs/architecture.md holds for headers as the linker enforces it for libraries.
+# Usage: cmake -DSOURCE_DIR=<tree> -P check_include_direction.cmake
+cmake_minimum_required(VERSION 3.25)
+file(STRINGS "${SOURCE_DIR}/src/CMakeLists.txt" module_lines REGEX "^tagnav_module\\(")
+set(modules "")
+foreach(line IN LISTS module_lines)
+  string(REGEX REPLACE "^tagnav_module\\(([a-z_]+).*" "\\1" name "${line}")
+  list(APPEND modules ${name})
+  set(direct "")
+  if(line MATCHES "DEPENDS ([a-z_ ]+)")
+    string(REGEX REPLACE " (PUBLIC_LIBS|PRIVATE_LIBS).*" "" deps "${CMAKE_MATCH_1}")
+    string(REPLACE " " ";" direct "${deps}")
+  endif()
+  set(deps_${name} ${direct})
+endforeach()
+# Transitive closure, in declaration order (a module depends only on earlier ones).
+foreach(name IN LISTS modules)
+  set(closure ${deps_${name}})
+  foreach(dep IN LISTS deps_${name})
+    list(APPEND closure ${closure_${dep}})
+  endforeach()
+  list(REMOVE_DUPLICATES closure)
+  set(closure_${name} ${closure})
+endforeach()
+
+set(violations 0)
+foreach(name IN LISTS modules)
+  file(GLOB_RECURSE files "${SOURCE_DIR}/include/tagnav/${name}/*.hpp"
+       "${SOURCE_DIR}/src/${name}/*.hpp" "${SOURCE_DIR}/src/${name}/*.cpp")
+  foreach(path IN LISTS files)
+    file(STRINGS "${path}" includes REGEX "^#include \"tagnav/[a-z_]+/")
+    foreach(include IN LISTS includes)
+      string(REGEX REPLACE "^#include \"tagnav/([a-z_]+)/.*" "\\1" used "${include}")
+      if(NOT used STREQUAL name AND NOT used IN_LIST closure_${name})
+        file(RELATIVE_PATH shown "${SOURCE_DIR}" "${path}")
+        message(SEND_ERROR "${shown}: module '${name}' includes ${include} (${used} is not among "
+                           "its dependencies: ${closure_${name}})")
+        math(EXPR violations "${violations} + 1")
+      endif()
+    endforeach()
+  endforeach()
+endforeach()
+list(LENGTH modules count)
+message(STATUS "include direction: ${count} modules checked, ${violations} violations")
