@@ -29,6 +29,7 @@ struct EvaluateOptions {
   bool json = false;
   bool exclude_ends = false;
   std::vector<double> window;
+  double max_gap_s = eval::MetricsOptions{}.max_truth_gap_s;  // --max-gap
   bool per_epoch = false;
   std::string bound_csv;  // --bound: a `tagnav bound -o` CSV; empty = computed when possible
   bool no_bound = false;
@@ -189,6 +190,10 @@ void run_evaluate(const EvaluateOptions& options) {
   if (dataset.meta.road) road.emplace(*dataset.meta.road);
   eval::MetricsOptions metrics_options;
   metrics_options.exclude_ends = options.exclude_ends;
+  if (!(options.max_gap_s > 0.0) || !std::isfinite(options.max_gap_s)) {
+    throw Error("", 0, "--max-gap", "expected a positive time [s]");
+  }
+  metrics_options.max_truth_gap_s = options.max_gap_s;
   if (!options.window.empty()) {
     if (options.window.size() != 2) throw Error("", 0, "--window", "expected two times T0 T1 [s]");
     metrics_options.window = std::make_pair(options.window[0], options.window[1]);
@@ -258,6 +263,11 @@ void add_evaluate_command(CLI::App& app, GlobalOptions& /*global*/) {
       ->add_option("--window", options->window,
                    "Score only estimates with T0 <= t <= T1 [s] (Song: 7 68)")
       ->expected(2);
+  command
+      ->add_option("--max-gap", options->max_gap_s,
+                   "Largest gap between the two truth samples around an estimate [s]: an "
+                   "estimate inside a longer gap is not scored (a 1 Hz GNSS truth needs > 1)")
+      ->capture_default_str();
   command->add_flag("--per-epoch", options->per_epoch, "With --json: also list every scored epoch");
   command->add_option(
       "--bound", options->bound_csv,

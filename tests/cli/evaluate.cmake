@@ -27,6 +27,14 @@ tagnav_cli_test(evaluate.exclude_ends "\"horizontal_m\": \\{\"count\": 1, \"rms\
                 evaluate --json --exclude-ends "${tagnav_data}/valid_small" "${evaluate_dir}/good.csv")
 tagnav_cli_test(evaluate.window "\"horizontal_m\": \\{\"count\": 2, \"rms\": 0\\.7071"
                 evaluate --json --window 0.5 1.0 "${tagnav_data}/valid_small" "${evaluate_dir}/good.csv")
+# --max-gap (issue 12): the truth samples are 0.3 s apart, so a 0.2 s limit leaves no epoch
+# scorable and 0.5 s keeps all three; a non-positive limit is refused.
+tagnav_cli_test(evaluate.max_gap_below_the_truth_interval "\"epochs_scored\": 0,\n *\"outside_truth\": 3"
+                evaluate --json --max-gap 0.2 "${tagnav_data}/valid_small" "${evaluate_dir}/good.csv")
+tagnav_cli_test(evaluate.max_gap_above_the_truth_interval "\"epochs_scored\": 3,"
+                evaluate --json --max-gap 0.5 "${tagnav_data}/valid_small" "${evaluate_dir}/good.csv")
+tagnav_cli_fail_test(evaluate.max_gap_not_positive "--max-gap: expected a positive time"
+                     evaluate --max-gap 0 "${tagnav_data}/valid_small" "${evaluate_dir}/good.csv")
 tagnav_cli_fail_test(evaluate.bad_estimates "bad\\.csv:3: y: expected a number, got 'north'"
                      evaluate "${tagnav_data}/valid_small" "${evaluate_dir}/bad.csv")
 tagnav_cli_fail_test(evaluate.missing_estimates "nowhere\\.csv: cannot open estimates file"
