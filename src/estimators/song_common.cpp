@@ -741,16 +741,10 @@ std::optional<RangeObservation> SongDriver::convert(const io::RfidRecord& rfid) 
   return range;
 }
 
-void SongDriver::process(const io::Event& event, std::vector<Estimate>& out) {
+const char* input_rejection(const io::Event& event, const std::optional<double>& last_t) {
   const double t = io::event_time(event);
-  if (!std::isfinite(t)) {
-    reject("non-finite time");
-    return;
-  }
-  if (last_t_ && t < *last_t_) {
-    reject("time going backwards");
-    return;
-  }
+  if (!std::isfinite(t)) return "non-finite time";
+  if (last_t && t < *last_t) return "time going backwards";
   const bool finite = std::visit(
       [](const auto& record) {
         using T = std::decay_t<decltype(record)>;
@@ -761,13 +755,18 @@ void SongDriver::process(const io::Event& event, std::vector<Estimate>& out) {
         if constexpr (std::is_same_v<T, io::CompassRecord>) return std::isfinite(record.yaw);
       },
       event);
-  if (!finite) {
-    reject("non-finite value");
-    return;
-  }
+  if (!finite) return "non-finite value";
   if (const auto* wheel = std::get_if<io::WheelRecord>(&event);
       wheel && std::abs(wheel->speed) > kMaxWheelSpeedMps) {
-    reject("absurd wheel speed");
+    return "absurd wheel speed";
+  }
+  return nullptr;
+}
+
+void SongDriver::process(const io::Event& event, std::vector<Estimate>& out) {
+  const double t = io::event_time(event);
+  if (const char* reason = input_rejection(event, last_t_)) {
+    reject(reason);
     return;
   }
   if (pending_ && t > pending_->t) flush_pending();

@@ -15,6 +15,7 @@
 
 #include "tagnav/core/error.hpp"
 #include "tagnav/estimators/lane_recognition.hpp"
+#include "tagnav/estimators/song_common.hpp"
 #include "tagnav/estimators/tight_lanes.hpp"
 #include "tagnav/estimators/tight_smoother.hpp"
 #include "tagnav/estimators/tight_start.hpp"
@@ -32,8 +33,6 @@ using tight::kStateDim;
 using tight::State;
 using tight::StateMatrix;
 
-// Wheel speeds beyond this are physically absurd for a road vehicle (SPEC §7: 300 m/s).
-constexpr double kMaxWheelSpeedMps = 100.0;
 // Epochs further ahead than this are counted without fix in one go (a corrupt timestamp far
 // in the future must not make the output loop run for ages).
 constexpr long long kMaxEpochsPerEvent = 100000;
@@ -660,31 +659,8 @@ struct TightEstimator::Impl {
 
   void process(const io::Event& event, std::vector<Estimate>& out) {
     const double t = io::event_time(event);
-    if (!std::isfinite(t)) {
-      reject("non-finite time");
-      return;
-    }
-    if (last_t && t < *last_t) {
-      reject("time going backwards");
-      return;
-    }
-    const bool finite = std::visit(
-        [](const auto& record) {
-          using T = std::decay_t<decltype(record)>;
-          if constexpr (std::is_same_v<T, io::RfidRecord>) return std::isfinite(record.rssi);
-          if constexpr (std::is_same_v<T, io::ImuRecord>)
-            return record.accel.allFinite() && record.gyro.allFinite();
-          if constexpr (std::is_same_v<T, io::WheelRecord>) return std::isfinite(record.speed);
-          if constexpr (std::is_same_v<T, io::CompassRecord>) return std::isfinite(record.yaw);
-        },
-        event);
-    if (!finite) {
-      reject("non-finite value");
-      return;
-    }
-    if (const auto* w = std::get_if<io::WheelRecord>(&event);
-        w && std::abs(w->speed) > kMaxWheelSpeedMps) {
-      reject("absurd wheel speed");
+    if (const char* reason = song::input_rejection(event, last_t)) {
+      reject(reason);
       return;
     }
     last_t = t;

@@ -284,6 +284,13 @@ class OptionReader {
   std::unique_ptr<Impl> impl_;
 };
 
+/// The input checks every streaming method applies before using an event (SPEC §7): a
+/// non-finite time, a time before `last_t`, a non-finite value or an absurd wheel speed.
+/// Returns the rejection reason (a string literal, the words of RunSummary::rejected) or
+/// nullptr when the event may be used.
+[[nodiscard]] const char* input_rejection(const io::Event& event,
+                                          const std::optional<double>& last_t);
+
 /// The streaming driver every Song method builds on. It checks times and values, converts
 /// RFID packets to ranges (tag look-up, lever arm, ranging model), groups the measurements
 /// that share a timestamp, schedules output epochs on the grid k / output_rate_hz, and
