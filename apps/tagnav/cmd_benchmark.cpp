@@ -10,11 +10,11 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "commands.hpp"
 #include "progress.hpp"
+#include "run_settings.hpp"
 #include "tagnav/report/figure.hpp"
 #include "tagnav/repro/benchmark.hpp"
 #include "tagnav/repro/presets.hpp"
@@ -60,14 +60,8 @@ void run_benchmark_command(const BenchmarkCliOptions& cli, const GlobalOptions& 
     options.presets = cli.presets;
   }
   options.methods = cli.methods;
-  if (!cli.seeds.empty()) {
-    options.seeds = cli.seeds;
-  } else {
-    options.seeds.clear();
-    for (unsigned i = 1; i <= cli.seed_count; ++i) options.seeds.push_back(i);
-  }
-  options.threads =
-      cli.threads != 0 ? cli.threads : std::max(1U, std::thread::hardware_concurrency());
+  options.seeds = seeds_to_run(cli.seeds, cli.seed_count);
+  options.threads = threads_to_use(cli.threads);
   options.survey = cli.survey;
   options.bound = cli.bound;
   options.validate();

@@ -9,11 +9,11 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "commands.hpp"
 #include "progress.hpp"
+#include "run_settings.hpp"
 #include "tagnav/repro/plan.hpp"
 
 namespace tagnav::cli {
@@ -55,8 +55,7 @@ void run_plan_command(const PlanCliOptions& cli, const GlobalOptions& global) {
   const repro::PlanSpec spec = repro::load_plan(cli.file);
   repro::PlanOptions options;
   options.target_lateral_p95_m = cli.target;
-  options.threads =
-      cli.threads != 0 ? cli.threads : std::max(1U, std::thread::hardware_concurrency());
+  options.threads = threads_to_use(cli.threads);
   options.max_simulated = cli.max_simulated;
   options.methods = cli.methods;
   options.validate();

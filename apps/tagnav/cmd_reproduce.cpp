@@ -12,12 +12,12 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <thread>
 #include <variant>
 #include <vector>
 
 #include "commands.hpp"
 #include "progress.hpp"
+#include "run_settings.hpp"
 #include "tagnav/core/error.hpp"
 #include "tagnav/report/figure.hpp"
 #include "tagnav/repro/experiment.hpp"
@@ -65,14 +65,8 @@ void run_reproduce(const ReproduceCliOptions& cli, const GlobalOptions& global) 
     return;
   }
   repro::ReproOptions options;
-  if (!cli.seeds.empty()) {
-    options.seeds = cli.seeds;
-  } else {
-    options.seeds.clear();
-    for (unsigned i = 1; i <= cli.seed_count; ++i) options.seeds.push_back(i);
-  }
-  options.threads =
-      cli.threads != 0 ? cli.threads : std::max(1U, std::thread::hardware_concurrency());
+  options.seeds = seeds_to_run(cli.seeds, cli.seed_count);
+  options.threads = threads_to_use(cli.threads);
   options.only = cli.only;
   options.validate();
 
