@@ -27,6 +27,7 @@
 #include "tagnav/ranging/calibration.hpp"
 #include "tagnav/report/html_report.hpp"
 #include "tagnav/report/method_result.hpp"
+#include "tagnav/repro/benchmark.hpp"
 #include "tagnav/repro/presets.hpp"
 #include "tagnav/repro/site_survey.hpp"
 #include "tagnav/sim/scenario.hpp"
@@ -55,15 +56,9 @@ std::string cell(double value, const char* format) {
 // take its usable reach as their range limit and its σ(d) as R (their common `ranging:`
 // options, docs/methods/fusion-ekf.md). togashi keeps T eq. (1) with the tags' pre-measured
 // RSSI at 1 m (T's calibration) and its defaults.
+// The configs are the benchmark protocol's (repro::protocol_method_config), so `tagnav
+// benchmark` and the demo run every method alike.
 bool uses_survey(const std::string& method) { return method != "togashi"; }
-
-YAML::Node method_config(const std::string& method, const repro::SiteSurvey* survey) {
-  YAML::Node config(YAML::NodeType::Map);
-  if (survey == nullptr || !uses_survey(method)) return config;
-  config["ranging"]["max_range_m"] = survey->usable_range_m;
-  config["ranging"]["sigma_from_model"] = true;
-  return config;
-}
 
 void run_demo(const DemoOptions& options, const GlobalOptions& global) {
   namespace fs = std::filesystem;
@@ -126,7 +121,7 @@ void run_demo(const DemoOptions& options, const GlobalOptions& global) {
     {
       Progress progress(global.quiet, "demo: " + method + " (" + std::to_string(i + 1) + "/" +
                                           std::to_string(methods.size()) + ")");
-      const YAML::Node config = method_config(method, survey ? &*survey : nullptr);
+      const YAML::Node config = repro::protocol_method_config(method, survey ? &*survey : nullptr);
       const estimators::DatasetContext& context = uses_survey(method) ? surveyed : unsurveyed;
       run = estimators::run_method(method, config, dataset, context,
                                    [&](double fraction) { progress.update(fraction); });
