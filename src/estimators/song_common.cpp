@@ -753,6 +753,15 @@ const char* input_rejection(const io::Event& event, const std::optional<double>&
           return record.accel.allFinite() && record.gyro.allFinite();
         if constexpr (std::is_same_v<T, io::WheelRecord>) return std::isfinite(record.speed);
         if constexpr (std::is_same_v<T, io::CompassRecord>) return std::isfinite(record.yaw);
+        if constexpr (std::is_same_v<T, io::RangeRecord>)
+          return std::isfinite(record.range_m) && std::isfinite(record.sigma_m);
+        if constexpr (std::is_same_v<T, io::GnssRecord>)
+          return record.position.allFinite() && std::isfinite(record.sigma_h_m) &&
+                 std::isfinite(record.sigma_v_m) &&
+                 (!record.speed_mps || std::isfinite(*record.speed_mps)) &&
+                 (!record.course_rad || std::isfinite(*record.course_rad));
+        if constexpr (std::is_same_v<T, io::OdometryRecord>)
+          return std::isfinite(record.speed_mps) && std::isfinite(record.yaw_rate_rad_s);
       },
       event);
   if (!finite) return "non-finite value";
@@ -808,6 +817,9 @@ void SongDriver::process(const io::Event& event, std::vector<Estimate>& out) {
       group.compass_yaw_rad = math::wrap_angle(compass->yaw);
       compass_ = group.compass_yaw_rad;
     }
+  } else {
+    // ranges.csv, gnss.csv and odometry.csv (format version 2): not used by this driver yet.
+    ignore("sensor not used by this method");
   }
 }
 

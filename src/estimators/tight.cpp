@@ -624,6 +624,9 @@ struct TightEstimator::Impl {
       on_wheel(*wheel_record);
     } else if (const auto* compass_record = std::get_if<io::CompassRecord>(&event)) {
       on_compass(*compass_record);
+    } else {
+      // ranges.csv, gnss.csv and odometry.csv (format version 2): not used by tight yet.
+      ignore("sensor not used by this method");
     }
   }
 

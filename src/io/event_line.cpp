@@ -171,7 +171,34 @@ std::string format_event_line(const Event& event) {
           out = "compass";
           append(out, record.t);
           append(out, record.yaw);
+        } else if constexpr (std::is_same_v<T, RangeRecord>) {
+          out = "range";
+          append(out, record.t);
+          out += ',' + std::to_string(record.antenna) + ',' + std::to_string(record.tag_id);
+          append(out, record.range_m);
+          append(out, record.sigma_m);
+        } else if constexpr (std::is_same_v<T, GnssRecord>) {
+          out = "gnss";
+          append(out, record.t);
+          for (int i = 0; i < 3; ++i) append(out, record.position[i]);
+          append(out, record.sigma_h_m);
+          append(out, record.sigma_v_m);
+          // Absent optional fields are empty, as in gnss.csv.
+          if (record.speed_mps)
+            append(out, *record.speed_mps);
+          else
+            out += ',';
+          if (record.course_rad)
+            append(out, *record.course_rad);
+          else
+            out += ',';
+        } else if constexpr (std::is_same_v<T, OdometryRecord>) {
+          out = "odometry";
+          append(out, record.t);
+          append(out, record.speed_mps);
+          append(out, record.yaw_rate_rad_s);
         } else {
+          static_assert(std::is_same_v<T, RfidRecord>, "every Event alternative is formatted");
           out = "rfid";
           append(out, record.t);
           out += ',' + std::to_string(record.antenna) + ',' + std::to_string(record.tag_id);

@@ -11,6 +11,12 @@ std::size_t sensor_size(const Dataset& dataset, Sensor sensor) noexcept {
       return dataset.wheel.size();
     case Sensor::kCompass:
       return dataset.compass.size();
+    case Sensor::kOdometry:
+      return dataset.odometry.size();
+    case Sensor::kGnss:
+      return dataset.gnss.size();
+    case Sensor::kRange:
+      return dataset.ranges.size();
     case Sensor::kRfid:
       break;
   }
@@ -25,6 +31,12 @@ double sensor_time(const Dataset& dataset, Sensor sensor, std::size_t index) noe
       return dataset.wheel[index].t;
     case Sensor::kCompass:
       return dataset.compass[index].t;
+    case Sensor::kOdometry:
+      return dataset.odometry[index].t;
+    case Sensor::kGnss:
+      return dataset.gnss[index].t;
+    case Sensor::kRange:
+      return dataset.ranges[index].t;
     case Sensor::kRfid:
       break;
   }
@@ -45,6 +57,12 @@ std::string_view to_string(Sensor sensor) noexcept {
       return "wheel";
     case Sensor::kCompass:
       return "compass";
+    case Sensor::kOdometry:
+      return "odometry";
+    case Sensor::kGnss:
+      return "gnss";
+    case Sensor::kRange:
+      return "range";
     case Sensor::kRfid:
       break;
   }
@@ -68,6 +86,21 @@ const CompassRecord& EventRef::compass() const {
 const RfidRecord& EventRef::rfid() const {
   check_sensor(sensor_, Sensor::kRfid);
   return dataset_->rfid[index_];
+}
+
+const RangeRecord& EventRef::range() const {
+  check_sensor(sensor_, Sensor::kRange);
+  return dataset_->ranges[index_];
+}
+
+const GnssRecord& EventRef::gnss() const {
+  check_sensor(sensor_, Sensor::kGnss);
+  return dataset_->gnss[index_];
+}
+
+const OdometryRecord& EventRef::odometry() const {
+  check_sensor(sensor_, Sensor::kOdometry);
+  return dataset_->odometry[index_];
 }
 
 Event EventRef::to_event() const {
@@ -108,7 +141,8 @@ EventStream::Iterator& EventStream::Iterator::operator++() {
 
 std::size_t EventStream::size() const noexcept {
   return dataset_->imu.size() + dataset_->wheel.size() + dataset_->compass.size() +
-         dataset_->rfid.size();
+         dataset_->rfid.size() + dataset_->ranges.size() + dataset_->gnss.size() +
+         dataset_->odometry.size();
 }
 
 }  // namespace tagnav::io

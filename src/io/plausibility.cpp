@@ -52,19 +52,58 @@ std::optional<Refusal> check(const CompassRecord& r, const PlausibilityContext&)
   return check_value(r.yaw, plausibility::kYaw);
 }
 
+std::optional<Refusal> check(const OdometryRecord& r, const PlausibilityContext&) {
+  if (auto refusal = check_value(r.t, plausibility::kTime)) return refusal;
+  if (auto refusal = check_value(r.speed_mps, plausibility::kSpeed)) return refusal;
+  return check_value(r.yaw_rate_rad_s, plausibility::kYawRate);
+}
+
+std::optional<Refusal> check(const GnssRecord& r, const PlausibilityContext&) {
+  if (auto refusal = check_value(r.t, plausibility::kTime)) return refusal;
+  for (Eigen::Index i = 0; i < 3; ++i) {
+    if (auto refusal = check_value(r.position[i], plausibility::kPosition[i])) return refusal;
+  }
+  if (auto refusal = check_value(r.sigma_h_m, plausibility::kSigma)) return refusal;
+  if (!(r.sigma_h_m > 0.0)) {
+    return Refusal{"sigma_h_m", "0 (expected a horizontal sigma > 0 m)", "sigma_h_m not > 0"};
+  }
+  if (auto refusal = check_value(r.sigma_v_m, plausibility::kSigma)) return refusal;
+  if (r.speed_mps) {
+    if (auto refusal = check_value(*r.speed_mps, plausibility::kSpeed)) return refusal;
+  }
+  if (r.course_rad) {
+    if (auto refusal = check_value(*r.course_rad, plausibility::kYaw)) return refusal;
+  }
+  return std::nullopt;
+}
+
+std::optional<Refusal> check_antenna(int antenna, const DatasetMeta& meta) {
+  const auto antennas = meta.antennas.size();
+  if (antenna >= 0 && static_cast<std::size_t>(antenna) < antennas) return std::nullopt;
+  return Refusal{"antenna",
+                 "antenna " + std::to_string(antenna) + " not declared (" +
+                     (antennas == 0 ? std::string("dataset.yaml vehicle.antennas declares none")
+                                    : "dataset.yaml vehicle.antennas declares 0.." +
+                                          std::to_string(antennas - 1)) +
+                     ")",
+                 "antenna not declared"};
+}
+
+std::optional<Refusal> check(const RangeRecord& r, const PlausibilityContext& context) {
+  if (auto refusal = check_value(r.t, plausibility::kTime)) return refusal;
+  if (auto refusal = check_antenna(r.antenna, *context.meta)) return refusal;
+  if (context.tags != nullptr && context.tags->find(r.tag_id) == nullptr) {
+    return Refusal{"tag_id", "unknown tag id " + std::to_string(r.tag_id) + " (not in tags.csv)",
+                   "unknown tag id"};
+  }
+  if (auto refusal = check_value(r.range_m, plausibility::kRange)) return refusal;
+  return check_value(r.sigma_m, plausibility::kSigma);
+}
+
 std::optional<Refusal> check(const RfidRecord& r, const PlausibilityContext& context) {
   if (auto refusal = check_value(r.t, plausibility::kTime)) return refusal;
   const DatasetMeta& meta = *context.meta;
-  const auto antennas = meta.antennas.size();
-  if (r.antenna < 0 || static_cast<std::size_t>(r.antenna) >= antennas) {
-    return Refusal{"antenna",
-                   "antenna " + std::to_string(r.antenna) + " not declared (" +
-                       (antennas == 0 ? std::string("dataset.yaml vehicle.antennas declares none")
-                                      : "dataset.yaml vehicle.antennas declares 0.." +
-                                            std::to_string(antennas - 1)) +
-                       ")",
-                   "antenna not declared"};
-  }
+  if (auto refusal = check_antenna(r.antenna, meta)) return refusal;
   if (context.tags != nullptr && context.tags->find(r.tag_id) == nullptr) {
     return Refusal{"tag_id", "unknown tag id " + std::to_string(r.tag_id) + " (not in tags.csv)",
                    "unknown tag id"};

@@ -64,6 +64,10 @@ struct RunSummary {
   std::map<std::string, std::size_t> rejected;
   std::size_t epochs = 0;              ///< estimates emitted
   std::size_t epochs_without_fix = 0;  ///< output times where no fix could be made
+  /// Set by a method that never started (no tags, ranges or GNSS fix it could start from and
+  /// no `initial:` state): what it lacked, in words for the user. Empty when it started.
+  /// `tagnav locate` exits non-zero when it is set (never 0 with 0 estimates).
+  std::string not_started_reason;
 
   /// Σ of the counts of one reason map (ignored or rejected).
   [[nodiscard]] static std::size_t total(const std::map<std::string, std::size_t>& counts) {

@@ -49,6 +49,7 @@ struct DatasetMeta {
   std::vector<Eigen::Vector3d> antennas;  ///< lever arms in body frame [m], index = antenna id
   Eigen::Vector3d imu_lever_arm = Eigen::Vector3d::Zero();  ///< IMU position, body frame [m]
   SensorInfo imu, wheel, compass, rfid;
+  SensorInfo ranges, gnss, odometry;  ///< format version 2 sensors (noise_sigma in m, m, m/s)
   std::optional<geo::RoadSpec> road;  ///< road/tunnel geometry, if known
   std::string provenance;             ///< free text (simulator scenario, seed, recorder ...)
 };
@@ -61,6 +62,9 @@ struct Dataset {
   std::vector<ImuRecord> imu;
   std::vector<WheelRecord> wheel;
   std::vector<CompassRecord> compass;
+  std::vector<RangeRecord> ranges;             ///< empty when ranges.csv is absent
+  std::vector<GnssRecord> gnss;                ///< empty when gnss.csv is absent
+  std::vector<OdometryRecord> odometry;        ///< empty when odometry.csv is absent
   std::vector<GroundTruthRecord> groundtruth;  ///< empty when absent
 };
 

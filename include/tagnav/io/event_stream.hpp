@@ -4,9 +4,10 @@
 /// per-sensor vectors that yields references into the dataset (no record is copied).
 ///
 /// Order: by timestamp; records with equal timestamps come in the fixed sensor order
-/// imu < wheel < compass < rfid (propagate with the IMU first, then apply measurements at
-/// that instant), and within one sensor in file order. The merge is therefore stable and
-/// deterministic. Each sensor vector must be sorted by time (read_dataset guarantees it).
+/// imu < odometry < wheel < compass < gnss < range < rfid (propagate with the motion inputs
+/// first, then apply measurements at that instant), and within one sensor in file order. The merge
+/// is therefore stable and deterministic. Each sensor vector must be sorted by time (read_dataset
+/// guarantees it).
 
 #include <array>
 #include <cstddef>
@@ -22,10 +23,18 @@
 namespace tagnav::io {
 
 /// The sensors of the event stream, in tie-break order for equal timestamps.
-enum class Sensor : std::uint8_t { kImu = 0, kWheel = 1, kCompass = 2, kRfid = 3 };
-inline constexpr std::size_t kSensorCount = 4;
+enum class Sensor : std::uint8_t {
+  kImu = 0,
+  kOdometry = 1,
+  kWheel = 2,
+  kCompass = 3,
+  kGnss = 4,
+  kRange = 5,
+  kRfid = 6
+};
+inline constexpr std::size_t kSensorCount = 7;
 
-/// "imu", "wheel", "compass", "rfid".
+/// "imu", "odometry", "wheel", "compass", "gnss", "range", "rfid" (the stream line keywords).
 [[nodiscard]] std::string_view to_string(Sensor sensor) noexcept;
 
 /// A non-owning reference to one record of a Dataset. Valid while the dataset lives and its
@@ -46,6 +55,9 @@ class EventRef {
   [[nodiscard]] const WheelRecord& wheel() const;
   [[nodiscard]] const CompassRecord& compass() const;
   [[nodiscard]] const RfidRecord& rfid() const;
+  [[nodiscard]] const RangeRecord& range() const;
+  [[nodiscard]] const GnssRecord& gnss() const;
+  [[nodiscard]] const OdometryRecord& odometry() const;
 
   /// Calls f(const XxxRecord&) with the referenced record and returns its result.
   template <class F>
@@ -57,6 +69,12 @@ class EventRef {
         return std::forward<F>(f)(dataset_->wheel[index_]);
       case Sensor::kCompass:
         return std::forward<F>(f)(dataset_->compass[index_]);
+      case Sensor::kOdometry:
+        return std::forward<F>(f)(dataset_->odometry[index_]);
+      case Sensor::kGnss:
+        return std::forward<F>(f)(dataset_->gnss[index_]);
+      case Sensor::kRange:
+        return std::forward<F>(f)(dataset_->ranges[index_]);
       case Sensor::kRfid:
         break;
     }
@@ -76,7 +94,7 @@ class EventRef {
   std::size_t index_;
 };
 
-/// Time-ordered view over the imu, wheel, compass and rfid vectors of a Dataset (ground
+/// Time-ordered view over the measurement vectors of a Dataset (ground
 /// truth is not a measurement and is not included). The dataset must outlive the stream.
 ///
 ///   for (const io::EventRef event : io::EventStream(dataset)) estimator.process(event.to_event(),

@@ -43,6 +43,16 @@ inline constexpr FieldLimit kGyro[3] = {
 inline constexpr FieldLimit kSpeed{"speed", -limits::kMaxAbsSpeed_mps, limits::kMaxAbsSpeed_mps,
                                    "m/s"};
 inline constexpr FieldLimit kYaw{"yaw", -limits::kMaxAbsYaw_rad, limits::kMaxAbsYaw_rad, kYawUnit};
+/// ranges.csv: a measured distance is >= 0 and within the site (coordinate limit).
+inline constexpr FieldLimit kRange{"range_m", 0.0, limits::kMaxAbsCoordinate_m, "m"};
+/// gnss.csv / ranges.csv sigmas: >= 0 (0 = not stated) and no larger than the site.
+inline constexpr FieldLimit kSigma{"sigma", 0.0, limits::kMaxAbsCoordinate_m, "m"};
+inline constexpr FieldLimit kPosition[3] = {
+    {"x", -limits::kMaxAbsCoordinate_m, limits::kMaxAbsCoordinate_m, "m"},
+    {"y", -limits::kMaxAbsCoordinate_m, limits::kMaxAbsCoordinate_m, "m"},
+    {"z", -limits::kMaxAbsCoordinate_m, limits::kMaxAbsCoordinate_m, "m"}};
+inline constexpr FieldLimit kYawRate{"yaw_rate", -limits::kMaxAbsGyro_radps,
+                                     limits::kMaxAbsGyro_radps, "rad/s"};
 }  // namespace plausibility
 
 /// The message a value outside `limit` gets, the same in files and streams:

@@ -39,9 +39,16 @@ TEST(EventStream, HandWorkedOrderWithTies) {
   d.wheel = {{1.0, 5.0}, {1.5, 5.0}};
   d.compass = {{0.5, 0.1}, {1.0, 0.2}};
   d.rfid = {{1.0, 0, 7, -60}, {1.0, 1, 7, -61}, {2.0, 0, 8, -70}};
-  // At t = 1 all four sensors tie: imu, wheel, compass, then both rfid rows in file order.
-  const std::vector<Key> expected{{0.0, 0, 0}, {0.5, 2, 0}, {1.0, 0, 1}, {1.0, 1, 0}, {1.0, 2, 1},
-                                  {1.0, 3, 0}, {1.0, 3, 1}, {1.5, 1, 1}, {2.0, 0, 2}, {2.0, 3, 2}};
+  d.odometry = {{1.0, 5.0, 0.0}};
+  d.gnss = {{1.0, Eigen::Vector3d::Zero(), 2.0, 0.0, std::nullopt, std::nullopt}};
+  d.ranges = {{0.5, 0, 7, 3.0, 0.1}, {1.0, 0, 7, 3.1, 0.1}};
+  // At t = 1 all seven sensors tie: imu, odometry, wheel, compass, gnss, range, then both rfid
+  // rows in file order.
+  constexpr int imu = 0, odo = 1, wheel = 2, compass = 3, gnss = 4, range = 5, rfid = 6;
+  const std::vector<Key> expected{
+      {0.0, imu, 0},   {0.5, compass, 0}, {0.5, range, 0}, {1.0, imu, 1},   {1.0, odo, 0},
+      {1.0, wheel, 0}, {1.0, compass, 1}, {1.0, gnss, 0},  {1.0, range, 1}, {1.0, rfid, 0},
+      {1.0, rfid, 1},  {1.5, wheel, 1},   {2.0, imu, 2},   {2.0, rfid, 2}};
   EXPECT_EQ(keys_of(d), expected);
   EXPECT_EQ(EventStream(d).size(), expected.size());
 }
@@ -65,9 +72,9 @@ TEST(EventStream, RandomDatasetsMatchAStableSort) {
     for (double t : times()) d.rfid.push_back({t, 0, 1, -50});
     std::vector<Key> expected;
     for (std::size_t i = 0; i < d.imu.size(); ++i) expected.emplace_back(d.imu[i].t, 0, i);
-    for (std::size_t i = 0; i < d.wheel.size(); ++i) expected.emplace_back(d.wheel[i].t, 1, i);
-    for (std::size_t i = 0; i < d.compass.size(); ++i) expected.emplace_back(d.compass[i].t, 2, i);
-    for (std::size_t i = 0; i < d.rfid.size(); ++i) expected.emplace_back(d.rfid[i].t, 3, i);
+    for (std::size_t i = 0; i < d.wheel.size(); ++i) expected.emplace_back(d.wheel[i].t, 2, i);
+    for (std::size_t i = 0; i < d.compass.size(); ++i) expected.emplace_back(d.compass[i].t, 3, i);
+    for (std::size_t i = 0; i < d.rfid.size(); ++i) expected.emplace_back(d.rfid[i].t, 6, i);
     std::sort(expected.begin(), expected.end());  // (t, sensor, index) is the documented order
     ASSERT_EQ(keys_of(d), expected) << "trial " << trial;
   }
@@ -90,6 +97,15 @@ TEST(EventStream, YieldsReferencesIntoTheDataset) {
         break;
       case Sensor::kRfid:
         EXPECT_EQ(&event.rfid(), &d.rfid[event.index()]);
+        break;
+      case Sensor::kRange:
+        EXPECT_EQ(&event.range(), &d.ranges[event.index()]);
+        break;
+      case Sensor::kGnss:
+        EXPECT_EQ(&event.gnss(), &d.gnss[event.index()]);
+        break;
+      case Sensor::kOdometry:
+        EXPECT_EQ(&event.odometry(), &d.odometry[event.index()]);
         break;
     }
   }
