@@ -1,9 +1,14 @@
 // Ranging benchmarks (docs/performance.md "## Ranging"): exact LS-SVM training with the
 // (γ, σ) search at N = 2,000, fixed-size (Nyström) training at N = 100,000 with its accuracy
-// next to the exact solve, and the cost of one distance() call.
+// next to the exact solve, the cost of one distance() call, and what `tagnav calibrate
+// --model lssvm` does (exact fit + default 5-fold cross-validation) on N ≈ 5,000 simulated
+// survey readings.
 //
 // Data: raw per-packet samples of a log-distance channel on Song's normalised scale,
-// rssi = 150 − 45 log10 d + N(0, 3²), d uniform on [0.1, 9] m (S §6.1 range), fixed seeds.
+// rssi = 150 − 45 log10 d + N(0, 3²), d uniform on [0.1, 9] m (S §6.1 range), fixed seeds
+// (continuous RSSI: every input distinct); and for BM_LssvmCalibrate S §6.1's protocol
+// simulated by sim::generate_calibration_samples (the input `tagnav simulate
+// --calibration-samples` writes: integer 0–255 readings, so few distinct inputs).
 
 #include <benchmark/benchmark.h>
 
@@ -11,6 +16,7 @@
 #include <random>
 
 #include "tagnav/ranging/calibration.hpp"
+#include "tagnav/sim/calibration.hpp"
 
 namespace {
 
@@ -46,6 +52,43 @@ void BM_LssvmExactTrain(benchmark::State& state) {
   state.counters["test_rmse_m"] = rmse(*fit.model, raw_samples(20000, 99));
 }
 BENCHMARK(BM_LssvmExactTrain)->Arg(2000)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// S §6.1's survey in the tunnel channel with `seconds` readings per location instead of 300:
+// 45 locations × 4 tags × seconds readings at 1 Hz (28 s: ≈ 5,000 samples).
+SampleSet survey_samples(double seconds, std::uint64_t seed) {
+  tagnav::sim::CalibrationOptions options;
+  options.site = tagnav::sim::CalibrationSite::kTunnel;
+  options.duration_s = seconds;
+  options.seed = seed;
+  SampleSet set;
+  set.source = "simulated tunnel survey";
+  for (const auto& raw : tagnav::sim::generate_calibration_samples(options).raw) {
+    Sample s;
+    s.distance = raw.distance_m;
+    s.rssi = raw.rssi;
+    s.tag_id = raw.tag_id;
+    set.samples.push_back(s);
+  }
+  return set;
+}
+
+// `tagnav calibrate SAMPLES --model lssvm` without the file I/O: the exact fit (default
+// (γ, σ) search) and the default 5-fold cross-validation (five more fits, each re-searched).
+void BM_LssvmCalibrate(benchmark::State& state) {
+  const SampleSet set = survey_samples(static_cast<double>(state.range(0)), 1);
+  for (auto _ : state) {
+    auto fit = tagnav::ranging::fit_lssvm(set);
+    benchmark::DoNotOptimize(fit.model);
+    auto cv = tagnav::ranging::cross_validate(tagnav::ranging::ModelKind::kLssvm, set);
+    benchmark::DoNotOptimize(cv);
+  }
+  const auto fit = tagnav::ranging::fit_lssvm(set);
+  const auto cv = tagnav::ranging::cross_validate(tagnav::ranging::ModelKind::kLssvm, set);
+  state.counters["samples"] = static_cast<double>(set.samples.size());
+  state.counters["distinct_rssi"] = static_cast<double>(fit.summary.prototypes);
+  state.counters["cv_rmse_m"] = cv.distance_error.rms;
+}
+BENCHMARK(BM_LssvmCalibrate)->Arg(28)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 void BM_LssvmFixedSizeTrain(benchmark::State& state) {
   const SampleSet set = raw_samples(static_cast<std::size_t>(state.range(0)), 2);

@@ -294,8 +294,12 @@ Fit<LssvmModel> fit_lssvm(const SampleSet& set, const LssvmOptions& options) {
   // ran on a subsample of n_s points, γ_N = γ_s n_s / N (equal λ = 1/(Nγ) in ridge form).
   const double gamma =
       found.result.gamma * static_cast<double>(found.subset.size()) / static_cast<double>(n);
-  const Eigen::MatrixXd omega = lssvm::kernel_matrix_symmetric(s.u, found.result.sigma);
-  const lssvm::Solution solution = lssvm::solve(omega, s.y, gamma);
+  // S eq. (6) over all n samples, solved on the distinct inputs (quantised RSSI: U ≪ n): equal
+  // inputs share one kernel function, whose coefficient is the sum of their α, so the model
+  // (strictly ascending centres, eq. 9) is the one of the n×n solve, at O(n + U³) cost.
+  const lssvm::GroupedSamples groups = lssvm::group_equal_inputs(s.u, s.y);
+  const lssvm::Solution solution = lssvm::solve_grouped(
+      lssvm::kernel_matrix_symmetric(groups.inputs, found.result.sigma), groups, gamma);
   if (!solution.ok) {
     throw Error(set.source, 0, "lssvm", "the LS-SVM system (S eq. 6) is not positive definite");
   }
@@ -305,22 +309,8 @@ Fit<LssvmModel> fit_lssvm(const SampleSet& set, const LssvmOptions& options) {
   p.kernel_sigma = found.result.sigma;
   p.gamma = gamma;
   p.bias = solution.bias;
-  // Equal inputs share one kernel function: merge them (sum of their α) so centres are
-  // strictly ascending; eq. (9) is unchanged.
-  std::vector<std::pair<double, double>> centre_alpha(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    centre_alpha[i] = {s.u[static_cast<Eigen::Index>(i)],
-                       solution.alpha[static_cast<Eigen::Index>(i)]};
-  }
-  std::sort(centre_alpha.begin(), centre_alpha.end());
-  for (const auto& [u, a] : centre_alpha) {
-    if (!p.centres.empty() && p.centres.back() == u) {
-      p.coefficients.back() += a;
-    } else {
-      p.centres.push_back(u);
-      p.coefficients.push_back(a);
-    }
-  }
+  p.centres.assign(groups.inputs.data(), groups.inputs.data() + groups.inputs.size());
+  p.coefficients.assign(solution.alpha.data(), solution.alpha.data() + solution.alpha.size());
   // σ_d from closed-form LOO residuals at the optimum (on the search subsample, which is all
   // samples when N ≤ max_search_samples).
   make_sigma_bins(loo_residuals_by_rssi(set, found), options, p);

@@ -99,6 +99,48 @@ Solution solve(const Eigen::MatrixXd& omega, const Eigen::VectorXd& y, double ga
   return from_factor(llt, y, nullptr);
 }
 
+GroupedSamples group_equal_inputs(const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
+  TAGNAV_CHECK(x.size() == y.size() && x.size() >= 1, "need >= 1 matched samples");
+  const Eigen::Index n = x.size();
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
+  std::iota(order.begin(), order.end(), Eigen::Index{0});
+  std::sort(order.begin(), order.end(),
+            [&](Eigen::Index a, Eigen::Index b) { return x[a] < x[b] || (x[a] == x[b] && a < b); });
+  GroupedSamples g;
+  g.group.resize(static_cast<std::size_t>(n));
+  std::vector<double> inputs, counts, sums;
+  for (const Eigen::Index k : order) {
+    if (inputs.empty() || x[k] != inputs.back()) {
+      inputs.push_back(x[k]);
+      counts.push_back(0.0);
+      sums.push_back(0.0);
+    }
+    counts.back() += 1.0;
+    sums.back() += y[k];
+    g.group[static_cast<std::size_t>(k)] = static_cast<Eigen::Index>(inputs.size()) - 1;
+  }
+  const auto u = static_cast<Eigen::Index>(inputs.size());
+  g.inputs = Eigen::Map<const Eigen::VectorXd>(inputs.data(), u);
+  g.counts = Eigen::Map<const Eigen::VectorXd>(counts.data(), u);
+  g.mean_targets = Eigen::Map<const Eigen::VectorXd>(sums.data(), u).array() / g.counts.array();
+  return g;
+}
+
+Solution solve_grouped(const Eigen::MatrixXd& omega_distinct, const GroupedSamples& groups,
+                       double gamma) {
+  const Eigen::Index u = groups.inputs.size();
+  TAGNAV_CHECK(omega_distinct.rows() == u && omega_distinct.cols() == u &&
+                   groups.counts.size() == u && groups.mean_targets.size() == u,
+               "size mismatch");
+  TAGNAV_CHECK(gamma > 0.0 && u >= 1, "gamma > 0 and U >= 1 required");
+  // H_U = Ω_U + D⁻¹/γ: the per-sample regularisation 1/γ of eq. (6), summed over c_u equal rows.
+  Eigen::MatrixXd h = omega_distinct;
+  h.diagonal().array() += 1.0 / (gamma * groups.counts.array());
+  const Eigen::LLT<Eigen::MatrixXd> llt(h);
+  if (llt.info() != Eigen::Success) return {};
+  return from_factor(llt, groups.mean_targets, nullptr);
+}
+
 Eigen::VectorXd fitted(const Eigen::MatrixXd& omega, const Solution& solution) {
   return (omega * solution.alpha).array() + solution.bias;  // eq. (9) at the x_k
 }

@@ -29,6 +29,27 @@ struct Solution {
 /// (H η = 1, H ν = y; b = 1ᵀν / 1ᵀη; α = ν − b η). γ > 0; omega symmetric N×N, N ≥ 1.
 [[nodiscard]] Solution solve(const Eigen::MatrixXd& omega, const Eigen::VectorXd& y, double gamma);
 
+/// Samples grouped by exactly equal input (RSSI readings are quantised, so N samples of a
+/// calibration have few distinct inputs U ≪ N).
+struct GroupedSamples {
+  Eigen::VectorXd inputs;           ///< the U distinct inputs, strictly ascending
+  Eigen::VectorXd counts;           ///< c_u ≥ 1: samples at inputs[u]
+  Eigen::VectorXd mean_targets;     ///< ȳ_u: mean target of those samples
+  std::vector<Eigen::Index> group;  ///< group (index into inputs) of each sample
+};
+/// Groups (x_k, y_k) by x_k (bitwise-equal doubles). x and y of equal size ≥ 1, finite.
+[[nodiscard]] GroupedSamples group_equal_inputs(const Eigen::VectorXd& x, const Eigen::VectorXd& y);
+
+/// S eq. (6) over all N samples, solved exactly on the U distinct inputs. For samples k in a
+/// group u, eq. (5) gives α_k = γ e_k with e_k = y_k − f(x_u), so the group's kernel
+/// coefficient A_u = Σ_{k∈u} α_k = γ c_u (ȳ_u − f(x_u)), and eq. (6) reduces to
+///   [0 1ᵀ; 1 Ω_U + D⁻¹/γ] [b; A] = [0; ȳ],  D = diag(c_u),  Ω_U the U×U kernel matrix,
+/// one U×U Cholesky instead of an N×N one (O(N + U³) time, O(U²) memory). Returns alpha = A (one
+/// coefficient per distinct input, the weights of eq. (9)) and b, the same as summing solve()'s
+/// α over each group, up to rounding. γ > 0; omega_distinct = kernel_matrix(groups.inputs, ·).
+[[nodiscard]] Solution solve_grouped(const Eigen::MatrixXd& omega_distinct,
+                                     const GroupedSamples& groups, double gamma);
+
 /// eq. (9) at the training inputs: f_k = Σ_j α_j Ω_kj + b.
 [[nodiscard]] Eigen::VectorXd fitted(const Eigen::MatrixXd& omega, const Solution& solution);
 

@@ -3,8 +3,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "ranging_test_data.hpp"
 #include "tagnav/core/error.hpp"
@@ -123,6 +126,48 @@ TEST(CompareModels, LssvmBeatsPropagationModelOnANonLogChannel) {
   EXPECT_EQ(results[0].kind, ModelKind::kLogDistance);
   EXPECT_LT(results[1].test.distance_error.rms, 0.5 * results[0].test.distance_error.rms);
   EXPECT_LT(results[1].test.rssi_residual.std, results[0].test.rssi_residual.std);
+}
+
+TEST(FitLssvm, ExactModelIsTheFullSolveOnQuantisedRssi) {
+  // Integer RSSI (as every reader reports it): 45 distances × 6 repeats = 270 samples with
+  // far fewer distinct inputs. fit_lssvm solves S eq. (6) on the distinct inputs; the model
+  // must be the one of the 270×270 system with the same (γ, σ), equal inputs merged.
+  auto set = testing::log_distance_samples(testing::song_distances(), 150.0, 4.5, 3.0, 6, 8);
+  for (auto& s : set.samples) s.rssi = std::round(s.rssi);
+  const auto fit = fit_lssvm(set, testing::fast_options().lssvm);
+  const LssvmParameters& p = fit.model->parameters();
+  const auto n = static_cast<Eigen::Index>(set.samples.size());
+  Eigen::VectorXd u(n), y(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    u[k] = (set.samples[static_cast<std::size_t>(k)].rssi - p.rssi_mean) / p.rssi_scale;
+    y[k] = set.samples[static_cast<std::size_t>(k)].distance;
+  }
+  const lssvm::Solution full =
+      lssvm::solve(lssvm::kernel_matrix(u, u, p.kernel_sigma), y, fit.summary.gamma);
+  ASSERT_TRUE(full.ok);
+  std::vector<std::pair<double, double>> centre_alpha;
+  for (Eigen::Index k = 0; k < n; ++k) centre_alpha.emplace_back(u[k], full.alpha[k]);
+  std::sort(centre_alpha.begin(), centre_alpha.end());
+  std::vector<double> centres, coefficients;
+  for (const auto& [c, a] : centre_alpha) {
+    if (!centres.empty() && centres.back() == c) {
+      coefficients.back() += a;
+    } else {
+      centres.push_back(c);
+      coefficients.push_back(a);
+    }
+  }
+  ASSERT_EQ(p.centres, centres);
+  ASSERT_LT(centres.size(), set.samples.size() / 2);
+  // With the γ the search picks here the coefficients are O(10³) m with opposite signs
+  // (cond(Ω + I/γ) ≤ 1 + Nγ); the two solves agree to ~1e-11 of the largest (measured 2e-11).
+  constexpr double kSameModelRelTol = 1e-9;
+  double largest = std::abs(full.bias);
+  for (const double c : coefficients) largest = std::max(largest, std::abs(c));
+  for (std::size_t j = 0; j < centres.size(); ++j) {
+    EXPECT_NEAR(p.coefficients[j], coefficients[j], kSameModelRelTol * largest) << "centre " << j;
+  }
+  EXPECT_NEAR(p.bias, full.bias, kSameModelRelTol * largest);
 }
 
 TEST(ModelKindNames, RoundTrip) {

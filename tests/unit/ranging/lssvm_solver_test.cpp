@@ -48,6 +48,72 @@ TEST(LssvmSolve, SatisfiesKktConditionsOfEquation5) {
   }
 }
 
+// Quantised inputs (a 0.25 grid on [−2, 2]: 17 distinct values) with repeated samples, as
+// integer RSSI readings are after standardisation.
+Data quantised_data(int n, std::uint64_t seed) {
+  Data d = noisy_data(n, 0.2, seed);
+  for (int i = 0; i < n; ++i) d.x[i] = 0.25 * std::round(4.0 * d.x[i]);
+  return d;
+}
+
+TEST(LssvmGrouped, GroupsEqualInputsWithCountsAndMeans) {
+  Eigen::VectorXd x(6), y(6);
+  x << 0.5, -1.0, 0.5, 2.0, -1.0, 0.5;
+  y << 1.0, 4.0, 2.0, 7.0, 6.0, 6.0;
+  const GroupedSamples g = group_equal_inputs(x, y);
+  ASSERT_EQ(g.inputs.size(), 3);
+  EXPECT_EQ(g.inputs[0], -1.0);
+  EXPECT_EQ(g.inputs[1], 0.5);
+  EXPECT_EQ(g.inputs[2], 2.0);
+  EXPECT_EQ(g.counts[0], 2.0);
+  EXPECT_EQ(g.counts[1], 3.0);
+  EXPECT_EQ(g.counts[2], 1.0);
+  EXPECT_DOUBLE_EQ(g.mean_targets[0], 5.0);
+  EXPECT_DOUBLE_EQ(g.mean_targets[1], 3.0);
+  EXPECT_DOUBLE_EQ(g.mean_targets[2], 7.0);
+  const std::vector<Eigen::Index> expected{1, 0, 1, 2, 0, 1};
+  EXPECT_EQ(g.group, expected);
+}
+
+TEST(LssvmGrouped, EqualsTheFullSolveSummedOverEqualInputs) {
+  const Data d = quantised_data(150, 13);
+  const GroupedSamples g = group_equal_inputs(d.x, d.y);
+  ASSERT_LT(g.inputs.size(), 20);  // the reduction is real: 150 samples, ≤ 17 inputs
+  // The 150×150 and the U×U solves are both well conditioned (cond ≤ 1 + Nγ); their results
+  // are O(1..γ) and agree to ~1e-12 relative; 1e-9 leaves room for the larger γ.
+  constexpr double kSameModelRelTol = 1e-9;
+  for (const double sigma : {0.2, 0.6}) {
+    for (const double gamma : {0.05, 2.0, 300.0}) {
+      const Solution full = solve(kernel_matrix(d.x, d.x, sigma), d.y, gamma);
+      const Solution grouped = solve_grouped(kernel_matrix(g.inputs, g.inputs, sigma), g, gamma);
+      ASSERT_TRUE(full.ok && grouped.ok);
+      Eigen::VectorXd summed = Eigen::VectorXd::Zero(g.inputs.size());
+      for (Eigen::Index k = 0; k < d.x.size(); ++k) {
+        summed[g.group[static_cast<std::size_t>(k)]] += full.alpha[k];
+      }
+      const double scale = summed.cwiseAbs().maxCoeff();
+      EXPECT_LE((grouped.alpha - summed).cwiseAbs().maxCoeff(), kSameModelRelTol * scale)
+          << "sigma " << sigma << " gamma " << gamma;
+      EXPECT_NEAR(grouped.bias, full.bias, kSameModelRelTol * std::max(1.0, std::abs(full.bias)))
+          << "sigma " << sigma << " gamma " << gamma;
+    }
+  }
+}
+
+TEST(LssvmGrouped, WithoutRepeatsIsTheFullSolve) {
+  const Data d = noisy_data(40, 0.1, 3);
+  const GroupedSamples g = group_equal_inputs(d.x, d.y);
+  ASSERT_EQ(g.inputs.size(), 40);
+  const Solution full = solve(kernel_matrix(d.x, d.x, 0.4), d.y, 10.0);
+  const Solution grouped = solve_grouped(kernel_matrix(g.inputs, g.inputs, 0.4), g, 10.0);
+  ASSERT_TRUE(full.ok && grouped.ok);
+  for (Eigen::Index k = 0; k < 40; ++k) {
+    EXPECT_NEAR(grouped.alpha[g.group[static_cast<std::size_t>(k)]], full.alpha[k],
+                kKktRelTol * full.alpha.cwiseAbs().maxCoeff());
+  }
+  EXPECT_NEAR(grouped.bias, full.bias, kKktRelTol);
+}
+
 TEST(LssvmLoo, ClosedFormEqualsExplicitRefits) {
   const Data d = noisy_data(25, 0.2, 5);
   const double gamma = 7.0, sigma = 0.6;
