@@ -8,25 +8,6 @@
 
 namespace tagnav::io::detail {
 
-namespace {
-// Splits `line` at commas, calling on_field(index, trimmed field); returns the field count.
-template <class OnField>
-std::size_t split(std::string_view line, OnField&& on_field) {
-  std::size_t count = 0;
-  const char* begin = line.data();
-  const char* const end = begin + line.size();
-  while (true) {
-    const auto* comma =
-        static_cast<const char*>(std::memchr(begin, ',', static_cast<std::size_t>(end - begin)));
-    const char* field_end = comma != nullptr ? comma : end;
-    on_field(count, trim(std::string_view(begin, static_cast<std::size_t>(field_end - begin))));
-    ++count;
-    if (comma == nullptr) return count;
-    begin = comma + 1;
-  }
-}
-}  // namespace
-
 std::string expected_header(std::span<const ColumnSpec> columns) {
   std::string text;
   for (const auto& column : columns) {
@@ -39,22 +20,24 @@ std::string expected_header(std::span<const ColumnSpec> columns) {
 
 CsvReader::CsvReader(std::string_view text, std::string file, std::span<const ColumnSpec> columns,
                      IssueLog& log)
-    : text_(text), file_(std::move(file)), columns_(columns), log_(log) {
+    : lines_(text), file_(std::move(file)), columns_(columns), log_(log) {
   TAGNAV_CHECK(columns.size() <= kMaxSlots, "too many columns in a CSV spec");
   slot_of_column_.fill(-1);
-  // A UTF-8 byte-order mark (spreadsheet exports) is not part of the first column's name.
-  if (text_.starts_with(kUtf8Bom)) pos_ = kUtf8Bom.size();
+  // A UTF-8 byte-order mark (spreadsheet exports) is not part of the first column's name:
+  // the line scanner skips it.
   std::string_view header;
-  if (!next_line(header)) {
+  if (!lines_.next(header)) {
     log_.error(file_, 0, "",
                "empty file (expected a header row '" + expected_header(columns) + "')");
     return;
   }
-  if (unterminated_) report_truncated();
+  line_ = lines_.line();
+  if (!lines_.terminated()) report_truncated();
   header_line_ = line_;
   bool header_ok = true;
-  header_fields_ = split(header, [&](std::size_t index, std::string_view name) {
-    if (index >= kMaxColumns) return;
+  header_fields_ = text::split(header, ',', [&](const text::Field& field) {
+    const std::string_view name = field.text;
+    if (field.index >= kMaxColumns) return;
     for (std::size_t slot = 0; slot < columns_.size(); ++slot) {
       if (columns_[slot].name != name) continue;
       if (slot_present_[slot]) {
@@ -62,7 +45,7 @@ CsvReader::CsvReader(std::string_view text, std::string file, std::span<const Co
         header_ok = false;
       } else {
         slot_present_[slot] = true;
-        slot_of_column_[index] = static_cast<int>(slot);
+        slot_of_column_[field.index] = static_cast<int>(slot);
       }
       return;
     }
@@ -104,53 +87,61 @@ void CsvReader::report_truncated() {
              "cut inside a field); end the file with a newline if it is complete");
 }
 
-bool CsvReader::next_line(std::string_view& out) {
-  while (pos_ < text_.size()) {
-    const char* begin = text_.data() + pos_;
-    const std::size_t remaining = text_.size() - pos_;
-    const auto* newline = static_cast<const char*>(std::memchr(begin, '\n', remaining));
-    const std::size_t length =
-        newline != nullptr ? static_cast<std::size_t>(newline - begin) : remaining;
-    pos_ += length + (newline != nullptr ? 1 : 0);
-    ++line_;
-    std::string_view line(begin, length);
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    // Cheap test first: data rows start with a digit or sign, not with blanks or '#'.
-    std::size_t first = 0;
-    while (first < line.size() && (line[first] == ' ' || line[first] == '\t')) ++first;
-    if (first == line.size() || line[first] == '#') continue;
-    unterminated_ = newline == nullptr;
-    out = line;
-    return true;
+std::size_t CsvReader::read_fields(std::string_view line) noexcept {
+  const char* begin = line.data();
+  const char* const end = begin + line.size();
+  std::size_t count = 0;
+  while (true) {
+    double value = 0.0;
+    const char* field_end = text::scan_double(begin, end, ',', value);
+    const bool is_number = field_end != nullptr;
+    std::string_view field;
+    if (is_number) {
+      field = std::string_view(begin, static_cast<std::size_t>(field_end - begin));
+    } else {
+      const auto* comma =
+          static_cast<const char*>(std::memchr(begin, ',', static_cast<std::size_t>(end - begin)));
+      field_end = comma != nullptr ? comma : end;
+      field = trim(std::string_view(begin, static_cast<std::size_t>(field_end - begin)));
+    }
+    if (count < header_fields_) {
+      const int slot = slot_of_column_[count];
+      if (slot >= 0) {
+        const auto s = static_cast<std::size_t>(slot);
+        values_[s] = field;
+        numbers_[s] = value;
+        number_read_[s] = is_number;
+      }
+    }
+    ++count;
+    if (field_end == end) return count;
+    begin = field_end + 1;
   }
-  return false;
 }
 
 bool CsvReader::next() {
   if (!ok_) return false;
   std::string_view line;
-  while (next_line(line)) {
-    const std::size_t count = split(line, [this](std::size_t index, std::string_view value) {
-      if (index < header_fields_) {
-        const int slot = slot_of_column_[index];
-        if (slot >= 0) values_[static_cast<std::size_t>(slot)] = value;
-      }
-    });
+  while (lines_.next(line)) {
+    line_ = lines_.line();
+    const bool unterminated = !lines_.terminated();
+    const std::size_t count = read_fields(line);
     if (count != header_fields_) {
       log_.error(file_, line_, "",
                  "expected " + std::to_string(header_fields_) +
                      " fields (as in the header on line " + std::to_string(header_line_) +
                      "), found " + std::to_string(count));
-      if (unterminated_) report_truncated();
+      if (unterminated) report_truncated();
       continue;
     }
-    if (unterminated_) {
+    if (unterminated) {
       report_truncated();
       return false;
     }
     ++rows_;
     return true;
   }
+  line_ = lines_.line();
   return false;
 }
 

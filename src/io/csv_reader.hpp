@@ -4,7 +4,14 @@
 // with the same number of comma-separated fields, blank lines and lines whose first
 // non-blank character is '#' ignored, optional CR before LF, spaces/tabs around fields
 // ignored. No quoting: no tagnav field contains a comma. A UTF-8 byte-order mark at the start
-// is skipped; a last row without a final newline is refused as truncated (file:line).
+// is skipped; a last row without a final newline is refused as truncated (file:line). Lines,
+// fields and numbers are those of the library's one reader (tagnav/io/text_fields.hpp).
+//
+// Speed (docs/performance.md "Dataset parsing"): each row is taken apart in one pass. A field
+// that starts like a number is converted by std::from_chars where it stands; when the number
+// ends at the comma (or the line end) that is the field, with no search for the comma, no trim
+// and no second conversion. Only other fields (blanks, '+', text, bad numbers) are split with
+// memchr and left to the caller's strict conversion, which names what is wrong.
 
 #include <array>
 #include <cstddef>
@@ -14,6 +21,7 @@
 #include <vector>
 
 #include "issue_log.hpp"
+#include "tagnav/io/text_fields.hpp"
 
 namespace tagnav::io::detail {
 
@@ -25,8 +33,6 @@ struct ColumnSpec {
 
 class CsvReader {
  public:
-  /// Skipped at the start of a file (spreadsheet exports write it before the header).
-  static constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
   /// Most columns one file may have (header longer than this is an error).
   static constexpr std::size_t kMaxColumns = 64;
   /// Most known columns (slots) per file.
@@ -51,6 +57,11 @@ class CsvReader {
   [[nodiscard]] std::size_t line() const noexcept { return line_; }
   /// Trimmed text of column `slot` in the current row (empty when the column is absent).
   [[nodiscard]] std::string_view field(std::size_t slot) const noexcept { return values_[slot]; }
+  /// The value of column `slot` when the row pass already read it as a finite number (what
+  /// text::parse_double(field(slot)) would give), else nullptr: convert field(slot) then.
+  [[nodiscard]] const double* number(std::size_t slot) const noexcept {
+    return number_read_[slot] ? &numbers_[slot] : nullptr;
+  }
   /// Column name of a slot, for messages.
   [[nodiscard]] std::string_view name(std::size_t slot) const noexcept {
     return columns_[slot].name;
@@ -59,18 +70,16 @@ class CsvReader {
   [[nodiscard]] std::size_t rows() const noexcept { return rows_; }
 
  private:
-  /// Next non-blank, non-comment line into `out`; false at end.
-  bool next_line(std::string_view& out);
   /// Logs the truncation error for the current (last, newline-less) line.
   void report_truncated();
+  /// Takes `line` apart into the slots; returns its field count.
+  std::size_t read_fields(std::string_view line) noexcept;
 
-  std::string_view text_;
-  std::size_t pos_ = 0;
+  text::LineScanner lines_;
   std::string file_;
   std::span<const ColumnSpec> columns_;
   IssueLog& log_;
   bool ok_ = false;
-  bool unterminated_ = false;  // the line last returned by next_line() has no newline
   std::size_t line_ = 0;
   std::size_t header_line_ = 0;
   std::size_t header_fields_ = 0;
@@ -78,6 +87,8 @@ class CsvReader {
   std::array<int, kMaxColumns> slot_of_column_{};  // -1 = ignored column
   std::array<bool, kMaxSlots> slot_present_{};
   std::array<std::string_view, kMaxSlots> values_{};
+  std::array<double, kMaxSlots> numbers_{};
+  std::array<bool, kMaxSlots> number_read_{};
 };
 
 /// The header a spec asks for, e.g. "t,ax,ay,az,gx,gy,gz" (required columns only).

@@ -135,7 +135,15 @@ class Row {
   bool number(std::size_t slot, double& out, double lo, double hi, std::string_view unit,
               std::string_view range_kind = "plausible") const {
     const std::string_view text = csv_.field(slot);
-    switch (detail::parse_double(text, out)) {
+    // The row pass converted most fields already (csv_reader.hpp); the rest, including every
+    // malformed one, take the strict path that says what is wrong.
+    NumberStatus status = NumberStatus::kOk;
+    if (const double* read = csv_.number(slot)) {
+      out = *read;
+    } else {
+      status = detail::parse_double(text, out);
+    }
+    switch (status) {
       case NumberStatus::kOk:
         break;
       case NumberStatus::kEmpty:

@@ -1,17 +1,16 @@
-#include "text_format.hpp"
+// The one number and field reader (tagnav/io/text_fields.hpp).
+#include "tagnav/io/text_fields.hpp"
 
 #include <array>
 #include <charconv>
 #include <cmath>
 #include <system_error>
 
-namespace tagnav::io::detail {
+namespace tagnav::io::text {
 
 namespace {
 constexpr std::size_t kQuoteMaxChars =
     40;  // enough to recognise a field, short enough for one line
-
-bool is_blank(char c) noexcept { return c == ' ' || c == '\t'; }
 
 // Drops one leading '+' (from_chars does not accept it) unless a sign follows.
 std::string_view drop_plus(std::string_view text) noexcept {
@@ -32,12 +31,6 @@ NumberStatus parse_integer(std::string_view text, Int& out) noexcept {
   return NumberStatus::kOk;
 }
 }  // namespace
-
-std::string_view trim(std::string_view text) noexcept {
-  while (!text.empty() && is_blank(text.front())) text.remove_prefix(1);
-  while (!text.empty() && is_blank(text.back())) text.remove_suffix(1);
-  return text;
-}
 
 NumberStatus parse_double(std::string_view text, double& out) noexcept {
   text = drop_plus(trim(text));
@@ -106,4 +99,4 @@ std::string quote(std::string_view text) {
   return out;
 }
 
-}  // namespace tagnav::io::detail
+}  // namespace tagnav::io::text
