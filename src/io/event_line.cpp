@@ -6,7 +6,10 @@
 #include <cstdint>
 #include <cstdio>
 #include <istream>
+#include <limits>
 #include <vector>
+
+#include "tagnav/io/text_fields.hpp"
 
 namespace tagnav::io {
 namespace {
@@ -19,28 +22,29 @@ std::string_view trim(std::string_view text) {
   return text;
 }
 
-// Splits on commas into at most kMaxFields views (no allocation).
+// Splits on commas into at most kMaxFields views (text::split; no allocation).
 constexpr std::size_t kMaxFields = 9;
 std::size_t split(std::string_view line, std::array<std::string_view, kMaxFields>& fields) {
-  std::size_t count = 0;
-  while (true) {
-    const std::size_t comma = line.find(',');
-    if (count == kMaxFields) return kMaxFields + 1;  // too many
-    fields[count++] = trim(line.substr(0, comma));
-    if (comma == std::string_view::npos) return count;
-    line.remove_prefix(comma + 1);
-  }
+  const std::size_t count = text::split(line, ',', [&](const text::Field& field) {
+    if (field.index < kMaxFields) fields[field.index] = trim(field.text);
+  });
+  return count > kMaxFields ? kMaxFields + 1 : count;  // kMaxFields + 1: too many
 }
 
+// Numbers as in the dataset files (tagnav/io/text_fields.hpp: the library's one reader).
 bool parse_double(std::string_view text, double& value) {
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  return ec == std::errc() && end == text.data() + text.size() && std::isfinite(value);
+  return text::parse_double(text, value) == text::NumberStatus::kOk;
 }
 
 template <class Int>
 bool parse_unsigned(std::string_view text, Int& value) {
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  return ec == std::errc() && end == text.data() + text.size() && value >= 0;
+  std::uint64_t parsed = 0;
+  if (text::parse_uint(text, parsed) != text::NumberStatus::kOk ||
+      parsed > static_cast<std::uint64_t>(std::numeric_limits<Int>::max())) {
+    return false;
+  }
+  value = static_cast<Int>(parsed);
+  return true;
 }
 
 constexpr std::array<std::string_view, 8> kImuColumns = {"t", "ax", "ay", "az", "gx", "gy", "gz"};

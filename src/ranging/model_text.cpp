@@ -1,21 +1,19 @@
+// Ranging model files: "key value" lines split and numbers parsed by the library's one reader
+// (tagnav/io/text_fields.hpp), doubles printed by its shortest round-trip printer.
 #include "model_text.hpp"
 
-#include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <istream>
-#include <sstream>
-#include <system_error>
 
 #include "tagnav/core/error.hpp"
+#include "tagnav/io/text_fields.hpp"
 
 namespace tagnav::ranging::detail {
 
-std::string format_double(double value) {
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  TAGNAV_CHECK(result.ec == std::errc(), "to_chars failed");
-  return std::string(buffer, result.ptr);
-}
+namespace text = io::text;
+
+std::string format_double(double value) { return text::format_double(value); }
 
 ModelReader::ModelReader(std::istream& in, std::string source)
     : in_(in), source_(std::move(source)) {}
@@ -25,13 +23,11 @@ void ModelReader::fail(const std::string& field, const std::string& message) con
 }
 
 std::vector<std::string> ModelReader::next(const std::string& field) {
-  std::string text;
-  while (std::getline(in_, text)) {
+  std::string line;
+  while (std::getline(in_, line)) {
     ++line_;
-    std::istringstream tokens(text);
     std::vector<std::string> parts;
-    std::string token;
-    while (tokens >> token) parts.push_back(token);
+    text::split_blanks(line, [&](const text::Field& token) { parts.emplace_back(token.text); });
     if (parts.empty() || parts.front().front() == '#') continue;
     return parts;
   }
@@ -48,9 +44,11 @@ std::string ModelReader::value(const std::string& key) {
 
 double ModelReader::parse_number_or_inf(const std::string& token, const std::string& field) const {
   double value = 0.0;
-  const char* end = token.data() + token.size();
-  const auto result = std::from_chars(token.data(), end, value);
-  if (result.ec != std::errc() || result.ptr != end || std::isnan(value)) {
+  const text::NumberStatus status = text::parse_double(token, value);
+  // inf is the open upper edge of the last sigma bin (docs/methods/ranging.md); NaN is never a
+  // number here.
+  const bool infinite = status == text::NumberStatus::kNonFinite && std::isinf(value);
+  if (status != text::NumberStatus::kOk && !infinite) {
     fail(field, "expected a number, found '" + token + "'");
   }
   return value;
@@ -66,13 +64,11 @@ double ModelReader::number(const std::string& key) { return parse_number(value(k
 
 std::size_t ModelReader::count(const std::string& key, std::size_t max_count) {
   const std::string token = value(key);
-  std::size_t n = 0;
-  const char* end = token.data() + token.size();
-  const auto result = std::from_chars(token.data(), end, n);
-  if (result.ec != std::errc() || result.ptr != end || n > max_count) {
+  std::uint64_t n = 0;
+  if (text::parse_uint(token, n) != text::NumberStatus::kOk || n > max_count) {
     fail(key, "expected a count in 0.." + std::to_string(max_count) + ", found '" + token + "'");
   }
-  return n;
+  return static_cast<std::size_t>(n);
 }
 
 void ModelReader::finish() {
@@ -80,11 +76,11 @@ void ModelReader::finish() {
   if (parts.size() != 1 || parts.front() != "end") {
     fail("end", "expected 'end', found '" + parts.front() + "'");
   }
-  std::string text;
-  while (std::getline(in_, text)) {
+  std::string line;
+  while (std::getline(in_, line)) {
     ++line_;
-    const auto first = text.find_first_not_of(" \t\r");
-    if (first != std::string::npos && text[first] != '#')
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first != std::string::npos && line[first] != '#')
       fail("end", "unexpected text after 'end'");
   }
 }

@@ -1,86 +1,68 @@
-// Calibration sample files: `distance,rssi[,tag_id]` CSV (docs/methods/ranging.md).
+// Calibration sample files: `distance,rssi[,tag_id]` CSV (docs/methods/ranging.md). Lines,
+// fields and numbers are read by the library's one reader (tagnav/io/text_fields.hpp): a
+// UTF-8 byte-order mark, CR before LF, blanks around fields, '#' comment lines and a leading
+// '+' are handled as in the dataset files.
 #include <algorithm>
-#include <charconv>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <istream>
+#include <iterator>
 #include <ostream>
 #include <sstream>
 #include <string>
 #include <string_view>
-#include <system_error>
 #include <vector>
 
 #include "model_text.hpp"
 #include "tagnav/core/error.hpp"
+#include "tagnav/io/text_fields.hpp"
 #include "tagnav/ranging/calibration.hpp"
 
 namespace tagnav::ranging {
 namespace {
 
-std::string_view trim(std::string_view s) {
-  const auto first = s.find_first_not_of(" \t\r");
-  if (first == std::string_view::npos) return {};
-  const auto last = s.find_last_not_of(" \t\r");
-  return s.substr(first, last - first + 1);
-}
-
-std::vector<std::string_view> split(std::string_view line) {
-  std::vector<std::string_view> fields;
-  std::size_t start = 0;
-  while (true) {
-    const auto comma = line.find(',', start);
-    fields.push_back(
-        trim(line.substr(start, comma == std::string_view::npos ? comma : comma - start)));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
-  }
-  return fields;
-}
+namespace text = io::text;
 
 enum class Column { kDistance, kRssi, kTagId };
 
-// A decimal number with an optional leading '+' ("+17", as spreadsheets write it); the whole
-// field must be consumed. Out of range (1e400) is told apart from not a number.
-std::string parse_number(std::string_view field, double& value) {
-  std::string_view digits = field;
-  if (digits.size() > 1 && digits.front() == '+' && digits[1] != '-' && digits[1] != '+') {
-    digits.remove_prefix(1);
-  }
-  const char* end = digits.data() + digits.size();
-  const auto r = std::from_chars(digits.data(), end, value);
-  if (r.ec == std::errc::result_out_of_range && r.ptr == end) {
-    return "'" + std::string(field) + "' is out of range for a double";
-  }
-  if (r.ec != std::errc() || r.ptr != end || digits.empty()) {
-    return "expected a number, found '" + std::string(field) + "'";
-  }
-  return {};
-}
+constexpr std::size_t kMaxColumns = 3;  // distance, rssi, tag_id: each at most once
 
-// A UTF-8 byte order mark (spreadsheet exports) before the header would otherwise be part of
-// the first column's name.
-constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
+// A decimal number (optional leading '+', as spreadsheets write it); the whole field must be
+// consumed. Out of range (1e400) and non-finite (nan) are told apart from not a number.
+double parse_number(std::string_view field, const std::string& source, std::size_t line,
+                    const char* name) {
+  double value = 0.0;
+  switch (text::parse_double(field, value)) {
+    case text::NumberStatus::kOk:
+      return value;
+    case text::NumberStatus::kNonFinite:
+      throw Error(source, line, name, "not a finite number");
+    case text::NumberStatus::kOutOfRange:
+      throw Error(source, line, name, "'" + std::string(field) + "' is out of range for a double");
+    case text::NumberStatus::kEmpty:
+    case text::NumberStatus::kBad:
+      break;
+  }
+  throw Error(source, line, name, "expected a number, found '" + std::string(field) + "'");
+}
 
 }  // namespace
 
 SampleSet read_samples_csv(std::istream& in, const std::string& source_name) {
   SampleSet set;
   set.source = source_name;
+  const std::string content{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  text::LineScanner lines(content);
   std::vector<Column> columns;
-  std::string text;
-  std::size_t line = 0;
-  while (std::getline(in, text)) {
-    ++line;
-    std::string_view content = trim(text);
-    if (line == 1 && content.substr(0, kUtf8Bom.size()) == kUtf8Bom) {
-      content = trim(content.substr(kUtf8Bom.size()));
-    }
-    if (content.empty() || content.front() == '#') continue;
-    const auto fields = split(content);
+  std::string_view row;
+  while (lines.next(row)) {
+    const std::size_t line = lines.line();
     if (columns.empty()) {
-      bool seen[3] = {false, false, false};
-      for (const auto name : fields) {
+      bool seen[kMaxColumns] = {false, false, false};
+      text::split(row, ',', [&](const text::Field& field) {
+        const std::string_view name = field.text;
         Column c;
         if (name == "distance")
           c = Column::kDistance;
@@ -96,44 +78,48 @@ SampleSet read_samples_csv(std::istream& in, const std::string& source_name) {
           throw Error(source_name, line, std::string(name), "duplicate column");
         seen[static_cast<int>(c)] = true;
         columns.push_back(c);
-      }
+      });
       if (!seen[0] || !seen[1]) {
         throw Error(source_name, line, seen[0] ? "rssi" : "distance",
                     "missing column (expected header 'distance,rssi[,tag_id]')");
       }
       continue;
     }
-    if (fields.size() != columns.size()) {
+    std::array<std::string_view, kMaxColumns> values;
+    const std::size_t fields = text::split(row, ',', [&](const text::Field& field) {
+      if (field.index < values.size()) values[field.index] = field.text;
+    });
+    if (fields != columns.size()) {
       throw Error(source_name, line, "",
                   "expected " + std::to_string(columns.size()) + " comma-separated fields, found " +
-                      std::to_string(fields.size()));
+                      std::to_string(fields));
     }
     Sample sample;
     sample.line = line;
-    for (std::size_t i = 0; i < fields.size(); ++i) {
-      const auto field = fields[i];
-      const char* end = field.data() + field.size();
-      if (columns[i] == Column::kTagId) {
-        io::TagId id = 0;
-        const auto r = std::from_chars(field.data(), end, id);
-        if (r.ec != std::errc() || r.ptr != end || field.empty()) {
-          throw Error(source_name, line, "tag_id",
-                      "expected a non-negative integer, found '" + std::string(field) + "'");
+    for (std::size_t i = 0; i < columns.size(); ++i) {
+      const std::string_view value = values[i];
+      switch (columns[i]) {
+        case Column::kTagId: {
+          std::uint64_t id = 0;
+          if (text::parse_uint(value, id) != text::NumberStatus::kOk) {
+            throw Error(source_name, line, "tag_id",
+                        "expected a non-negative integer, found '" + std::string(value) + "'");
+          }
+          sample.tag_id = id;
+          break;
         }
-        sample.tag_id = id;
-        continue;
+        case Column::kDistance:
+          sample.distance = parse_number(value, source_name, line, "distance");
+          break;
+        case Column::kRssi:
+          sample.rssi = parse_number(value, source_name, line, "rssi");
+          break;
       }
-      const char* name = columns[i] == Column::kDistance ? "distance" : "rssi";
-      double value = 0.0;
-      if (const std::string problem = parse_number(field, value); !problem.empty()) {
-        throw Error(source_name, line, name, problem);
-      }
-      (columns[i] == Column::kDistance ? sample.distance : sample.rssi) = value;
     }
     set.samples.push_back(sample);
   }
   if (columns.empty()) {
-    throw Error(source_name, line, "", "no header row (expected 'distance,rssi[,tag_id]')");
+    throw Error(source_name, lines.line(), "", "no header row (expected 'distance,rssi[,tag_id]')");
   }
   validate_samples(set);
   return set;
