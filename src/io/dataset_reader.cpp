@@ -31,6 +31,7 @@
 #include "tagnav/geo/local_frame.hpp"
 #include "tagnav/io/dataset_io.hpp"
 #include "tagnav/io/dataset_summary.hpp"
+#include "tagnav/io/groundtruth.hpp"
 #include "tagnav/io/plausibility.hpp"
 #include "text_format.hpp"
 
@@ -357,64 +358,338 @@ void parse_compass(std::string_view text, const std::string& file, IssueLog& log
   });
 }
 
+// The antenna column of rfid.csv and ranges.csv: an index declared in dataset.yaml.
+class AntennaColumn {
+ public:
+  explicit AntennaColumn(const DatasetMeta& meta)
+      : antennas_(static_cast<std::int64_t>(meta.antennas.size())),
+        what_(antennas_ == 0
+                  ? std::string("dataset.yaml vehicle.antennas declares none")
+                  : "dataset.yaml vehicle.antennas declares 0.." + std::to_string(antennas_ - 1)) {}
+
+  bool read(const Row& row, std::size_t slot, int& out) const {
+    std::int64_t antenna = 0;
+    if (!row.integer(slot, antenna, 0, std::numeric_limits<int>::max(),
+                     "a non-negative antenna index")) {
+      return false;
+    }
+    if (antenna >= antennas_) {
+      row.error(slot, "antenna " + std::to_string(antenna) + " not declared (" + what_ + ")");
+      return false;
+    }
+    out = static_cast<int>(antenna);
+    return true;
+  }
+
+ private:
+  std::int64_t antennas_;
+  std::string what_;
+};
+
+// The tag_id column of rfid.csv and ranges.csv: an id of tags.csv (not checked when null).
+bool read_known_tag(const Row& row, std::size_t slot, const std::unordered_set<TagId>* known_tags,
+                    TagId& out) {
+  if (!row.tag_id(slot, out)) return false;
+  if (known_tags != nullptr && known_tags->count(out) == 0) {
+    row.error(slot, "unknown tag id " + std::to_string(out) + " (not in tags.csv)");
+    return false;
+  }
+  return true;
+}
+
 void parse_rfid(std::string_view text, const std::string& file, IssueLog& log,
                 const DatasetMeta& meta, const std::unordered_set<TagId>* known_tags,
                 std::vector<RfidRecord>& out) {
-  const auto antennas = static_cast<std::int64_t>(meta.antennas.size());
-  const std::string antenna_what =
-      antennas == 0 ? std::string("dataset.yaml vehicle.antennas declares none")
-                    : "dataset.yaml vehicle.antennas declares 0.." + std::to_string(antennas - 1);
+  const AntennaColumn antennas(meta);
   const std::string rssi_unit(to_string(meta.rssi_unit));
   parse_records(text, file, kRfidColumns, false, log, out, [&](const Row& row, RfidRecord& r) {
     bool ok = row.within(0, r.t, plausibility::kTime);
-    std::int64_t antenna = 0;
-    if (!row.integer(1, antenna, 0, std::numeric_limits<int>::max(),
-                     "a non-negative antenna index")) {
-      ok = false;
-    } else if (antenna >= antennas) {
-      row.error(1, "antenna " + std::to_string(antenna) + " not declared (" + antenna_what + ")");
-      ok = false;
-    } else {
-      r.antenna = static_cast<int>(antenna);
-    }
-    if (row.tag_id(2, r.tag_id)) {
-      if (known_tags != nullptr && known_tags->count(r.tag_id) == 0) {
-        row.error(2, "unknown tag id " + std::to_string(r.tag_id) + " (not in tags.csv)");
-        ok = false;
-      }
-    } else {
-      ok = false;
-    }
+    ok &= antennas.read(row, 1, r.antenna);
+    ok &= read_known_tag(row, 2, known_tags, r.tag_id);
     ok &= row.number(3, r.rssi, meta.rssi_min, meta.rssi_max, rssi_unit + " (dataset.yaml rssi)",
                      "declared RSSI");
     return ok;
   });
 }
 
-void parse_groundtruth(std::string_view text, const std::string& file, IssueLog& log,
-                       const DatasetMeta& meta, std::vector<GroundTruthRecord>& out) {
+// ----- format version 2: ranges.csv, gnss.csv, odometry.csv, position-only ground truth ----
+
+// Which columns of a spec the header of `text` has. The header is parsed a second time into
+// a scratch log (parse_records reports its problems once); nullopt when it is unusable.
+struct HeaderColumns {
+  std::array<bool, CsvReader::kMaxSlots> has{};
+  std::size_t line = 0;
+};
+std::optional<HeaderColumns> header_columns(std::string_view text, const std::string& file,
+                                            std::span<const ColumnSpec> columns) {
+  IssueLog scratch;
+  const CsvReader header(text, file, columns, scratch);
+  if (!header.ok()) return std::nullopt;
+  HeaderColumns out;
+  out.line = header.header_line();
+  for (std::size_t slot = 0; slot < columns.size(); ++slot) out.has[slot] = header.has(slot);
+  return out;
+}
+
+// A stated 1-sigma: within `limit` (from 0) and > 0, since a sigma of 0 would make the
+// measurement exact.
+bool positive_sigma(const Row& row, std::size_t slot, double& out, const FieldLimit& limit) {
+  if (!row.within(slot, out, limit)) return false;
+  if (out > 0.0) return true;
+  row.error(slot,
+            "0 is not a usable 1-sigma (expected > 0 m; leave the field empty when it is "
+            "not stated)");
+  return false;
+}
+
+enum GroundTruthSlot : std::size_t { kTruthT, kTruthX, kTruthY, kTruthZ, kTruthYaw, kTruthSpeed };
+// Version 2: position only is enough; yaw and speed are derived when absent.
+constexpr std::array<ColumnSpec, 7> kGroundTruthColumnsV2{
+    {{"t"}, {"x"}, {"y"}, {"z"}, {"yaw", false}, {"speed", false}, {"lane", false}}};
+
+struct GroundTruthColumnsRead {
+  bool yaw_derived = false;
+  bool speed_derived = false;
+};
+
+GroundTruthColumnsRead parse_groundtruth(std::string_view text, const std::string& file,
+                                         IssueLog& log, const DatasetMeta& meta,
+                                         std::vector<GroundTruthRecord>& out) {
   const std::int64_t max_lane =
       meta.road ? static_cast<std::int64_t>(meta.road->lane_widths_m.size()) - 1 : kMaxLaneIndex;
   const std::string lane_what = meta.road
                                     ? "a lane of the road in dataset.yaml, or -1 when off the road"
                                     : "a lane index, or -1 when off the road";
-  parse_records(text, file, kGroundTruthColumns, true, log, out,
-                [&](const Row& row, GroundTruthRecord& r) {
-                  bool ok = row.symmetric(0, r.t, limits::kMaxAbsTime_s, "s");
-                  for (Eigen::Index i = 0; i < 3; ++i) {
-                    ok &= row.symmetric(1 + static_cast<std::size_t>(i), r.position[i],
-                                        limits::kMaxAbsCoordinate_m, "m");
-                  }
-                  ok &= row.symmetric(4, r.yaw, limits::kMaxAbsYaw_rad, kYawUnit);
-                  ok &= row.symmetric(5, r.speed, limits::kMaxAbsSpeed_mps, "m/s");
-                  r.lane = -1;
-                  std::int64_t lane = -1;
-                  if (row.has_value(6)) {
-                    ok &= row.integer(6, lane, -1, max_lane, lane_what);
-                    r.lane = static_cast<int>(lane);
-                  }
+  // Version 1 requires yaw and speed (read unchanged); version 2 derives an absent column.
+  const bool v2 = meta.format_version >= 2;
+  const std::span<const ColumnSpec> columns =
+      v2 ? std::span<const ColumnSpec>(kGroundTruthColumnsV2)
+         : std::span<const ColumnSpec>(kGroundTruthColumns);
+  GroundTruthColumnsRead read;
+  std::size_t header_line = 0;
+  if (v2) {
+    if (const auto header = header_columns(text, file, columns)) {
+      read.yaw_derived = !header->has[kTruthYaw];
+      read.speed_derived = !header->has[kTruthSpeed];
+      header_line = header->line;
+    }
+  }
+  parse_records(text, file, columns, true, log, out, [&](const Row& row, GroundTruthRecord& r) {
+    bool ok = row.symmetric(kTruthT, r.t, limits::kMaxAbsTime_s, "s");
+    for (Eigen::Index i = 0; i < 3; ++i) {
+      ok &= row.symmetric(kTruthX + static_cast<std::size_t>(i), r.position[i],
+                          limits::kMaxAbsCoordinate_m, "m");
+    }
+    if (!read.yaw_derived) ok &= row.symmetric(kTruthYaw, r.yaw, limits::kMaxAbsYaw_rad, kYawUnit);
+    if (!read.speed_derived) {
+      ok &= row.symmetric(kTruthSpeed, r.speed, limits::kMaxAbsSpeed_mps, "m/s");
+    }
+    r.lane = -1;
+    std::int64_t lane = -1;
+    if (row.has_value(6)) {
+      ok &= row.integer(6, lane, -1, max_lane, lane_what);
+      r.lane = static_cast<int>(lane);
+    }
+    return ok;
+  });
+  if (read.yaw_derived || read.speed_derived) {
+    derive_groundtruth_motion(out, read.yaw_derived, read.speed_derived);
+    const std::string which =
+        read.yaw_derived && read.speed_derived ? "yaw,speed" : (read.yaw_derived ? "yaw" : "speed");
+    log.warning(file, header_line, which,
+                "column absent: derived from the positions (finite differences, "
+                "docs/dataset-format.md \"Position only\")");
+  }
+  return read;
+}
+
+constexpr std::array<ColumnSpec, 3> kOdometryColumns{{{"t"}, {"speed_mps"}, {"yaw_rate_rad_s"}}};
+
+void parse_odometry(std::string_view text, const std::string& file, IssueLog& log,
+                    std::vector<OdometryRecord>& out) {
+  parse_records(text, file, kOdometryColumns, true, log, out,
+                [](const Row& row, OdometryRecord& r) {
+                  bool ok = row.within(0, r.t, plausibility::kTime);
+                  ok &= row.within(1, r.speed_mps, plausibility::kOdometrySpeed);
+                  ok &= row.within(2, r.yaw_rate_rad_s, plausibility::kYawRate);
                   return ok;
                 });
+}
+
+constexpr std::array<ColumnSpec, 5> kRangeColumns{
+    {{"t"}, {"antenna"}, {"tag_id"}, {"range_m"}, {"range_sigma_m", false}}};
+
+// Time non-decreasing, as rfid.csv: one epoch of a ranging radio measures several anchors.
+void parse_ranges(std::string_view text, const std::string& file, IssueLog& log,
+                  const DatasetMeta& meta, const std::unordered_set<TagId>* known_tags,
+                  std::vector<RangeRecord>& out) {
+  const AntennaColumn antennas(meta);
+  parse_records(text, file, kRangeColumns, false, log, out, [&](const Row& row, RangeRecord& r) {
+    bool ok = row.within(0, r.t, plausibility::kTime);
+    ok &= antennas.read(row, 1, r.antenna);
+    ok &= read_known_tag(row, 2, known_tags, r.tag_id);
+    ok &= row.within(3, r.range_m, plausibility::kRange);
+    r.sigma_m = 0.0;  // not stated
+    if (row.has_value(4)) ok &= positive_sigma(row, 4, r.sigma_m, plausibility::kRangeSigma);
+    return ok;
+  });
+}
+
+enum GnssSlot : std::size_t {
+  kGnssT,
+  kGnssX,
+  kGnssY,
+  kGnssZ,
+  kGnssLat,
+  kGnssLon,
+  kGnssH,
+  kGnssSigmaH,
+  kGnssSigmaV,
+  kGnssSpeed,
+  kGnssCourse,
+  kGnssCourseDeg,  // refused by name: degrees from north would be misread
+  kGnssCourseBare,
+  kGnssHeading,
+};
+constexpr std::array<ColumnSpec, 14> kGnssColumns{{{"t"},
+                                                   {"x", false},
+                                                   {"y", false},
+                                                   {"z", false},
+                                                   {"lat", false},
+                                                   {"lon", false},
+                                                   {"h", false},
+                                                   {"sigma_h_m"},
+                                                   {"sigma_v_m", false},
+                                                   {"speed_mps", false},
+                                                   {"course_rad", false},
+                                                   {"course_deg", false},
+                                                   {"course", false},
+                                                   {"heading", false}}};
+constexpr double kMaxAbsGeodeticHeight_m = 1e5;  // as tags.csv: inside LocalCartesian's domain
+
+void parse_gnss(std::string_view text, const std::string& file, IssueLog& log,
+                const DatasetMeta& meta, const std::string& yaml_file,
+                std::vector<GnssRecord>& out) {
+  const auto header = header_columns(text, file, kGnssColumns);
+  if (!header) {
+    // Let the common loop report the unusable header (empty file, missing sigma_h_m, ...).
+    parse_records(text, file, kGnssColumns, true, log, out,
+                  [](const Row&, GnssRecord&) { return false; });
+    return;
+  }
+  const auto& has = header->has;
+  const std::size_t line = header->line;
+  bool header_ok = true;
+  for (const std::size_t slot : {kGnssCourseDeg, kGnssCourseBare, kGnssHeading}) {
+    if (!has[slot]) continue;
+    log.error(file, line, kGnssColumns[slot].name,
+              "not accepted: give course_rad, the course over ground in radians from east, "
+              "counter-clockwise (course_rad = pi/2 - course_deg * pi/180 for a receiver's "
+              "degrees clockwise from north)");
+    header_ok = false;
+  }
+  const bool enu = has[kGnssX] || has[kGnssY] || has[kGnssZ];
+  const bool geodetic = has[kGnssLat] || has[kGnssLon] || has[kGnssH];
+  if (enu && geodetic) {
+    log.error(file, line, "x,y",
+              "both x,y[,z] and lat,lon[,h] columns given (expected one of them)");
+    header_ok = false;
+  } else if (!enu && !geodetic) {
+    log.error(file, line, "x,y",
+              "missing position columns (expected x,y[,z] in ENU metres or lat,lon[,h] in WGS-84 "
+              "degrees and metres)");
+    header_ok = false;
+  } else if (enu && !(has[kGnssX] && has[kGnssY])) {
+    log.error(file, line, "x,y", "incomplete position columns (expected x,y[,z])");
+    header_ok = false;
+  } else if (geodetic && !(has[kGnssLat] && has[kGnssLon])) {
+    log.error(file, line, "lat,lon", "incomplete position columns (expected lat,lon[,h])");
+    header_ok = false;
+  }
+  std::optional<geo::LocalFrame> frame;
+  if (header_ok && geodetic) {
+    if (!meta.origin) {
+      log.error(yaml_file, 0, "origin",
+                "missing: gnss.csv gives lat,lon, which needs a geodetic origin");
+      return;
+    }
+    try {
+      frame.emplace(meta.origin->latitude_deg, meta.origin->longitude_deg, meta.origin->height_m);
+    } catch (const Error& e) {
+      log.error(yaml_file, 0, "origin", e.what());
+      return;
+    }
+  }
+  if (!header_ok) return;
+  const std::size_t first = geodetic ? kGnssLat : kGnssX;
+  const std::size_t second = geodetic ? kGnssLon : kGnssY;
+  const std::size_t height_slot = geodetic ? kGnssH : kGnssZ;
+  parse_records(text, file, kGnssColumns, true, log, out, [&](const Row& row, GnssRecord& r) {
+    bool ok = row.within(kGnssT, r.t, plausibility::kTime);
+    bool position_ok = true;
+    for (const std::size_t slot : {first, second}) {
+      if (row.has_value(slot)) continue;
+      row.error(slot,
+                "missing value (expected a number: every row is a fix; a GNSS outage is "
+                "the absence of rows)");
+      position_ok = false;
+    }
+    const bool height = row.has_value(height_slot);
+    const bool sigma_v = row.has_value(kGnssSigmaV);
+    if (height && !sigma_v) {
+      row.error(kGnssSigmaV,
+                "missing value: a height needs its 1-sigma (expected sigma_v_m > 0 "
+                "m, or an empty height for a 2-D fix)");
+      ok = false;
+    } else if (sigma_v && !height) {
+      row.error(height_slot,
+                "missing value: sigma_v_m is given without a height (expected "
+                "both, or neither for a 2-D fix)");
+      ok = false;
+    }
+    Eigen::Vector3d position = Eigen::Vector3d::Zero();
+    if (position_ok && geodetic) {
+      position_ok &= row.number(kGnssLat, position.x(), -90.0, 90.0, "deg", "valid");
+      position_ok &= row.number(kGnssLon, position.y(), -180.0, 180.0, "deg", "valid");
+      // A 2-D fix is converted at the origin's height (docs/dataset-format.md).
+      position.z() = meta.origin->height_m;
+      if (height) {
+        position_ok &= row.symmetric(kGnssH, position.z(), kMaxAbsGeodeticHeight_m, "m");
+      }
+    } else if (position_ok) {
+      position_ok &= row.within(kGnssX, position.x(), plausibility::kPosition[0]);
+      position_ok &= row.within(kGnssY, position.y(), plausibility::kPosition[1]);
+      if (height) position_ok &= row.within(kGnssZ, position.z(), plausibility::kPosition[2]);
+    }
+    if (position_ok && frame) {
+      position = frame->to_enu(position);
+      if (position.cwiseAbs().maxCoeff() > limits::kMaxAbsCoordinate_m) {
+        row.error(kGnssLat, "position more than " + format_double(limits::kMaxAbsCoordinate_m) +
+                                " m from the dataset origin");
+        position_ok = false;
+      }
+    }
+    if (!height) position.z() = 0.0;  // the record's "no height" (sigma_v_m = 0)
+    r.position = position;
+    ok &= position_ok;
+    if (!row.has_value(kGnssSigmaH)) {
+      row.error(kGnssSigmaH, "missing value (expected the fix's horizontal 1-sigma > 0 m)");
+      ok = false;
+    } else {
+      ok &= positive_sigma(row, kGnssSigmaH, r.sigma_h_m, plausibility::kSigmaH);
+    }
+    r.sigma_v_m = 0.0;
+    if (height && sigma_v)
+      ok &= positive_sigma(row, kGnssSigmaV, r.sigma_v_m, plausibility::kSigmaV);
+    std::optional<double> value;
+    ok &= row.optional_number(kGnssSpeed, value, plausibility::kGroundSpeed.lo,
+                              plausibility::kGroundSpeed.hi, plausibility::kGroundSpeed.unit);
+    r.speed_mps = value;
+    ok &= row.optional_number(kGnssCourse, value, plausibility::kCourse.lo,
+                              plausibility::kCourse.hi, plausibility::kCourse.unit);
+    r.course_rad = value;
+    return ok;
+  });
 }
 
 // tags.csv -> tags (duplicates dropped after the first, with an error); returns false when
@@ -584,25 +859,44 @@ ValidationReport validate_parts(const std::string& directory, Dataset* dataset, 
     const char* what;
     SensorInfo* info;
     bool declared;
+    int since_version;  // format version that introduced the file
   };
-  const std::array<SensorFile, 4> sensors{
-      {{"imu.csv", "IMU", &data.meta.imu, declared.imu},
-       {"wheel.csv", "wheel speed", &data.meta.wheel, declared.wheel},
-       {"compass.csv", "compass", &data.meta.compass, declared.compass},
-       {"rfid.csv", "RFID", &data.meta.rfid, declared.rfid}}};
-  std::array<IssueLog, 4> sensor_logs;
+  const std::array<SensorFile, 7> sensors{
+      {{"imu.csv", "IMU", &data.meta.imu, declared.imu, 1},
+       {"wheel.csv", "wheel speed", &data.meta.wheel, declared.wheel, 1},
+       {"compass.csv", "compass", &data.meta.compass, declared.compass, 1},
+       {"rfid.csv", "RFID", &data.meta.rfid, declared.rfid, 1},
+       {"ranges.csv", "range", &data.meta.ranges, declared.ranges, 2},
+       {"gnss.csv", "GNSS", &data.meta.gnss, declared.gnss, 2},
+       {"odometry.csv", "odometry", &data.meta.odometry, declared.odometry, 2}}};
+  std::array<IssueLog, 7> sensor_logs;
   const auto read_sensor = [&](std::size_t i) {
     const SensorFile& sensor = sensors[i];
     IssueLog& sensor_log = sensor_logs[i];
     const std::string file = path_in(directory, sensor.name);
     FileBuffer buffer;
     const Load load = load_file(file, buffer, sensor_log);
+    if (sensor.since_version > data.meta.format_version) {
+      // A version-1 dataset is read as version 1 was: without the newer files.
+      sensor.info->present = false;
+      if (load != Load::kAbsent) {
+        sensor_log.warning(file, 0, "",
+                           std::string("not read: dataset format version ") +
+                               std::to_string(data.meta.format_version) + " has no " + sensor.name +
+                               " (set 'format_version: " + std::to_string(sensor.since_version) +
+                               "' in dataset.yaml to read it)");
+      }
+      return;
+    }
     sensor.info->present = load != Load::kAbsent;
     if (load == Load::kAbsent) {
-      sensor_log.warning(
-          file, 0, "",
-          std::string("absent: the dataset has no ") + sensor.what + " data" +
-              (sensor.declared ? " although dataset.yaml declares it under sensors" : ""));
+      // The version-2 sensors are optional extras: absent is only worth a word when declared.
+      if (sensor.since_version == 1 || sensor.declared) {
+        sensor_log.warning(
+            file, 0, "",
+            std::string("absent: the dataset has no ") + sensor.what + " data" +
+                (sensor.declared ? " although dataset.yaml declares it under sensors" : ""));
+      }
       return;
     }
     if (load == Load::kFailed) return;
@@ -616,7 +910,7 @@ ValidationReport validate_parts(const std::string& directory, Dataset* dataset, 
       case 2:
         parse_compass(buffer.view(), file, sensor_log, data.compass);
         break;
-      default:
+      case 3:
         if (!have_tags) {
           sensor_log.error(tags_file, 0, "",
                            "missing: rfid.csv refers to tag ids, which tags.csv defines");
@@ -624,11 +918,27 @@ ValidationReport validate_parts(const std::string& directory, Dataset* dataset, 
         parse_rfid(buffer.view(), file, sensor_log, data.meta, have_tags ? &tag_ids : nullptr,
                    data.rfid);
         break;
+      case 4:
+        if (!have_tags) {
+          sensor_log.error(tags_file, 0, "",
+                           "missing: ranges.csv refers to tag / anchor ids, which tags.csv "
+                           "defines with their positions");
+        }
+        parse_ranges(buffer.view(), file, sensor_log, data.meta, have_tags ? &tag_ids : nullptr,
+                     data.ranges);
+        break;
+      case 5:
+        parse_gnss(buffer.view(), file, sensor_log, data.meta, yaml_file, data.gnss);
+        break;
+      default:
+        parse_odometry(buffer.view(), file, sensor_log, data.odometry);
+        break;
     }
   };
   {
-    // The tasks touch disjoint members of `data` (imu vs. wheel/compass/rfid and their
-    // SensorInfo) and only read data.meta's antennas and RSSI range, fixed above.
+    // The tasks touch disjoint members of `data` (imu vs. the other sensors and their
+    // SensorInfo) and only read data.meta's version, origin, antennas and RSSI range, fixed
+    // above.
     std::future<void> imu = std::async(std::launch::async, read_sensor, std::size_t{0});
     std::exception_ptr failure;
     try {
@@ -646,7 +956,10 @@ ValidationReport validate_parts(const std::string& directory, Dataset* dataset, 
     const std::string file = path_in(directory, "groundtruth.csv");
     FileBuffer buffer;
     if (load_file(file, buffer, log) == Load::kLoaded) {
-      parse_groundtruth(buffer.view(), file, log, data.meta, data.groundtruth);
+      const GroundTruthColumnsRead read =
+          parse_groundtruth(buffer.view(), file, log, data.meta, data.groundtruth);
+      data.groundtruth_yaw_derived = read.yaw_derived;
+      data.groundtruth_speed_derived = read.speed_derived;
     }
   }
 

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <limits>
+#include <string>
 #include <unordered_set>
+#include <utility>
 
 namespace tagnav::io {
 
@@ -38,7 +40,20 @@ DatasetSummary summarise(const Dataset& dataset) {
   summary.sensors.push_back(summarise_sensor("wheel", dataset.wheel, &meta.wheel));
   summary.sensors.push_back(summarise_sensor("compass", dataset.compass, &meta.compass));
   summary.sensors.push_back(summarise_sensor("rfid", dataset.rfid, &meta.rfid));
-  summary.sensors.push_back(summarise_sensor("groundtruth", dataset.groundtruth, nullptr));
+  // Format version 2 sensors: listed when present, so that a version-1 summary is unchanged.
+  for (auto sensor : {summarise_sensor("ranges", dataset.ranges, &meta.ranges),
+                      summarise_sensor("gnss", dataset.gnss, &meta.gnss),
+                      summarise_sensor("odometry", dataset.odometry, &meta.odometry)}) {
+    if (sensor.present) summary.sensors.push_back(std::move(sensor));
+  }
+  SensorSummary truth = summarise_sensor("groundtruth", dataset.groundtruth, nullptr);
+  if (dataset.groundtruth_yaw_derived || dataset.groundtruth_speed_derived) {
+    truth.note = std::string(dataset.groundtruth_yaw_derived && dataset.groundtruth_speed_derived
+                                 ? "yaw, speed"
+                                 : (dataset.groundtruth_yaw_derived ? "yaw" : "speed")) +
+                 " derived from positions";
+  }
+  summary.sensors.push_back(std::move(truth));
   double t_start = std::numeric_limits<double>::infinity();
   double t_end = -std::numeric_limits<double>::infinity();
   for (const auto& sensor : summary.sensors) {

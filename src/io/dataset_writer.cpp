@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "dataset_yaml.hpp"
 #include "tagnav/core/error.hpp"
@@ -135,6 +136,54 @@ void write_tags(const site::TagDatabase& tags, const std::string& path) {
   out.close();
 }
 
+// ranges.csv: range_sigma_m only when some range states one (0 = not stated -> empty).
+void write_ranges(const std::vector<RangeRecord>& ranges, const std::string& path) {
+  bool any_sigma = false;
+  for (const auto& r : ranges) any_sigma = any_sigma || r.sigma_m != 0.0;
+  CsvWriter out(path,
+                any_sigma ? "t,antenna,tag_id,range_m,range_sigma_m" : "t,antenna,tag_id,range_m");
+  for (const auto& r : ranges) {
+    out.number(r.t, "t").integer(r.antenna).id(r.tag_id).number(r.range_m, "range_m");
+    if (any_sigma) r.sigma_m != 0.0 ? out.number(r.sigma_m, "range_sigma_m") : out.empty();
+    out.end_row();
+  }
+  out.close();
+}
+
+// gnss.csv in ENU: the optional columns only when some fix has a value; a 2-D fix
+// (sigma_v_m = 0) leaves z and sigma_v_m empty.
+void write_gnss(const std::vector<GnssRecord>& gnss, const std::string& path) {
+  bool any_height = false, any_speed = false, any_course = false;
+  for (const auto& r : gnss) {
+    any_height = any_height || r.sigma_v_m != 0.0;
+    any_speed = any_speed || r.speed_mps.has_value();
+    any_course = any_course || r.course_rad.has_value();
+  }
+  std::string header = any_height ? "t,x,y,z,sigma_h_m,sigma_v_m" : "t,x,y,sigma_h_m";
+  if (any_speed) header += ",speed_mps";
+  if (any_course) header += ",course_rad";
+  CsvWriter out(path, header);
+  for (const auto& r : gnss) {
+    const bool height = r.sigma_v_m != 0.0;
+    out.number(r.t, "t").number(r.position.x(), "x").number(r.position.y(), "y");
+    if (any_height) height ? out.number(r.position.z(), "z") : out.empty();
+    out.number(r.sigma_h_m, "sigma_h_m");
+    if (any_height) height ? out.number(r.sigma_v_m, "sigma_v_m") : out.empty();
+    if (any_speed) r.speed_mps ? out.number(*r.speed_mps, "speed_mps") : out.empty();
+    if (any_course) r.course_rad ? out.number(*r.course_rad, "course_rad") : out.empty();
+    out.end_row();
+  }
+  out.close();
+}
+
+// The lowest format version that holds the dataset, so that a dataset without the version-2
+// sensors is written exactly as before version 2 existed (docs/dataset-format.md).
+int needed_format_version(const Dataset& dataset, const DatasetMeta& meta) {
+  const bool v2 = meta.ranges.present || meta.gnss.present || meta.odometry.present ||
+                  dataset.groundtruth_yaw_derived || dataset.groundtruth_speed_derived;
+  return v2 ? 2 : 1;
+}
+
 }  // namespace
 
 void write_dataset(const Dataset& dataset, const std::string& directory) {
@@ -148,9 +197,12 @@ void write_dataset(const Dataset& dataset, const std::string& directory) {
   meta.wheel.present = meta.wheel.present || !dataset.wheel.empty();
   meta.compass.present = meta.compass.present || !dataset.compass.empty();
   meta.rfid.present = meta.rfid.present || !dataset.rfid.empty();
+  meta.ranges.present = meta.ranges.present || !dataset.ranges.empty();
+  meta.gnss.present = meta.gnss.present || !dataset.gnss.empty();
+  meta.odometry.present = meta.odometry.present || !dataset.odometry.empty();
 
   const std::string yaml_path = path_in(directory, "dataset.yaml");
-  write_text(yaml_path, detail::write_meta(meta, yaml_path));
+  write_text(yaml_path, detail::write_meta(meta, needed_format_version(dataset, meta), yaml_path));
 
   if (!dataset.tags.empty()) write_tags(dataset.tags, path_in(directory, "tags.csv"));
 
@@ -185,17 +237,36 @@ void write_dataset(const Dataset& dataset, const std::string& directory) {
     for (const auto& r : dataset.compass) out.number(r.t, "t").number(r.yaw, "yaw").end_row();
     out.close();
   }
+  if (meta.ranges.present) write_ranges(dataset.ranges, path_in(directory, "ranges.csv"));
+  if (meta.gnss.present) write_gnss(dataset.gnss, path_in(directory, "gnss.csv"));
+  if (meta.odometry.present) {
+    CsvWriter out(path_in(directory, "odometry.csv"), "t,speed_mps,yaw_rate_rad_s");
+    for (const auto& r : dataset.odometry) {
+      out.number(r.t, "t")
+          .number(r.speed_mps, "speed_mps")
+          .number(r.yaw_rate_rad_s, "yaw_rate_rad_s")
+          .end_row();
+    }
+    out.close();
+  }
   if (!dataset.groundtruth.empty()) {
-    CsvWriter out(path_in(directory, "groundtruth.csv"), "t,x,y,z,yaw,speed,lane");
+    // A column derived from the positions on read is left out again (write -> read gives
+    // the same values back).
+    const bool yaw = !dataset.groundtruth_yaw_derived;
+    const bool speed = !dataset.groundtruth_speed_derived;
+    std::string header = "t,x,y,z";
+    if (yaw) header += ",yaw";
+    if (speed) header += ",speed";
+    header += ",lane";
+    CsvWriter out(path_in(directory, "groundtruth.csv"), header);
     for (const auto& r : dataset.groundtruth) {
       out.number(r.t, "t")
           .number(r.position.x(), "x")
           .number(r.position.y(), "y")
-          .number(r.position.z(), "z")
-          .number(r.yaw, "yaw")
-          .number(r.speed, "speed")
-          .integer(r.lane)
-          .end_row();
+          .number(r.position.z(), "z");
+      if (yaw) out.number(r.yaw, "yaw");
+      if (speed) out.number(r.speed, "speed");
+      out.integer(r.lane).end_row();
     }
     out.close();
   }

@@ -7,6 +7,7 @@
 #include <initializer_list>
 #include <optional>
 #include <set>
+#include <tuple>
 #include <utility>
 
 #include "tagnav/core/error.hpp"
@@ -146,6 +147,9 @@ class MetaReader {
 
   void read(const YAML::Node& root, DatasetMeta& meta, DeclaredSensors& declared) {
     bool has_version = false;
+    // The version decides which keys exist, wherever format_version stands in the file: a
+    // version-1 file is read with version 1's keys (the version-2 sensors are unknown keys).
+    const int version = peek_version(root);
     for_each_key(root, "",
                  {"format_version", "origin", "rssi", "vehicle", "sensors", "road", "provenance"},
                  [&](const std::string& key, const YAML::Node& value, const std::string& path) {
@@ -159,7 +163,7 @@ class MetaReader {
                    } else if (key == "vehicle") {
                      read_vehicle(value, path, meta);
                    } else if (key == "sensors") {
-                     read_sensors(value, path, meta, declared);
+                     read_sensors(value, path, version, meta, declared);
                    } else if (key == "road") {
                      read_road(value, path, meta);
                    } else {
@@ -174,17 +178,31 @@ class MetaReader {
   }
 
  private:
+  // The supported version root.format_version names, else the newest (its errors are
+  // reported by read_version).
+  static int peek_version(const YAML::Node& root) {
+    if (!root.IsMap()) return kDatasetFormatVersion;
+    const YAML::Node value = root["format_version"];
+    std::int64_t version = 0;
+    if (!value || !value.IsScalar() || parse_int(value.Scalar(), version) != NumberStatus::kOk ||
+        version < kMinDatasetFormatVersion || version > kDatasetFormatVersion) {
+      return kDatasetFormatVersion;
+    }
+    return static_cast<int>(version);
+  }
+
   void read_version(const YAML::Node& value, const std::string& path, DatasetMeta& meta) {
     std::int64_t version = 0;
+    const std::string supported =
+        std::to_string(kMinDatasetFormatVersion) + " to " + std::to_string(kDatasetFormatVersion);
     if (!value.IsScalar() || parse_int(value.Scalar(), version) != NumberStatus::kOk) {
-      error(value, path,
-            "expected an integer format version (" + std::to_string(kDatasetFormatVersion) + ")");
+      error(value, path, "expected an integer format version (" + supported + ")");
       return;
     }
-    if (version != kDatasetFormatVersion) {
+    if (version < kMinDatasetFormatVersion || version > kDatasetFormatVersion) {
       error(value, path,
             "unsupported format version " + std::to_string(version) +
-                " (this build reads version " + std::to_string(kDatasetFormatVersion) + ")");
+                " (this build reads versions " + supported + ")");
       return;
     }
     meta.format_version = static_cast<int>(version);
@@ -309,24 +327,30 @@ class MetaReader {
                  });
   }
 
-  void read_sensors(const YAML::Node& value, const std::string& path, DatasetMeta& meta,
-                    DeclaredSensors& declared) {
-    for_each_key(value, path, {"imu", "wheel", "compass", "rfid"},
-                 [&](const std::string& key, const YAML::Node& node, const std::string& key_path) {
-                   if (key == "imu") {
-                     declared.imu = true;
-                     read_sensor(node, key_path, meta.imu);
-                   } else if (key == "wheel") {
-                     declared.wheel = true;
-                     read_sensor(node, key_path, meta.wheel);
-                   } else if (key == "compass") {
-                     declared.compass = true;
-                     read_sensor(node, key_path, meta.compass);
-                   } else {
-                     declared.rfid = true;
-                     read_sensor(node, key_path, meta.rfid);
-                   }
-                 });
+  void read_sensors(const YAML::Node& value, const std::string& path, int version,
+                    DatasetMeta& meta, DeclaredSensors& declared) {
+    const auto on_key = [&](const std::string& key, const YAML::Node& node,
+                            const std::string& key_path) {
+      const std::array<std::tuple<std::string_view, SensorInfo*, bool*>, 7> known{
+          {{"imu", &meta.imu, &declared.imu},
+           {"wheel", &meta.wheel, &declared.wheel},
+           {"compass", &meta.compass, &declared.compass},
+           {"rfid", &meta.rfid, &declared.rfid},
+           {"ranges", &meta.ranges, &declared.ranges},
+           {"gnss", &meta.gnss, &declared.gnss},
+           {"odometry", &meta.odometry, &declared.odometry}}};
+      for (const auto& [name, info, flag] : known) {
+        if (key != name) continue;
+        *flag = true;
+        read_sensor(node, key_path, *info);
+      }
+    };
+    if (version >= 2) {
+      for_each_key(value, path, {"imu", "wheel", "compass", "rfid", "ranges", "gnss", "odometry"},
+                   on_key);
+    } else {
+      for_each_key(value, path, {"imu", "wheel", "compass", "rfid"}, on_key);
+    }
   }
 
   void read_road(const YAML::Node& value, const std::string& path, DatasetMeta& meta) {
@@ -473,11 +497,11 @@ void read_meta(std::string_view text, const std::string& file, IssueLog& log, Da
   }
 }
 
-std::string write_meta(const DatasetMeta& meta, const std::string& file) {
+std::string write_meta(const DatasetMeta& meta, int format_version, const std::string& file) {
   MetaWriter w(file);
   std::string& out = w.text();
   out += "# tagnav dataset (docs/dataset-format.md)\nformat_version: ";
-  out += std::to_string(kDatasetFormatVersion);
+  out += std::to_string(format_version);
   out += '\n';
   if (meta.origin) {
     out += "origin:\n  latitude_deg: ";
@@ -505,11 +529,14 @@ std::string write_meta(const DatasetMeta& meta, const std::string& file) {
   out += "  imu_lever_arm: ";
   w.vector3(meta.imu_lever_arm, "vehicle.imu_lever_arm");
   out += '\n';
-  const std::array<std::pair<const char*, const SensorInfo*>, 4> sensors{
+  const std::array<std::pair<const char*, const SensorInfo*>, 7> sensors{
       {{"imu", &meta.imu},
        {"wheel", &meta.wheel},
        {"compass", &meta.compass},
-       {"rfid", &meta.rfid}}};
+       {"rfid", &meta.rfid},
+       {"ranges", &meta.ranges},
+       {"gnss", &meta.gnss},
+       {"odometry", &meta.odometry}}};
   bool any_sensor = false;
   for (const auto& [name, info] : sensors) {
     if (!info->present) continue;

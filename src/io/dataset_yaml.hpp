@@ -13,13 +13,16 @@ namespace tagnav::io::detail {
 /// declared sensor has no file).
 struct DeclaredSensors {
   bool imu = false, wheel = false, compass = false, rfid = false;
+  bool ranges = false, gnss = false, odometry = false;  ///< format version 2
 };
 
 /// Parses dataset.yaml text into `meta`, logging every problem with its line.
 void read_meta(std::string_view text, const std::string& file, IssueLog& log, DatasetMeta& meta,
                DeclaredSensors& declared);
 
-/// Deterministic dataset.yaml text for `meta`; throws tagnav::Error on a non-finite value.
-[[nodiscard]] std::string write_meta(const DatasetMeta& meta, const std::string& file);
+/// Deterministic dataset.yaml text for `meta`, declaring `format_version` (the writer picks
+/// the lowest version that holds the dataset); throws tagnav::Error on a non-finite value.
+[[nodiscard]] std::string write_meta(const DatasetMeta& meta, int format_version,
+                                     const std::string& file);
 
 }  // namespace tagnav::io::detail

@@ -145,7 +145,70 @@ EventLineResult parse_event_line(std::string_view line) {
     if (!parse_double(fields[4], record.rssi)) return bad_number("rssi", fields[4]);
     return {record, {}};
   }
-  return {{}, "unknown sensor '" + echo_token(sensor) + "' (expected imu, wheel, compass or rfid)"};
+  if (sensor == "range") {
+    // range,t,antenna,tag_id,range_m[,range_sigma_m]: the sigma may be left out (not stated).
+    if (count != 5 && count != 6) {
+      return {{},
+              "'range' needs 4 or 5 values (t,antenna,tag_id,range_m[,range_sigma_m]), got " +
+                  (count > kMaxFields ? "more than " + std::to_string(kMaxFields - 1)
+                                      : std::to_string(count - 1))};
+    }
+    RangeRecord record;
+    if (!parse_double(fields[1], record.t)) return bad_number("t", fields[1]);
+    if (!parse_unsigned(fields[2], record.antenna)) {
+      return {{}, "antenna: not a non-negative integer: '" + echo_token(fields[2]) + "'"};
+    }
+    if (!parse_unsigned(fields[3], record.tag_id)) {
+      return {{}, "tag_id: not a non-negative integer: '" + echo_token(fields[3]) + "'"};
+    }
+    if (!parse_double(fields[4], record.range_m)) return bad_number("range_m", fields[4]);
+    if (count == 6 && !fields[5].empty() && !parse_double(fields[5], record.sigma_m)) {
+      return bad_number("range_sigma_m", fields[5]);
+    }
+    return {record, {}};
+  }
+  if (sensor == "gnss") {
+    // gnss,t,x,y,z,sigma_h_m,sigma_v_m,speed_mps,course_rad (ENU); z, sigma_v_m, speed_mps and
+    // course_rad may be empty (a 2-D fix; no velocity).
+    if (auto error = expect(9, "t,x,y,z,sigma_h_m,sigma_v_m,speed_mps,course_rad");
+        !error.empty()) {
+      return {{}, error};
+    }
+    GnssRecord record;
+    if (!parse_double(fields[1], record.t)) return bad_number("t", fields[1]);
+    if (!parse_double(fields[2], record.position.x())) return bad_number("x", fields[2]);
+    if (!parse_double(fields[3], record.position.y())) return bad_number("y", fields[3]);
+    if (!fields[4].empty() && !parse_double(fields[4], record.position.z())) {
+      return bad_number("z", fields[4]);
+    }
+    if (!parse_double(fields[5], record.sigma_h_m)) return bad_number("sigma_h_m", fields[5]);
+    if (!fields[6].empty() && !parse_double(fields[6], record.sigma_v_m)) {
+      return bad_number("sigma_v_m", fields[6]);
+    }
+    double value = 0.0;
+    if (!fields[7].empty()) {
+      if (!parse_double(fields[7], value)) return bad_number("speed_mps", fields[7]);
+      record.speed_mps = value;
+    }
+    if (!fields[8].empty()) {
+      if (!parse_double(fields[8], value)) return bad_number("course_rad", fields[8]);
+      record.course_rad = value;
+    }
+    return {record, {}};
+  }
+  if (sensor == "odometry") {
+    if (auto error = expect(4, "t,speed_mps,yaw_rate_rad_s"); !error.empty()) return {{}, error};
+    OdometryRecord record;
+    if (!parse_double(fields[1], record.t)) return bad_number("t", fields[1]);
+    if (!parse_double(fields[2], record.speed_mps)) return bad_number("speed_mps", fields[2]);
+    if (!parse_double(fields[3], record.yaw_rate_rad_s)) {
+      return bad_number("yaw_rate_rad_s", fields[3]);
+    }
+    return {record, {}};
+  }
+  return {{},
+          "unknown sensor '" + echo_token(sensor) +
+              "' (expected imu, wheel, compass, rfid, range, gnss or odometry)"};
 }
 
 namespace {

@@ -54,7 +54,7 @@ std::optional<Refusal> check(const CompassRecord& r, const PlausibilityContext&)
 
 std::optional<Refusal> check(const OdometryRecord& r, const PlausibilityContext&) {
   if (auto refusal = check_value(r.t, plausibility::kTime)) return refusal;
-  if (auto refusal = check_value(r.speed_mps, plausibility::kSpeed)) return refusal;
+  if (auto refusal = check_value(r.speed_mps, plausibility::kOdometrySpeed)) return refusal;
   return check_value(r.yaw_rate_rad_s, plausibility::kYawRate);
 }
 
@@ -63,16 +63,16 @@ std::optional<Refusal> check(const GnssRecord& r, const PlausibilityContext&) {
   for (Eigen::Index i = 0; i < 3; ++i) {
     if (auto refusal = check_value(r.position[i], plausibility::kPosition[i])) return refusal;
   }
-  if (auto refusal = check_value(r.sigma_h_m, plausibility::kSigma)) return refusal;
+  if (auto refusal = check_value(r.sigma_h_m, plausibility::kSigmaH)) return refusal;
   if (!(r.sigma_h_m > 0.0)) {
     return Refusal{"sigma_h_m", "0 (expected a horizontal sigma > 0 m)", "sigma_h_m not > 0"};
   }
-  if (auto refusal = check_value(r.sigma_v_m, plausibility::kSigma)) return refusal;
+  if (auto refusal = check_value(r.sigma_v_m, plausibility::kSigmaV)) return refusal;
   if (r.speed_mps) {
-    if (auto refusal = check_value(*r.speed_mps, plausibility::kSpeed)) return refusal;
+    if (auto refusal = check_value(*r.speed_mps, plausibility::kGroundSpeed)) return refusal;
   }
   if (r.course_rad) {
-    if (auto refusal = check_value(*r.course_rad, plausibility::kYaw)) return refusal;
+    if (auto refusal = check_value(*r.course_rad, plausibility::kCourse)) return refusal;
   }
   return std::nullopt;
 }
@@ -97,7 +97,7 @@ std::optional<Refusal> check(const RangeRecord& r, const PlausibilityContext& co
                    "unknown tag id"};
   }
   if (auto refusal = check_value(r.range_m, plausibility::kRange)) return refusal;
-  return check_value(r.sigma_m, plausibility::kSigma);
+  return check_value(r.sigma_m, plausibility::kRangeSigma);
 }
 
 std::optional<Refusal> check(const RfidRecord& r, const PlausibilityContext& context) {

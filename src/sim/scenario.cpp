@@ -587,6 +587,7 @@ void parse_channel(MapReader channel, ChannelOptions& c, const RoadScenario& roa
   c.outage_rate_per_min = channel.number("outage_rate_per_min", c.outage_rate_per_min);
   c.outage_mean_duration_s = channel.number("outage_mean_duration_s", c.outage_mean_duration_s);
   c.write_tag_r1 = channel.boolean("write_tag_r1", c.write_tag_r1);
+  c.present = channel.boolean("present", c.present);
   parse_outages(channel, c.outages);
   channel.finish();
   at_yaml(channel, [&] { c.validate(); });
@@ -642,6 +643,77 @@ void parse_sensors(MapReader sensors, SensorOptions& s) {
     at_yaml(
         compass, [&] { o.validate(); }, sensor_yaml_key);
   }
+  // Format version 2 sensors: off unless `present: true` (existing scenarios are unchanged).
+  {
+    MapReader ranges = sensors.map("ranges");
+    auto& o = s.ranges;
+    o.present = ranges.boolean("present", o.present);
+    o.rate_hz = ranges.number("rate_hz", o.rate_hz);
+    const long long antenna = ranges.integer("antenna", o.antenna);
+    if (antenna < 0 || antenna > 1023) ranges.fail("antenna", "expected an antenna index >= 0");
+    o.antenna = static_cast<int>(antenna);
+    o.noise_m = ranges.number("noise_m", o.noise_m);
+    o.max_range_m = ranges.number("max_range_m", o.max_range_m);
+    o.dropout_probability = ranges.number("dropout_probability", o.dropout_probability);
+    o.nlos_probability = ranges.number("nlos_probability", o.nlos_probability);
+    o.nlos_bias_mean_m = ranges.number("nlos_bias_mean_m", o.nlos_bias_mean_m);
+    o.write_sigma = ranges.boolean("write_sigma", o.write_sigma);
+    parse_outages(ranges, o.outages);
+    ranges.finish();
+    at_yaml(
+        ranges, [&] { o.validate(); }, sensor_yaml_key);
+  }
+  {
+    MapReader gnss = sensors.map("gnss");
+    auto& o = s.gnss;
+    o.present = gnss.boolean("present", o.present);
+    o.rate_hz = gnss.number("rate_hz", o.rate_hz);
+    o.noise_h_m = gnss.number("noise_h_m", o.noise_h_m);
+    o.noise_v_m = gnss.number("noise_v_m", o.noise_v_m);
+    o.height = gnss.boolean("height", o.height);
+    o.correlation_time_s = gnss.number("correlation_time_s", o.correlation_time_s);
+    o.min_reported_sigma_m = gnss.number("min_reported_sigma_m", o.min_reported_sigma_m);
+    o.velocity = gnss.boolean("velocity", o.velocity);
+    o.speed_noise_mps = gnss.number("speed_noise_mps", o.speed_noise_mps);
+    o.course_noise_rad =
+        deg_to_rad(gnss.number("course_noise_deg", math::rad_to_deg(o.course_noise_rad)));
+    o.course_min_speed_mps = gnss.number("course_min_speed_mps", o.course_min_speed_mps);
+    const YAML::Node covered = gnss.node("covered");
+    if (covered.IsDefined()) {
+      if (!covered.IsSequence())
+        gnss.fail("covered", "expected a list of {start_station_m, end_station_m}");
+      for (std::size_t i = 0; i < covered.size(); ++i) {
+        MapReader section(covered[i], gnss.context(),
+                          gnss.field("covered[" + std::to_string(i) + "]"));
+        CoveredSection c{section.number("start_station_m"), section.number("end_station_m")};
+        if (c.start_station_m < 0.0) section.fail("start_station_m", "expected a station >= 0 m");
+        if (!(c.end_station_m > c.start_station_m))
+          section.fail("end_station_m", "expected a station beyond start_station_m");
+        section.finish();
+        o.covered.push_back(c);
+      }
+    }
+    parse_outages(gnss, o.outages);
+    gnss.finish();
+    at_yaml(
+        gnss, [&] { o.validate(); }, sensor_yaml_key);
+  }
+  {
+    MapReader odometry = sensors.map("odometry");
+    auto& o = s.odometry;
+    o.present = odometry.boolean("present", o.present);
+    o.rate_hz = odometry.number("rate_hz", o.rate_hz);
+    o.speed_noise_mps = odometry.number("speed_noise_mps", o.speed_noise_mps);
+    o.speed_scale_factor_error =
+        odometry.number("speed_scale_factor_error", o.speed_scale_factor_error);
+    o.yaw_rate_noise_radps = deg_to_rad(
+        odometry.number("yaw_rate_noise_deg_s", math::rad_to_deg(o.yaw_rate_noise_radps)));
+    o.yaw_rate_bias_radps =
+        deg_to_rad(odometry.number("yaw_rate_bias_deg_s", math::rad_to_deg(o.yaw_rate_bias_radps)));
+    odometry.finish();
+    at_yaml(
+        odometry, [&] { o.validate(); }, sensor_yaml_key);
+  }
   sensors.finish();
 }
 
@@ -684,6 +756,13 @@ void Scenario::validate() const {
     throw Error(source, 0, "groundtruth_rate_hz", "expected a rate > 0 Hz");
   if (vehicle.antennas.empty())
     throw Error(source, 0, "vehicle.antennas", "expected at least one antenna");
+  if (sensors.ranges.present &&
+      static_cast<std::size_t>(sensors.ranges.antenna) >= vehicle.antennas.size()) {
+    throw Error(source, 0, "sensors.ranges.antenna",
+                "antenna " + std::to_string(sensors.ranges.antenna) +
+                    " does not exist (vehicle.antennas has " +
+                    std::to_string(vehicle.antennas.size()) + ")");
+  }
 }
 
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source_name) {

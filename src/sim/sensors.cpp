@@ -1,5 +1,6 @@
 #include "tagnav/sim/sensors.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "tagnav/core/error.hpp"
@@ -54,6 +55,61 @@ void CompassOptions::validate() const {
           "expected a positive distance");
 }
 
+void RangesOptions::validate() const {
+  require(valid_rate(rate_hz), "rate_hz", "expected a rate in (0, 10000] Hz");
+  require(antenna >= 0, "antenna", "expected an antenna index >= 0");
+  require(finite_nonnegative(noise_m), "noise_m", "expected a 1-sigma >= 0");
+  require(std::isfinite(max_range_m) && max_range_m > 0.0, "max_range_m", "expected a range > 0 m");
+  require(
+      std::isfinite(dropout_probability) && dropout_probability >= 0.0 && dropout_probability < 1.0,
+      "dropout_probability", "expected a probability in [0, 1)");
+  require(std::isfinite(nlos_probability) && nlos_probability >= 0.0 && nlos_probability <= 1.0,
+          "nlos_probability", "expected a probability in [0, 1]");
+  require(std::isfinite(nlos_bias_mean_m) && nlos_bias_mean_m > 0.0, "nlos_bias_mean_m",
+          "expected a mean excess > 0 m");
+  for (const Outage& outage : outages) {
+    require(std::isfinite(outage.start_s) && outage.start_s >= 0.0 &&
+                std::isfinite(outage.duration_s) && outage.duration_s > 0.0,
+            "outages", "expected start_s >= 0 and duration_s > 0");
+  }
+}
+
+void GnssOptions::validate() const {
+  require(valid_rate(rate_hz), "rate_hz", "expected a rate in (0, 10000] Hz");
+  require(finite_nonnegative(noise_h_m), "noise_h_m", "expected a 1-sigma >= 0");
+  require(finite_nonnegative(noise_v_m), "noise_v_m", "expected a 1-sigma >= 0");
+  require(finite_nonnegative(correlation_time_s), "correlation_time_s",
+          "expected a time constant >= 0 s (0 = white)");
+  require(std::isfinite(min_reported_sigma_m) && min_reported_sigma_m > 0.0, "min_reported_sigma_m",
+          "expected a sigma > 0 m");
+  require(finite_nonnegative(speed_noise_mps), "speed_noise_mps", "expected a 1-sigma >= 0");
+  require(finite_nonnegative(course_noise_rad), "course_noise_rad", "expected a 1-sigma >= 0");
+  require(finite_nonnegative(course_min_speed_mps), "course_min_speed_mps",
+          "expected a speed >= 0");
+  for (const CoveredSection& section : covered) {
+    require(std::isfinite(section.start_station_m) && section.start_station_m >= 0.0 &&
+                std::isfinite(section.end_station_m) &&
+                section.end_station_m > section.start_station_m,
+            "covered", "expected 0 <= start_station_m < end_station_m");
+  }
+  for (const Outage& outage : outages) {
+    require(std::isfinite(outage.start_s) && outage.start_s >= 0.0 &&
+                std::isfinite(outage.duration_s) && outage.duration_s > 0.0,
+            "outages", "expected start_s >= 0 and duration_s > 0");
+  }
+}
+
+void OdometryOptions::validate() const {
+  require(valid_rate(rate_hz), "rate_hz", "expected a rate in (0, 10000] Hz");
+  require(finite_nonnegative(speed_noise_mps), "speed_noise_mps", "expected a 1-sigma >= 0");
+  require(std::isfinite(speed_scale_factor_error) && std::abs(speed_scale_factor_error) < 0.5,
+          "speed_scale_factor_error", "expected a fraction in (-0.5, 0.5)");
+  require(finite_nonnegative(yaw_rate_noise_radps), "yaw_rate_noise_radps",
+          "expected a 1-sigma >= 0");
+  require(std::isfinite(yaw_rate_bias_radps) && std::abs(yaw_rate_bias_radps) < 1.0,
+          "yaw_rate_bias_radps", "expected |bias| < 1 rad/s");
+}
+
 void SensorOptions::validate() const {
   auto prefixed = [](const char* prefix, auto&& check) {
     try {
@@ -65,6 +121,9 @@ void SensorOptions::validate() const {
   prefixed("imu.", [&] { imu.validate(); });
   prefixed("wheel.", [&] { wheel.validate(); });
   prefixed("compass.", [&] { compass.validate(); });
+  prefixed("ranges.", [&] { ranges.validate(); });
+  prefixed("gnss.", [&] { gnss.validate(); });
+  prefixed("odometry.", [&] { odometry.validate(); });
 }
 
 std::vector<double> sample_times(double rate_hz, double duration_s) {
@@ -156,6 +215,28 @@ std::vector<io::CompassRecord> simulate_compass(const Trajectory& trajectory,
     const double measured =
         truth.yaw_rad + bias + disturbance + options.noise_rad * noise.normal(k);
     records.push_back({times[k], math::wrap_angle(measured)});
+  }
+  return records;
+}
+
+std::vector<io::OdometryRecord> simulate_odometry(const Trajectory& trajectory,
+                                                  const OdometryOptions& options,
+                                                  std::uint64_t seed) {
+  std::vector<io::OdometryRecord> records;
+  if (!options.present) return records;
+  const RandomStream noise(seed, Stream::kOdometry);
+  const double scale = 1.0 + options.speed_scale_factor_error;
+  const auto times = sample_times(options.rate_hz, trajectory.duration_s());
+  records.reserve(times.size());
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    const TruthState truth = trajectory.at(times[k]);
+    // As the wheel model: pulses give no negative speed and exactly 0 at a standstill.
+    const double measured = scale * truth.speed_mps + options.speed_noise_mps * noise.normal(k, 0);
+    const double speed = truth.speed_mps > 0.0 ? std::max(0.0, measured) : 0.0;
+    // Rate of turn about body z (a gyro z or the differential wheel speeds / track width).
+    const double yaw_rate = truth.angular_rate_body().z() + options.yaw_rate_bias_radps +
+                            options.yaw_rate_noise_radps * noise.normal(k, 1);
+    records.push_back({times[k], speed, yaw_rate});
   }
   return records;
 }

@@ -96,7 +96,13 @@ io::Dataset simulate(const Scenario& scenario, std::uint64_t seed, const Progres
   meta.imu = {sensors.imu.present, sensors.imu.rate_hz, sensors.imu.accel_noise_mps2};
   meta.wheel = {sensors.wheel.present, sensors.wheel.rate_hz, sensors.wheel.noise_mps};
   meta.compass = {sensors.compass.present, sensors.compass.rate_hz, sensors.compass.noise_rad};
-  meta.rfid = {true, 1.0 / scenario.channel.tx_interval_s, 0.0};
+  meta.rfid = {scenario.channel.present, 1.0 / scenario.channel.tx_interval_s, 0.0};
+  // Format version 2 sensors (off unless the scenario asks; io::write_dataset then writes
+  // version 1, as before they existed). noise_sigma in m, m (horizontal), m/s.
+  meta.ranges = {sensors.ranges.present, sensors.ranges.rate_hz, sensors.ranges.noise_m};
+  meta.gnss = {sensors.gnss.present, sensors.gnss.rate_hz, sensors.gnss.noise_h_m};
+  meta.odometry = {sensors.odometry.present, sensors.odometry.rate_hz,
+                   sensors.odometry.speed_noise_mps};
   meta.road = road.spec();
   meta.provenance = describe(scenario, seed);
 
@@ -107,14 +113,23 @@ io::Dataset simulate(const Scenario& scenario, std::uint64_t seed, const Progres
   out = SimulationSummary{};
   out.duration_s = trajectory.duration_s();
   out.tags = dataset.tags.size();
-  dataset.rfid = simulate_rfid(trajectory, road, dataset.tags, scenario.vehicle.antennas,
-                               scenario.channel, seed, &out.rfid);
+  if (scenario.channel.present) {
+    dataset.rfid = simulate_rfid(trajectory, road, dataset.tags, scenario.vehicle.antennas,
+                                 scenario.channel, seed, &out.rfid);
+  }
   report("imu", 0.6);
   dataset.imu = simulate_imu(trajectory, sensors.imu, seed);
   report("wheel", 0.75);
   dataset.wheel = simulate_wheel(trajectory, sensors.wheel, seed);
   report("compass", 0.8);
   dataset.compass = simulate_compass(trajectory, sensors.compass, seed);
+  report("ranges", 0.82);
+  dataset.ranges =
+      simulate_ranges(trajectory, dataset.tags, scenario.vehicle.antennas, sensors.ranges, seed);
+  report("gnss", 0.83);
+  dataset.gnss = simulate_gnss(trajectory, sensors.gnss, seed);
+  report("odometry", 0.84);
+  dataset.odometry = simulate_odometry(trajectory, sensors.odometry, seed);
   report("groundtruth", 0.85);
   const auto times = sample_times(scenario.groundtruth_rate_hz, trajectory.duration_s());
   dataset.groundtruth.reserve(times.size());

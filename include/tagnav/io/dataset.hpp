@@ -1,7 +1,8 @@
 #pragma once
 /// \file
-/// A dataset directory held in memory (docs/dataset-format.md, format version 1):
-/// dataset.yaml + tags.csv + rfid.csv + imu.csv + wheel.csv + compass.csv + groundtruth.csv.
+/// A dataset directory held in memory (docs/dataset-format.md, format version 2):
+/// dataset.yaml + tags.csv + rfid.csv + imu.csv + wheel.csv + compass.csv + ranges.csv +
+/// gnss.csv + odometry.csv + groundtruth.csv.
 /// Recorded and simulated drives look the same.
 
 #include <Eigen/Core>
@@ -15,8 +16,11 @@
 
 namespace tagnav::io {
 
-/// The dataset format version this build reads and writes.
-inline constexpr int kDatasetFormatVersion = 1;
+/// The newest dataset format version this build reads and writes (docs/dataset-format.md:
+/// version 2 adds ranges.csv, gnss.csv, odometry.csv and a position-only ground truth).
+inline constexpr int kDatasetFormatVersion = 2;
+/// The oldest version this build reads: version-1 datasets are read with version 1's rules.
+inline constexpr int kMinDatasetFormatVersion = 1;
 
 /// Unit of the RSSI column of rfid.csv.
 enum class RssiUnit {
@@ -66,6 +70,10 @@ struct Dataset {
   std::vector<GnssRecord> gnss;                ///< empty when gnss.csv is absent
   std::vector<OdometryRecord> odometry;        ///< empty when odometry.csv is absent
   std::vector<GroundTruthRecord> groundtruth;  ///< empty when absent
+  /// groundtruth.csv had no yaw / speed column (format version 2): those values were derived
+  /// from the positions (io/groundtruth.hpp), and write_dataset leaves the column out again.
+  bool groundtruth_yaw_derived = false;
+  bool groundtruth_speed_derived = false;
 };
 
 }  // namespace tagnav::io

@@ -1,6 +1,7 @@
 #pragma once
 /// \file
-/// Reading, writing and validating dataset directories (docs/dataset-format.md, v1).
+/// Reading, writing and validating dataset directories (docs/dataset-format.md, versions 1
+/// and 2).
 
 #include <cstddef>
 #include <string>
@@ -51,15 +52,20 @@ struct ValidationReport {
 /// Reads and validates without throwing on data errors; `dataset` receives what could be read
 /// (rows with an error are left out). Checks: dataset.yaml keys, types and ranges; CSV
 /// headers, field counts, numbers (NaN/Inf rejected), time order (strictly increasing,
-/// rfid.csv non-decreasing), limits::*, unknown / duplicate tag ids, antenna indices, RSSI
-/// within the declared range, lane indices against the road.
+/// rfid.csv and ranges.csv non-decreasing), limits::* and plausibility::*, unknown /
+/// duplicate tag ids, antenna indices, RSSI within the declared range, lane indices against
+/// the road, GNSS position columns and heights. A version-1 dataset is read with version 1's
+/// rules (its ranges/gnss/odometry files are not read, with a warning); a position-only
+/// ground truth (version 2) gets yaw and speed derived from the positions, with a warning.
 [[nodiscard]] ValidationReport validate_dataset(const std::string& directory,
                                                 Dataset* dataset = nullptr);
 
 /// Writes a dataset directory (created if missing; existing files overwritten). Output is
 /// deterministic: the same Dataset always gives byte-identical files (doubles in the
 /// shortest text that reads back exactly, std::to_chars). Absent sensors (empty vectors with
-/// SensorInfo::present == false) are not written; groundtruth.csv only when non-empty.
+/// SensorInfo::present == false) are not written; groundtruth.csv only when non-empty. The
+/// format version written is the lowest that holds the data: 1 unless there are ranges, GNSS
+/// fixes, odometry (or their SensorInfo::present) or derived ground-truth columns.
 /// Tags are written in ENU (x, y, z). Throws tagnav::Error naming file, line and field when a
 /// value is not finite (it could not be read back) or a file cannot be written.
 void write_dataset(const Dataset& dataset, const std::string& directory);

@@ -7,8 +7,13 @@
 ///   wheel,t,speed
 ///   compass,t,yaw
 ///   rfid,t,antenna,tag_id,rssi
+///   range,t,antenna,tag_id,range_m[,range_sigma_m]        (format version 2)
+///   gnss,t,x,y,z,sigma_h_m,sigma_v_m,speed_mps,course_rad  (ENU; z, sigma_v_m, speed_mps and
+///                                                          course_rad may be empty)
+///   odometry,t,speed_mps,yaw_rate_rad_s
 ///
-/// Blank lines and lines starting with '#' carry no event.
+/// Blank lines and lines starting with '#' carry no event. An empty or absent optional value
+/// is 0 (range_sigma_m, z, sigma_v_m: not stated / no height) or absent (speed, course).
 
 #include <cstddef>
 #include <iosfwd>

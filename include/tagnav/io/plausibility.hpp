@@ -43,15 +43,29 @@ inline constexpr FieldLimit kGyro[3] = {
 inline constexpr FieldLimit kSpeed{"speed", -limits::kMaxAbsSpeed_mps, limits::kMaxAbsSpeed_mps,
                                    "m/s"};
 inline constexpr FieldLimit kYaw{"yaw", -limits::kMaxAbsYaw_rad, limits::kMaxAbsYaw_rad, kYawUnit};
+// Format version 2 (docs/dataset-format.md). Each limit carries its column name, so that a
+// refused stream event is counted under "<column> outside the plausible range".
 /// ranges.csv: a measured distance is >= 0 and within the site (coordinate limit).
 inline constexpr FieldLimit kRange{"range_m", 0.0, limits::kMaxAbsCoordinate_m, "m"};
-/// gnss.csv / ranges.csv sigmas: >= 0 (0 = not stated) and no larger than the site.
-inline constexpr FieldLimit kSigma{"sigma", 0.0, limits::kMaxAbsCoordinate_m, "m"};
+/// 1-sigmas of ranges.csv / gnss.csv: >= 0 (0 = not stated / no height; a file states > 0)
+/// and no larger than the site.
+inline constexpr FieldLimit kRangeSigma{"range_sigma_m", 0.0, limits::kMaxAbsCoordinate_m, "m"};
+inline constexpr FieldLimit kSigmaH{"sigma_h_m", 0.0, limits::kMaxAbsCoordinate_m, "m"};
+inline constexpr FieldLimit kSigmaV{"sigma_v_m", 0.0, limits::kMaxAbsCoordinate_m, "m"};
+/// gnss.csv ENU position.
 inline constexpr FieldLimit kPosition[3] = {
     {"x", -limits::kMaxAbsCoordinate_m, limits::kMaxAbsCoordinate_m, "m"},
     {"y", -limits::kMaxAbsCoordinate_m, limits::kMaxAbsCoordinate_m, "m"},
     {"z", -limits::kMaxAbsCoordinate_m, limits::kMaxAbsCoordinate_m, "m"}};
-inline constexpr FieldLimit kYawRate{"yaw_rate", -limits::kMaxAbsGyro_radps,
+/// gnss.csv ground speed: a magnitude, so >= 0.
+inline constexpr FieldLimit kGroundSpeed{"speed_mps", 0.0, limits::kMaxAbsSpeed_mps, "m/s"};
+/// gnss.csv course over ground, tagnav yaw convention.
+inline constexpr FieldLimit kCourse{"course_rad", -limits::kMaxAbsYaw_rad, limits::kMaxAbsYaw_rad,
+                                    kYawUnit};
+/// odometry.csv: speed along body x (negative = reversing) and rate of turn about body z.
+inline constexpr FieldLimit kOdometrySpeed{"speed_mps", -limits::kMaxAbsSpeed_mps,
+                                           limits::kMaxAbsSpeed_mps, "m/s"};
+inline constexpr FieldLimit kYawRate{"yaw_rate_rad_s", -limits::kMaxAbsGyro_radps,
                                      limits::kMaxAbsGyro_radps, "rad/s"};
 }  // namespace plausibility
 

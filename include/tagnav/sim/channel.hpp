@@ -52,6 +52,9 @@ struct ImageModelOptions {
 
 /// All channel parameters. Units in the names; validate() names the broken constraint.
 struct ChannelOptions {
+  /// The RFID reader is fitted: false = no rfid.csv (a drive with other sensors only, e.g. a
+  /// ranging radio to anchors).
+  bool present = true;
   PropagationModel propagation = PropagationModel::kLogDistance;
   double r1_dbm = -70.0;                   ///< mean RSSI at 1 m (T Table V) [dBm]
   double r1_spread_db = 0.0;               ///< 1-sigma tag-to-tag spread of r(1) [dB], >= 0

@@ -23,6 +23,9 @@ enum class Stream : std::uint64_t {
   kWheel = 4,        ///< wheel-speed noise and scale factor
   kCompass = 5,      ///< compass noise, bias and disturbance
   kCalibration = 6,  ///< calibration-sample generation (Song §6.1 protocol)
+  kRanges = 7,       ///< ranging-radio noise, NLOS and dropouts
+  kGnss = 8,         ///< GNSS position, speed and course errors
+  kOdometry = 9,     ///< odometry speed and yaw-rate noise
 };
 
 /// SplitMix64 finaliser: a bijective 64-bit mix with good avalanche.

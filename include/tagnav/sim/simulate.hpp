@@ -16,8 +16,8 @@
 
 namespace tagnav::sim {
 
-/// Progress report: stage name ("trajectory", "rfid", "imu", "wheel", "compass",
-/// "groundtruth") and the fraction of the whole run done, in [0, 1].
+/// Progress report: stage name ("trajectory", "rfid", "imu", "wheel", "compass", "ranges",
+/// "gnss", "odometry", "groundtruth") and the fraction of the whole run done, in [0, 1].
 using ProgressCallback = std::function<void(std::string_view stage, double fraction)>;
 
 /// What a run produced besides the dataset.

@@ -177,10 +177,13 @@ TEST_F(DatasetValidation, HeaderOnlyIsAWarning) {
 }
 
 TEST_F(DatasetValidation, WrongFormatVersion) {
-  replace_line(file("dataset.yaml"), 2, "format_version: 2");
+  replace_line(file("dataset.yaml"), 2, "format_version: 3");
   EXPECT_THAT(validate().errors,
               Contains(IssueAt("dataset.yaml", 2, "format_version",
-                               "unsupported format version 2 (this build reads version 1)")));
+                               "unsupported format version 3 (this build reads versions 1 to 2)")));
+  replace_line(file("dataset.yaml"), 2, "format_version: 0");
+  EXPECT_THAT(validate().errors, Contains(IssueAt("dataset.yaml", 2, "format_version",
+                                                  "unsupported format version 0")));
 }
 
 TEST_F(DatasetValidation, MissingFormatVersion) {

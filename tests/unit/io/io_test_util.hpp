@@ -103,8 +103,11 @@ MATCHER_P4(IssueAt, file, line, field, text, "") {
 
 /// A small but complete dataset: 2 antennas, 3 tags, every sensor, ground truth, a road.
 /// Values chosen so that doubles need all 17 digits (1/3, 0.1 sums) to survive a round trip.
+/// Format version 1 content only (the version-2 sensors: dataset_v2_test.cpp), so its
+/// format_version is 1, as write -> read gives back.
 inline Dataset example_dataset() {
   Dataset d;
+  d.meta.format_version = 1;
   d.meta.origin = GeodeticOrigin{35.681236, 139.767125, 40.0};
   d.meta.rssi_unit = RssiUnit::kDbm;
   d.meta.rssi_min = -110.0;
