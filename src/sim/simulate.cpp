@@ -39,6 +39,9 @@ std::vector<site::Tag> scenario_tags(const Scenario& scenario, const geo::Road& 
     tags.insert(tags.end(), generated.begin(), generated.end());
   }
   for (auto& tag : tags) {
+    // Without an RFID reader (channel.present false) the tags are ranging anchors: no
+    // transmit interval to state.
+    if (!scenario.channel.present) continue;
     tag.tx_interval_s = scenario.channel.tx_interval_s;
     if (scenario.channel.write_tag_r1) {
       const double r1_dbm = tag_r1_dbm(scenario.channel, seed, tag.id);

@@ -7,8 +7,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <numbers>
+#include <set>
 #include <string>
 
 #include "io_test_util.hpp"
@@ -31,25 +33,6 @@ using ::testing::Not;
 using ::testing::StartsWith;
 
 bool same_double(double a, double b) { return std::signbit(a) == std::signbit(b) && a == b; }
-
-// The example dataset of the v1 tests plus every version-2 sensor, with each optional field
-// both given and absent.
-Dataset example_v2_dataset() {
-  Dataset d = test::example_dataset();
-  d.meta.format_version = 2;
-  d.meta.ranges = {true, 10.0, 0.1};
-  d.meta.gnss = {true, 1.0, 1.5};
-  d.meta.odometry = {true, 50.0, 0.05};
-  d.ranges = {{0.05, 0, 7, 4.25, 0.1},
-              {0.05, 0, 8, 1.0 / 3.0, 0.0},  // sigma not stated
-              {0.15, 1, 123456789012ULL, 0.0, 0.25}};
-  GnssRecord three_d{0.0, Eigen::Vector3d(0.1, 1.8, 0.3), 1.5, 3.0, 13.9, 0.0012};
-  GnssRecord two_d{0.1, Eigen::Vector3d(1.4, 1.7, 0.0), 2.5, 0.0, 13.8, std::nullopt};
-  GnssRecord bare{0.2, Eigen::Vector3d(2.8, 1.75, -0.5), 0.02, 0.04, std::nullopt, std::nullopt};
-  d.gnss = {three_d, two_d, bare};
-  for (int i = 0; i < 4; ++i) d.odometry.push_back({0.02 * i, 10.0 + 0.1 * i, -0.01 * i});
-  return d;
-}
 
 void expect_same_v2(const Dataset& a, const Dataset& b) {
   EXPECT_EQ(a.meta.format_version, b.meta.format_version);
@@ -96,7 +79,7 @@ void expect_same_v2(const Dataset& a, const Dataset& b) {
 
 TEST(DatasetV2, WriteThenReadGivesTheSameDataset) {
   ScratchDir dir;
-  const Dataset original = example_v2_dataset();
+  const Dataset original = test::example_v2_dataset();
   write_dataset(original, dir.str());
   EXPECT_THAT(read_text(dir.file("dataset.yaml")), HasSubstr("\nformat_version: 2\n"));
   EXPECT_THAT(read_text(dir.file("ranges.csv")),
@@ -137,7 +120,7 @@ TEST(DatasetV2, SummaryListsTheNewSensorsOnlyWhenPresent) {
   const DatasetSummary v1 = summarise(test::example_dataset());
   ASSERT_EQ(v1.sensors.size(), 5U);
   EXPECT_EQ(v1.sensors.back().name, "groundtruth");
-  const DatasetSummary v2 = summarise(example_v2_dataset());
+  const DatasetSummary v2 = summarise(test::example_v2_dataset());
   ASSERT_EQ(v2.sensors.size(), 8U);
   EXPECT_EQ(v2.sensors[4].name, "ranges");
   EXPECT_EQ(v2.sensors[4].records, 3U);
@@ -152,7 +135,7 @@ TEST(DatasetV2, SummaryListsTheNewSensorsOnlyWhenPresent) {
 
 TEST(DatasetV2, PositionOnlyGroundTruthIsDerivedAndSaidSo) {
   ScratchDir dir;
-  Dataset d = example_v2_dataset();
+  Dataset d = test::example_v2_dataset();
   write_dataset(d, dir.str());
   // A track with positions only, at 10 Hz along +x at 5 m/s with a standstill at the end.
   write_text(dir.file("groundtruth.csv"),
@@ -181,7 +164,7 @@ TEST(DatasetV2, PositionOnlyGroundTruthIsDerivedAndSaidSo) {
 
 TEST(DatasetV2, OnlyTheAbsentColumnIsDerived) {
   ScratchDir dir;
-  write_dataset(example_v2_dataset(), dir.str());
+  write_dataset(test::example_v2_dataset(), dir.str());
   write_text(dir.file("groundtruth.csv"), "t,x,y,z,yaw\n0,0,0,0,0.25\n1,0,2,0,0.5\n");
   Dataset read;
   const ValidationReport report = validate_dataset(dir.str(), &read);
@@ -247,7 +230,7 @@ TEST(GroundTruthDerivation, RefusesBadOptions) {
 class DatasetV2Validation : public ::testing::Test {
  protected:
   void SetUp() override {
-    write_dataset(example_v2_dataset(), dir_.str());
+    write_dataset(test::example_v2_dataset(), dir_.str());
     const ValidationReport clean = validate_dataset(dir_.str());
     ASSERT_TRUE(clean.ok()) << test::dump(clean);
   }
@@ -355,7 +338,7 @@ TEST_F(DatasetV2Validation, UnsupportedVersion) {
 
 TEST_F(DatasetV2Validation, Version1IgnoresTheNewFilesWithAWarning) {
   // The example's dataset.yaml declares the v2 sensors: drop them and declare version 1.
-  Dataset d = example_v2_dataset();
+  Dataset d = test::example_v2_dataset();
   d.meta.ranges = d.meta.gnss = d.meta.odometry = SensorInfo{};
   const std::string v1 = dir_.str() + "/v1";  // (one ScratchDir per test: its name is the test's)
   Dataset without = d;
@@ -411,7 +394,7 @@ TEST(DatasetV2Geodetic, LatLonConvertAsWgs84Says) {
   const Eigen::Vector3d raised(0.0, 0.0, 25.0);  // 25 m above the origin
 
   ScratchDir dir;
-  Dataset d = example_v2_dataset();
+  Dataset d = test::example_v2_dataset();
   d.meta.origin = GeodeticOrigin{0.0, 0.0, 0.0};
   write_dataset(d, dir.str());
   write_text(dir.file("gnss.csv"),
@@ -432,6 +415,52 @@ TEST(DatasetV2Geodetic, LatLonConvertAsWgs84Says) {
   EXPECT_EQ(read.gnss[3].position.z(), 0.0);
   EXPECT_EQ(read.gnss[3].sigma_v_m, 0.0);
   EXPECT_NEAR(east_point.x(), 111.31949078762194, 1e-9);  // a * sin(0.001 deg), for the reader
+}
+
+}  // namespace
+}  // namespace tagnav::io
+
+namespace tagnav::io {
+namespace {
+
+std::string data_dir(const std::string& name) {
+  const char* source = std::getenv("TAGNAV_SOURCE_DIR");
+  return std::string(source != nullptr ? source : ".") + "/tests/data/" + name;
+}
+
+// issue 12 "Done when": a UWB-style dataset and a GNSS-outage dataset read with no tricks.
+TEST(DatasetV2TestData, UwbRobotHasRangesToFourAnchorsAndOdometryOnly) {
+  Dataset d;
+  const ValidationReport report = validate_dataset(data_dir("uwb_robot"), &d);
+  ASSERT_TRUE(report.ok()) << test::dump(report);
+  EXPECT_EQ(d.meta.format_version, 2);
+  EXPECT_EQ(d.tags.size(), 4U);
+  EXPECT_TRUE(d.rfid.empty());
+  EXPECT_TRUE(d.imu.empty());
+  EXPECT_FALSE(d.ranges.empty());
+  EXPECT_FALSE(d.odometry.empty());
+  std::set<TagId> anchors;
+  for (const auto& r : d.ranges) anchors.insert(r.tag_id);
+  EXPECT_EQ(anchors.size(), 4U);
+}
+
+TEST(DatasetV2TestData, GnssOutageHasAGapWithTheTagsInside) {
+  Dataset d;
+  const ValidationReport report = validate_dataset(data_dir("gnss_outage"), &d);
+  ASSERT_TRUE(report.ok()) << test::dump(report);
+  ASSERT_FALSE(d.gnss.empty());
+  ASSERT_FALSE(d.rfid.empty());
+  // The longest gap between fixes holds every RFID reading (the tunnel is the outage).
+  std::size_t gap = 1;
+  for (std::size_t i = 2; i < d.gnss.size(); ++i) {
+    if (d.gnss[i].t - d.gnss[i - 1].t > d.gnss[gap].t - d.gnss[gap - 1].t) gap = i;
+  }
+  EXPECT_GT(d.gnss[gap].t - d.gnss[gap - 1].t, 5.0);
+  EXPECT_GT(d.rfid.front().t, d.gnss[gap - 1].t);
+  EXPECT_LT(d.rfid.back().t, d.gnss[gap].t);
+  EXPECT_FALSE(d.imu.empty());
+  EXPECT_FALSE(d.wheel.empty());
+  EXPECT_FALSE(d.compass.empty());
 }
 
 }  // namespace

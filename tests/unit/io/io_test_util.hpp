@@ -156,4 +156,23 @@ inline Dataset example_dataset() {
   return d;
 }
 
+// The example dataset of the v1 tests plus every version-2 sensor, with each optional field
+// both given and absent.
+inline Dataset example_v2_dataset() {
+  Dataset d = example_dataset();
+  d.meta.format_version = 2;
+  d.meta.ranges = {true, 10.0, 0.1};
+  d.meta.gnss = {true, 1.0, 1.5};
+  d.meta.odometry = {true, 50.0, 0.05};
+  d.ranges = {{0.05, 0, 7, 4.25, 0.1},
+              {0.05, 0, 8, 1.0 / 3.0, 0.0},  // sigma not stated
+              {0.15, 1, 123456789012ULL, 0.0, 0.25}};
+  GnssRecord three_d{0.0, Eigen::Vector3d(0.1, 1.8, 0.3), 1.5, 3.0, 13.9, 0.0012};
+  GnssRecord two_d{0.1, Eigen::Vector3d(1.4, 1.7, 0.0), 2.5, 0.0, 13.8, std::nullopt};
+  GnssRecord bare{0.2, Eigen::Vector3d(2.8, 1.75, -0.5), 0.02, 0.04, std::nullopt, std::nullopt};
+  d.gnss = {three_d, two_d, bare};
+  for (int i = 0; i < 4; ++i) d.odometry.push_back({0.02 * i, 10.0 + 0.1 * i, -0.01 * i});
+  return d;
+}
+
 }  // namespace tagnav::io::test

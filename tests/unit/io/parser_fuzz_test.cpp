@@ -108,6 +108,32 @@ TEST(ParserFuzz, MutatedValidFilesNeverCrash) {
   EXPECT_GT(with_errors, kRounds / 2);
 }
 
+TEST(ParserFuzz, MutatedVersion2FilesNeverCrash) {
+  // The format-v2 readers (ranges.csv, gnss.csv with its per-row height rule, odometry.csv)
+  // and the position-only ground truth (derivation on whatever rows survive).
+  const std::array<const char*, 4> files{"ranges.csv", "gnss.csv", "odometry.csv",
+                                         "groundtruth.csv"};
+  std::mt19937_64 rng(24681357);
+  test::ScratchDir dir;
+  write_dataset(test::example_v2_dataset(), dir.str());
+  test::write_text(dir.file("groundtruth.csv"),
+                   "t,x,y,z\n0,0,0,0\n0.1,1,0,0\n0.2,2,0.5,0\n0.3,2,0.5,0\n5,3,1,0\n");
+  std::array<std::string, files.size()> originals;
+  for (std::size_t i = 0; i < files.size(); ++i) originals[i] = test::read_text(dir.file(files[i]));
+  constexpr int kRounds = 120;
+  int with_errors = 0;
+  for (int round = 0; round < kRounds; ++round) {
+    const std::size_t victim = static_cast<std::size_t>(round) % files.size();
+    std::string text = originals[victim];
+    mutate(rng, text);
+    test::write_text(dir.file(files[victim]), text);
+    const ValidationReport report = validate_no_throw(dir.str());
+    if (!report.ok()) ++with_errors;
+    test::write_text(dir.file(files[victim]), originals[victim]);
+  }
+  EXPECT_GT(with_errors, kRounds / 2);
+}
+
 TEST(ParserFuzz, DeeplyNestedYamlIsAnError) {
   test::ScratchDir dir;
   test::write_text(dir.file("dataset.yaml"), std::string(5000, '[') + std::string(5000, ']'));

@@ -10,6 +10,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <numeric>
 #include <string>
 
@@ -232,6 +234,44 @@ TEST(SensorsV2Scenario, RangesNeedAnExistingAntenna) {
   Scenario s = parse_scenario(kScenario, "v2.yaml");
   s.sensors.ranges.antenna = 3;
   EXPECT_THROW((void)simulate(s, 1), Error);
+}
+
+}  // namespace
+}  // namespace tagnav::sim
+
+namespace tagnav::sim {
+namespace {
+
+// The committed test datasets (tests/data, docs/scenarios.md "Test datasets") are exactly what
+// `tagnav simulate tests/data/<name>_scenario.yaml -o tests/data/<name>` writes.
+TEST(SensorsV2TestData, CommittedDatasetsAreTheirScenariosOutput) {
+  const char* source = std::getenv("TAGNAV_SOURCE_DIR");
+  ASSERT_NE(source, nullptr) << "run through ctest (TAGNAV_SOURCE_DIR)";
+  const fs::path root(source);
+  for (const std::string name : {"uwb_robot", "gnss_outage"}) {
+    // The provenance names the scenario as given on the command line: a relative path.
+    const fs::path previous = fs::current_path();
+    fs::current_path(root);
+    const Scenario scenario = load_scenario("tests/data/" + name + "_scenario.yaml");
+    fs::current_path(previous);
+    const fs::path out =
+        fs::temp_directory_path() / ("tagnav_sim_data_" + name + std::to_string(::getpid()));
+    io::write_dataset(simulate(scenario, scenario.seed), out.string());
+    std::size_t files = 0, bytes = 0;
+    for (const auto& entry : fs::directory_iterator(out)) {
+      const fs::path committed = root / "tests" / "data" / name / entry.path().filename();
+      ASSERT_TRUE(fs::exists(committed)) << committed;
+      std::ifstream a(entry.path(), std::ios::binary), b(committed, std::ios::binary);
+      const std::string x((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
+      const std::string y((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>());
+      EXPECT_EQ(x, y) << committed << " differs from its scenario's output: regenerate it";
+      ++files;
+      bytes += y.size();
+    }
+    EXPECT_LT(bytes, 300U * 1024U) << name << ": test datasets stay small";
+    EXPECT_GE(files, 5U) << name;
+    fs::remove_all(out);
+  }
 }
 
 }  // namespace
