@@ -11,6 +11,32 @@
 #include "togashi_detail.hpp"
 
 namespace tagnav::estimators {
+namespace {
+
+// The horizontal covariance of C' from the spread of its antenna fixes (docs/methods/togashi.md,
+// "Uncertainty"): the scatter of the antenna estimates X'_r about the fitted body
+// (centre + R(yaw) b_r), per coordinate with n - 1.5 degrees of freedom (2n coordinates, 3
+// fitted parameters). It is not divided by n: the antennas share tags, receptions and the
+// eq. (2) velocity, so their errors are correlated and the centre is taken to err like one
+// antenna (dividing by n, independent antennas, gave a 95 % coverage of 0.22-0.84 on the
+// presets, tuning seeds 101-103).
+Eigen::Matrix2d fix_covariance(const std::vector<Eigen::Vector3d>& antennas,
+                               const std::vector<Eigen::Vector3d>& arms,
+                               const Eigen::Vector3d& centre, double yaw) {
+  // Two antennas fit the body exactly in the plane of the pair (n - 1.5 = 0.5): the scatter is
+  // then a lower bound, kept as it is.
+  constexpr double kMinDegreesOfFreedom = 0.5;
+  const double n = static_cast<double>(antennas.size());
+  Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
+  for (std::size_t r = 0; r < antennas.size(); ++r) {
+    const Eigen::Vector2d residual =
+        (antennas[r] - centre - togashi::detail::rotate_z(yaw, arms[r])).head<2>();
+    scatter += residual * residual.transpose();
+  }
+  return scatter / std::max(n - 1.5, kMinDegreesOfFreedom);
+}
+
+}  // namespace
 
 TogashiEstimator::FixSolution TogashiEstimator::solve_fix(double t, double window, bool tracking,
                                                           const Motion& motion,
@@ -198,6 +224,13 @@ TogashiEstimator::FixSolution TogashiEstimator::solve_fix(double t, double windo
   solution.centre = centre.centre;
   solution.yaw = centre.yaw;
   solution.signals_used = signals_used;
+  solution.covariance = fix_covariance(valid_antennas, valid_arms, centre.centre, rigid.yaw);
+  if (tracking) {
+    // Eq. (2) moved each reception by the velocity in use over its age: a velocity error dv
+    // moves the fix by dv times the weighted mean age.
+    const double age = t - track_fix.mean_reception_t;
+    solution.covariance += age * age * motion.velocity_covariance;
+  }
   return solution;
 }
 

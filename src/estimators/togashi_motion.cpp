@@ -66,7 +66,23 @@ bool TogashiEstimator::estimate_motion(double t, Motion& motion, int min_fixes) 
   constexpr double kMinTimeSpread = 1e-6;
   if (!(determinant > kMinTimeSpread * n * n)) return false;
   motion.velocity_ref = (n * sum_tau_y - sum_tau * sum_y) / determinant;
-  return motion.velocity_ref.allFinite();
+  if (!motion.velocity_ref.allFinite()) return false;
+  // Covariance of the slope: the residual scatter s^2 of the fit (n - 2 degrees of freedom)
+  // times n / determinant, the textbook variance of a least-squares slope. With two fixes
+  // the line is exact and says nothing about its own error (zero).
+  motion.velocity_covariance.setZero();
+  if (fixes.size() > 2) {
+    const Eigen::Vector3d intercept = (sum_y - motion.velocity_ref * sum_tau) / n;
+    Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
+    for (const TrackFix* fix : fixes) {
+      const double tau = fix->mean_reception_t - motion.t_ref;
+      const Eigen::Vector2d residual =
+          (track_point(*fix, tau) - intercept - motion.velocity_ref * tau).head<2>();
+      scatter += residual * residual.transpose();
+    }
+    motion.velocity_covariance = scatter / (n - 2.0) * (n / determinant);
+  }
+  return true;
 }
 
 Eigen::Vector3d TogashiEstimator::motion_displacement(double s, double t,
@@ -117,6 +133,8 @@ bool TogashiEstimator::propagate_velocity(double t, bool have_track, Motion& mot
   motion.velocity_ref = velocity;
   motion.t_ref = t;
   motion.yaw_offset = yaw_offset;
+  // The carried velocity's error is not tracked (no filter): `motion` keeps the covariance of
+  // this epoch's track fit as its measure (zero at an epoch without a fit).
   return true;
 }
 

@@ -87,6 +87,7 @@ void TogashiOptions::validate() const {
           "must be > 0 [m]");
   require(lane_sigma_m >= 0.0 && std::isfinite(lane_sigma_m), "lane_sigma_m", "must be >= 0 [m]");
   imu.validate();
+  standstill.validate();
 }
 
 TogashiOptions TogashiOptions::from_yaml(const YAML::Node& node, const std::string& source) {
@@ -131,6 +132,17 @@ TogashiOptions TogashiOptions::from_yaml(const YAML::Node& node, const std::stri
       {"max_gap_s", number(imu.max_gap_s)},
       {"max_extrapolation_s", number(imu.max_extrapolation_s)},
   };
+  auto& still = options.standstill;
+  const std::vector<std::pair<std::string, Setter>> standstill_setters = {
+      {"enabled", boolean(still.enabled)},
+      {"window_s", number(still.window_s)},
+      {"accel_sigma_mps2", number(still.accel_sigma_mps2)},
+      {"accel_bias_mps2", number(still.accel_bias_mps2)},
+      {"gyro_limit_rad_s", number(still.gyro_limit_rad_s)},
+      {"max_speed_mps", number(still.max_speed_mps)},
+      {"wheel_limit_mps", number(still.wheel_limit_mps)},
+      {"reception_window_s", number(still.reception_window_s)},
+  };
   const std::vector<std::pair<std::string, Setter>> setters = {
       {"estimation_interval_s", number(options.estimation_interval_s)},
       {"reception_window_s", number(options.reception_window_s)},
@@ -167,6 +179,10 @@ TogashiOptions TogashiOptions::from_yaml(const YAML::Node& node, const std::stri
        [&imu_setters, &source](const YAML::Node& value, const std::string& key) {
          read_map(value, source, key, imu_setters);
        }},
+      {"standstill",
+       [&standstill_setters, &source](const YAML::Node& value, const std::string& key) {
+         read_map(value, source, key, standstill_setters);
+       }},
   };
   read_map(node, source, "", setters);
   try {
@@ -181,6 +197,10 @@ TogashiOptions TogashiOptions::from_yaml(const YAML::Node& node, const std::stri
       } else if (node["imu"] && node["imu"].IsMap() && node["imu"][field]) {
         line = line_of(node["imu"][field]);
         field = "imu." + field;
+      } else if (const std::string prefix = "standstill.";
+                 field.starts_with(prefix) && node["standstill"] && node["standstill"].IsMap() &&
+                 node["standstill"][field.substr(prefix.size())]) {
+        line = line_of(node["standstill"][field.substr(prefix.size())]);
       }
     }
     throw Error(source, line, field, error.issues().front().message);

@@ -15,6 +15,7 @@
 #include "tagnav/estimators/imu_displacement.hpp"
 #include "tagnav/estimators/lane_recognition.hpp"
 #include "tagnav/estimators/togashi_geometry.hpp"
+#include "tagnav/estimators/togashi_standstill.hpp"
 
 namespace YAML {
 class Node;
@@ -104,6 +105,11 @@ struct TogashiOptions {
 
   double lane_sigma_m = 0.0;  ///< lateral 1-sigma for lane_prob [m]; 0 = crisp (prob 1 in a lane)
 
+  /// Zero-velocity detection (YAML map `standstill:`): while stopped, eq. (2) moves nothing,
+  /// the receptions since the stop are used and the fixes are averaged, the velocity is 0
+  /// (docs/methods/togashi.md, "Standstill").
+  togashi::StandstillOptions standstill;
+
   /// Throws tagnav::Error naming the broken constraint.
   void validate() const;
   /// Reads a YAML map (null = defaults). Unknown keys and bad values throw tagnav::Error with
@@ -119,6 +125,7 @@ struct TogashiEpoch {
   std::string no_fix_reason;                 ///< empty when fix
   bool bootstrap = false;                    ///< no track yet: receptions used without eq. (2)
   bool bootstrap_extrapolated = false;       ///< bootstrap_extrapolation moved the output
+  bool stopped = false;                      ///< the zero-velocity detector held the car
   std::vector<int> signals_per_antenna;      ///< receptions used per antenna
   std::vector<bool> antenna_valid;           ///< antenna got an eq. (4) position
   std::vector<Eigen::Vector3d> antenna_enu;  ///< X'_r [m] (valid ones)
@@ -183,6 +190,8 @@ class TogashiEstimator final : public Estimator {
   };
   struct Motion {  ///< velocity and heading from the track, for eq. (2) and eq. (7)
     Eigen::Vector3d velocity_ref = Eigen::Vector3d::Zero();  ///< ENU velocity at t_ref [m/s]
+    /// Horizontal covariance of velocity_ref from the fit's residuals [m^2/s^2].
+    Eigen::Matrix2d velocity_covariance = Eigen::Matrix2d::Zero();
     double t_ref = 0.0;
     double yaw_offset = 0.0;  ///< ENU yaw - IMU level-frame yaw [rad]
   };
@@ -193,6 +202,8 @@ class TogashiEstimator final : public Estimator {
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();  ///< C'(t)
     double yaw = 0.0;                                  ///< eq. (5) centre method's yaw
     int signals_used = 0;
+    /// Horizontal covariance of C'(t) [m^2] (docs/methods/togashi.md, "Uncertainty").
+    Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();
     TrackFix track_fix;
   };
 
@@ -214,6 +225,16 @@ class TogashiEstimator final : public Estimator {
   /// when there is one (`have_track`); false when there is neither.
   [[nodiscard]] bool propagate_velocity(double t, bool have_track, Motion& motion);
   [[nodiscard]] double distance_from_rssi(double rssi, const site::Tag& tag) const;
+  /// The velocity in use at t (for the output and the zero-velocity detector).
+  [[nodiscard]] Eigen::Vector3d velocity_at(double t, const Motion& motion) const;
+  /// A stopped epoch: the fix from the receptions since the stop (nothing to move), averaged
+  /// with the stop's earlier fixes; velocity 0.
+  void run_stopped_epoch(double t, TogashiEpoch& epoch, std::vector<Estimate>& out);
+  /// Emits the estimate of a fixed epoch and keeps it as the previous final position.
+  void emit(double t, const Eigen::Vector3d& position, double yaw, const Eigen::Vector3d& velocity,
+            bool has_velocity, const Eigen::Matrix2d& covariance, bool has_covariance,
+            int signals_used, bool tracking, const TrackFix& track_fix, TogashiEpoch& epoch,
+            std::vector<Estimate>& out);
 
   EstimatorContext context_;
   TogashiOptions options_;
@@ -230,10 +251,20 @@ class TogashiEstimator final : public Estimator {
   Eigen::Vector3d velocity_enu_ = Eigen::Vector3d::Zero();
   double velocity_yaw_offset_ = 0.0;
   std::size_t velocity_corrections_ = 0;  ///< track corrections since the velocity was (re)set
+  togashi::StandstillDetector standstill_;
+  // The current stop: weighted sums of its fixes (position, yaw as sin/cos, covariance),
+  // weights = receptions used.
+  std::size_t stop_fixes_ = 0;
+  double stop_weight_sum_ = 0.0;
+  Eigen::Vector3d stop_position_sum_ = Eigen::Vector3d::Zero();
+  double stop_sin_sum_ = 0.0;
+  double stop_cos_sum_ = 0.0;
+  Eigen::Matrix2d stop_covariance_sum_ = Eigen::Matrix2d::Zero();
   bool have_final_ = false;
   bool final_tracking_ = false;  ///< the last final position was made with a track (eq. (2))
   double final_t_ = 0.0;
   Eigen::Vector3d final_enu_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix2d final_covariance_ = Eigen::Matrix2d::Zero();  ///< of final_enu_ [m^2]
   RunSummary summary_;
   std::vector<TogashiEpoch> epochs_;
   std::map<std::string, std::size_t> no_fix_reasons_;

@@ -3,7 +3,9 @@
 #include "tagnav/estimators/togashi.hpp"
 
 #include <gtest/gtest.h>
+
 #include <yaml-cpp/yaml.h>
+#include <Eigen/LU>
 
 #include <algorithm>
 #include <cmath>
@@ -273,16 +275,17 @@ TEST(TogashiEstimator, EveryEventIsAccountedFor) {
   estimator.process(io::RfidRecord{last, 42, 1, -60.0}, out);       // unknown antenna
   estimator.process(io::RfidRecord{last, 0, 1, NAN}, out);          // bad RSSI
   estimator.process(io::RfidRecord{last - 5.0, 0, 1, -60.0}, out);  // out of order
-  estimator.process(io::WheelRecord{last, 8.0}, out);               // T uses no odometer
+  estimator.process(io::WheelRecord{last, 8.0}, out);    // used by the zero-velocity detector
+  estimator.process(io::CompassRecord{last, 0.1}, out);  // T uses no compass
   estimator.finish(out);
   const RunSummary& summary = estimator.summary();
   EXPECT_EQ(summary.rejected.at("unknown_tag"), 1u);
   EXPECT_EQ(summary.rejected.at("unknown_antenna"), 1u);
   EXPECT_EQ(summary.rejected.at("invalid_rssi"), 1u);
   EXPECT_EQ(summary.rejected.at("out_of_order"), 1u);
-  EXPECT_EQ(summary.rejected.size(), 4u) << "valid wheel input is ignored, not rejected";
+  EXPECT_EQ(summary.rejected.size(), 4u) << "valid compass input is ignored, not rejected";
   EXPECT_EQ(summary.ignored.at("not used by togashi"), 1u);
-  EXPECT_EQ(summary.events_accounted(), drive.events.size() + 5);
+  EXPECT_EQ(summary.events_accounted(), drive.events.size() + 6);
 }
 
 // --- configuration ----------------------------------------------------------------------------
@@ -544,6 +547,44 @@ TEST(TogashiOptions, YamlReadsTheBootstrapOptions) {
   }
   EXPECT_THROW((void)TogashiOptions::from_yaml(YAML::Load("recompensation_tolerance_m: 0\n")),
                Error);
+}
+
+}  // namespace
+}  // namespace tagnav::estimators
+
+namespace tagnav::estimators {
+namespace {
+
+TEST(TogashiUncertainty, TrackedEpochsStateACovarianceThatCoversTheError) {
+  // 95 % ellipse: NEES <= chi-square(2) 0.95 quantile.
+  constexpr double kNees95 = 5.991464547107979;
+  int tracked = 0;
+  int inside = 0;
+  for (const unsigned seed : {1u, 2u, 3u, 4u}) {
+    StraightDrive drive;
+    drive.seed = seed;
+    drive.build();
+    TogashiEstimator estimator(drive.context(), TogashiOptions{});
+    const std::vector<Estimate> estimates = run(estimator, drive.events);
+    for (const Estimate& estimate : estimates) {
+      // THEN a bootstrap epoch (no track, its lag unknown) states no covariance, a tracked one
+      // a symmetric positive-definite one
+      ASSERT_EQ(estimate.has_covariance, estimate.has_velocity) << "t " << estimate.t;
+      if (!estimate.has_covariance) continue;
+      const Eigen::Matrix2d& p = estimate.covariance;
+      EXPECT_DOUBLE_EQ(p(0, 1), p(1, 0));
+      ASSERT_GT(p.determinant(), 0.0);
+      ASSERT_GT(p.trace(), 0.0);
+      const Eigen::Vector2d error = (estimate.position - drive.centre(estimate.t)).head<2>();
+      ++tracked;
+      inside += error.dot(p.inverse() * error) <= kNees95 ? 1 : 0;
+    }
+  }
+  // AND it covers the error of these noise-free drives as often as a 95 % ellipse should, or
+  // more (the antennas' spread about the body, not divided by their number, with the track's
+  // velocity error times the reception age: measured 28 of 28 inside, conservative here)
+  ASSERT_GT(tracked, 20);
+  EXPECT_GE(static_cast<double>(inside) / tracked, 0.85) << inside << " of " << tracked;
 }
 
 }  // namespace
