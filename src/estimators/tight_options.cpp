@@ -27,6 +27,17 @@ void TightOptions::validate() const {
   require(!ranging.exponent || positive(*ranging.exponent), "ranging.exponent",
           "expected a path-loss exponent > 0");
   require(positive(ranging.max_range_m), "ranging.max_range_m", "expected > 0 [m]");
+  require(!image.frequency_mhz || (positive(*image.frequency_mhz) && *image.frequency_mhz > 1.0 &&
+                                   *image.frequency_mhz < 1e5),
+          "image.frequency_mhz", "expected the carrier in (1, 1e5) MHz");
+  require(std::abs(image.wall_reflection) <= 1.0, "image.wall_reflection", "expected [-1, 1]");
+  require(std::abs(image.floor_reflection) <= 1.0, "image.floor_reflection", "expected [-1, 1]");
+  require(std::abs(image.ceiling_reflection) <= 1.0, "image.ceiling_reflection",
+          "expected [-1, 1]");
+  require(image.max_order >= 0 && image.max_order <= 6, "image.max_order", "expected 0..6");
+  require(!image.width_m || non_negative(*image.width_m), "image.width_m", "expected >= 0 [m]");
+  require(!image.height_m || non_negative(*image.height_m), "image.height_m", "expected >= 0 [m]");
+  require(positive(image.units_per_db), "image.units_per_db", "expected > 0");
   require(positive(rssi_sigma), "rssi_sigma", "expected > 0 (dataset RSSI unit)");
   require(non_negative(huber_k), "huber_k", "expected >= 0 (0 = Gaussian)");
   require(gate_probability >= 0.0 && gate_probability < 1.0, "gate_probability",
@@ -40,6 +51,11 @@ void TightOptions::validate() const {
   require(non_negative(zero_velocity.gyro_threshold_radps), "zero_velocity.gyro_threshold_radps",
           "expected >= 0 [rad/s]");
   require(positive(zero_velocity.sigma_mps), "zero_velocity.sigma_mps", "expected > 0 [m/s]");
+  require(positive(zero_velocity.imu_speed_mps), "zero_velocity.imu_speed_mps",
+          "expected > 0 [m/s]");
+  require(positive(zero_velocity.imu_accel_mps2), "zero_velocity.imu_accel_mps2",
+          "expected > 0 [m/s^2]");
+  require(positive(zero_velocity.imu_window_s), "zero_velocity.imu_window_s", "expected > 0 [s]");
   const tight::ProcessNoise& q = process_noise;
   require(non_negative(q.accel_sigma_mps2), "process_noise.accel_sigma_mps2", "expected >= 0");
   require(non_negative(q.gyro_sigma_radps), "process_noise.gyro_sigma_radps", "expected >= 0");
@@ -102,6 +118,18 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
     r.read("sigma_from_model", o.ranging.sigma_from_model);
     r.finish();
   }
+  {
+    song::OptionReader r = reader.child("image");
+    r.read("frequency_mhz", o.image.frequency_mhz);
+    r.read("wall_reflection", o.image.wall_reflection);
+    r.read("floor_reflection", o.image.floor_reflection);
+    r.read("ceiling_reflection", o.image.ceiling_reflection);
+    r.read("max_order", o.image.max_order);
+    r.read("width_m", o.image.width_m);
+    r.read("height_m", o.image.height_m);
+    r.read("units_per_db", o.image.units_per_db);
+    r.finish();
+  }
   reader.read("rssi_sigma", o.rssi_sigma);
   reader.read("huber_k", o.huber_k);
   reader.read("gate_probability", o.gate_probability);
@@ -117,6 +145,11 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
     z.read("wheel_threshold_mps", o.zero_velocity.wheel_threshold_mps);
     z.read("gyro_threshold_radps", o.zero_velocity.gyro_threshold_radps);
     z.read("sigma_mps", o.zero_velocity.sigma_mps);
+    z.read("hold_rssi", o.zero_velocity.hold_rssi);
+    z.read("imu_detector", o.zero_velocity.imu_detector);
+    z.read("imu_speed_mps", o.zero_velocity.imu_speed_mps);
+    z.read("imu_accel_mps2", o.zero_velocity.imu_accel_mps2);
+    z.read("imu_window_s", o.zero_velocity.imu_window_s);
     z.finish();
   }
   {

@@ -17,6 +17,7 @@
 
 #include "tagnav/estimators/estimator.hpp"
 #include "tagnav/estimators/tight_filter.hpp"
+#include "tagnav/estimators/tight_image.hpp"
 #include "tagnav/estimators/tight_model.hpp"
 
 namespace YAML {
@@ -39,6 +40,20 @@ struct TightOptions {
     /// true: the RSSI σ from the ranging model's σ(d) (through dh/dd), else `rssi_sigma`.
     bool sigma_from_model = false;
   } ranging;
+  /// The ray-optical image law (tight_image.hpp) instead of a law of distance alone: set
+  /// `frequency_mhz` (the carrier: the user's hardware) to use it; it needs a road (the
+  /// cross-section: walls at ± width/2, ceiling at the road's height_m). Its r1 is
+  /// ranging.r1 (else −70 dBm); the coefficients are fitted by self_calibration when on.
+  struct Image {
+    std::optional<double> frequency_mhz;  ///< carrier [MHz], (1, 1e5); unset = not used
+    double wall_reflection = -0.5;        ///< amplitude reflection coefficients, [-1, 1]
+    double floor_reflection = -0.5;
+    double ceiling_reflection = -0.5;
+    int max_order = 3;               ///< reflections per axis, 0..6
+    std::optional<double> width_m;   ///< wall separation [m]; unset = the road width
+    std::optional<double> height_m;  ///< ceiling height [m]; unset = the road's height_m
+    double units_per_db = 1.0;       ///< dataset RSSI units per dB (1 for dBm), > 0
+  } image;
   double rssi_sigma = 4.0;           ///< RSSI 1σ in the dataset unit (shadowing + fading), > 0
   double huber_k = 1.5;              ///< Huber threshold [σ of the innovation], 0 = Gaussian
   double gate_probability = 0.9999;  ///< χ² gate of every row, in [0, 1); 0 = off
@@ -50,11 +65,20 @@ struct TightOptions {
   double vehicle_height_m = 0.0;  ///< ENU z of the vehicle centre when the road is unknown [m]
   /// Zero-velocity update: wheel below wheel_threshold_mps and |gyro z| below
   /// gyro_threshold_radps => speed 0 (σ sigma_mps) and yaw rate 0 (gyro bias observed).
+  /// Without a live wheel, the IMU detector: filter speed below imu_speed_mps (σ below half
+  /// of it) and the mean specific force along x (bias and grade removed) within
+  /// imu_accel_mps2 and the mean yaw rate within gyro_threshold_radps of the bias over
+  /// imu_window_s. While stopped, hold_rssi keeps RSSI rows off the position.
   struct ZeroVelocity {
     bool enabled = true;
-    double wheel_threshold_mps = 0.01;
-    double gyro_threshold_radps = 0.02;
-    double sigma_mps = 0.01;
+    double wheel_threshold_mps = 0.01;   ///< [m/s], >= 0
+    double gyro_threshold_radps = 0.02;  ///< [rad/s], >= 0
+    double sigma_mps = 0.01;             ///< [m/s], > 0
+    bool hold_rssi = true;
+    bool imu_detector = true;
+    double imu_speed_mps = 0.5;   ///< [m/s], > 0
+    double imu_accel_mps2 = 0.1;  ///< [m/s²], > 0
+    double imu_window_s = 0.5;    ///< [s], > 0
   } zero_velocity;
   tight::ProcessNoise process_noise;  ///< imu_rate_hz is taken from the dataset when stated
   /// Prior 1σ of the sensor error states.
@@ -135,6 +159,8 @@ class TightEstimator : public Estimator {
 
   /// The RSSI law in use (after resolving options, ranging model and defaults).
   [[nodiscard]] const tight::RssiLaw& law() const;
+  /// The image law in use (after self-calibration, the fitted one), or null when off.
+  [[nodiscard]] const tight::ImageLaw* image_law() const;
   /// The committed filter, or null while searching (for tests and diagnostics).
   [[nodiscard]] const tight::TightFilter* filter() const;
   /// Hypotheses alive in the start search (0 once committed).

@@ -6,6 +6,7 @@
 
 #include <Eigen/Cholesky>
 #include <cmath>
+#include <functional>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -13,6 +14,7 @@
 #include "tagnav/core/error.hpp"
 #include "tagnav/estimators/tight.hpp"
 #include "tagnav/estimators/tight_filter.hpp"
+#include "tagnav/estimators/tight_image.hpp"
 #include "tagnav/estimators/tight_lanes.hpp"
 #include "tagnav/estimators/tight_model.hpp"
 #include "tagnav/estimators/tight_smoother.hpp"
@@ -204,10 +206,19 @@ geo::RoadSpec straight_road() {
   return spec;
 }
 
+// The mean RSSI of a link: antenna ENU position, tag, 3-D distance.
+using MeanRssi = std::function<double(const Eigen::Vector3d&, const site::Tag&, double)>;
+
+double free_space(const Eigen::Vector3d& /*antenna*/, const site::Tag& /*tag*/, double d) {
+  return -70.0 - 20.0 * std::log10(d);
+}
+
 // Tags every 2 m on the three lane boundaries (T Fig. 1), transmitting once a second at their
-// own phase; four corner antennas; RSSI = −70 − 20 log10 d + N(0, 2 dB) within 20 m; IMU and
-// wheel at 100 Hz, compass at 10 Hz with biases the filter has to learn.
-Drive make_drive(double x0, double speed, double duration_s, unsigned seed) {
+// own phase; four corner antennas; RSSI = mean(d) + N(0, 2 dB) within 20 m (mean: −70 −
+// 20 log10 d unless given); IMU and wheel at 100 Hz, compass at 10 Hz with biases the filter
+// has to learn.
+Drive make_drive(double x0, double speed, double duration_s, unsigned seed,
+                 const MeanRssi& mean = free_space) {
   Drive drive{geo::Road(straight_road()), {}, {}, {}, x0, speed};
   drive.meta.antennas = {Eigen::Vector3d(1.5, 0.75, 0.5), Eigen::Vector3d(1.5, -0.75, 0.5),
                          Eigen::Vector3d(-1.5, -0.75, 0.5), Eigen::Vector3d(-1.5, 0.75, 0.5)};
@@ -242,7 +253,7 @@ Drive make_drive(double x0, double speed, double duration_s, unsigned seed) {
         const double d = (antenna - tag.position_enu).norm();
         if (d > 20.0) continue;
         drive.events.emplace_back(
-            io::RfidRecord{t, a, tag.id, -70.0 - 20.0 * std::log10(d) + 2.0 * gauss(rng)});
+            io::RfidRecord{t, a, tag.id, mean(antenna, tag, d) + 2.0 * gauss(rng)});
       }
     }
     drive.events.emplace_back(io::WheelRecord{t, 1.02 * speed + 0.05 * speed * gauss(rng)});
@@ -351,6 +362,128 @@ TEST(TightEstimator, StandstillHolds) {
   }
   EXPECT_LT(drift, 0.1);
   EXPECT_LT(std::abs(out.estimates.back().velocity.norm()), 0.05);
+}
+
+double largest_drift_after(const std::vector<Estimate>& estimates, double t0) {
+  const Estimate* start = nullptr;
+  double drift = 0.0;
+  for (const Estimate& e : estimates) {
+    if (e.t < t0) continue;
+    if (start == nullptr) start = &e;
+    drift = std::max(drift, (e.position - start->position).head<2>().norm());
+  }
+  return start == nullptr ? 1e9 : drift;
+}
+
+TEST(TightEstimator, StandstillHoldsWithoutAWheel) {
+  // GIVEN a parked car and no wheel (use_wheel: false) WHEN located for 25 s THEN the IMU
+  // detector (confident low speed, quiet IMU) holds it: < 0.1 m over the last 20 s and the
+  // readings while stopped are counted as held.
+  const Drive drive = make_drive(50.0, 0.0, 25.0, 3);
+  const std::string start =
+      "initial: {position: [50.0, -1.75], yaw: 0.0, speed_mps: 0.0, sigma_position_m: 1.0, "
+      "sigma_speed_mps: 0.1}";
+  const RunOut out = run(drive, "{use_wheel: false, " + start + "}");
+  ASSERT_FALSE(out.estimates.empty());
+  EXPECT_LT(largest_drift_after(out.estimates, 5.0), 0.1);
+  EXPECT_LT(out.estimates.back().velocity.norm(), 0.05);
+  EXPECT_GT(out.summary.ignored.count("rssi while stopped (position held)"), 0u);
+  EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
+}
+
+TEST(TightEstimator, ImuStillnessDetectorDoesNotStopADrivingCar) {
+  // A quiet IMU at 8 m/s is a cruise, not a stop: nothing is held, the track is kept.
+  const Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 21);
+  const RunOut out = run(drive, std::string("{use_wheel: false, ") + kKnownStart + "}");
+  EXPECT_EQ(out.summary.ignored.count("rssi while stopped (position held)"), 0u);
+  EXPECT_LT(rms_error(drive, out.estimates), 0.5);
+}
+
+// The demo tunnel's cross-section (7 m between the walls, 5 m high) over the test road.
+tight::ImageLaw test_tunnel() {
+  tight::ImageLaw law;
+  law.width_m = 7.0;
+  law.height_m = 5.0;
+  law.wall_reflection = -0.6;
+  law.floor_reflection = -0.4;
+  law.ceiling_reflection = -0.6;
+  law.frequency_hz = 312e6;
+  law.r1 = -70.0;
+  return law;
+}
+
+MeanRssi image_channel(const tight::ImageLaw& law) {
+  return [law](const Eigen::Vector3d& antenna, const site::Tag& tag, double d) {
+    // The test road runs along +x with its centreline at y = 0: offset = y.
+    return tight::evaluate_image(
+               law, law.r1, d,
+               {tag.position_enu.y(), tag.position_enu.z(), antenna.y(), antenna.z()})
+        .h;
+  };
+}
+
+const char* const kImageConfig =
+    "image: {frequency_mhz: 312, wall_reflection: -0.6, floor_reflection: -0.4, "
+    "ceiling_reflection: -0.6}";
+
+TEST(TightEstimator, ImageLawTracksATunnelTheDistanceLawCannot) {
+  // GIVEN readings from the image law of a 7 m x 5 m tunnel (2 dB noise) WHEN located with
+  // the image law (road cross-section, known coefficients) and with the free-space law THEN
+  // the image law is decimetre-level and the distance law is not.
+  geo::RoadSpec spec = straight_road();
+  spec.height_m = 5.0;
+  Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 21, image_channel(test_tunnel()));
+  drive.road = geo::Road(spec);
+  const RunOut image = run(drive, std::string("{") + kImageConfig + ", " + kKnownStart + "}");
+  const RunOut distance = run(drive, kKnownStart);
+  const double rms_image = rms_error(drive, image.estimates);
+  const double rms_distance = rms_error(drive, distance.estimates);
+  EXPECT_LT(rms_image, 0.3);
+  EXPECT_LT(rms_image, 0.5 * rms_distance) << "distance law " << rms_distance;
+  EXPECT_EQ(image.summary.events_accounted(), drive.events.size());
+}
+
+TEST(TightEstimator, SelfCalibrationFitsTheImageCoefficients) {
+  // GIVEN the image-law drive and coefficients mis-set to −0.2 and r1 to −66 dBm WHEN smoothed
+  // with two self-calibration passes THEN the track is no worse than with the mis-set law and
+  // the fitted law predicts the true mean RSSI to within 1 dB (RMS over the drive's links).
+  geo::RoadSpec spec = straight_road();
+  spec.height_m = 5.0;
+  const tight::ImageLaw truth = test_tunnel();
+  Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 9, image_channel(truth));
+  drive.road = geo::Road(spec);
+  const std::string mis_set =
+      "{ranging: {r1: -66}, smooth: true, image: {frequency_mhz: 312, wall_reflection: -0.2, "
+      "floor_reflection: -0.2, ceiling_reflection: -0.2}, ";
+  const RunOut plain = run(drive, mis_set + kKnownStart + "}");
+  TightEstimator estimator(drive.context(),
+                           TightOptions::from_yaml(YAML::Load(
+                               mis_set + "self_calibration: {passes: 2}, " + kKnownStart + "}")));
+  std::vector<Estimate> calibrated;
+  for (const io::Event& event : drive.events) estimator.process(event, calibrated);
+  estimator.finish(calibrated);
+  ASSERT_NE(estimator.image_law(), nullptr);
+  const tight::ImageLaw& fitted = *estimator.image_law();
+  double ss = 0.0;
+  int n = 0;
+  for (double along = -20.0; along <= 20.0; along += 0.25) {
+    for (double tag_y : {-3.5, 0.0, 3.5}) {
+      for (double antenna_y : {-2.5, -1.0, 0.5}) {
+        const tight::ImageLink link{tag_y, 0.0, antenna_y, 0.5};
+        const double d =
+            std::sqrt(along * along + (antenna_y - tag_y) * (antenna_y - tag_y) + 0.25);
+        const double e = tight::evaluate_image(fitted, fitted.r1, d, link).h -
+                         tight::evaluate_image(truth, truth.r1, d, link).h;
+        ss += e * e;
+        ++n;
+      }
+    }
+  }
+  EXPECT_LT(std::sqrt(ss / n), 1.0)
+      << "r1 " << fitted.r1 << " walls " << fitted.wall_reflection << " floor "
+      << fitted.floor_reflection << " ceiling " << fitted.ceiling_reflection;
+  EXPECT_LE(rms_error(drive, calibrated), rms_error(drive, plain.estimates));
+  EXPECT_EQ(estimator.summary().events_accounted(), drive.events.size());
 }
 
 TEST(TightEstimator, RegressionOnAFixedSeedDrive) {

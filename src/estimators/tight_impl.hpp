@@ -1,0 +1,165 @@
+#pragma once
+// Private to the `tight` sources (docs/methods/tight.md): the state of one run of the
+// estimator. Its members are defined by concept — the event loop, epochs and outputs in
+// tight.cpp, sensor rows and the road in tight_sensors.cpp, the start in tight_search.cpp,
+// the self-calibration re-runs in tight_self_calibration.cpp.
+
+#include <deque>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tagnav/estimators/tight.hpp"
+#include "tagnav/estimators/tight_filter.hpp"
+#include "tagnav/estimators/tight_image.hpp"
+#include "tagnav/estimators/tight_lanes.hpp"
+#include "tagnav/estimators/tight_model.hpp"
+#include "tagnav/io/records.hpp"
+
+namespace tagnav::estimators {
+
+struct TightEstimator::Impl {
+  struct RoadInfo {
+    bool valid = false;
+    Eigen::Vector2d at = Eigen::Vector2d::Zero();
+    double height_m = 0.0;
+    double gradient = 0.0;
+    double heading_rad = 0.0;
+    tight::RoadFrame frame;  // centreline point and left normal (image law)
+  };
+  struct Hypothesis {
+    tight::TightFilter filter;
+    RoadInfo road;
+  };
+  struct Reading {
+    tight::RssiReading reading;
+    double sigma = 1.0;
+    std::size_t tag_index = 0;  // into context.tags->tags()
+  };
+  struct TagRoad {  // a tag's road coordinates (image law)
+    double offset_m = 0.0;
+    double height_m = 0.0;
+  };
+  enum class Phase { kWaiting, kGathering, kSearching, kCommitted };
+
+  using State = tight::State;
+  using StateMatrix = tight::StateMatrix;
+
+  EstimatorContext context;
+  TightOptions options;
+  tight::RssiLaw law;
+  std::optional<tight::ImageLaw> image;  // the image law of the rows, when configured
+  std::vector<TagRoad> tag_road;         // per tag of context.tags->tags(), image law only
+  double gate_nis = 0.0;
+  RunSummary summary;
+  Phase phase = Phase::kWaiting;
+  std::vector<Hypothesis> bank;
+  double t_filter = 0.0;
+  double t_search = 0.0;  // when the current search began
+  std::optional<double> commit_time;
+  std::optional<double> last_t;
+  std::optional<long long> next_epoch;
+  std::optional<io::ImuRecord> imu;
+  std::optional<double> wheel;
+  std::optional<double> compass;
+  std::vector<io::Event> gathered;
+  // Standstill (TightOptions::ZeroVelocity).
+  struct StillSample {
+    double t = 0.0;
+    double accel_x_mps2 = 0.0;
+    double gyro_z_radps = 0.0;
+  };
+  std::deque<StillSample> still_window;  // IMU samples of the last imu_window_s
+  std::optional<double> wheel_t;         // time of the last wheel sample used
+  bool stationary = false;               // the car is stopped (wheel or IMU detector)
+  // Outputs.
+  std::vector<tight::EpochRecord> records;  // committed filter's epochs (smooth / lag)
+  std::optional<tight::LaneHmm> lane_hmm;
+  std::optional<double> last_lane_t;
+
+  Impl(const EstimatorContext& c, const TightOptions& o);
+
+  // Config r1 / exponent: the log-distance law; else a ranging model's forward map; else
+  // T Table V / eq. (1) on dBm data. Non-dBm data without either is an error.
+  void resolve_law();
+  // The image law (TightOptions::Image): the cross-section from the road unless given.
+  void resolve_image();
+
+  // --- accounting ------------------------------------------------------------------------------
+  void reject(const std::string& reason) { ++summary.rejected[reason]; }
+  void ignore(const std::string& reason) { ++summary.ignored[reason]; }
+  void use() { ++summary.events_used; }
+
+  // --- the road under a hypothesis ---------------------------------------------------------------
+  void refresh_road(Hypothesis& h);
+
+  // The road-surface constraint (TightOptions::RoadConstraint): pseudo-measurements, not
+  // events, so nothing to account for.
+  void constrain_to_road(Hypothesis& h);
+
+  tight::ImuInput input_for(Hypothesis& h);
+
+  void advance(double t);
+
+  // --- epochs --------------------------------------------------------------------------------
+  [[nodiscard]] double epoch_time(long long k) const;
+
+  void close_epochs(double t, bool inclusive, std::vector<Estimate>& out);
+
+  void on_record(const tight::EpochRecord& record, std::vector<Estimate>& out);
+
+  void emit(double t, const State& x, const StateMatrix& P, int signals,
+            std::vector<Estimate>& out);
+
+  // --- readings --------------------------------------------------------------------------------
+  std::optional<Reading> convert(const io::RfidRecord& rfid);
+
+  tight::RowNoise rssi_noise(double sigma) const;
+  tight::RowNoise plain_noise(double sigma, bool angle = false) const;
+
+  // One row on every hypothesis; accounting of the event by the committed filter's outcome.
+  template <class Predict>
+  void update_all(Predict predict, double z, const tight::RowNoise& noise, bool rssi,
+                  const char* gated_reason);
+
+  void on_rfid(const io::RfidRecord& rfid);
+
+  void on_wheel(const io::WheelRecord& record);
+
+  void on_compass(const io::CompassRecord& record);
+
+  void on_imu(const io::ImuRecord& record);
+  void zero_velocity(Hypothesis& h);
+  void detect_stillness(const io::ImuRecord& record);
+
+  // --- starting ---------------------------------------------------------------------------------
+  StateMatrix bias_covariance() const;
+
+  void start_known(double t);
+
+  // Lays the hypotheses at time t_first from the gathered readings.
+  bool start_search(double t_first, const std::vector<io::Event>& window);
+
+  // Prunes the bank and commits when one hypothesis dominates its best distinct rival.
+  void review(double t);
+  int restarts = 0;
+
+  // --- the loop -------------------------------------------------------------------------------
+  void handle(const io::Event& event, std::vector<Estimate>& out);
+
+  // Before any filter exists: remember the latest sensor values; the first usable reading
+  // opens the gathering window.
+  void wait(const io::Event& event, std::vector<Estimate>& out);
+
+  void process(const io::Event& event, std::vector<Estimate>& out);
+
+  void replay(std::vector<Estimate>& out);
+
+  void wait_accounted(const io::Event& event);
+
+  void finish(std::vector<Estimate>& out);
+
+  void smooth_lanes(std::vector<Estimate>& estimates) const;
+};
+
+}  // namespace tagnav::estimators

@@ -1,0 +1,143 @@
+// `tight`: starting — from a known `initial:` state, or by the multi-hypothesis search over
+// the road (tight_start.hpp lays the grid; here the bank is scored, pruned and committed).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <variant>
+
+#include "tagnav/estimators/tight_start.hpp"
+#include "tagnav/geo/road.hpp"
+#include "tagnav/math/angles.hpp"
+#include "tagnav/site/tag_database.hpp"
+#include "tight_impl.hpp"
+
+namespace tagnav::estimators {
+namespace {
+
+using tight::State;
+using tight::StateMatrix;
+
+}  // namespace
+
+StateMatrix TightEstimator::Impl::bias_covariance() const {
+  StateMatrix P = StateMatrix::Zero();
+  const auto& b = options.biases;
+  P(tight::kGyroBias, tight::kGyroBias) = b.gyro_bias_sigma_radps * b.gyro_bias_sigma_radps;
+  P(tight::kAccelBias, tight::kAccelBias) = b.accel_bias_sigma_mps2 * b.accel_bias_sigma_mps2;
+  P(tight::kWheelScale, tight::kWheelScale) = b.wheel_scale_sigma * b.wheel_scale_sigma;
+  P(tight::kCompassBias, tight::kCompassBias) = b.compass_bias_sigma_rad * b.compass_bias_sigma_rad;
+  return P;
+}
+
+void TightEstimator::Impl::start_known(double t) {
+  const auto& init = options.initial;
+  State x = State::Zero();
+  x.head<2>() = *init.position;
+  double yaw = 0.0;
+  if (init.yaw) {
+    yaw = *init.yaw;
+  } else if (compass) {
+    yaw = *compass;
+  } else if (context.road != nullptr) {
+    yaw =
+        context.road->heading_at(context.road->project(Eigen::Vector3d(x(0), x(1), 0.0)).station_m);
+  }
+  x(tight::kYaw) = math::wrap_angle(yaw);
+  x(tight::kSpeed) = init.speed_mps;
+  StateMatrix P = bias_covariance();
+  P(tight::kPe, tight::kPe) = P(tight::kPn, tight::kPn) =
+      init.sigma_position_m * init.sigma_position_m;
+  P(tight::kSpeed, tight::kSpeed) = init.sigma_speed_mps * init.sigma_speed_mps;
+  P(tight::kYaw, tight::kYaw) = init.sigma_yaw_rad * init.sigma_yaw_rad;
+  bank.clear();
+  bank.push_back({tight::TightFilter(x, P, options.process_noise), {}});
+  t_filter = t;
+  phase = Phase::kCommitted;
+  commit_time = t;
+}
+
+// Lays the hypotheses at time t_first from the gathered readings.
+bool TightEstimator::Impl::start_search(double t_first, const std::vector<io::Event>& window) {
+  std::vector<tight::SeedReading> seeds;
+  for (const io::Event& event : window) {
+    const auto* rfid = std::get_if<io::RfidRecord>(&event);
+    if (rfid == nullptr) continue;
+    const site::Tag* tag = context.tags->find(rfid->tag_id);
+    if (tag == nullptr) continue;
+    const double r1 = tag->r1.value_or(law.r1);
+    seeds.push_back({tag->position_enu, law.implied_distance(rfid->rssi, r1)});
+  }
+  tight::StartPriors priors;
+  priors.wheel_speed_mps = options.use_wheel ? wheel : std::nullopt;
+  priors.compass_yaw_rad = options.use_compass ? compass : std::nullopt;
+  const std::vector<tight::StartHypothesis> laid = tight::lay_hypotheses(
+      context.road, *context.tags, seeds, priors, options.start, options.ranging.max_range_m);
+  if (laid.empty()) return false;
+  bank.clear();
+  const StateMatrix P_bias = bias_covariance();
+  for (const auto& hypothesis : laid) {
+    StateMatrix P = P_bias;
+    P.topLeftCorner<4, 4>() = hypothesis.P;
+    State x = State::Zero();
+    x.head<4>() = hypothesis.x;
+    bank.push_back({tight::TightFilter(x, P, options.process_noise), {}});
+  }
+  t_filter = t_first;
+  t_search = t_first;
+  phase = Phase::kSearching;
+  return true;
+}
+
+// Prunes the bank and commits when one hypothesis dominates its best distinct rival.
+void TightEstimator::Impl::review(double t) {
+  if (phase != Phase::kSearching || bank.empty()) return;
+  std::sort(bank.begin(), bank.end(), [](const Hypothesis& a, const Hypothesis& b) {
+    return a.filter.log_likelihood() > b.filter.log_likelihood();
+  });
+  const double best = bank.front().filter.log_likelihood();
+  // Drop the hopeless and the duplicates (a worse hypothesis that converged onto a better).
+  std::vector<Hypothesis> kept;
+  for (Hypothesis& h : bank) {
+    if (h.filter.log_likelihood() < best - options.start.prune_log_ratio) break;
+    bool duplicate = false;
+    for (const Hypothesis& k : kept) {
+      const State& a = h.filter.state();
+      const State& b = k.filter.state();
+      if ((a.head<2>() - b.head<2>()).norm() < 0.25 * options.start.separation_m &&
+          std::abs(math::angle_difference(a(tight::kYaw), b(tight::kYaw))) < 0.1 &&
+          std::abs(a(tight::kSpeed) - b(tight::kSpeed)) < 0.5) {
+        duplicate = true;
+        break;
+      }
+    }
+    if (!duplicate) kept.push_back(std::move(h));
+  }
+  bank = std::move(kept);
+  if (t - t_search < options.start.min_time_s) return;
+  double rival = -std::numeric_limits<double>::infinity();
+  const State& leader = bank.front().filter.state();
+  for (std::size_t i = 1; i < bank.size(); ++i) {
+    const State& other = bank[i].filter.state();
+    const bool distinct =
+        (other.head<2>() - leader.head<2>()).norm() >= options.start.separation_m ||
+        std::abs(math::angle_difference(other(tight::kYaw), leader(tight::kYaw))) > 0.5;
+    if (distinct) {
+      rival = bank[i].filter.log_likelihood();
+      break;
+    }
+  }
+  if (best - rival >= options.start.commit_log_ratio) {
+    bank.erase(bank.begin() + 1, bank.end());
+    phase = Phase::kCommitted;
+    commit_time = t;
+    return;
+  }
+  if (t - t_search > options.start.max_wait_s) {
+    // No hypothesis dominates: begin again from the readings to come (never a wild fix).
+    bank.clear();
+    phase = Phase::kWaiting;
+    ++restarts;
+  }
+}
+
+}  // namespace tagnav::estimators

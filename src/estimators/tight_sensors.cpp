@@ -1,0 +1,302 @@
+// `tight`: the sensor rows (RSSI, wheel with zero velocity, compass, IMU input) applied to
+// every hypothesis, and the road under a hypothesis (height, gradient, surface constraint).
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "tagnav/geo/road.hpp"
+#include "tagnav/io/dataset.hpp"
+#include "tagnav/math/angles.hpp"
+#include "tagnav/ranging/ranging_model.hpp"
+#include "tagnav/site/tag_database.hpp"
+#include "tight_impl.hpp"
+
+namespace tagnav::estimators {
+namespace {
+
+// The road look-up (height, gradient) of a hypothesis is refreshed after it moved this far.
+constexpr double kRoadCacheM = 0.5;
+// A wheel silent for longer than this no longer decides whether the car is stopped [s].
+constexpr double kWheelLiveS = 0.5;
+
+}  // namespace
+
+void TightEstimator::Impl::refresh_road(Hypothesis& h) {
+  const geo::Road* road = context.road;
+  const State& x = h.filter.state();
+  if (road == nullptr) {
+    h.road.valid = true;
+    h.road.height_m = options.vehicle_height_m;
+    return;
+  }
+  const Eigen::Vector2d p = x.head<2>();
+  if (h.road.valid && (p - h.road.at).norm() < kRoadCacheM) return;
+  const Eigen::Vector3d p3(p.x(), p.y(), h.road.valid ? h.road.height_m : 0.0);
+  const geo::RoadCoordinates rc = road->project(p3);
+  h.road.valid = true;
+  h.road.at = p;
+  h.road.height_m = road->point_at(rc.station_m, rc.offset_m, 0.0).z();
+  h.road.gradient = road->gradient_at(rc.station_m);
+  h.road.heading_rad = road->heading_at(rc.station_m);
+  const Eigen::Vector3d normal = road->normal_at(rc.station_m);
+  h.road.frame.origin = road->point_at(rc.station_m, 0.0).head<2>();
+  h.road.frame.normal = Eigen::Vector2d(normal.x(), normal.y()).normalized();
+}
+
+// The road-surface constraint (TightOptions::RoadConstraint): pseudo-measurements, not
+// events, so nothing to account for.
+void TightEstimator::Impl::constrain_to_road(Hypothesis& h) {
+  const geo::Road* road = context.road;
+  if (road == nullptr || !options.road_constraint.enabled) return;
+  const State& x = h.filter.state();
+  const geo::RoadCoordinates rc = road->project(Eigen::Vector3d(x(0), x(1), h.road.height_m));
+  const double limit = std::max(0.5 * road->width_m() - options.road_constraint.margin_m, 0.0);
+  if (std::abs(rc.offset_m) > limit) {
+    const Eigen::Vector3d normal = road->normal_at(rc.station_m);
+    const Eigen::Vector3d centre = road->point_at(rc.station_m, 0.0);
+    tight::ScalarPrediction offset;
+    offset.value = normal.x() * (x(0) - centre.x()) + normal.y() * (x(1) - centre.y());
+    offset.H(tight::kPe) = normal.x();
+    offset.H(tight::kPn) = normal.y();
+    tight::RowNoise noise;
+    noise.sigma = options.road_constraint.sigma_m;
+    static_cast<void>(h.filter.update(offset, std::copysign(limit, offset.value), noise));
+  }
+  if (options.road_constraint.heading_sigma_rad > 0.0) {
+    const double heading = road->heading_at(rc.station_m);
+    const double yaw = h.filter.state()(tight::kYaw);
+    const double along = std::abs(math::angle_difference(yaw, heading)) <= 0.5 * std::numbers::pi
+                             ? heading
+                             : math::wrap_angle(heading + std::numbers::pi);
+    tight::RowNoise noise;
+    noise.sigma = options.road_constraint.heading_sigma_rad;
+    noise.angle = true;
+    tight::ScalarPrediction prediction;
+    prediction.value = yaw;
+    prediction.H(tight::kYaw) = 1.0;
+    static_cast<void>(h.filter.update(prediction, along, noise));
+  }
+}
+
+tight::ImuInput TightEstimator::Impl::input_for(Hypothesis& h) {
+  tight::ImuInput u;
+  if (!imu || t_filter - imu->t > options.imu_timeout_s) return u;
+  u.yaw_rate_radps = imu->gyro.z();
+  u.accel_x_mps2 = imu->accel.x();
+  if (context.road != nullptr) {
+    refresh_road(h);
+    const double along = std::cos(h.filter.state()(tight::kYaw) - h.road.heading_rad);
+    u.pitch_rad = std::atan(h.road.gradient * along);
+  }
+  return u;
+}
+
+void TightEstimator::Impl::advance(double t) {
+  if (t <= t_filter) return;
+  for (Hypothesis& h : bank) {
+    const tight::ImuInput u = input_for(h);
+    h.filter.predict(u, t - t_filter);
+  }
+  t_filter = t;
+}
+
+std::optional<TightEstimator::Impl::Reading> TightEstimator::Impl::convert(
+    const io::RfidRecord& rfid) {
+  const site::Tag* tag = context.tags->find(rfid.tag_id);
+  if (tag == nullptr) {
+    reject("unknown_tag");
+    return std::nullopt;
+  }
+  Reading r;
+  r.reading.p_tag_enu = tag->position_enu;
+  const bool have_antennas = context.meta != nullptr && !context.meta->antennas.empty();
+  if (have_antennas) {
+    if (rfid.antenna < 0 ||
+        static_cast<std::size_t>(rfid.antenna) >= context.meta->antennas.size()) {
+      reject("unknown_antenna");
+      return std::nullopt;
+    }
+    r.reading.p_antenna_body = context.meta->antennas[static_cast<std::size_t>(rfid.antenna)];
+  } else if (rfid.antenna != 0) {
+    reject("unknown_antenna");
+    return std::nullopt;
+  }
+  // The distance law (range limit, start seeds, σ from the model) keeps its own r1; the
+  // image law has its own free-space r1.
+  const double law_r1 = tag->r1.value_or(law.r1);
+  r.reading.r1 = image ? tag->r1.value_or(image->r1) : law_r1;
+  r.tag_index = static_cast<std::size_t>(tag - context.tags->tags().data());
+  r.reading.rssi = rfid.rssi;
+  const double implied_m = law.implied_distance(rfid.rssi, law_r1);
+  if (!(implied_m <= options.ranging.max_range_m)) {
+    ignore("beyond ranging.max_range_m");
+    return std::nullopt;
+  }
+  r.sigma = options.rssi_sigma;
+  if (options.ranging.sigma_from_model && context.ranging != nullptr) {
+    // σ_rssi = |dh/dd| σ_d at the model's distance for this reading.
+    const double d = context.ranging->distance(rfid.rssi);
+    const double sigma_d = context.ranging->sigma_distance(rfid.rssi);
+    double h = 0.0;
+    double slope = 0.0;
+    law.evaluate(d, law_r1, h, slope);
+    const double sigma = std::abs(slope) * sigma_d;
+    if (sigma > 0.0 && std::isfinite(sigma)) r.sigma = sigma;
+  }
+  return r;
+}
+
+tight::RowNoise TightEstimator::Impl::rssi_noise(double sigma) const {
+  tight::RowNoise noise;
+  noise.sigma = sigma;
+  noise.huber_k = options.huber_k;
+  noise.gate_nis = gate_nis;
+  return noise;
+}
+
+tight::RowNoise TightEstimator::Impl::plain_noise(double sigma, bool angle) const {
+  tight::RowNoise noise;
+  noise.sigma = sigma;
+  noise.gate_nis = gate_nis;
+  noise.angle = angle;
+  return noise;
+}
+
+// One row on every hypothesis; accounting of the event by the committed filter's outcome.
+template <class Predict>
+void TightEstimator::Impl::update_all(Predict predict, double z, const tight::RowNoise& noise,
+                                      bool rssi, const char* gated_reason) {
+  if (phase == Phase::kSearching) {
+    for (Hypothesis& h : bank) {
+      refresh_road(h);
+      static_cast<void>(h.filter.update(predict(h), z, noise));
+    }
+    use();
+    return;
+  }
+  Hypothesis& h = bank.front();
+  refresh_road(h);
+  const tight::RowOutcome outcome = h.filter.update(predict(h), z, noise);
+  if (outcome.applied) {
+    use();
+    if (rssi) h.filter.count_signal();
+  } else if (outcome.gated) {
+    reject(gated_reason);
+  } else {
+    reject("filter: non-positive innovation variance");
+  }
+}
+
+void TightEstimator::Impl::on_rfid(const io::RfidRecord& rfid) {
+  const std::optional<Reading> r = convert(rfid);
+  if (!r) return;
+  if (stationary && phase == Phase::kCommitted && options.zero_velocity.hold_rssi) {
+    // While stopped the position is held: a stationary link keeps its shadowing (its
+    // correlation exp(−Δd / d_c) is 1 at Δd = 0), so its repeated readings are one draw,
+    // not independent evidence, and as rows they walk the position by that draw.
+    ignore("rssi while stopped (position held)");
+    return;
+  }
+  advance(rfid.t);
+  update_all(
+      [&](Hypothesis& h) {
+        tight::RssiReading reading = r->reading;
+        reading.vehicle_height_m = h.road.height_m;
+        if (image) {
+          const TagRoad& tag = tag_road[r->tag_index];
+          return tight::predict_rssi_image(
+              h.filter.state(), {reading, tag.offset_m, tag.height_m, h.road.frame}, *image);
+        }
+        return tight::predict_rssi(h.filter.state(), reading, law);
+      },
+      rfid.rssi, rssi_noise(r->sigma), true, "rssi gated (chi-square)");
+}
+
+void TightEstimator::Impl::on_wheel(const io::WheelRecord& record) {
+  wheel = record.speed;
+  if (!options.use_wheel) {
+    ignore("wheel not used by configuration");
+    return;
+  }
+  advance(record.t);
+  const bool stopped =
+      options.zero_velocity.enabled &&
+      std::abs(record.speed) <= options.zero_velocity.wheel_threshold_mps && imu &&
+      std::abs(imu->gyro.z()) <= options.zero_velocity.gyro_threshold_radps +
+                                     std::abs(bank.front().filter.state()(tight::kGyroBias));
+  update_all([](Hypothesis& h) { return tight::predict_wheel(h.filter.state()); }, record.speed,
+             plain_noise(options.wheel_sigma_mps), false, "wheel gated (chi-square)");
+  wheel_t = record.t;
+  stationary = stopped;
+  if (stopped) {
+    for (Hypothesis& h : bank) zero_velocity(h);
+  }
+}
+
+// Zero velocity: the speed is 0 and the gyro reads its bias (no event of its own).
+void TightEstimator::Impl::zero_velocity(Hypothesis& h) {
+  static_cast<void>(h.filter.update(tight::predict_speed(h.filter.state()), 0.0,
+                                    plain_noise(options.zero_velocity.sigma_mps)));
+  tight::RowNoise gyro = plain_noise(options.process_noise.gyro_sigma_radps + 1e-4);
+  gyro.gate_nis = 0.0;
+  static_cast<void>(
+      h.filter.update(tight::predict_gyro_bias(h.filter.state()), imu->gyro.z(), gyro));
+}
+
+void TightEstimator::Impl::on_compass(const io::CompassRecord& record) {
+  compass = math::wrap_angle(record.yaw);
+  if (!options.use_compass) {
+    ignore("compass not used by configuration");
+    return;
+  }
+  advance(record.t);
+  update_all([](Hypothesis& h) { return tight::predict_compass(h.filter.state()); }, *compass,
+             plain_noise(options.compass_sigma_rad, true), false, "compass gated (chi-square)");
+}
+
+void TightEstimator::Impl::on_imu(const io::ImuRecord& record) {
+  advance(record.t);  // with the previous sample held
+  imu = record;
+  use();
+  detect_stillness(record);
+}
+
+// Without a live wheel (none, switched off, or silent for kWheelLiveS), a stop is told from
+// the IMU and the state (TightOptions::ZeroVelocity::imu_detector): a quiet IMU alone is also
+// a constant-speed cruise, but a road vehicle does not cruise below imu_speed_mps, so a
+// confident low speed with the window's mean specific force and yaw rate at their bias
+// (and gravity on the grade) is a stop. It is left as soon as the mean moves off.
+void TightEstimator::Impl::detect_stillness(const io::ImuRecord& record) {
+  const TightOptions::ZeroVelocity& z = options.zero_velocity;
+  still_window.push_back({record.t, record.accel.x(), record.gyro.z()});
+  while (!still_window.empty() && record.t - still_window.front().t > z.imu_window_s) {
+    still_window.pop_front();
+  }
+  const bool wheel_live = options.use_wheel && wheel_t && record.t - *wheel_t <= kWheelLiveS;
+  if (wheel_live) return;  // on_wheel decides
+  stationary = false;
+  if (!z.enabled || !z.imu_detector || phase != Phase::kCommitted || bank.empty()) return;
+  if (record.t - still_window.front().t < 0.8 * z.imu_window_s) return;
+  Hypothesis& h = bank.front();
+  const State& x = h.filter.state();
+  const double sigma_speed = std::sqrt(h.filter.covariance()(tight::kSpeed, tight::kSpeed));
+  if (!(std::abs(x(tight::kSpeed)) < z.imu_speed_mps && sigma_speed < 0.5 * z.imu_speed_mps)) {
+    return;
+  }
+  double accel = 0.0;
+  double gyro = 0.0;
+  for (const StillSample& s : still_window) {
+    accel += s.accel_x_mps2;
+    gyro += s.gyro_z_radps;
+  }
+  accel /= static_cast<double>(still_window.size());
+  gyro /= static_cast<double>(still_window.size());
+  const double pitch = input_for(h).pitch_rad;
+  const double specific = accel - x(tight::kAccelBias) - tight::kGravity * std::sin(pitch);
+  if (std::abs(specific) > z.imu_accel_mps2) return;
+  if (std::abs(gyro - x(tight::kGyroBias)) > z.gyro_threshold_radps) return;
+  stationary = true;
+  zero_velocity(h);
+}
+
+}  // namespace tagnav::estimators
