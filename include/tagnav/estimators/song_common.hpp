@@ -1,11 +1,11 @@
 #pragma once
 /// \file
 /// Pieces shared by the Song et al. methods (S §4–§6; docs/methods/{multilateration,rfid-ekf,
-/// fusion-ekf,fukf,dr}.md): the 5-state vehicle motion model of S eq. (16), the range /
-/// wheel / compass measurement models of S eq. (14), (17), (19)–(20), RSSI -> range
-/// conversion, multilateration (S eq. 38), YAML option reading, and the streaming driver
-/// (time checks, grouping of measurements sharing a timestamp, output epochs, accounting)
-/// each method builds on.
+/// fusion-ekf,fukf,dr}.md): the 5-state vehicle motion model of S eq. (16)
+/// (song_motion_model.hpp) and the range / wheel / compass measurement models of S eq. (14),
+/// (17), (19)–(20) (song_measurements.hpp), both inline; RSSI -> range conversion, multilateration
+/// (S eq. 38), YAML option reading, and the streaming driver (time checks, grouping of measurements
+/// sharing a timestamp, output epochs, accounting) each method builds on.
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -17,6 +17,8 @@
 #include <vector>
 
 #include "tagnav/estimators/estimator.hpp"
+#include "tagnav/estimators/song_measurements.hpp"
+#include "tagnav/estimators/song_motion_model.hpp"
 #include "tagnav/filter/concepts.hpp"
 #include "tagnav/filter/types.hpp"
 #include "tagnav/io/records.hpp"
@@ -26,160 +28,6 @@ class Node;
 }
 
 namespace tagnav::estimators::song {
-
-/// State order [pe, pn, ve, vn, ψ]: the order of S §4.3's text and §5.3 (eq. 16 prints the
-/// rows as [pe, ve, pn, vn, ψ]; the equations are the same, only the order differs).
-enum StateIndex : int { kPe = 0, kPn, kVe, kVn, kYaw, kStateDim };
-
-using State = filter::Vector<kStateDim>;
-using StateMatrix = filter::Matrix<kStateDim>;
-
-/// IMU input U = [ax, ay, ωz] (S eq. 16): body-frame longitudinal and lateral specific force
-/// [m/s²] and yaw rate [rad/s].
-using MotionInput = Eigen::Vector3d;
-
-/// Process noise of the motion model.
-struct MotionNoise {
-  double accel_sigma_mps2 = 0.1;  ///< 1σ of each accelerometer sample (S §6: 0.1 m/s²)
-  double gyro_sigma_radps = 0.2 * 3.14159265358979323846 / 180.0;  ///< S §6: 0.2 °/s
-  double q_position_m2ps = 0.01;   ///< extra white-noise density on pe, pn [m²/s]
-  double q_velocity_m2ps3 = 0.05;  ///< extra density on ve, vn (bias, slope, model error) [m²/s³]
-  double q_yaw_rad2ps = 1e-5;      ///< extra density on ψ (gyro bias) [rad²/s]
-  void validate() const;
-};
-
-/// The improved vehicle motion model, S eq. (16), with the last row corrected to ψ + ωz T
-/// (the paper prints ψ + ωz, dropping T). With c = cos ψ, s = sin ψ:
-///   a_e = ax c − ay s,  a_n = ax s + ay c,
-///   pe' = pe + ve T + a_e T²/2,  pn' = pn + vn T + a_n T²/2,
-///   ve' = ve + a_e T,  vn' = vn + a_n T,  ψ' = ψ + ωz T.
-/// Q = G diag(σa², σa², σω²) G^T + diag(q_p, q_p, q_v, q_v, q_ψ) T, G = ∂f/∂U (the
-/// accelerometer and gyro noise held over the step) plus model-error densities.
-struct MotionModel {
-  static constexpr int kStateDim = song::kStateDim;
-  using State = song::State;
-  using Input = MotionInput;
-  MotionNoise noise_options;
-
-  static constexpr bool is_angle(int i) { return i == kYaw; }
-  [[nodiscard]] State predict(const State& x, const Input& u, double dt) const;
-  /// F = ∂f/∂x, analytic.
-  [[nodiscard]] StateMatrix jacobian(const State& x, const Input& u, double dt) const;
-  /// G = ∂f/∂U (5 × 3), analytic.
-  [[nodiscard]] Eigen::Matrix<double, 5, 3> input_jacobian(const State& x, double dt) const;
-  /// Q(dt); Q(0) = 0. G Σ G^T does not depend on ψ (the rotation cancels: the two
-  /// accelerometer axes have the same σ), so Q is evaluated in closed form without trig.
-  [[nodiscard]] StateMatrix noise(const State& x, const Input& u, double dt) const;
-  /// The EKF time update in one pass (filter::FusedPropagationModel): returns f(x) and writes
-  /// F P F^T (F applied through its sparsity: identity plus six entries) and Q, evaluating
-  /// cos ψ, sin ψ once instead of once each in f, F and Q.
-  [[nodiscard]] State propagate(const State& x, const Input& u, double dt, const StateMatrix& P,
-                                StateMatrix& FPFt, StateMatrix& Q) const;
-  /// The UKF time update of all 2n + 1 Merwe points at once (filter::BatchPropagationModel):
-  /// for the pairs χ0 ± δ_i the minus point's cos ψ, sin ψ follow from χ0's and the plus
-  /// point's by angle addition, so 6 sincos instead of 11. A pair that is not symmetric in ψ
-  /// (to 1e-9 rad) is evaluated directly.
-  void predict_points(Eigen::Matrix<double, kStateDim, 2 * kStateDim + 1>& points, const Input& u,
-                      double dt) const;
-
- private:
-  [[nodiscard]] static State predict_with(const State& x, double c, double s, const Input& u,
-                                          double dt);
-};
-
-/// One range from an antenna to a tag (converted from RSSI).
-struct RangeObservation {
-  io::TagId tag_id = 0;
-  Eigen::Vector3d p_tag_enu = Eigen::Vector3d::Zero();       ///< [m]
-  Eigen::Vector3d p_antenna_body = Eigen::Vector3d::Zero();  ///< lever arm [m]
-  double range_m = 0.0;                                      ///< measured range [m]
-  double sigma_m = 1.0;                                      ///< 1σ [m]
-};
-
-/// Geometry settings of the range model.
-struct RangeGeometry {
-  double vehicle_height_m = 0.0;  ///< ENU z of the vehicle centre (the state is 2-D)
-  bool horizontal = false;        ///< true: S's 2-D distance (ignore heights)
-};
-
-/// Predicted range and its gradient with respect to (pe, pn, ψ). The antenna sits at
-/// [pe, pn, z_v] + R_z(ψ) p_antenna_body. S eq. (14)/(17) is the special case of a zero
-/// lever arm and equal heights.
-struct RangePrediction {
-  double range_m = 0.0;
-  Eigen::Vector3d gradient = Eigen::Vector3d::Zero();  ///< [∂/∂pe, ∂/∂pn, ∂/∂ψ]
-};
-[[nodiscard]] RangePrediction predict_range(const RangeObservation& range, double pe, double pn,
-                                            double yaw, const RangeGeometry& geometry);
-
-/// Stacked measurement on the 5-state model: ranges (S eq. 17/19), then the wheel speed
-/// ve cos ψ + vn sin ψ (S eq. 17/20), then (beyond S, optional) the non-holonomic
-/// pseudo-measurement −ve sin ψ + vn cos ψ = 0, then the compass ψ (an angle row).
-struct FusionMeasurement {
-  std::vector<RangeObservation> ranges;
-  RangeGeometry geometry;
-  bool has_wheel = false;
-  double wheel_speed_mps = 0.0;
-  double wheel_sigma_mps = 0.1;
-  /// Not in S: a car does not slide sideways, so the velocity component perpendicular to ψ
-  /// is measured as 0 with σ `nonholonomic_sigma_mps`. The 5-state model otherwise leaves
-  /// that component unobserved (the wheel row sees only the component along ψ).
-  bool has_nonholonomic = false;
-  double nonholonomic_sigma_mps = 0.2;
-  bool has_compass = false;
-  double compass_yaw_rad = 0.0;
-  double compass_sigma_rad = 0.035;
-
-  [[nodiscard]] Eigen::Index size() const;
-  /// Input events behind the rows (size() without the pseudo-measurement row).
-  [[nodiscard]] std::size_t events() const {
-    return static_cast<std::size_t>(size()) - (has_nonholonomic ? 1 : 0);
-  }
-  [[nodiscard]] bool is_angle(Eigen::Index row) const;
-  [[nodiscard]] Eigen::VectorXd predict(const State& x) const;
-  [[nodiscard]] filter::MeasurementJacobian<kStateDim> jacobian(const State& x) const;
-  [[nodiscard]] Eigen::MatrixXd noise() const;
-  [[nodiscard]] Eigen::VectorXd measured() const;  ///< z in the same row order
-  // The same into storage of size() rows (filter::InPlaceDifferentiableMeasurementModel).
-  void predict_into(const State& x, Eigen::Ref<Eigen::VectorXd> z) const;
-  void jacobian_into(const State& x, Eigen::Ref<filter::MeasurementJacobian<kStateDim>> H) const;
-  void noise_into(Eigen::Ref<Eigen::MatrixXd> R) const;
-  void measured_into(Eigen::Ref<Eigen::VectorXd> z) const;
-};
-
-/// Ranges on the 2-state [pe, pn] model of RFID-EKF (S eq. 10–15). The lever arm is rotated
-/// by a known heading `yaw_rad` (latest compass, or 0 with no compass).
-struct PositionRangeMeasurement {
-  std::vector<RangeObservation> ranges;
-  RangeGeometry geometry;
-  double yaw_rad = 0.0;
-
-  [[nodiscard]] Eigen::Index size() const { return static_cast<Eigen::Index>(ranges.size()); }
-  [[nodiscard]] bool is_angle(Eigen::Index) const { return false; }
-  [[nodiscard]] Eigen::VectorXd predict(const filter::Vector<2>& x) const;
-  /// S §4.2's H with the erratum fixed: second column (pn − y_i)/D_i.
-  [[nodiscard]] filter::MeasurementJacobian<2> jacobian(const filter::Vector<2>& x) const;
-  [[nodiscard]] Eigen::MatrixXd noise() const;
-  [[nodiscard]] Eigen::VectorXd measured() const;
-  // The same into storage of size() rows (filter::InPlaceDifferentiableMeasurementModel).
-  void predict_into(const filter::Vector<2>& x, Eigen::Ref<Eigen::VectorXd> z) const;
-  void jacobian_into(const filter::Vector<2>& x,
-                     Eigen::Ref<filter::MeasurementJacobian<2>> H) const;
-  void noise_into(Eigen::Ref<Eigen::MatrixXd> R) const;
-  void measured_into(Eigen::Ref<Eigen::VectorXd> z) const;
-};
-
-/// filter.update(measurement, measurement.measured()) with z on the stack when it has at
-/// most filter::kMaxStackRows rows (no heap allocation per update).
-template <class Filter, class Measurement>
-[[nodiscard]] filter::UpdateResult update_with_measured(Filter& filter,
-                                                        const Measurement& measurement) {
-  const Eigen::Index rows = measurement.size();
-  if (rows > filter::kMaxStackRows) return filter.update(measurement, measurement.measured());
-  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, filter::kMaxStackRows, 1> z(rows);
-  measurement.measured_into(z);
-  return filter.update(measurement, z);
-}
 
 /// Multilateration (S eq. 38, squares corrected: r_i² = (x − x_i)² + (y − y_i)²).
 struct MultilaterationOptions {

@@ -1,0 +1,256 @@
+#pragma once
+/// \file
+/// The measurement models of the Song methods: the range model of S eq. (14) with lever arm
+/// and heights, the stacked measurement of the 5-state filters (ranges, wheel, compass;
+/// S eq. 17, 19, 20) and the ranges of RFID-EKF's 2-state model (S eq. 10–15). Inline: the
+/// filters evaluate them at every update (issue 17).
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include "tagnav/estimators/song_motion_model.hpp"
+#include "tagnav/filter/concepts.hpp"
+#include "tagnav/filter/types.hpp"
+#include "tagnav/io/records.hpp"
+
+namespace tagnav::estimators::song {
+
+/// One range from an antenna to a tag (converted from RSSI, or measured by a ranging radio).
+struct RangeObservation {
+  io::TagId tag_id = 0;
+  Eigen::Vector3d p_tag_enu = Eigen::Vector3d::Zero();       ///< [m]
+  Eigen::Vector3d p_antenna_body = Eigen::Vector3d::Zero();  ///< lever arm [m]
+  double range_m = 0.0;                                      ///< measured range [m]
+  double sigma_m = 1.0;                                      ///< 1σ [m]
+};
+
+/// Geometry settings of the range model.
+struct RangeGeometry {
+  double vehicle_height_m = 0.0;  ///< ENU z of the vehicle centre (the state is 2-D)
+  bool horizontal = false;        ///< true: S's 2-D distance (ignore heights)
+};
+
+/// Predicted range and its gradient with respect to (pe, pn, ψ). The antenna sits at
+/// [pe, pn, z_v] + R_z(ψ) p_antenna_body. S eq. (14)/(17) is the special case of a zero
+/// lever arm and equal heights.
+struct RangePrediction {
+  double range_m = 0.0;
+  Eigen::Vector3d gradient = Eigen::Vector3d::Zero();  ///< [∂/∂pe, ∂/∂pn, ∂/∂ψ]
+};
+
+/// Floor on a predicted range [m] so that its gradient stays finite (tag exactly at the
+/// antenna).
+inline constexpr double kMinPredictedRangeM = 1e-9;
+
+[[nodiscard]] inline RangePrediction predict_range(const RangeObservation& range, double pe,
+                                                   double pn, double yaw,
+                                                   const RangeGeometry& geometry) {
+  const double c = std::cos(yaw);
+  const double s = std::sin(yaw);
+  const Eigen::Vector3d& l = range.p_antenna_body;
+  const double ax = pe + c * l.x() - s * l.y();
+  const double ay = pn + s * l.x() + c * l.y();
+  const double dx = ax - range.p_tag_enu.x();
+  const double dy = ay - range.p_tag_enu.y();
+  const double dz =
+      geometry.horizontal ? 0.0 : geometry.vehicle_height_m + l.z() - range.p_tag_enu.z();
+  RangePrediction prediction;
+  prediction.range_m = std::sqrt(dx * dx + dy * dy + dz * dz);  // S eq. (14), 3-D
+  const double r = std::max(prediction.range_m, kMinPredictedRangeM);
+  const double dax_dyaw = -s * l.x() - c * l.y();
+  const double day_dyaw = c * l.x() - s * l.y();
+  prediction.gradient = Eigen::Vector3d(dx / r, dy / r, (dx * dax_dyaw + dy * day_dyaw) / r);
+  return prediction;
+}
+
+/// Stacked measurement on the 5-state model: ranges (S eq. 17/19), then the wheel speed
+/// ve cos ψ + vn sin ψ (S eq. 17/20), then (beyond S, optional) the non-holonomic
+/// pseudo-measurement −ve sin ψ + vn cos ψ = 0, then the compass ψ (an angle row).
+struct FusionMeasurement {
+  std::vector<RangeObservation> ranges;
+  RangeGeometry geometry;
+  bool has_wheel = false;
+  double wheel_speed_mps = 0.0;
+  double wheel_sigma_mps = 0.1;
+  /// Not in S: a car does not slide sideways, so the velocity component perpendicular to ψ
+  /// is measured as 0 with σ `nonholonomic_sigma_mps`. The 5-state model otherwise leaves
+  /// that component unobserved (the wheel row sees only the component along ψ).
+  bool has_nonholonomic = false;
+  double nonholonomic_sigma_mps = 0.2;
+  bool has_compass = false;
+  double compass_yaw_rad = 0.0;
+  double compass_sigma_rad = 0.035;
+
+  [[nodiscard]] Eigen::Index size() const {
+    return static_cast<Eigen::Index>(ranges.size()) + (has_wheel ? 1 : 0) +
+           (has_nonholonomic ? 1 : 0) + (has_compass ? 1 : 0);
+  }
+  /// Input events behind the rows (size() without the pseudo-measurement row).
+  [[nodiscard]] std::size_t events() const {
+    return static_cast<std::size_t>(size()) - (has_nonholonomic ? 1 : 0);
+  }
+  [[nodiscard]] bool is_angle(Eigen::Index row) const { return has_compass && row == size() - 1; }
+
+  // The model into storage of size() rows (filter::InPlaceDifferentiableMeasurementModel).
+  void predict_into(const State& x, Eigen::Ref<Eigen::VectorXd> z) const {
+    Eigen::Index row = 0;
+    for (const auto& range : ranges) {
+      z(row++) = predict_range(range, x(kPe), x(kPn), x(kYaw), geometry).range_m;
+    }
+    if (has_wheel) z(row++) = x(kVe) * std::cos(x(kYaw)) + x(kVn) * std::sin(x(kYaw));  // S eq. 17
+    // Lateral velocity in the body frame (not in S).
+    if (has_nonholonomic) z(row++) = -x(kVe) * std::sin(x(kYaw)) + x(kVn) * std::cos(x(kYaw));
+    if (has_compass) z(row++) = x(kYaw);
+  }
+  void jacobian_into(const State& x, Eigen::Ref<filter::MeasurementJacobian<kStateDim>> H) const {
+    H.setZero();
+    Eigen::Index row = 0;
+    for (const auto& range : ranges) {
+      const RangePrediction p = predict_range(range, x(kPe), x(kPn), x(kYaw), geometry);
+      H(row, kPe) = p.gradient(0);
+      H(row, kPn) = p.gradient(1);
+      H(row, kYaw) = p.gradient(2);
+      ++row;
+    }
+    if (has_wheel) {
+      const double c = std::cos(x(kYaw));
+      const double s = std::sin(x(kYaw));
+      H(row, kVe) = c;
+      H(row, kVn) = s;
+      H(row, kYaw) = -x(kVe) * s + x(kVn) * c;
+      ++row;
+    }
+    if (has_nonholonomic) {
+      const double c = std::cos(x(kYaw));
+      const double s = std::sin(x(kYaw));
+      H(row, kVe) = -s;
+      H(row, kVn) = c;
+      H(row, kYaw) = -x(kVe) * c - x(kVn) * s;
+      ++row;
+    }
+    if (has_compass) H(row, kYaw) = 1.0;
+  }
+  void noise_into(Eigen::Ref<Eigen::MatrixXd> R) const {
+    R.setZero();
+    Eigen::Index row = 0;
+    for (const auto& range : ranges) {
+      R(row, row) = range.sigma_m * range.sigma_m;
+      ++row;
+    }
+    if (has_wheel) {
+      R(row, row) = wheel_sigma_mps * wheel_sigma_mps;
+      ++row;
+    }
+    if (has_nonholonomic) {
+      R(row, row) = nonholonomic_sigma_mps * nonholonomic_sigma_mps;
+      ++row;
+    }
+    if (has_compass) R(row, row) = compass_sigma_rad * compass_sigma_rad;
+  }
+  /// z in the same row order.
+  void measured_into(Eigen::Ref<Eigen::VectorXd> z) const {
+    Eigen::Index row = 0;
+    for (const auto& range : ranges) z(row++) = range.range_m;
+    if (has_wheel) z(row++) = wheel_speed_mps;
+    if (has_nonholonomic) z(row++) = 0.0;  // no sideways slip
+    if (has_compass) z(row++) = compass_yaw_rad;
+  }
+
+  // The same as new objects (filter::DifferentiableMeasurementModel).
+  [[nodiscard]] Eigen::VectorXd predict(const State& x) const {
+    Eigen::VectorXd z(size());
+    predict_into(x, z);
+    return z;
+  }
+  [[nodiscard]] filter::MeasurementJacobian<kStateDim> jacobian(const State& x) const {
+    filter::MeasurementJacobian<kStateDim> H(size(), kStateDim);
+    jacobian_into(x, H);
+    return H;
+  }
+  [[nodiscard]] Eigen::MatrixXd noise() const {
+    Eigen::MatrixXd R(size(), size());
+    noise_into(R);
+    return R;
+  }
+  [[nodiscard]] Eigen::VectorXd measured() const {
+    Eigen::VectorXd z(size());
+    measured_into(z);
+    return z;
+  }
+};
+
+/// Ranges on the 2-state [pe, pn] model of RFID-EKF (S eq. 10–15). The lever arm is rotated
+/// by a known heading `yaw_rad` (latest compass, or 0 with no compass).
+struct PositionRangeMeasurement {
+  std::vector<RangeObservation> ranges;
+  RangeGeometry geometry;
+  double yaw_rad = 0.0;
+
+  [[nodiscard]] Eigen::Index size() const { return static_cast<Eigen::Index>(ranges.size()); }
+  [[nodiscard]] bool is_angle(Eigen::Index) const { return false; }
+
+  void predict_into(const filter::Vector<2>& x, Eigen::Ref<Eigen::VectorXd> z) const {
+    for (Eigen::Index i = 0; i < size(); ++i) {
+      z(i) =
+          predict_range(ranges[static_cast<std::size_t>(i)], x(0), x(1), yaw_rad, geometry).range_m;
+    }
+  }
+  /// S §4.2's H with the erratum fixed: second column (pn − y_i)/D_i.
+  void jacobian_into(const filter::Vector<2>& x,
+                     Eigen::Ref<filter::MeasurementJacobian<2>> H) const {
+    for (Eigen::Index i = 0; i < size(); ++i) {
+      const RangePrediction p =
+          predict_range(ranges[static_cast<std::size_t>(i)], x(0), x(1), yaw_rad, geometry);
+      H(i, 0) = p.gradient(0);  // (pe − x_i)/D_i
+      H(i, 1) = p.gradient(1);  // (pn − y_i)/D_i (S §4.2 prints pe here: erratum)
+    }
+  }
+  void noise_into(Eigen::Ref<Eigen::MatrixXd> R) const {
+    R.setZero();
+    for (Eigen::Index i = 0; i < size(); ++i) {
+      const double sigma = ranges[static_cast<std::size_t>(i)].sigma_m;
+      R(i, i) = sigma * sigma;
+    }
+  }
+  void measured_into(Eigen::Ref<Eigen::VectorXd> z) const {
+    for (Eigen::Index i = 0; i < size(); ++i) z(i) = ranges[static_cast<std::size_t>(i)].range_m;
+  }
+
+  [[nodiscard]] Eigen::VectorXd predict(const filter::Vector<2>& x) const {
+    Eigen::VectorXd z(size());
+    predict_into(x, z);
+    return z;
+  }
+  [[nodiscard]] filter::MeasurementJacobian<2> jacobian(const filter::Vector<2>& x) const {
+    filter::MeasurementJacobian<2> H(size(), 2);
+    jacobian_into(x, H);
+    return H;
+  }
+  [[nodiscard]] Eigen::MatrixXd noise() const {
+    Eigen::MatrixXd R(size(), size());
+    noise_into(R);
+    return R;
+  }
+  [[nodiscard]] Eigen::VectorXd measured() const {
+    Eigen::VectorXd z(size());
+    measured_into(z);
+    return z;
+  }
+};
+
+/// filter.update(measurement, measurement.measured()) with z on the stack when it has at
+/// most filter::kMaxStackRows rows (no heap allocation per update).
+template <class Filter, class Measurement>
+[[nodiscard]] filter::UpdateResult update_with_measured(Filter& filter,
+                                                        const Measurement& measurement) {
+  const Eigen::Index rows = measurement.size();
+  if (rows > filter::kMaxStackRows) return filter.update(measurement, measurement.measured());
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, filter::kMaxStackRows, 1> z(rows);
+  measurement.measured_into(z);
+  return filter.update(measurement, z);
+}
+
+}  // namespace tagnav::estimators::song
