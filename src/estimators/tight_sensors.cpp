@@ -264,7 +264,7 @@ void TightEstimator::Impl::on_imu(const io::ImuRecord& record) {
 // Without a live wheel (none, switched off, or silent for kWheelLiveS), a stop is told from
 // the IMU and the state (TightOptions::ZeroVelocity::imu_detector): a quiet IMU alone is also
 // a constant-speed cruise, but a road vehicle does not cruise below imu_speed_mps, so a
-// confident low speed with the window's mean specific force and yaw rate at their bias
+// low estimated speed with the window's mean specific force and yaw rate at their bias
 // (and gravity on the grade) is a stop. It is left as soon as the mean moves off.
 void TightEstimator::Impl::detect_stillness(const io::ImuRecord& record) {
   const TightOptions::ZeroVelocity& z = options.zero_velocity;
@@ -279,10 +279,7 @@ void TightEstimator::Impl::detect_stillness(const io::ImuRecord& record) {
   if (record.t - still_window.front().t < 0.8 * z.imu_window_s) return;
   Hypothesis& h = bank.front();
   const State& x = h.filter.state();
-  const double sigma_speed = std::sqrt(h.filter.covariance()(tight::kSpeed, tight::kSpeed));
-  if (!(std::abs(x(tight::kSpeed)) < z.imu_speed_mps && sigma_speed < 0.5 * z.imu_speed_mps)) {
-    return;
-  }
+  if (!(std::abs(x(tight::kSpeed)) < z.imu_speed_mps)) return;
   double accel = 0.0;
   double gyro = 0.0;
   for (const StillSample& s : still_window) {

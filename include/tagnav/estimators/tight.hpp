@@ -65,8 +65,8 @@ struct TightOptions {
   double vehicle_height_m = 0.0;  ///< ENU z of the vehicle centre when the road is unknown [m]
   /// Zero-velocity update: wheel below wheel_threshold_mps and |gyro z| below
   /// gyro_threshold_radps => speed 0 (σ sigma_mps) and yaw rate 0 (gyro bias observed).
-  /// Without a live wheel, the IMU detector: filter speed below imu_speed_mps (σ below half
-  /// of it) and the mean specific force along x (bias and grade removed) within
+  /// Without a live wheel, the IMU detector: filter speed below imu_speed_mps and the mean
+  /// specific force along x (bias and grade removed) within
   /// imu_accel_mps2 and the mean yaw rate within gyro_threshold_radps of the bias over
   /// imu_window_s. While stopped, hold_rssi keeps RSSI rows off the position.
   struct ZeroVelocity {
