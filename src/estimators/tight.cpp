@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <variant>
 
 #include "tagnav/core/error.hpp"
@@ -341,6 +342,14 @@ void TightEstimator::Impl::wait_accounted(const io::Event& event) {
 void TightEstimator::Impl::finish(std::vector<Estimate>& out) {
   if (phase == Phase::kGathering) replay(out);
   if (last_t) close_epochs(*last_t, true, out);
+  if (!commit_time) {
+    // RunSummary::not_started_reason: what the start lacked, for `tagnav locate`.
+    summary.not_started_reason =
+        restarts > 0 || phase == Phase::kSearching
+            ? "the start search found no hypothesis that dominated its rivals (" +
+                  std::to_string(restarts + 1) + " searches of up to start.max_wait_s)"
+            : "no RFID reading of a known tag within ranging.max_range_m to start from";
+  }
   if ((options.smooth || options.smoother_lag_s > 0.0) && !records.empty()) {
     const std::vector<tight::SmoothedEpoch> smoothed = tight::smooth(records);
     std::vector<Estimate> estimates;

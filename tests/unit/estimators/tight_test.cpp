@@ -322,6 +322,7 @@ TEST(TightEstimator, StartSearchRefusesAFlatLikelihood) {
   const RunOut out = run(drive, "{rssi_sigma: 1000, huber_k: 0, start: {max_wait_s: 3}}");
   EXPECT_FALSE(out.commit_time.has_value());
   EXPECT_TRUE(out.estimates.empty());
+  EXPECT_NE(out.summary.not_started_reason.find("start search"), std::string::npos);
   EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
 }
 
