@@ -6,7 +6,24 @@
 
 #include "tagnav/math/angles.hpp"
 
+/// Small helpers on the per-step path are forced inline: at -O2 GCC otherwise keeps a few
+/// of them (symmetrisation, the substitutions) as calls inside the update, ~10 % of an EKF step.
+#if defined(__GNUC__)
+#define TAGNAV_FILTER_INLINE [[gnu::always_inline]] inline
+#else
+#define TAGNAV_FILTER_INLINE inline
+#endif
+
 namespace tagnav::filter::detail {
+
+/// True when every entry of every argument is finite: x·0 is ±0 for a finite x and NaN for
+/// ±inf or NaN, so the sum of all products is exactly 0 in the first case and NaN otherwise.
+/// One vectorised pass and one comparison, instead of Eigen's allFinite() per matrix (x − x
+/// compared with itself entry by entry, with a branch per entry).
+template <typename... Mats>
+[[nodiscard]] TAGNAV_FILTER_INLINE bool all_finite(const Mats&... mats) {
+  return ((mats.derived().array() * 0.0).sum() + ... + 0.0) == 0.0;
+}
 
 /// math::wrap_angle, skipping the (comparatively slow) std::remainder when the angle is
 /// already in (-pi, pi] — the common case in every filter step.
@@ -20,6 +37,16 @@ template <typename Model, typename Derived>
 void wrap_state_angles(Eigen::MatrixBase<Derived>& x) {
   for (int i = 0; i < Model::kStateDim; ++i) {
     if (Model::is_angle(i)) x(i) = wrap(x(i));
+  }
+}
+
+/// Wraps the angle rows of a matrix whose columns are state differences (e.g. sigma-point
+/// deviations from a mean), in place: the same values as state_difference() column by column.
+template <typename Model, typename Derived>
+void wrap_state_angle_rows(Eigen::MatrixBase<Derived>& deviations) {
+  for (int i = 0; i < Model::kStateDim; ++i) {
+    if (!Model::is_angle(i)) continue;
+    for (Eigen::Index c = 0; c < deviations.cols(); ++c) deviations(i, c) = wrap(deviations(i, c));
   }
 }
 

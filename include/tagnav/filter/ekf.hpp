@@ -6,11 +6,11 @@
 /// Measurement update (stacked rows, S eq. 13–15) in Joseph form
 ///   P = (I - K H) P (I - K H)^T + K R K^T,
 /// which stays symmetric positive-semidefinite for any gain (S eq. 15's (I - K H) P does
-/// not), followed by symmetrisation; it is evaluated as (I - K H) P + (K R - (I - K H) P H^T) K^T,
-/// the same expression expanded, with N x m products only. K is computed by solving with the
-/// Cholesky factor of S, never by inverting it. Angle components of the state and angle rows of the
-/// measurement are wrapped. A failed factorisation or a non-finite result leaves the filter
-/// unchanged and is reported in the result.
+/// not); it is evaluated as P - K H P - (K H P)^T + K S K^T, the same expression expanded
+/// exactly, on the lower triangle and mirrored (exactly symmetric). K is computed by solving
+/// with the Cholesky factor of S, never by inverting it. Angle components of the state and angle
+/// rows of the measurement are wrapped. A failed factorisation or a non-finite result leaves the
+/// filter unchanged and is reported in the result.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -91,7 +91,7 @@ class Ekf {
       P += noise_scale_ * process_.noise(x_, u, dt);
     }
     detail::symmetrise(P);
-    if (!x.allFinite() || !P.allFinite()) return {PredictStatus::kNotFinite};
+    if (!detail::all_finite(x, P)) return {PredictStatus::kNotFinite};
     detail::wrap_state_angles<Process>(x);
     x_ = x;
     P_ = P;
@@ -114,18 +114,24 @@ class Ekf {
 
  private:
   // One update of `Rows` rows (exact, or Eigen::Dynamic with capacity MaxRows), see
-  // update_rows.hpp. The arithmetic is written for the small sizes it runs on: a Cholesky of
-  // S and two substitutions instead of Eigen's blocked LLT, and the Joseph form expanded so
-  // that no N x N product with I - K H is formed (see the comment there).
+  // update_rows.hpp. The arithmetic is written for the small sizes it runs on, around the
+  // Cholesky factor S = L L^T (a small unrolled factorisation, not Eigen's blocked LLT) and
+  // W = L^-1 H P (m x N):
+  //   K y = P H^T S^-1 y = W^T (L^-1 y),            NIS = |L^-1 y|^2,
+  //   simple form  P - K H P = P - W^T W,
+  //   Joseph form  (I - K H) P (I - K H)^T + K R K^T = P - K H P - (K H P)^T + K S K^T,
+  // the last the Joseph product expanded exactly for any K (so a perturbed gain still has
+  // only a second-order effect on P), with K^T = L^-T W. Both P updates are evaluated on the
+  // lower triangle and mirrored: exactly symmetric without a separate symmetrisation, and
+  // about half the products of the full N x N forms.
   template <int Rows, int MaxRows, typename Measurement, typename DerivedZ>
   UpdateResult update_impl(const Measurement& model, const Eigen::MatrixBase<DerivedZ>& z) {
     using Types = detail::UpdateTypes<kN, Rows, MaxRows>;
     using RowVector = typename Types::RowVector;
     using RowMatrix = typename Types::RowMatrix;
     using Jacobian = typename Types::template RowsBy<kN>;
-    using Gain = typename Types::Gain;
     UpdateResult result;
-    const Eigen::Index m = model.size();
+    const Eigen::Index m = Rows == Eigen::Dynamic ? model.size() : Eigen::Index{Rows};
     if (m == 0) return result;  // kEmpty
     RowVector z_hat;
     Jacobian H;
@@ -146,50 +152,70 @@ class Ekf {
       result.status = UpdateStatus::kDimensionMismatch;
       return result;
     }
-    if (!z.allFinite() || !z_hat.allFinite() || !H.allFinite() || !R.allFinite()) {
+    if (!detail::all_finite(z, z_hat, H, R)) {
       result.status = UpdateStatus::kNotFinite;
       return result;
     }
     RowVector innovation = z - z_hat;  // S eq. (14)
     detail::wrap_measurement_angles(model, innovation);
 
-    const Jacobian HP = H * P_;
-    RowMatrix S = HP * H.transpose() + R;  // S eq. (13), bracket
-    detail::symmetrise(S);
-    RowMatrix L(m, m);
-    const bool factored = detail::small_cholesky(S, L);
-    const bool want_nis = options_.diagnostics || gate_.enabled();
-    if (factored && want_nis) result.nis = detail::small_mahalanobis_squared(L, innovation);
+    Jacobian W = H * P_;  // H P, then L^-1 H P
+    // S eq. (13), bracket: S = H P H^T + R, symmetric (the lower triangle of H P H^T and
+    // the symmetric part of R, as a symmetrisation of the full sum would give).
+    RowMatrix S(m, m);
+    for (Eigen::Index j = 0; j < m; ++j) {
+      S(j, j) = W.row(j).dot(H.row(j)) + R(j, j);
+      for (Eigen::Index i = j + 1; i < m; ++i) {
+        S(i, j) = W.row(i).dot(H.row(j)) + 0.5 * (R(i, j) + R(j, i));
+        S(j, i) = S(i, j);
+      }
+    }
+    RowMatrix L = RowMatrix::Zero(m, m);
+    RowVector inv_diag(m);
+    const bool factored = detail::small_cholesky(S, L, inv_diag);
     if (options_.diagnostics) {
-      result.innovation = innovation;
-      result.innovation_covariance = S;
+      detail::copy_entries(result.innovation, innovation);
+      detail::copy_entries(result.innovation_covariance, S);
     }
     if (!factored) {
       result.status = UpdateStatus::kInnovationNotPositiveDefinite;
       return result;
     }
+    RowVector w = innovation;
+    detail::forward_substitute(L, inv_diag, w);  // L^-1 y
+    if (options_.diagnostics || gate_.enabled()) result.nis = w.squaredNorm();
     if (detail::gated(gate_, m, result)) return result;
-    // K^T = S^-1 H P (S eq. 13, K = P H^T S^-1 with P, S symmetric), by the two triangular
-    // solves with the factor of S.
-    Jacobian Kt = HP;
-    detail::forward_substitute(L, Kt);
-    detail::backward_substitute(L, Kt);
-    const Gain K = Kt.transpose();
-    State x = x_ + K * innovation;  // S eq. (14)
+    const Jacobian HP = W;
+    detail::forward_substitute(L, inv_diag, W);
+    State x = x_;
+    x.noalias() += W.transpose() * w;  // S eq. (14): x + K y
     Covariance P = P_;
-    P.noalias() -= K * HP;  // (I - K H) P = P - K S K^T: the simple form
     if (options_.joseph_form) {
-      // Joseph form of S eq. (15), (I - K H) P (I - K H)^T + K R K^T, expanded exactly (for
-      // any K) around A P = (I - K H) P, already in P:
-      //   A P A^T + K R K^T = A P - (A P) H^T K^T + K R K^T = A P + (K R - (A P) H^T) K^T,
-      // N x m products only. With the optimal K the bracket vanishes (the simple form); for
-      // a perturbed K its first-order effect on P cancels, which is why Joseph is kept.
-      Gain B = K * R;
-      B.noalias() -= P * H.transpose();
-      P.noalias() += B * K.transpose();
+      // S eq. (15) in Joseph form (see above): K^T = S^-1 H P, then S K^T for K S K^T.
+      Jacobian Kt = W;
+      detail::backward_substitute(L, inv_diag, Kt);
+      const Jacobian SKt = S.lazyProduct(Kt);
+      for (int j = 0; j < kN; ++j) {
+        for (int i = j; i < kN; ++i) {
+          double v = P(i, j);
+          for (Eigen::Index r = 0; r < m; ++r) {
+            v -= Kt(r, i) * HP(r, j) + Kt(r, j) * HP(r, i) - SKt(r, i) * Kt(r, j);
+          }
+          P(i, j) = v;
+          P(j, i) = v;
+        }
+      }
+    } else {
+      for (int j = 0; j < kN; ++j) {  // P - W^T W
+        for (int i = j; i < kN; ++i) {
+          double v = P(i, j);
+          for (Eigen::Index r = 0; r < m; ++r) v -= W(r, i) * W(r, j);
+          P(i, j) = v;
+          P(j, i) = v;
+        }
+      }
     }
-    detail::symmetrise(P);
-    if (!x.allFinite() || !P.allFinite()) {
+    if (!detail::all_finite(x, P)) {
       result.status = UpdateStatus::kNotFinite;
       return result;
     }

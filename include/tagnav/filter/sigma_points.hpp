@@ -20,30 +20,43 @@
 #include <Eigen/Core>
 #include <cmath>
 
+#include "tagnav/filter/detail.hpp"
 #include "tagnav/filter/types.hpp"
 
 namespace tagnav::filter {
 namespace detail {
 
 /// Lower Cholesky factor L of a fixed-size SPD matrix (P = L L^T; the strict upper triangle of
-/// L is zero), the column-by-column Cholesky–Banachiewicz recurrence Eigen's unblocked LLT
-/// uses, without its dynamic blocks and L1 norm: for N = 5 it is a few dozen fused loops the
-/// compiler unrolls. Only the lower triangle of P is read. Returns false (L unspecified) when
-/// a pivot is not positive or not finite.
+/// L is zero). Only the lower triangle of P is read. Returns false (L unspecified) when a pivot
+/// is not positive or not finite.
+///
+/// Evaluated as the LDL^T recurrence P = U D U^T (U unit lower triangular), then L = U √D:
+/// each pivot D_j = P_jj − Σ_k U_jk² D_k needs only the reciprocals of the earlier pivots, so
+/// the square roots are off the chain of dependent operations (at N = 5 the factorisation is
+/// that chain: with a square root and a division per column it took about 80 ns). The same
+/// factor as the Cholesky–Banachiewicz recurrence up to rounding.
 template <int N>
 [[nodiscard]] bool cholesky_lower(const Matrix<N>& P, Matrix<N>& L) {
+  Matrix<N> E;  // E_ij = U_ij D_j (i > j): the unscaled columns
+  Vector<N> inv_pivot;
   L.setZero();
   for (int j = 0; j < N; ++j) {
     double pivot = P(j, j);
-    for (int k = 0; k < j; ++k) pivot -= L(j, k) * L(j, k);
+    for (int k = 0; k < j; ++k) pivot -= L(j, k) * E(j, k);  // L holds U below the diagonal
     if (!(pivot > 0.0) || !std::isfinite(pivot)) return false;
-    const double d = std::sqrt(pivot);
-    L(j, j) = d;
+    inv_pivot(j) = 1.0 / pivot;
+    L(j, j) = pivot;  // D_j until the final scaling
     for (int i = j + 1; i < N; ++i) {
       double v = P(i, j);
-      for (int k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
-      L(i, j) = v / d;
+      for (int k = 0; k < j; ++k) v -= L(i, k) * E(j, k);
+      E(i, j) = v;
+      L(i, j) = v * inv_pivot(j);
     }
+  }
+  for (int j = 0; j < N; ++j) {
+    const double d = std::sqrt(L(j, j));
+    L(j, j) = d;
+    for (int i = j + 1; i < N; ++i) L(i, j) *= d;
   }
   return true;
 }
@@ -96,7 +109,7 @@ class MerweSigmaPoints {
   [[nodiscard]] bool generate_from_factor(const Vector<N>& x, const Matrix<N>& L_of_P,
                                           Points& points) const {
     const Matrix<N> L = scale_ * L_of_P;  // columns: S eq. (22) erratum
-    if (!L.allFinite()) return false;
+    if (!detail::all_finite(L)) return false;
     points.col(0) = x;
     for (int i = 0; i < N; ++i) {
       points.col(1 + i) = x + L.col(i);      // S eq. (22)

@@ -9,7 +9,8 @@
 /// z̄ (eq. 28), P_ZZ (eq. 29), P_XZ = Σ W_i^c (χ_i − x̄)(Z_i − z̄)^T (eq. 30 as corrected —
 /// the paper prints the product of two state sums), K = P_XZ P_ZZ^-1 by a Cholesky solve
 /// (eq. 31), x = x̄ + K (z − z̄) (eq. 32), P = P⁻ − K P_ZZ K^T (eq. 33 as corrected — the
-/// paper prints +; evaluated as P⁻ − P_XZ K^T, the same since K P_ZZ = P_XZ), symmetrised.
+/// paper prints +; evaluated as P⁻ − W^T W with W = L^-1 P_XZ^T, P_ZZ = L L^T, the same
+/// matrix, on its lower triangle and mirrored, so exactly symmetric).
 ///
 /// Angles: the mean of angle components (state or measurement rows) is the weighted
 /// circular mean atan2(Σ W sin, Σ W cos); deviations from the mean and the innovation are
@@ -159,8 +160,8 @@ class Ukf {
     const State x = state_mean(points);
     Covariance P = noise_scale_ * process_.noise(x_, u, dt);
     add_weighted_outer_products(points, x, P);  // S eq. (26)
-    detail::symmetrise(P);
-    if (!x.allFinite() || !P.allFinite()) return {PredictStatus::kNotFinite};
+    detail::symmetrise(P);                      // Q from the model need not be exactly symmetric
+    if (!detail::all_finite(x, P)) return {PredictStatus::kNotFinite};
     // With W_0^c >= 0 every term is PSD; only a negative W_0^c can break definiteness.
     Covariance L;
     const bool checked = sigma_.covariance_weights()(0) < 0.0;
@@ -228,7 +229,7 @@ class Ukf {
       result.status = UpdateStatus::kDimensionMismatch;
       return result;
     }
-    if (!z.allFinite() || !R.allFinite() || !Z.allFinite()) {
+    if (!detail::all_finite(z, R, Z)) {
       result.status = UpdateStatus::kNotFinite;
       return result;
     }
@@ -244,43 +245,48 @@ class Ukf {
       if (!model.is_angle(row)) continue;
       for (int i = 0; i < kPoints; ++i) Z(row, i) = detail::wrap(Z(row, i));
     }
-    typename SigmaPoints::Points dX;
-    for (int i = 0; i < kPoints; ++i) {
-      dX.col(i) = detail::state_difference<Process>(points.col(i), x_);
-    }
+    typename SigmaPoints::Points dX = points.colwise() - x_;
+    detail::wrap_state_angle_rows<Process>(dX);
     // x_ is the mean of the fresh points exactly (χ_0 = x̄, symmetric pairs).
     const RowPoints Zw = Z * wc.asDiagonal();
     RowMatrix S = Zw * Z.transpose() + R;  // S eq. (29)
     detail::symmetrise(S);
     const Gain Pxz = dX * Zw.transpose();  // S eq. (30), corrected
-    RowMatrix L(m, m);
-    const bool factored = detail::small_cholesky(S, L);
+    RowMatrix L = RowMatrix::Zero(m, m);
+    RowVector inv_diag(m);
+    const bool factored = detail::small_cholesky(S, L, inv_diag);
     if (!factored) {
-      if (options_.diagnostics) result.innovation_covariance = S;
+      if (options_.diagnostics) detail::copy_entries(result.innovation_covariance, S);
       result.status = UpdateStatus::kInnovationNotPositiveDefinite;
       return result;
     }
     RowVector innovation = z - z_mean;
     detail::wrap_measurement_angles(model, innovation);
-    if (options_.diagnostics || gate_.enabled()) {
-      result.nis = detail::small_mahalanobis_squared(L, innovation);
-    }
     if (options_.diagnostics) {
-      result.innovation = innovation;
-      result.innovation_covariance = S;
+      detail::copy_entries(result.innovation, innovation);
+      detail::copy_entries(result.innovation_covariance, S);
     }
+    RowVector w = innovation;
+    detail::forward_substitute(L, inv_diag, w);  // L^-1 (z − z̄), P_ZZ = L L^T
+    if (options_.diagnostics || gate_.enabled()) result.nis = w.squaredNorm();
     if (detail::gated(gate_, m, result)) return result;
-    // K^T = P_ZZ^-1 P_XZ^T (S eq. 31, K = P_XZ P_ZZ^-1, P_ZZ symmetric), two substitutions.
-    RowsByState Kt = Pxz.transpose();
-    detail::forward_substitute(L, Kt);
-    detail::backward_substitute(L, Kt);
+    // With W = L^-1 P_XZ^T: K (z − z̄) = P_XZ P_ZZ^-1 (z − z̄) = W^T w (S eq. 31–32), and
+    // K P_ZZ K^T = P_XZ P_ZZ^-1 P_XZ^T = W^T W (S eq. 33, corrected: P = P⁻ − K P_ZZ K^T),
+    // evaluated on the lower triangle and mirrored (exactly symmetric).
+    RowsByState W = Pxz.transpose();
+    detail::forward_substitute(L, inv_diag, W);
     State x = x_;
-    x.noalias() += Kt.transpose() * innovation;  // S eq. (32)
-    // S eq. (33), corrected: P = P⁻ − K P_ZZ K^T, with K P_ZZ = P_XZ.
+    x.noalias() += W.transpose() * w;  // S eq. (32)
     Covariance P = P_;
-    P.noalias() -= Pxz * Kt;
-    detail::symmetrise(P);
-    if (!x.allFinite() || !P.allFinite()) {
+    for (int j = 0; j < kN; ++j) {
+      for (int i = j; i < kN; ++i) {
+        double v = P(i, j);
+        for (Eigen::Index r = 0; r < m; ++r) v -= W(r, i) * W(r, j);
+        P(i, j) = v;
+        P(j, i) = v;
+      }
+    }
+    if (!detail::all_finite(x, P)) {
       result.status = UpdateStatus::kNotFinite;
       return result;
     }
@@ -319,10 +325,8 @@ class Ukf {
   // updates of the full matrix) and mirrored, so the sum is exactly symmetric.
   void add_weighted_outer_products(const typename SigmaPoints::Points& points, const State& x,
                                    Covariance& P) const {
-    typename SigmaPoints::Points deviations;
-    for (int i = 0; i < kPoints; ++i) {
-      deviations.col(i) = detail::state_difference<Process>(points.col(i), x);
-    }
+    typename SigmaPoints::Points deviations = points.colwise() - x;
+    detail::wrap_state_angle_rows<Process>(deviations);
     const auto& wc = sigma_.covariance_weights();
     const typename SigmaPoints::Points weighted = deviations * wc.asDiagonal();
     for (int j = 0; j < kN; ++j) {

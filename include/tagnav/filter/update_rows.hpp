@@ -11,6 +11,7 @@
 #include <type_traits>
 
 #include "tagnav/filter/concepts.hpp"
+#include "tagnav/filter/detail.hpp"
 #include "tagnav/filter/gating.hpp"
 #include "tagnav/filter/types.hpp"
 
@@ -74,20 +75,23 @@ inline constexpr bool kRowsFit =
     Rows == Eigen::Dynamic || DerivedZ::SizeAtCompileTime == Eigen::Dynamic ||
     DerivedZ::SizeAtCompileTime == Rows;
 
+/// dst = src entry by entry, for the diagnostics copies of small fixed-size temporaries into
+/// the heap-sized UpdateResult members: GCC 12 at -O2 reports a false array-bounds error for
+/// Eigen's vectorised assignment from a 1 × 1 source.
+template <typename Dst, typename Src>
+void copy_entries(Dst& dst, const Src& src) {
+  dst.resize(src.rows(), src.cols());
+  for (Eigen::Index j = 0; j < src.cols(); ++j) {
+    for (Eigen::Index i = 0; i < src.rows(); ++i) dst(i, j) = src(i, j);
+  }
+}
+
 /// An UpdateResult with only its status set.
 [[nodiscard]] inline UpdateResult result_with(UpdateStatus status) {
   UpdateResult result;
   result.status = status;
   return result;
 }
-
-/// Small helpers on the per-step path are forced inline: at -O2 GCC otherwise keeps a few
-/// of them (symmetrisation, the substitutions) as calls inside the update, ~10 % of an EKF step.
-#if defined(__GNUC__)
-#define TAGNAV_FILTER_INLINE [[gnu::always_inline]] inline
-#else
-#define TAGNAV_FILTER_INLINE inline
-#endif
 
 /// (A + A^T)/2 in place, entry by entry over the lower triangle: the same arithmetic as
 /// math::symmetrise (0.5 · (a_ij + a_ji), bit for bit) without its temporary.
@@ -104,58 +108,64 @@ TAGNAV_FILTER_INLINE void symmetrise(Mat& A) {
 }
 
 /// Lower Cholesky factor of a small SPD matrix S (S = L L^T), written to the lower triangle
-/// of L (L must have S's size; its strict upper triangle is left as it was and never read).
-/// Only the lower triangle of S is read. The column-by-column recurrence of Eigen's
-/// unblocked LLT, on compile-time sizes where S has them. False (L unspecified) when a pivot
-/// is not positive or not finite, e.g. S not positive-definite or containing NaN.
-template <typename MatS, typename MatL>
-[[nodiscard]] TAGNAV_FILTER_INLINE bool small_cholesky(const MatS& S, MatL& L) {
+/// of L (L must have S's size; its strict upper triangle is left as it was and never read),
+/// with the reciprocals 1 / L(j, j) in inv_diag (size m): the substitutions below multiply by
+/// them, one division per row instead of one per entry (divisions dominate these tiny solves).
+/// Only the lower triangle of S is read. The column-by-column recurrence of Eigen's unblocked
+/// LLT, on compile-time sizes where S has them. False (L unspecified) when a pivot is not
+/// positive or not finite, e.g. S not positive-definite or containing NaN.
+template <typename MatS, typename MatL, typename VecD>
+[[nodiscard]] TAGNAV_FILTER_INLINE bool small_cholesky(const MatS& S, MatL& L, VecD& inv_diag) {
   const Eigen::Index m = S.rows();
   for (Eigen::Index j = 0; j < m; ++j) {
     double pivot = S(j, j);
     for (Eigen::Index k = 0; k < j; ++k) pivot -= L(j, k) * L(j, k);
     if (!(pivot > 0.0) || !std::isfinite(pivot)) return false;
     const double d = std::sqrt(pivot);
+    const double inv_d = 1.0 / d;
     L(j, j) = d;
+    inv_diag(j) = inv_d;
     for (Eigen::Index i = j + 1; i < m; ++i) {
       double v = S(i, j);
       for (Eigen::Index k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
-      L(i, j) = v / d;
+      L(i, j) = v * inv_d;
     }
   }
   return true;
 }
 
-/// Solves L Y = B in place (B becomes Y; forward substitution), L the lower factor above.
-template <typename MatL, typename MatB>
-TAGNAV_FILTER_INLINE void forward_substitute(const MatL& L, MatB& B) {
+/// Solves L Y = B in place (B becomes Y; forward substitution), L and inv_diag from
+/// small_cholesky.
+template <typename MatL, typename VecD, typename MatB>
+TAGNAV_FILTER_INLINE void forward_substitute(const MatL& L, const VecD& inv_diag, MatB& B) {
   const Eigen::Index m = L.rows();
   for (Eigen::Index c = 0; c < B.cols(); ++c) {
     for (Eigen::Index i = 0; i < m; ++i) {
       double v = B(i, c);
       for (Eigen::Index k = 0; k < i; ++k) v -= L(i, k) * B(k, c);
-      B(i, c) = v / L(i, i);
+      B(i, c) = v * inv_diag(i);
     }
   }
 }
 
 /// Solves L^T X = Y in place (Y becomes X; back substitution).
-template <typename MatL, typename MatB>
-TAGNAV_FILTER_INLINE void backward_substitute(const MatL& L, MatB& B) {
+template <typename MatL, typename VecD, typename MatB>
+TAGNAV_FILTER_INLINE void backward_substitute(const MatL& L, const VecD& inv_diag, MatB& B) {
   const Eigen::Index m = L.rows();
   for (Eigen::Index c = 0; c < B.cols(); ++c) {
     for (Eigen::Index i = m - 1; i >= 0; --i) {
       double v = B(i, c);
       for (Eigen::Index k = i + 1; k < m; ++k) v -= L(k, i) * B(k, c);
-      B(i, c) = v / L(i, i);
+      B(i, c) = v * inv_diag(i);
     }
   }
 }
 
-/// y^T S^-1 y from the lower factor L of S: |L^-1 y|² (solve, don't invert).
-template <typename MatL, typename VecY>
-[[nodiscard]] TAGNAV_FILTER_INLINE double small_mahalanobis_squared(const MatL& L, VecY w) {
-  forward_substitute(L, w);
+/// y^T S^-1 y from the factor of S: |L^-1 y|² (solve, don't invert).
+template <typename MatL, typename VecD, typename VecY>
+[[nodiscard]] TAGNAV_FILTER_INLINE double small_mahalanobis_squared(const MatL& L,
+                                                                    const VecD& inv_diag, VecY w) {
+  forward_substitute(L, inv_diag, w);
   return w.squaredNorm();
 }
 
