@@ -1,4 +1,5 @@
-// tagnav simulate SCENARIO.yaml -o DIR [--seed N]: writes a simulated dataset (format v1)
+// tagnav simulate SCENARIO.yaml -o DIR [--seed N]: writes a simulated dataset (format v1, v2
+// when the scenario simulates ranges, GNSS or odometry)
 // with ground truth (docs/scenarios.md). `tagnav simulate --calibration-samples CHANNEL -o
 // FILE` writes S §6.1 calibration samples instead (docs/simulator.md).
 
@@ -9,6 +10,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "commands.hpp"
 #include "tagnav/core/error.hpp"
@@ -78,6 +80,15 @@ void run_simulate(const SimulateOptions& options, const GlobalOptions& global) {
   const io::Dataset dataset = sim::simulate(scenario, seed, progress, &summary);
   io::write_dataset(dataset, options.output);
   const auto& r = summary.rfid;
+  // The format-v2 sensors are named only when simulated, so existing outputs stay as they were.
+  std::string v2_json, v2_text;
+  for (const auto& [name, count] :
+       {std::pair{"ranges", dataset.ranges.size()}, std::pair{"gnss", dataset.gnss.size()},
+        std::pair{"odometry", dataset.odometry.size()}}) {
+    if (count == 0) continue;
+    v2_json += ", \"" + std::string(name) + "\": " + std::to_string(count);
+    v2_text += std::to_string(count) + " " + name + ", ";
+  }
   if (options.json) {
     std::cout << "{\"output\": \"" << options.output << "\", \"seed\": " << seed
               << ", \"duration_s\": " << summary.duration_s << ", \"tags\": " << summary.tags
@@ -88,14 +99,14 @@ void run_simulate(const SimulateOptions& options, const GlobalOptions& global) {
               << ", \"packets_not_heard\": " << r.not_heard << ", \"packets_outage\": " << r.outage
               << ", \"dead_tags\": " << r.dead_tags << ", \"imu\": " << dataset.imu.size()
               << ", \"wheel\": " << dataset.wheel.size()
-              << ", \"compass\": " << dataset.compass.size()
+              << ", \"compass\": " << dataset.compass.size() << v2_json
               << ", \"groundtruth\": " << dataset.groundtruth.size() << "}\n";
   } else {
     std::cout << "wrote " << options.output << ": " << summary.duration_s << " s, " << summary.tags
               << " tags, " << dataset.rfid.size() << " rfid readings (" << r.received << " of "
               << r.transmitted << " packets decoded, " << r.collided << " collided), "
               << dataset.imu.size() << " imu, " << dataset.wheel.size() << " wheel, "
-              << dataset.compass.size() << " compass, " << dataset.groundtruth.size()
+              << dataset.compass.size() << " compass, " << v2_text << dataset.groundtruth.size()
               << " ground truth rows; seed " << seed << "\n";
   }
 }
@@ -106,8 +117,9 @@ void add_simulate_command(CLI::App& app, GlobalOptions& global) {
   auto options = std::make_shared<SimulateOptions>();
   CLI::App* command = app.add_subcommand(
       "simulate",
-      "Simulate a drive from a scenario file and write a dataset directory (format v1) with\n"
-      "ground truth; or, with --calibration-samples, write S §6.1 calibration samples.");
+      "Simulate a drive from a scenario file and write a dataset directory (format v1; v2\n"
+      "when it simulates ranges, GNSS or odometry) with ground truth; or, with\n"
+      "--calibration-samples, write S §6.1 calibration samples.");
   command->add_option("SCENARIO", options->scenario, "Scenario YAML file (docs/scenarios.md)");
   command
       ->add_option("-o,--output", options->output,

@@ -84,7 +84,9 @@ std::string json_summary(const io::Dataset& dataset, const io::DatasetSummary& s
         << ", \"records\": " << sensor.records << ", \"t_first\": " << json_number(sensor.t_first)
         << ", \"t_last\": " << json_number(sensor.t_last)
         << ", \"measured_rate_hz\": " << json_number(sensor.measured_rate_hz)
-        << ", \"declared_rate_hz\": " << json_number(sensor.declared_rate_hz) << "}";
+        << ", \"declared_rate_hz\": " << json_number(sensor.declared_rate_hz);
+    if (!sensor.note.empty()) out << ", \"note\": " << json_string(sensor.note);
+    out << "}";
   }
   out << "\n    },\n    \"tags\": " << s.tags << ",\n    \"rfid_tags_heard\": " << s.rfid_tags_heard
       << ",\n    \"antennas\": " << s.antennas
@@ -135,6 +137,7 @@ void print_summary(std::ostream& out, const io::Dataset& dataset, const io::Data
         << (sensor.declared_rate_hz > 0.0 ? fixed(sensor.declared_rate_hz, 2) : std::string("-"))
         << "  ";
     if (sensor.records > 0) out << fixed(sensor.t_first, 3) << " .. " << fixed(sensor.t_last, 3);
+    if (!sensor.note.empty()) out << "  (" << sensor.note << ")";
     out << '\n';
   }
   out << "tags       " << s.tags << " (" << s.rfid_tags_heard << " heard in rfid.csv)\n";
@@ -203,7 +206,8 @@ void add_validate_command(CLI::App& app, GlobalOptions& global) {
   command
       ->add_option("DIR", options->directory,
                    "Dataset directory: dataset.yaml (required), tags.csv, rfid.csv, imu.csv,\n"
-                   "wheel.csv, compass.csv, groundtruth.csv (optional)")
+                   "wheel.csv, compass.csv, ranges.csv, gnss.csv, odometry.csv,\n"
+                   "groundtruth.csv (optional)")
       ->required();
   command->add_flag("--json", options->json,
                     "Print the errors, warnings and summary as one JSON object on stdout");
