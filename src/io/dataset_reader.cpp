@@ -431,6 +431,24 @@ std::optional<HeaderColumns> header_columns(std::string_view text, const std::st
   return out;
 }
 
+// The ENU frame about the dataset origin for a file with geodetic positions (`needed_by`
+// says which); nullopt, logged against dataset.yaml, when the origin is missing or invalid.
+std::optional<geo::LocalFrame> origin_frame(const DatasetMeta& meta, const std::string& yaml_file,
+                                            std::string_view needed_by, IssueLog& log) {
+  if (!meta.origin) {
+    log.error(yaml_file, 0, "origin",
+              "missing: " + std::string(needed_by) + ", which needs a geodetic origin");
+    return std::nullopt;
+  }
+  try {
+    return geo::LocalFrame(meta.origin->latitude_deg, meta.origin->longitude_deg,
+                           meta.origin->height_m);
+  } catch (const Error& e) {
+    log.error(yaml_file, 0, "origin", e.what());
+    return std::nullopt;
+  }
+}
+
 // A stated 1-sigma: within `limit` (from 0) and > 0, since a sigma of 0 would make the
 // measurement exact.
 bool positive_sigma(const Row& row, std::size_t slot, double& out, const FieldLimit& limit) {
@@ -606,21 +624,12 @@ void parse_gnss(std::string_view text, const std::string& file, IssueLog& log,
     log.error(file, line, "lat,lon", "incomplete position columns (expected lat,lon[,h])");
     header_ok = false;
   }
-  std::optional<geo::LocalFrame> frame;
-  if (header_ok && geodetic) {
-    if (!meta.origin) {
-      log.error(yaml_file, 0, "origin",
-                "missing: gnss.csv gives lat,lon, which needs a geodetic origin");
-      return;
-    }
-    try {
-      frame.emplace(meta.origin->latitude_deg, meta.origin->longitude_deg, meta.origin->height_m);
-    } catch (const Error& e) {
-      log.error(yaml_file, 0, "origin", e.what());
-      return;
-    }
-  }
   if (!header_ok) return;
+  std::optional<geo::LocalFrame> frame;
+  if (geodetic) {
+    frame = origin_frame(meta, yaml_file, "gnss.csv gives lat,lon", log);
+    if (!frame) return;
+  }
   const std::size_t first = geodetic ? kGnssLat : kGnssX;
   const std::size_t second = geodetic ? kGnssLon : kGnssY;
   const std::size_t height_slot = geodetic ? kGnssH : kGnssZ;
@@ -723,17 +732,8 @@ void parse_tags(std::string_view text, const std::string& file, IssueLog& log,
   }
   std::optional<geo::LocalFrame> frame;
   if (geodetic) {
-    if (!meta.origin) {
-      log.error(yaml_file, 0, "origin",
-                "missing: tags.csv gives lat,lon,h, which needs a geodetic origin");
-      return;
-    }
-    try {
-      frame.emplace(meta.origin->latitude_deg, meta.origin->longitude_deg, meta.origin->height_m);
-    } catch (const Error& e) {
-      log.error(yaml_file, 0, "origin", e.what());
-      return;
-    }
+    frame = origin_frame(meta, yaml_file, "tags.csv gives lat,lon,h", log);
+    if (!frame) return;
   }
   std::unordered_map<TagId, std::size_t> first_line;
   const Row row(csv, log);
