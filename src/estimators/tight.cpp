@@ -255,6 +255,7 @@ void TightEstimator::Impl::handle(const io::Event& event, std::vector<Estimate>&
     on_imu(*imu_record);
   } else if (const auto* rfid = std::get_if<io::RfidRecord>(&event)) {
     on_rfid(*rfid);
+    if (lost_lock && phase == Phase::kCommitted) relocalise(t);
     review(t);
   } else if (const auto* wheel_record = std::get_if<io::WheelRecord>(&event)) {
     on_wheel(*wheel_record);

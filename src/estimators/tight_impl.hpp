@@ -72,6 +72,10 @@ struct TightEstimator::Impl {
   std::deque<StillSample> still_window;  // IMU samples of the last imu_window_s
   std::optional<double> wheel_t;         // time of the last wheel sample used
   bool stationary = false;               // the car is stopped (wheel or IMU detector)
+  // Lock monitor (TightOptions::Lock).
+  std::deque<double> gated_times;  // gated RSSI rows of the committed filter, last window_s
+  bool lost_lock = false;          // set by watch_lock, acted on by handle
+  int relocalisations = 0;
   // Outputs.
   std::vector<tight::EpochRecord> records;  // committed filter's epochs (smooth / lag)
   std::optional<tight::LaneHmm> lane_hmm;
@@ -131,6 +135,10 @@ struct TightEstimator::Impl {
   void on_imu(const io::ImuRecord& record);
   void zero_velocity(Hypothesis& h);
   void detect_stillness(const io::ImuRecord& record);
+  void watch_lock();
+  // Searches the position again around the committed estimate (speed, heading and sensor
+  // errors kept): stations within ±lock.search_m, lateral positions across the road.
+  void relocalise(double t);
 
   // --- starting ---------------------------------------------------------------------------------
   StateMatrix bias_covariance() const;

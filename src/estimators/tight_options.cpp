@@ -101,6 +101,12 @@ void TightOptions::validate() const {
   require(non_negative(smoother_lag_s), "smoother_lag_s", "expected >= 0 [s] (0 = no lag)");
   require(!(smooth && smoother_lag_s > 0.0), "smoother_lag_s",
           "expected 0 with smooth: true (fixed-interval or fixed-lag, not both)");
+  require(lock.max_gated >= 0, "lock.max_gated", "expected >= 0 (0 = off)");
+  require(positive(lock.window_s), "lock.window_s", "expected > 0 [s]");
+  require(non_negative(lock.search_m) && lock.search_m <= 50.0, "lock.search_m",
+          "expected 0..50 [m]");
+  require(positive(lock.station_step_m), "lock.station_step_m", "expected > 0 [m]");
+  require(positive(lock.lateral_step_m), "lock.lateral_step_m", "expected > 0 [m]");
   require(non_negative(lanes.change_rate_per_s), "lanes.change_rate_per_s", "expected >= 0 [1/s]");
   require(lanes.emission_exponent > 0.0 && lanes.emission_exponent <= 1.0,
           "lanes.emission_exponent", "expected a value in (0, 1]");
@@ -212,6 +218,15 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
   }
   reader.read("smooth", o.smooth);
   reader.read("smoother_lag_s", o.smoother_lag_s);
+  {
+    song::OptionReader l = reader.child("lock");
+    l.read("max_gated", o.lock.max_gated);
+    l.read("window_s", o.lock.window_s);
+    l.read("search_m", o.lock.search_m);
+    l.read("station_step_m", o.lock.station_step_m);
+    l.read("lateral_step_m", o.lock.lateral_step_m);
+    l.finish();
+  }
   {
     song::OptionReader l = reader.child("lanes");
     l.read("enabled", o.lanes.enabled);

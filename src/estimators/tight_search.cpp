@@ -140,4 +140,46 @@ void TightEstimator::Impl::review(double t) {
   }
 }
 
+void TightEstimator::Impl::relocalise(double t) {
+  lost_lock = false;
+  gated_times.clear();
+  const geo::Road* road = context.road;
+  if (road == nullptr || bank.empty()) return;
+  const TightOptions::Lock& lock = options.lock;
+  const State x0 = bank.front().filter.state();
+  const StateMatrix P0 = bank.front().filter.covariance();
+  const geo::RoadCoordinates rc = road->project(Eigen::Vector3d(x0(0), x0(1), 0.0));
+  const double half = std::max(0.5 * road->width_m() - options.road_constraint.margin_m, 0.0);
+  const int lateral = static_cast<int>(std::ceil(2.0 * half / lock.lateral_step_m));
+  const double lateral_step = lateral > 0 ? 2.0 * half / lateral : 0.0;
+  const int stations = static_cast<int>(std::floor(lock.search_m / lock.station_step_m));
+  // Each hypothesis' position σ: its cell's uniform σ (step / √12) × 1.5, as at the start.
+  const double sigma_station = 1.5 * lock.station_step_m / std::sqrt(12.0);
+  const double sigma_lateral = 1.5 * std::max(lateral_step, lock.station_step_m) / std::sqrt(12.0);
+  const Eigen::Vector3d tangent = road->tangent_at(rc.station_m);
+  const Eigen::Vector2d along = Eigen::Vector2d(tangent.x(), tangent.y()).normalized();
+  const Eigen::Vector2d across(-along.y(), along.x());
+  const Eigen::Matrix2d P_position = sigma_station * sigma_station * along * along.transpose() +
+                                     sigma_lateral * sigma_lateral * across * across.transpose();
+  std::vector<Hypothesis> laid;
+  for (int i = -stations; i <= stations; ++i) {
+    for (int j = 0; j <= lateral; ++j) {
+      const double offset = -half + j * lateral_step;
+      const Eigen::Vector3d p = road->point_at(rc.station_m + i * lock.station_step_m, offset);
+      State x = x0;
+      x(tight::kPe) = p.x();
+      x(tight::kPn) = p.y();
+      StateMatrix P = P0;  // speed, heading and sensor errors as the lost filter had them
+      P.middleRows<2>(tight::kPe).setZero();
+      P.middleCols<2>(tight::kPe).setZero();
+      P.block<2, 2>(tight::kPe, tight::kPe) = P_position;
+      laid.push_back({tight::TightFilter(x, P, options.process_noise), {}});
+    }
+  }
+  bank = std::move(laid);
+  phase = Phase::kSearching;
+  t_search = t;
+  ++relocalisations;
+}
+
 }  // namespace tagnav::estimators

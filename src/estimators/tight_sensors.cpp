@@ -182,6 +182,7 @@ void TightEstimator::Impl::update_all(Predict predict, double z, const tight::Ro
     if (rssi) h.filter.count_signal();
   } else if (outcome.gated) {
     reject(gated_reason);
+    if (rssi) watch_lock();
   } else {
     reject("filter: non-positive innovation variance");
   }
@@ -294,6 +295,22 @@ void TightEstimator::Impl::detect_stillness(const io::ImuRecord& record) {
   if (std::abs(gyro - x(tight::kGyroBias)) > z.gyro_threshold_radps) return;
   stationary = true;
   zero_velocity(h);
+}
+
+// The lock monitor (TightOptions::Lock): a filter on the right track gates almost no RSSI
+// reading (1–3 in a whole demo drive); one that slid onto a wrong interference fringe or tag
+// period gates them in bursts (20–240). max_gated within window_s => search again.
+void TightEstimator::Impl::watch_lock() {
+  const TightOptions::Lock& lock = options.lock;
+  if (lock.max_gated <= 0) return;
+  gated_times.push_back(t_filter);
+  while (!gated_times.empty() && t_filter - gated_times.front() > lock.window_s) {
+    gated_times.pop_front();
+  }
+  if (commit_time && t_filter - *commit_time >= lock.window_s &&
+      static_cast<int>(gated_times.size()) >= lock.max_gated) {
+    lost_lock = true;
+  }
 }
 
 }  // namespace tagnav::estimators

@@ -128,6 +128,18 @@ struct TightOptions {
   } self_calibration;
   bool smooth = false;          ///< fixed-interval RTS over the whole drive (output at finish)
   double smoother_lag_s = 0.0;  ///< > 0: fixed-lag smoothing, estimates delayed by the lag [s]
+  /// Lock monitor (needs a road): `max_gated` χ²-gated RSSI rows of the committed filter
+  /// within window_s mean it has lost the track (a wrong fringe or tag period of a multipath
+  /// channel; a locked filter gates almost none), so the position is searched again around
+  /// the estimate: stations within ±search_m every station_step_m × lateral positions
+  /// across the road every ≤ lateral_step_m; speed, heading and sensor errors kept.
+  struct Lock {
+    int max_gated = 0;              ///< >= 0 (0 = off)
+    double window_s = 2.0;          ///< [s], > 0
+    double search_m = 3.0;          ///< [m], 0..50
+    double station_step_m = 0.5;    ///< [m], > 0
+    double lateral_step_m = 0.875;  ///< [m], > 0
+  } lock;
   /// Lane HMM (needs a road).
   struct Lanes {
     bool enabled = true;

@@ -444,6 +444,38 @@ TEST(TightEstimator, ImageLawTracksATunnelTheDistanceLawCannot) {
   EXPECT_EQ(image.summary.events_accounted(), drive.events.size());
 }
 
+double rms_after(const Drive& drive, const std::vector<Estimate>& estimates, double t0) {
+  std::vector<Estimate> late;
+  for (const Estimate& e : estimates) {
+    if (e.t >= t0) late.push_back(e);
+  }
+  return rms_error(drive, late);
+}
+
+TEST(TightEstimator, LockMonitorIsSilentOnALockedDriveAndRecoversALostOne) {
+  // GIVEN the image-law tunnel drive WHEN started at the truth THEN the lock monitor never
+  // fires (same estimates as without it); WHEN started 1.5 m behind the car (three fringes
+  // off) THEN the last half of the drive is on track with it.
+  geo::RoadSpec spec = straight_road();
+  spec.height_m = 5.0;
+  Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 21, image_channel(test_tunnel()));
+  drive.road = geo::Road(spec);
+  const std::string image = std::string("{") + kImageConfig + ", ";
+  const RunOut off = run(drive, image + kKnownStart + "}");
+  const RunOut on = run(drive, image + "lock: {max_gated: 3}, " + kKnownStart + "}");
+  ASSERT_EQ(off.estimates.size(), on.estimates.size());
+  for (std::size_t k = 0; k < on.estimates.size(); ++k) {
+    EXPECT_EQ(on.estimates[k].position, off.estimates[k].position);
+  }
+  const char* const behind =
+      "initial: {position: [18.5, -1.75], yaw: 0.0, speed_mps: 8.0, sigma_position_m: 1.0}}";
+  const RunOut lost = run(drive, image + behind);
+  const RunOut found = run(drive, image + "lock: {max_gated: 3}, " + behind);
+  EXPECT_LT(rms_after(drive, found.estimates, 5.0), 0.3)
+      << "without the monitor " << rms_after(drive, lost.estimates, 5.0);
+  EXPECT_EQ(found.summary.events_accounted(), drive.events.size());
+}
+
 TEST(TightEstimator, SelfCalibrationFitsTheImageCoefficients) {
   // GIVEN the image-law drive and coefficients mis-set to −0.2 and r1 to −66 dBm WHEN smoothed
   // with two self-calibration passes THEN the track is no worse than with the mis-set law and
