@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <string>
 #include <variant>
 
@@ -385,9 +386,66 @@ TightEstimator::TightEstimator(const EstimatorContext& context, const TightOptio
     : impl_(std::make_unique<Impl>(context, options)), context_(context), options_(options) {}
 TightEstimator::~TightEstimator() = default;
 
-void TightEstimator::process(const io::Event& event, std::vector<Estimate>& out) {
+namespace {
+
+// Min-heap order of the reorder buffer: earliest time first; at one time the event stream's
+// sensor order (io/event_stream.hpp: imu < odometry < wheel < compass < gnss < range < rfid),
+// RFID readings by (tag, antenna), then arrival order — so the released order does not
+// depend on how late a reading came.
+int sensor_rank(const io::Event& event) {
+  // Ranks by variant index: Rfid, Imu, Wheel, Compass, Range, Gnss, Odometry.
+  constexpr int kRank[] = {6, 0, 2, 3, 5, 4, 1};
+  static_assert(std::variant_size_v<io::Event> == std::size(kRank),
+                "a new event kind needs a rank");
+  return kRank[event.index()];
+}
+struct LaterPending {
+  template <class P>
+  bool operator()(const P& a, const P& b) const {
+    if (a.t != b.t) return a.t > b.t;
+    const int ra = sensor_rank(a.event);
+    const int rb = sensor_rank(b.event);
+    if (ra != rb) return ra > rb;
+    // Readings of one instant in (tag, antenna) order: an EKF's sequential updates depend
+    // on their order, and this one does not depend on which of them came late.
+    const auto* fa = std::get_if<io::RfidRecord>(&a.event);
+    const auto* fb = std::get_if<io::RfidRecord>(&b.event);
+    if (fa != nullptr && fb != nullptr &&
+        (fa->tag_id != fb->tag_id || fa->antenna != fb->antenna)) {
+      return fa->tag_id != fb->tag_id ? fa->tag_id > fb->tag_id : fa->antenna > fb->antenna;
+    }
+    return a.arrival > b.arrival;
+  }
+};
+
+}  // namespace
+
+void TightEstimator::release(const io::Event& event, std::vector<Estimate>& out) {
   if (options_.self_calibration.passes > 0) events_.push_back(event);
   impl_->process(event, out);
+}
+
+void TightEstimator::release_until(double t, std::vector<Estimate>& out) {
+  while (!pending_.empty() && pending_.front().t <= t) {
+    std::pop_heap(pending_.begin(), pending_.end(), LaterPending{});
+    const io::Event event = std::move(pending_.back().event);
+    pending_.pop_back();
+    release(event, out);
+  }
+}
+
+void TightEstimator::process(const io::Event& event, std::vector<Estimate>& out) {
+  const double t = io::event_time(event);
+  if (!(options_.reorder_window_s > 0.0) || !std::isfinite(t)) {
+    release(event, out);  // a non-finite time is rejected by the run, not buffered
+    return;
+  }
+  // An event older than what was already released is fed at once: the run rejects it as
+  // time going backwards (beyond the window, nothing can place it).
+  pending_.push_back({t, arrivals_++, event});
+  std::push_heap(pending_.begin(), pending_.end(), LaterPending{});
+  newest_t_ = arrivals_ == 1 ? t : std::max(newest_t_, t);
+  release_until(newest_t_ - options_.reorder_window_s, out);
 }
 
 const RunSummary& TightEstimator::summary() const { return impl_->summary; }

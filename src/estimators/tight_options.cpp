@@ -99,6 +99,8 @@ void TightOptions::validate() const {
   require(self_calibration.passes == 0 || smooth, "self_calibration.passes",
           "expected smooth: true (the law is refitted against the smoothed drive)");
   require(non_negative(smoother_lag_s), "smoother_lag_s", "expected >= 0 [s] (0 = no lag)");
+  require(non_negative(reorder_window_s) && reorder_window_s <= 10.0, "reorder_window_s",
+          "expected 0..10 [s] (0 = no reordering)");
   require(!(smooth && smoother_lag_s > 0.0), "smoother_lag_s",
           "expected 0 with smooth: true (fixed-interval or fixed-lag, not both)");
   require(lock.max_gated >= 0, "lock.max_gated", "expected >= 0 (0 = off)");
@@ -218,6 +220,7 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
   }
   reader.read("smooth", o.smooth);
   reader.read("smoother_lag_s", o.smoother_lag_s);
+  reader.read("reorder_window_s", o.reorder_window_s);
   {
     song::OptionReader l = reader.child("lock");
     l.read("max_gated", o.lock.max_gated);

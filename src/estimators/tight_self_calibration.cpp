@@ -4,6 +4,7 @@
 // (tight_calibration.hpp); then the whole drive again with it. No ground truth is used.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <variant>
 
 #include "tagnav/estimators/tight_calibration.hpp"
@@ -72,6 +73,7 @@ std::vector<tight::CalibrationPair> pair_readings(const std::vector<io::Event>& 
 }  // namespace
 
 void TightEstimator::finish(std::vector<Estimate>& out) {
+  release_until(std::numeric_limits<double>::infinity(), out);  // the reorder buffer
   if (options_.self_calibration.passes == 0) {
     impl_->finish(out);
     return;

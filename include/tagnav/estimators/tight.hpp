@@ -10,6 +10,7 @@
 /// smooths (fixed-interval RTS with `smooth: true`, fixed-lag with `smoother_lag_s`) and
 /// gives lanes as probabilities from an HMM over the filter's cross-track distribution.
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -126,6 +127,10 @@ struct TightOptions {
   struct SelfCalibration {
     int passes = 0;  ///< 0..10
   } self_calibration;
+  /// > 0: events are held this long and fed in time order, so a reading delayed or out of
+  /// order by up to this much is processed where it belongs instead of being rejected as
+  /// "time going backwards"; the estimates come this much later [s], 0..10.
+  double reorder_window_s = 0.0;
   bool smooth = false;          ///< fixed-interval RTS over the whole drive (output at finish)
   double smoother_lag_s = 0.0;  ///< > 0: fixed-lag smoothing, estimates delayed by the lag [s]
   /// Lock monitor (needs a road): `max_gated` χ²-gated RSSI rows of the committed filter
@@ -186,6 +191,19 @@ class TightEstimator : public Estimator {
   EstimatorContext context_;
   TightOptions options_;
   std::vector<io::Event> events_;  ///< kept for the self-calibration re-runs only
+  /// The reorder buffer (TightOptions::reorder_window_s): a heap on (time, arrival order).
+  struct Pending {
+    double t = 0.0;
+    std::uint64_t arrival = 0;
+    io::Event event;
+  };
+  std::vector<Pending> pending_;
+  std::uint64_t arrivals_ = 0;
+  double newest_t_ = 0.0;
+  /// Feeds one event, in time order, to the run (and to the self-calibration record).
+  void release(const io::Event& event, std::vector<Estimate>& out);
+  /// Releases every buffered event whose time is at or before `t`.
+  void release_until(double t, std::vector<Estimate>& out);
 };
 
 /// Registry factory.

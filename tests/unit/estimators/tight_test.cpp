@@ -9,6 +9,7 @@
 #include <functional>
 #include <numbers>
 #include <random>
+#include <variant>
 #include <vector>
 
 #include "tagnav/core/error.hpp"
@@ -517,6 +518,52 @@ TEST(TightEstimator, SelfCalibrationFitsTheImageCoefficients) {
       << fitted.floor_reflection << " ceiling " << fitted.ceiling_reflection;
   EXPECT_LE(rms_error(drive, calibrated), rms_error(drive, plain.estimates));
   EXPECT_EQ(estimator.summary().events_accounted(), drive.events.size());
+}
+
+TEST(TightEstimator, ReorderWindowProcessesDelayedReadingsInTimeOrder) {
+  // GIVEN the drive with every 5th RFID reading arriving 0.15 s late (after the events of
+  // the next 0.15 s) WHEN located with reorder_window_s 0.3 THEN the estimates equal those of
+  // the drive in time order with the same window (which fixes the order of events at one
+  // time); without the window the late readings are rejected.
+  const Drive sorted = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 21);
+  Drive delayed = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 21);
+  std::vector<io::Event> late;
+  std::vector<io::Event> stream;
+  int rfid = 0;
+  for (const io::Event& event : sorted.events) {
+    const double t = io::event_time(event);
+    for (auto it = late.begin(); it != late.end();) {
+      if (io::event_time(*it) + 0.15 < t) {
+        stream.push_back(*it);
+        it = late.erase(it);
+      } else {
+        ++it;
+      }
+    }
+    if (std::holds_alternative<io::RfidRecord>(event) && ++rfid % 5 == 0) {
+      late.push_back(event);
+    } else {
+      stream.push_back(event);
+    }
+  }
+  stream.insert(stream.end(), late.begin(), late.end());
+  delayed.events = stream;
+  ASSERT_EQ(delayed.events.size(), sorted.events.size());
+  const RunOut reference = run(sorted, std::string("{reorder_window_s: 0.3, ") + kKnownStart + "}");
+  const RunOut reordered =
+      run(delayed, std::string("{reorder_window_s: 0.3, ") + kKnownStart + "}");
+  ASSERT_EQ(reordered.estimates.size(), reference.estimates.size());
+  for (std::size_t k = 0; k < reference.estimates.size(); ++k) {
+    EXPECT_EQ(reordered.estimates[k].t, reference.estimates[k].t);
+    EXPECT_EQ(reordered.estimates[k].position, reference.estimates[k].position);
+  }
+  EXPECT_EQ(reordered.summary.events_accounted(), delayed.events.size());
+  const RunOut strict = run(delayed, kKnownStart);
+  std::size_t backwards = 0;
+  for (const auto& [reason, count] : strict.summary.rejected) {
+    if (reason.find("backwards") != std::string::npos) backwards += count;
+  }
+  EXPECT_GT(backwards, 100u);
 }
 
 TEST(TightEstimator, RegressionOnAFixedSeedDrive) {
