@@ -135,9 +135,19 @@ class Row {
 
   bool number(std::size_t slot, double& out, double lo, double hi, std::string_view unit,
               std::string_view range_kind = "plausible") const {
+    // The row pass converted most fields already (csv_reader.hpp): an in-range value is done
+    // here, inline; the rest, including every malformed one, take the strict path that says
+    // what is wrong.
+    if (const double* read = csv_.number(slot); read != nullptr && *read >= lo && *read <= hi) {
+      out = *read;
+      return true;
+    }
+    return checked_number(slot, out, lo, hi, unit, range_kind);
+  }
+
+  bool checked_number(std::size_t slot, double& out, double lo, double hi, std::string_view unit,
+                      std::string_view range_kind) const {
     const std::string_view text = csv_.field(slot);
-    // The row pass converted most fields already (csv_reader.hpp); the rest, including every
-    // malformed one, take the strict path that says what is wrong.
     NumberStatus status = NumberStatus::kOk;
     if (const double* read = csv_.number(slot)) {
       out = *read;
