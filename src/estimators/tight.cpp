@@ -262,8 +262,10 @@ void TightEstimator::Impl::handle(const io::Event& event, std::vector<Estimate>&
     on_wheel(*wheel_record);
   } else if (const auto* compass_record = std::get_if<io::CompassRecord>(&event)) {
     on_compass(*compass_record);
+  } else if (const auto* fix = std::get_if<io::GnssRecord>(&event)) {
+    on_gnss(*fix);
   } else {
-    // ranges.csv, gnss.csv and odometry.csv (format version 2): not used by tight yet.
+    // ranges.csv and odometry.csv (format version 2): not used by tight yet.
     ignore("sensor not used by this method");
   }
 }
@@ -306,7 +308,21 @@ void TightEstimator::Impl::process(const io::Event& event, std::vector<Estimate>
   }
   last_t = t;
   if (!next_epoch) next_epoch = static_cast<long long>(std::ceil(t * options.output_rate_hz));
-  if (phase == Phase::kWaiting && options.initial.position) start_known(t);
+  if (phase == Phase::kWaiting && options.initial.position) start_known(t, options.initial);
+  if (phase != Phase::kCommitted && options.use_gnss) {
+    if (const auto* fix = std::get_if<io::GnssRecord>(&event)) {
+      // A fix beats the search: the readings gathered so far were before initialisation.
+      if (phase == Phase::kGathering) {
+        for (const io::Event& gathered_event : gathered) wait_accounted(gathered_event);
+        gathered.clear();
+        phase = Phase::kWaiting;
+      }
+      close_epochs(t, false, out);  // the epochs before the fix have none
+      start_from_fix(*fix);         // the fix is the prior: not applied again as a row
+      use();
+      return;
+    }
+  }
   switch (phase) {
     case Phase::kWaiting:
       wait(event, out);

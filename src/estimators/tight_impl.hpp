@@ -143,7 +143,10 @@ struct TightEstimator::Impl {
   // --- starting ---------------------------------------------------------------------------------
   StateMatrix bias_covariance() const;
 
-  void start_known(double t);
+  void start_known(double t, const TightOptions::Initial& init);
+  // The start from a GNSS fix: its position and σ, its course / speed when it has them.
+  void start_from_fix(const io::GnssRecord& fix);
+  void on_gnss(const io::GnssRecord& fix);
 
   // Lays the hypotheses at time t_first from the gathered readings.
   bool start_search(double t_first, const std::vector<io::Event>& window);

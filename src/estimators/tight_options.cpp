@@ -44,6 +44,7 @@ void TightOptions::validate() const {
           "expected a probability in [0, 1) (0 = no gating)");
   require(positive(wheel_sigma_mps), "wheel_sigma_mps", "expected > 0 [m/s]");
   require(positive(compass_sigma_rad), "compass_sigma_rad", "expected > 0 [rad]");
+  require(positive(gnss_sigma_m), "gnss_sigma_m", "expected > 0 [m]");
   require(positive(imu_timeout_s), "imu_timeout_s", "expected > 0 [s]");
   require(std::isfinite(vehicle_height_m), "vehicle_height_m", "expected finite [m]");
   require(non_negative(zero_velocity.wheel_threshold_mps), "zero_velocity.wheel_threshold_mps",
@@ -145,6 +146,8 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
   reader.read("compass_sigma_rad", o.compass_sigma_rad);
   reader.read("use_wheel", o.use_wheel);
   reader.read("use_compass", o.use_compass);
+  reader.read("use_gnss", o.use_gnss);
+  reader.read("gnss_sigma_m", o.gnss_sigma_m);
   reader.read("imu_timeout_s", o.imu_timeout_s);
   reader.read("vehicle_height_m", o.vehicle_height_m);
   {

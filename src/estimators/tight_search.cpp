@@ -17,6 +17,11 @@ namespace {
 using tight::State;
 using tight::StateMatrix;
 
+// Speed prior of a GNSS start without speed or wheel: a road vehicle's range [m/s].
+constexpr double kUnknownSpeedSigmaMps = 15.0;
+// Heading prior of a GNSS start from the road's heading alone [rad].
+constexpr double kRoadHeadingSigmaRad = 0.3;
+
 }  // namespace
 
 StateMatrix TightEstimator::Impl::bias_covariance() const {
@@ -29,8 +34,28 @@ StateMatrix TightEstimator::Impl::bias_covariance() const {
   return P;
 }
 
-void TightEstimator::Impl::start_known(double t) {
-  const auto& init = options.initial;
+void TightEstimator::Impl::start_from_fix(const io::GnssRecord& fix) {
+  TightOptions::Initial init = options.initial;
+  init.position = fix.position.head<2>();
+  init.sigma_position_m = fix.sigma_h_m > 0.0 ? fix.sigma_h_m : options.gnss_sigma_m;
+  if (fix.course_rad) init.yaw = *fix.course_rad;
+  // Speed: the fix's, else the wheel's, else unknown (a wide prior).
+  if (fix.speed_mps) {
+    init.speed_mps = *fix.speed_mps;
+  } else if (wheel && options.use_wheel) {
+    init.speed_mps = *wheel;
+  } else {
+    init.speed_mps = 0.0;
+    init.sigma_speed_mps = std::max(init.sigma_speed_mps, kUnknownSpeedSigmaMps);
+  }
+  // Heading without course or compass: the road's (either direction is then a guess).
+  if (!init.yaw && !(compass && options.use_compass)) {
+    init.sigma_yaw_rad = std::max(init.sigma_yaw_rad, kRoadHeadingSigmaRad);
+  }
+  start_known(fix.t, init);
+}
+
+void TightEstimator::Impl::start_known(double t, const TightOptions::Initial& init) {
   State x = State::Zero();
   x.head<2>() = *init.position;
   double yaw = 0.0;

@@ -313,4 +313,36 @@ void TightEstimator::Impl::watch_lock() {
   }
 }
 
+// A GNSS fix: two position rows on the vehicle centre (east, north), one event. While
+// searching they score every hypothesis; committed, the event is used when either row was
+// applied and rejected when both were gated.
+void TightEstimator::Impl::on_gnss(const io::GnssRecord& fix) {
+  if (!options.use_gnss) {
+    ignore("gnss not used by configuration");
+    return;
+  }
+  advance(fix.t);
+  const double sigma = fix.sigma_h_m > 0.0 ? fix.sigma_h_m : options.gnss_sigma_m;
+  const tight::RowNoise noise = plain_noise(sigma);
+  bool applied = false;
+  bool gated = false;
+  for (Hypothesis& h : bank) {
+    for (int axis : {tight::kPe, tight::kPn}) {
+      tight::ScalarPrediction p;
+      p.value = h.filter.state()(axis);
+      p.H(axis) = 1.0;
+      const tight::RowOutcome outcome = h.filter.update(p, fix.position(axis), noise);
+      applied = applied || outcome.applied;
+      gated = gated || outcome.gated;
+    }
+  }
+  if (applied || phase == Phase::kSearching) {
+    use();
+  } else if (gated) {
+    reject("gnss gated (chi-square)");
+  } else {
+    reject("filter: non-positive innovation variance");
+  }
+}
+
 }  // namespace tagnav::estimators

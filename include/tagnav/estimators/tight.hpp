@@ -62,6 +62,11 @@ struct TightOptions {
   double compass_sigma_rad = 0.05;   ///< compass 1σ [rad], > 0
   bool use_wheel = true;
   bool use_compass = true;
+  /// GNSS fixes (gnss.csv): the first one starts the filter (no search), each one is a
+  /// horizontal position row of σ sigma_h_m (the fix's, else gnss_sigma_m) on the vehicle
+  /// centre (the GNSS antenna's lever arm is taken as zero).
+  bool use_gnss = true;
+  double gnss_sigma_m = 3.0;      ///< σ of a fix that states none [m], > 0
   double imu_timeout_s = 0.2;     ///< older IMU input is replaced by zero [s], > 0
   double vehicle_height_m = 0.0;  ///< ENU z of the vehicle centre when the road is unknown [m]
   /// Zero-velocity update: wheel below wheel_threshold_mps and |gyro z| below

@@ -566,6 +566,46 @@ TEST(TightEstimator, ReorderWindowProcessesDelayedReadingsInTimeOrder) {
   EXPECT_GT(backwards, 100u);
 }
 
+TEST(TightEstimator, StartsFromAGnssFixAndUsesLaterFixes) {
+  // GIVEN the drive with a GNSS fix (σ 1 m, the truth + N(0, 1 m)) at 1 Hz from t = 0.5 s
+  // and no initial state WHEN located THEN the filter starts at the first fix (no search),
+  // every fix is used, and the track is as good as from a known start; with use_gnss: false
+  // the fixes are ignored and the search starts it.
+  Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 21);
+  std::mt19937 rng(4);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::vector<io::Event> events;
+  double next_fix = 0.5;
+  for (const io::Event& event : drive.events) {
+    const double t = io::event_time(event);
+    if (t >= next_fix) {
+      io::GnssRecord fix;
+      fix.t = next_fix;
+      const Eigen::Vector2d p = drive.truth(next_fix);
+      fix.position = Eigen::Vector3d(p.x() + gauss(rng), p.y() + gauss(rng), 0.0);
+      fix.sigma_h_m = 1.0;
+      events.emplace_back(fix);
+      next_fix += 1.0;
+    }
+    events.push_back(event);
+  }
+  const std::size_t fixes = events.size() - drive.events.size();
+  drive.events = events;
+  const RunOut out = run(drive, "{}");
+  ASSERT_TRUE(out.commit_time.has_value());
+  EXPECT_NEAR(*out.commit_time, 0.5, 1e-9);
+  EXPECT_LT(rms_error(drive, out.estimates), 0.5);
+  EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
+  EXPECT_EQ(out.summary.ignored.count("gnss not used by configuration"), 0u);
+  const RunOut off = run(drive, "{use_gnss: false}");
+  ASSERT_NE(off.summary.ignored.count("gnss not used by configuration"), 0u);
+  EXPECT_GT(off.summary.ignored.at("gnss not used by configuration") +
+                off.summary.ignored.at("before initialisation"),
+            0u);
+  EXPECT_EQ(off.summary.events_accounted(), drive.events.size());
+  EXPECT_GT(fixes, 5u);
+}
+
 TEST(TightEstimator, RegressionOnAFixedSeedDrive) {
   // Measured 2026-12-17 on this drive: filtered RMS 0.17 m. The bound leaves a margin of
   // 0.1 m for platform differences in libm; a change beyond it is a change in the method.
