@@ -105,6 +105,29 @@ const py::dtype& groundtruth_dtype() {
   return dtype;
 }
 
+const py::dtype& ranges_dtype() {
+  static const py::dtype& dtype = []() -> const py::dtype& {
+    const io::RangeRecord r{};
+    return record_dtype(py::make_tuple("t", "antenna", "tag_id", "range_m", "range_sigma_m"),
+                        py::make_tuple("<f8", "<i4", "<u8", "<f8", "<f8"),
+                        py::make_tuple(offset(r, &r.t), offset(r, &r.antenna), offset(r, &r.tag_id),
+                                       offset(r, &r.range_m), offset(r, &r.sigma_m)),
+                        sizeof(io::RangeRecord));
+  }();
+  return dtype;
+}
+
+const py::dtype& odometry_dtype() {
+  static const py::dtype& dtype = []() -> const py::dtype& {
+    const io::OdometryRecord r{};
+    return record_dtype(
+        py::make_tuple("t", "speed_mps", "yaw_rate_rad_s"), py::make_tuple("<f8", "<f8", "<f8"),
+        py::make_tuple(offset(r, &r.t), offset(r, &r.speed_mps), offset(r, &r.yaw_rate_rad_s)),
+        sizeof(io::OdometryRecord));
+  }();
+  return dtype;
+}
+
 // A read-only array over `records`, keeping the snapshot that owns them alive.
 template <class Record>
 py::array view(const std::shared_ptr<const io::Dataset>& owner, const std::vector<Record>& records,
@@ -191,6 +214,109 @@ std::vector<io::GroundTruthRecord> groundtruth_from(const py::object& o) {
     r.yaw = yaw.data()[i];
     r.speed = speed.data()[i];
     r.lane = static_cast<int>(lane.data()[i]);
+  }
+  return records;
+}
+
+std::vector<io::RangeRecord> ranges_from(const py::object& o) {
+  const std::string source = "ranges";
+  const std::size_t n = column_size(o, "t", source);
+  const auto t = column<double>(o, "t", source, n);
+  const auto antenna = column<std::int64_t>(o, "antenna", source, n);
+  const auto tag = column<std::uint64_t>(o, "tag_id", source, n);
+  const auto range = column<double>(o, "range_m", source, n);
+  // range_sigma_m is optional as in ranges.csv: missing, 0 or NaN = not stated.
+  std::optional<py::array_t<double, py::array::c_style | py::array::forcecast>> sigma;
+  if (has_column(o, "range_sigma_m")) sigma = column<double>(o, "range_sigma_m", source, n);
+  std::vector<io::RangeRecord> records(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    auto& r = records[i];
+    r.t = t.data()[i];
+    r.antenna = static_cast<int>(antenna.data()[i]);
+    r.tag_id = tag.data()[i];
+    r.range_m = range.data()[i];
+    if (sigma && !std::isnan(sigma->data()[i])) r.sigma_m = sigma->data()[i];
+  }
+  return records;
+}
+
+std::vector<io::OdometryRecord> odometry_from(const py::object& o) {
+  const std::string source = "odometry";
+  const std::size_t n = column_size(o, "t", source);
+  const auto t = column<double>(o, "t", source, n);
+  const auto speed = column<double>(o, "speed_mps", source, n);
+  const auto yaw_rate = column<double>(o, "yaw_rate_rad_s", source, n);
+  std::vector<io::OdometryRecord> records(n);
+  for (std::size_t i = 0; i < n; ++i)
+    records[i] = {t.data()[i], speed.data()[i], yaw_rate.data()[i]};
+  return records;
+}
+
+/// One row of the gnss array: gnss.csv's ENU columns, NaN where the fix has no value (z and
+/// sigma_v_m of a 2-D fix, speed_mps, course_rad).
+struct GnssRow {
+  double t, x, y, z, sigma_h_m, sigma_v_m, speed_mps, course_rad;
+};
+
+// A copy, not a view: GnssRecord holds std::optional members, which numpy cannot describe.
+py::array gnss_to_array(const std::vector<io::GnssRecord>& gnss) {
+  py::array_t<GnssRow> array(static_cast<py::ssize_t>(gnss.size()));
+  GnssRow* rows = array.mutable_data();
+  for (std::size_t i = 0; i < gnss.size(); ++i) {
+    const io::GnssRecord& r = gnss[i];
+    const bool height = r.sigma_v_m != 0.0;  // records.hpp: sigma_v_m 0 = no usable height
+    rows[i] = {r.t,
+               r.position.x(),
+               r.position.y(),
+               height ? r.position.z() : kNaN,
+               r.sigma_h_m,
+               height ? r.sigma_v_m : kNaN,
+               r.speed_mps.value_or(kNaN),
+               r.course_rad.value_or(kNaN)};
+  }
+  array.attr("setflags")(py::arg("write") = false);  // like the views: assign to change
+  return array;
+}
+
+// t, x, y, sigma_h_m required; z with sigma_v_m, speed_mps, course_rad optional (a missing
+// column or NaN = no value, as an empty cell of gnss.csv). A height needs its sigma and a sigma
+// its height, as the reader demands.
+std::vector<io::GnssRecord> gnss_from(const py::object& o) {
+  using Column = py::array_t<double, py::array::c_style | py::array::forcecast>;
+  const std::string source = "gnss";
+  const std::size_t n = column_size(o, "t", source);
+  const auto t = column<double>(o, "t", source, n);
+  const auto x = column<double>(o, "x", source, n);
+  const auto y = column<double>(o, "y", source, n);
+  const auto sigma_h = column<double>(o, "sigma_h_m", source, n);
+  auto optional_column = [&](const char* name) -> std::optional<Column> {
+    if (!has_column(o, name)) return std::nullopt;
+    return column<double>(o, name, source, n);
+  };
+  const auto z = optional_column("z");
+  const auto sigma_v = optional_column("sigma_v_m");
+  const auto speed = optional_column("speed_mps");
+  const auto course = optional_column("course_rad");
+  auto value = [](const std::optional<Column>& c, std::size_t i) -> std::optional<double> {
+    if (!c || std::isnan(c->data()[i])) return std::nullopt;
+    return c->data()[i];
+  };
+  std::vector<io::GnssRecord> records(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    auto& r = records[i];
+    r.t = t.data()[i];
+    r.sigma_h_m = sigma_h.data()[i];
+    const auto height = value(z, i);
+    auto sigma = value(sigma_v, i);
+    if (sigma && *sigma == 0.0) sigma.reset();  // the record's own "no height"
+    if (height.has_value() != sigma.has_value())
+      throw Error(source, i + 1, height ? "sigma_v_m" : "z",
+                  "missing value: a height needs its 1-sigma (expected z and sigma_v_m > 0 "
+                  "both, or neither, i.e. NaN, for a 2-D fix)");
+    r.position = {x.data()[i], y.data()[i], height.value_or(0.0)};
+    r.sigma_v_m = sigma.value_or(0.0);
+    r.speed_mps = value(speed, i);
+    r.course_rad = value(course, i);
   }
   return records;
 }
@@ -290,6 +416,9 @@ py::dict meta_to_dict(const io::DatasetMeta& meta) {
   sensors["wheel"] = sensor_to_dict(meta.wheel);
   sensors["compass"] = sensor_to_dict(meta.compass);
   sensors["rfid"] = sensor_to_dict(meta.rfid);
+  sensors["ranges"] = sensor_to_dict(meta.ranges);
+  sensors["gnss"] = sensor_to_dict(meta.gnss);
+  sensors["odometry"] = sensor_to_dict(meta.odometry);
   d["sensors"] = sensors;
   if (meta.road) {
     py::dict road;
@@ -367,6 +496,9 @@ io::DatasetMeta meta_from_dict(const py::dict& d) {
     sensor("wheel", meta.wheel);
     sensor("compass", meta.compass);
     sensor("rfid", meta.rfid);
+    sensor("ranges", meta.ranges);
+    sensor("gnss", meta.gnss);
+    sensor("odometry", meta.odometry);
   }
   if (d.contains("road") && !d["road"].is_none()) {
     const auto road = d["road"].cast<py::dict>();
@@ -381,19 +513,35 @@ io::DatasetMeta meta_from_dict(const py::dict& d) {
   return meta;
 }
 
+// "N ranges, N gnss, N odometry, " for the version-2 record sets that have rows (a version-1
+// dataset prints as before).
+std::string v2_counts(const io::Dataset& d) {
+  std::string text;
+  if (!d.ranges.empty()) text += std::to_string(d.ranges.size()) + " ranges, ";
+  if (!d.gnss.empty()) text += std::to_string(d.gnss.size()) + " gnss, ";
+  if (!d.odometry.empty()) text += std::to_string(d.odometry.size()) + " odometry, ";
+  return text;
+}
+
 }  // namespace
 
 void bind_dataset(py::module_& m) {
   PYBIND11_NUMPY_DTYPE(TagRow, tag_id, x, y, z, r1, tx_interval_s, boundary);
+  PYBIND11_NUMPY_DTYPE(GnssRow, t, x, y, z, sigma_h_m, sigma_v_m, speed_mps, course_rad);
 
   py::class_<SharedDataset>(m, "Dataset", R"doc(
-A dataset (docs/dataset-format.md, format v1) in memory.
+A dataset (docs/dataset-format.md, format v1 or v2) in memory.
 
 Records are read-only numpy structured arrays viewing the C++ data without a copy
 (fields as in the CSV files): rfid (t, antenna, tag_id, rssi), imu (t, ax, ay, az, gx,
-gy, gz), wheel (t, speed), compass (t, yaw), groundtruth (t, x, y, z, yaw, speed, lane).
+gy, gz), wheel (t, speed), compass (t, yaw), groundtruth (t, x, y, z, yaw, speed, lane),
+ranges (t, antenna, tag_id, range_m, range_sigma_m; 0 = sigma not stated), odometry
+(t, speed_mps, yaw_rate_rad_s). gnss is a read-only copy (t, x, y, z, sigma_h_m,
+sigma_v_m, speed_mps, course_rad; ENU metres, NaN where the fix has no value: z and
+sigma_v_m of a 2-D fix, speed_mps, course_rad).
 Assigning a record attribute (a structured array, a dict of arrays or a DataFrame with
-those columns) replaces that record set; views handed out before stay valid.
+those columns; optional columns as in the CSV files) replaces that record set; views
+handed out before stay valid.
 tags is a structured array (tag_id, x, y, z, r1, tx_interval_s, boundary; NaN = not
 given), meta a dict of dataset.yaml's contents.)doc")
       .def(py::init<>(), "An empty dataset (no tags, no records, default meta).")
@@ -453,6 +601,26 @@ given), meta a dict of dataset.yaml's contents.)doc")
             modify(s, [&](io::Dataset& d) { d.groundtruth = std::move(records); });
           })
       .def_property(
+          "ranges",
+          [](const SharedDataset& s) { return view(s.data, s.data->ranges, ranges_dtype()); },
+          [](SharedDataset& s, const py::object& o) {
+            auto records = ranges_from(o);
+            modify(s, [&](io::Dataset& d) { d.ranges = std::move(records); });
+          })
+      .def_property(
+          "gnss", [](const SharedDataset& s) { return gnss_to_array(s.data->gnss); },
+          [](SharedDataset& s, const py::object& o) {
+            auto records = gnss_from(o);
+            modify(s, [&](io::Dataset& d) { d.gnss = std::move(records); });
+          })
+      .def_property(
+          "odometry",
+          [](const SharedDataset& s) { return view(s.data, s.data->odometry, odometry_dtype()); },
+          [](SharedDataset& s, const py::object& o) {
+            auto records = odometry_from(o);
+            modify(s, [&](io::Dataset& d) { d.odometry = std::move(records); });
+          })
+      .def_property(
           "tags", [](const SharedDataset& s) { return tags_to_array(s.data->tags); },
           [](SharedDataset& s, const py::object& o) {
             auto tags = tags_from(o);
@@ -469,7 +637,8 @@ given), meta a dict of dataset.yaml's contents.)doc")
         return "<tagnav.Dataset: " + std::to_string(d.tags.size()) + " tags, " +
                std::to_string(d.rfid.size()) + " rfid, " + std::to_string(d.imu.size()) + " imu, " +
                std::to_string(d.wheel.size()) + " wheel, " + std::to_string(d.compass.size()) +
-               " compass, " + std::to_string(d.groundtruth.size()) + " groundtruth rows>";
+               " compass, " + v2_counts(d) + std::to_string(d.groundtruth.size()) +
+               " groundtruth rows>";
       });
 }
 

@@ -6,8 +6,10 @@
 
 #include <filesystem>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <optional>
 #include <string>
@@ -166,7 +168,10 @@ class StreamingEstimator {
   }
 
   // Many events at once: a Dataset or a mapping {"imu": array, "wheel": ..., "compass": ...,
-  // "rfid": ...} (each sorted by time), merged in io::EventStream order as `locate` feeds them.
+  // "rfid": ..., "ranges": ..., "gnss": ..., "odometry": ...} (each sorted by time), merged in
+  // io::EventStream order as `locate` feeds them.
+  static constexpr const char* kStreamKinds[] = {"imu",    "wheel", "compass", "rfid",
+                                                 "ranges", "gnss",  "odometry"};
   py::array feed_many(const py::object& arrays) {
     std::shared_ptr<const io::Dataset> batch;
     if (py::isinstance<SharedDataset>(arrays)) {
@@ -175,12 +180,14 @@ class StreamingEstimator {
       const auto mapping = arrays.cast<py::dict>();
       for (const auto& item : mapping) {
         const std::string kind = py::str(item.first);
-        if (kind != "imu" && kind != "wheel" && kind != "compass" && kind != "rfid")
-          throw Error("feed_many", 0, kind, "expected the keys imu, wheel, compass, rfid");
+        if (std::find(std::begin(kStreamKinds), std::end(kStreamKinds), kind) ==
+            std::end(kStreamKinds))
+          throw Error("feed_many", 0, kind,
+                      "expected the keys imu, wheel, compass, rfid, ranges, gnss, odometry");
       }
       // The Dataset setters convert and check the arrays (one conversion for both paths).
       const py::object holder = py::cast(SharedDataset{});
-      for (const char* kind : {"imu", "wheel", "compass", "rfid"})
+      for (const char* kind : kStreamKinds)
         if (mapping.contains(kind)) holder.attr(kind) = mapping[kind];
       batch = holder.cast<const SharedDataset&>().data;
     }
