@@ -77,6 +77,7 @@ void print_summary(const estimators::RunResult& run, double duration_s, bool jso
                           {"rejected", summary.rejected},
                           {"estimates", run.estimates.size()},
                           {"epochs_without_fix", summary.epochs_without_fix},
+                          {"not_started_reason", summary.not_started_reason},
                           {"wall_time_s", run.wall_time_s},
                           {"drive_duration_s", duration_s}};
     out << doc.dump(2) << '\n';
@@ -97,7 +98,30 @@ void print_summary(const estimators::RunResult& run, double duration_s, bool jso
   out << '\n';
 }
 
-void run_batch(const LocateOptions& options, const GlobalOptions& global) {
+// A method that produced no estimate from a non-empty input did not start (or never had a
+// fix): that is a failure, not a result, so the command says why and exits 1 (issue 12: never
+// exit 0 with 0 estimates). Returns whether it failed.
+bool report_no_start(const estimators::RunResult& run) {
+  if (!run.estimates.empty() || run.events_total == 0) return false;
+  std::string why = run.summary.not_started_reason;
+  if (why.empty()) {
+    // The method did not say: name the largest reason its events went unused.
+    std::pair<std::string, std::size_t> top{"", 0};
+    for (const auto* counts : {&run.summary.ignored, &run.summary.rejected}) {
+      for (const auto& [reason, count] : *counts) {
+        if (count > top.second) top = {reason, count};
+      }
+    }
+    why = "no estimate from " + std::to_string(run.events_total) + " events";
+    if (top.second > 0) why += " (" + std::to_string(top.second) + " of them: " + top.first + ")";
+  }
+  std::cerr << "tagnav: locate: " << run.method << " could not start: " << why
+            << "; give it a start (`initial:` in --config, docs/methods/" << run.method
+            << ".md) or data it can start from\n";
+  return true;
+}
+
+void run_batch(const LocateOptions& options, GlobalOptions& global) {
   const io::Dataset dataset = io::read_dataset(options.dataset);
   const std::unique_ptr<ranging::RangingModel> model =
       options.ranging.empty() ? nullptr : ranging::load_ranging_model_file(options.ranging);
@@ -121,13 +145,14 @@ void run_batch(const LocateOptions& options, const GlobalOptions& global) {
     duration = last - first;
   }
   print_summary(run, duration, options.json, options.json ? std::cout : std::cerr);
+  if (report_no_start(run)) global.exit_code = 1;
 }
 
 // Streaming: one event per line on stdin, one estimate row per epoch on the output as soon as
 // it exists. Bad lines are reported with their line number and counted, never fatal; every
 // event passes io::StreamGuard (the limits `validate` applies to files, time order and the
 // maximum forward jump) before it reaches the method.
-void run_follow(const LocateOptions& options) {
+void run_follow(const LocateOptions& options, GlobalOptions& global) {
   // Only dataset.yaml and tags.csv: the sensor files of DIR are not the live input.
   const io::Dataset dataset = io::read_dataset_site(options.dataset);
   const std::unique_ptr<ranging::RangingModel> model =
@@ -219,6 +244,7 @@ void run_follow(const LocateOptions& options) {
   const double duration = run.events_total > 0 ? guard.last_time() - first_t : 0.0;
   run.events_total += refused_total;
   print_summary(run, duration, options.json, options.json ? std::cout : std::cerr);
+  if (report_no_start(run)) global.exit_code = 1;
 }
 
 }  // namespace
@@ -261,7 +287,7 @@ void add_locate_command(CLI::App& app, GlobalOptions& global) {
                     "estimates come first, then the JSON)");
   command->callback([options, &global] {
     if (options->follow) {
-      run_follow(*options);
+      run_follow(*options, global);
     } else {
       run_batch(*options, global);
     }

@@ -4,13 +4,16 @@ set(follow_site "${PROJECT_SOURCE_DIR}/tests/data/follow_site")
 set(follow_exe "$<TARGET_FILE:tagnav_cli>")
 
 # tagnav_follow_test(NAME INPUT_SHELL REGEX [locate options...]): INPUT_SHELL is a shell
-# command whose stdout is the live input; REGEX must match stdout+stderr and the exit code 0.
+# command whose stdout is the live input; REGEX must match stdout+stderr. The short inputs
+# give dr no start (no initial state, no RFID fix), so the run must end with dr's "could not
+# start" message and exit code 1 (issue 12: never 0 with 0 estimates) after handling every
+# line as REGEX says.
 function(tagnav_follow_test name input regex)
   add_test(NAME cli.follow.${name}
            COMMAND sh -c "exe=$1; site=$2; shift 2; { ${input}; } | \"$exe\" locate \"$site\" --method dr --follow -o - \"$@\" 2>&1; echo \"[exit $?]\""
                    sh "${follow_exe}" "${follow_site}" ${ARGN})
   set_tests_properties(cli.follow.${name} PROPERTIES LABELS cli
-                       PASS_REGULAR_EXPRESSION "${regex}.*\\[exit 0\\]")
+                       PASS_REGULAR_EXPRESSION "${regex}.*dr could not start: .*\\[exit 1\\]")
 endfunction()
 
 # "Why" 1: an accelerometer value of 1e6, a gyro of 1e300, RSSI above the declared range and
@@ -46,4 +49,4 @@ add_test(NAME cli.follow.json_stdout
          COMMAND sh -c "printf 'compass,0,0\\nwheel,0.1,8\\n' | \"$1\" locate \"$2\" --method dr --follow --json -o \"$3\" 2>/dev/null; echo \"[exit $?]\""
                  sh "${follow_exe}" "${follow_site}" "${CMAKE_BINARY_DIR}/follow-json.csv")
 set_tests_properties(cli.follow.json_stdout PROPERTIES LABELS cli
-                     PASS_REGULAR_EXPRESSION "\"method\": \"dr\".*\\[exit 0\\]")
+                     PASS_REGULAR_EXPRESSION "\"method\": \"dr\".*\\[exit 1\\]")

@@ -23,11 +23,13 @@ tagnav_cli_fail_test(locate.unknown_method "unknown method 'gps' \\(known: togas
 tagnav_cli_fail_test(locate.missing_dataset "no-such-dir" locate /no-such-dir --method dr -o /dev/null)
 
 # --follow: events on stdin, bad lines reported with their line number and skipped.
+# dr gets no start from these five lines: the bad lines are reported, then the run says so and
+# exits 1 (never 0 with 0 estimates).
 add_test(NAME cli.locate.follow
          COMMAND sh -c "printf 'imu,0,0,0,9.8,0,0,0\\nbogus,1\\nwheel,0.5,nan\\nwheel,0.5,3\\nimu,0.2,0,0,9.8,0,0,0\\n' | \"$1\" locate \"$2\" --method dr --follow -o - 2>&1; echo \"[exit $?]\""
                  sh "${tagnav_exe}" "${tagnav_data}/valid_small")
 set_tests_properties(cli.locate.follow PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION
-  "t,x,y,z,vx,vy,yaw.*<stdin>:2: unknown sensor 'bogus'.*<stdin>:3: speed: not a finite number.*<stdin>:5: t = 0.2 goes back in time.*\\[exit 0\\]")
+  "t,x,y,z,vx,vy,yaw.*<stdin>:2: unknown sensor 'bogus'.*<stdin>:3: speed: not a finite number.*<stdin>:5: t = 0.2 goes back in time.*dr could not start: .*\\[exit 1\\]")
 
 tagnav_drive_test(report.two_methods "wrote .*report.html \\(2 method\\(s\\)\\)"
                   report "${drive}" -e "${drive}/togashi.csv" "${drive}/ml.csv" -o "${drive}/report.html")
