@@ -18,7 +18,7 @@ if (!report || !screenshot) {
 const failures = [];
 const { browser, page } = await openReport(report, failures);
 try {
-  const figures = ['map', 'error', 'cdf', 'lane', 'signals'];
+  const figures = ['map', 'error', 'cdf', 'lane', 'lanep', 'consistency', 'signals'];
   for (const id of figures) {
     const info = await page.evaluate((figId) => {
       const el = document.getElementById('fig-' + figId);

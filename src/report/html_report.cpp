@@ -11,6 +11,7 @@
 
 #include "embedded_assets.hpp"
 #include "tagnav/core/error.hpp"
+#include "tagnav/eval/metrics.hpp"
 #include "tagnav/geo/road.hpp"
 #include "text_format.hpp"
 
@@ -167,6 +168,7 @@ void write_html_report(const ReportInput& input, std::ostream& out) {
   const double margin = has_extent ? 0.05 * std::max(max_x - min_x, max_y - min_y) + 5.0 : 0.0;
 
   json error_traces = json::array(), cdf_traces = json::array(), lane_traces = json::array();
+  json lane_prob_traces = json::array(), nees_traces = json::array();
   if (!dataset.groundtruth.empty()) {
     std::vector<double> t, lane;
     for (const auto& gt : dataset.groundtruth) {
@@ -193,6 +195,23 @@ void write_html_report(const ReportInput& input, std::ostream& out) {
     json lanes = xy_trace(method.name, t, lane, "markers");
     lanes["marker"] = {{"size", 4}};
     lane_traces.push_back(lanes);
+    // Lane probabilities (tight's lane HMM, issue 14 item 5; T's recognition gives 0/1): the
+    // confidence of the reported lane, only for methods that report one.
+    std::vector<double> t_lane, lane_prob;
+    for (const auto& estimate : method.estimates) {
+      if (estimate.lane < 0) continue;
+      t_lane.push_back(estimate.t);
+      lane_prob.push_back(std::round(estimate.lane_prob * 1e4) / 1e4);
+    }
+    if (!t_lane.empty())
+      lane_prob_traces.push_back(xy_trace(method.name, t_lane, lane_prob, "lines"));
+    std::vector<double> t_nees, nees;
+    for (std::size_t i = 0; i < method.nees.size() && i < method.error_time_s.size(); ++i) {
+      if (!std::isfinite(method.nees[i])) continue;
+      t_nees.push_back(method.error_time_s[i]);
+      nees.push_back(std::max(method.nees[i], 1e-4));  // log axis: 0 would vanish
+    }
+    if (!t_nees.empty()) nees_traces.push_back(xy_trace(method.name, t_nees, nees, "markers"));
     if (!method.error_m.empty()) {
       std::vector<double> error(method.error_m.size());
       std::transform(method.error_m.begin(), method.error_m.end(), error.begin(), round_mm);
@@ -205,6 +224,16 @@ void write_html_report(const ReportInput& input, std::ostream& out) {
       cdf["line"] = {{"shape", "hv"}};
       cdf_traces.push_back(cdf);
     }
+  }
+
+  if (!nees_traces.empty()) {
+    // The chi-square(2) 95 % quantile: an honest covariance keeps 95 % of the points below.
+    const double t0 = dataset.groundtruth.empty() ? 0.0 : dataset.groundtruth.front().t;
+    const double t1 = dataset.groundtruth.empty() ? 1.0 : dataset.groundtruth.back().t;
+    json limit =
+        xy_trace("95 % ellipse (NEES 5.99)", {t0, t1}, {eval::kNees95, eval::kNees95}, "lines");
+    limit["line"] = {{"color", "black"}, {"dash", "dash"}};
+    nees_traces.push_back(limit);
   }
 
   if (input.bound != nullptr && !input.bound->epochs.empty()) {
@@ -249,6 +278,19 @@ void write_html_report(const ReportInput& input, std::ostream& out) {
          {{"title", title("Lane over time (0 = rightmost)")},
           {"xaxis", axis("time t [s]")},
           {"yaxis", {{"title", title("lane index [-]")}, {"dtick", 1}}}}}}},
+      {"lanep",
+       {{"data", lane_prob_traces},
+        {"layout",
+         {{"title", title("Probability of the reported lane over time")},
+          {"xaxis", axis("time t [s]")},
+          {"yaxis", {{"title", title("lane probability [-]")}, {"range", {0, 1.02}}}}}}}},
+      {"consistency",
+       {{"data", nees_traces},
+        {"layout",
+         {{"title", title("Consistency: NEES of the reported horizontal covariance (expected 2; "
+                          "95 % of epochs below 5.99 when honest)")},
+          {"xaxis", axis("time t [s]")},
+          {"yaxis", {{"title", title("NEES [-] (log scale)")}, {"type", "log"}}}}}}},
       {"signals",
        {{"data", json::array({signals_trace(dataset)})},
         {"layout",
@@ -306,7 +348,7 @@ void write_html_report(const ReportInput& input, std::ostream& out) {
     for (const auto& message : method.messages) out << "<li>" << escape_html(message) << "</li>";
     out << "</ul></details>\n";
   }
-  for (const char* id : {"map", "error", "cdf", "lane", "signals"}) {
+  for (const char* id : {"map", "error", "cdf", "lane", "lanep", "consistency", "signals"}) {
     out << "<div class=\"fig\" id=\"fig-" << id << "\"></div>\n";
   }
   out << "<script>\nconst tagnavFigures = " << script_safe(figures) << ";\n"

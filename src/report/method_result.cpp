@@ -15,6 +15,7 @@ MethodResult make_method_result(const estimators::RunResult& run, const eval::Me
   for (const auto& epoch : metrics.per_epoch) {
     result.error_time_s.push_back(epoch.t);
     result.error_m.push_back(epoch.horizontal_m);
+    result.nees.push_back(epoch.has_covariance ? epoch.nees : kNaN);
   }
   const bool scored = metrics.epochs_scored > 0;
   const auto stat = [&](double value) { return scored ? value : kNaN; };
@@ -28,6 +29,10 @@ MethodResult make_method_result(const estimators::RunResult& run, const eval::Me
       {"lateral RMS [m]", lateral_rms},
       {"lane rate", metrics.lane_epochs > 0 ? metrics.lane_rate : kNaN},
       {"availability", scored ? metrics.fix_availability : kNaN},
+      // Honesty of the reported σ (issue 15): mean NEES (expected 2) and the share of truth
+      // inside the reported 95 % ellipse (expected 0.95).
+      {"NEES mean", metrics.consistency.epochs > 0 ? metrics.consistency.nees_mean : kNaN},
+      {"95 % coverage", metrics.consistency.epochs > 0 ? metrics.consistency.coverage_95 : kNaN},
       {"rate [Hz]", scored ? metrics.output_rate_hz : kNaN},
       {"run time [ms]", run.wall_time_s * 1e3},
       {"x real time", run.wall_time_s > 0 ? drive_duration_s / run.wall_time_s : kNaN},

@@ -1,8 +1,9 @@
 #pragma once
 /// \file
 /// Self-contained HTML report (SPEC §5.3): map of road, lanes and tags with the ground truth
-/// and every method's trajectory (zoomable), error over time, error CDF, lane timeline,
-/// received signals over time, and a summary table. plotly.js is inlined, so the file opens
+/// and every method's trajectory (zoomable), error over time, error CDF, lane timeline, lane
+/// probability timeline, consistency (NEES of the reported covariance over time), received
+/// signals over time, and a summary table. plotly.js is inlined, so the file opens
 /// offline. The report never breaks on odd input: methods without a fix, missing ground truth
 /// or estimates that do not belong to the dataset are shown as messages in the page.
 
@@ -23,6 +24,9 @@ struct MethodResult {
   std::vector<estimators::Estimate> estimates;
   std::vector<double> error_time_s;  ///< epochs with ground truth
   std::vector<double> error_m;       ///< horizontal error at those epochs [m]
+  /// NEES of the reported horizontal covariance at those epochs [-]; NaN where the estimate
+  /// has no (positive-definite) covariance (eval::EpochError::nees).
+  std::vector<double> nees;
   /// Summary-table cells in display order (label, value); NaN shows as "–".
   std::vector<std::pair<std::string, double>> summary;
   std::vector<std::string> messages;  ///< shown beside the method (e.g. "no fix at all")

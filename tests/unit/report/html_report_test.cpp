@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <sstream>
 
 #include "tagnav/core/error.hpp"
@@ -61,7 +62,8 @@ TEST(HtmlReport, IsOneSelfContainedDocumentWithEveryFigure) {
   input.methods = {method("alpha"), method("beta")};
   const std::string html = render(input);
   EXPECT_THAT(html, HasSubstr("<!DOCTYPE html>"));
-  for (const char* id : {"fig-map", "fig-error", "fig-cdf", "fig-lane", "fig-signals"}) {
+  for (const char* id : {"fig-map", "fig-error", "fig-cdf", "fig-lane", "fig-lanep",
+                         "fig-consistency", "fig-signals"}) {
     EXPECT_THAT(html, HasSubstr(std::string("id=\"") + id + "\""));
   }
   // plotly.js itself is inlined (no <script src=...>), so the page opens offline.
@@ -71,6 +73,25 @@ TEST(HtmlReport, IsOneSelfContainedDocumentWithEveryFigure) {
   EXPECT_THAT(html, HasSubstr("<tr><td>alpha</td><td>0.7500</td><td>1.000</td></tr>"));
   EXPECT_THAT(html, HasSubstr("\"name\":\"ground truth\""));
   EXPECT_THAT(html, HasSubstr("\"name\":\"tags\""));
+}
+
+TEST(HtmlReport, DrawsLaneProbabilitiesAndNeesWithThe95PercentLine) {
+  const io::Dataset dataset = small_dataset();
+  ReportInput input;
+  input.dataset = &dataset;
+  MethodResult with = method("hmm");
+  for (auto& estimate : with.estimates) estimate.lane_prob = 0.875;
+  with.nees.assign(with.error_m.size(), 2.5);
+  with.nees[3] = std::numeric_limits<double>::quiet_NaN();  // an epoch without covariance
+  input.methods = {with};
+  const std::string html = render(input);
+  EXPECT_THAT(html, HasSubstr("Probability of the reported lane over time"));
+  EXPECT_THAT(html, HasSubstr("0.875"));
+  EXPECT_THAT(html, HasSubstr("\"name\":\"95 % ellipse (NEES 5.99)\""));
+  EXPECT_THAT(html, HasSubstr("5.991464547107979"));
+  // The NaN epoch is left out (JSON has no NaN): 10 of the 11 epochs are drawn.
+  EXPECT_THAT(html, HasSubstr("[2.5,2.5,2.5,2.5,2.5,2.5,2.5,2.5,2.5,2.5]"));
+  EXPECT_THAT(html, Not(HasSubstr("NaN")));
 }
 
 TEST(HtmlReport, ExplainsMissingGroundTruthAndMethodsWithoutFix) {
