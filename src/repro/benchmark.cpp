@@ -141,7 +141,7 @@ BenchmarkRun run_one(const Drive& drive, const std::string& method) {
     // result of the benchmark, not the end of it.
     out.error = error.what();
     out.rms_m = out.p95_m = out.max_m = out.lateral_rms_m = out.lateral_p95_m = out.lane_rate =
-        kNaN;
+        out.nees_mean = out.coverage_95 = kNaN;
     return out;
   }
   out.estimates = run.estimates.size();
@@ -167,6 +167,9 @@ BenchmarkRun run_one(const Drive& drive, const std::string& method) {
   out.lateral_p95_m = m.lateral_abs.count > 0 ? m.lateral_abs.p95 : kNaN;
   out.lane_rate = m.lane_epochs > 0 ? m.lane_rate : kNaN;
   out.availability = m.fix_availability;
+  const bool consistent = m.consistency.epochs > 0;
+  out.nees_mean = consistent ? m.consistency.nees_mean : kNaN;
+  out.coverage_95 = consistent ? m.consistency.coverage_95 : kNaN;
   out.rms_over_bound = ratio(out.rms_m, out.bound_m);
   out.lateral_over_bound = ratio(out.lateral_rms_m, out.bound_cross_m);
   return out;
@@ -197,6 +200,8 @@ BenchmarkCell make_cell(const std::string& preset, const std::string& method,
   cell.lane_rate = spread_of(runs, [](const BenchmarkRun& r) { return r.lane_rate; });
   cell.availability = spread_of(runs, [](const BenchmarkRun& r) { return r.availability; });
   cell.run_time_s = spread_of(runs, [](const BenchmarkRun& r) { return r.run_time_s; });
+  cell.nees_mean = spread_of(runs, [](const BenchmarkRun& r) { return r.nees_mean; });
+  cell.coverage_95 = spread_of(runs, [](const BenchmarkRun& r) { return r.coverage_95; });
   cell.bound_m = spread_of(runs, [](const BenchmarkRun& r) { return r.bound_m; });
   cell.bound_cross_m = spread_of(runs, [](const BenchmarkRun& r) { return r.bound_cross_m; });
   cell.rms_over_bound = spread_of(runs, [](const BenchmarkRun& r) { return r.rms_over_bound; });

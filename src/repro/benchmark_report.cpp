@@ -148,12 +148,14 @@ report::ExperimentReport benchmark_report(const BenchmarkResult& result) {
   table.title = "Accuracy per preset and method";
   table.columns = {"preset",           "method",    "RMS [m]",         "RMS min–max [m]",
                    "worst seed (RMS)", "p95 [m]",   "lateral RMS [m]", "lane rate",
-                   "availability",     "bound [m]", "RMS/bound",       "run time [ms]"};
+                   "availability",     "bound [m]", "RMS/bound",       "95 % coverage",
+                   "run time [ms]"};
   for (const BenchmarkCell& cell : result.cells) {
     table.rows.push_back({cell.preset, cell.method, cell.rms_m.mean, range_text(cell.rms_m),
                           worst_text(cell), cell.p95_m.mean, cell.lateral_rms_m.mean,
                           cell.lane_rate.mean, cell.availability.mean, cell.bound_m.mean,
-                          cell.rms_over_bound.mean, cell.run_time_s.mean * 1e3});
+                          cell.rms_over_bound.mean, cell.coverage_95.mean,
+                          cell.run_time_s.mean * 1e3});
     if (cell.rms_m.missing > 0) {
       out.messages.push_back(cell.method + " on " + cell.preset + ": no fix at all in " +
                              std::to_string(cell.rms_m.missing) + " of " +
@@ -176,7 +178,10 @@ report::ExperimentReport benchmark_report(const BenchmarkResult& result) {
       "Cramér-Rao bound (tagnav bound, docs/bound.md: the preset's own channel and sensors, "
       "the readings the drive decoded), RMS over the window of the filtering horizontal σ, mean "
       "over seeds; RMS/bound is the mean over seeds of each seed's ratio (1 = as good as any "
-      "estimator could be). Run time: the estimator's processing time per drive "
+      "estimator could be). 95 % coverage: share of scored epochs whose truth lies inside "
+      "the method's reported 95 % error ellipse, mean over seeds (0.95 = honest σ; below: "
+      "overconfident; – : no covariance reported). Run time: the estimator's processing time per "
+      "drive "
       "(machine-dependent; the drives are simulated once and not timed).";
   out.tables.push_back(std::move(table));
 
@@ -215,6 +220,12 @@ report::Table benchmark_cells_table(const BenchmarkResult& result) {
     }
   }
   table.columns.insert(table.columns.end(), {"worst_seed", "worst_rms_m", "non_finite"});
+  // Added after the first release of this file: appended so existing columns keep their place.
+  for (const char* metric : {"nees_mean", "coverage_95"}) {
+    for (const char* stat : {"mean", "min", "max", "sd"}) {
+      table.columns.push_back(std::string(metric) + "_" + stat);
+    }
+  }
   table.precision = 6;
   for (const BenchmarkCell& cell : result.cells) {
     std::vector<report::Cell> row{cell.preset, cell.method,
@@ -228,6 +239,9 @@ report::Table benchmark_cells_table(const BenchmarkResult& result) {
     }
     row.insert(row.end(), {static_cast<double>(cell.worst_seed), cell.worst_rms_m,
                            static_cast<double>(cell.non_finite)});
+    for (const SeedSpread* s : {&cell.nees_mean, &cell.coverage_95}) {
+      row.insert(row.end(), {s->mean, s->min, s->max, s->sd});
+    }
     table.rows.push_back(std::move(row));
   }
   return table;
@@ -237,12 +251,12 @@ report::Table benchmark_runs_table(const BenchmarkResult& result) {
   report::Table table;
   table.id = "benchmark_runs";
   table.title = "Every run";
-  table.columns = {"preset",      "method",        "seed",           "window_from_s",
-                   "window_to_s", "estimates",     "scored",         "non_finite",
-                   "rms_m",       "p95_m",         "max_m",          "lateral_rms_m",
-                   "lane_rate",   "availability",  "run_time_s",     "drive_s",
-                   "bound_m",     "bound_cross_m", "rms_over_bound", "lateral_over_bound",
-                   "error"};
+  table.columns = {"preset", "method", "seed", "window_from_s", "window_to_s", "estimates",
+                   "scored", "non_finite", "rms_m", "p95_m", "max_m", "lateral_rms_m", "lane_rate",
+                   "availability", "run_time_s", "drive_s", "bound_m", "bound_cross_m",
+                   "rms_over_bound", "lateral_over_bound", "error",
+                   // appended after the first release: existing columns keep their place
+                   "nees_mean", "coverage_95"};
   table.precision = 6;
   for (const BenchmarkRun& run : result.runs) {
     table.rows.push_back({run.preset,
@@ -265,7 +279,9 @@ report::Table benchmark_runs_table(const BenchmarkResult& result) {
                           run.bound_cross_m,
                           run.rms_over_bound,
                           run.lateral_over_bound,
-                          run.error});
+                          run.error,
+                          run.nees_mean,
+                          run.coverage_95});
   }
   return table;
 }

@@ -92,8 +92,13 @@ struct BenchmarkRun {
   double lateral_p95_m = 0.0;  ///< 95th percentile of |cross-track error| [m] (NaN: none)
   double lane_rate = 0.0;      ///< share of scored epochs in the true lane (NaN: no lanes)
   double availability = 0.0;   ///< fix availability in [0, 1] (eval::Metrics)
-  double run_time_s = 0.0;     ///< estimator processing time [s]
-  double drive_s = 0.0;        ///< duration of the drive [s]
+  /// Honesty of the reported horizontal covariance over the window (eval::Consistency):
+  /// mean NEES (expected 2) and the share of truth inside the 95 % ellipse (expected 0.95);
+  /// NaN when the method reports no covariance.
+  double nees_mean = 0.0;
+  double coverage_95 = 0.0;
+  double run_time_s = 0.0;  ///< estimator processing time [s]
+  double drive_s = 0.0;     ///< duration of the drive [s]
   /// The drive's posterior Cramér-Rao bound (bound/pcrb.hpp, the preset's own channel and
   /// sensors), RMS over the scored window of the filtering σ [m]; NaN when not computed.
   double bound_m = 0.0;             ///< horizontal
@@ -117,6 +122,7 @@ struct BenchmarkCell {
   std::string preset;
   std::string method;
   SeedSpread rms_m, p95_m, lateral_rms_m, lane_rate, availability, run_time_s;
+  SeedSpread nees_mean, coverage_95;
   SeedSpread bound_m, bound_cross_m, rms_over_bound, lateral_over_bound;
   std::uint64_t worst_seed = 0;  ///< seed of the largest RMS (a seed without fix counts worst)
   double worst_rms_m = 0.0;      ///< its RMS (NaN when that seed has no fix)

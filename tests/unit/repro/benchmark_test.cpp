@@ -93,6 +93,16 @@ TEST(Benchmark, SmallRunWritesOneRowPerPresetAndMethod) {
     EXPECT_LE(run.bound_cross_m, run.bound_m) << run.method;  // one axis of the horizontal σ
     EXPECT_DOUBLE_EQ(run.rms_over_bound, run.rms_m / run.bound_m) << run.method;
     EXPECT_DOUBLE_EQ(run.lateral_over_bound, run.lateral_rms_m / run.bound_cross_m);
+    // and the consistency of the reported σ: a share and a positive mean NEES, present for
+    // the EKF (which reports its covariance)
+    if (run.method == "rfid-ekf") {
+      EXPECT_TRUE(std::isfinite(run.coverage_95));
+    }
+    if (std::isfinite(run.coverage_95)) {
+      EXPECT_GE(run.coverage_95, 0.0) << run.method;
+      EXPECT_LE(run.coverage_95, 1.0) << run.method;
+      EXPECT_GT(run.nees_mean, 0.0) << run.method;
+    }
   }
   // The bound is the drive's, not the method's.
   EXPECT_EQ(result.runs[0].bound_m, result.runs[1].bound_m);
@@ -119,6 +129,11 @@ TEST(Benchmark, SmallRunWritesOneRowPerPresetAndMethod) {
   EXPECT_EQ(count_lines(slurp(dir / "benchmark.csv")), 1U + 2U);
   EXPECT_EQ(count_lines(slurp(dir / "benchmark_runs.csv")), 1U + 2U);
   EXPECT_EQ(slurp(dir / "benchmark.csv").rfind("preset,method,seeds", 0), 0U);
+  // the consistency columns come last, so the older columns keep their place
+  const std::string runs_csv = slurp(dir / "benchmark_runs.csv");
+  EXPECT_NE(runs_csv.find(",error,nees_mean,coverage_95\n"), std::string::npos);
+  EXPECT_NE(slurp(dir / "benchmark.csv").find(",non_finite,nees_mean_mean,"), std::string::npos);
+  EXPECT_NE(readme.find("95 % coverage"), std::string::npos);
   // and the page is one self-contained file named benchmark.html
   EXPECT_TRUE(fs::exists(dir / "benchmark.html"));
   EXPECT_FALSE(fs::exists(dir / "report.html"));
