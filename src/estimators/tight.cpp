@@ -264,8 +264,10 @@ void TightEstimator::Impl::handle(const io::Event& event, std::vector<Estimate>&
     on_compass(*compass_record);
   } else if (const auto* fix = std::get_if<io::GnssRecord>(&event)) {
     on_gnss(*fix);
+  } else if (const auto* odometry_record = std::get_if<io::OdometryRecord>(&event)) {
+    on_odometry(*odometry_record);
   } else {
-    // ranges.csv and odometry.csv (format version 2): not used by tight yet.
+    // ranges.csv (format version 2): not used by tight yet.
     ignore("sensor not used by this method");
   }
 }
@@ -297,6 +299,9 @@ void TightEstimator::Impl::wait(const io::Event& event, std::vector<Estimate>& o
   if (const auto* imu_record = std::get_if<io::ImuRecord>(&event)) imu = *imu_record;
   if (const auto* w = std::get_if<io::WheelRecord>(&event)) wheel = w->speed;
   if (const auto* c = std::get_if<io::CompassRecord>(&event)) compass = math::wrap_angle(c->yaw);
+  if (const auto* o = std::get_if<io::OdometryRecord>(&event)) {
+    if (options.use_odometry) wheel = o->speed_mps;
+  }
   ignore("before initialisation");
 }
 

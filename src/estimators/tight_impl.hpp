@@ -62,6 +62,7 @@ struct TightEstimator::Impl {
   std::optional<io::ImuRecord> imu;
   std::optional<double> wheel;
   std::optional<double> compass;
+  std::optional<io::OdometryRecord> odometry;  // the latest odometry sample (use_odometry)
   std::vector<io::Event> gathered;
   // Standstill (TightOptions::ZeroVelocity).
   struct StillSample {
@@ -147,6 +148,7 @@ struct TightEstimator::Impl {
   // The start from a GNSS fix: its position and σ, its course / speed when it has them.
   void start_from_fix(const io::GnssRecord& fix);
   void on_gnss(const io::GnssRecord& fix);
+  void on_odometry(const io::OdometryRecord& record);
 
   // Lays the hypotheses at time t_first from the gathered readings.
   bool start_search(double t_first, const std::vector<io::Event>& window);

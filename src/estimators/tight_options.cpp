@@ -147,6 +147,7 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
   reader.read("use_wheel", o.use_wheel);
   reader.read("use_compass", o.use_compass);
   reader.read("use_gnss", o.use_gnss);
+  reader.read("use_odometry", o.use_odometry);
   reader.read("gnss_sigma_m", o.gnss_sigma_m);
   reader.read("imu_timeout_s", o.imu_timeout_s);
   reader.read("vehicle_height_m", o.vehicle_height_m);

@@ -80,7 +80,14 @@ void TightEstimator::Impl::constrain_to_road(Hypothesis& h) {
 
 tight::ImuInput TightEstimator::Impl::input_for(Hypothesis& h) {
   tight::ImuInput u;
-  if (!imu || t_filter - imu->t > options.imu_timeout_s) return u;
+  if (!imu || t_filter - imu->t > options.imu_timeout_s) {
+    // No IMU: the odometry's yaw rate turns the car (it has no gyro bias: b_g stays at its
+    // prior, unobserved), no acceleration input.
+    if (odometry && t_filter - odometry->t <= options.imu_timeout_s) {
+      u.yaw_rate_radps = odometry->yaw_rate_rad_s + h.filter.state()(tight::kGyroBias);
+    }
+    return u;
+  }
   u.yaw_rate_radps = imu->gyro.z();
   u.accel_x_mps2 = imu->accel.x();
   if (context.road != nullptr) {
@@ -238,6 +245,7 @@ void TightEstimator::Impl::on_wheel(const io::WheelRecord& record) {
 void TightEstimator::Impl::zero_velocity(Hypothesis& h) {
   static_cast<void>(h.filter.update(tight::predict_speed(h.filter.state()), 0.0,
                                     plain_noise(options.zero_velocity.sigma_mps)));
+  if (!imu) return;  // odometry only: no gyro to read its bias from
   tight::RowNoise gyro = plain_noise(options.process_noise.gyro_sigma_radps + 1e-4);
   gyro.gate_nis = 0.0;
   static_cast<void>(
@@ -342,6 +350,26 @@ void TightEstimator::Impl::on_gnss(const io::GnssRecord& fix) {
     reject("gnss gated (chi-square)");
   } else {
     reject("filter: non-positive innovation variance");
+  }
+}
+
+void TightEstimator::Impl::on_odometry(const io::OdometryRecord& record) {
+  if (!options.use_odometry) {
+    ignore("odometry not used by configuration");
+    return;
+  }
+  advance(record.t);  // with the previous input held
+  odometry = record;
+  wheel = record.speed_mps;
+  update_all([](Hypothesis& h) { return tight::predict_wheel(h.filter.state()); }, record.speed_mps,
+             plain_noise(options.wheel_sigma_mps), false, "odometry gated (chi-square)");
+  const bool imu_live = imu && record.t - imu->t <= options.imu_timeout_s;
+  if (imu_live) return;  // the IMU and wheel decide standstill
+  stationary = options.zero_velocity.enabled &&
+               std::abs(record.speed_mps) <= options.zero_velocity.wheel_threshold_mps &&
+               std::abs(record.yaw_rate_rad_s) <= options.zero_velocity.gyro_threshold_radps;
+  if (stationary) {
+    for (Hypothesis& h : bank) zero_velocity(h);
   }
 }
 

@@ -66,6 +66,11 @@ struct TightOptions {
   /// horizontal position row of σ sigma_h_m (the fix's, else gnss_sigma_m) on the vehicle
   /// centre (the GNSS antenna's lever arm is taken as zero).
   bool use_gnss = true;
+  /// Odometry (odometry.csv): its speed is a wheel row (with the wheel-scale state, σ
+  /// wheel_sigma_mps, zero velocity at ≤ wheel_threshold_mps) and its yaw rate the turn
+  /// input whenever the IMU is older than imu_timeout_s (along-track acceleration then 0:
+  /// the speed rows carry the speed).
+  bool use_odometry = true;
   double gnss_sigma_m = 3.0;      ///< σ of a fix that states none [m], > 0
   double imu_timeout_s = 0.2;     ///< older IMU input is replaced by zero [s], > 0
   double vehicle_height_m = 0.0;  ///< ENU z of the vehicle centre when the road is unknown [m]

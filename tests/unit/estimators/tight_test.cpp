@@ -606,6 +606,31 @@ TEST(TightEstimator, StartsFromAGnssFixAndUsesLaterFixes) {
   EXPECT_GT(fixes, 5u);
 }
 
+TEST(TightEstimator, OdometryAloneDrivesTheFilter) {
+  // GIVEN the drive with its IMU and wheel replaced by odometry at 100 Hz (speed 2 % high +
+  // noise, yaw rate noise) WHEN located from a known start THEN it tracks like the IMU drive
+  // and every odometry sample is used.
+  Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 21);
+  std::mt19937 rng(6);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::vector<io::Event> events;
+  std::size_t odometry = 0;
+  for (const io::Event& event : drive.events) {
+    if (const auto* imu = std::get_if<io::ImuRecord>(&event)) {
+      events.emplace_back(
+          io::OdometryRecord{imu->t, 1.02 * kDriveSpeed + 0.05 * gauss(rng), 0.003 * gauss(rng)});
+      ++odometry;
+    } else if (!std::holds_alternative<io::WheelRecord>(event)) {
+      events.push_back(event);
+    }
+  }
+  drive.events = events;
+  const RunOut out = run(drive, kKnownStart);
+  EXPECT_LT(rms_error(drive, out.estimates), 0.4);
+  EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
+  EXPECT_GT(out.summary.events_used, odometry);
+}
+
 TEST(TightEstimator, RegressionOnAFixedSeedDrive) {
   // Measured 2026-12-17 on this drive: filtered RMS 0.17 m. The bound leaves a margin of
   // 0.1 m for platform differences in libm; a change beyond it is a change in the method.
