@@ -16,6 +16,7 @@
 #include "convert.hpp"
 #include "tagnav/core/error.hpp"
 #include "tagnav/io/dataset_io.hpp"
+#include "tagnav/io/groundtruth.hpp"
 
 namespace tagnav::python {
 namespace {
@@ -196,26 +197,49 @@ std::vector<Record> scalar_records_from(const py::object& o, const char* source,
   return records;
 }
 
-std::vector<io::GroundTruthRecord> groundtruth_from(const py::object& o) {
+/// Ground truth assigned from Python, with which of yaw / speed were derived.
+struct GroundTruthFrom {
+  std::vector<io::GroundTruthRecord> records;
+  bool yaw_derived = false;
+  bool speed_derived = false;
+};
+
+// t, x, y, z required; yaw, speed and lane optional as in a version-2 groundtruth.csv: a
+// missing yaw / speed column is derived from the positions (io/groundtruth.hpp) and left out
+// again by write(); a missing lane is -1 (unknown).
+GroundTruthFrom groundtruth_from(const py::object& o) {
+  using Column = py::array_t<double, py::array::c_style | py::array::forcecast>;
   const std::string source = "groundtruth";
   const std::size_t n = column_size(o, "t", source);
   const auto t = column<double>(o, "t", source, n);
   const auto x = column<double>(o, "x", source, n);
   const auto y = column<double>(o, "y", source, n);
   const auto z = column<double>(o, "z", source, n);
-  const auto yaw = column<double>(o, "yaw", source, n);
-  const auto speed = column<double>(o, "speed", source, n);
-  const auto lane = column<std::int64_t>(o, "lane", source, n);
-  std::vector<io::GroundTruthRecord> records(n);
+  std::optional<Column> yaw, speed;
+  if (has_column(o, "yaw")) yaw = column<double>(o, "yaw", source, n);
+  if (has_column(o, "speed")) speed = column<double>(o, "speed", source, n);
+  std::optional<py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>> lane;
+  if (has_column(o, "lane")) lane = column<std::int64_t>(o, "lane", source, n);
+  GroundTruthFrom out;
+  out.yaw_derived = !yaw;
+  out.speed_derived = !speed;
+  out.records.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    auto& r = records[i];
+    auto& r = out.records[i];
     r.t = t.data()[i];
     r.position = {x.data()[i], y.data()[i], z.data()[i]};
-    r.yaw = yaw.data()[i];
-    r.speed = speed.data()[i];
-    r.lane = static_cast<int>(lane.data()[i]);
+    if (yaw) r.yaw = yaw->data()[i];
+    if (speed) r.speed = speed->data()[i];
+    r.lane = lane ? static_cast<int>(lane->data()[i]) : -1;
+    // The finite differences need the order read_dataset guarantees for a file.
+    if ((out.yaw_derived || out.speed_derived) && i > 0 && !(r.t > out.records[i - 1].t))
+      throw Error(source, i + 1, "t",
+                  "expected strictly increasing time (yaw / speed are derived from the "
+                  "positions when their column is absent)");
   }
-  return records;
+  if (out.yaw_derived || out.speed_derived)
+    io::derive_groundtruth_motion(out.records, out.yaw_derived, out.speed_derived);
+  return out;
 }
 
 std::vector<io::RangeRecord> ranges_from(const py::object& o) {
@@ -541,7 +565,8 @@ sigma_v_m, speed_mps, course_rad; ENU metres, NaN where the fix has no value: z 
 sigma_v_m of a 2-D fix, speed_mps, course_rad).
 Assigning a record attribute (a structured array, a dict of arrays or a DataFrame with
 those columns; optional columns as in the CSV files) replaces that record set; views
-handed out before stay valid.
+handed out before stay valid. A groundtruth without yaw / speed gets them derived from
+the positions (docs/dataset-format.md "Position only"), and write() leaves them out.
 tags is a structured array (tag_id, x, y, z, r1, tx_interval_s, boundary; NaN = not
 given), meta a dict of dataset.yaml's contents.)doc")
       .def(py::init<>(), "An empty dataset (no tags, no records, default meta).")
@@ -597,8 +622,12 @@ given), meta a dict of dataset.yaml's contents.)doc")
             return view(s.data, s.data->groundtruth, groundtruth_dtype());
           },
           [](SharedDataset& s, const py::object& o) {
-            auto records = groundtruth_from(o);
-            modify(s, [&](io::Dataset& d) { d.groundtruth = std::move(records); });
+            auto truth = groundtruth_from(o);
+            modify(s, [&](io::Dataset& d) {
+              d.groundtruth = std::move(truth.records);
+              d.groundtruth_yaw_derived = truth.yaw_derived;
+              d.groundtruth_speed_derived = truth.speed_derived;
+            });
           })
       .def_property(
           "ranges",

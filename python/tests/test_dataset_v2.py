@@ -153,3 +153,25 @@ def test_feed_many_takes_the_version_2_records_as_locate_does():
     assert estimator.summary()["events_total"] == sum(len(getattr(ds, k)) for k in kinds)
     with pytest.raises(tagnav.Error, match="expected the keys imu, .*, odometry"):
         estimator.feed_many({"range": ds.gnss})
+
+
+def test_a_position_only_groundtruth_gets_yaw_and_speed_derived(tmp_path):
+    # A straight line at 2 m/s, heading 30 degrees from east: central differences are exact.
+    heading, speed = np.radians(30.0), 2.0
+    t = np.arange(0.0, 5.0, 0.1)
+    track = {"t": t, "x": speed * t * np.cos(heading), "y": speed * t * np.sin(heading),
+             "z": np.zeros_like(t)}
+    ds = tagnav.read_dataset(UWB_ROBOT)
+    ds.groundtruth = track
+    rounding = 1e-9  # [m/s], [rad]: differences of positions of a few metres in doubles
+    np.testing.assert_allclose(ds.groundtruth["speed"], speed, atol=rounding)
+    np.testing.assert_allclose(ds.groundtruth["yaw"], heading, atol=rounding)
+    np.testing.assert_array_equal(ds.groundtruth["lane"], -1)  # no lane column: unknown
+    # write() leaves the derived columns out again, and reading derives the same values
+    ds.write(tmp_path / "out")
+    header = (tmp_path / "out" / "groundtruth.csv").read_text().splitlines()[0]
+    assert header == "t,x,y,z,lane"
+    back = tagnav.read_dataset(tmp_path / "out")
+    assert_arrays_identical(back.groundtruth, ds.groundtruth)
+    with pytest.raises(tagnav.Error, match="groundtruth:2: t: expected strictly increasing"):
+        ds.groundtruth = {"t": [1.0, 1.0], "x": [0.0, 1.0], "y": [0.0, 0.0], "z": [0.0, 0.0]}
