@@ -226,13 +226,15 @@ class Estimator:
     def feed(self, event):
         """One event: a tuple ("imu", t, ax, ay, az, gx, gy, gz) | ("wheel", t, speed) |
         ("compass", t, yaw) | ("rfid", t, antenna, tag_id, rssi), or the same as a
-        comma-separated --follow line. Returns the new estimates."""
+        comma-separated --follow line (also range,... / gnss,... / odometry,... lines,
+        io/event_line.hpp). Returns the new estimates."""
         return self._core.feed(event)
 
     def feed_many(self, arrays):
-        """Many events: a :class:`Dataset` or a dict {"imu"|"wheel"|"compass"|"rfid": array
-        or dict of columns}, each sorted by time; merged in time order (ties: imu, wheel,
-        compass, rfid) as ``locate`` feeds a dataset. Returns the new estimates."""
+        """Many events: a :class:`Dataset` or a dict {"imu"|"wheel"|"compass"|"rfid"|
+        "ranges"|"gnss"|"odometry": array or dict of columns}, each sorted by time; merged in
+        time order (ties: imu, odometry, wheel, compass, gnss, range, rfid) as ``locate``
+        feeds a dataset. Returns the new estimates."""
         return self._core.feed_many(arrays)
 
     def finish(self):
