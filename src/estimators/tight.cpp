@@ -266,9 +266,8 @@ void TightEstimator::Impl::handle(const io::Event& event, std::vector<Estimate>&
     on_gnss(*fix);
   } else if (const auto* odometry_record = std::get_if<io::OdometryRecord>(&event)) {
     on_odometry(*odometry_record);
-  } else {
-    // ranges.csv (format version 2): not used by tight yet.
-    ignore("sensor not used by this method");
+  } else if (const auto* range = std::get_if<io::RangeRecord>(&event)) {
+    on_range(*range);
   }
 }
 

@@ -149,6 +149,7 @@ struct TightEstimator::Impl {
   void start_from_fix(const io::GnssRecord& fix);
   void on_gnss(const io::GnssRecord& fix);
   void on_odometry(const io::OdometryRecord& record);
+  void on_range(const io::RangeRecord& record);
 
   // Lays the hypotheses at time t_first from the gathered readings.
   bool start_search(double t_first, const std::vector<io::Event>& window);

@@ -130,6 +130,26 @@ ScalarPrediction predict_rssi(const State& x, const RssiReading& reading, const 
   return out;
 }
 
+ScalarPrediction predict_range(const State& x, const RssiReading& reading) {
+  const double c = std::cos(x(kYaw));
+  const double s = std::sin(x(kYaw));
+  const Eigen::Vector3d& l = reading.p_antenna_body;
+  const Eigen::Vector3d p_antenna(x(kPe) + c * l.x() - s * l.y(), x(kPn) + s * l.x() + c * l.y(),
+                                  reading.vehicle_height_m + l.z());
+  const Eigen::Vector3d delta = p_antenna - reading.p_tag_enu;
+  ScalarPrediction out;
+  out.value = delta.norm();
+  out.distance_m = out.value;
+  if (out.value > 1e-9) {
+    // ∂d/∂p_antenna = δ / d; ∂p_antenna/∂ψ = [−s lx − c ly, c lx − s ly, 0].
+    out.H(kPe) = delta.x() / out.value;
+    out.H(kPn) = delta.y() / out.value;
+    out.H(kYaw) =
+        (delta.x() * (-s * l.x() - c * l.y()) + delta.y() * (c * l.x() - s * l.y())) / out.value;
+  }
+  return out;
+}
+
 ScalarPrediction predict_wheel(const State& x) {
   ScalarPrediction out;
   out.value = (1.0 + x(kWheelScale)) * x(kSpeed);

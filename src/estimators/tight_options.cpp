@@ -45,6 +45,7 @@ void TightOptions::validate() const {
   require(positive(wheel_sigma_mps), "wheel_sigma_mps", "expected > 0 [m/s]");
   require(positive(compass_sigma_rad), "compass_sigma_rad", "expected > 0 [rad]");
   require(positive(gnss_sigma_m), "gnss_sigma_m", "expected > 0 [m]");
+  require(positive(range_sigma_m), "range_sigma_m", "expected > 0 [m]");
   require(positive(imu_timeout_s), "imu_timeout_s", "expected > 0 [s]");
   require(std::isfinite(vehicle_height_m), "vehicle_height_m", "expected finite [m]");
   require(non_negative(zero_velocity.wheel_threshold_mps), "zero_velocity.wheel_threshold_mps",
@@ -148,6 +149,8 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
   reader.read("use_compass", o.use_compass);
   reader.read("use_gnss", o.use_gnss);
   reader.read("use_odometry", o.use_odometry);
+  reader.read("use_ranges", o.use_ranges);
+  reader.read("range_sigma_m", o.range_sigma_m);
   reader.read("gnss_sigma_m", o.gnss_sigma_m);
   reader.read("imu_timeout_s", o.imu_timeout_s);
   reader.read("vehicle_height_m", o.vehicle_height_m);

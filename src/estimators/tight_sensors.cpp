@@ -373,4 +373,39 @@ void TightEstimator::Impl::on_odometry(const io::OdometryRecord& record) {
   }
 }
 
+void TightEstimator::Impl::on_range(const io::RangeRecord& record) {
+  if (!options.use_ranges) {
+    ignore("ranges not used by configuration");
+    return;
+  }
+  const site::Tag* tag = context.tags->find(record.tag_id);
+  if (tag == nullptr) {
+    reject("unknown_tag");
+    return;
+  }
+  tight::RssiReading reading;
+  reading.p_tag_enu = tag->position_enu;
+  const bool have_antennas = context.meta != nullptr && !context.meta->antennas.empty();
+  if (have_antennas) {
+    if (record.antenna < 0 ||
+        static_cast<std::size_t>(record.antenna) >= context.meta->antennas.size()) {
+      reject("unknown_antenna");
+      return;
+    }
+    reading.p_antenna_body = context.meta->antennas[static_cast<std::size_t>(record.antenna)];
+  } else if (record.antenna != 0) {
+    reject("unknown_antenna");
+    return;
+  }
+  advance(record.t);
+  const double sigma = record.sigma_m > 0.0 ? record.sigma_m : options.range_sigma_m;
+  update_all(
+      [&](Hypothesis& h) {
+        tight::RssiReading r = reading;
+        r.vehicle_height_m = h.road.height_m;
+        return tight::predict_range(h.filter.state(), r);
+      },
+      record.range_m, rssi_noise(sigma), true, "range gated (chi-square)");
+}
+
 }  // namespace tagnav::estimators

@@ -71,6 +71,10 @@ struct TightOptions {
   /// input whenever the IMU is older than imu_timeout_s (along-track acceleration then 0:
   /// the speed rows carry the speed).
   bool use_odometry = true;
+  /// Ranges (ranges.csv): each is a distance row on its antenna's lever arm at its time, σ
+  /// the record's sigma_m, else range_sigma_m; χ²-gated. They score the start search too.
+  bool use_ranges = true;
+  double range_sigma_m = 0.3;     ///< σ of a range that states none [m], > 0
   double gnss_sigma_m = 3.0;      ///< σ of a fix that states none [m], > 0
   double imu_timeout_s = 0.2;     ///< older IMU input is replaced by zero [s], > 0
   double vehicle_height_m = 0.0;  ///< ENU z of the vehicle centre when the road is unknown [m]

@@ -101,6 +101,9 @@ struct ScalarPrediction {
 /// H has entries on pe, pn, ψ (the height is taken as known).
 [[nodiscard]] ScalarPrediction predict_rssi(const State& x, const RssiReading& reading,
                                             const RssiLaw& law);
+/// A measured tag–antenna distance (ranges.csv): d = |p_tag − (p + R(ψ) l)| with the antenna
+/// at [pe, pn, z] + R_z(ψ) l; H on pe, pn, ψ. `reading.r1` / `rssi` are unused.
+[[nodiscard]] ScalarPrediction predict_range(const State& x, const RssiReading& reading);
 /// wheel = (1 + s) v.
 [[nodiscard]] ScalarPrediction predict_wheel(const State& x);
 /// compass = ψ + b_c (an angle: residuals wrapped).

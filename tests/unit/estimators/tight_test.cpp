@@ -631,6 +631,46 @@ TEST(TightEstimator, OdometryAloneDrivesTheFilter) {
   EXPECT_GT(out.summary.events_used, odometry);
 }
 
+TEST(TightModel, RangeJacobianMatchesCentralDifferences) {
+  tight::RssiReading reading;
+  reading.p_tag_enu = Eigen::Vector3d(6.0, 1.0, 0.0);
+  reading.p_antenna_body = Eigen::Vector3d(1.75, -0.75, 0.5);
+  for (double yaw : {0.3, std::numbers::pi - 1e-3, -2.0}) {
+    const State x = sample_state(yaw);
+    const tight::ScalarPrediction p = tight::predict_range(x, reading);
+    const Eigen::MatrixXd numeric = numerical_jacobian(
+        [&](const State& s) -> Eigen::VectorXd {
+          return Eigen::VectorXd::Constant(1, tight::predict_range(s, reading).value);
+        },
+        x);
+    EXPECT_LT((p.H - numeric.row(0)).cwiseAbs().maxCoeff(), kJacobianTol) << "yaw " << yaw;
+  }
+}
+
+TEST(TightEstimator, RangesUpdateTheFilterDirectly) {
+  // GIVEN the drive with every RSSI reading replaced by a range of its link (σ 0.1 m) WHEN
+  // located from a known start THEN the track is decimetre-level and every range is used.
+  Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 21);
+  std::mt19937 rng(8);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::size_t ranges = 0;
+  for (io::Event& event : drive.events) {
+    if (const auto* rfid = std::get_if<io::RfidRecord>(&event)) {
+      const Eigen::Vector2d p = drive.truth(rfid->t);
+      const Eigen::Vector3d& l = drive.meta.antennas[static_cast<std::size_t>(rfid->antenna)];
+      const Eigen::Vector3d antenna(p.x() + l.x(), p.y() + l.y(), l.z());
+      const double d = (antenna - drive.tags.find(rfid->tag_id)->position_enu).norm();
+      event = io::RangeRecord{rfid->t, rfid->antenna, rfid->tag_id, d + 0.1 * gauss(rng), 0.1};
+      ++ranges;
+    }
+  }
+  ASSERT_GT(ranges, 1000u);
+  const RunOut out = run(drive, kKnownStart);
+  EXPECT_LT(rms_error(drive, out.estimates), 0.15);
+  EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
+  EXPECT_EQ(out.summary.ignored.count("sensor not used by this method"), 0u);
+}
+
 TEST(TightEstimator, RegressionOnAFixedSeedDrive) {
   // Measured 2026-12-17 on this drive: filtered RMS 0.17 m. The bound leaves a margin of
   // 0.1 m for platform differences in libm; a change beyond it is a change in the method.
