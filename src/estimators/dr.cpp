@@ -13,7 +13,7 @@ FusionEkfOptions dr_options_from_yaml(const YAML::Node& node) {
                 "unknown option for dr (dead reckoning never uses ranges; use fusion-ekf)");
   }
   FusionEkfOptions options = FusionEkfOptions::from_yaml(node);
-  options.use_ranges = false;
+  options.sensors.use_ranges = false;
   return options;
 }
 

@@ -26,9 +26,7 @@ FusionEkfOptions FusionEkfOptions::read(const YAML::Node& node, bool ukf) {
   reader.read_motion_noise(options.process_noise);
   reader.read_sensor_noise(options.wheel_sigma_mps, options.compass_sigma_rad,
                            options.nonholonomic_sigma_mps);
-  reader.read("use_ranges", options.use_ranges);
-  reader.read("use_wheel", options.use_wheel);
-  reader.read("use_compass", options.use_compass);
+  reader.read_switches(options.sensors);
   if (ukf) {
     song::OptionReader sigma = reader.child("ukf");
     sigma.read("alpha", options.sigma_points.alpha);
@@ -55,10 +53,24 @@ FusionFilterEstimator<Filter>::FusionFilterEstimator(const EstimatorContext& con
                                                      std::string name)
     : SongDriver(context, options.common), options_(options), name_(std::move(name)) {
   options_.validate();
-  // dr needs ranges too unless the initial position is given: it starts from a multilateration fix.
-  if (options_.use_ranges || !options_.common.initial.position) {
-    require_range_conversion(!options_.use_ranges);
+  // dr needs ranges too unless the start is given or comes from GNSS: it starts from a
+  // multilateration fix.
+  const song::InitialState& initial = options_.common.initial;
+  if (options_.sensors.use_ranges ||
+      (!initial.position && initial.start != song::StartSource::kGnss)) {
+    require_range_conversion(!options_.sensors.use_ranges);
   }
+}
+
+template <class Filter>
+const char* FusionFilterEstimator<Filter>::ranges_ignored() const {
+  if (options_.sensors.use_ranges) return nullptr;
+  const song::InitialState& initial = options_.common.initial;
+  const bool start_needs_ranges =
+      !filter_ && !initial.position && initial.start != song::StartSource::kGnss;
+  if (start_needs_ranges) return nullptr;
+  // dr by design, fusion-ekf with use_ranges: false by configuration.
+  return is_dr() ? reasons::kRangesNotUsedByDr : reasons::kRangesOff;
 }
 
 template <class Filter>
@@ -98,16 +110,54 @@ bool FusionFilterEstimator<Filter>::initialise(double t) {
 }
 
 template <class Filter>
-bool FusionFilterEstimator<Filter>::on_imu(const io::ImuRecord& imu) {
+bool FusionFilterEstimator<Filter>::started_at(double t) {
   // A configured initial state starts the filter at the first event; an automatic one waits
-  // for a multilateration fix (on_group).
-  if (!filter_ && !(options_.common.initial.position && initialise(imu.t))) {
-    ignore("before initialisation");
-    return false;
+  // for a GNSS or multilateration fix (on_measurements).
+  return filter_ || (options_.common.initial.position && initialise(t));
+}
+
+template <class Filter>
+void FusionFilterEstimator<Filter>::on_imu(const io::ImuRecord& imu) {
+  if (!options_.sensors.use_imu) {
+    ignore(reasons::kImuOff);
+    return;
   }
-  predict_to(imu.t);
-  accept();
-  return true;
+  if (!started_at(imu.t)) {
+    ignore(reasons::kBeforeInitialisation);
+  } else {
+    predict_to(imu.t);  // with the previous input (zero-order hold)
+    accept();
+  }
+  hold_input(imu);
+}
+
+template <class Filter>
+song::FusionMeasurement FusionFilterEstimator<Filter>::wheel_measurement(double speed_mps) const {
+  song::FusionMeasurement wheel;
+  wheel.wheel_sigma_mps = options_.wheel_sigma_mps;
+  wheel.has_wheel = true;
+  wheel.wheel_speed_mps = speed_mps;
+  wheel.has_nonholonomic = options_.nonholonomic_sigma_mps > 0.0;  // not in S
+  wheel.nonholonomic_sigma_mps = options_.nonholonomic_sigma_mps;
+  return wheel;
+}
+
+template <class Filter>
+void FusionFilterEstimator<Filter>::on_odometry(const io::OdometryRecord& odometry) {
+  // Odometry without an accelerometer: its yaw rate drives the heading (input_at), its
+  // speed is a wheel measurement at its own time.
+  if (!started_at(odometry.t)) {
+    ignore(reasons::kBeforeInitialisation);
+    hold_input(odometry);
+    return;
+  }
+  predict_to(odometry.t);
+  hold_input(odometry);
+  if (options_.sensors.use_wheel) {
+    apply(wheel_measurement(odometry.speed_mps), 1);
+  } else {
+    accept();  // the yaw rate alone
+  }
 }
 
 template <class Filter>
@@ -120,14 +170,28 @@ void FusionFilterEstimator<Filter>::apply(const song::FusionMeasurement& measure
 }
 
 template <class Filter>
-void FusionFilterEstimator<Filter>::on_group(const Group& group) {
+void FusionFilterEstimator<Filter>::apply_gnss(const io::GnssRecord& fix) {
+  song::GnssPositionMeasurement<song::kStateDim> gnss;
+  gnss.position_enu = fix.position.head<2>();
+  gnss.sigma_m = fix.sigma_h_m > 0.0 ? fix.sigma_h_m : options_.common.gnss_sigma_m;
+  const double p = options_.common.gnss_gate_probability;
+  if (p > 0.0 &&
+      gnss.nis(filter_->state(), filter_->covariance()) > song::chi_square_2dof_gate(p)) {
+    reject(reasons::kGnssGated);
+    return;
+  }
+  account_update(song::update_with_measured(*filter_, gnss), 1);
+}
+
+template <class Filter>
+void FusionFilterEstimator<Filter>::on_measurements(const Group& group) {
   if (!filter_) {
     if (!initialise(group.t)) {
-      ignore("before initialisation", group.events());
+      ignore(reasons::kBeforeInitialisation, group.events());
       return;
     }
     if (!options_.common.initial.position) {
-      accept(group.events());  // these ranges made the initial fix; not reused as an update
+      accept(group.events());  // these ranges / this fix made the start; not reused
       return;
     }
   }
@@ -136,53 +200,60 @@ void FusionFilterEstimator<Filter>::on_group(const Group& group) {
   stacked.geometry = options_.common.geometry;
   stacked.wheel_sigma_mps = options_.wheel_sigma_mps;
   stacked.compass_sigma_rad = options_.compass_sigma_rad;
-  if (options_.use_ranges) {
+  if (options_.sensors.use_ranges) {
     stacked.ranges = group.ranges;
   } else {
-    // dr by design, fusion-ekf with use_ranges: false by configuration.
-    ignore(name_ == "dr" ? "ranges not used by dr" : "ranges not used by configuration",
-           group.ranges.size());
+    ignore(is_dr() ? reasons::kRangesNotUsedByDr : reasons::kRangesOff, group.ranges.size());
   }
   if (group.wheel_speed_mps) {
-    if (options_.use_wheel) {
+    if (options_.sensors.use_wheel) {
       stacked.has_wheel = true;
       stacked.wheel_speed_mps = *group.wheel_speed_mps;
       stacked.has_nonholonomic = options_.nonholonomic_sigma_mps > 0.0;  // not in S
       stacked.nonholonomic_sigma_mps = options_.nonholonomic_sigma_mps;
     } else {
-      ignore("wheel not used by configuration");
+      ignore(reasons::kWheelOff);
     }
   }
   if (group.compass_yaw_rad) {
-    if (options_.use_compass) {
+    if (options_.sensors.use_compass) {
       stacked.has_compass = true;
       stacked.compass_yaw_rad = *group.compass_yaw_rad;
     } else {
-      ignore("compass not used by configuration");
+      ignore(reasons::kCompassOff);
     }
   }
   if (!options_.common.sequential_updates) {
     apply(stacked, stacked.events());
-    return;
+  } else {
+    // Sequential option: one row at a time, each relinearised at the updated state.
+    for (const auto& range : stacked.ranges) {
+      song::FusionMeasurement single;
+      single.geometry = stacked.geometry;
+      single.ranges = {range};
+      apply(single, 1);
+    }
+    song::FusionMeasurement rest = stacked;
+    rest.ranges.clear();
+    if (rest.has_wheel) {
+      song::FusionMeasurement wheel = rest;  // with the non-holonomic row when on
+      wheel.has_compass = false;
+      apply(wheel, 1);
+    }
+    if (rest.has_compass) {
+      rest.has_wheel = false;
+      rest.has_nonholonomic = false;
+      apply(rest, 1);
+    }
   }
-  // Sequential option: one row at a time, each relinearised at the updated state.
-  for (const auto& range : stacked.ranges) {
-    song::FusionMeasurement single;
-    single.geometry = stacked.geometry;
-    single.ranges = {range};
-    apply(single, 1);
-  }
-  song::FusionMeasurement rest = stacked;
-  rest.ranges.clear();
-  if (rest.has_wheel) {
-    song::FusionMeasurement wheel = rest;  // with the non-holonomic row when on
-    wheel.has_compass = false;
-    apply(wheel, 1);
-  }
-  if (rest.has_compass) {
-    rest.has_wheel = false;
-    rest.has_nonholonomic = false;
-    apply(rest, 1);
+  if (group.gnss) {
+    if (is_dr()) {
+      ignore(reasons::kGnssNotUsedByDr);  // dead reckoning: GNSS only for the start
+    } else if (!options_.sensors.use_gnss) {
+      ignore(reasons::kGnssOff);
+    } else {
+      apply_gnss(*group.gnss);
+    }
   }
 }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "tagnav/core/error.hpp"
@@ -38,15 +39,25 @@ MultilaterationEstimator::MultilaterationEstimator(const EstimatorContext& conte
   require_range_conversion();
 }
 
-bool MultilaterationEstimator::on_imu(const io::ImuRecord&) {
-  ignore("not used by multilateration");  // S eq. (38): ranges only
-  return false;
+void MultilaterationEstimator::on_imu(const io::ImuRecord&) {
+  ignore(reasons::kNotUsedByMultilateration);  // S eq. (38): ranges only
 }
 
-void MultilaterationEstimator::on_group(const Group& group) {
+void MultilaterationEstimator::on_odometry(const io::OdometryRecord&) {
+  ignore(reasons::kNotUsedByMultilateration);
+}
+
+void MultilaterationEstimator::on_measurements(const Group& group) {
   accept(group.ranges.size());  // kept in the recent-range window (SongDriver)
-  if (group.wheel_speed_mps) ignore("not used by multilateration");
+  if (group.wheel_speed_mps) ignore(reasons::kNotUsedByMultilateration);
   if (group.compass_yaw_rad) accept();  // rotates off-centre lever arms
+  if (group.gnss) ignore(reasons::kNotUsedByMultilateration);
+}
+
+std::string MultilaterationEstimator::not_started_reason() const {
+  if (fixed_) return {};
+  return "multilateration never made a fix: no epoch had ranges to >= 3 non-collinear tags "
+         "within window_s";
 }
 
 std::optional<Estimate> MultilaterationEstimator::estimate_at(double t) {
@@ -58,6 +69,7 @@ std::optional<Estimate> MultilaterationEstimator::estimate_at(double t) {
   const song::MultilaterationResult fix = song::multilaterate(
       ranges, options_.common.geometry, latest_compass().value_or(0.0), options_.solver);
   if (!fix.ok) return std::nullopt;
+  fixed_ = true;
   Estimate estimate;
   estimate.t = t;
   estimate.position = Eigen::Vector3d(fix.position.x(), fix.position.y(),

@@ -26,6 +26,7 @@ RfidEkfOptions RfidEkfOptions::from_yaml(const YAML::Node& node) {
   reader.read("q_position_m2ps", options.q_position_m2ps);
   reader.read("outage_after_s", options.outage_after_s);
   reader.read("joseph_form", options.joseph_form);
+  reader.read("use_gnss", options.use_gnss);
   reader.finish();
   options.validate();
   return options;
@@ -37,9 +38,12 @@ RfidEkfEstimator::RfidEkfEstimator(const EstimatorContext& context, const RfidEk
   require_range_conversion();
 }
 
-bool RfidEkfEstimator::on_imu(const io::ImuRecord&) {
-  ignore("not used by rfid-ekf");  // S §4.2: RFID only
-  return false;
+void RfidEkfEstimator::on_imu(const io::ImuRecord&) {
+  ignore(reasons::kNotUsedByRfidEkf);  // S §4.2: RFID only
+}
+
+void RfidEkfEstimator::on_odometry(const io::OdometryRecord&) {
+  ignore(reasons::kNotUsedByRfidEkf);
 }
 
 void RfidEkfEstimator::apply(const song::PositionRangeMeasurement& measurement) {
@@ -78,16 +82,29 @@ void RfidEkfEstimator::record_fix(double t) {
   inflated_variance_ = 0.0;
 }
 
-void RfidEkfEstimator::on_group(const Group& group) {
+void RfidEkfEstimator::apply_gnss(const io::GnssRecord& fix) {
+  song::GnssPositionMeasurement<2> gnss;
+  gnss.position_enu = fix.position.head<2>();
+  gnss.sigma_m = fix.sigma_h_m > 0.0 ? fix.sigma_h_m : options_.common.gnss_sigma_m;
+  const double p = options_.common.gnss_gate_probability;
+  if (p > 0.0 && gnss.nis(ekf_->state(), ekf_->covariance()) > song::chi_square_2dof_gate(p)) {
+    reject(reasons::kGnssGated);
+    return;
+  }
+  if (account_update(song::update_with_measured(*ekf_, gnss), 1)) record_fix(t_filter_);
+}
+
+void RfidEkfEstimator::on_measurements(const Group& group) {
   // Compass readings only rotate the lever arm of an off-centre antenna (S: reader at the
   // centre, then unused); wheel readings are not part of this method.
-  if (group.wheel_speed_mps) ignore("not used by rfid-ekf");
+  if (group.wheel_speed_mps) ignore(reasons::kNotUsedByRfidEkf);
   if (group.compass_yaw_rad) accept();
-  if (group.ranges.empty()) return;
+  const bool gnss = group.gnss.has_value();
+  if (group.ranges.empty() && !gnss) return;
   if (!ekf_) {
     const auto init = initial_state(group.t);
     if (!init) {
-      ignore("before initialisation", group.ranges.size());
+      ignore(reasons::kBeforeInitialisation, group.ranges.size() + (gnss ? 1 : 0));
       return;
     }
     filter::EkfOptions ekf_options;
@@ -99,7 +116,7 @@ void RfidEkfEstimator::on_group(const Group& group) {
     last_fix_t_ = speed_ref_t_ = group.t;
     speed_ref_position_ = ekf_->state();
     if (!options_.common.initial.position) {
-      accept(group.ranges.size());  // these ranges made the initial fix; not reused
+      accept(group.ranges.size() + (gnss ? 1 : 0));  // they made the start; not reused
       return;
     }
   }
@@ -116,12 +133,19 @@ void RfidEkfEstimator::on_group(const Group& group) {
   measurement.yaw_rad = latest_compass().value_or(0.0);
   if (!options_.common.sequential_updates) {
     measurement.ranges = group.ranges;  // S eq. (13)–(15), stacked
-    apply(measurement);
-    return;
+    if (!group.ranges.empty()) apply(measurement);
+  } else {
+    for (const auto& range : group.ranges) {
+      measurement.ranges = {range};
+      apply(measurement);
+    }
   }
-  for (const auto& range : group.ranges) {
-    measurement.ranges = {range};
-    apply(measurement);
+  if (gnss) {
+    if (options_.use_gnss) {
+      apply_gnss(*group.gnss);
+    } else {
+      ignore(reasons::kGnssOff);
+    }
   }
 }
 

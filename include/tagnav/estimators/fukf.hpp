@@ -5,7 +5,9 @@
 /// local filter 2 the wheel speed and compass (eq. 20) — fused by the master at every output
 /// epoch (eq. 36–37, β_m = 0), after which both local filters are reset from the master with
 /// P_j = P_g/β_j, Q_j = Q/β_j (eq. 34–35). β1/β2 = 0.05/0.95 when fewer than 4 tags were
-/// measured, else 0.8/0.2 (S §5.4). docs/methods/fukf.md.
+/// measured, else 0.8/0.2 (S §5.4). Beyond S: radio ranges and GNSS fixes (χ²-gated) go to
+/// local filter 1 (the position sensors), odometry speed to local filter 2 and its yaw rate
+/// to the motion input of both; starts and sensor switches as fusion-ekf. docs/methods/fukf.md.
 
 #include <array>
 #include <memory>
@@ -22,7 +24,9 @@ class Node;
 
 namespace tagnav::estimators {
 
-/// Options of `fukf` (YAML keys = member names; `ukf:` holds alpha, beta, kappa).
+/// Options of `fukf` (YAML keys = member names; `ukf:` holds alpha, beta, kappa; the
+/// switches of `sensors` are top-level keys use_ranges, use_wheel, use_compass, use_imu,
+/// use_gnss).
 struct FukfOptions {
   song::CommonOptions common = [] {
     song::CommonOptions c;
@@ -35,6 +39,7 @@ struct FukfOptions {
   /// Not in S: σ [m/s] of the non-holonomic pseudo-measurement in local filter 2 (with the
   /// wheel speed); 0 = off, S's model (docs/methods/fusion-ekf.md).
   double nonholonomic_sigma_mps = 0.0;
+  song::SensorSwitches sensors;               ///< which sensors update the local filters
   filter::MerweParameters sigma_points;       ///< α = 1, β = 2, κ = 0 (sigma_points.hpp)
   Eigen::Vector2d beta_few_tags{0.05, 0.95};  ///< [β1, β2] with < tag_threshold tags (S §5.4)
   Eigen::Vector2d beta_many_tags{0.8, 0.2};   ///< [β1, β2] otherwise
@@ -58,12 +63,18 @@ class FukfEstimator : public song::SongDriver {
   [[nodiscard]] Eigen::Vector2d last_betas() const { return betas_; }
 
  protected:
-  bool on_imu(const io::ImuRecord& imu) override;
-  void on_group(const Group& group) override;
+  void on_imu(const io::ImuRecord& imu) override;
+  void on_odometry(const io::OdometryRecord& odometry) override;
+  void on_measurements(const Group& group) override;
   std::optional<Estimate> estimate_at(double t) override;
+  [[nodiscard]] bool started() const override { return locals_.has_value(); }
+  [[nodiscard]] const char* ranges_ignored() const override;
 
  private:
   bool initialise(double t);
+  /// Initialises at t from a configured position when not yet started; false: not started.
+  bool started_at(double t);
+  void apply_gnss(const io::GnssRecord& fix);
   void predict_to(double t);
   void share(const song::State& x, const song::StateMatrix& P, const Eigen::Vector2d& betas);
   void apply(int j, const song::FusionMeasurement& measurement, std::size_t events);

@@ -3,10 +3,13 @@
 /// `fusion-ekf` (S §4.3, eq. 16–17): an EKF on the state [pe, pn, ve, vn, ψ] driven by the
 /// IMU inputs [ax, ay, ωz] through the motion model of S eq. (16) (last row ψ + ωz T), with
 /// RFID ranges, wheel speed ve cos ψ + vn sin ψ and compass ψ as measurements; 10 Hz output.
-/// docs/methods/fusion-ekf.md. The same machinery with ranges switched off is `dr` (dr.hpp),
-/// and with a UKF in place of the EKF it is `ukf` (docs/methods/ukf.md): one centralised UKF
-/// over every sensor with the stacked update of S eq. (17) — the non-federated reference that
-/// fukf's federation (S §5) can be compared with.
+/// Beyond S: ranging-radio ranges (ranges.csv), GNSS position fixes (gnss.csv, χ²-gated),
+/// odometry (speed + yaw rate, odometry.csv) in place of an IMU, starts from a time or the
+/// first GNSS fix, and sensor switches. docs/methods/fusion-ekf.md. The same machinery with
+/// ranges switched off is `dr` (dr.hpp), and with a UKF in place of the EKF it is `ukf`
+/// (docs/methods/ukf.md): one centralised UKF over every sensor with the stacked update of
+/// S eq. (17) — the non-federated reference that fukf's federation (S §5) can be compared
+/// with.
 
 #include <memory>
 #include <optional>
@@ -26,7 +29,8 @@ class Node;
 namespace tagnav::estimators {
 
 /// Options of `fusion-ekf` (YAML keys = member names; nested maps ranging:, geometry:,
-/// initial:, process_noise:). Units in the names.
+/// initial:, process_noise:; the switches of `sensors` are top-level keys use_ranges,
+/// use_wheel, use_compass, use_imu, use_gnss). Units in the names.
 struct FusionEkfOptions {
   song::CommonOptions common = [] {
     song::CommonOptions c;
@@ -34,14 +38,13 @@ struct FusionEkfOptions {
     return c;
   }();
   song::MotionNoise process_noise;
-  double wheel_sigma_mps = 0.1;      ///< wheel speed 1σ [m/s]
+  double wheel_sigma_mps = 0.1;      ///< wheel / odometry speed 1σ [m/s]
   double compass_sigma_rad = 0.035;  ///< compass 1σ [rad] (2°)
   /// Not in S: σ [m/s] of the non-holonomic pseudo-measurement (velocity perpendicular to ψ
   /// = 0) applied with every wheel update; 0 = off, S's model (docs/methods/fusion-ekf.md).
   double nonholonomic_sigma_mps = 0.0;
-  bool use_ranges = true;  ///< false: ranges only initialise (the `dr` method)
-  bool use_wheel = true;
-  bool use_compass = true;
+  /// Which sensors update the filter (dr: use_ranges false, ranges only for its start).
+  song::SensorSwitches sensors;
   bool joseph_form = true;  ///< EKF only: Joseph-form covariance update (else P − K S K^T)
   /// UKF only (`ukf` method, YAML map `ukf:` with alpha, beta, kappa): the Merwe scaled
   /// sigma points, α = 1, β = 2, κ = 0 by default (sigma_points.hpp), as in fukf.
@@ -60,8 +63,9 @@ struct FusionEkfOptions {
 
 /// The centralised 5-state fusion filter behind `fusion-ekf`, `dr` and `ukf`: one filter of
 /// type `Filter` (filter::Ekf or filter::Ukf over song::MotionModel) predicted with every IMU
-/// sample and updated once per timestamp with the stacked measurement of S eq. (17).
-/// Defined for those two filters only (explicit instantiations in fusion_ekf.cpp).
+/// (or odometry) sample and updated once per timestamp with the stacked measurement of
+/// S eq. (17), GNSS fixes as a separate gated update. Defined for those two filters only
+/// (explicit instantiations in fusion_ekf.cpp).
 template <class Filter>
 class FusionFilterEstimator : public song::SongDriver {
  public:
@@ -72,14 +76,22 @@ class FusionFilterEstimator : public song::SongDriver {
   [[nodiscard]] const Filter* filter() const { return filter_ ? &*filter_ : nullptr; }
 
  protected:
-  bool on_imu(const io::ImuRecord& imu) override;
-  void on_group(const Group& group) override;
+  void on_imu(const io::ImuRecord& imu) override;
+  void on_odometry(const io::OdometryRecord& odometry) override;
+  void on_measurements(const Group& group) override;
   std::optional<Estimate> estimate_at(double t) override;
+  [[nodiscard]] bool started() const override { return filter_.has_value(); }
+  [[nodiscard]] const char* ranges_ignored() const override;
 
  private:
+  [[nodiscard]] bool is_dr() const { return name_ == "dr"; }
   bool initialise(double t);
+  /// Initialises at t from a configured position when not yet started; false: not started.
+  bool started_at(double t);
   void predict_to(double t);
   void apply(const song::FusionMeasurement& measurement, std::size_t events);
+  void apply_gnss(const io::GnssRecord& fix);
+  [[nodiscard]] song::FusionMeasurement wheel_measurement(double speed_mps) const;
 
   FusionEkfOptions options_;
   std::string name_;

@@ -3,7 +3,8 @@
 /// `multilateration` (S §6.3.1, eq. 38 with its squares corrected): at each output epoch,
 /// the newest range per tag received within the last `window_s` seconds; with >= 3 distinct
 /// non-collinear tags a linear least-squares start, then Gauss–Newton; otherwise no fix.
-/// 1 Hz output. docs/methods/multilateration.md.
+/// 1 Hz output. Ranging-radio ranges (ranges.csv) are ranges like the RSSI ones.
+/// docs/methods/multilateration.md.
 
 #include <memory>
 #include <optional>
@@ -39,12 +40,16 @@ class MultilaterationEstimator : public song::SongDriver {
   [[nodiscard]] std::string name() const override { return "multilateration"; }
 
  protected:
-  bool on_imu(const io::ImuRecord& imu) override;
-  void on_group(const Group& group) override;
+  void on_imu(const io::ImuRecord& imu) override;
+  void on_odometry(const io::OdometryRecord& odometry) override;
+  void on_measurements(const Group& group) override;
   std::optional<Estimate> estimate_at(double t) override;
+  [[nodiscard]] bool started() const override { return fixed_; }
+  [[nodiscard]] std::string not_started_reason() const override;
 
  private:
   MultilaterationEstimatorOptions options_;
+  bool fixed_ = false;  ///< a fix was made at some epoch
 };
 
 [[nodiscard]] std::unique_ptr<Estimator> make_multilateration_estimator(

@@ -1,8 +1,9 @@
 #pragma once
 /// \file
 /// `rfid-ekf` (S §4.2, eq. 10–15): an EKF on [pe, pn] with a random-walk model (A = I,
-/// Q = q_position · T · I) and the RFID ranges as measurements; 1 Hz output.
-/// docs/methods/rfid-ekf.md.
+/// Q = q_position · T · I) and the RFID ranges as measurements; 1 Hz output. Beyond S:
+/// ranging-radio ranges (ranges.csv) as ranges, and GNSS fixes (gnss.csv) as χ²-gated
+/// position measurements and as a start. docs/methods/rfid-ekf.md.
 
 #include <memory>
 #include <optional>
@@ -53,6 +54,7 @@ struct RfidEkfOptions {
   /// tag clusters 30 m apart at tunnel speeds, so normal runs are unchanged.
   double outage_after_s = 3.0;
   bool joseph_form = true;
+  bool use_gnss = true;  ///< GNSS fixes as position updates (the start may still use them)
   void validate() const;
   [[nodiscard]] static RfidEkfOptions from_yaml(const YAML::Node& node);
 };
@@ -67,12 +69,15 @@ class RfidEkfEstimator : public song::SongDriver {
   }
 
  protected:
-  bool on_imu(const io::ImuRecord& imu) override;
-  void on_group(const Group& group) override;
+  void on_imu(const io::ImuRecord& imu) override;
+  void on_odometry(const io::OdometryRecord& odometry) override;
+  void on_measurements(const Group& group) override;
   std::optional<Estimate> estimate_at(double t) override;
+  [[nodiscard]] bool started() const override { return ekf_.has_value(); }
 
  private:
   void apply(const song::PositionRangeMeasurement& measurement);
+  void apply_gnss(const io::GnssRecord& fix);
   /// Outage variance [m²] per axis at time t on top of the random walk's (outage_after_s).
   [[nodiscard]] double outage_variance(double t) const;
   /// Records an applied update at time t (the outage clock and the track speed).

@@ -241,6 +241,60 @@ struct PositionRangeMeasurement {
   }
 };
 
+/// A GNSS position fix on a state whose first two components are [pe, pn] (the 5-state of
+/// the fusion filters and RFID-EKF's 2-state): z = [e, n] of the fix, h(x) = [pe, pn],
+/// R = σ² I. Not in S (S has no GNSS; issue 12: the tunnel is a GNSS outage).
+template <int N>
+struct GnssPositionMeasurement {
+  Eigen::Vector2d position_enu = Eigen::Vector2d::Zero();  ///< [m]
+  double sigma_m = 3.0;                                    ///< 1σ per horizontal axis [m]
+
+  [[nodiscard]] Eigen::Index size() const { return 2; }
+  [[nodiscard]] bool is_angle(Eigen::Index) const { return false; }
+  void predict_into(const filter::Vector<N>& x, Eigen::Ref<Eigen::VectorXd> z) const {
+    z(0) = x(0);
+    z(1) = x(1);
+  }
+  void jacobian_into(const filter::Vector<N>&, Eigen::Ref<filter::MeasurementJacobian<N>> H) const {
+    H.setZero();
+    H(0, 0) = 1.0;
+    H(1, 1) = 1.0;
+  }
+  void noise_into(Eigen::Ref<Eigen::MatrixXd> R) const {
+    R.setZero();
+    R(0, 0) = R(1, 1) = sigma_m * sigma_m;
+  }
+  void measured_into(Eigen::Ref<Eigen::VectorXd> z) const { z = position_enu; }
+  [[nodiscard]] Eigen::VectorXd predict(const filter::Vector<N>& x) const {
+    return x.template head<2>();
+  }
+  [[nodiscard]] filter::MeasurementJacobian<N> jacobian(const filter::Vector<N>& x) const {
+    filter::MeasurementJacobian<N> H(2, N);
+    jacobian_into(x, H);
+    return H;
+  }
+  [[nodiscard]] Eigen::MatrixXd noise() const {
+    Eigen::MatrixXd R(2, 2);
+    noise_into(R);
+    return R;
+  }
+  [[nodiscard]] Eigen::VectorXd measured() const { return position_enu; }
+  /// Normalised innovation squared against the prior (x, P): y^T (P_pp + R)^-1 y, y = z − h(x);
+  /// χ²-distributed with 2 degrees of freedom for a consistent fix.
+  [[nodiscard]] double nis(const filter::Vector<N>& x, const filter::Matrix<N>& P) const {
+    const Eigen::Vector2d y = position_enu - x.template head<2>();
+    const Eigen::Matrix2d S =
+        P.template topLeftCorner<2, 2>() + sigma_m * sigma_m * Eigen::Matrix2d::Identity();
+    const double det = S(0, 0) * S(1, 1) - S(0, 1) * S(1, 0);
+    // S^-1 of a 2 x 2 SPD matrix in closed form.
+    return (S(1, 1) * y(0) * y(0) - 2.0 * S(0, 1) * y(0) * y(1) + S(0, 0) * y(1) * y(1)) / det;
+  }
+};
+
+/// The χ² gate of a 2-degree-of-freedom statistic at probability p in (0, 1): −2 ln(1 − p)
+/// (the χ²₂ distribution is exponential with mean 2).
+[[nodiscard]] inline double chi_square_2dof_gate(double p) { return -2.0 * std::log1p(-p); }
+
 /// filter.update(measurement, measurement.measured()) with z on the stack when it has at
 /// most filter::kMaxStackRows rows (no heap allocation per update).
 template <class Filter, class Measurement>

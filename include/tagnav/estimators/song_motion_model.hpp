@@ -42,8 +42,8 @@ struct MotionNoise {
 ///   ve' = ve + a_e T,  vn' = vn + a_n T,  ψ' = ψ + ωz T.
 /// Q = G diag(σa², σa², σω²) G^T + diag(q_p, q_p, q_v, q_v, q_ψ) T, G = ∂f/∂U (the
 /// accelerometer and gyro noise held over the step) plus model-error densities.
-/// Without an accelerometer (odometry only) the input is [0, 0, ωz]: constant velocity
-/// between the wheel updates, the heading turned by the measured yaw rate.
+/// Without an accelerometer (odometry only) the input is [0, v ωz, ωz] (SongDriver::input_at):
+/// the velocity turns with the heading (no slip) at constant speed between wheel updates.
 struct MotionModel {
   static constexpr int kStateDim = song::kStateDim;
   using State = song::State;

@@ -1,0 +1,242 @@
+#include "tagnav/estimators/event_pipeline.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <type_traits>
+#include <utility>
+#include <variant>
+
+#include "tagnav/core/error.hpp"
+#include "tagnav/io/dataset.hpp"
+#include "tagnav/math/angles.hpp"
+#include "tagnav/site/tag_database.hpp"
+
+namespace tagnav::estimators {
+namespace {
+
+// Epochs further ahead than this are counted without fix in one go, so a corrupt timestamp
+// far in the future cannot make the output loop run for ages.
+constexpr long long kMaxEpochsPerEvent = 100000;
+// A reorder window longer than this would hold minutes of IMU samples in memory [s].
+constexpr double kMaxReorderWindowS = 60.0;
+
+// Min-heap order of the reorder window: earliest time first, then arrival order.
+bool later(double t_a, std::uint64_t seq_a, double t_b, std::uint64_t seq_b) {
+  return t_a > t_b || (t_a == t_b && seq_a > seq_b);
+}
+
+}  // namespace
+
+void PipelineOptions::validate() const {
+  if (!(output_rate_hz > 0.0) || !std::isfinite(output_rate_hz) || output_rate_hz > 1000.0) {
+    throw Error("", 0, "output_rate_hz", "expected an output rate in (0, 1000] Hz");
+  }
+  if (!(reorder_window_s >= 0.0) || reorder_window_s > kMaxReorderWindowS) {
+    throw Error("", 0, "reorder_window_s", "expected 0..60 [s] (0 = no reordering)");
+  }
+  if (start_time_s && !std::isfinite(*start_time_s)) {
+    throw Error("", 0, "initial.time_s", "expected a finite start time [s]");
+  }
+}
+
+const char* input_rejection(const io::Event& event, const std::optional<double>& last_t) {
+  const double t = io::event_time(event);
+  if (!std::isfinite(t)) return reasons::kNonFiniteTime;
+  if (last_t && t < *last_t) return reasons::kTimeBackwards;
+  const bool finite = std::visit(
+      [](const auto& record) {
+        using T = std::decay_t<decltype(record)>;
+        if constexpr (std::is_same_v<T, io::RfidRecord>) return std::isfinite(record.rssi);
+        if constexpr (std::is_same_v<T, io::ImuRecord>)
+          return record.accel.allFinite() && record.gyro.allFinite();
+        if constexpr (std::is_same_v<T, io::WheelRecord>) return std::isfinite(record.speed);
+        if constexpr (std::is_same_v<T, io::CompassRecord>) return std::isfinite(record.yaw);
+        if constexpr (std::is_same_v<T, io::RangeRecord>)
+          return std::isfinite(record.range_m) && std::isfinite(record.sigma_m);
+        if constexpr (std::is_same_v<T, io::GnssRecord>)
+          return record.position.allFinite() && std::isfinite(record.sigma_h_m) &&
+                 std::isfinite(record.sigma_v_m) &&
+                 (!record.speed_mps || std::isfinite(*record.speed_mps)) &&
+                 (!record.course_rad || std::isfinite(*record.course_rad));
+        if constexpr (std::is_same_v<T, io::OdometryRecord>)
+          return std::isfinite(record.speed_mps) && std::isfinite(record.yaw_rate_rad_s);
+      },
+      event);
+  if (!finite) return reasons::kNonFiniteValue;
+  if (const auto* wheel = std::get_if<io::WheelRecord>(&event);
+      wheel && std::abs(wheel->speed) > kMaxWheelSpeedMps) {
+    return reasons::kAbsurdWheelSpeed;
+  }
+  if (const auto* odometry = std::get_if<io::OdometryRecord>(&event);
+      odometry && std::abs(odometry->speed_mps) > kMaxWheelSpeedMps) {
+    return reasons::kAbsurdWheelSpeed;
+  }
+  return nullptr;
+}
+
+EventPipeline::EventPipeline(const EstimatorContext& context, const PipelineOptions& options)
+    : context_(context), options_(options) {
+  options_.validate();
+}
+
+void EventPipeline::on_odometry(const io::OdometryRecord&) { ignore(reasons::kSensorNotUsed); }
+
+void EventPipeline::process(const io::Event& event, std::vector<Estimate>& out) {
+  const double t = io::event_time(event);
+  if (options_.reorder_window_s <= 0.0) {
+    // No window: each event in arrival order, rejected when older than the previous one.
+    if (const char* reason = input_rejection(event, last_t_)) {
+      reject(reason);
+      return;
+    }
+    dispatch(event, out);
+    return;
+  }
+  // Window: values are checked now; the time only against what was already released.
+  if (const char* reason = input_rejection(event, last_t_)) {
+    reject(reason);
+    return;
+  }
+  held_.push_back({t, sequence_++, event});
+  std::push_heap(held_.begin(), held_.end(), [](const Held& a, const Held& b) {
+    return later(a.t, a.sequence, b.t, b.sequence);
+  });
+  newest_t_ = newest_t_ ? std::max(*newest_t_, t) : t;
+  release_until(*newest_t_ - options_.reorder_window_s, out);
+}
+
+void EventPipeline::release_until(double t, std::vector<Estimate>& out) {
+  const auto order = [](const Held& a, const Held& b) {
+    return later(a.t, a.sequence, b.t, b.sequence);
+  };
+  while (!held_.empty() && held_.front().t <= t) {
+    std::pop_heap(held_.begin(), held_.end(), order);
+    const io::Event event = std::move(held_.back().event);
+    held_.pop_back();
+    dispatch(event, out);
+  }
+}
+
+void EventPipeline::finish(std::vector<Estimate>& out) {
+  release_until(std::numeric_limits<double>::infinity(), out);  // the whole reorder window
+  if (pending_) flush_pending();
+  if (last_t_) emit_until(*last_t_, true, out);
+  summary_.not_started_reason = not_started_reason();
+}
+
+EventGroup& EventPipeline::group_at(double t) {
+  if (!pending_) {
+    pending_.emplace();
+    pending_->t = t;
+  }
+  return *pending_;
+}
+
+const site::Tag* EventPipeline::resolve(io::TagId tag_id, int antenna,
+                                        Eigen::Vector3d& p_antenna_body) {
+  const site::Tag* tag = context_.tags != nullptr ? context_.tags->find(tag_id) : nullptr;
+  if (tag == nullptr) {
+    reject(reasons::kUnknownTag);
+    return nullptr;
+  }
+  const bool have_antennas = context_.meta != nullptr && !context_.meta->antennas.empty();
+  if (have_antennas) {
+    if (antenna < 0 || static_cast<std::size_t>(antenna) >= context_.meta->antennas.size()) {
+      reject(reasons::kUnknownAntenna);
+      return nullptr;
+    }
+    p_antenna_body = context_.meta->antennas[static_cast<std::size_t>(antenna)];
+  } else if (antenna != 0) {  // S: one reader at the vehicle centre
+    reject(reasons::kUnknownAntenna);
+    return nullptr;
+  } else {
+    p_antenna_body = Eigen::Vector3d::Zero();
+  }
+  return tag;
+}
+
+void EventPipeline::dispatch(const io::Event& event, std::vector<Estimate>& out) {
+  const double t = io::event_time(event);
+  if (options_.start_time_s && t < *options_.start_time_s) {
+    last_t_ = t;  // still in time order
+    ignore(reasons::kBeforeStartTime);
+    return;
+  }
+  if (pending_ && t > pending_->t) flush_pending();
+  if (!next_epoch_) next_epoch_ = static_cast<long long>(std::ceil(t * options_.output_rate_hz));
+  emit_until(t, false, out);
+  last_t_ = t;
+
+  if (const auto* imu = std::get_if<io::ImuRecord>(&event)) {
+    on_imu(*imu);  // predicts to t with the previous input (zero-order hold)
+  } else if (const auto* odometry = std::get_if<io::OdometryRecord>(&event)) {
+    wheel_ = odometry->speed_mps;
+    on_odometry(*odometry);
+  } else if (const auto* rfid = std::get_if<io::RfidRecord>(&event)) {
+    TagReading reading{*rfid, nullptr, Eigen::Vector3d::Zero()};
+    reading.tag = resolve(rfid->tag_id, rfid->antenna, reading.p_antenna_body);
+    if (reading.tag != nullptr) group_at(t).rfid.push_back(reading);
+  } else if (const auto* range = std::get_if<io::RangeRecord>(&event)) {
+    RadioRangeReading reading{*range, nullptr, Eigen::Vector3d::Zero()};
+    reading.tag = resolve(range->tag_id, range->antenna, reading.p_antenna_body);
+    if (reading.tag != nullptr) group_at(t).ranges.push_back(reading);
+  } else if (const auto* wheel = std::get_if<io::WheelRecord>(&event)) {
+    EventGroup& group = group_at(t);
+    if (group.wheel_speed_mps) {
+      reject(reasons::kDuplicateWheel);
+    } else {
+      group.wheel_speed_mps = wheel->speed;
+      wheel_ = wheel->speed;
+    }
+  } else if (const auto* compass = std::get_if<io::CompassRecord>(&event)) {
+    EventGroup& group = group_at(t);
+    if (group.compass_yaw_rad) {
+      reject(reasons::kDuplicateCompass);
+    } else {
+      group.compass_yaw_rad = math::wrap_angle(compass->yaw);
+      compass_ = group.compass_yaw_rad;
+    }
+  } else if (const auto* gnss = std::get_if<io::GnssRecord>(&event)) {
+    EventGroup& group = group_at(t);
+    if (group.gnss) {
+      reject(reasons::kDuplicateGnss);
+    } else {
+      group.gnss = *gnss;
+    }
+  }
+}
+
+void EventPipeline::flush_pending() {
+  EventGroup group = std::move(*pending_);
+  pending_.reset();
+  on_group(group);
+}
+
+void EventPipeline::emit_until(double t, bool inclusive, std::vector<Estimate>& out) {
+  if (!next_epoch_) return;
+  const double rate = options_.output_rate_hz;
+  const auto last =
+      static_cast<long long>(inclusive ? std::floor(t * rate) : std::ceil(t * rate) - 1);
+  if (last - *next_epoch_ > kMaxEpochsPerEvent) {
+    const long long skipped = last - kMaxEpochsPerEvent - *next_epoch_;
+    summary_.epochs_without_fix += static_cast<std::size_t>(skipped);
+    *next_epoch_ += skipped;
+  }
+  for (; *next_epoch_ <= last; ++*next_epoch_) {
+    const double te = static_cast<double>(*next_epoch_) / rate;
+    if ((inclusive && te > t) || (!inclusive && te >= t)) break;  // guards rounding of t * rate
+    std::optional<Estimate> estimate = estimate_at(te);
+    const bool finite = estimate && estimate->position.allFinite() &&
+                        estimate->velocity.allFinite() && std::isfinite(estimate->yaw) &&
+                        estimate->covariance.allFinite();
+    if (finite) {
+      out.push_back(*estimate);
+      ++summary_.epochs;
+    } else {
+      ++summary_.epochs_without_fix;
+    }
+  }
+}
+
+}  // namespace tagnav::estimators
