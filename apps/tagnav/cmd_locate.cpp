@@ -115,9 +115,9 @@ bool report_no_start(const estimators::RunResult& run) {
     why = "no estimate from " + std::to_string(run.events_total) + " events";
     if (top.second > 0) why += " (" + std::to_string(top.second) + " of them: " + top.first + ")";
   }
-  std::cerr << "tagnav: locate: " << run.method << " could not start: " << why
-            << "; give it a start (`initial:` in --config, docs/methods/" << run.method
-            << ".md) or data it can start from\n";
+  std::cerr << "tagnav: locate: " << run.method << " could not start: " << why << " (docs/methods/"
+            << run.method
+            << ".md: the inputs it needs, and `initial:` in --config where it takes a start)\n";
   return true;
 }
 
@@ -263,7 +263,14 @@ void add_locate_command(CLI::App& app, GlobalOptions& global) {
   command->add_option("-m,--method", options->method, "Method name: " + methods)->required();
   command->add_option(
       "-c,--config", options->config,
-      "YAML map of the method's options (docs/methods/<method>.md); defaults otherwise");
+      "YAML map of the method's options (docs/methods/<method>.md); defaults otherwise. "
+      "Common to the fusion methods (fusion-ekf, ukf, fukf, dr, rfid-ekf where it applies; "
+      "tight has its own set): sensor switches use_imu, use_wheel, use_compass, use_ranges, "
+      "use_gnss (true/false); a start `initial: {time_s, position, yaw, velocity, "
+      "sigma_position_m, ...}` (keys per method in its doc) or `initial: {start: "
+      "auto|gnss|ranges}` (auto: the first GNSS or multilateration fix); reorder_window_s "
+      "(late readings within it are "
+      "processed in time order). A method that cannot start exits 1 and says why");
   command->add_option("--ranging", options->ranging,
                       "Ranging model file from `tagnav calibrate` (RSSI -> distance); "
                       "default: the method's own model");
@@ -274,7 +281,9 @@ void add_locate_command(CLI::App& app, GlobalOptions& global) {
   command->add_flag(
       "--follow", options->follow,
       "Read events from stdin, one per line (imu,t,ax,ay,az,gx,gy,gz | wheel,t,speed | "
-      "compass,t,yaw | rfid,t,antenna,tag_id,rssi) and write estimates as they come; "
+      "compass,t,yaw | rfid,t,antenna,tag_id,rssi | range,t,antenna,tag_id,range_m[,sigma] | "
+      "gnss,t,x,y,z,sigma_h_m,sigma_v_m,speed_mps,course_rad | odometry,t,speed,yaw_rate; "
+      "docs/dataset-format.md) and write estimates as they come; "
       "DIR supplies dataset.yaml and tags.csv (its sensor files are not read). Every event "
       "passes the limits `validate` applies to files; refused lines are reported and counted");
   command

@@ -134,13 +134,15 @@ def test_assigned_records_reach_locate_like_the_read_ones():
     ds = tagnav.read_dataset(GNSS_OUTAGE)
     built = ds.copy()
     built.gnss = {name: ds.gnss[name] for name in ds.gnss.dtype.names}
-    built.odometry = {"t": [0.0, 0.5], "speed_mps": [10.0, 10.0], "yaw_rate_rad_s": [0.0, 0.0]}
     read_run = tagnav.locate(ds, "fusion-ekf", SONG_CONFIG)
     built_run = tagnav.locate(built, "fusion-ekf", SONG_CONFIG)
     assert len(read_run.estimates) > 0
     assert_arrays_identical(built_run.estimates, read_run.estimates)
-    # the assigned rows are events of the run: two more (the odometry rows) than the read data
-    assert built_run.summary["events_total"] == read_run.summary["events_total"] + 2
+    # assigned odometry rows are events of the run (fusion-ekf uses the speed as a wheel row
+    # since the v2 inputs landed, so the estimates may move): two more events, all accounted
+    built.odometry = {"t": [0.0, 0.5], "speed_mps": [10.0, 10.0], "yaw_rate_rad_s": [0.0, 0.0]}
+    with_odometry = tagnav.locate(built, "fusion-ekf", SONG_CONFIG)
+    assert with_odometry.summary["events_total"] == read_run.summary["events_total"] + 2
 
 
 def test_feed_many_takes_the_version_2_records_as_locate_does():

@@ -91,7 +91,8 @@ TEST(HtmlReport, DrawsLaneProbabilitiesAndNeesWithThe95PercentLine) {
   EXPECT_THAT(html, HasSubstr("5.991464547107979"));
   // The NaN epoch is left out (JSON has no NaN): 10 of the 11 epochs are drawn.
   EXPECT_THAT(html, HasSubstr("[2.5,2.5,2.5,2.5,2.5,2.5,2.5,2.5,2.5,2.5]"));
-  EXPECT_THAT(html, Not(HasSubstr("NaN")));
+  // plotly.js itself says NaN; the figures' JSON must not.
+  EXPECT_THAT(html.substr(html.find("const tagnavFigures")), Not(HasSubstr("NaN")));
 }
 
 TEST(HtmlReport, ExplainsMissingGroundTruthAndMethodsWithoutFix) {
