@@ -2,13 +2,16 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <initializer_list>
 #include <optional>
 #include <set>
+#include <string_view>
 #include <tuple>
 #include <utility>
+#include <vector>
 
 #include "tagnav/core/error.hpp"
 #include "tagnav/geo/road.hpp"
@@ -49,11 +52,112 @@ const char* kind(const YAML::Node& node) {
   return "a scalar";
 }
 
+// A road centreline of many points, lifted out of the text before yaml-cpp sees it: yaml-cpp
+// builds a node per scalar and takes ~170 ms for the 18,101 points of an 18 km road
+// (docs/performance.md, "## Locate throughput"), more than parsing imu.csv. Only the writer's
+// layout qualifies — a line `<indent>centreline:` and after it a run of lines
+// `<indent'>- [x, y, z]` (indent' >= indent, the same on every line) whose three entries are
+// plain numbers that parse_double accepts within the coordinate limit, no point repeating the
+// previous one. Those lines are blanked (line numbers of everything else stay as they were) and
+// the points parsed here with the same parse_double yaml-cpp's scalars would get. The result
+// is used only when the blanked document reads without a single issue and its road mapping
+// (block style) has `centreline` at that line with an empty value; anything else — any error,
+// comments or anchors in the block, a flow-style road — is read again from the original text,
+// so every message and every value is what the full read gives.
+struct LiftedCentreline {
+  std::string text;                     // the document with the point lines blanked
+  std::size_t key_line = 0;             // 1-based line of `centreline:`
+  std::vector<Eigen::Vector3d> points;  // the blanked lines' points, in order
+  bool consumed = false;                // read_road took the points
+  bool mismatch = false;                // the key at key_line was not an empty road.centreline
+};
+
+// Below this many points yaml-cpp is fast enough (< 1 ms) and the full read is kept.
+constexpr std::size_t kMinLiftedPoints = 64;
+
+std::string_view strip_right_blanks(std::string_view line) {
+  while (!line.empty() && line.back() == ' ') line.remove_suffix(1);
+  return line;
+}
+
+std::size_t leading_blanks(std::string_view line) {
+  std::size_t n = 0;
+  while (n < line.size() && line[n] == ' ') ++n;
+  return n;
+}
+
+// One `- [x, y, z]` item (after its indent): the point, or nullopt when the item is not three
+// plain in-limit numbers.
+std::optional<Eigen::Vector3d> plain_point(std::string_view item) {
+  if (item.size() < 9 || item.substr(0, 3) != "- [" || item.back() != ']') return std::nullopt;
+  std::string_view rest = item.substr(3, item.size() - 4);
+  Eigen::Vector3d point;
+  for (Eigen::Index i = 0; i < 3; ++i) {
+    const std::size_t comma = rest.find(',');
+    if ((comma == std::string_view::npos) != (i == 2)) return std::nullopt;
+    std::string_view piece = rest.substr(0, comma);
+    rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
+    while (!piece.empty() && piece.front() == ' ') piece.remove_prefix(1);
+    while (!piece.empty() && piece.back() == ' ') piece.remove_suffix(1);
+    // Characters of a decimal number only: then yaml-cpp's plain scalar is exactly `piece`.
+    if (piece.empty() || piece.find_first_not_of("0123456789+-.eE") != std::string_view::npos) {
+      return std::nullopt;
+    }
+    double value = 0.0;
+    if (parse_double(piece, value) != NumberStatus::kOk ||
+        !(std::abs(value) <= limits::kMaxAbsCoordinate_m)) {
+      return std::nullopt;
+    }
+    point[i] = value;
+  }
+  return point;
+}
+
+std::optional<LiftedCentreline> lift_centreline(std::string_view text) {
+  std::size_t line_no = 0;
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    const std::size_t end = std::min(text.find('\n', pos), text.size());
+    const std::string_view line = strip_right_blanks(text.substr(pos, end - pos));
+    ++line_no;
+    const std::size_t indent = leading_blanks(line);
+    if (indent > 0 && line.substr(indent) == "centreline:") {
+      LiftedCentreline lifted;
+      lifted.key_line = line_no;
+      const std::size_t block_begin = end + 1;
+      std::size_t item_indent = 0;
+      std::size_t cursor = block_begin;
+      while (cursor < text.size()) {
+        const std::size_t item_end = std::min(text.find('\n', cursor), text.size());
+        const std::string_view item_line = text.substr(cursor, item_end - cursor);
+        const std::size_t item_at = leading_blanks(item_line);
+        if (item_at < indent || (!lifted.points.empty() && item_at != item_indent)) break;
+        const auto point = plain_point(item_line.substr(item_at));
+        if (!point) break;
+        if (!lifted.points.empty() && *point == lifted.points.back()) return std::nullopt;
+        item_indent = item_at;
+        lifted.points.push_back(*point);
+        cursor = item_end + 1;
+      }
+      if (lifted.points.size() < kMinLiftedPoints) return std::nullopt;
+      const std::size_t block_end = std::min(cursor, text.size());
+      lifted.text.reserve(text.size() - (block_end - block_begin) + lifted.points.size());
+      lifted.text.append(text.substr(0, block_begin));
+      lifted.text.append(lifted.points.size(), '\n');
+      if (block_end < text.size()) lifted.text.append(text.substr(block_end));
+      return lifted;
+    }
+    pos = end + 1;
+  }
+  return std::nullopt;
+}
+
 // Checks one dataset.yaml node at a time, logging problems with the node's line and the
 // dotted key path as the field.
 class MetaReader {
  public:
-  MetaReader(const std::string& file, IssueLog& log) : file_(file), log_(log) {}
+  MetaReader(const std::string& file, IssueLog& log, LiftedCentreline* lifted)
+      : file_(file), log_(log), lifted_(lifted) {}
 
   void error(const YAML::Node& node, const std::string& path, std::string message) {
     log_.error(file_, line_of(node), path, std::move(message));
@@ -90,6 +194,7 @@ class MetaReader {
         error(key, key_path, "duplicate key");
         continue;
       }
+      key_line_ = line_of(key);
       on_key(name, value, key_path);
     }
   }
@@ -379,6 +484,14 @@ class MetaReader {
             }
           } else {
             has_centreline = true;
+            if (lifted_ != nullptr && key_line_ == lifted_->key_line) {
+              if (node.IsNull() && value.Style() == YAML::EmitterStyle::Block) {
+                road.centreline = lifted_->points;
+                lifted_->consumed = true;
+                return;
+              }
+              lifted_->mismatch = true;
+            }
             if (!node.IsSequence() || node.size() < 2) {
               error(node, key_path, "expected a list of at least 2 ENU points [x, y, z] (m)");
               ok = false;
@@ -432,7 +545,35 @@ class MetaReader {
 
   const std::string& file_;
   IssueLog& log_;
+  LiftedCentreline* lifted_;  // null: read every node as it is
+  std::size_t key_line_ = 0;  // line of the key whose value on_key is reading
 };
+
+// yaml-cpp on `text`, then the checks; lifted (may be null) as for MetaReader.
+void parse_meta(const std::string& text, const std::string& file, IssueLog& log, DatasetMeta& meta,
+                DeclaredSensors& declared, LiftedCentreline* lifted) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    const std::size_t line = e.mark.line >= 0 ? static_cast<std::size_t>(e.mark.line) + 1 : 0;
+    log.error(file, line, "", "YAML syntax error: " + e.msg);
+    return;
+  }
+  if (root.IsNull()) {
+    log.error(file, 1, "",
+              "empty file (expected at least 'format_version: " +
+                  std::to_string(kDatasetFormatVersion) + "')");
+    return;
+  }
+  try {
+    MetaReader(file, log, lifted).read(root, meta, declared);
+  } catch (const YAML::Exception& e) {
+    // yaml-cpp only throws here on structures the checks above do not anticipate.
+    const std::size_t line = e.mark.line >= 0 ? static_cast<std::size_t>(e.mark.line) + 1 : 0;
+    log.error(file, line, "", "unreadable YAML structure: " + e.msg);
+  }
+}
 
 // ----- writing ------------------------------------------------------------------------
 
@@ -474,27 +615,18 @@ class MetaWriter {
 
 void read_meta(std::string_view text, const std::string& file, IssueLog& log, DatasetMeta& meta,
                DeclaredSensors& declared) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(std::string(text));
-  } catch (const YAML::Exception& e) {
-    const std::size_t line = e.mark.line >= 0 ? static_cast<std::size_t>(e.mark.line) + 1 : 0;
-    log.error(file, line, "", "YAML syntax error: " + e.msg);
-    return;
+  if (auto lifted = lift_centreline(text)) {
+    IssueLog trial_log;
+    DatasetMeta trial_meta = meta;
+    DeclaredSensors trial_declared = declared;
+    parse_meta(lifted->text, file, trial_log, trial_meta, trial_declared, &*lifted);
+    if (trial_log.error_count() == 0 && lifted->consumed && !lifted->mismatch) {
+      meta = std::move(trial_meta);
+      declared = trial_declared;
+      return;
+    }
   }
-  if (root.IsNull()) {
-    log.error(file, 1, "",
-              "empty file (expected at least 'format_version: " +
-                  std::to_string(kDatasetFormatVersion) + "')");
-    return;
-  }
-  try {
-    MetaReader(file, log).read(root, meta, declared);
-  } catch (const YAML::Exception& e) {
-    // yaml-cpp only throws here on structures the checks above do not anticipate.
-    const std::size_t line = e.mark.line >= 0 ? static_cast<std::size_t>(e.mark.line) + 1 : 0;
-    log.error(file, line, "", "unreadable YAML structure: " + e.msg);
-  }
+  parse_meta(std::string(text), file, log, meta, declared, nullptr);
 }
 
 std::string write_meta(const DatasetMeta& meta, int format_version, const std::string& file) {
