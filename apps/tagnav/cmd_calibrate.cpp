@@ -1,6 +1,9 @@
 // tagnav calibrate SAMPLES.csv --model free-space|log-distance|lssvm -o MODEL.txt: fits a
 // ranging model (docs/methods/ranging.md), prints its error statistics on the training
 // samples, k-fold cross-validated and optionally on an independent --test file.
+// tagnav calibrate --survey DIR --model auto|image|log-distance -o LAW.yaml: fits the RSSI
+// law of `tight` to a survey drive (a dataset with groundtruth.csv) and writes the config
+// block tight takes (docs/methods/tight.md, "Fitting the image law").
 
 #include <cmath>
 #include <cstdio>
@@ -12,8 +15,13 @@
 #include <sstream>
 #include <string>
 
+#include <yaml-cpp/yaml.h>
+
 #include "commands.hpp"
 #include "tagnav/core/error.hpp"
+#include "tagnav/estimators/tight_calibration.hpp"
+#include "tagnav/io/dataset.hpp"
+#include "tagnav/io/dataset_io.hpp"
 #include "tagnav/ranging/calibration.hpp"
 
 namespace tagnav::cli {
@@ -21,7 +29,8 @@ namespace {
 
 struct CalibrateOptions {
   std::string samples;
-  std::string model = "lssvm";
+  std::string survey;
+  std::string model;  // "" = lssvm for SAMPLES, auto for --survey
   std::string output;
   std::string test;
   std::string curve;
@@ -31,6 +40,13 @@ struct CalibrateOptions {
   std::size_t prototypes = 0;  // 0 = exact LS-SVM unless the sample count needs fixed-size
   std::size_t exact_max = ranging::LssvmOptions{}.max_exact_samples;
   std::optional<double> r1;
+  // --survey only
+  std::optional<double> frequency_mhz;
+  std::optional<double> units_per_db;
+  std::optional<double> width_m;
+  std::optional<double> height_m;
+  int max_order = estimators::tight::ImageLaw{}.max_order;
+  double max_range_m = estimators::tight::PairingSite{}.max_range_m;
 };
 
 std::string number(double v) {
@@ -100,9 +116,163 @@ void write_curve(const ranging::RangingModel& model, const ranging::SampleSet& s
   if (!out) throw Error(path, 0, "--curve", "error while writing the curve file");
 }
 
+std::string json_residuals(const estimators::tight::LawResiduals& r) {
+  return "{\"count\": " + std::to_string(r.count) + ", \"mean\": " + number(r.mean) +
+         ", \"std\": " + number(r.std) + ", \"rms\": " + number(r.rms) +
+         ", \"mad_sigma\": " + number(r.mad_sigma) + ", \"max_abs\": " + number(r.max_abs) + "}";
+}
+
+void print_residuals(const char* what, const estimators::tight::LawResiduals& r) {
+  std::printf(
+      "  %-26s n %6zu  mean %8.3f  std %8.3f  rms %8.3f  robust sigma %8.3f  max|e| %8.3f\n", what,
+      r.count, r.mean, r.std, r.rms, r.mad_sigma, r.max_abs);
+}
+
+// --survey: tight's RSSI law from readings paired with the survey's reference trajectory.
+void run_survey(const CalibrateOptions& o) {
+  namespace tight = estimators::tight;
+  const io::Dataset dataset = io::read_dataset(o.survey);
+  const std::string dir = o.survey + "/";
+  if (dataset.groundtruth.size() < 2) {
+    throw Error(dir + "groundtruth.csv", 0, "groundtruth",
+                "a survey needs its reference trajectory (groundtruth.csv with at least 2 rows): "
+                "the law is fitted to readings at known positions");
+  }
+  if (dataset.rfid.empty()) {
+    throw Error(dir + "rfid.csv", 0, "rfid", "a survey needs RSSI readings (rfid.csv has none)");
+  }
+  std::optional<geo::Road> road;
+  if (dataset.meta.road) road.emplace(*dataset.meta.road);
+
+  const std::string kind_name = o.model.empty() ? "auto" : o.model;
+  tight::SurveyLawOptions law_options;
+  law_options.kind = kind_name == "image"          ? tight::SurveyLawKind::kImage
+                     : kind_name == "log-distance" ? tight::SurveyLawKind::kLogDistance
+                                                   : tight::SurveyLawKind::kAuto;
+  const bool dbm = dataset.meta.rssi_unit == io::RssiUnit::kDbm;
+  if (law_options.kind != tight::SurveyLawKind::kLogDistance) {
+    const bool need = law_options.kind == tight::SurveyLawKind::kImage;
+    if (!road && need) {
+      throw Error(dir + "dataset.yaml", 0, "road",
+                  "--model image needs the road: the image law takes the tunnel cross-section "
+                  "(width, height_m) from it");
+    }
+    if (!o.frequency_mhz && need) {
+      throw Error("", 0, "--frequency-mhz",
+                  "--model image needs the reader's carrier frequency (e.g. 312 for T Table IV)");
+    }
+    if (!dbm && !o.units_per_db && need) {
+      throw Error("", 0, "--units-per-db",
+                  "the survey's RSSI is not in dBm: give its units per dB for the image law");
+    }
+    if (road && o.frequency_mhz && (dbm || o.units_per_db)) {
+      tight::ImageLaw image;
+      image.frequency_hz = *o.frequency_mhz * 1e6;
+      image.width_m = o.width_m.value_or(road->width_m());
+      image.height_m = o.height_m.value_or(road->spec().height_m);
+      image.max_order = o.max_order;
+      image.units_per_db = o.units_per_db.value_or(1.0);
+      law_options.image = image;
+    }
+  }
+  tight::PairingSite site;
+  site.tags = &dataset.tags;
+  site.antennas = &dataset.meta.antennas;
+  site.road = road ? &*road : nullptr;
+  site.max_range_m = o.max_range_m;
+  std::vector<tight::TrackPose> track;
+  track.reserve(dataset.groundtruth.size());
+  for (const auto& row : dataset.groundtruth) track.push_back({row.t, row.position, row.yaw});
+  tight::PairingCounts counts;
+  const std::vector<tight::CalibrationPair> pairs =
+      tight::pair_with_track(dataset.rfid, track, site, &counts);
+  if (pairs.size() < tight::kMinCalibrationPairs) {
+    throw Error(dir + "rfid.csv", 0, "rfid",
+                std::to_string(pairs.size()) + " of " + std::to_string(counts.readings) +
+                    " readings pair with the reference trajectory within " + number(o.max_range_m) +
+                    " m (outside its time span " + std::to_string(counts.outside_track) +
+                    ", unknown tag " + std::to_string(counts.unknown_tag) + ", unknown antenna " +
+                    std::to_string(counts.unknown_antenna) + ", beyond range " +
+                    std::to_string(counts.beyond_range) + "); a fit needs at least " +
+                    std::to_string(tight::kMinCalibrationPairs));
+  }
+  const tight::SurveyLaw law = tight::fit_survey_law(pairs, law_options);
+  const YAML::Node config = tight::survey_law_config(law);
+  {
+    std::ofstream out(o.output);
+    if (!out) throw Error(o.output, 0, "-o", "cannot write the law file");
+    out << "# tagnav calibrate --survey " << o.survey << ": tight's RSSI law (" << law.reason
+        << ")\n# fitted to " << pairs.size() << " readings; use: tagnav locate DIR --method "
+        << "tight --config " << o.output << "\n";
+    YAML::Emitter emitter;
+    emitter.SetDoublePrecision(6);  // far below the fits' uncertainty
+    emitter << config;
+    out << emitter.c_str() << "\n";
+    if (!out) throw Error(o.output, 0, "-o", "error while writing the law file");
+  }
+  const char* chosen = law.image_chosen ? "image" : "log-distance";
+  if (o.json) {
+    std::cout << "{\"survey\": " << json_string(o.survey) << ", \"law\": " << json_string(chosen)
+              << ", \"reason\": " << json_string(law.reason)
+              << ", \"output\": " << json_string(o.output) << ", \"readings\": " << counts.readings
+              << ", \"pairs\": " << pairs.size()
+              << ", \"left_out\": {\"outside_track\": " << counts.outside_track
+              << ", \"unknown_tag\": " << counts.unknown_tag
+              << ", \"unknown_antenna\": " << counts.unknown_antenna
+              << ", \"beyond_range\": " << counts.beyond_range << "}, \"log_distance\": ";
+    if (law.distance_fit.ok) {
+      std::cout << "{\"r1\": " << number(law.distance.r1)
+                << ", \"exponent\": " << number(law.distance.exponent)
+                << ", \"residuals\": " << json_residuals(law.distance_residuals) << "}";
+    } else {
+      std::cout << "null";
+    }
+    std::cout << ", \"image\": ";
+    if (law.image) {
+      const tight::ImageLaw& l = *law.image;
+      std::cout << "{\"r1\": " << number(l.r1)
+                << ", \"wall_reflection\": " << number(l.wall_reflection)
+                << ", \"floor_reflection\": " << number(l.floor_reflection)
+                << ", \"ceiling_reflection\": " << number(l.ceiling_reflection)
+                << ", \"frequency_mhz\": " << number(l.frequency_hz / 1e6)
+                << ", \"width_m\": " << number(l.width_m)
+                << ", \"height_m\": " << number(l.height_m)
+                << ", \"residuals\": " << json_residuals(law.image_residuals) << "}";
+    } else {
+      std::cout << "null";
+    }
+    std::cout << "}\n";
+    return;
+  }
+  std::printf(
+      "tight RSSI law fitted to %zu of %zu readings of %s (left out: %zu outside the "
+      "trajectory, %zu unknown tag, %zu unknown antenna, %zu beyond %.1f m)\n",
+      pairs.size(), counts.readings, o.survey.c_str(), counts.outside_track, counts.unknown_tag,
+      counts.unknown_antenna, counts.beyond_range, o.max_range_m);
+  if (law.distance_fit.ok) {
+    std::printf("log-distance law: r1 %.4g, exponent %.4g\n", law.distance.r1,
+                law.distance.exponent);
+    print_residuals("residual (RSSI unit)", law.distance_residuals);
+  }
+  if (law.image) {
+    const tight::ImageLaw& l = *law.image;
+    std::printf(
+        "image law: r1 %.4g, wall %.3f, floor %.3f, ceiling %.3f (%.6g MHz, %.3g x %.3g m, "
+        "order %d)\n",
+        l.r1, l.wall_reflection, l.floor_reflection, l.ceiling_reflection, l.frequency_hz / 1e6,
+        l.width_m, l.height_m, l.max_order);
+    print_residuals("residual (RSSI unit)", law.image_residuals);
+  }
+  std::printf("chosen: %s\nwrote %s\n", law.reason.c_str(), o.output.c_str());
+}
+
 void run_calibrate(const CalibrateOptions& o) {
+  if (!o.survey.empty()) {
+    run_survey(o);
+    return;
+  }
   const ranging::SampleSet set = ranging::read_samples_file(o.samples);
-  ranging::ModelKind kind = ranging::parse_model_kind(o.model);
+  ranging::ModelKind kind = ranging::parse_model_kind(o.model.empty() ? "lssvm" : o.model);
   ranging::CalibrationOptions options;
   options.free_space.r1 = o.r1;
   options.lssvm.max_exact_samples = o.exact_max;
@@ -203,14 +373,41 @@ void add_calibrate_command(CLI::App& app, GlobalOptions& global) {
   CLI::App* cmd = app.add_subcommand(
       "calibrate",
       "Fit a ranging model (RSSI -> distance) to distance,rssi[,tag_id] samples and report its "
-      "errors: on the training samples, k-fold cross-validated, and on --test samples");
-  cmd->add_option("SAMPLES", options->samples, "Calibration samples CSV (distance,rssi[,tag_id])")
-      ->required();
+      "errors: on the training samples, k-fold cross-validated, and on --test samples. With "
+      "--survey DIR instead: fit tight's RSSI law (image or log-distance) to a survey drive with "
+      "a reference trajectory and write the config block `locate --method tight --config` takes");
+  cmd->add_option("SAMPLES", options->samples, "Calibration samples CSV (distance,rssi[,tag_id])");
+  cmd->add_option("--survey", options->survey,
+                  "Survey dataset directory (rfid.csv + groundtruth.csv): fit tight's RSSI law "
+                  "to its readings at the reference positions instead of a ranging model");
   cmd->add_option("--model", options->model,
-                  "free-space (T eq. 1), log-distance, lssvm (S eq. 1-9) or lssvm-fixed-size")
-      ->check(CLI::IsMember({"free-space", "log-distance", "lssvm", "lssvm-fixed-size"}))
+                  "SAMPLES: free-space (T eq. 1), log-distance, lssvm (S eq. 1-9; the default) or "
+                  "lssvm-fixed-size; --survey: auto (the default: the image law where its "
+                  "residual RMS is >= 10 % below the log-distance law's), image or log-distance")
+      ->check(CLI::IsMember(
+          {"free-space", "log-distance", "lssvm", "lssvm-fixed-size", "image", "auto"}));
+  cmd->add_option("-o,--output", options->output,
+                  "Model file to write (--survey: the tight config YAML)")
+      ->required();
+  cmd->add_option("--frequency-mhz", options->frequency_mhz,
+                  "--survey: the reader's carrier [MHz] (needed for the image law)")
+      ->check(CLI::Range(1.0, 1e5));
+  cmd->add_option("--units-per-db", options->units_per_db,
+                  "--survey: RSSI units per dB when the survey is not in dBm (image law)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--width", options->width_m,
+                  "--survey: tunnel wall separation [m] (default: the road's width)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--height", options->height_m,
+                  "--survey: tunnel ceiling height [m] (default: the road's height_m)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--max-order", options->max_order, "--survey: image reflections per axis")
+      ->check(CLI::Range(0, 6))
       ->capture_default_str();
-  cmd->add_option("-o,--output", options->output, "Model file to write")->required();
+  cmd->add_option("--max-range", options->max_range_m,
+                  "--survey: readings of farther links are left out [m]")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->add_option("--test", options->test, "Independent samples CSV to evaluate the model on");
   cmd->add_option("--curve", options->curve,
                   "Write the fitted curve as CSV (rssi,distance,sigma,in_range)");
@@ -231,6 +428,17 @@ void add_calibrate_command(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--r1", options->r1, "free-space: fixed RSSI at 1 m instead of fitting it");
   cmd->callback([options] {
     if (options->folds == 1) throw Error("", 0, "--folds", "must be 0 (none) or >= 2");
+    if (options->samples.empty() == options->survey.empty()) {
+      throw Error("", 0, "SAMPLES", "give either a samples CSV or --survey DIR (not both)");
+    }
+    const bool survey_model = options->model.empty() || options->model == "auto" ||
+                              options->model == "image" || options->model == "log-distance";
+    if (!options->survey.empty() && !survey_model) {
+      throw Error("", 0, "--model", "--survey fits tight's law: auto, image or log-distance");
+    }
+    if (options->survey.empty() && (options->model == "auto" || options->model == "image")) {
+      throw Error("", 0, "--model", "'" + options->model + "' needs --survey DIR");
+    }
     run_calibrate(*options);
   });
 }

@@ -1,10 +1,16 @@
 #include "tagnav/estimators/tight_calibration.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
+
+#include "tagnav/core/error.hpp"
+#include "tagnav/math/angles.hpp"
 
 namespace tagnav::estimators::tight {
 namespace {
@@ -35,6 +41,47 @@ double median_abs(std::vector<double> values) {
   std::nth_element(values.begin(), mid, values.end());
   return *mid;
 }
+
+double median(std::vector<double> values) {
+  const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), mid, values.end());
+  return *mid;
+}
+
+LawResiduals residual_summary(const std::vector<double>& e) {
+  LawResiduals out;
+  out.count = e.size();
+  if (e.empty()) return out;
+  double sum = 0.0, sum2 = 0.0;
+  for (const double v : e) {
+    sum += v;
+    sum2 += v * v;
+    out.max_abs = std::max(out.max_abs, std::abs(v));
+  }
+  const double n = static_cast<double>(e.size());
+  out.mean = sum / n;
+  out.rms = std::sqrt(sum2 / n);
+  out.std = std::sqrt(std::max(0.0, sum2 / n - out.mean * out.mean));
+  const double m = median(e);
+  std::vector<double> deviation(e.size());
+  for (std::size_t i = 0; i < e.size(); ++i) deviation[i] = std::abs(e[i] - m);
+  out.mad_sigma = 1.4826 * median(std::move(deviation));  // σ of a normal from its MAD
+  return out;
+}
+
+// The filter's RSSI σ from a fit's residuals: the robust σ (the Huber rows take the tails),
+// the RMS when quantisation leaves a MAD of 0.
+double positive_sigma(const LawResiduals& r) { return r.mad_sigma > 0.0 ? r.mad_sigma : r.rms; }
+
+// The options docs/methods/tight.md recommends with the image law (its "Recommended config
+// for an image-law tunnel", chosen on the tuning seeds 101–105 of `default`): a start grid
+// fine enough to put a hypothesis inside the right λ/2 fringe, the lock monitor, and the IMU
+// input held through short IMU gaps.
+constexpr double kImageStartStationStepM = 0.5;
+constexpr double kImageStartLateralStepM = 0.875;
+constexpr int kImageStartMaxHypotheses = 20000;
+constexpr double kImageImuTimeoutS = 5.0;
+constexpr int kImageLockMaxGated = 3;
 
 }  // namespace
 
@@ -213,6 +260,183 @@ CalibrationFit fit_image(const std::vector<CalibrationPair>& all, ImageLaw& law,
   fit.used = count;
   fit.sigma = std::sqrt(ss / static_cast<double>(count));
   return fit;
+}
+
+std::vector<CalibrationPair> pair_with_track(const std::vector<io::RfidRecord>& readings,
+                                             const std::vector<TrackPose>& track,
+                                             const PairingSite& site, PairingCounts* counts) {
+  PairingCounts n;
+  std::vector<CalibrationPair> pairs;
+  for (const io::RfidRecord& rfid : readings) {
+    ++n.readings;
+    // The pose pair around the reading (readings need not be in time order).
+    const auto after = std::upper_bound(track.begin(), track.end(), rfid.t,
+                                        [](double t, const TrackPose& pose) { return t < pose.t; });
+    if (after == track.begin() || after == track.end()) {
+      ++n.outside_track;
+      continue;
+    }
+    const auto k = static_cast<std::size_t>(after - track.begin()) - 1;
+    const site::Tag* tag = site.tags->find(rfid.tag_id);
+    if (tag == nullptr) {
+      ++n.unknown_tag;
+      continue;
+    }
+    Eigen::Vector3d lever = Eigen::Vector3d::Zero();
+    if (site.antennas != nullptr && !site.antennas->empty()) {
+      if (rfid.antenna < 0 || static_cast<std::size_t>(rfid.antenna) >= site.antennas->size()) {
+        ++n.unknown_antenna;
+        continue;
+      }
+      lever = (*site.antennas)[static_cast<std::size_t>(rfid.antenna)];
+    }
+    const TrackPose& a = track[k];
+    const TrackPose& b = track[k + 1];
+    const double f = (rfid.t - a.t) / std::max(b.t - a.t, 1e-9);
+    const Eigen::Vector3d p = (1.0 - f) * a.position + f * b.position;
+    const double yaw = a.yaw + f * math::angle_difference(b.yaw, a.yaw);
+    const double c = std::cos(yaw), s = std::sin(yaw);
+    const Eigen::Vector3d antenna(p.x() + c * lever.x() - s * lever.y(),
+                                  p.y() + s * lever.x() + c * lever.y(), p.z() + lever.z());
+    const double d = std::max((antenna - tag->position_enu).norm(), site.min_distance_m);
+    if (d > site.max_range_m) {
+      ++n.beyond_range;
+      continue;
+    }
+    CalibrationPair q;
+    q.rssi = rfid.rssi;
+    q.r1_offset = tag->r1 ? *tag->r1 - site.law_r1 : 0.0;
+    q.distance_m = d;
+    if (site.road != nullptr) {
+      const geo::RoadCoordinates tag_rc = site.road->project(tag->position_enu);
+      q.link.tag_offset_m = tag_rc.offset_m;
+      q.link.tag_height_m = tag_rc.height_m;
+      q.link.antenna_offset_m = site.road->project(antenna).offset_m;
+      q.link.antenna_height_m = lever.z();  // the vehicle centre is on the road surface
+    }
+    pairs.push_back(q);
+    ++n.paired;
+  }
+  if (counts != nullptr) *counts = n;
+  return pairs;
+}
+
+void SurveyLawOptions::validate() const {
+  if (kind == SurveyLawKind::kImage && !image) {
+    throw Error("", 0, "image", "the image law needs its carrier and the tunnel geometry");
+  }
+  if (image) image->validate();
+  if (!(auto_min_gain >= 0.0 && auto_min_gain < 1.0)) {
+    throw Error("", 0, "auto_min_gain", "expected [0, 1)");
+  }
+}
+
+LawResiduals law_residuals(const std::vector<CalibrationPair>& pairs, const RssiLaw& law) {
+  std::vector<double> e;
+  e.reserve(pairs.size());
+  for (const CalibrationPair& q : pairs) {
+    double h = 0.0, dh = 0.0;
+    law.evaluate(q.distance_m, law.r1, h, dh);
+    e.push_back(q.rssi - q.r1_offset - h);
+  }
+  return residual_summary(e);
+}
+
+LawResiduals law_residuals(const std::vector<CalibrationPair>& pairs, const ImageLaw& law) {
+  std::vector<double> e;
+  e.reserve(pairs.size());
+  for (const CalibrationPair& q : pairs) {
+    e.push_back(q.rssi - q.r1_offset - evaluate_image(law, law.r1, q.distance_m, q.link).h);
+  }
+  return residual_summary(e);
+}
+
+SurveyLaw fit_survey_law(const std::vector<CalibrationPair>& pairs,
+                         const SurveyLawOptions& options) {
+  options.validate();
+  if (pairs.size() < kMinCalibrationPairs) {
+    throw Error("", 0, "pairs",
+                "a law fit needs at least " + std::to_string(kMinCalibrationPairs) +
+                    " readings paired with the reference trajectory, got " +
+                    std::to_string(pairs.size()));
+  }
+  SurveyLaw out;
+  out.pairs = pairs.size();
+  out.distance_fit = fit_log_distance(pairs, out.distance);
+  if (out.distance_fit.ok) out.distance_residuals = law_residuals(pairs, out.distance);
+  if (options.kind != SurveyLawKind::kLogDistance && options.image) {
+    ImageLaw image = *options.image;
+    out.image_fit = fit_image(pairs, image);
+    if (out.image_fit.ok) {
+      out.image = image;
+      out.image_residuals = law_residuals(pairs, image);
+    }
+  }
+  char line[200];
+  switch (options.kind) {
+    case SurveyLawKind::kLogDistance:
+      if (!out.distance_fit.ok) {
+        throw Error("", 0, "pairs",
+                    "the log-distance fit failed (no decrease of RSSI with distance)");
+      }
+      out.reason = "log-distance law asked for";
+      break;
+    case SurveyLawKind::kImage:
+      if (!out.image) throw Error("", 0, "pairs", "the image-law fit failed");
+      out.image_chosen = true;
+      out.reason = "image law asked for";
+      break;
+    case SurveyLawKind::kAuto: {
+      const bool image_ok = out.image.has_value();
+      if (!out.distance_fit.ok && !image_ok) {
+        throw Error("", 0, "pairs", "neither the log-distance nor the image law could be fitted");
+      }
+      const double limit = (1.0 - options.auto_min_gain) * out.distance_residuals.rms;
+      out.image_chosen = image_ok && (!out.distance_fit.ok || out.image_residuals.rms < limit);
+      if (!options.image) {
+        out.reason = "log-distance law: no carrier / tunnel geometry for the image law";
+      } else if (!image_ok) {
+        out.reason = "log-distance law: the image-law fit failed";
+      } else {
+        std::snprintf(line, sizeof line,
+                      "%s law: image residual RMS %.3g vs log-distance %.3g (image needs < %.3g, "
+                      "%.0f %% better)",
+                      out.image_chosen ? "image" : "log-distance", out.image_residuals.rms,
+                      out.distance_residuals.rms, limit, 100.0 * options.auto_min_gain);
+        out.reason = line;
+      }
+      break;
+    }
+  }
+  return out;
+}
+
+YAML::Node survey_law_config(const SurveyLaw& law) {
+  YAML::Node config(YAML::NodeType::Map);
+  if (law.image_chosen && law.image) {
+    const ImageLaw& l = *law.image;
+    config["ranging"]["r1"] = l.r1;
+    YAML::Node image = config["image"];
+    image["frequency_mhz"] = l.frequency_hz / 1e6;
+    image["wall_reflection"] = l.wall_reflection;
+    image["floor_reflection"] = l.floor_reflection;
+    image["ceiling_reflection"] = l.ceiling_reflection;
+    image["max_order"] = l.max_order;
+    image["width_m"] = l.width_m;
+    image["height_m"] = l.height_m;
+    image["units_per_db"] = l.units_per_db;
+    config["rssi_sigma"] = positive_sigma(law.image_residuals);
+    config["start"]["station_step_m"] = kImageStartStationStepM;
+    config["start"]["lateral_step_m"] = kImageStartLateralStepM;
+    config["start"]["max_hypotheses"] = kImageStartMaxHypotheses;
+    config["imu_timeout_s"] = kImageImuTimeoutS;
+    config["lock"]["max_gated"] = kImageLockMaxGated;
+  } else {
+    config["ranging"]["r1"] = law.distance.r1;
+    config["ranging"]["exponent"] = law.distance.exponent;
+    config["rssi_sigma"] = positive_sigma(law.distance_residuals);
+  }
+  return config;
 }
 
 }  // namespace tagnav::estimators::tight

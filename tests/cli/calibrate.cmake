@@ -65,3 +65,41 @@ tagnav_cli_fail_test(calibrate.far_distance "far_distance.csv:4: distance: dista
   calibrate "${ranging_data}/far_distance.csv" -o "${ranging_out}/x.txt")
 tagnav_cli_test(calibrate.exact_max_switch "using the fixed-size \\(Nystrom\\) LS-SVM: 45 samples exceed --exact-max 40.*lssvm-fixed-size"
   calibrate "${ranging_data}/lab_samples.csv" --exact-max 40 --folds 0 -o "${ranging_out}/switch.txt")
+
+# --survey: tight's RSSI law from a survey drive (the simulated demo drive of the cli_drive
+# fixture, tests/cli/locate_report.cmake), written as a tight config that `locate` takes.
+tagnav_cli_test(calibrate.survey_image
+  "image law: r1 -[67][0-9.]+, wall -0\\.[0-9]+.*chosen: image law: image residual RMS.*wrote .*tight_law.yaml"
+  calibrate --survey "${CMAKE_BINARY_DIR}/cli-drive" --frequency-mhz 312
+  -o "${ranging_out}/tight_law.yaml")
+set_tests_properties(cli.calibrate.survey_image PROPERTIES FIXTURES_REQUIRED cli_drive
+  FIXTURES_SETUP calibrate_tight_law)
+tagnav_cli_test(calibrate.survey_law_locates "tight: [1-9][0-9]* estimates"
+  --quiet locate "${CMAKE_BINARY_DIR}/cli-drive" --method tight
+  --config "${ranging_out}/tight_law.yaml" -o "${ranging_out}/tight_law_estimates.csv")
+set_tests_properties(cli.calibrate.survey_law_locates PROPERTIES
+  FIXTURES_REQUIRED "cli_drive;calibrate_tight_law")
+tagnav_cli_test(calibrate.survey_json
+  "\"law\": \"log-distance\".*\"pairs\": [1-9][0-9]*.*\"log_distance\": {\"r1\": -[0-9.]+, \"exponent\""
+  calibrate --survey "${CMAKE_BINARY_DIR}/cli-drive" --model log-distance --json
+  -o "${ranging_out}/tight_distance_law.yaml")
+set_tests_properties(cli.calibrate.survey_json PROPERTIES FIXTURES_REQUIRED cli_drive)
+# A drive without its reference trajectory: valid_small less groundtruth.csv.
+file(COPY "${PROJECT_SOURCE_DIR}/tests/data/valid_small/" DESTINATION "${ranging_out}/no_truth"
+     PATTERN "groundtruth.csv" EXCLUDE)
+tagnav_cli_fail_test(calibrate.survey_without_truth
+  "no_truth/groundtruth.csv: groundtruth: a survey needs its reference trajectory"
+  calibrate --survey "${ranging_out}/no_truth" -o "${ranging_out}/x.yaml")
+tagnav_cli_fail_test(calibrate.survey_too_few_pairs
+  "valid_small/rfid.csv: rfid: 6 of 6 readings pair with the reference trajectory.*at least 50"
+  calibrate --survey "${PROJECT_SOURCE_DIR}/tests/data/valid_small" -o "${ranging_out}/x.yaml")
+tagnav_cli_fail_test(calibrate.survey_without_readings
+  "uwb_robot/rfid.csv: rfid: a survey needs RSSI readings"
+  calibrate --survey "${PROJECT_SOURCE_DIR}/tests/data/uwb_robot" -o "${ranging_out}/x.yaml")
+tagnav_cli_fail_test(calibrate.survey_image_needs_carrier
+  "--frequency-mhz: --model image needs the reader's carrier"
+  calibrate --survey "${PROJECT_SOURCE_DIR}/tests/data/valid_small" --model image
+  -o "${ranging_out}/x.yaml")
+tagnav_cli_fail_test(calibrate.samples_or_survey "give either a samples CSV or --survey DIR"
+  calibrate "${ranging_data}/lab_samples.csv" --survey "${PROJECT_SOURCE_DIR}/tests/data/valid_small"
+  -o "${ranging_out}/x.yaml")

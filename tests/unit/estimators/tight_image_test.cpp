@@ -1,6 +1,6 @@
-// Tests of the `tight` image law (tight_image.hpp) and the self-calibration fits
-// (tight_calibration.hpp): hand-worked ray sums, the Jacobian against central differences,
-// and the recovery of known coefficients from synthetic readings.
+// Tests of the `tight` image law (tight_image.hpp) and the law fits (tight_calibration.hpp):
+// hand-worked ray sums, the Jacobian against central differences, the recovery of known
+// coefficients from synthetic readings, the survey pairing by hand and the law choice.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,9 +9,14 @@
 #include <random>
 #include <vector>
 
+#include <yaml-cpp/yaml.h>
+
 #include "tagnav/core/error.hpp"
+#include "tagnav/estimators/tight.hpp"
 #include "tagnav/estimators/tight_calibration.hpp"
 #include "tagnav/estimators/tight_image.hpp"
+#include "tagnav/geo/road.hpp"
+#include "tagnav/site/tag_database.hpp"
 
 namespace tagnav::estimators::tight {
 namespace {
@@ -193,6 +198,128 @@ TEST(TightCalibration, LogDistanceFitIsExactOnALogLinearLaw) {
   RssiLaw untouched;
   EXPECT_FALSE(fit_log_distance(pairs, untouched).ok);
   EXPECT_EQ(untouched.r1, RssiLaw{}.r1);
+}
+
+// pair_with_track by hand: a straight east-west road, a car at 10 m/s, one antenna 1 m ahead,
+// 0.5 m left and 0.8 m up; the interpolated pose, the lever arm rotated by ψ and the road
+// coordinates of both ends, plus each reason a reading is left out.
+TEST(TightCalibration, PairWithTrackByHand) {
+  site::Tag near;
+  near.id = 7;
+  near.position_enu = Eigen::Vector3d(5.0, 2.0, 0.0);
+  site::Tag far = near;
+  far.id = 8;
+  far.position_enu = Eigen::Vector3d(500.0, 0.0, 0.0);
+  far.r1 = -64.0;
+  const site::TagDatabase tags({near, far});
+  const std::vector<Eigen::Vector3d> antennas = {Eigen::Vector3d(1.0, 0.5, 0.8)};
+  geo::RoadSpec spec;
+  spec.centreline = {Eigen::Vector3d(-100.0, 0.0, 0.0), Eigen::Vector3d(1000.0, 0.0, 0.0)};
+  spec.lane_widths_m = {3.5, 3.5};
+  const geo::Road road(spec);
+  const std::vector<TrackPose> track = {{0.0, Eigen::Vector3d(0.0, 0.0, 0.0), 0.0},
+                                        {1.0, Eigen::Vector3d(10.0, 0.0, 0.0), 0.0}};
+  const std::vector<io::RfidRecord> readings = {
+      {0.4, 0, 7, -75.0},   // car at 4 m: antenna (5, 0.5, 0.8)
+      {1.5, 0, 7, -75.0},   // after the track
+      {0.5, 0, 99, -75.0},  // unknown tag
+      {0.5, 3, 7, -75.0},   // unknown antenna
+      {0.6, 0, 8, -75.0},   // 494 m away
+  };
+  PairingSite site;
+  site.tags = &tags;
+  site.antennas = &antennas;
+  site.road = &road;
+  PairingCounts counts;
+  const std::vector<CalibrationPair> pairs = pair_with_track(readings, track, site, &counts);
+  ASSERT_EQ(pairs.size(), 1U);
+  EXPECT_NEAR(pairs[0].distance_m, std::hypot(1.5, 0.8), 1e-12);
+  EXPECT_EQ(pairs[0].rssi, -75.0);
+  EXPECT_EQ(pairs[0].r1_offset, 0.0);
+  EXPECT_NEAR(pairs[0].link.tag_offset_m, 2.0, 1e-12);
+  EXPECT_NEAR(pairs[0].link.antenna_offset_m, 0.5, 1e-12);
+  EXPECT_NEAR(pairs[0].link.antenna_height_m, 0.8, 1e-12);
+  EXPECT_EQ(counts.readings, 5U);
+  EXPECT_EQ(counts.paired, 1U);
+  EXPECT_EQ(counts.outside_track, 1U);
+  EXPECT_EQ(counts.unknown_tag, 1U);
+  EXPECT_EQ(counts.unknown_antenna, 1U);
+  EXPECT_EQ(counts.beyond_range, 1U);
+
+  // Heading north: the lever arm (1, 0.5) turns into (−0.5, 1); a tag r1 is an offset.
+  const std::vector<TrackPose> north = {
+      {0.0, Eigen::Vector3d(0.0, 0.0, 0.0), std::numbers::pi / 2},
+      {1.0, Eigen::Vector3d(0.0, 10.0, 0.0), std::numbers::pi / 2}};
+  site.road = nullptr;
+  site.max_range_m = 1000.0;
+  site.law_r1 = -70.0;
+  const std::vector<CalibrationPair> turned =
+      pair_with_track({{0.2, 0, 8, -90.0}}, north, site, nullptr);
+  ASSERT_EQ(turned.size(), 1U);
+  EXPECT_NEAR(turned[0].distance_m,
+              (Eigen::Vector3d(500.0, 0.0, 0.0) - Eigen::Vector3d(-0.5, 3.0, 0.8)).norm(), 1e-9);
+  EXPECT_NEAR(turned[0].r1_offset, 6.0, 1e-12);
+}
+
+// A log-distance channel of exponent 2 with the tunnel's link geometry: the image law with
+// every coefficient 0 is that law, so it cannot be 10 % better, and auto keeps log-distance.
+std::vector<CalibrationPair> log_distance_pairs(double sigma_db, unsigned seed) {
+  ImageLaw law = tunnel_law();
+  law.wall_reflection = law.floor_reflection = law.ceiling_reflection = 0.0;
+  return synthetic_pairs(law, sigma_db, seed);
+}
+
+TEST(TightCalibration, AutoChoosesTheImageLawOnlyWhereTheSurveyCallsForIt) {
+  SurveyLawOptions options;
+  options.image = tunnel_law();
+  options.image->r1 = -60.0;  // a starting value only: r1 and the coefficients are fitted
+  const std::vector<CalibrationPair> image_pairs = synthetic_pairs(tunnel_law(), 3.0, 11);
+  const SurveyLaw image = fit_survey_law(image_pairs, options);
+  ASSERT_TRUE(image.image.has_value());
+  EXPECT_TRUE(image.image_chosen) << image.reason;
+  // 3 dB of Gaussian noise: the fit's residual σ comes back to it (±10 % for the sample).
+  EXPECT_NEAR(image.image_residuals.std, 3.0, 0.3);
+  EXPECT_NEAR(image.image_residuals.mad_sigma, 3.0, 0.3);
+  EXPECT_GT(image.distance_residuals.rms, image.image_residuals.rms / 0.9);
+
+  const SurveyLaw plain = fit_survey_law(log_distance_pairs(3.0, 12), options);
+  EXPECT_FALSE(plain.image_chosen) << plain.reason;
+  EXPECT_NEAR(plain.distance.exponent, 2.0, 0.05);
+  EXPECT_NEAR(plain.distance.r1, -70.0, 0.3);
+
+  options.kind = SurveyLawKind::kImage;
+  EXPECT_TRUE(fit_survey_law(log_distance_pairs(3.0, 12), options).image_chosen);
+  options.image.reset();
+  EXPECT_THROW(static_cast<void>(fit_survey_law(image_pairs, options)), Error);
+  options.kind = SurveyLawKind::kAuto;
+  const std::vector<CalibrationPair> few(image_pairs.begin(),
+                                         image_pairs.begin() + kMinCalibrationPairs - 1);
+  EXPECT_THROW(static_cast<void>(fit_survey_law(few, options)), Error);
+}
+
+// What survey_law_config writes is a tight config that reads back to the fitted law.
+TEST(TightCalibration, SurveyLawConfigReadsBackAsTightOptions) {
+  SurveyLawOptions options;
+  options.image = tunnel_law();
+  const SurveyLaw image = fit_survey_law(synthetic_pairs(tunnel_law(), 3.0, 13), options);
+  ASSERT_TRUE(image.image_chosen);
+  const TightOptions read = TightOptions::from_yaml(survey_law_config(image));
+  ASSERT_TRUE(read.image.frequency_mhz.has_value());
+  EXPECT_DOUBLE_EQ(*read.image.frequency_mhz, 312.0);
+  EXPECT_DOUBLE_EQ(read.image.wall_reflection, image.image->wall_reflection);
+  EXPECT_DOUBLE_EQ(read.image.floor_reflection, image.image->floor_reflection);
+  EXPECT_DOUBLE_EQ(read.image.ceiling_reflection, image.image->ceiling_reflection);
+  ASSERT_TRUE(read.ranging.r1.has_value());
+  EXPECT_DOUBLE_EQ(*read.ranging.r1, image.image->r1);
+  EXPECT_DOUBLE_EQ(read.rssi_sigma, image.image_residuals.mad_sigma);
+
+  const SurveyLaw plain = fit_survey_law(log_distance_pairs(2.0, 14), options);
+  ASSERT_FALSE(plain.image_chosen);
+  const TightOptions distance = TightOptions::from_yaml(survey_law_config(plain));
+  EXPECT_FALSE(distance.image.frequency_mhz.has_value());
+  ASSERT_TRUE(distance.ranging.exponent.has_value());
+  EXPECT_DOUBLE_EQ(*distance.ranging.exponent, plain.distance.exponent);
+  EXPECT_DOUBLE_EQ(*distance.ranging.r1, plain.distance.r1);
 }
 
 }  // namespace
