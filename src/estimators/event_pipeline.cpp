@@ -122,6 +122,7 @@ void EventPipeline::finish(std::vector<Estimate>& out) {
   release_until(std::numeric_limits<double>::infinity(), out);  // the whole reorder window
   if (pending_) flush_pending();
   if (last_t_) emit_until(*last_t_, true, out);
+  on_finish(out);
   summary_.not_started_reason = not_started_reason();
 }
 
@@ -164,7 +165,14 @@ void EventPipeline::dispatch(const io::Event& event, std::vector<Estimate>& out)
     return;
   }
   if (pending_ && t > pending_->t) flush_pending();
-  if (!next_epoch_) next_epoch_ = static_cast<long long>(std::ceil(t * options_.output_rate_hz));
+  if (!next_epoch_) {
+    if (options_.epoch_grid == EpochGrid::kFromFirstEvent) {
+      epoch_origin_ = t;
+      next_epoch_ = 1;  // the first estimate one interval after the start
+    } else {
+      next_epoch_ = static_cast<long long>(std::ceil(t * options_.output_rate_hz));
+    }
+  }
   emit_until(t, false, out);
   last_t_ = t;
 
@@ -213,29 +221,39 @@ void EventPipeline::flush_pending() {
   on_group(group);
 }
 
+double EventPipeline::epoch_time(long long k) const {
+  const double offset = static_cast<double>(k) / options_.output_rate_hz;
+  return options_.epoch_grid == EpochGrid::kFromFirstEvent ? epoch_origin_ + offset : offset;
+}
+
+void EventPipeline::publish(const std::optional<Estimate>& estimate, std::vector<Estimate>& out) {
+  const bool finite = estimate && estimate->position.allFinite() &&
+                      estimate->velocity.allFinite() && std::isfinite(estimate->yaw) &&
+                      estimate->covariance.allFinite();
+  if (finite) {
+    out.push_back(*estimate);
+    ++summary_.epochs;
+  } else {
+    ++summary_.epochs_without_fix;
+  }
+}
+
 void EventPipeline::emit_until(double t, bool inclusive, std::vector<Estimate>& out) {
   if (!next_epoch_) return;
   const double rate = options_.output_rate_hz;
-  const auto last =
-      static_cast<long long>(inclusive ? std::floor(t * rate) : std::ceil(t * rate) - 1);
+  const double x =
+      (options_.epoch_grid == EpochGrid::kFromFirstEvent ? t - epoch_origin_ : t) * rate;
+  const auto last = static_cast<long long>(inclusive ? std::floor(x) : std::ceil(x) - 1);
   if (last - *next_epoch_ > kMaxEpochsPerEvent) {
     const long long skipped = last - kMaxEpochsPerEvent - *next_epoch_;
     summary_.epochs_without_fix += static_cast<std::size_t>(skipped);
     *next_epoch_ += skipped;
+    on_epochs_skipped(static_cast<std::size_t>(skipped));
   }
   for (; *next_epoch_ <= last; ++*next_epoch_) {
-    const double te = static_cast<double>(*next_epoch_) / rate;
+    const double te = epoch_time(*next_epoch_);
     if ((inclusive && te > t) || (!inclusive && te >= t)) break;  // guards rounding of t * rate
-    std::optional<Estimate> estimate = estimate_at(te);
-    const bool finite = estimate && estimate->position.allFinite() &&
-                        estimate->velocity.allFinite() && std::isfinite(estimate->yaw) &&
-                        estimate->covariance.allFinite();
-    if (finite) {
-      out.push_back(*estimate);
-      ++summary_.epochs;
-    } else {
-      ++summary_.epochs_without_fix;
-    }
+    on_epoch(te, out);
   }
 }
 

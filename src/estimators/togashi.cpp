@@ -1,6 +1,8 @@
-// The `togashi` estimator's event loop (T Tab. I): receptions and IMU samples in, one epoch
-// every estimation_interval_s: eq. (2)-(5) (togashi_fix.cpp) with the velocity of the track
-// (togashi_motion.cpp), the eq. (6)-(7) blend and the lane. Options: togashi_options.cpp.
+// The `togashi` estimator's hooks on the event pipeline (T Tab. I): receptions and IMU
+// samples in, one epoch every estimation_interval_s: eq. (2)-(5) (togashi_fix.cpp) with the
+// velocity of the track (togashi_motion.cpp), the eq. (6)-(7) blend and the lane. The checks,
+// look-ups and the epoch schedule are the pipeline's (event_pipeline.cpp). Options:
+// togashi_options.cpp.
 #include "tagnav/estimators/togashi.hpp"
 
 #include <algorithm>
@@ -20,14 +22,20 @@
 namespace tagnav::estimators {
 namespace {
 
-// Epochs further ahead than this many intervals are skipped in one step (counted as epochs
-// without fix), so a corrupt timestamp far in the future cannot make the loop run for ages.
-constexpr double kMaxEpochsPerEvent = 1e5;
 // bootstrap_extrapolation: two fixes give a velocity (the fit's slope).
 constexpr int kBootstrapExtrapolationFixes = 2;
 // Accelerometer noise for the zero-velocity detector when neither the options nor the
 // dataset state one: S §6's 0.1 m/s^2 (1 sigma).
 constexpr double kDefaultAccelSigmaMps2 = 0.1;
+
+// The pipeline's settings: one epoch every estimation_interval_s from the first event on.
+PipelineOptions epoch_schedule(const TogashiOptions& options) {
+  options.validate();  // before 1 / estimation_interval_s
+  PipelineOptions pipeline;
+  pipeline.output_rate_hz = 1.0 / options.estimation_interval_s;
+  pipeline.epoch_grid = EpochGrid::kFromFirstEvent;
+  return pipeline;
+}
 
 double standstill_accel_sigma(const EstimatorContext& context, const TogashiOptions& options) {
   if (options.standstill.accel_sigma_mps2 > 0.0) return options.standstill.accel_sigma_mps2;
@@ -41,23 +49,22 @@ double standstill_accel_sigma(const EstimatorContext& context, const TogashiOpti
 // --- Estimator --------------------------------------------------------------------------------
 
 TogashiEstimator::TogashiEstimator(const EstimatorContext& context, TogashiOptions options)
-    : context_(context),
+    : EventPipeline(context, epoch_schedule(options)),
       options_(std::move(options)),
       imu_(options_.imu),
       standstill_(options_.standstill, standstill_accel_sigma(context, options_),
                   options_.imu.gravity_mps2) {
-  options_.validate();
-  if (context_.meta == nullptr || context_.meta->antennas.empty()) {
+  if (context.meta == nullptr || context.meta->antennas.empty()) {
     throw Error("dataset.yaml", 0, "antennas", "the togashi method needs the antenna lever arms");
   }
-  if (context_.tags == nullptr) {
+  if (context.tags == nullptr) {
     throw Error("tags.csv", 0, "tag_id", "the togashi method needs the tag database");
   }
-  if (context_.ranging == nullptr && context_.meta->rssi_unit != io::RssiUnit::kDbm) {
+  if (context.ranging == nullptr && context.meta->rssi_unit != io::RssiUnit::kDbm) {
     throw Error("dataset.yaml", 0, "rssi_unit",
                 "T eq. (1) (free space) needs RSSI in dBm; give a ranging model for this unit");
   }
-  lever_arms_ = context_.meta->antennas;
+  lever_arms_ = context.meta->antennas;
   if (options_.min_antennas > static_cast<int>(lever_arms_.size())) {
     throw Error("", 0, "min_antennas",
                 "is " + std::to_string(options_.min_antennas) + " but the vehicle has " +
@@ -67,8 +74,8 @@ TogashiEstimator::TogashiEstimator(const EstimatorContext& context, TogashiOptio
 
 double TogashiEstimator::distance_from_rssi(double rssi, const site::Tag& tag) const {
   double distance = 0.0;
-  if (context_.ranging != nullptr) {
-    distance = context_.ranging->distance(rssi);
+  if (context().ranging != nullptr) {
+    distance = context().ranging->distance(rssi);
   } else {
     const double r1 = options_.use_tag_r1 && tag.r1 ? *tag.r1 : options_.r1_dbm;
     distance = std::pow(10.0, (r1 - rssi) / 20.0);  // T eq. (1)
@@ -76,98 +83,73 @@ double TogashiEstimator::distance_from_rssi(double rssi, const site::Tag& tag) c
   return std::max(distance, options_.min_distance_m);
 }
 
-void TogashiEstimator::ingest(const io::RfidRecord& record) {
-  if (record.antenna < 0 || record.antenna >= static_cast<int>(lever_arms_.size())) {
-    ++summary_.rejected["unknown_antenna"];
-    return;
-  }
-  if (!std::isfinite(record.rssi)) {
-    ++summary_.rejected["invalid_rssi"];
-    return;
-  }
-  const site::Tag* tag = context_.tags->find(record.tag_id);  // T Tab. I line 1
-  if (tag == nullptr) {
-    ++summary_.rejected["unknown_tag"];
-    return;
-  }
-  const double distance = distance_from_rssi(record.rssi, *tag);
+void TogashiEstimator::ingest(const TagReading& reading) {
+  // The pipeline resolved the tag (T Tab. I line 1) and the antenna.
+  const double distance = distance_from_rssi(reading.record.rssi, *reading.tag);
   if (!std::isfinite(distance)) {
-    ++summary_.rejected["invalid_distance"];
+    reject(reasons::kNoDistanceFromRssi);
     return;
   }
-  receptions_.push_back(
-      Reception{record.t, record.antenna, tag->position_enu, distance, std::log(distance)});
-  ++summary_.events_used;
+  receptions_.push_back(Reception{reading.record.t, reading.record.antenna,
+                                  reading.tag->position_enu, distance, std::log(distance)});
+  accept();
 }
 
-void TogashiEstimator::process(const io::Event& event, std::vector<Estimate>& out) {
-  const double t = io::event_time(event);
-  if (!std::isfinite(t)) {
-    ++summary_.rejected["non_finite_time"];
-    return;
-  }
-  if (started_ && t < last_event_t_) {
-    ++summary_.rejected["out_of_order"];
-    return;
-  }
-  if (!started_) {
-    started_ = true;
-    next_epoch_t_ = t + options_.estimation_interval_s;
-  }
-  // Epoch t_n uses every event with time <= t_n: it runs once a later event arrives.
-  const double ahead = (t - next_epoch_t_) / options_.estimation_interval_s;
-  if (ahead > kMaxEpochsPerEvent) {
-    const double skipped = std::floor(ahead);
-    summary_.epochs_without_fix += static_cast<std::size_t>(skipped);
-    no_fix_reasons_["input_gap"] += static_cast<std::size_t>(skipped);
-    next_epoch_t_ += skipped * options_.estimation_interval_s;
-  }
-  while (t > next_epoch_t_) {
-    run_epoch(next_epoch_t_, out);
-    next_epoch_t_ += options_.estimation_interval_s;
-  }
-  last_event_t_ = t;
+void TogashiEstimator::on_imu(const io::ImuRecord& imu) {
+  imu_.add(imu);  // finite and in time order: the pipeline checked it
+  standstill_.add(imu);
+  accept();
+}
 
-  if (const auto* rfid = std::get_if<io::RfidRecord>(&event)) {
-    ingest(*rfid);
-  } else if (const auto* imu = std::get_if<io::ImuRecord>(&event)) {
-    const std::size_t rejected_before = imu_.rejected();
-    imu_.add(*imu);
-    if (imu_.rejected() != rejected_before) {
-      ++summary_.rejected["invalid_imu"];
+void TogashiEstimator::on_odometry(const io::OdometryRecord&) {
+  ignore(reasons::kNotUsedByTogashi);  // T's car has no odometer
+}
+
+void TogashiEstimator::on_group(const EventGroup& group) {
+  for (const TagReading& reading : group.rfid) ingest(reading);
+  if (group.wheel_speed_mps) {
+    if (options_.standstill.enabled) {
+      // Only to tell a standing car (T's car has no odometer).
+      standstill_.add(io::WheelRecord{group.t, *group.wheel_speed_mps});
+      accept();
     } else {
-      standstill_.add(*imu);
-      ++summary_.events_used;
+      ignore(reasons::kNotUsedByTogashi);
     }
-  } else if (const auto* wheel = std::get_if<io::WheelRecord>(&event);
-             wheel != nullptr && options_.standstill.enabled && std::isfinite(wheel->speed)) {
-    standstill_.add(*wheel);  // only to tell a standing car (T's car has no odometer)
-    ++summary_.events_used;
-  } else {
-    // Compass (and wheel speed without the zero-velocity detector): valid input that T's
-    // method does not use (a gyro/accelerometer only, T Table III), so ignored, not rejected
-    // (RunSummary).
-    ++summary_.ignored["not used by togashi"];
   }
+  // Compass, ranges and GNSS: valid input that T's method does not use (a gyro /
+  // accelerometer only, T Table III), so ignored, not rejected (RunSummary).
+  ignore(reasons::kNotUsedByTogashi,
+         group.ranges.size() + (group.compass_yaw_rad ? 1 : 0) + (group.gnss ? 1 : 0));
 }
 
-void TogashiEstimator::finish(std::vector<Estimate>& out) {
-  if (!started_) return;
-  while (next_epoch_t_ <= last_event_t_) {
-    run_epoch(next_epoch_t_, out);
-    next_epoch_t_ += options_.estimation_interval_s;
+std::optional<Estimate> TogashiEstimator::estimate_at(double t) { return run_epoch(t); }
+
+void TogashiEstimator::on_epochs_skipped(std::size_t count) {
+  no_fix_reasons_["input_gap"] += count;
+}
+
+std::string TogashiEstimator::not_started_reason() const {
+  if (summary().epochs > 0) return {};
+  std::pair<std::string, std::size_t> top{"", 0};
+  for (const auto& [reason, count] : no_fix_reasons_) {
+    if (count > top.second) top = {reason, count};
   }
+  std::string why = "no estimate from " + std::to_string(summary().events_accounted()) + " events";
+  if (top.second > 0) {
+    why += " (" + std::to_string(summary().epochs_without_fix) + " epochs without fix, " +
+           std::to_string(top.second) + " of them: " + top.first + ")";
+  }
+  return why;
 }
 
 void TogashiEstimator::no_fix(TogashiEpoch& epoch, const std::string& reason) {
   epoch.fix = false;
   epoch.no_fix_reason = reason;
-  ++summary_.epochs_without_fix;
   ++no_fix_reasons_[reason];
   epochs_.push_back(std::move(epoch));
 }
 
-void TogashiEstimator::run_epoch(double t, std::vector<Estimate>& out) {
+std::optional<Estimate> TogashiEstimator::run_epoch(double t) {
   const std::size_t antenna_count = lever_arms_.size();
   TogashiEpoch epoch;
   epoch.t = t;
@@ -207,12 +189,9 @@ void TogashiEstimator::run_epoch(double t, std::vector<Estimate>& out) {
   const double window = epoch.bootstrap ? options_.bootstrap_window_s : options_.reception_window_s;
   if (options_.require_imu && !imu_.covers(t, t)) {
     no_fix(epoch, "no_imu");
-    return;
+    return std::nullopt;
   }
-  if (stopped) {
-    run_stopped_epoch(t, epoch, out);
-    return;
-  }
+  if (stopped) return run_stopped_epoch(t, epoch);
   if (tracking && imu_.covers(t - options_.reception_window_s, t)) {
     epoch.window_displacement_enu = motion_displacement(t - options_.reception_window_s, t, motion);
     epoch.has_window_displacement = true;
@@ -221,7 +200,7 @@ void TogashiEstimator::run_epoch(double t, std::vector<Estimate>& out) {
   const FixSolution solution = solve_fix(t, window, tracking, motion, epoch);
   if (!solution.ok) {
     no_fix(epoch, solution.reason);
-    return;
+    return std::nullopt;
   }
 
   // T eq. (6)-(7): blend with the dead-reckoned previous final position. A final position
@@ -255,8 +234,8 @@ void TogashiEstimator::run_epoch(double t, std::vector<Estimate>& out) {
 
   epoch.fix_enu = solution.centre;
   const Eigen::Vector3d velocity = tracking ? velocity_at(t, motion) : Eigen::Vector3d::Zero();
-  emit(t, final_position, solution.yaw, velocity, tracking, covariance, tracking,
-       solution.signals_used, tracking, solution.track_fix, epoch, out);
+  return emit(t, final_position, solution.yaw, velocity, tracking, covariance, tracking,
+              solution.signals_used, tracking, solution.track_fix, epoch);
 }
 
 Eigen::Vector3d TogashiEstimator::velocity_at(double t, const Motion& motion) const {
@@ -264,8 +243,7 @@ Eigen::Vector3d TogashiEstimator::velocity_at(double t, const Motion& motion) co
          togashi::detail::rotate_z(motion.yaw_offset, imu_.velocity_change_level(motion.t_ref, t));
 }
 
-void TogashiEstimator::run_stopped_epoch(double t, TogashiEpoch& epoch,
-                                         std::vector<Estimate>& out) {
+std::optional<Estimate> TogashiEstimator::run_stopped_epoch(double t, TogashiEpoch& epoch) {
   epoch.stopped = true;
   // Only receptions since the stop began: they need no eq. (2) displacement (the car has not
   // moved), so up to the tags' transmit interval of them are used unmoved.
@@ -274,7 +252,7 @@ void TogashiEstimator::run_stopped_epoch(double t, TogashiEpoch& epoch,
   FixSolution solution = solve_fix(t, window, false, standing, epoch);
   if (!solution.ok) {
     no_fix(epoch, solution.reason);
-    return;
+    return std::nullopt;
   }
   solution.track_fix.compensated = true;  // eq. (2) applied exactly: a zero displacement
   if (stop_fixes_ == 0) {
@@ -303,15 +281,16 @@ void TogashiEstimator::run_stopped_epoch(double t, TogashiEpoch& epoch,
     velocity_enu_.setZero();
   }
   epoch.fix_enu = solution.centre;
-  emit(t, position, yaw, Eigen::Vector3d::Zero(), true, stop_covariance_sum_ / stop_weight_sum_,
-       true, solution.signals_used, true, solution.track_fix, epoch, out);
+  return emit(t, position, yaw, Eigen::Vector3d::Zero(), true,
+              stop_covariance_sum_ / stop_weight_sum_, true, solution.signals_used, true,
+              solution.track_fix, epoch);
 }
 
-void TogashiEstimator::emit(double t, const Eigen::Vector3d& position, double yaw,
-                            const Eigen::Vector3d& velocity, bool has_velocity,
-                            const Eigen::Matrix2d& covariance, bool has_covariance,
-                            int signals_used, bool tracking, const TrackFix& track_fix,
-                            TogashiEpoch& epoch, std::vector<Estimate>& out) {
+Estimate TogashiEstimator::emit(double t, const Eigen::Vector3d& position, double yaw,
+                                const Eigen::Vector3d& velocity, bool has_velocity,
+                                const Eigen::Matrix2d& covariance, bool has_covariance,
+                                int signals_used, bool tracking, const TrackFix& track_fix,
+                                TogashiEpoch& epoch) {
   Estimate estimate;
   estimate.t = t;
   estimate.position = position;
@@ -326,14 +305,11 @@ void TogashiEstimator::emit(double t, const Eigen::Vector3d& position, double ya
     estimate.covariance = 0.5 * (covariance + covariance.transpose());
   }
   estimate.signals_used = signals_used;
-  if (context_.road != nullptr) {
-    const LaneRecognition lane = recognise_lane(*context_.road, position, options_.lane_sigma_m);
+  if (context().road != nullptr) {
+    const LaneRecognition lane = recognise_lane(*context().road, position, options_.lane_sigma_m);
     estimate.lane = lane.lane;
     estimate.lane_prob = lane.lane >= 0 ? lane.probability : 0.0;
   }
-  out.push_back(estimate);
-  ++summary_.epochs;
-
   track_.push_back(track_fix);
   have_final_ = true;
   final_tracking_ = tracking;
@@ -343,6 +319,7 @@ void TogashiEstimator::emit(double t, const Eigen::Vector3d& position, double ya
   epoch.fix = true;
   epoch.final_enu = position;
   epochs_.push_back(std::move(epoch));
+  return estimate;
 }
 
 std::unique_ptr<Estimator> make_togashi_estimator(const EstimatorContext& context,

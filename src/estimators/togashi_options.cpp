@@ -67,7 +67,9 @@ void read_map(const YAML::Node& node, const std::string& source, const std::stri
 }  // namespace
 
 void TogashiOptions::validate() const {
-  require(positive_finite(estimation_interval_s), "estimation_interval_s", "must be > 0 [s]");
+  // The event pipeline's output rate is 1 / estimation_interval_s, at most 1000 Hz.
+  require(positive_finite(estimation_interval_s) && estimation_interval_s >= 1e-3,
+          "estimation_interval_s", "must be >= 0.001 [s]");
   require(positive_finite(reception_window_s), "reception_window_s", "must be > 0 [s]");
   require(positive_finite(bootstrap_window_s), "bootstrap_window_s", "must be > 0 [s]");
   require(std::isfinite(r1_dbm), "r1_dbm", "must be a finite RSSI");

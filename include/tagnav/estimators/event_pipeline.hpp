@@ -9,7 +9,8 @@
 /// k / output_rate_hz and keeps the accounting of RunSummary (used + ignored + rejected =
 /// events fed) with the reasons of one catalogue (`reasons` below). A method derives from
 /// EventPipeline and implements only its hooks: on_imu, on_odometry, on_group, estimate_at
-/// (and, optionally, not_started_reason). docs/architecture.md "Where to add things".
+/// (and, optionally, not_started_reason; on_epoch / on_finish for a method whose output is
+/// delayed, e.g. by a smoother; on_epochs_skipped). docs/architecture.md "Where to add things".
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -60,6 +61,9 @@ inline constexpr const char* kGnssOff = "gnss not used by configuration";
 inline constexpr const char* kGnssNotUsedByDr = "gnss not used by dr";
 inline constexpr const char* kNotUsedByRfidEkf = "not used by rfid-ekf";
 inline constexpr const char* kNotUsedByMultilateration = "not used by multilateration";
+inline constexpr const char* kNotUsedByTogashi = "not used by togashi";
+// Rejected by togashi's RSSI -> distance conversion (T eq. (1) or the ranging model).
+inline constexpr const char* kNoDistanceFromRssi = "no finite distance from rssi";
 }  // namespace reasons
 
 /// Wheel speeds beyond this are physically absurd for a road vehicle [m/s] (SPEC §7's
@@ -102,9 +106,18 @@ struct EventGroup {
   }
 };
 
+/// Where the output epochs lie.
+enum class EpochGrid {
+  kAbsolute,        ///< t = k / output_rate_hz (k integer): every method on one clock
+  kFromFirstEvent,  ///< t = t0 + n / output_rate_hz, n >= 1, t0 = the first event's time
+};
+
 /// Settings of the pipeline.
 struct PipelineOptions {
   double output_rate_hz = 10.0;  ///< estimate epochs per second, (0, 1000]
+  /// kFromFirstEvent: one estimate every 1 / output_rate_hz after the start (T Tab. IV: T =
+  /// 1 s after the first reading), the first one 1 / output_rate_hz after t0.
+  EpochGrid epoch_grid = EpochGrid::kAbsolute;
   /// Late readings [s]: an event may arrive up to this long after a later-stamped one and
   /// is still processed in time order (events are held back by this much). 0 = none: an
   /// event older than the previous one is rejected ("time going backwards"), as before.
@@ -137,9 +150,26 @@ class EventPipeline : public Estimator {
   virtual void on_group(const EventGroup& group) = 0;
   /// The estimate at output time t (>= every processed event time), or nullopt (no fix).
   virtual std::optional<Estimate> estimate_at(double t) = 0;
+  /// The output of epoch t, called once per epoch in time order after every event at or
+  /// before t. Default: publish(estimate_at(t), out). A method whose output is delayed (a
+  /// fixed-lag smoother, or a start that looks ahead) overrides it and publishes its
+  /// estimates when they exist — then, in a later epoch, or in on_finish; every epoch must be
+  /// published exactly once (as an estimate or without fix) so that RunSummary::epochs +
+  /// epochs_without_fix counts the epochs of the run.
+  virtual void on_epoch(double t, std::vector<Estimate>& out) { publish(estimate_at(t), out); }
+  /// Called by finish() after the last epoch (and before not_started_reason()): a method
+  /// that holds estimates back (a fixed-interval smoother) publishes them here. Default: none.
+  virtual void on_finish(std::vector<Estimate>& out) { static_cast<void>(out); }
+  /// `count` epochs were skipped without calling on_epoch (an input gap of more than
+  /// 100,000 epochs: a corrupt timestamp) and counted without fix. Default: nothing more.
+  virtual void on_epochs_skipped(std::size_t count) { static_cast<void>(count); }
   /// At the end of the input: empty when the method started, else what it lacked (copied
   /// into RunSummary::not_started_reason so that the CLI can exit non-zero).
   [[nodiscard]] virtual std::string not_started_reason() const { return {}; }
+
+  /// Appends one epoch's estimate to `out` and counts it (RunSummary::epochs), or counts an
+  /// epoch without fix when there is none or it is not finite.
+  void publish(const std::optional<Estimate>& estimate, std::vector<Estimate>& out);
 
   void accept(std::size_t events = 1) { summary_.events_used += events; }
   /// Events refused for what they contain (RunSummary::rejected).
@@ -190,6 +220,7 @@ class EventPipeline : public Estimator {
   void release_until(double t, std::vector<Estimate>& out);
   void flush_pending();
   void emit_until(double t, bool inclusive, std::vector<Estimate>& out);
+  [[nodiscard]] double epoch_time(long long k) const;
   /// Tag and lever arm of a reading; nullptr with the rejection counted when unknown.
   const site::Tag* resolve(io::TagId tag_id, int antenna, Eigen::Vector3d& p_antenna_body);
   EventGroup& group_at(double t);
@@ -200,6 +231,7 @@ class EventPipeline : public Estimator {
   std::optional<EventGroup> pending_;
   std::optional<double> last_t_;         ///< time of the last dispatched event
   std::optional<long long> next_epoch_;  ///< index k of the next output time k / rate
+  double epoch_origin_ = 0.0;            ///< t0 of EpochGrid::kFromFirstEvent
   std::optional<double> compass_;
   std::optional<double> wheel_;
   struct Held {

@@ -8,10 +8,11 @@
 #include <deque>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
-#include "tagnav/estimators/estimator.hpp"
+#include "tagnav/estimators/event_pipeline.hpp"
 #include "tagnav/estimators/imu_displacement.hpp"
 #include "tagnav/estimators/lane_recognition.hpp"
 #include "tagnav/estimators/togashi_geometry.hpp"
@@ -145,17 +146,16 @@ struct TogashiEpoch {
   Eigen::Vector3d final_enu = Eigen::Vector3d::Zero();  ///< C''(t_n) [m]
 };
 
-/// The `togashi` estimator.
-class TogashiEstimator final : public Estimator {
+/// The `togashi` estimator on the event pipeline (event_pipeline.hpp): the pipeline checks
+/// the events, resolves tags and antennas and calls estimate_at every estimation_interval_s
+/// from the first event on (EpochGrid::kFromFirstEvent, T Tab. IV).
+class TogashiEstimator final : public EventPipeline {
  public:
   /// Needs context.meta (antennas), context.tags; context.ranging optional (default T eq. (1),
   /// which needs dBm). Throws tagnav::Error when they are missing or the options are invalid.
   TogashiEstimator(const EstimatorContext& context, TogashiOptions options);
 
   [[nodiscard]] std::string name() const override { return "togashi"; }
-  void process(const io::Event& event, std::vector<Estimate>& out) override;
-  void finish(std::vector<Estimate>& out) override;
-  [[nodiscard]] const RunSummary& summary() const override { return summary_; }
 
   [[nodiscard]] const TogashiOptions& options() const noexcept { return options_; }
   /// Every epoch so far, in time order.
@@ -207,8 +207,19 @@ class TogashiEstimator final : public Estimator {
     TrackFix track_fix;
   };
 
-  void ingest(const io::RfidRecord& record);
-  void run_epoch(double t, std::vector<Estimate>& out);
+  // EventPipeline hooks.
+  void on_imu(const io::ImuRecord& imu) override;
+  void on_odometry(const io::OdometryRecord& odometry) override;
+  void on_group(const EventGroup& group) override;
+  std::optional<Estimate> estimate_at(double t) override;
+  void on_epochs_skipped(std::size_t count) override;
+  /// Without any fix: "no estimate from N events (M epochs without fix: the commonest
+  /// reason)".
+  [[nodiscard]] std::string not_started_reason() const override;
+
+  void ingest(const TagReading& reading);
+  /// One epoch t_n (T Tab. I): the estimate, or nullopt (the reason in epochs_.back()).
+  std::optional<Estimate> run_epoch(double t);
   void no_fix(TogashiEpoch& epoch, const std::string& reason);
   /// The track fit over the fixes before t; false with fewer than `min_fixes`.
   [[nodiscard]] bool estimate_motion(double t, Motion& motion, int min_fixes) const;
@@ -229,22 +240,18 @@ class TogashiEstimator final : public Estimator {
   [[nodiscard]] Eigen::Vector3d velocity_at(double t, const Motion& motion) const;
   /// A stopped epoch: the fix from the receptions since the stop (nothing to move), averaged
   /// with the stop's earlier fixes; velocity 0.
-  void run_stopped_epoch(double t, TogashiEpoch& epoch, std::vector<Estimate>& out);
-  /// Emits the estimate of a fixed epoch and keeps it as the previous final position.
-  void emit(double t, const Eigen::Vector3d& position, double yaw, const Eigen::Vector3d& velocity,
-            bool has_velocity, const Eigen::Matrix2d& covariance, bool has_covariance,
-            int signals_used, bool tracking, const TrackFix& track_fix, TogashiEpoch& epoch,
-            std::vector<Estimate>& out);
+  std::optional<Estimate> run_stopped_epoch(double t, TogashiEpoch& epoch);
+  /// The estimate of a fixed epoch; keeps it as the previous final position.
+  Estimate emit(double t, const Eigen::Vector3d& position, double yaw,
+                const Eigen::Vector3d& velocity, bool has_velocity,
+                const Eigen::Matrix2d& covariance, bool has_covariance, int signals_used,
+                bool tracking, const TrackFix& track_fix, TogashiEpoch& epoch);
 
-  EstimatorContext context_;
   TogashiOptions options_;
   std::vector<Eigen::Vector3d> lever_arms_;
   ImuDisplacement imu_;
   std::deque<Reception> receptions_;
   std::deque<TrackFix> track_;
-  bool started_ = false;
-  double last_event_t_ = 0.0;
-  double next_epoch_t_ = 0.0;
   // IMU-propagated velocity (velocity_source imu-propagated): ENU velocity at velocity_t_.
   bool have_velocity_ = false;
   double velocity_t_ = 0.0;
@@ -265,7 +272,6 @@ class TogashiEstimator final : public Estimator {
   double final_t_ = 0.0;
   Eigen::Vector3d final_enu_ = Eigen::Vector3d::Zero();
   Eigen::Matrix2d final_covariance_ = Eigen::Matrix2d::Zero();  ///< of final_enu_ [m^2]
-  RunSummary summary_;
   std::vector<TogashiEpoch> epochs_;
   std::map<std::string, std::size_t> no_fix_reasons_;
 };

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "tagnav/core/error.hpp"
+#include "tagnav/estimators/event_pipeline.hpp"
 #include "tagnav/estimators/registry.hpp"
 #include "tagnav/io/dataset.hpp"
 #include "tagnav/site/tag_database.hpp"
@@ -279,12 +280,13 @@ TEST(TogashiEstimator, EveryEventIsAccountedFor) {
   estimator.process(io::CompassRecord{last, 0.1}, out);  // T uses no compass
   estimator.finish(out);
   const RunSummary& summary = estimator.summary();
-  EXPECT_EQ(summary.rejected.at("unknown_tag"), 1u);
-  EXPECT_EQ(summary.rejected.at("unknown_antenna"), 1u);
-  EXPECT_EQ(summary.rejected.at("invalid_rssi"), 1u);
-  EXPECT_EQ(summary.rejected.at("out_of_order"), 1u);
+  // The reasons of the pipeline's one catalogue (event_pipeline.hpp).
+  EXPECT_EQ(summary.rejected.at(reasons::kUnknownTag), 1u);
+  EXPECT_EQ(summary.rejected.at(reasons::kUnknownAntenna), 1u);
+  EXPECT_EQ(summary.rejected.at(reasons::kNonFiniteValue), 1u);
+  EXPECT_EQ(summary.rejected.at(reasons::kTimeBackwards), 1u);
   EXPECT_EQ(summary.rejected.size(), 4u) << "valid compass input is ignored, not rejected";
-  EXPECT_EQ(summary.ignored.at("not used by togashi"), 1u);
+  EXPECT_EQ(summary.ignored.at(reasons::kNotUsedByTogashi), 1u);
   EXPECT_EQ(summary.events_accounted(), drive.events.size() + 6);
 }
 
