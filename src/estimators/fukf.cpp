@@ -35,45 +35,23 @@ void FukfOptions::validate() const {
 FukfOptions FukfOptions::from_yaml(const YAML::Node& node) {
   FukfOptions options;
   song::OptionReader reader(node, "");
-  reader.read_common(options.common);
-  reader.read_motion_noise(options.process_noise);
-  reader.read_sensor_noise(options.wheel_sigma_mps, options.compass_sigma_rad,
-                           options.nonholonomic_sigma_mps);
-  reader.read_switches(options.sensors);
+  reader.read_filter(options);
   reader.read("beta_few_tags", options.beta_few_tags);
   reader.read("beta_many_tags", options.beta_many_tags);
   reader.read("tag_threshold", options.tag_threshold);
   reader.read("beta_window_s", options.beta_window_s);
-  {
-    song::OptionReader ukf = reader.child("ukf");
-    ukf.read("alpha", options.sigma_points.alpha);
-    ukf.read("beta", options.sigma_points.beta);
-    ukf.read("kappa", options.sigma_points.kappa);
-    ukf.finish();
-  }
+  reader.read_sigma_points(options.sigma_points.alpha, options.sigma_points.beta,
+                           options.sigma_points.kappa);
   reader.finish();
   options.validate();
   return options;
 }
 
 FukfEstimator::FukfEstimator(const EstimatorContext& context, const FukfOptions& options)
-    : SongDriver(context, options.common), options_(options) {
-  options_.validate();
-  const song::InitialState& initial = options_.common.initial;
-  if (options_.sensors.use_ranges ||
-      (!initial.position && initial.start != song::StartSource::kGnss)) {
-    require_range_conversion(!options_.sensors.use_ranges);
-  }
+    : FilterDriver(context, (options.validate(), options.common),
+                   song::FilterDriver::sensors_of(options)),
+      options_(options) {
   betas_ = options_.beta_few_tags;
-}
-
-const char* FukfEstimator::ranges_ignored() const {
-  if (options_.sensors.use_ranges) return nullptr;
-  const song::InitialState& initial = options_.common.initial;
-  if (!locals_ && !initial.position && initial.start != song::StartSource::kGnss) {
-    return nullptr;  // the start needs them
-  }
-  return reasons::kRangesOff;
 }
 
 void FukfEstimator::share(const song::State& x, const song::StateMatrix& P,
@@ -119,58 +97,10 @@ bool FukfEstimator::initialise(double t) {
   return true;
 }
 
-bool FukfEstimator::started_at(double t) {
-  return locals_ || (options_.common.initial.position && initialise(t));
-}
-
-void FukfEstimator::on_imu(const io::ImuRecord& imu) {
-  if (!options_.sensors.use_imu) {
-    ignore(reasons::kImuOff);
-    return;
-  }
-  if (!started_at(imu.t)) {
-    ignore(reasons::kBeforeInitialisation);
-  } else {
-    predict_to(imu.t);
-    accept();
-  }
-  hold_input(imu);
-}
-
-void FukfEstimator::on_odometry(const io::OdometryRecord& odometry) {
-  // The yaw rate drives both local filters (input_at); the speed is a wheel measurement of
-  // local filter 2 (S eq. 20).
-  if (!started_at(odometry.t)) {
-    ignore(reasons::kBeforeInitialisation);
-    hold_input(odometry);
-    return;
-  }
-  predict_to(odometry.t);
-  hold_input(odometry);
-  if (!options_.sensors.use_wheel) {
-    accept();  // the yaw rate alone
-    return;
-  }
-  song::FusionMeasurement wheel;
-  wheel.wheel_sigma_mps = options_.wheel_sigma_mps;
-  wheel.has_wheel = true;
-  wheel.wheel_speed_mps = odometry.speed_mps;
-  wheel.has_nonholonomic = options_.nonholonomic_sigma_mps > 0.0;  // not in S
-  wheel.nonholonomic_sigma_mps = options_.nonholonomic_sigma_mps;
-  apply(1, wheel, 1);
-}
-
-void FukfEstimator::apply_gnss(const io::GnssRecord& fix) {
-  song::GnssPositionMeasurement<song::kStateDim> gnss;
-  gnss.position_enu = fix.position.head<2>();
-  gnss.sigma_m = fix.sigma_h_m > 0.0 ? fix.sigma_h_m : options_.common.gnss_sigma_m;
-  auto& local = (*locals_)[0];  // the position sensors' filter
-  const double p = options_.common.gnss_gate_probability;
-  if (p > 0.0 && gnss.nis(local.state(), local.covariance()) > song::chi_square_2dof_gate(p)) {
-    reject(reasons::kGnssGated);
-    return;
-  }
-  account_update(song::update_with_measured(local, gnss), 1);
+void FukfEstimator::update_vehicle(const song::FusionMeasurement& wheel) {
+  // The odometry speed is a wheel measurement of local filter 2 (S eq. 20); its yaw rate
+  // drives both local filters (input_at).
+  apply(1, wheel, wheel.events());
 }
 
 void FukfEstimator::apply(int j, const song::FusionMeasurement& measurement, std::size_t events) {
@@ -181,73 +111,20 @@ void FukfEstimator::apply(int j, const song::FusionMeasurement& measurement, std
   }
 }
 
-void FukfEstimator::on_measurements(const Group& group) {
-  if (!locals_) {
-    if (!initialise(group.t)) {
-      ignore(reasons::kBeforeInitialisation, group.events());
-      return;
-    }
-    if (!options_.common.initial.position) {
-      accept(group.events());  // these ranges / this fix made the start; not reused
-      return;
-    }
-  }
-  predict_to(group.t);
-  song::FusionMeasurement rfid;  // local filter 1, S eq. (19)
-  rfid.geometry = options_.common.geometry;
-  if (options_.sensors.use_ranges) {
-    rfid.ranges = group.ranges;
-  } else {
-    ignore(reasons::kRangesOff, group.ranges.size());
-  }
-  song::FusionMeasurement vehicle;  // local filter 2, S eq. (20)
-  vehicle.wheel_sigma_mps = options_.wheel_sigma_mps;
-  vehicle.compass_sigma_rad = options_.compass_sigma_rad;
-  if (group.wheel_speed_mps) {
-    if (options_.sensors.use_wheel) {
-      vehicle.has_wheel = true;
-      vehicle.wheel_speed_mps = *group.wheel_speed_mps;
-      vehicle.has_nonholonomic = options_.nonholonomic_sigma_mps > 0.0;  // not in S
-      vehicle.nonholonomic_sigma_mps = options_.nonholonomic_sigma_mps;
-    } else {
-      ignore(reasons::kWheelOff);
-    }
-  }
-  if (group.compass_yaw_rad) {
-    if (options_.sensors.use_compass) {
-      vehicle.has_compass = true;
-      vehicle.compass_yaw_rad = *group.compass_yaw_rad;
-    } else {
-      ignore(reasons::kCompassOff);
-    }
-  }
-  if (group.gnss) {
-    if (options_.sensors.use_gnss) {
-      apply_gnss(*group.gnss);
-    } else {
-      ignore(reasons::kGnssOff);
-    }
-  }
+void FukfEstimator::update_group(const song::FusionMeasurement& rows, const io::GnssRecord* gnss) {
+  if (gnss) update_gnss((*locals_)[0], *gnss);  // the position sensors' filter
   if (!options_.common.sequential_updates) {
+    song::FusionMeasurement rfid;  // local filter 1, S eq. (19)
+    rfid.geometry = rows.geometry;
+    rfid.ranges = rows.ranges;
     apply(0, rfid, rfid.ranges.size());
+    const song::FusionMeasurement vehicle = vehicle_rows(rows);  // local filter 2, S eq. (20)
     apply(1, vehicle, vehicle.events());
     return;
   }
-  for (const auto& range : rfid.ranges) {
-    song::FusionMeasurement single = rfid;
-    single.ranges = {range};
-    apply(0, single, 1);
-  }
-  if (vehicle.has_wheel) {
-    song::FusionMeasurement wheel = vehicle;
-    wheel.has_compass = false;
-    apply(1, wheel, 1);
-  }
-  if (vehicle.has_compass) {
-    vehicle.has_wheel = false;
-    vehicle.has_nonholonomic = false;
-    apply(1, vehicle, 1);
-  }
+  for_each_row(rows, [&](const song::FusionMeasurement& row, bool is_vehicle) {
+    apply(is_vehicle ? 1 : 0, row, 1);
+  });
 }
 
 std::optional<Estimate> FukfEstimator::estimate_at(double t) {

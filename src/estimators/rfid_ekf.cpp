@@ -82,18 +82,6 @@ void RfidEkfEstimator::record_fix(double t) {
   inflated_variance_ = 0.0;
 }
 
-void RfidEkfEstimator::apply_gnss(const io::GnssRecord& fix) {
-  song::GnssPositionMeasurement<2> gnss;
-  gnss.position_enu = fix.position.head<2>();
-  gnss.sigma_m = fix.sigma_h_m > 0.0 ? fix.sigma_h_m : options_.common.gnss_sigma_m;
-  const double p = options_.common.gnss_gate_probability;
-  if (p > 0.0 && gnss.nis(ekf_->state(), ekf_->covariance()) > song::chi_square_2dof_gate(p)) {
-    reject(reasons::kGnssGated);
-    return;
-  }
-  if (account_update(song::update_with_measured(*ekf_, gnss), 1)) record_fix(t_filter_);
-}
-
 void RfidEkfEstimator::on_measurements(const Group& group) {
   // Compass readings only rotate the lever arm of an off-centre antenna (S: reader at the
   // centre, then unused); wheel readings are not part of this method.
@@ -142,7 +130,7 @@ void RfidEkfEstimator::on_measurements(const Group& group) {
   }
   if (gnss) {
     if (options_.use_gnss) {
-      apply_gnss(*group.gnss);
+      if (update_gnss(*ekf_, *group.gnss)) record_fix(t_filter_);
     } else {
       ignore(reasons::kGnssOff);
     }

@@ -161,6 +161,141 @@ std::string SongDriver::not_started_reason() const {
   return name() + " never started: " + lacked;
 }
 
+FilterDriver::FilterDriver(const EstimatorContext& context, const CommonOptions& common,
+                           const Sensors& sensors)
+    : SongDriver(context, common), sensors_(sensors) {
+  // Without ranges as updates they are still needed for the start unless it is given or
+  // comes from GNSS (a multilateration fix).
+  const InitialState& initial = common.initial;
+  if (sensors_.use.use_ranges || (!initial.position && initial.start != StartSource::kGnss)) {
+    require_range_conversion(!sensors_.use.use_ranges);
+  }
+}
+
+const char* FilterDriver::ranges_ignored() const {
+  if (sensors_.use.use_ranges) return nullptr;
+  const InitialState& initial = common().initial;
+  if (!started() && !initial.position && initial.start != StartSource::kGnss) {
+    return nullptr;  // the start needs them
+  }
+  // dr by design, the others with use_ranges: false by configuration.
+  return sensors_.dead_reckoning ? reasons::kRangesNotUsedByDr : reasons::kRangesOff;
+}
+
+bool FilterDriver::started_at(double t) {
+  // A configured initial state starts the filter at the first event; an automatic one waits
+  // for a GNSS or multilateration fix (on_measurements).
+  return started() || (common().initial.position && initialise(t));
+}
+
+FusionMeasurement FilterDriver::wheel_row(double speed_mps) const {
+  FusionMeasurement wheel;
+  wheel.wheel_sigma_mps = sensors_.wheel_sigma_mps;
+  wheel.has_wheel = true;
+  wheel.wheel_speed_mps = speed_mps;
+  wheel.has_nonholonomic = sensors_.nonholonomic_sigma_mps > 0.0;  // not in S
+  wheel.nonholonomic_sigma_mps = sensors_.nonholonomic_sigma_mps;
+  return wheel;
+}
+
+FusionMeasurement FilterDriver::vehicle_rows(const FusionMeasurement& rows) {
+  FusionMeasurement vehicle;
+  vehicle.geometry = rows.geometry;
+  vehicle.has_wheel = rows.has_wheel;
+  vehicle.wheel_speed_mps = rows.wheel_speed_mps;
+  vehicle.wheel_sigma_mps = rows.wheel_sigma_mps;
+  vehicle.has_nonholonomic = rows.has_nonholonomic;
+  vehicle.nonholonomic_sigma_mps = rows.nonholonomic_sigma_mps;
+  vehicle.has_compass = rows.has_compass;
+  vehicle.compass_yaw_rad = rows.compass_yaw_rad;
+  vehicle.compass_sigma_rad = rows.compass_sigma_rad;
+  return vehicle;
+}
+
+void FilterDriver::on_imu(const io::ImuRecord& imu) {
+  if (!sensors_.use.use_imu) {
+    ignore(reasons::kImuOff);
+    return;
+  }
+  if (!started_at(imu.t)) {
+    ignore(reasons::kBeforeInitialisation);
+  } else {
+    predict_to(imu.t);  // with the previous input (zero-order hold)
+    accept();
+  }
+  hold_input(imu);
+}
+
+void FilterDriver::on_odometry(const io::OdometryRecord& odometry) {
+  // Odometry without an accelerometer: its yaw rate drives the heading (input_at), its
+  // speed is a wheel measurement at its own time.
+  if (!started_at(odometry.t)) {
+    ignore(reasons::kBeforeInitialisation);
+    hold_input(odometry);
+    return;
+  }
+  predict_to(odometry.t);
+  hold_input(odometry);
+  if (sensors_.use.use_wheel) {
+    update_vehicle(wheel_row(odometry.speed_mps));
+  } else {
+    accept();  // the yaw rate alone
+  }
+}
+
+void FilterDriver::on_measurements(const Group& group) {
+  if (!started()) {
+    if (!initialise(group.t)) {
+      ignore(reasons::kBeforeInitialisation, group.events());
+      return;
+    }
+    if (!common().initial.position) {
+      accept(group.events());  // these ranges / this fix made the start; not reused
+      return;
+    }
+  }
+  predict_to(group.t);
+  FusionMeasurement rows;  // S eq. (17): one stacked update per timestamp
+  rows.geometry = common().geometry;
+  rows.wheel_sigma_mps = sensors_.wheel_sigma_mps;
+  rows.compass_sigma_rad = sensors_.compass_sigma_rad;
+  if (sensors_.use.use_ranges) {
+    rows.ranges = group.ranges;
+  } else {
+    ignore(sensors_.dead_reckoning ? reasons::kRangesNotUsedByDr : reasons::kRangesOff,
+           group.ranges.size());
+  }
+  if (group.wheel_speed_mps) {
+    if (sensors_.use.use_wheel) {
+      rows.has_wheel = true;
+      rows.wheel_speed_mps = *group.wheel_speed_mps;
+      rows.has_nonholonomic = sensors_.nonholonomic_sigma_mps > 0.0;  // not in S
+      rows.nonholonomic_sigma_mps = sensors_.nonholonomic_sigma_mps;
+    } else {
+      ignore(reasons::kWheelOff);
+    }
+  }
+  if (group.compass_yaw_rad) {
+    if (sensors_.use.use_compass) {
+      rows.has_compass = true;
+      rows.compass_yaw_rad = *group.compass_yaw_rad;
+    } else {
+      ignore(reasons::kCompassOff);
+    }
+  }
+  const io::GnssRecord* gnss = nullptr;
+  if (group.gnss) {
+    if (sensors_.dead_reckoning) {
+      ignore(reasons::kGnssNotUsedByDr);  // dead reckoning: GNSS only for the start
+    } else if (!sensors_.use.use_gnss) {
+      ignore(reasons::kGnssOff);
+    } else {
+      gnss = &*group.gnss;
+    }
+  }
+  update_group(rows, gnss);
+}
+
 Estimate make_estimate(double t, const State& x, const StateMatrix& P, double vehicle_height_m,
                        int signals_used) {
   Estimate estimate;

@@ -191,6 +191,14 @@ void OptionReader::read_switches(SensorSwitches& switches, bool with_ranges) {
   read("use_gnss", switches.use_gnss);
 }
 
+void OptionReader::read_sigma_points(double& alpha, double& beta, double& kappa) {
+  OptionReader ukf = child("ukf");
+  ukf.read("alpha", alpha);
+  ukf.read("beta", beta);
+  ukf.read("kappa", kappa);
+  ukf.finish();
+}
+
 void OptionReader::read_motion_noise(MotionNoise& noise) {
   OptionReader q = child("process_noise");
   q.read("accel_sigma_mps2", noise.accel_sigma_mps2);

@@ -50,7 +50,7 @@ struct FukfOptions {
   [[nodiscard]] static FukfOptions from_yaml(const YAML::Node& node);
 };
 
-class FukfEstimator : public song::SongDriver {
+class FukfEstimator : public song::FilterDriver {
  public:
   using LocalFilter = filter::Ukf<song::MotionModel>;
   FukfEstimator(const EstimatorContext& context, const FukfOptions& options);
@@ -63,19 +63,14 @@ class FukfEstimator : public song::SongDriver {
   [[nodiscard]] Eigen::Vector2d last_betas() const { return betas_; }
 
  protected:
-  void on_imu(const io::ImuRecord& imu) override;
-  void on_odometry(const io::OdometryRecord& odometry) override;
-  void on_measurements(const Group& group) override;
   std::optional<Estimate> estimate_at(double t) override;
   [[nodiscard]] bool started() const override { return locals_.has_value(); }
-  [[nodiscard]] const char* ranges_ignored() const override;
+  bool initialise(double t) override;
+  void predict_to(double t) override;
+  void update_vehicle(const song::FusionMeasurement& wheel) override;
+  void update_group(const song::FusionMeasurement& rows, const io::GnssRecord* gnss) override;
 
  private:
-  bool initialise(double t);
-  /// Initialises at t from a configured position when not yet started; false: not started.
-  bool started_at(double t);
-  void apply_gnss(const io::GnssRecord& fix);
-  void predict_to(double t);
   void share(const song::State& x, const song::StateMatrix& P, const Eigen::Vector2d& betas);
   void apply(int j, const song::FusionMeasurement& measurement, std::size_t events);
 

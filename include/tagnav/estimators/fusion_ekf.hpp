@@ -67,7 +67,7 @@ struct FusionEkfOptions {
 /// S eq. (17), GNSS fixes as a separate gated update. Defined for those two filters only
 /// (explicit instantiations in fusion_ekf.cpp).
 template <class Filter>
-class FusionFilterEstimator : public song::SongDriver {
+class FusionFilterEstimator : public song::FilterDriver {
  public:
   FusionFilterEstimator(const EstimatorContext& context, const FusionEkfOptions& options,
                         std::string name);
@@ -76,22 +76,15 @@ class FusionFilterEstimator : public song::SongDriver {
   [[nodiscard]] const Filter* filter() const { return filter_ ? &*filter_ : nullptr; }
 
  protected:
-  void on_imu(const io::ImuRecord& imu) override;
-  void on_odometry(const io::OdometryRecord& odometry) override;
-  void on_measurements(const Group& group) override;
   std::optional<Estimate> estimate_at(double t) override;
   [[nodiscard]] bool started() const override { return filter_.has_value(); }
-  [[nodiscard]] const char* ranges_ignored() const override;
+  bool initialise(double t) override;
+  void predict_to(double t) override;
+  void update_vehicle(const song::FusionMeasurement& wheel) override;
+  void update_group(const song::FusionMeasurement& rows, const io::GnssRecord* gnss) override;
 
  private:
-  [[nodiscard]] bool is_dr() const { return name_ == "dr"; }
-  bool initialise(double t);
-  /// Initialises at t from a configured position when not yet started; false: not started.
-  bool started_at(double t);
-  void predict_to(double t);
   void apply(const song::FusionMeasurement& measurement, std::size_t events);
-  void apply_gnss(const io::GnssRecord& fix);
-  [[nodiscard]] song::FusionMeasurement wheel_measurement(double speed_mps) const;
 
   FusionEkfOptions options_;
   std::string name_;

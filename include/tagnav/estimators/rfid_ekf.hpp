@@ -77,7 +77,6 @@ class RfidEkfEstimator : public song::SongDriver {
 
  private:
   void apply(const song::PositionRangeMeasurement& measurement);
-  void apply_gnss(const io::GnssRecord& fix);
   /// Outage variance [m²] per axis at time t on top of the random walk's (outage_after_s).
   [[nodiscard]] double outage_variance(double t) const;
   /// Records an applied update at time t (the outage clock and the track speed).

@@ -5,7 +5,10 @@
 /// the recent ranges (multilateration, fukf's β rule), the motion input (IMU, else odometry
 /// yaw rate) and the latest GNSS fix, and builds the initial state (configured, first GNSS
 /// fix or first multilateration fix). A Song method implements on_imu / on_odometry (motion),
-/// on_measurements (one Group per timestamp), estimate_at and started().
+/// on_measurements (one Group per timestamp), estimate_at and started(). The 5-state filter
+/// methods (fusion-ekf, ukf, dr, fukf) derive from FilterDriver below, which holds their one
+/// event sequence (sensor switch off -> ignored; not started -> ignored, input held; else
+/// predict to the event, update, hold) and leaves them only their model calls.
 
 #include <cstddef>
 #include <optional>
@@ -71,6 +74,21 @@ class SongDriver : public EventPipeline {
   [[nodiscard]] const std::optional<io::GnssRecord>& latest_gnss() const noexcept { return gnss_; }
   /// "<name> never started: ..." from what the run lacked (RunSummary::not_started_reason).
   [[nodiscard]] std::string not_started_reason() const override;
+  /// The χ²-gated update of `filter` (state [pe, pn, ...]) with a GNSS fix (σ from the fix,
+  /// else common().gnss_sigma_m); accounts for the fix (rejected kGnssGated when gated).
+  /// Returns whether it was applied.
+  template <class Filter>
+  bool update_gnss(Filter& filter, const io::GnssRecord& fix) {
+    GnssPositionMeasurement<Filter::kN> gnss;
+    gnss.position_enu = fix.position.head<2>();
+    gnss.sigma_m = fix.sigma_h_m > 0.0 ? fix.sigma_h_m : common_.gnss_sigma_m;
+    const double p = common_.gnss_gate_probability;
+    if (p > 0.0 && gnss.nis(filter.state(), filter.covariance()) > chi_square_2dof_gate(p)) {
+      reject(reasons::kGnssGated);
+      return false;
+    }
+    return account_update(update_with_measured(filter, gnss), 1);
+  }
 
  private:
   void on_group(const EventGroup& group) final;
@@ -88,6 +106,94 @@ class SongDriver : public EventPipeline {
   };
   std::vector<RecentRange> recent_;
   std::size_t ranges_seen_ = 0;
+};
+
+/// The event sequence of the 5-state filter methods (fusion-ekf, ukf, dr: fusion_ekf.hpp;
+/// fukf: fukf.hpp) on SongDriver. An IMU sample or odometry (motion input) predicts the filter
+/// to its time and is then held as the input (zero-order hold); odometry's speed is a wheel
+/// update. A group's ranges, wheel speed and compass heading pass the sensor switches into
+/// one stacked FusionMeasurement (S eq. 17), its GNSS fix beside it. Before the start every
+/// event is ignored ("before initialisation"); a configured initial position starts the
+/// filter at the first event, an automatic start waits for a group whose GNSS or ranges
+/// give initial_state() (those events made the start and are not reused). The method
+/// implements the hooks: initialise, predict_to, update_vehicle, update_group (and
+/// estimate_at, started).
+class FilterDriver : public SongDriver {
+ public:
+  /// Which in-vehicle sensors update the filter and with what noise.
+  struct Sensors {
+    SensorSwitches use;
+    double wheel_sigma_mps = 0.1;         ///< wheel / odometry speed 1σ [m/s], > 0
+    double compass_sigma_rad = 0.035;     ///< compass 1σ [rad], > 0
+    double nonholonomic_sigma_mps = 0.0;  ///< with every wheel row; 0 = off (not in S)
+    /// dr: ranges and GNSS are not part of the method by design (only the start uses them);
+    /// they are counted as "... not used by dr" whatever the switches say.
+    bool dead_reckoning = false;
+  };
+  /// The Sensors of a method's options (members sensors, wheel_sigma_mps, compass_sigma_rad,
+  /// nonholonomic_sigma_mps: FusionEkfOptions, FukfOptions).
+  template <class FilterOptions>
+  [[nodiscard]] static Sensors sensors_of(const FilterOptions& options,
+                                          bool dead_reckoning = false) {
+    return {options.sensors, options.wheel_sigma_mps, options.compass_sigma_rad,
+            options.nonholonomic_sigma_mps, dead_reckoning};
+  }
+  /// Throws tagnav::Error when the ranges (updates, or the start) need an RSSI conversion
+  /// that the dataset and options do not give.
+  FilterDriver(const EstimatorContext& context, const CommonOptions& common,
+               const Sensors& sensors);
+
+ protected:
+  /// Starts the filter at t from initial_state(t); false: not possible yet.
+  virtual bool initialise(double t) = 0;
+  /// Predicts the filter from its time to t (no-op for t at or before it) with input_at().
+  virtual void predict_to(double t) = 0;
+  /// An odometry speed at the filter's time: the wheel row (+ the non-holonomic row when on).
+  virtual void update_vehicle(const FusionMeasurement& wheel) = 0;
+  /// The rows of one timestamp after the switches (ranges, wheel, compass; may be empty) and
+  /// its GNSS fix when used (else nullptr), at the filter's time. The method applies them
+  /// (stacked or, with common().sequential_updates, one at a time: for_each_row) and
+  /// accounts for them (account_update, update_gnss).
+  virtual void update_group(const FusionMeasurement& rows, const io::GnssRecord* gnss) = 0;
+
+  void on_imu(const io::ImuRecord& imu) final;
+  void on_odometry(const io::OdometryRecord& odometry) final;
+  void on_measurements(const Group& group) final;
+  [[nodiscard]] const char* ranges_ignored() const final;
+  [[nodiscard]] const Sensors& sensors() const noexcept { return sensors_; }
+
+  /// The sequential option: rows.ranges one at a time, then the wheel row (with its
+  /// non-holonomic row), then the compass row, each as its own measurement passed to
+  /// apply(measurement, is_vehicle) (is_vehicle: a wheel / compass row, not a range).
+  template <class Apply>
+  static void for_each_row(const FusionMeasurement& rows, Apply&& apply) {
+    for (const auto& range : rows.ranges) {
+      FusionMeasurement single;
+      single.geometry = rows.geometry;
+      single.ranges = {range};
+      apply(static_cast<const FusionMeasurement&>(single), false);
+    }
+    FusionMeasurement vehicle = vehicle_rows(rows);
+    if (vehicle.has_wheel) {
+      FusionMeasurement wheel = vehicle;
+      wheel.has_compass = false;
+      apply(static_cast<const FusionMeasurement&>(wheel), true);
+    }
+    if (vehicle.has_compass) {
+      vehicle.has_wheel = false;
+      vehicle.has_nonholonomic = false;
+      apply(static_cast<const FusionMeasurement&>(vehicle), true);
+    }
+  }
+  /// rows without its ranges: the wheel / non-holonomic / compass rows.
+  [[nodiscard]] static FusionMeasurement vehicle_rows(const FusionMeasurement& rows);
+
+ private:
+  /// Initialises at t from a configured position when not yet started; false: not started.
+  bool started_at(double t);
+  [[nodiscard]] FusionMeasurement wheel_row(double speed_mps) const;
+
+  Sensors sensors_;
 };
 
 /// Copies position/velocity/yaw/covariance of a 5-state into an Estimate.

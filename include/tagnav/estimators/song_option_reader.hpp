@@ -50,6 +50,20 @@ class OptionReader {
   /// Reads use_ranges, use_wheel, use_compass, use_imu, use_gnss (`with_ranges` false: no
   /// use_ranges key, as for dr).
   void read_switches(SensorSwitches& switches, bool with_ranges = true);
+  /// The keys every 5-state filter method (fusion-ekf, ukf, dr, fukf) shares: read_common,
+  /// process_noise:, read_sensor_noise and read_switches into the same-named members of
+  /// `options` (common, process_noise, wheel_sigma_mps, compass_sigma_rad,
+  /// nonholonomic_sigma_mps, sensors).
+  template <class FilterOptions>
+  void read_filter(FilterOptions& options) {
+    read_common(options.common);
+    read_motion_noise(options.process_noise);
+    read_sensor_noise(options.wheel_sigma_mps, options.compass_sigma_rad,
+                      options.nonholonomic_sigma_mps);
+    read_switches(options.sensors);
+  }
+  /// The map `ukf:` of the UKF methods: alpha, beta, kappa of the Merwe scaled sigma points.
+  void read_sigma_points(double& alpha, double& beta, double& kappa);
 
  private:
   struct Impl;
