@@ -1,13 +1,13 @@
-#include <charconv>
-#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "summary.hpp"
 #include "tagnav/bound/pcrb.hpp"
 #include "tagnav/core/error.hpp"
+#include "tagnav/io/text_fields.hpp"
 
 namespace tagnav::bound {
 namespace {
@@ -17,16 +17,10 @@ constexpr const char* kColumns =
     "yaw_rad,readings";
 constexpr std::size_t kColumnCount = 10;
 
-std::vector<std::string> split(const std::string& line) {
+// The comma-separated fields of a line, trimmed (io's one field reader, text_fields.hpp).
+std::vector<std::string> split(std::string_view line) {
   std::vector<std::string> out;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    out.push_back(
-        line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
+  io::text::split(line, ',', [&](const io::text::Field& f) { out.emplace_back(f.text); });
   return out;
 }
 
@@ -98,8 +92,7 @@ BoundResult read_bound_csv(const std::string& path) {
     double values[kColumnCount];
     for (std::size_t i = 0; i < kColumnCount; ++i) {
       const std::string& cell = cells[i];
-      const auto [end, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), values[i]);
-      if (ec != std::errc() || end != cell.data() + cell.size() || !std::isfinite(values[i]) ||
+      if (io::text::parse_double(cell, values[i]) != io::text::NumberStatus::kOk ||
           (i > 0 && values[i] < 0.0)) {
         throw Error(path, number, names[i],
                     "expected a finite number" + std::string(i > 0 ? " >= 0" : "") + ", got '" +

@@ -1,15 +1,17 @@
 #include "tagnav/eval/estimates_io.hpp"
 
 #include <array>
-#include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <istream>
+#include <iterator>
 #include <optional>
 #include <ostream>
 #include <string_view>
 
 #include "tagnav/core/error.hpp"
+#include "tagnav/io/text_fields.hpp"
 
 namespace tagnav::eval {
 namespace {
@@ -36,37 +38,9 @@ constexpr std::array<std::string_view, kColumnCount> kColumnNames = {
     "t",      "x",      "y",      "z",    "vx",        "vy",          "yaw",
     "cov_xx", "cov_xy", "cov_yy", "lane", "lane_prob", "signals_used"};
 
-void append_number(std::string& out, double value) {
-  std::array<char, 32> buffer{};
-  const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
-  out.append(buffer.data(), result.ptr);
-}
+using io::text::append_double;
 
-void append_integer(std::string& out, long long value) {
-  std::array<char, 24> buffer{};
-  const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
-  out.append(buffer.data(), result.ptr);
-}
-
-std::string_view trim(std::string_view text) {
-  while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
-  while (!text.empty() && (text.back() == ' ' || text.back() == '\t' || text.back() == '\r'))
-    text.remove_suffix(1);
-  return text;
-}
-
-std::vector<std::string_view> split(std::string_view line) {
-  std::vector<std::string_view> fields;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    fields.push_back(trim(line.substr(
-        start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
-  }
-  return fields;
-}
+void append_integer(std::string& out, long long value) { io::text::append_int(out, value); }
 
 class RowReader {
  public:
@@ -79,12 +53,13 @@ class RowReader {
   std::optional<double> number(std::string_view field, std::string_view column) const {
     if (field.empty()) return std::nullopt;
     double value = 0.0;
-    const auto result = std::from_chars(field.data(), field.data() + field.size(), value);
-    if (result.ec != std::errc() || result.ptr != field.data() + field.size()) {
+    const io::text::NumberStatus status = io::text::parse_double(field, value);
+    if (status == io::text::NumberStatus::kNonFinite) {
+      fail(column, "expected a finite number, got '" + std::string(field) + "'");
+    }
+    if (status != io::text::NumberStatus::kOk) {
       fail(column, "expected a number, got '" + std::string(field) + "'");
     }
-    if (!std::isfinite(value))
-      fail(column, "expected a finite number, got '" + std::string(field) + "'");
     return value;
   }
 
@@ -96,12 +71,11 @@ class RowReader {
 
   std::optional<long long> integer(std::string_view field, std::string_view column) const {
     if (field.empty()) return std::nullopt;
-    long long value = 0;
-    const auto result = std::from_chars(field.data(), field.data() + field.size(), value);
-    if (result.ec != std::errc() || result.ptr != field.data() + field.size()) {
+    std::int64_t value = 0;
+    if (io::text::parse_int(field, value) != io::text::NumberStatus::kOk) {
       fail(column, "expected an integer, got '" + std::string(field) + "'");
     }
-    return value;
+    return static_cast<long long>(value);
   }
 
  private:
@@ -123,27 +97,27 @@ const std::string& estimates_csv_header() {
 void write_estimates_csv(std::ostream& out, const std::vector<Estimate>& estimates) {
   std::string text = estimates_csv_header() + "\n";
   for (const Estimate& estimate : estimates) {
-    append_number(text, estimate.t);
+    append_double(text, estimate.t);
     for (int axis = 0; axis < 3; ++axis) {
       text += ',';
-      append_number(text, estimate.position[axis]);
+      append_double(text, estimate.position[axis]);
     }
     for (int axis = 0; axis < 2; ++axis) {
       text += ',';
-      if (estimate.has_velocity) append_number(text, estimate.velocity[axis]);
+      if (estimate.has_velocity) append_double(text, estimate.velocity[axis]);
     }
     text += ',';
-    if (estimate.has_yaw) append_number(text, estimate.yaw);
+    if (estimate.has_yaw) append_double(text, estimate.yaw);
     const std::array<double, 3> covariance = {estimate.covariance(0, 0), estimate.covariance(0, 1),
                                               estimate.covariance(1, 1)};
     for (const double value : covariance) {
       text += ',';
-      if (estimate.has_covariance) append_number(text, value);
+      if (estimate.has_covariance) append_double(text, value);
     }
     text += ',';
     if (estimate.lane >= 0) append_integer(text, estimate.lane);
     text += ',';
-    if (estimate.lane >= 0) append_number(text, estimate.lane_prob);
+    if (estimate.lane >= 0) append_double(text, estimate.lane_prob);
     text += ',';
     append_integer(text, estimate.signals_used);
     text += '\n';
@@ -165,13 +139,17 @@ std::vector<Estimate> read_estimates_csv(std::istream& in, const std::string& so
   index.fill(-1);
   std::size_t header_fields = 0;
   bool have_header = false;
-  std::string line;
-  std::size_t line_number = 0;
-  while (std::getline(in, line)) {
-    ++line_number;
-    const std::string_view text = trim(line);
-    if (text.empty() || text.front() == '#') continue;
-    const std::vector<std::string_view> fields = split(text);
+  // The lines and fields of io's one reader (text_fields.hpp): blank and '#' lines skipped,
+  // CR/LF and a byte-order mark handled, fields trimmed.
+  const std::string content{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  io::text::LineScanner lines(content);
+  std::string_view line;
+  std::vector<std::string_view> fields;
+  while (lines.next(line)) {
+    const std::size_t line_number = lines.line();
+    const std::string_view text = io::text::trim(line);
+    fields.clear();
+    io::text::split(text, ',', [&](const io::text::Field& f) { fields.push_back(f.text); });
     if (!have_header) {
       for (std::size_t i = 0; i < fields.size(); ++i) {
         for (int c = 0; c < kColumnCount; ++c) {
@@ -254,7 +232,7 @@ std::vector<Estimate> read_estimates_csv(std::istream& in, const std::string& so
     estimates.push_back(estimate);
   }
   if (!have_header)
-    throw Error(source_name, line_number, "", "empty file: expected a header row with t, x, y");
+    throw Error(source_name, lines.line(), "", "empty file: expected a header row with t, x, y");
   return estimates;
 }
 

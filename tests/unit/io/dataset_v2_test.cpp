@@ -227,20 +227,9 @@ TEST(GroundTruthDerivation, RefusesBadOptions) {
 
 // ----- errors with file, line and field ---------------------------------------------------
 
-class DatasetV2Validation : public ::testing::Test {
+class DatasetV2Validation : public test::DatasetOnDisk {
  protected:
-  void SetUp() override {
-    write_dataset(test::example_v2_dataset(), dir_.str());
-    const ValidationReport clean = validate_dataset(dir_.str());
-    ASSERT_TRUE(clean.ok()) << test::dump(clean);
-  }
-  [[nodiscard]] std::string file(const std::string& name) const { return dir_.file(name); }
-  [[nodiscard]] ValidationReport validate() const { return validate_dataset(dir_.str()); }
-  void append_line_to(const std::string& name, const std::string& text) const {
-    test::append_line(file(name), text);
-  }
-
-  ScratchDir dir_;
+  DatasetV2Validation() : DatasetOnDisk(test::example_v2_dataset()) {}
 };
 
 TEST_F(DatasetV2Validation, RangeErrors) {

@@ -10,6 +10,7 @@
 #include <iterator>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <unistd.h>
@@ -174,5 +175,27 @@ inline Dataset example_v2_dataset() {
   for (int i = 0; i < 4; ++i) d.odometry.push_back({0.02 * i, 10.0 + 0.1 * i, -0.01 * i});
   return d;
 }
+
+/// Fixture: a valid dataset (example_dataset() unless the derived fixture passes another)
+/// written to a fresh ScratchDir and checked valid before the test, with its files' paths
+/// and its validation at hand.
+class DatasetOnDisk : public ::testing::Test {
+ protected:
+  DatasetOnDisk() : DatasetOnDisk(example_dataset()) {}
+  explicit DatasetOnDisk(Dataset dataset) : dataset_(std::move(dataset)) {}
+  void SetUp() override {
+    write_dataset(dataset_, dir_.str());
+    const ValidationReport clean = validate_dataset(dir_.str());
+    ASSERT_TRUE(clean.ok()) << dump(clean);
+  }
+  [[nodiscard]] std::string file(const std::string& name) const { return dir_.file(name); }
+  [[nodiscard]] ValidationReport validate() const { return validate_dataset(dir_.str()); }
+  void append_line_to(const std::string& name, const std::string& text) const {
+    append_line(file(name), text);
+  }
+
+  Dataset dataset_;
+  ScratchDir dir_;
+};
 
 }  // namespace tagnav::io::test

@@ -1,11 +1,15 @@
 #pragma once
-// Synthetic calibration data for the ranging tests: a log-distance channel with optional
-// Gaussian shadowing, drawn from a fixed seed.
+// Shared helpers of the ranging tests: synthetic calibration data (a log-distance channel
+// with optional Gaussian shadowing, drawn from a fixed seed) and the first error of a
+// calibration sample file.
 
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <sstream>
+#include <string>
 
+#include "tagnav/core/error.hpp"
 #include "tagnav/ranging/calibration.hpp"
 
 namespace tagnav::ranging::testing {
@@ -48,6 +52,18 @@ inline CalibrationOptions fast_options() {
   o.lssvm.search.max_local_evaluations = 20;
   o.fixed_size.lssvm = o.lssvm;
   return o;
+}
+
+/// The first issue ("s.csv:LINE: field: message") of reading `text` as a calibration sample
+/// file named s.csv, or "no error" when it reads.
+inline std::string first_samples_error(const std::string& text) {
+  std::istringstream in(text);
+  try {
+    (void)read_samples_csv(in, "s.csv");
+  } catch (const Error& e) {
+    return e.issues().front().to_string();
+  }
+  return "no error";
 }
 
 }  // namespace tagnav::ranging::testing

@@ -7,7 +7,7 @@
 #include <sstream>
 #include <string>
 
-#include "tagnav/core/error.hpp"
+#include "ranging_test_data.hpp"
 #include "tagnav/ranging/calibration.hpp"
 
 namespace tagnav::ranging {
@@ -15,16 +15,7 @@ namespace {
 
 using ::testing::AllOf;
 using ::testing::HasSubstr;
-
-std::string first_error(const std::string& text) {
-  std::istringstream in(text);
-  try {
-    (void)read_samples_csv(in, "s.csv");
-  } catch (const Error& e) {
-    return e.issues().front().to_string();
-  }
-  return "no error";
-}
+const auto first_error = testing::first_samples_error;
 
 TEST(SamplesCsv, CrLfBlanksPlusAndALastLineWithoutNewline) {
   std::istringstream in("distance , rssi ,tag_id\r\n1,-40,+3\r\n\r\n 2 ,\t-45 ,4\r\n3,-50,5");
