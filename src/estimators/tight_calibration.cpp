@@ -70,8 +70,17 @@ LawResiduals residual_summary(const std::vector<double>& e) {
 }
 
 // The filter's RSSI σ from a fit's residuals: the robust σ (the Huber rows take the tails),
-// the RMS when quantisation leaves a MAD of 0.
-double positive_sigma(const LawResiduals& r) { return r.mad_sigma > 0.0 ? r.mad_sigma : r.rms; }
+// the RMS when quantisation leaves a MAD of 0, and never below kMinRssiSigmaDb: a perfect
+// (noise-free) survey leaves residuals of 1e-15 dB, and a filter told σ ≈ 0 trusts every
+// reading beyond its own model error (the image law's linear road frame, the start seeds)
+// and diverges (`default_noise_free` seeds 1-3: 21 m RMS; `togashi_main_0p5_noise_free`
+// 25 m). 1 dB is the resolution of T's reader (Table V steps); chosen on the tuning seeds
+// 101-105 of both noise-free presets among 0.5 / 1 / 2 dB (default_noise_free 0.38 / 0.17 /
+// 0.29 m, togashi 0.01 / 0.01 / 0.02 m). Every survey with noise has σ > 2 dB, unchanged.
+constexpr double kMinRssiSigmaDb = 1.0;
+double positive_sigma(const LawResiduals& r, double units_per_db) {
+  return std::max(r.mad_sigma > 0.0 ? r.mad_sigma : r.rms, kMinRssiSigmaDb * units_per_db);
+}
 
 // The options docs/methods/tight.md recommends with the image law (its "Recommended config
 // for an image-law tunnel", chosen on the tuning seeds 101–105 of `default`): a start grid
@@ -362,6 +371,7 @@ SurveyLaw fit_survey_law(const std::vector<CalibrationPair>& pairs,
   }
   SurveyLaw out;
   out.pairs = pairs.size();
+  if (options.image) out.units_per_db = options.image->units_per_db;
   out.distance_fit = fit_log_distance(pairs, out.distance);
   if (out.distance_fit.ok) out.distance_residuals = law_residuals(pairs, out.distance);
   if (options.kind != SurveyLawKind::kLogDistance && options.image) {
@@ -416,6 +426,9 @@ YAML::Node survey_law_config(const SurveyLaw& law) {
   if (law.image_chosen && law.image) {
     const ImageLaw& l = *law.image;
     config["ranging"]["r1"] = l.r1;
+    // The distance law beside the image law (range limit, start seeds) is its direct ray:
+    // r1 − 20 u log10 d, i.e. n = 2 in dB, 2u in the dataset's unit.
+    config["ranging"]["exponent"] = 2.0 * l.units_per_db;
     YAML::Node image = config["image"];
     image["frequency_mhz"] = l.frequency_hz / 1e6;
     image["wall_reflection"] = l.wall_reflection;
@@ -425,7 +438,7 @@ YAML::Node survey_law_config(const SurveyLaw& law) {
     image["width_m"] = l.width_m;
     image["height_m"] = l.height_m;
     image["units_per_db"] = l.units_per_db;
-    config["rssi_sigma"] = positive_sigma(law.image_residuals);
+    config["rssi_sigma"] = positive_sigma(law.image_residuals, l.units_per_db);
     config["start"]["station_step_m"] = kImageStartStationStepM;
     config["start"]["lateral_step_m"] = kImageStartLateralStepM;
     config["start"]["max_hypotheses"] = kImageStartMaxHypotheses;
@@ -434,7 +447,7 @@ YAML::Node survey_law_config(const SurveyLaw& law) {
   } else {
     config["ranging"]["r1"] = law.distance.r1;
     config["ranging"]["exponent"] = law.distance.exponent;
-    config["rssi_sigma"] = positive_sigma(law.distance_residuals);
+    config["rssi_sigma"] = positive_sigma(law.distance_residuals, law.units_per_db);
   }
   return config;
 }

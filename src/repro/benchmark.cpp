@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -88,7 +89,11 @@ Drive simulate_drive(const sim::Scenario& scenario, const std::string& label, st
   drive.preset = label;
   drive.seed = seed;
   drive.dataset = sim::simulate(scenario, seed);
-  if (survey) drive.survey = survey_site(scenario, seed);
+  if (survey) {
+    SiteSurveyOptions options;
+    options.tight_law = true;  // tight's own calibration from the same survey
+    drive.survey = survey_site(scenario, seed, options);
+  }
   const estimators::DatasetContext context(drive.dataset, nullptr);
   drive.window = tagged_window(drive.dataset, context.road());
   if (drive.dataset.groundtruth.size() >= 2) {
@@ -294,6 +299,11 @@ bool protocol_uses_survey(const std::string& method, io::RssiUnit unit) {
 YAML::Node protocol_method_config(const std::string& method, const SiteSurvey* survey) {
   YAML::Node config(YAML::NodeType::Map);
   if (survey == nullptr || method == "togashi") return config;
+  // tight is calibrated as its docs say: its RSSI law fitted to the survey's readings (the
+  // image law where the survey's residuals call for it), its own range limit.
+  if (method == "tight" && survey->tight_law) {
+    return estimators::tight::survey_law_config(*survey->tight_law);
+  }
   config["ranging"]["max_range_m"] = survey->usable_range_m;
   config["ranging"]["sigma_from_model"] = true;
   return config;
@@ -357,7 +367,22 @@ BenchmarkResult run_benchmark(const BenchmarkOptions& options) {
     progress.done(method + " on " + drive.preset + " seed " + std::to_string(drive.seed));
   });
 
+  const bool tight_runs =
+      std::find(result.methods.begin(), result.methods.end(), "tight") != result.methods.end();
   for (const Drive& drive : drives) {
+    if (tight_runs && drive.survey && drive.survey->tight_law) {
+      const estimators::tight::SurveyLaw& law = *drive.survey->tight_law;
+      char line[160];
+      if (law.image_chosen) {
+        std::snprintf(line, sizeof line, "r1 %.4g, walls %.3f, floor %.3f, ceiling %.3f",
+                      law.image->r1, law.image->wall_reflection, law.image->floor_reflection,
+                      law.image->ceiling_reflection);
+      } else {
+        std::snprintf(line, sizeof line, "r1 %.4g, n %.3f", law.distance.r1, law.distance.exponent);
+      }
+      result.messages.push_back("tight's law for " + drive.preset + " seed " +
+                                std::to_string(drive.seed) + " (" + line + "): " + law.reason);
+    }
     if (!drive.bound_error.empty()) {
       result.messages.push_back("no bound for " + drive.preset + " seed " +
                                 std::to_string(drive.seed) + ": " + drive.bound_error);

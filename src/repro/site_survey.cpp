@@ -6,6 +6,7 @@
 
 #include "tagnav/core/error.hpp"
 #include "tagnav/sim/calibration.hpp"
+#include "tagnav/sim/simulate.hpp"
 
 namespace tagnav::repro {
 namespace {
@@ -35,6 +36,40 @@ double first_tag_height(const sim::Scenario& scenario) {
       return layout.explicit_tags.empty() ? 0.0 : layout.explicit_tags.front().position_enu.z();
   }
   return 0.0;
+}
+
+// tight's law from the survey's raw readings. The stand geometry is S §6.1's: reader and tag
+// on the site's axis (offset 0), `d` apart along it, at their mounting heights; the image
+// law's carrier is the reader's (the scenario's channel), its cross-section the road's.
+estimators::tight::SurveyLaw fit_tight_law(const sim::Scenario& scenario,
+                                           const sim::CalibrationData& data, double reach,
+                                           double reader_height_m, double tag_height_m) {
+  namespace tight = estimators::tight;
+  const double dz = reader_height_m - tag_height_m;
+  std::vector<tight::CalibrationPair> pairs;
+  for (const auto& reading : data.raw) {
+    if (reading.distance_m > reach + 1e-9) continue;
+    tight::CalibrationPair q;
+    q.rssi = reading.rssi;
+    q.distance_m = std::sqrt(reading.distance_m * reading.distance_m + dz * dz);
+    q.link = {0.0, tag_height_m, 0.0, reader_height_m};
+    pairs.push_back(q);
+  }
+  tight::SurveyLawOptions options;
+  const geo::RoadSpec road = sim::scenario_road_spec(scenario);
+  if (road.width_m() > 0.0 && road.height_m > 0.0) {  // a tunnel: walls and a ceiling
+    tight::ImageLaw image;
+    image.width_m = road.width_m();
+    image.height_m = road.height_m;
+    image.frequency_hz = scenario.channel.image.frequency_hz;
+    if (scenario.channel.unit == io::RssiUnit::kNormalised255) {
+      // the 0-255 scale is a linear map of dBm (docs/simulator.md)
+      image.units_per_db =
+          255.0 / (scenario.channel.normalised_dbm_at_255 - scenario.channel.normalised_dbm_at_0);
+    }
+    options.image = image;
+  }
+  return tight::fit_survey_law(pairs, options);
 }
 
 }  // namespace
@@ -129,6 +164,10 @@ SiteSurvey survey_site(const sim::Scenario& scenario, std::uint64_t seed,
                 ranging::to_string(options.model).c_str(), source, survey.usable_range_m,
                 survey.loo_error_m, usable_locations);
   survey.description = description;
+  if (options.tight_law) {
+    survey.tight_law =
+        fit_tight_law(scenario, data, reach, survey.reader_height_m, survey.tag_height_m);
+  }
   return survey;
 }
 

@@ -127,7 +127,8 @@ struct SurveyLaw {
   CalibrationFit image_fit;
   LawResiduals image_residuals;
   bool image_chosen = false;
-  std::string reason;  ///< one line: why this law
+  std::string reason;         ///< one line: why this law
+  double units_per_db = 1.0;  ///< the pairs' RSSI units per dB (options.image's; else 1)
 };
 
 /// Fits the log-distance law and (options.image) the image law to `pairs` and chooses one.
@@ -143,9 +144,11 @@ struct SurveyLaw {
                                          const ImageLaw& law);
 
 /// The tight config block of the chosen law (`--config` of `locate --method tight`):
-/// `ranging: {r1, exponent}` for the log-distance law; `ranging: {r1}` and `image: {...}`
+/// `ranging: {r1, exponent}` for the log-distance law; `ranging: {r1, exponent: 2u}` (the
+/// image law's direct ray, u = units_per_db) and `image: {...}`
 /// for the image law, plus the start / lock / IMU options docs/methods/tight.md recommends
-/// for it; `rssi_sigma` = the chosen law's robust residual σ (mad_sigma).
+/// for it; `rssi_sigma` = the chosen law's robust residual σ (mad_sigma), at least 1 dB
+/// (units_per_db units).
 [[nodiscard]] YAML::Node survey_law_config(const SurveyLaw& law);
 
 }  // namespace tagnav::estimators::tight

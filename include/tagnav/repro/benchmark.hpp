@@ -67,8 +67,10 @@ struct BenchmarkOptions {
 [[nodiscard]] bool protocol_uses_survey(const std::string& method, io::RssiUnit unit);
 /// The configuration `method` gets in the demo/benchmark protocol: with a survey, the Song
 /// methods (all but togashi) take its usable reach as their range limit and its σ(d) as R
-/// (their common `ranging:` options, docs/methods/fusion-ekf.md); togashi and runs without a
-/// survey get an empty map (the method's defaults).
+/// (their common `ranging:` options, docs/methods/fusion-ekf.md); tight, when the survey
+/// carries its fitted law (SiteSurveyOptions::tight_law, as the benchmark's does), gets that
+/// law's config block (estimators::tight::survey_law_config) and its own range limit;
+/// togashi and runs without a survey get an empty map (the method's defaults).
 [[nodiscard]] YAML::Node protocol_method_config(const std::string& method,
                                                 const SiteSurvey* survey);
 

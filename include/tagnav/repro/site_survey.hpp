@@ -10,8 +10,10 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 
+#include "tagnav/estimators/tight_calibration.hpp"
 #include "tagnav/ranging/calibration.hpp"
 #include "tagnav/ranging/ranging_model.hpp"
 #include "tagnav/sim/scenario.hpp"
@@ -33,6 +35,10 @@ struct SiteSurveyOptions {
   /// scan stops at the first that fails. 0 = the whole survey reach. >= 0. The model itself is
   /// always fitted on every location.
   double max_loo_error_m = 1.75;
+  /// Also fit `tight`'s RSSI law (SiteSurvey::tight_law) to the survey's raw readings: the
+  /// log-distance law, and the image law where the road is a tunnel (walls and a ceiling),
+  /// chosen by SurveyLawKind::kAuto's residual rule (docs/accuracy.md, protocol).
+  bool tight_law = false;
   void validate() const;  ///< throws tagnav::Error
 };
 
@@ -47,6 +53,10 @@ struct SiteSurvey {
   double reader_height_m = 0.0;       ///< mean antenna height of the scenario's vehicle
   double tag_height_m = 0.0;          ///< mounting height of the scenario's first tag layout
   std::string description;            ///< one line for reports
+  /// `tight`'s law fitted to every raw reading of the survey within its reach (options
+  /// .tight_law; each reading, not the location means, so that its residual σ is the
+  /// per-reading σ the filter needs); its config block is estimators::tight::survey_law_config.
+  std::optional<estimators::tight::SurveyLaw> tight_law;
 };
 
 /// Surveys `scenario`'s channel with `seed` (the survey's own random stream: it shares no

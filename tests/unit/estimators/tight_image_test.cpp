@@ -320,6 +320,11 @@ TEST(TightCalibration, SurveyLawConfigReadsBackAsTightOptions) {
   ASSERT_TRUE(distance.ranging.exponent.has_value());
   EXPECT_DOUBLE_EQ(*distance.ranging.exponent, plain.distance.exponent);
   EXPECT_DOUBLE_EQ(*distance.ranging.r1, plain.distance.r1);
+
+  // A noise-free survey: residuals ~1e-15, but the filter is never told σ below 1 dB.
+  const SurveyLaw exact = fit_survey_law(log_distance_pairs(1e-12, 15), options);
+  EXPECT_LT(exact.distance_residuals.rms, 1e-9);
+  EXPECT_DOUBLE_EQ(TightOptions::from_yaml(survey_law_config(exact)).rssi_sigma, 1.0);
 }
 
 }  // namespace

@@ -188,6 +188,19 @@ TEST(Benchmark, ProtocolConfigFollowsTheDemo) {
   EXPECT_FALSE(protocol_uses_survey("togashi", io::RssiUnit::kDbm));
   EXPECT_TRUE(protocol_uses_survey("togashi", io::RssiUnit::kNormalised255));
   EXPECT_TRUE(protocol_uses_survey("fusion-ekf", io::RssiUnit::kDbm));
+  // tight: the Song methods' ranging options until the survey carries tight's own law, then
+  // that law's config block (and tight's own range limit)
+  EXPECT_DOUBLE_EQ(protocol_method_config("tight", &survey)["ranging"]["max_range_m"].as<double>(),
+                   12.0);
+  survey.tight_law.emplace();
+  survey.tight_law->distance.r1 = -72.5;
+  survey.tight_law->distance.exponent = 1.9;
+  survey.tight_law->distance_residuals.mad_sigma = 3.5;
+  const YAML::Node tight = protocol_method_config("tight", &survey);
+  EXPECT_DOUBLE_EQ(tight["ranging"]["r1"].as<double>(), -72.5);
+  EXPECT_DOUBLE_EQ(tight["ranging"]["exponent"].as<double>(), 1.9);
+  EXPECT_DOUBLE_EQ(tight["rssi_sigma"].as<double>(), 3.5);
+  EXPECT_FALSE(tight["ranging"]["max_range_m"]);
 }
 
 TEST(Benchmark, BadOptionsNameTheirField) {
