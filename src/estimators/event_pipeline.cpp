@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <type_traits>
 #include <utility>
@@ -21,9 +22,33 @@ constexpr long long kMaxEpochsPerEvent = 100000;
 // A reorder window longer than this would hold minutes of IMU samples in memory [s].
 constexpr double kMaxReorderWindowS = 60.0;
 
-// Min-heap order of the reorder window: earliest time first, then arrival order.
-bool later(double t_a, std::uint64_t seq_a, double t_b, std::uint64_t seq_b) {
-  return t_a > t_b || (t_a == t_b && seq_a > seq_b);
+// Rank of an event kind among events of one time: the event stream's sensor order
+// (io/event_stream.hpp: imu < odometry < wheel < compass < gnss < range < rfid).
+int sensor_rank(const io::Event& event) {
+  // By variant index: Rfid, Imu, Wheel, Compass, Range, Gnss, Odometry.
+  constexpr int kRank[] = {6, 0, 2, 3, 5, 4, 1};
+  static_assert(std::variant_size_v<io::Event> == std::size(kRank),
+                "a new event kind needs a rank");
+  return kRank[event.index()];
+}
+
+// Min-heap order of the reorder window: earliest time first; at one time the sensor order,
+// RFID readings by (tag, antenna), then arrival order — so the released order does not
+// depend on how late a reading came (a filter's sequential updates depend on their order).
+template <class Held>
+bool later(const Held& a, const Held& b) {
+  if (a.t != b.t) return a.t > b.t;
+  const int rank_a = sensor_rank(a.event);
+  const int rank_b = sensor_rank(b.event);
+  if (rank_a != rank_b) return rank_a > rank_b;
+  const auto* rfid_a = std::get_if<io::RfidRecord>(&a.event);
+  const auto* rfid_b = std::get_if<io::RfidRecord>(&b.event);
+  if (rfid_a != nullptr && rfid_b != nullptr &&
+      (rfid_a->tag_id != rfid_b->tag_id || rfid_a->antenna != rfid_b->antenna)) {
+    return rfid_a->tag_id != rfid_b->tag_id ? rfid_a->tag_id > rfid_b->tag_id
+                                            : rfid_a->antenna > rfid_b->antenna;
+  }
+  return a.sequence > b.sequence;
 }
 
 }  // namespace
@@ -83,6 +108,7 @@ EventPipeline::EventPipeline(const EstimatorContext& context, const PipelineOpti
 void EventPipeline::on_odometry(const io::OdometryRecord&) { ignore(reasons::kSensorNotUsed); }
 
 void EventPipeline::process(const io::Event& event, std::vector<Estimate>& out) {
+  on_received(event);
   const double t = io::event_time(event);
   if (options_.reorder_window_s <= 0.0) {
     // No window: each event in arrival order, rejected when older than the previous one.
@@ -99,19 +125,14 @@ void EventPipeline::process(const io::Event& event, std::vector<Estimate>& out) 
     return;
   }
   held_.push_back({t, sequence_++, event});
-  std::push_heap(held_.begin(), held_.end(), [](const Held& a, const Held& b) {
-    return later(a.t, a.sequence, b.t, b.sequence);
-  });
+  std::push_heap(held_.begin(), held_.end(), later<Held>);
   newest_t_ = newest_t_ ? std::max(*newest_t_, t) : t;
   release_until(*newest_t_ - options_.reorder_window_s, out);
 }
 
 void EventPipeline::release_until(double t, std::vector<Estimate>& out) {
-  const auto order = [](const Held& a, const Held& b) {
-    return later(a.t, a.sequence, b.t, b.sequence);
-  };
   while (!held_.empty() && held_.front().t <= t) {
-    std::pop_heap(held_.begin(), held_.end(), order);
+    std::pop_heap(held_.begin(), held_.end(), later<Held>);
     const io::Event event = std::move(held_.back().event);
     held_.pop_back();
     dispatch(event, out);
@@ -213,6 +234,7 @@ void EventPipeline::dispatch(const io::Event& event, std::vector<Estimate>& out)
       group.gnss = *gnss;
     }
   }
+  if (!options_.group_by_time && pending_) flush_pending();  // each reading at once
 }
 
 void EventPipeline::flush_pending() {

@@ -1,5 +1,6 @@
-// The `tight` event loop (docs/methods/tight.md): time and value checks, the phases (waiting,
-// gathering, searching, committed), epochs, smoothing and lanes, and the public estimator.
+// The `tight` method on the event pipeline (docs/methods/tight.md): the phases (waiting,
+// gathering, searching, committed), epochs, smoothing and lanes, and the public estimator;
+// the time and value checks, the reorder window and the epoch schedule are the pipeline's.
 // The Impl's other members are defined by concept beside it: sensor rows and the road in
 // tight_sensors.cpp, the start in tight_search.cpp, the self-calibration re-runs in
 // tight_self_calibration.cpp; the models in tight_model.cpp / tight_image.cpp, the filter in
@@ -16,7 +17,6 @@
 
 #include "tagnav/core/error.hpp"
 #include "tagnav/estimators/lane_recognition.hpp"
-#include "tagnav/estimators/song_common.hpp"
 #include "tagnav/estimators/tight_smoother.hpp"
 #include "tagnav/geo/road.hpp"
 #include "tagnav/io/dataset.hpp"
@@ -32,9 +32,6 @@ namespace {
 using tight::State;
 using tight::StateMatrix;
 
-// Epochs further ahead than this are counted without fix in one go (a corrupt timestamp far
-// in the future must not make the output loop run for ages).
-constexpr long long kMaxEpochsPerEvent = 100000;
 // T Table V: about -70 dBm at 1 m, free space (T eq. 1): the law on dBm data without a model.
 constexpr double kDefaultR1Dbm = -70.0;
 constexpr double kDefaultExponent = 2.0;
@@ -91,8 +88,9 @@ bool tabulate_law(const ranging::RangingModel& model, double max_range_m, tight:
 }
 }  // namespace
 
-TightEstimator::Impl::Impl(const EstimatorContext& c, const TightOptions& o)
-    : context(c), options(o) {
+TightEstimator::Impl::Impl(TightEstimator* pipeline, const EstimatorContext& c,
+                           const TightOptions& o)
+    : owner(pipeline), context(c), options(o) {
   options.validate();
   if (context.tags == nullptr) {
     throw Error("tags.csv", 0, "tag_id", "the tight method needs the tag database");
@@ -160,36 +158,26 @@ void TightEstimator::Impl::resolve_image() {
   }
 }
 
-double TightEstimator::Impl::epoch_time(long long k) const {
-  return static_cast<double>(k) / options.output_rate_hz;
-}
-
-void TightEstimator::Impl::close_epochs(double t, bool inclusive, std::vector<Estimate>& out) {
-  if (!next_epoch) return;
-  const double rate = options.output_rate_hz;
-  const auto last =
-      static_cast<long long>(inclusive ? std::floor(t * rate) : std::ceil(t * rate) - 1);
-  if (last - *next_epoch > kMaxEpochsPerEvent) {
-    const long long skipped = last - kMaxEpochsPerEvent - *next_epoch;
-    summary.epochs_without_fix += static_cast<std::size_t>(skipped);
-    *next_epoch += skipped;
-  }
-  for (; *next_epoch <= last; ++*next_epoch) {
-    const double te = epoch_time(*next_epoch);
-    if ((inclusive && te > t) || (!inclusive && te >= t)) break;
-    if (phase != Phase::kCommitted) {
-      ++summary.epochs_without_fix;
-      if (phase == Phase::kSearching) {
-        advance(te);
-        for (Hypothesis& h : bank) constrain_to_road(h);
-        for (Hypothesis& h : bank) static_cast<void>(h.filter.close_epoch(te));
-      }
-      continue;
-    }
-    advance(te);
-    constrain_to_road(bank.front());
-    bank.front().filter.repair();
-    on_record(bank.front().filter.close_epoch(te), out);
+void TightEstimator::Impl::epoch(double t, std::vector<Estimate>& out) {
+  switch (phase) {
+    case Phase::kGathering:
+      gathered.push_back({true, t, {}});  // closed by the replay, after the events before t
+      return;
+    case Phase::kWaiting:
+      owner->publish(std::nullopt, out);
+      return;
+    case Phase::kSearching:
+      owner->publish(std::nullopt, out);
+      advance(t);
+      for (Hypothesis& h : bank) constrain_to_road(h);
+      for (Hypothesis& h : bank) static_cast<void>(h.filter.close_epoch(t));
+      return;
+    case Phase::kCommitted:
+      advance(t);
+      constrain_to_road(bank.front());
+      bank.front().filter.repair();
+      on_record(bank.front().filter.close_epoch(t), out);
+      return;
   }
 }
 
@@ -231,7 +219,7 @@ void TightEstimator::Impl::emit(double t, const State& x, const StateMatrix& P, 
   e.signals_used = signals;
   if (!(e.position.allFinite() && e.velocity.allFinite() && std::isfinite(e.yaw) &&
         e.covariance.allFinite())) {
-    ++summary.epochs_without_fix;
+    owner->publish(std::nullopt, out);  // an epoch without fix; the lane belief not stepped
     return;
   }
   if (lane_hmm && !options.smooth) {
@@ -245,13 +233,11 @@ void TightEstimator::Impl::emit(double t, const State& x, const StateMatrix& P, 
     e.lane = static_cast<int>(best - belief.begin());
     e.lane_prob = *best;
   }
-  out.push_back(e);
-  ++summary.epochs;
+  owner->publish(e, out);
 }
 
-void TightEstimator::Impl::handle(const io::Event& event, std::vector<Estimate>& out) {
+void TightEstimator::Impl::handle(const io::Event& event) {
   const double t = io::event_time(event);
-  close_epochs(t, false, out);
   if (const auto* imu_record = std::get_if<io::ImuRecord>(&event)) {
     on_imu(*imu_record);
   } else if (const auto* rfid = std::get_if<io::RfidRecord>(&event)) {
@@ -273,26 +259,20 @@ void TightEstimator::Impl::handle(const io::Event& event, std::vector<Estimate>&
 
 // Before any filter exists: remember the latest sensor values; the first usable reading
 // opens the gathering window.
-void TightEstimator::Impl::wait(const io::Event& event, std::vector<Estimate>& out) {
+void TightEstimator::Impl::wait(const io::Event& event) {
   const double t = io::event_time(event);
-  close_epochs(t, false, out);
   if (const auto* rfid = std::get_if<io::RfidRecord>(&event)) {
+    // The pipeline resolved the tag and the antenna.
     const site::Tag* tag = context.tags->find(rfid->tag_id);
-    const bool antenna_ok = context.meta == nullptr || context.meta->antennas.empty()
-                                ? rfid->antenna == 0
-                                : rfid->antenna >= 0 && static_cast<std::size_t>(rfid->antenna) <
-                                                            context.meta->antennas.size();
-    if (tag != nullptr && antenna_ok) {
-      const double r1 = tag->r1.value_or(law.r1);
-      const double implied = law.implied_distance(rfid->rssi, r1);
-      if (implied <= options.ranging.max_range_m) {
-        phase = Phase::kGathering;
-        t_search = t;
-        gathered.push_back(event);
-        return;
-      }
+    const double r1 = tag->r1.value_or(law.r1);
+    const double implied = law.implied_distance(rfid->rssi, r1);
+    if (implied <= options.ranging.max_range_m) {
+      phase = Phase::kGathering;
+      t_search = t;
+      gathered.push_back({false, t, event});
+      return;
     }
-    static_cast<void>(convert(*rfid));  // accounts for it (unknown tag / antenna / range)
+    static_cast<void>(convert(*rfid));  // accounts for it (beyond ranging.max_range_m)
     return;
   }
   if (const auto* imu_record = std::get_if<io::ImuRecord>(&event)) imu = *imu_record;
@@ -301,87 +281,105 @@ void TightEstimator::Impl::wait(const io::Event& event, std::vector<Estimate>& o
   if (const auto* o = std::get_if<io::OdometryRecord>(&event)) {
     if (options.use_odometry) wheel = o->speed_mps;
   }
-  ignore("before initialisation");
+  ignore(reasons::kBeforeInitialisation);
 }
 
-void TightEstimator::Impl::process(const io::Event& event, std::vector<Estimate>& out) {
+void TightEstimator::Impl::process(const io::Event& event) {
   const double t = io::event_time(event);
-  if (const char* reason = song::input_rejection(event, last_t)) {
-    reject(reason);
-    return;
-  }
-  last_t = t;
-  if (!next_epoch) next_epoch = static_cast<long long>(std::ceil(t * options.output_rate_hz));
   if (phase == Phase::kWaiting && options.initial.position) start_known(t, options.initial);
   if (phase != Phase::kCommitted && options.use_gnss) {
     if (const auto* fix = std::get_if<io::GnssRecord>(&event)) {
       // A fix beats the search: the readings gathered so far were before initialisation.
       if (phase == Phase::kGathering) {
-        for (const io::Event& gathered_event : gathered) wait_accounted(gathered_event);
-        gathered.clear();
+        drop_gathered(replayed);
         phase = Phase::kWaiting;
       }
-      close_epochs(t, false, out);  // the epochs before the fix have none
-      start_from_fix(*fix);         // the fix is the prior: not applied again as a row
+      start_from_fix(*fix);  // the fix is the prior: not applied again as a row
       use();
       return;
     }
   }
   switch (phase) {
     case Phase::kWaiting:
-      wait(event, out);
+      wait(event);
       return;
     case Phase::kGathering:
-      gathered.push_back(event);
-      if (t - t_search >= options.start.window_s) replay(out);
+      gathered.push_back({false, t, event});
+      if (t - t_search >= options.start.window_s) replay(replayed);
       return;
     case Phase::kSearching:
     case Phase::kCommitted:
-      handle(event, out);
+      handle(event);
       return;
   }
 }
 
 void TightEstimator::Impl::replay(std::vector<Estimate>& out) {
-  std::vector<io::Event> events = std::move(gathered);
+  std::vector<Gathered> items = std::move(gathered);
   gathered.clear();
-  const double t_first = io::event_time(events.front());
-  if (!start_search(t_first, events)) {
+  std::vector<io::Event> window;
+  for (const Gathered& item : items) {
+    if (!item.epoch) window.push_back(item.event);
+  }
+  const double t_first = items.front().t;  // the reading that opened the window
+  if (!start_search(t_first, window)) {
     phase = Phase::kWaiting;
-    for (const io::Event& event : events) wait_accounted(event);
+    gathered = std::move(items);
+    drop_gathered(out);
     return;
   }
-  for (const io::Event& event : events) handle(event, out);
+  // Events and epochs in their order: each epoch after the events at or before it.
+  for (const Gathered& item : items) {
+    if (item.epoch) {
+      epoch(item.t, out);
+    } else {
+      handle(item.event);
+    }
+  }
+}
+
+void TightEstimator::Impl::drop_gathered(std::vector<Estimate>& out) {
+  for (const Gathered& item : gathered) {
+    if (item.epoch) {
+      owner->publish(std::nullopt, out);
+    } else {
+      wait_accounted(item.event);
+    }
+  }
+  gathered.clear();
 }
 
 void TightEstimator::Impl::wait_accounted(const io::Event& event) {
   if (const auto* rfid = std::get_if<io::RfidRecord>(&event)) {
     if (!convert(*rfid)) return;
   }
-  ignore("before initialisation");
+  ignore(reasons::kBeforeInitialisation);
 }
 
 void TightEstimator::Impl::finish(std::vector<Estimate>& out) {
   if (phase == Phase::kGathering) replay(out);
-  if (last_t) close_epochs(*last_t, true, out);
-  if (!commit_time) {
-    // RunSummary::not_started_reason: what the start lacked, for `tagnav locate`.
-    summary.not_started_reason =
-        restarts > 0 || phase == Phase::kSearching
-            ? "the start search found no hypothesis that dominated its rivals (" +
-                  std::to_string(restarts + 1) + " searches of up to start.max_wait_s)"
-            : "no RFID reading of a known tag within ranging.max_range_m to start from";
-  }
   if ((options.smooth || options.smoother_lag_s > 0.0) && !records.empty()) {
     const std::vector<tight::SmoothedEpoch> smoothed = tight::smooth(records);
-    std::vector<Estimate> estimates;
+    const std::size_t first = out.size();
     for (std::size_t k = 0; k < smoothed.size(); ++k) {
-      emit(smoothed[k].t, smoothed[k].x, smoothed[k].P, records[k].signals_used, estimates);
+      emit(smoothed[k].t, smoothed[k].x, smoothed[k].P, records[k].signals_used, out);
     }
-    if (options.smooth && lane_hmm) smooth_lanes(estimates);
-    out.insert(out.end(), estimates.begin(), estimates.end());
+    if (options.smooth && lane_hmm) {
+      std::vector<Estimate> estimates(out.begin() + static_cast<std::ptrdiff_t>(first), out.end());
+      smooth_lanes(estimates);
+      std::copy(estimates.begin(), estimates.end(),
+                out.begin() + static_cast<std::ptrdiff_t>(first));
+    }
     records.clear();
   }
+}
+
+std::string TightEstimator::Impl::not_started_reason() const {
+  if (commit_time) return {};
+  return restarts > 0 || phase == Phase::kSearching
+             ? "the start search found no hypothesis that dominated its rivals (" +
+                   std::to_string(restarts + 1) + " searches of up to start.max_wait_s)"
+             : "no RFID reading of a known tag within ranging.max_range_m to start from";
 }
 
 void TightEstimator::Impl::smooth_lanes(std::vector<Estimate>& estimates) const {
@@ -402,73 +400,65 @@ void TightEstimator::Impl::smooth_lanes(std::vector<Estimate>& estimates) const 
   }
 }
 
-TightEstimator::TightEstimator(const EstimatorContext& context, const TightOptions& options)
-    : impl_(std::make_unique<Impl>(context, options)), context_(context), options_(options) {}
-TightEstimator::~TightEstimator() = default;
-
 namespace {
 
-// Min-heap order of the reorder buffer: earliest time first; at one time the event stream's
-// sensor order (io/event_stream.hpp: imu < odometry < wheel < compass < gnss < range < rfid),
-// RFID readings by (tag, antenna), then arrival order — so the released order does not
-// depend on how late a reading came.
-int sensor_rank(const io::Event& event) {
-  // Ranks by variant index: Rfid, Imu, Wheel, Compass, Range, Gnss, Odometry.
-  constexpr int kRank[] = {6, 0, 2, 3, 5, 4, 1};
-  static_assert(std::variant_size_v<io::Event> == std::size(kRank),
-                "a new event kind needs a rank");
-  return kRank[event.index()];
+// The pipeline's settings from tight's options (validated first, for tight's messages).
+PipelineOptions tight_schedule(const TightOptions& options) {
+  options.validate();
+  PipelineOptions pipeline;
+  pipeline.output_rate_hz = options.output_rate_hz;
+  pipeline.reorder_window_s = options.reorder_window_s;  // tight's option, the pipeline's window
+  pipeline.group_by_time = false;                        // every reading at its own time
+  return pipeline;
 }
-struct LaterPending {
-  template <class P>
-  bool operator()(const P& a, const P& b) const {
-    if (a.t != b.t) return a.t > b.t;
-    const int ra = sensor_rank(a.event);
-    const int rb = sensor_rank(b.event);
-    if (ra != rb) return ra > rb;
-    // Readings of one instant in (tag, antenna) order: an EKF's sequential updates depend
-    // on their order, and this one does not depend on which of them came late.
-    const auto* fa = std::get_if<io::RfidRecord>(&a.event);
-    const auto* fb = std::get_if<io::RfidRecord>(&b.event);
-    if (fa != nullptr && fb != nullptr &&
-        (fa->tag_id != fb->tag_id || fa->antenna != fb->antenna)) {
-      return fa->tag_id != fb->tag_id ? fa->tag_id > fb->tag_id : fa->antenna > fb->antenna;
-    }
-    return a.arrival > b.arrival;
-  }
-};
 
 }  // namespace
 
-void TightEstimator::release(const io::Event& event, std::vector<Estimate>& out) {
+TightEstimator::TightEstimator(const EstimatorContext& context, const TightOptions& options)
+    : EventPipeline(context, tight_schedule(options)),
+      impl_(std::make_unique<Impl>(this, context, options)),
+      options_(options) {}
+TightEstimator::~TightEstimator() = default;
+
+void TightEstimator::on_received(const io::Event& event) {
   if (options_.self_calibration.passes > 0) events_.push_back(event);
-  impl_->process(event, out);
 }
 
-void TightEstimator::release_until(double t, std::vector<Estimate>& out) {
-  while (!pending_.empty() && pending_.front().t <= t) {
-    std::pop_heap(pending_.begin(), pending_.end(), LaterPending{});
-    const io::Event event = std::move(pending_.back().event);
-    pending_.pop_back();
-    release(event, out);
-  }
+void TightEstimator::on_imu(const io::ImuRecord& imu) { impl_->process(imu); }
+
+void TightEstimator::on_odometry(const io::OdometryRecord& odometry) { impl_->process(odometry); }
+
+void TightEstimator::on_group(const EventGroup& group) {
+  // One reading per group (group_by_time false), in the stream's sensor order otherwise.
+  if (group.wheel_speed_mps) impl_->process(io::WheelRecord{group.t, *group.wheel_speed_mps});
+  if (group.compass_yaw_rad) impl_->process(io::CompassRecord{group.t, *group.compass_yaw_rad});
+  if (group.gnss) impl_->process(*group.gnss);
+  for (const RadioRangeReading& range : group.ranges) impl_->process(range.record);
+  for (const TagReading& reading : group.rfid) impl_->process(reading.record);
 }
 
-void TightEstimator::process(const io::Event& event, std::vector<Estimate>& out) {
-  const double t = io::event_time(event);
-  if (!(options_.reorder_window_s > 0.0) || !std::isfinite(t)) {
-    release(event, out);  // a non-finite time is rejected by the run, not buffered
+void TightEstimator::on_epoch(double t, std::vector<Estimate>& out) {
+  // Estimates of a replay run from an event hook come first: their epochs are earlier.
+  out.insert(out.end(), impl_->replayed.begin(), impl_->replayed.end());
+  impl_->replayed.clear();
+  impl_->epoch(t, out);
+}
+
+void TightEstimator::on_finish(std::vector<Estimate>& out) {
+  out.insert(out.end(), impl_->replayed.begin(), impl_->replayed.end());
+  impl_->replayed.clear();
+  if (options_.self_calibration.passes == 0) {
+    impl_->finish(out);
     return;
   }
-  // An event older than what was already released is fed at once: the run rejects it as
-  // time going backwards (beyond the window, nothing can place it).
-  pending_.push_back({t, arrivals_++, event});
-  std::push_heap(pending_.begin(), pending_.end(), LaterPending{});
-  newest_t_ = arrivals_ == 1 ? t : std::max(newest_t_, t);
-  release_until(newest_t_ - options_.reorder_window_s, out);
+  std::vector<Estimate> track;
+  impl_->finish(track);
+  self_calibrate(track);
+  out.insert(out.end(), track.begin(), track.end());
 }
 
-const RunSummary& TightEstimator::summary() const { return impl_->summary; }
+std::string TightEstimator::not_started_reason() const { return impl_->not_started_reason(); }
+
 const tight::RssiLaw& TightEstimator::law() const { return impl_->law; }
 const tight::ImageLaw* TightEstimator::image_law() const {
   return impl_->image ? &*impl_->image : nullptr;

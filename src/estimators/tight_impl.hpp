@@ -1,8 +1,9 @@
 #pragma once
 // Private to the `tight` sources (docs/methods/tight.md): the state of one run of the
-// estimator. Its members are defined by concept — the event loop, epochs and outputs in
+// estimator. Its members are defined by concept — the phases, epochs and outputs in
 // tight.cpp, sensor rows and the road in tight_sensors.cpp, the start in tight_search.cpp,
-// the self-calibration re-runs in tight_self_calibration.cpp.
+// the self-calibration re-runs in tight_self_calibration.cpp. The event checks, the reorder
+// window, the epoch schedule and the accounting are the event pipeline's (owner).
 
 #include <deque>
 #include <optional>
@@ -45,25 +46,31 @@ struct TightEstimator::Impl {
   using State = tight::State;
   using StateMatrix = tight::StateMatrix;
 
+  TightEstimator* owner;  // the pipeline: accounting and publishing go through it
   EstimatorContext context;
   TightOptions options;
   tight::RssiLaw law;
   std::optional<tight::ImageLaw> image;  // the image law of the rows, when configured
   std::vector<TagRoad> tag_road;         // per tag of context.tags->tags(), image law only
   double gate_nis = 0.0;
-  RunSummary summary;
   Phase phase = Phase::kWaiting;
   std::vector<Hypothesis> bank;
   double t_filter = 0.0;
   double t_search = 0.0;  // when the current search began
   std::optional<double> commit_time;
-  std::optional<double> last_t;
-  std::optional<long long> next_epoch;
   std::optional<io::ImuRecord> imu;
   std::optional<double> wheel;
   std::optional<double> compass;
   std::optional<io::OdometryRecord> odometry;  // the latest odometry sample (use_odometry)
-  std::vector<io::Event> gathered;
+  // The start's look-ahead: from the first usable reading, the events and the epochs of
+  // start.window_s are held, then replayed on the laid hypotheses (replay).
+  struct Gathered {
+    bool epoch = false;  // an output epoch at `t`, else `event`
+    double t = 0.0;
+    io::Event event;
+  };
+  std::vector<Gathered> gathered;
+  std::vector<Estimate> replayed;  // estimates of a replay run from an event hook, not yet out
   // Standstill (TightOptions::ZeroVelocity).
   struct StillSample {
     double t = 0.0;
@@ -82,7 +89,7 @@ struct TightEstimator::Impl {
   std::optional<tight::LaneHmm> lane_hmm;
   std::optional<double> last_lane_t;
 
-  Impl(const EstimatorContext& c, const TightOptions& o);
+  Impl(TightEstimator* pipeline, const EstimatorContext& c, const TightOptions& o);
 
   // Config r1 / exponent: the log-distance law; else a ranging model's forward map; else
   // T Table V / eq. (1) on dBm data. Non-dBm data without either is an error.
@@ -90,10 +97,10 @@ struct TightEstimator::Impl {
   // The image law (TightOptions::Image): the cross-section from the road unless given.
   void resolve_image();
 
-  // --- accounting ------------------------------------------------------------------------------
-  void reject(const std::string& reason) { ++summary.rejected[reason]; }
-  void ignore(const std::string& reason) { ++summary.ignored[reason]; }
-  void use() { ++summary.events_used; }
+  // --- accounting (the pipeline's RunSummary) ---------------------------------------------------
+  void reject(const char* reason) { owner->reject(reason); }
+  void ignore(const char* reason) { owner->ignore(reason); }
+  void use() { owner->accept(); }
 
   // --- the road under a hypothesis ---------------------------------------------------------------
   void refresh_road(Hypothesis& h);
@@ -107,9 +114,10 @@ struct TightEstimator::Impl {
   void advance(double t);
 
   // --- epochs --------------------------------------------------------------------------------
-  [[nodiscard]] double epoch_time(long long k) const;
-
-  void close_epochs(double t, bool inclusive, std::vector<Estimate>& out);
+  // One output epoch (EventPipeline::on_epoch): held while gathering, without fix while
+  // waiting or searching (the bank is still moved and constrained), else the committed
+  // filter's, through on_record.
+  void epoch(double t, std::vector<Estimate>& out);
 
   void on_record(const tight::EpochRecord& record, std::vector<Estimate>& out);
 
@@ -158,20 +166,30 @@ struct TightEstimator::Impl {
   void review(double t);
   int restarts = 0;
 
-  // --- the loop -------------------------------------------------------------------------------
-  void handle(const io::Event& event, std::vector<Estimate>& out);
+  // --- the phases ----------------------------------------------------------------------------
+  void handle(const io::Event& event);
 
   // Before any filter exists: remember the latest sensor values; the first usable reading
   // opens the gathering window.
-  void wait(const io::Event& event, std::vector<Estimate>& out);
+  void wait(const io::Event& event);
 
-  void process(const io::Event& event, std::vector<Estimate>& out);
+  // One checked event in time order (from the pipeline's hooks).
+  void process(const io::Event& event);
 
+  // Lays the hypotheses from the gathered events and replays them (and their epochs) on the
+  // bank; estimates go to `out`.
   void replay(std::vector<Estimate>& out);
+
+  // The gathered events and epochs had no filter: before initialisation / without fix.
+  void drop_gathered(std::vector<Estimate>& out);
 
   void wait_accounted(const io::Event& event);
 
+  // End of input (EventPipeline::on_finish): a pending replay, then the smoother.
   void finish(std::vector<Estimate>& out);
+
+  // RunSummary::not_started_reason.
+  [[nodiscard]] std::string not_started_reason() const;
 
   void smooth_lanes(std::vector<Estimate>& estimates) const;
 };

@@ -4,7 +4,6 @@
 // (tight_calibration.hpp); then the whole drive again with it. No ground truth is used.
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <variant>
 
 #include "tagnav/estimators/tight_calibration.hpp"
@@ -72,35 +71,33 @@ std::vector<tight::CalibrationPair> pair_readings(const std::vector<io::Event>& 
 
 }  // namespace
 
-void TightEstimator::finish(std::vector<Estimate>& out) {
-  release_until(std::numeric_limits<double>::infinity(), out);  // the reorder buffer
-  if (options_.self_calibration.passes == 0) {
-    impl_->finish(out);
-    return;
-  }
-  // E step: the smoothed drive with the current law; M step: refit the law to it.
-  std::vector<Estimate> track;
-  impl_->finish(track);
+void TightEstimator::self_calibrate(std::vector<Estimate>& track) {
+  // E step: the smoothed drive with the current law (`track`); M step: refit the law to it.
   for (int pass = 0; pass < options_.self_calibration.passes; ++pass) {
     tight::RssiLaw law = impl_->law;
     std::optional<tight::ImageLaw> image = impl_->image;
     const double r1 = image ? image->r1 : law.r1;
     const std::vector<tight::CalibrationPair> pairs = pair_readings(
-        events_, track, context_, options_.ranging.max_range_m, r1, law.min_distance_m);
+        events_, track, context(), options_.ranging.max_range_m, r1, law.min_distance_m);
     const tight::CalibrationFit fit =
         image ? tight::fit_image(pairs, *image) : tight::fit_log_distance(pairs, law);
     if (!fit.ok) break;
-    auto next = std::make_unique<Impl>(context_, options_);
-    next->law = law;
-    next->image = image;
+    // The whole drive again, as received (the same checks and reorder window), with the
+    // refitted law.
+    TightOptions once = options_;
+    once.self_calibration.passes = 0;
+    TightEstimator next(context(), once);
+    next.impl_->law = law;
+    next.impl_->image = image;
     std::vector<Estimate> next_track;
-    for (const io::Event& event : events_) next->process(event, next_track);
-    next->finish(next_track);
+    for (const io::Event& event : events_) next.process(event, next_track);
+    next.finish(next_track);
     if (next_track.empty()) break;  // the new law found no start: keep the previous pass
-    impl_ = std::move(next);
+    impl_ = std::move(next.impl_);
+    impl_->owner = this;
+    adopt_summary(next.summary());  // the accounting of the pass whose estimates are out
     track = std::move(next_track);
   }
-  out.insert(out.end(), track.begin(), track.end());
   events_.clear();
 }
 

@@ -10,7 +10,8 @@
 /// events fed) with the reasons of one catalogue (`reasons` below). A method derives from
 /// EventPipeline and implements only its hooks: on_imu, on_odometry, on_group, estimate_at
 /// (and, optionally, not_started_reason; on_epoch / on_finish for a method whose output is
-/// delayed, e.g. by a smoother; on_epochs_skipped). docs/architecture.md "Where to add things".
+/// delayed, e.g. by a smoother; on_epochs_skipped; on_received). docs/architecture.md "Where
+/// to add things".
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -121,7 +122,14 @@ struct PipelineOptions {
   /// Late readings [s]: an event may arrive up to this long after a later-stamped one and
   /// is still processed in time order (events are held back by this much). 0 = none: an
   /// event older than the previous one is rejected ("time going backwards"), as before.
+  /// Events of one time leave the window in the event stream's sensor order (imu <
+  /// odometry < wheel < compass < gnss < range < rfid, io/event_stream.hpp), RFID readings
+  /// by (tag, antenna), then in arrival order: the order does not depend on which came late.
   double reorder_window_s = 0.0;
+  /// true: the measurements of one timestamp go to on_group together, once the instant is
+  /// complete. false: each measurement is its own EventGroup, handed over at once in arrival
+  /// order (a method that updates with every reading at its own reception time, `tight`).
+  bool group_by_time = true;
   /// Events before this time [s] are ignored ("before initial.time_s"); unset = none.
   std::optional<double> start_time_s;
   /// Throws tagnav::Error naming the field.
@@ -149,7 +157,11 @@ class EventPipeline : public Estimator {
   /// reject().
   virtual void on_group(const EventGroup& group) = 0;
   /// The estimate at output time t (>= every processed event time), or nullopt (no fix).
-  virtual std::optional<Estimate> estimate_at(double t) = 0;
+  /// Every method implements it unless it overrides on_epoch (default: no fix).
+  virtual std::optional<Estimate> estimate_at(double t) {
+    static_cast<void>(t);
+    return std::nullopt;
+  }
   /// The output of epoch t, called once per epoch in time order after every event at or
   /// before t. Default: publish(estimate_at(t), out). A method whose output is delayed (a
   /// fixed-lag smoother, or a start that looks ahead) overrides it and publishes its
@@ -163,6 +175,9 @@ class EventPipeline : public Estimator {
   /// `count` epochs were skipped without calling on_epoch (an input gap of more than
   /// 100,000 epochs: a corrupt timestamp) and counted without fix. Default: nothing more.
   virtual void on_epochs_skipped(std::size_t count) { static_cast<void>(count); }
+  /// Every event as it arrives, before any check or the reorder window (a method that keeps
+  /// its input for an offline re-run: tight's self-calibration). Default: nothing.
+  virtual void on_received(const io::Event& event) { static_cast<void>(event); }
   /// At the end of the input: empty when the method started, else what it lacked (copied
   /// into RunSummary::not_started_reason so that the CLI can exit non-zero).
   [[nodiscard]] virtual std::string not_started_reason() const { return {}; }
@@ -170,6 +185,13 @@ class EventPipeline : public Estimator {
   /// Appends one epoch's estimate to `out` and counts it (RunSummary::epochs), or counts an
   /// epoch without fix when there is none or it is not finite.
   void publish(const std::optional<Estimate>& estimate, std::vector<Estimate>& out);
+
+  /// Replaces the accounting with that of another run of the same input (tight's
+  /// self-calibration re-runs the drive and reports its last pass).
+  void adopt_summary(const RunSummary& summary) {
+    summary_ = summary;
+    counters_.clear();  // they pointed into the replaced maps
+  }
 
   void accept(std::size_t events = 1) { summary_.events_used += events; }
   /// Events refused for what they contain (RunSummary::rejected).
@@ -236,10 +258,10 @@ class EventPipeline : public Estimator {
   std::optional<double> wheel_;
   struct Held {
     double t;
-    std::uint64_t sequence;  ///< arrival order: equal times keep it
+    std::uint64_t sequence;  ///< arrival order (the last tie-break)
     io::Event event;
   };
-  std::vector<Held> held_;  ///< the reorder window, a min-heap on (t, sequence)
+  std::vector<Held> held_;  ///< the reorder window, a min-heap (reorder_window_s's order)
   std::uint64_t sequence_ = 0;
   std::optional<double> newest_t_;  ///< latest time received (reorder window)
   struct Counter {

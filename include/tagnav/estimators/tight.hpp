@@ -10,13 +10,12 @@
 /// smooths (fixed-interval RTS with `smooth: true`, fixed-lag with `smoother_lag_s`) and
 /// gives lanes as probabilities from an HMM over the filter's cross-track distribution.
 
-#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "tagnav/estimators/estimator.hpp"
+#include "tagnav/estimators/event_pipeline.hpp"
 #include "tagnav/estimators/tight_filter.hpp"
 #include "tagnav/estimators/tight_image.hpp"
 #include "tagnav/estimators/tight_model.hpp"
@@ -143,7 +142,8 @@ struct TightOptions {
   } self_calibration;
   /// > 0: events are held this long and fed in time order, so a reading delayed or out of
   /// order by up to this much is processed where it belongs instead of being rejected as
-  /// "time going backwards"; the estimates come this much later [s], 0..10.
+  /// "time going backwards"; the estimates come this much later [s], 0..10. It is the event
+  /// pipeline's window (PipelineOptions::reorder_window_s).
   double reorder_window_s = 0.0;
   bool smooth = false;          ///< fixed-interval RTS over the whole drive (output at finish)
   double smoother_lag_s = 0.0;  ///< > 0: fixed-lag smoothing, estimates delayed by the lag [s]
@@ -174,19 +174,19 @@ struct TightOptions {
   [[nodiscard]] static TightOptions from_yaml(const YAML::Node& node);
 };
 
-/// The `tight` streaming estimator.
-class TightEstimator : public Estimator {
+/// The `tight` streaming estimator, on the event pipeline (event_pipeline.hpp): the pipeline
+/// checks the events, holds the reorder window (TightOptions::reorder_window_s), resolves
+/// tags and antennas and hands every reading over at its own reception time
+/// (PipelineOptions::group_by_time false); tight's hooks run the start, the filter, the
+/// epochs (on_epoch: the start search looks ahead and the smoothers delay the output) and,
+/// at the end, the smoother and the self-calibration re-runs (on_finish).
+class TightEstimator final : public EventPipeline {
  public:
   /// Throws tagnav::Error when the context has no tags or the RSSI law cannot be resolved.
   TightEstimator(const EstimatorContext& context, const TightOptions& options);
   ~TightEstimator() override;
-  TightEstimator(const TightEstimator&) = delete;
-  TightEstimator& operator=(const TightEstimator&) = delete;
 
   [[nodiscard]] std::string name() const override { return "tight"; }
-  void process(const io::Event& event, std::vector<Estimate>& out) override;
-  void finish(std::vector<Estimate>& out) override;
-  [[nodiscard]] const RunSummary& summary() const override;
 
   /// The RSSI law in use (after resolving options, ranging model and defaults).
   [[nodiscard]] const tight::RssiLaw& law() const;
@@ -201,23 +201,23 @@ class TightEstimator : public Estimator {
 
  private:
   struct Impl;
+
+  // EventPipeline hooks.
+  void on_received(const io::Event& event) override;
+  void on_imu(const io::ImuRecord& imu) override;
+  void on_odometry(const io::OdometryRecord& odometry) override;
+  void on_group(const EventGroup& group) override;
+  void on_epoch(double t, std::vector<Estimate>& out) override;
+  void on_finish(std::vector<Estimate>& out) override;
+  [[nodiscard]] std::string not_started_reason() const override;
+
+  /// Site self-calibration (TightOptions::SelfCalibration): re-runs the drive with the law
+  /// refitted to the smoothed track; `track` is the first pass's, replaced by the last's.
+  void self_calibrate(std::vector<Estimate>& track);
+
   std::unique_ptr<Impl> impl_;
-  EstimatorContext context_;
   TightOptions options_;
-  std::vector<io::Event> events_;  ///< kept for the self-calibration re-runs only
-  /// The reorder buffer (TightOptions::reorder_window_s): a heap on (time, arrival order).
-  struct Pending {
-    double t = 0.0;
-    std::uint64_t arrival = 0;
-    io::Event event;
-  };
-  std::vector<Pending> pending_;
-  std::uint64_t arrivals_ = 0;
-  double newest_t_ = 0.0;
-  /// Feeds one event, in time order, to the run (and to the self-calibration record).
-  void release(const io::Event& event, std::vector<Estimate>& out);
-  /// Releases every buffered event whose time is at or before `t`.
-  void release_until(double t, std::vector<Estimate>& out);
+  std::vector<io::Event> events_;  ///< as received, for the self-calibration re-runs only
 };
 
 /// Registry factory.
