@@ -3,10 +3,13 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <initializer_list>
+#include <optional>
 #include <string>
+#include <variant>
 
 #include "tagnav/core/error.hpp"
-#include "tagnav/estimators/song_common.hpp"
+#include "tagnav/estimators/song_option_reader.hpp"
 #include "tagnav/estimators/tight.hpp"
 
 namespace tagnav::estimators {
@@ -17,6 +20,32 @@ void require(bool ok, const std::string& field, const std::string& expected) {
 }
 bool positive(double value) { return value > 0.0 && std::isfinite(value); }
 bool non_negative(double value) { return value >= 0.0 && std::isfinite(value); }
+
+// One option of struct S: its YAML key and the member it sets (any type song::OptionReader
+// reads). The tables below name each key once, beside its member.
+template <class S>
+struct Field {
+  using Member = std::variant<double S::*, bool S::*, int S::*, std::optional<double> S::*,
+                              std::optional<Eigen::Vector2d> S::*>;
+  const char* key;
+  Member member;
+};
+
+template <class S>
+void read_fields(song::OptionReader& reader, S& target, std::initializer_list<Field<S>> fields) {
+  for (const Field<S>& field : fields) {
+    std::visit([&](auto member) { reader.read(field.key, target.*member); }, field.member);
+  }
+}
+
+// The nested map `key:` (may be absent) into `target`; unknown keys in it are errors.
+template <class S>
+void read_map(song::OptionReader& parent, const char* key, S& target,
+              std::initializer_list<Field<S>> fields) {
+  song::OptionReader reader = parent.child(key);
+  read_fields(reader, target, fields);
+  reader.finish();
+}
 
 }  // namespace
 
@@ -117,133 +146,103 @@ void TightOptions::validate() const {
 }
 
 TightOptions TightOptions::from_yaml(const YAML::Node& node) {
+  using O = TightOptions;
   TightOptions o;
   song::OptionReader reader(node, "");
-  reader.read("output_rate_hz", o.output_rate_hz);
-  {
-    song::OptionReader r = reader.child("ranging");
-    r.read("r1", o.ranging.r1);
-    r.read("exponent", o.ranging.exponent);
-    r.read("max_range_m", o.ranging.max_range_m);
-    r.read("sigma_from_model", o.ranging.sigma_from_model);
-    r.finish();
-  }
-  {
-    song::OptionReader r = reader.child("image");
-    r.read("frequency_mhz", o.image.frequency_mhz);
-    r.read("wall_reflection", o.image.wall_reflection);
-    r.read("floor_reflection", o.image.floor_reflection);
-    r.read("ceiling_reflection", o.image.ceiling_reflection);
-    r.read("max_order", o.image.max_order);
-    r.read("width_m", o.image.width_m);
-    r.read("height_m", o.image.height_m);
-    r.read("units_per_db", o.image.units_per_db);
-    r.finish();
-  }
-  reader.read("rssi_sigma", o.rssi_sigma);
-  reader.read("huber_k", o.huber_k);
-  reader.read("gate_probability", o.gate_probability);
-  reader.read("wheel_sigma_mps", o.wheel_sigma_mps);
-  reader.read("compass_sigma_rad", o.compass_sigma_rad);
-  reader.read("use_wheel", o.use_wheel);
-  reader.read("use_compass", o.use_compass);
-  reader.read("use_gnss", o.use_gnss);
-  reader.read("use_odometry", o.use_odometry);
-  reader.read("use_ranges", o.use_ranges);
-  reader.read("range_sigma_m", o.range_sigma_m);
-  reader.read("gnss_sigma_m", o.gnss_sigma_m);
-  reader.read("imu_timeout_s", o.imu_timeout_s);
-  reader.read("vehicle_height_m", o.vehicle_height_m);
-  {
-    song::OptionReader z = reader.child("zero_velocity");
-    z.read("enabled", o.zero_velocity.enabled);
-    z.read("wheel_threshold_mps", o.zero_velocity.wheel_threshold_mps);
-    z.read("gyro_threshold_radps", o.zero_velocity.gyro_threshold_radps);
-    z.read("sigma_mps", o.zero_velocity.sigma_mps);
-    z.read("hold_rssi", o.zero_velocity.hold_rssi);
-    z.read("imu_detector", o.zero_velocity.imu_detector);
-    z.read("imu_speed_mps", o.zero_velocity.imu_speed_mps);
-    z.read("imu_accel_mps2", o.zero_velocity.imu_accel_mps2);
-    z.read("imu_window_s", o.zero_velocity.imu_window_s);
-    z.finish();
-  }
-  {
-    song::OptionReader q = reader.child("process_noise");
-    q.read("accel_sigma_mps2", o.process_noise.accel_sigma_mps2);
-    q.read("gyro_sigma_radps", o.process_noise.gyro_sigma_radps);
-    q.read("imu_rate_hz", o.process_noise.imu_rate_hz);
-    q.read("q_speed_m2ps3", o.process_noise.q_speed_m2ps3);
-    q.read("q_yaw_rad2ps", o.process_noise.q_yaw_rad2ps);
-    q.read("q_position_m2pm", o.process_noise.q_position_m2pm);
-    q.read("gyro_bias_walk", o.process_noise.gyro_bias_walk);
-    q.read("accel_bias_walk", o.process_noise.accel_bias_walk);
-    q.read("wheel_scale_walk", o.process_noise.wheel_scale_walk);
-    q.read("compass_bias_walk", o.process_noise.compass_bias_walk);
-    q.finish();
-  }
-  {
-    song::OptionReader b = reader.child("biases");
-    b.read("gyro_bias_sigma_radps", o.biases.gyro_bias_sigma_radps);
-    b.read("accel_bias_sigma_mps2", o.biases.accel_bias_sigma_mps2);
-    b.read("wheel_scale_sigma", o.biases.wheel_scale_sigma);
-    b.read("compass_bias_sigma_rad", o.biases.compass_bias_sigma_rad);
-    b.finish();
-  }
-  {
-    song::OptionReader i = reader.child("initial");
-    i.read("position", o.initial.position);
-    i.read("yaw", o.initial.yaw);
-    i.read("speed_mps", o.initial.speed_mps);
-    i.read("sigma_position_m", o.initial.sigma_position_m);
-    i.read("sigma_yaw_rad", o.initial.sigma_yaw_rad);
-    i.read("sigma_speed_mps", o.initial.sigma_speed_mps);
-    i.finish();
-  }
-  {
-    song::OptionReader s = reader.child("start");
-    s.read("window_s", o.start.window_s);
-    s.read("station_step_m", o.start.station_step_m);
-    s.read("lateral_step_m", o.start.lateral_step_m);
-    s.read("commit_log_ratio", o.start.commit_log_ratio);
-    s.read("min_time_s", o.start.min_time_s);
-    s.read("prune_log_ratio", o.start.prune_log_ratio);
-    s.read("separation_m", o.start.separation_m);
-    s.read("max_wait_s", o.start.max_wait_s);
-    s.read("max_hypotheses", o.start.max_hypotheses);
-    s.finish();
-  }
-  {
-    song::OptionReader r = reader.child("road_constraint");
-    r.read("enabled", o.road_constraint.enabled);
-    r.read("margin_m", o.road_constraint.margin_m);
-    r.read("sigma_m", o.road_constraint.sigma_m);
-    r.read("heading_sigma_rad", o.road_constraint.heading_sigma_rad);
-    r.finish();
-  }
-  {
-    song::OptionReader c = reader.child("self_calibration");
-    c.read("passes", o.self_calibration.passes);
-    c.finish();
-  }
-  reader.read("smooth", o.smooth);
-  reader.read("smoother_lag_s", o.smoother_lag_s);
-  reader.read("reorder_window_s", o.reorder_window_s);
-  {
-    song::OptionReader l = reader.child("lock");
-    l.read("max_gated", o.lock.max_gated);
-    l.read("window_s", o.lock.window_s);
-    l.read("search_m", o.lock.search_m);
-    l.read("station_step_m", o.lock.station_step_m);
-    l.read("lateral_step_m", o.lock.lateral_step_m);
-    l.finish();
-  }
-  {
-    song::OptionReader l = reader.child("lanes");
-    l.read("enabled", o.lanes.enabled);
-    l.read("change_rate_per_s", o.lanes.change_rate_per_s);
-    l.read("emission_exponent", o.lanes.emission_exponent);
-    l.finish();
-  }
+  read_fields(reader, o,
+              {{"output_rate_hz", &O::output_rate_hz},
+               {"rssi_sigma", &O::rssi_sigma},
+               {"huber_k", &O::huber_k},
+               {"gate_probability", &O::gate_probability},
+               {"wheel_sigma_mps", &O::wheel_sigma_mps},
+               {"compass_sigma_rad", &O::compass_sigma_rad},
+               {"use_wheel", &O::use_wheel},
+               {"use_compass", &O::use_compass},
+               {"use_gnss", &O::use_gnss},
+               {"use_odometry", &O::use_odometry},
+               {"use_ranges", &O::use_ranges},
+               {"range_sigma_m", &O::range_sigma_m},
+               {"gnss_sigma_m", &O::gnss_sigma_m},
+               {"imu_timeout_s", &O::imu_timeout_s},
+               {"vehicle_height_m", &O::vehicle_height_m},
+               {"smooth", &O::smooth},
+               {"smoother_lag_s", &O::smoother_lag_s},
+               {"reorder_window_s", &O::reorder_window_s}});
+  read_map(reader, "ranging", o.ranging,
+           {{"r1", &O::Ranging::r1},
+            {"exponent", &O::Ranging::exponent},
+            {"max_range_m", &O::Ranging::max_range_m},
+            {"sigma_from_model", &O::Ranging::sigma_from_model}});
+  read_map(reader, "image", o.image,
+           {{"frequency_mhz", &O::Image::frequency_mhz},
+            {"wall_reflection", &O::Image::wall_reflection},
+            {"floor_reflection", &O::Image::floor_reflection},
+            {"ceiling_reflection", &O::Image::ceiling_reflection},
+            {"max_order", &O::Image::max_order},
+            {"width_m", &O::Image::width_m},
+            {"height_m", &O::Image::height_m},
+            {"units_per_db", &O::Image::units_per_db}});
+  read_map(reader, "zero_velocity", o.zero_velocity,
+           {{"enabled", &O::ZeroVelocity::enabled},
+            {"wheel_threshold_mps", &O::ZeroVelocity::wheel_threshold_mps},
+            {"gyro_threshold_radps", &O::ZeroVelocity::gyro_threshold_radps},
+            {"sigma_mps", &O::ZeroVelocity::sigma_mps},
+            {"hold_rssi", &O::ZeroVelocity::hold_rssi},
+            {"imu_detector", &O::ZeroVelocity::imu_detector},
+            {"imu_speed_mps", &O::ZeroVelocity::imu_speed_mps},
+            {"imu_accel_mps2", &O::ZeroVelocity::imu_accel_mps2},
+            {"imu_window_s", &O::ZeroVelocity::imu_window_s}});
+  using Q = tight::ProcessNoise;
+  read_map(reader, "process_noise", o.process_noise,
+           {{"accel_sigma_mps2", &Q::accel_sigma_mps2},
+            {"gyro_sigma_radps", &Q::gyro_sigma_radps},
+            {"imu_rate_hz", &Q::imu_rate_hz},
+            {"q_speed_m2ps3", &Q::q_speed_m2ps3},
+            {"q_yaw_rad2ps", &Q::q_yaw_rad2ps},
+            {"q_position_m2pm", &Q::q_position_m2pm},
+            {"gyro_bias_walk", &Q::gyro_bias_walk},
+            {"accel_bias_walk", &Q::accel_bias_walk},
+            {"wheel_scale_walk", &Q::wheel_scale_walk},
+            {"compass_bias_walk", &Q::compass_bias_walk}});
+  read_map(reader, "biases", o.biases,
+           {{"gyro_bias_sigma_radps", &O::Biases::gyro_bias_sigma_radps},
+            {"accel_bias_sigma_mps2", &O::Biases::accel_bias_sigma_mps2},
+            {"wheel_scale_sigma", &O::Biases::wheel_scale_sigma},
+            {"compass_bias_sigma_rad", &O::Biases::compass_bias_sigma_rad}});
+  read_map(reader, "initial", o.initial,
+           {{"position", &O::Initial::position},
+            {"yaw", &O::Initial::yaw},
+            {"speed_mps", &O::Initial::speed_mps},
+            {"sigma_position_m", &O::Initial::sigma_position_m},
+            {"sigma_yaw_rad", &O::Initial::sigma_yaw_rad},
+            {"sigma_speed_mps", &O::Initial::sigma_speed_mps}});
+  read_map(reader, "start", o.start,
+           {{"window_s", &O::Start::window_s},
+            {"station_step_m", &O::Start::station_step_m},
+            {"lateral_step_m", &O::Start::lateral_step_m},
+            {"commit_log_ratio", &O::Start::commit_log_ratio},
+            {"min_time_s", &O::Start::min_time_s},
+            {"prune_log_ratio", &O::Start::prune_log_ratio},
+            {"separation_m", &O::Start::separation_m},
+            {"max_wait_s", &O::Start::max_wait_s},
+            {"max_hypotheses", &O::Start::max_hypotheses}});
+  read_map(reader, "road_constraint", o.road_constraint,
+           {{"enabled", &O::RoadConstraint::enabled},
+            {"margin_m", &O::RoadConstraint::margin_m},
+            {"sigma_m", &O::RoadConstraint::sigma_m},
+            {"heading_sigma_rad", &O::RoadConstraint::heading_sigma_rad}});
+  read_map(reader, "self_calibration", o.self_calibration,
+           {{"passes", &O::SelfCalibration::passes}});
+  read_map(reader, "lock", o.lock,
+           {{"max_gated", &O::Lock::max_gated},
+            {"window_s", &O::Lock::window_s},
+            {"search_m", &O::Lock::search_m},
+            {"station_step_m", &O::Lock::station_step_m},
+            {"lateral_step_m", &O::Lock::lateral_step_m}});
+  read_map(reader, "lanes", o.lanes,
+           {{"enabled", &O::Lanes::enabled},
+            {"change_rate_per_s", &O::Lanes::change_rate_per_s},
+            {"emission_exponent", &O::Lanes::emission_exponent}});
   reader.finish();
   o.validate();
   return o;
