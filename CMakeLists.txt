@@ -8,6 +8,17 @@ option(TAGNAV_BUILD_SLOW_TESTS "Build the long statistical tests (*_slow_test.cp
 option(TAGNAV_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(TAGNAV_BUILD_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
 option(TAGNAV_BUILD_PYTHON "Build the Python module (python/) when pybind11 and numpy are found" ON)
+# Exact compile-time sizes for the filters' 1-6-row updates (filter/update_rows.hpp): the
+# fastest path, but 6 more instantiations of every EKF/UKF update per call site. Off by
+# default under the sanitizers, where they dominated the build (docs/performance.md, "Build
+# time"); results are equal to rounding either way.
+if(TAGNAV_SANITIZE)
+  set(tagnav_exact_rows_default OFF)
+else()
+  set(tagnav_exact_rows_default ON)
+endif()
+option(TAGNAV_FILTER_EXACT_ROWS "Exact-size filter update paths (OFF: fixed-capacity only)"
+       ${tagnav_exact_rows_default})
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -36,6 +36,11 @@ tagnav_module(ranging DEPENDS io)
 tagnav_module(sim DEPENDS io site geo PRIVATE_LIBS yaml-cpp)
 tagnav_module(filter DEPENDS math)
 tagnav_module(estimators DEPENDS filter ranging io site geo PUBLIC_LIBS yaml-cpp)
+# The filters' update templates are instantiated with the Song models in estimators (and by
+# whatever links it); the filter module's own tests keep the exact-size paths in every build.
+if(NOT TAGNAV_FILTER_EXACT_ROWS)
+  target_compile_definitions(tagnav_estimators PUBLIC TAGNAV_FILTER_EXACT_ROWS=0)
+endif()
 tagnav_module(bound DEPENDS estimators sim ranging io site geo filter math PRIVATE_LIBS yaml-cpp)
 tagnav_module(eval DEPENDS bound estimators io geo sim)
 tagnav_module(report DEPENDS eval estimators io geo PRIVATE_LIBS nlohmann_json::nlohmann_json)

@@ -22,6 +22,17 @@ namespace tagnav::filter::detail {
 /// (wheel; wheel + compass; 2–4 ranges + wheel + compass) all fit.
 inline constexpr int kMaxExactRows = 6;
 
+#ifndef TAGNAV_FILTER_EXACT_ROWS
+/// 1 (default): the exact-size update paths above. 0: every stack up to kMaxStackRows takes
+/// the fixed-capacity path (same arithmetic on run-time sizes; results equal to rounding), so
+/// each update call site instantiates 2 variants instead of 8. The CMake option
+/// TAGNAV_FILTER_EXACT_ROWS sets it for the estimators (OFF under TAGNAV_SANITIZE, where the
+/// exact-size instantiations dominated the build: docs/performance.md, "Build time").
+#define TAGNAV_FILTER_EXACT_ROWS 1
+#endif
+/// Whether with_row_capacity dispatches to the exact sizes (TAGNAV_FILTER_EXACT_ROWS).
+inline constexpr bool kExactRows = TAGNAV_FILTER_EXACT_ROWS != 0;
+
 /// Eigen storage order for a Rows × Cols matrix (a single row must be row-major).
 template <int Rows, int Cols>
 inline constexpr int kStorage = (Rows == 1 && Cols != 1) ? Eigen::RowMajor : Eigen::ColMajor;
@@ -39,13 +50,13 @@ struct UpdateTypes {
 };
 
 /// Calls impl(std::integral_constant<int, Rows>{}, std::integral_constant<int, MaxRows>{}):
-/// with an exact size for 1 .. kMaxExactRows rows and with the stack capacity up to
-/// kMaxStackRows when the model has the in-place interface (InPlace, concepts.hpp),
-/// otherwise with Eigen::Dynamic for both (heap-sized temporaries).
+/// with an exact size for 1 .. kMaxExactRows rows (when kExactRows) and with the stack
+/// capacity up to kMaxStackRows when the model has the in-place interface (InPlace,
+/// concepts.hpp), otherwise with Eigen::Dynamic for both (heap-sized temporaries).
 template <bool InPlace, typename Impl>
 UpdateResult with_row_capacity(Eigen::Index rows, Impl&& impl) {
   using Dynamic = std::integral_constant<int, Eigen::Dynamic>;
-  if constexpr (InPlace) {
+  if constexpr (InPlace && kExactRows) {
     switch (rows) {
       case 1:
         return impl(std::integral_constant<int, 1>{}, std::integral_constant<int, 1>{});
@@ -63,6 +74,8 @@ UpdateResult with_row_capacity(Eigen::Index rows, Impl&& impl) {
       default:
         break;
     }
+  }
+  if constexpr (InPlace) {
     if (rows <= kMaxStackRows) return impl(Dynamic{}, std::integral_constant<int, kMaxStackRows>{});
   }
   return impl(Dynamic{}, Dynamic{});
