@@ -111,7 +111,7 @@ std::optional<TightEstimator::Impl::Reading> TightEstimator::Impl::convert(
     const io::RfidRecord& rfid) {
   const site::Tag* tag = context.tags->find(rfid.tag_id);
   if (tag == nullptr) {
-    reject("unknown_tag");
+    reject(reasons::kUnknownTag);
     return std::nullopt;
   }
   Reading r;
@@ -120,12 +120,12 @@ std::optional<TightEstimator::Impl::Reading> TightEstimator::Impl::convert(
   if (have_antennas) {
     if (rfid.antenna < 0 ||
         static_cast<std::size_t>(rfid.antenna) >= context.meta->antennas.size()) {
-      reject("unknown_antenna");
+      reject(reasons::kUnknownAntenna);
       return std::nullopt;
     }
     r.reading.p_antenna_body = context.meta->antennas[static_cast<std::size_t>(rfid.antenna)];
   } else if (rfid.antenna != 0) {
-    reject("unknown_antenna");
+    reject(reasons::kUnknownAntenna);
     return std::nullopt;
   }
   // The distance law (range limit, start seeds, σ from the model) keeps its own r1; the
@@ -136,7 +136,7 @@ std::optional<TightEstimator::Impl::Reading> TightEstimator::Impl::convert(
   r.reading.rssi = rfid.rssi;
   const double implied_m = law.implied_distance(rfid.rssi, law_r1);
   if (!(implied_m <= options.ranging.max_range_m)) {
-    ignore("beyond ranging.max_range_m");
+    ignore(reasons::kBeyondMaxRange);
     return std::nullopt;
   }
   r.sigma = options.rssi_sigma;
@@ -191,7 +191,7 @@ void TightEstimator::Impl::update_all(Predict predict, double z, const tight::Ro
     reject(gated_reason);
     if (rssi) watch_lock();
   } else {
-    reject("filter: non-positive innovation variance");
+    reject(reasons::kInnovationNotPositiveDefinite);
   }
 }
 
@@ -202,7 +202,7 @@ void TightEstimator::Impl::on_rfid(const io::RfidRecord& rfid) {
     // While stopped the position is held: a stationary link keeps its shadowing (its
     // correlation exp(−Δd / d_c) is 1 at Δd = 0), so its repeated readings are one draw,
     // not independent evidence, and as rows they walk the position by that draw.
-    ignore("rssi while stopped (position held)");
+    ignore(reasons::kRssiWhileStopped);
     return;
   }
   advance(rfid.t);
@@ -217,13 +217,13 @@ void TightEstimator::Impl::on_rfid(const io::RfidRecord& rfid) {
         }
         return tight::predict_rssi(h.filter.state(), reading, law);
       },
-      rfid.rssi, rssi_noise(r->sigma), true, "rssi gated (chi-square)");
+      rfid.rssi, rssi_noise(r->sigma), true, reasons::kRssiGated);
 }
 
 void TightEstimator::Impl::on_wheel(const io::WheelRecord& record) {
   wheel = record.speed;
   if (!options.use_wheel) {
-    ignore("wheel not used by configuration");
+    ignore(reasons::kWheelOff);
     return;
   }
   advance(record.t);
@@ -233,7 +233,7 @@ void TightEstimator::Impl::on_wheel(const io::WheelRecord& record) {
       std::abs(imu->gyro.z()) <= options.zero_velocity.gyro_threshold_radps +
                                      std::abs(bank.front().filter.state()(tight::kGyroBias));
   update_all([](Hypothesis& h) { return tight::predict_wheel(h.filter.state()); }, record.speed,
-             plain_noise(options.wheel_sigma_mps), false, "wheel gated (chi-square)");
+             plain_noise(options.wheel_sigma_mps), false, reasons::kWheelGated);
   wheel_t = record.t;
   stationary = stopped;
   if (stopped) {
@@ -255,12 +255,12 @@ void TightEstimator::Impl::zero_velocity(Hypothesis& h) {
 void TightEstimator::Impl::on_compass(const io::CompassRecord& record) {
   compass = math::wrap_angle(record.yaw);
   if (!options.use_compass) {
-    ignore("compass not used by configuration");
+    ignore(reasons::kCompassOff);
     return;
   }
   advance(record.t);
   update_all([](Hypothesis& h) { return tight::predict_compass(h.filter.state()); }, *compass,
-             plain_noise(options.compass_sigma_rad, true), false, "compass gated (chi-square)");
+             plain_noise(options.compass_sigma_rad, true), false, reasons::kCompassGated);
 }
 
 void TightEstimator::Impl::on_imu(const io::ImuRecord& record) {
@@ -326,7 +326,7 @@ void TightEstimator::Impl::watch_lock() {
 // applied and rejected when both were gated.
 void TightEstimator::Impl::on_gnss(const io::GnssRecord& fix) {
   if (!options.use_gnss) {
-    ignore("gnss not used by configuration");
+    ignore(reasons::kGnssOff);
     return;
   }
   advance(fix.t);
@@ -347,22 +347,22 @@ void TightEstimator::Impl::on_gnss(const io::GnssRecord& fix) {
   if (applied || phase == Phase::kSearching) {
     use();
   } else if (gated) {
-    reject("gnss gated (chi-square)");
+    reject(reasons::kGnssGated);
   } else {
-    reject("filter: non-positive innovation variance");
+    reject(reasons::kInnovationNotPositiveDefinite);
   }
 }
 
 void TightEstimator::Impl::on_odometry(const io::OdometryRecord& record) {
   if (!options.use_odometry) {
-    ignore("odometry not used by configuration");
+    ignore(reasons::kOdometryOff);
     return;
   }
   advance(record.t);  // with the previous input held
   odometry = record;
   wheel = record.speed_mps;
   update_all([](Hypothesis& h) { return tight::predict_wheel(h.filter.state()); }, record.speed_mps,
-             plain_noise(options.wheel_sigma_mps), false, "odometry gated (chi-square)");
+             plain_noise(options.wheel_sigma_mps), false, reasons::kOdometryGated);
   const bool imu_live = imu && record.t - imu->t <= options.imu_timeout_s;
   if (imu_live) return;  // the IMU and wheel decide standstill
   stationary = options.zero_velocity.enabled &&
@@ -375,12 +375,12 @@ void TightEstimator::Impl::on_odometry(const io::OdometryRecord& record) {
 
 void TightEstimator::Impl::on_range(const io::RangeRecord& record) {
   if (!options.use_ranges) {
-    ignore("ranges not used by configuration");
+    ignore(reasons::kRangesOff);
     return;
   }
   const site::Tag* tag = context.tags->find(record.tag_id);
   if (tag == nullptr) {
-    reject("unknown_tag");
+    reject(reasons::kUnknownTag);
     return;
   }
   tight::RssiReading reading;
@@ -389,12 +389,12 @@ void TightEstimator::Impl::on_range(const io::RangeRecord& record) {
   if (have_antennas) {
     if (record.antenna < 0 ||
         static_cast<std::size_t>(record.antenna) >= context.meta->antennas.size()) {
-      reject("unknown_antenna");
+      reject(reasons::kUnknownAntenna);
       return;
     }
     reading.p_antenna_body = context.meta->antennas[static_cast<std::size_t>(record.antenna)];
   } else if (record.antenna != 0) {
-    reject("unknown_antenna");
+    reject(reasons::kUnknownAntenna);
     return;
   }
   advance(record.t);
@@ -405,7 +405,7 @@ void TightEstimator::Impl::on_range(const io::RangeRecord& record) {
         r.vehicle_height_m = h.road.height_m;
         return tight::predict_range(h.filter.state(), r);
       },
-      record.range_m, rssi_noise(sigma), true, "range gated (chi-square)");
+      record.range_m, rssi_noise(sigma), true, reasons::kRangeGated);
 }
 
 }  // namespace tagnav::estimators

@@ -65,6 +65,19 @@ inline constexpr const char* kNotUsedByMultilateration = "not used by multilater
 inline constexpr const char* kNotUsedByTogashi = "not used by togashi";
 // Rejected by togashi's RSSI -> distance conversion (T eq. (1) or the ranging model).
 inline constexpr const char* kNoDistanceFromRssi = "no finite distance from rssi";
+// Ignored by tight.
+inline constexpr const char* kBeyondMaxRange = "beyond ranging.max_range_m";
+inline constexpr const char* kRssiWhileStopped = "rssi while stopped (position held)";
+inline constexpr const char* kOdometryOff = "odometry not used by configuration";
+// Rejected by tight's chi-square gate (one scalar row per reading) or its filter: the
+// latter is account_update's text for filter::UpdateStatus's innovation failure.
+inline constexpr const char* kRssiGated = "rssi gated (chi-square)";
+inline constexpr const char* kWheelGated = "wheel gated (chi-square)";
+inline constexpr const char* kCompassGated = "compass gated (chi-square)";
+inline constexpr const char* kOdometryGated = "odometry gated (chi-square)";
+inline constexpr const char* kRangeGated = "range gated (chi-square)";
+inline constexpr const char* kInnovationNotPositiveDefinite =
+    "filter: innovation covariance not positive-definite";
 }  // namespace reasons
 
 /// Wheel speeds beyond this are physically absurd for a road vehicle [m/s] (SPEC §7's
