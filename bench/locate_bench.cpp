@@ -13,8 +13,11 @@
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <vector>
 
+#include "tagnav/estimators/event_pipeline.hpp"
 #include "tagnav/estimators/run.hpp"
 #include "tagnav/io/dataset_io.hpp"
 #include "tagnav/sim/scenario.hpp"
@@ -133,5 +136,106 @@ BENCHMARK_CAPTURE(BM_LocateHourDrive, dr, "dr")
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(1);
+BENCHMARK_CAPTURE(BM_LocateHourDrive, ukf, "ukf")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
+BENCHMARK_CAPTURE(BM_LocateHourDrive, multilateration, "multilateration")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
+BENCHMARK_CAPTURE(BM_LocateHourDrive, tight, "tight")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
+
+// ----- What the event pipeline costs (issue 12: "the pipeline adds <= 5 % to the 1-hour
+// locate of every method") -------------------------------------------------------------
+// The same events of the 1-hour drive, fed by run_estimator (io::EventStream, as `locate`
+// does) to (a) a consumer that only touches each event and (b) an EventPipeline whose hooks
+// only touch what they are given and account for it: (b) - (a) is the pipeline's own cost
+// (checks, tag and antenna look-up, grouping, the epoch grid, accounting), to be compared
+// with each method's whole locate above. No lane recognition (no road passed).
+
+// (a) Every event's time summed, every event counted as used.
+class DirectConsumer final : public tagnav::estimators::Estimator {
+ public:
+  [[nodiscard]] std::string name() const override { return "direct"; }
+  void process(const tagnav::io::Event& event,
+               std::vector<tagnav::estimators::Estimate>&) override {
+    sink_ += tagnav::io::event_time(event);
+    ++summary_.events_used;
+  }
+  void finish(std::vector<tagnav::estimators::Estimate>&) override {
+    benchmark::DoNotOptimize(sink_);
+  }
+  [[nodiscard]] const tagnav::estimators::RunSummary& summary() const override { return summary_; }
+
+ private:
+  tagnav::estimators::RunSummary summary_;
+  double sink_ = 0.0;
+};
+
+// (b) The pipeline with hooks that do nothing but account (and no estimate at the epochs, so
+// the epoch grid is walked but nothing is written).
+class NullPipeline final : public tagnav::estimators::EventPipeline {
+ public:
+  explicit NullPipeline(const tagnav::estimators::EstimatorContext& context)
+      : EventPipeline(context, tagnav::estimators::PipelineOptions{}) {}
+  [[nodiscard]] std::string name() const override { return "null-pipeline"; }
+
+ protected:
+  void on_imu(const tagnav::io::ImuRecord& imu) override {
+    sink_ += imu.t;
+    accept();
+  }
+  void on_group(const tagnav::estimators::EventGroup& group) override {
+    sink_ += group.t;
+    accept(group.events());
+  }
+  std::optional<tagnav::estimators::Estimate> estimate_at(double t) override {
+    sink_ += t;
+    benchmark::DoNotOptimize(sink_);
+    return std::nullopt;
+  }
+
+ private:
+  double sink_ = 0.0;
+};
+
+// The drive read once per process (the parsing is not what is measured here).
+const tagnav::io::Dataset& hour_dataset() {
+  static const tagnav::io::Dataset dataset = tagnav::io::read_dataset(hour_drive().directory());
+  return dataset;
+}
+
+void BM_PipelineHourDrive(benchmark::State& state, bool through_pipeline) {
+  const tagnav::io::Dataset& dataset = hour_dataset();
+  const tagnav::estimators::DatasetContext context(dataset, nullptr);
+  double cpu_s = 0.0;
+  std::size_t used = 0;
+  for (auto _ : state) {
+    const std::clock_t cpu_start = std::clock();
+    std::optional<tagnav::estimators::RunResult> run;
+    if (through_pipeline) {
+      NullPipeline pipeline(context.context());
+      run = tagnav::estimators::run_estimator(pipeline, dataset, nullptr);
+    } else {
+      DirectConsumer direct;
+      run = tagnav::estimators::run_estimator(direct, dataset, nullptr);
+    }
+    cpu_s += static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+    used = run->summary.events_used;
+    benchmark::DoNotOptimize(used);
+  }
+  state.counters["process_cpu_ms"] = 1e3 * cpu_s / static_cast<double>(state.iterations());
+  state.counters["events_used"] = static_cast<double>(used);
+}
+BENCHMARK_CAPTURE(BM_PipelineHourDrive, direct, false)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_PipelineHourDrive, null_pipeline, true)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
