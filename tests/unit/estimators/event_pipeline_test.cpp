@@ -73,14 +73,31 @@ std::vector<io::Event> drive(double t0, double t1, double step) {
 // Tolerance on epoch times built by t0 + n / rate [s] (a few ulps of times around 5 s).
 constexpr double kTimeTolerance = 1e-12;
 
-TEST(EventPipeline, EpochsFromTheFirstEventStartOneIntervalAfterIt) {
+// Feeds `events` and finishes; returns the estimates.
+std::vector<Estimate> run(EventPipeline& method, const std::vector<io::Event>& events) {
+  std::vector<Estimate> out;
+  for (const io::Event& event : events) method.process(event, out);
+  method.finish(out);
+  return out;
+}
+
+// What a 1 Hz run on the given grid asked of the method, over events every 0.25 s from 0.37 s.
+struct Asked {
+  std::vector<double> epoch_times;
+  std::vector<double> newest_event_at_epoch;
+  RunSummary summary;
+};
+Asked run_one_hertz(EpochGrid grid) {
   PipelineOptions options;
   options.output_rate_hz = 1.0;
-  options.epoch_grid = EpochGrid::kFromFirstEvent;
+  options.epoch_grid = grid;
   Recorder method(options, false);
-  std::vector<Estimate> out;
-  for (const io::Event& event : drive(0.37, 4.87, 0.25)) method.process(event, out);
-  method.finish(out);
+  static_cast<void>(run(method, drive(0.37, 4.87, 0.25)));
+  return {method.epoch_times, method.newest_event_at_epoch, method.summary()};
+}
+
+TEST(EventPipeline, EpochsFromTheFirstEventStartOneIntervalAfterIt) {
+  const Asked method = run_one_hertz(EpochGrid::kFromFirstEvent);
   // THEN the epochs are 1.37, 2.37, 3.37, 4.37 (4.87 + 0.5 is past the last event)
   ASSERT_EQ(method.epoch_times.size(), 4u);
   for (std::size_t k = 0; k < 4; ++k) {
@@ -88,17 +105,12 @@ TEST(EventPipeline, EpochsFromTheFirstEventStartOneIntervalAfterIt) {
     // AND each one saw every event up to its time, none after (events every 0.25 s from 0.37)
     EXPECT_NEAR(method.newest_event_at_epoch[k], 1.37 + static_cast<double>(k), kTimeTolerance);
   }
-  EXPECT_EQ(method.summary().epochs, 4u);
-  EXPECT_EQ(method.summary().epochs_without_fix, 0u);
+  EXPECT_EQ(method.summary.epochs, 4u);
+  EXPECT_EQ(method.summary.epochs_without_fix, 0u);
 }
 
 TEST(EventPipeline, AbsoluteGridIsUnchangedByTheFirstEventTime) {
-  PipelineOptions options;
-  options.output_rate_hz = 1.0;
-  Recorder method(options, false);
-  std::vector<Estimate> out;
-  for (const io::Event& event : drive(0.37, 4.87, 0.25)) method.process(event, out);
-  method.finish(out);
+  const Asked method = run_one_hertz(EpochGrid::kAbsolute);
   // THEN the epochs are k / rate from ceil(0.37): 1, 2, 3, 4
   ASSERT_EQ(method.epoch_times.size(), 4u);
   for (std::size_t k = 0; k < 4; ++k) {
@@ -111,10 +123,8 @@ TEST(EventPipeline, DeferredEpochsArePublishedInOnFinishAndCountedOnce) {
   PipelineOptions options;
   options.output_rate_hz = 2.0;
   Recorder method(options, true);
-  std::vector<Estimate> out;
   const std::vector<io::Event> events = drive(0.0, 3.0, 0.1);
-  for (const io::Event& event : events) method.process(event, out);
-  method.finish(out);
+  const std::vector<Estimate> out = run(method, events);
   // Epochs 0, 0.5, ..., 3.0: seven, every second one held back to on_finish.
   ASSERT_EQ(method.epoch_times.size(), 7u);
   EXPECT_TRUE(method.finish_called_after_last_epoch);
@@ -129,7 +139,6 @@ TEST(EventPipeline, DeferredEpochsArePublishedInOnFinishAndCountedOnce) {
 
 TEST(EventPipeline, NonFiniteEstimateIsAnEpochWithoutFix) {
   PipelineOptions options;
-  std::vector<Estimate> out;
   // A method whose every estimate has a NaN position.
   struct Nan final : EventPipeline {
     explicit Nan(const PipelineOptions& o) : EventPipeline(EstimatorContext{}, o) {}
@@ -142,9 +151,7 @@ TEST(EventPipeline, NonFiniteEstimateIsAnEpochWithoutFix) {
       return e;
     }
   } nan_method(options);
-  for (const io::Event& event : drive(0.0, 0.5, 0.1)) nan_method.process(event, out);
-  nan_method.finish(out);
-  EXPECT_TRUE(out.empty());
+  EXPECT_TRUE(run(nan_method, drive(0.0, 0.5, 0.1)).empty());
   EXPECT_EQ(nan_method.summary().epochs, 0u);
   EXPECT_EQ(nan_method.summary().epochs_without_fix, 6u);  // 0, 0.1, ..., 0.5
 }
