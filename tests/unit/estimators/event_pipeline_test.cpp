@@ -23,6 +23,7 @@ class Recorder final : public EventPipeline {
   std::vector<double> epoch_times;
   std::vector<double> newest_event_at_epoch;
   bool finish_called_after_last_epoch = false;
+  std::vector<std::size_t> group_sizes;  ///< events per on_group call
 
  private:
   void on_imu(const io::ImuRecord& imu) override {
@@ -31,6 +32,7 @@ class Recorder final : public EventPipeline {
   }
   void on_group(const EventGroup& group) override {
     newest_ = group.t;
+    group_sizes.push_back(group.events());
     accept(group.events());
   }
   std::optional<Estimate> estimate_at(double t) override {
@@ -154,6 +156,25 @@ TEST(EventPipeline, NonFiniteEstimateIsAnEpochWithoutFix) {
   EXPECT_TRUE(run(nan_method, drive(0.0, 0.5, 0.1)).empty());
   EXPECT_EQ(nan_method.summary().epochs, 0u);
   EXPECT_EQ(nan_method.summary().epochs_without_fix, 6u);  // 0, 0.1, ..., 0.5
+}
+
+TEST(EventPipeline, UngroupedReadingsArriveOneByOneAtTheirOwnTime) {
+  // GIVEN two wheel readings and a compass reading of one instant
+  const std::vector<io::Event> events = {io::WheelRecord{1.0, 5.0}, io::WheelRecord{1.0, 5.1},
+                                         io::CompassRecord{1.0, 0.2}, io::WheelRecord{2.0, 5.0}};
+  PipelineOptions options;
+  // WHEN grouped by time THEN one group per instant, the second wheel rejected as a duplicate
+  Recorder grouped(options, false);
+  static_cast<void>(run(grouped, events));
+  EXPECT_EQ(grouped.group_sizes, (std::vector<std::size_t>{2, 1}));
+  EXPECT_EQ(grouped.summary().rejected.at(reasons::kDuplicateWheel), 1u);
+  // WHEN not grouped THEN every reading is its own group, none refused
+  options.group_by_time = false;
+  Recorder single(options, false);
+  static_cast<void>(run(single, events));
+  EXPECT_EQ(single.group_sizes, (std::vector<std::size_t>{1, 1, 1, 1}));
+  EXPECT_TRUE(single.summary().rejected.empty());
+  EXPECT_EQ(single.summary().events_accounted(), events.size());
 }
 
 }  // namespace
