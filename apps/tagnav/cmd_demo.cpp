@@ -88,7 +88,11 @@ void run_demo(const DemoOptions& options, const GlobalOptions& global) {
   std::optional<repro::SiteSurvey> survey;
   if (options.survey) {
     Progress progress(global.quiet, "demo: site survey");
-    survey = repro::survey_site(scenario, seed);
+    // tight's own RSSI law is fitted to the same survey (docs/methods/tight.md "Fitting the
+    // image law"), as `tagnav benchmark` does: one protocol for both.
+    repro::SiteSurveyOptions survey_options;
+    survey_options.tight_law = true;
+    survey = repro::survey_site(scenario, seed, survey_options);
     const fs::path dir = fs::path(options.output) / "survey";
     fs::create_directories(dir);
     std::ofstream samples(dir / "samples.csv", std::ios::binary | std::ios::trunc);
@@ -107,7 +111,7 @@ void run_demo(const DemoOptions& options, const GlobalOptions& global) {
       std::to_string(seed) + "; " + std::to_string(dataset.tags.size()) + " tags, " +
       std::to_string(dataset.rfid.size()) + " RFID receptions, " + cell(duration, "%.1f") +
       " s. Defaults for every method, plus the survey's range limit and σ(d) for the Song "
-      "methods (configs/); ranging: " +
+      "methods and tight's RSSI law fitted to the survey (configs/); ranging: " +
       (survey ? survey->description + " for the Song methods, T eq. (1) for togashi"
               : std::string("each method's built-in default (--no-survey)")) +
       ".";
@@ -168,8 +172,14 @@ void run_demo(const DemoOptions& options, const GlobalOptions& global) {
     return;
   }
   if (survey) {
-    std::printf("ranging: %s for the Song methods, T eq. (1) for togashi\n\n",
+    std::printf("ranging: %s for the Song methods, T eq. (1) for togashi\n",
                 survey->description.c_str());
+    if (survey->tight_law) {
+      const auto& law = *survey->tight_law;
+      std::printf("tight: %s law fitted to the survey's %zu readings (%s)\n",
+                  law.image_chosen ? "image" : "log-distance", law.pairs, law.reason.c_str());
+    }
+    std::printf("\n");
   }
   std::printf("%-16s %9s %9s %9s %9s %9s %12s\n", "method", "RMS [m]", "p95 [m]", "lane rate",
               "avail.", "rate [Hz]", "run [ms]");

@@ -5,7 +5,7 @@ add_test(NAME cli.demo
          COMMAND sh -c "\"$<TARGET_FILE:tagnav_cli>\" --quiet demo -o \"$1\" 2>&1; echo \"[exit $?]\""
                  sh "${TAGNAV_DEMO_DIR}")
 set_tests_properties(cli.demo PROPERTIES
-  PASS_REGULAR_EXPRESSION "ranging: lssvm model fitted on a simulated site survey.*togashi.*multilateration.*rfid-ekf.*fusion-ekf.*fukf.*dr.*wrote.*survey.*configs.*\\[exit 0\\]"
+  PASS_REGULAR_EXPRESSION "ranging: lssvm model fitted on a simulated site survey.*tight: (image|log-distance) law fitted to the survey.*togashi.*multilateration.*rfid-ekf.*fusion-ekf.*fukf.*dr.*wrote.*survey.*configs.*\\[exit 0\\]"
   FIXTURES_SETUP demo_output LABELS "cli;demo" TIMEOUT 300)
 
 # What the demo writes is enough to re-run a method by hand: `locate` with the demo's config
@@ -14,6 +14,13 @@ add_test(NAME cli.demo.rerun_with_survey
          COMMAND sh -c "\"$1\" --quiet locate \"$2/dataset\" --method fukf --config \"$2/configs/fukf.yaml\" --ranging \"$2/survey/ranging.model\" -o \"$2/fukf-rerun.csv\" && cmp \"$2/estimates/fukf.csv\" \"$2/fukf-rerun.csv\" && echo identical-estimates"
                  sh "$<TARGET_FILE:tagnav_cli>" "${TAGNAV_DEMO_DIR}")
 set_tests_properties(cli.demo.rerun_with_survey PROPERTIES
+  FIXTURES_REQUIRED demo_output PASS_REGULAR_EXPRESSION "identical-estimates" LABELS "cli;demo")
+
+# tight's config carries the RSSI law the demo fitted to the survey: it too re-runs by hand.
+add_test(NAME cli.demo.rerun_tight_with_survey_law
+         COMMAND sh -c "\"$1\" --quiet locate \"$2/dataset\" --method tight --config \"$2/configs/tight.yaml\" --ranging \"$2/survey/ranging.model\" -o \"$2/tight-rerun.csv\" && cmp \"$2/estimates/tight.csv\" \"$2/tight-rerun.csv\" && grep -q '^image:' \"$2/configs/tight.yaml\" && echo identical-estimates"
+                 sh "$<TARGET_FILE:tagnav_cli>" "${TAGNAV_DEMO_DIR}")
+set_tests_properties(cli.demo.rerun_tight_with_survey_law PROPERTIES
   FIXTURES_REQUIRED demo_output PASS_REGULAR_EXPRESSION "identical-estimates" LABELS "cli;demo")
 
 find_program(TAGNAV_CHROMIUM chromium)
