@@ -9,6 +9,7 @@
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <ctime>
@@ -120,34 +121,19 @@ void BM_LocateHourDrive(benchmark::State& state, const char* method) {
   state.counters["events"] = static_cast<double>(events);
   state.counters["estimates"] = static_cast<double>(estimates);
 }
-BENCHMARK_CAPTURE(BM_LocateHourDrive, fusion_ekf, "fusion-ekf")
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->Iterations(1);
-BENCHMARK_CAPTURE(BM_LocateHourDrive, fukf, "fukf")
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->Iterations(1);
-BENCHMARK_CAPTURE(BM_LocateHourDrive, rfid_ekf, "rfid-ekf")
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->Iterations(1);
-BENCHMARK_CAPTURE(BM_LocateHourDrive, dr, "dr")
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->Iterations(1);
-BENCHMARK_CAPTURE(BM_LocateHourDrive, ukf, "ukf")
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->Iterations(1);
-BENCHMARK_CAPTURE(BM_LocateHourDrive, multilateration, "multilateration")
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->Iterations(1);
-BENCHMARK_CAPTURE(BM_LocateHourDrive, tight, "tight")
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->Iterations(1);
+// One benchmark per method, named BM_LocateHourDrive/<method with '_' for '-'>.
+const bool kLocateBenchmarksRegistered = [] {
+  for (const char* method :
+       {"fusion-ekf", "fukf", "rfid-ekf", "dr", "ukf", "multilateration", "tight"}) {
+    std::string name = std::string("BM_LocateHourDrive/") + method;
+    std::replace(name.begin(), name.end(), '-', '_');
+    benchmark::RegisterBenchmark(name.c_str(), BM_LocateHourDrive, method)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime()
+        ->Iterations(1);
+  }
+  return true;
+}();
 
 // ----- What the event pipeline costs (issue 12: "the pipeline adds <= 5 % to the 1-hour
 // locate of every method") -------------------------------------------------------------
