@@ -149,8 +149,11 @@ void EventPipeline::finish(std::vector<Estimate>& out) {
 
 EventGroup& EventPipeline::group_at(double t) {
   if (!pending_) {
-    pending_.emplace();
-    pending_->t = t;
+    // Default-initialised and moved in: emplace() would value-initialise, zeroing the whole
+    // group first (a `rep stos` per group, most of dispatch's own time).
+    EventGroup group;
+    group.t = t;
+    pending_.emplace(std::move(group));
   }
   return *pending_;
 }
@@ -262,6 +265,10 @@ void EventPipeline::publish(const std::optional<Estimate>& estimate, std::vector
 
 void EventPipeline::emit_until(double t, bool inclusive, std::vector<Estimate>& out) {
   if (!next_epoch_) return;
+  // Most events come before the next epoch: the loop below would then stop at its first test
+  // (te >= t) with nothing to skip; say so without the ceil (docs/performance.md, "Event
+  // pipeline overhead").
+  if (!inclusive && epoch_time(*next_epoch_) >= t) return;
   const double rate = options_.output_rate_hz;
   const double x =
       (options_.epoch_grid == EpochGrid::kFromFirstEvent ? t - epoch_origin_ : t) * rate;
