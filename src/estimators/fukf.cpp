@@ -16,6 +16,7 @@ namespace tagnav::estimators {
 void FukfOptions::validate() const {
   common.validate();
   process_noise.validate();
+  standstill.validate();
   sigma_points.validate(song::kStateDim);
   song::validate_sensor_noise(wheel_sigma_mps, compass_sigma_rad, nonholonomic_sigma_mps);
   for (const auto& [field, betas] :
@@ -125,6 +126,10 @@ void FukfEstimator::update_group(const song::FusionMeasurement& rows, const io::
   for_each_row(rows, [&](const song::FusionMeasurement& row, bool is_vehicle) {
     apply(is_vehicle ? 1 : 0, row, 1);
   });
+}
+
+void FukfEstimator::update_zero_velocity(const song::FusionMeasurement& zero_velocity) {
+  static_cast<void>(song::update_with_measured((*locals_)[1], zero_velocity));
 }
 
 std::optional<Estimate> FukfEstimator::estimate_at(double t) {

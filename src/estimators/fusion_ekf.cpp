@@ -15,6 +15,7 @@ namespace tagnav::estimators {
 void FusionEkfOptions::validate() const {
   common.validate();
   process_noise.validate();
+  standstill.validate();
   song::validate_sensor_noise(wheel_sigma_mps, compass_sigma_rad, nonholonomic_sigma_mps);
   sigma_points.validate(song::kStateDim);
 }
@@ -109,6 +110,12 @@ void FusionFilterEstimator<Filter>::update_group(const song::FusionMeasurement& 
     for_each_row(rows, [&](const song::FusionMeasurement& row, bool) { apply(row, 1); });
   }
   if (gnss) update_gnss(*filter_, *gnss);
+}
+
+template <class Filter>
+void FusionFilterEstimator<Filter>::update_zero_velocity(
+    const song::FusionMeasurement& zero_velocity) {
+  static_cast<void>(song::update_with_measured(*filter_, zero_velocity));
 }
 
 template <class Filter>

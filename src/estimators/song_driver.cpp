@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "tagnav/estimators/song_multilateration.hpp"
+#include "tagnav/io/dataset.hpp"
 #include "tagnav/math/angles.hpp"
 
 namespace tagnav::estimators::song {
@@ -16,6 +17,15 @@ namespace {
 constexpr double kRecentHorizonS = 10.0;
 // Below this GNSS speed [m/s] the course over ground is noise, not a heading.
 constexpr double kMinCourseSpeedMps = 1.0;
+// The stop state is re-evaluated at most this often [s] (the detector scans its window): a
+// start is then seen within 0.1 s, 0.01-0.03 m of travel at 1-3 m/s^2.
+constexpr double kStandstillCheckS = 0.1;
+// Accelerometer 1σ for the detector when neither the options nor the dataset state it
+// [m/s^2] (S §6), and g [m/s^2].
+constexpr double kDefaultAccelSigmaMps2 = 0.1;
+constexpr double kGravityMps2 = 9.80665;
+// Accounting reason of StandstillHold::hold_ranges (ignored: valid, not used while stopped).
+constexpr const char* kRangesWhileStopped = "ranges while stopped (position held)";
 
 }  // namespace
 
@@ -170,6 +180,38 @@ FilterDriver::FilterDriver(const EstimatorContext& context, const CommonOptions&
   if (sensors_.use.use_ranges || (!initial.position && initial.start != StartSource::kGnss)) {
     require_range_conversion(!sensors_.use.use_ranges);
   }
+  sensors_.standstill.validate();
+  if (sensors_.standstill.detector.enabled) {
+    double accel_sigma = sensors_.standstill.detector.accel_sigma_mps2;
+    if (!(accel_sigma > 0.0)) {
+      accel_sigma = context.meta != nullptr && context.meta->imu.noise_sigma > 0.0
+                        ? context.meta->imu.noise_sigma
+                        : kDefaultAccelSigmaMps2;
+    }
+    standstill_.emplace(sensors_.standstill.detector, accel_sigma, kGravityMps2);
+  }
+}
+
+void FilterDriver::watch_wheel(double t, double speed_mps) {
+  if (standstill_ && sensors_.use.use_wheel) standstill_->add(io::WheelRecord{t, speed_mps});
+}
+
+void FilterDriver::hold_if_stopped(double t) {
+  if (!standstill_ || !started()) return;
+  if (t >= next_check_t_) {
+    const State x = state_now();
+    stopped_ = standstill_->update(t, true, x.segment<2>(kVe).norm());
+    next_check_t_ = t + kStandstillCheckS;
+  }
+  if (!stopped_) return;
+  // A standing car: no velocity along ψ (the wheel row at 0) and none across it.
+  FusionMeasurement zero;
+  zero.has_wheel = true;
+  zero.wheel_speed_mps = 0.0;
+  zero.wheel_sigma_mps = sensors_.standstill.sigma_mps;
+  zero.has_nonholonomic = true;
+  zero.nonholonomic_sigma_mps = sensors_.standstill.sigma_mps;
+  update_zero_velocity(zero);
 }
 
 const char* FilterDriver::ranges_ignored() const {
@@ -217,6 +259,7 @@ void FilterDriver::on_imu(const io::ImuRecord& imu) {
     ignore(reasons::kImuOff);
     return;
   }
+  if (standstill_) standstill_->add(imu);
   if (!started_at(imu.t)) {
     ignore(reasons::kBeforeInitialisation);
   } else {
@@ -224,11 +267,13 @@ void FilterDriver::on_imu(const io::ImuRecord& imu) {
     accept();
   }
   hold_input(imu);
+  hold_if_stopped(imu.t);
 }
 
 void FilterDriver::on_odometry(const io::OdometryRecord& odometry) {
   // Odometry without an accelerometer: its yaw rate drives the heading (input_at), its
   // speed is a wheel measurement at its own time.
+  watch_wheel(odometry.t, odometry.speed_mps);
   if (!started_at(odometry.t)) {
     ignore(reasons::kBeforeInitialisation);
     hold_input(odometry);
@@ -241,9 +286,11 @@ void FilterDriver::on_odometry(const io::OdometryRecord& odometry) {
   } else {
     accept();  // the yaw rate alone
   }
+  hold_if_stopped(odometry.t);
 }
 
 void FilterDriver::on_measurements(const Group& group) {
+  if (group.wheel_speed_mps) watch_wheel(group.t, *group.wheel_speed_mps);
   if (!started()) {
     if (!initialise(group.t)) {
       ignore(reasons::kBeforeInitialisation, group.events());
@@ -259,7 +306,9 @@ void FilterDriver::on_measurements(const Group& group) {
   rows.geometry = common().geometry;
   rows.wheel_sigma_mps = sensors_.wheel_sigma_mps;
   rows.compass_sigma_rad = sensors_.compass_sigma_rad;
-  if (sensors_.use.use_ranges) {
+  if (stopped_ && sensors_.standstill.hold_ranges && sensors_.use.use_ranges) {
+    ignore(kRangesWhileStopped, group.ranges.size());
+  } else if (sensors_.use.use_ranges) {
     rows.ranges = group.ranges;
   } else {
     ignore(sensors_.dead_reckoning ? reasons::kRangesNotUsedByDr : reasons::kRangesOff,
@@ -294,6 +343,7 @@ void FilterDriver::on_measurements(const Group& group) {
     }
   }
   update_group(rows, gnss);
+  hold_if_stopped(group.t);
 }
 
 Estimate make_estimate(double t, const State& x, const StateMatrix& P, double vehicle_height_m,

@@ -191,6 +191,20 @@ void OptionReader::read_switches(SensorSwitches& switches, bool with_ranges) {
   read("use_gnss", switches.use_gnss);
 }
 
+void OptionReader::read_standstill(StandstillHold& hold) {
+  OptionReader z = child("standstill");
+  z.read("enabled", hold.detector.enabled);
+  z.read("window_s", hold.detector.window_s);
+  z.read("wheel_limit_mps", hold.detector.wheel_limit_mps);
+  z.read("gyro_limit_rad_s", hold.detector.gyro_limit_rad_s);
+  z.read("accel_sigma_mps2", hold.detector.accel_sigma_mps2);
+  z.read("accel_bias_mps2", hold.detector.accel_bias_mps2);
+  z.read("max_speed_mps", hold.detector.max_speed_mps);
+  z.read("sigma_mps", hold.sigma_mps);
+  z.read("hold_ranges", hold.hold_ranges);
+  z.finish();
+}
+
 void OptionReader::read_sigma_points(double& alpha, double& beta, double& kappa) {
   OptionReader ukf = child("ukf");
   ukf.read("alpha", alpha);

@@ -28,6 +28,11 @@ void MotionNoise::validate() const {
           "positive-definite)");
 }
 
+void StandstillHold::validate() const {
+  detector.validate();  // names its fields standstill.*
+  require(positive_finite(sigma_mps), "standstill.sigma_mps", "expected > 0 [m/s]");
+}
+
 void InitialState::validate() const {
   require(!time_s || std::isfinite(*time_s), "initial.time_s", "expected a finite time [s]");
   require(!position || position->allFinite(), "initial.position", "expected finite [x, y] [m]");

@@ -39,7 +39,9 @@ struct FukfOptions {
   /// Not in S: σ [m/s] of the non-holonomic pseudo-measurement in local filter 2 (with the
   /// wheel speed); 0 = off, S's model (docs/methods/fusion-ekf.md).
   double nonholonomic_sigma_mps = 0.0;
-  song::SensorSwitches sensors;               ///< which sensors update the local filters
+  song::SensorSwitches sensors;  ///< which sensors update the local filters
+  /// Not in S: hold the position while the car stands (`standstill:`; song_options.hpp).
+  song::StandstillHold standstill;
   filter::MerweParameters sigma_points;       ///< α = 1, β = 2, κ = 0 (sigma_points.hpp)
   Eigen::Vector2d beta_few_tags{0.05, 0.95};  ///< [β1, β2] with < tag_threshold tags (S §5.4)
   Eigen::Vector2d beta_many_tags{0.8, 0.2};   ///< [β1, β2] otherwise
@@ -69,6 +71,9 @@ class FukfEstimator : public song::FilterDriver {
   void predict_to(double t) override;
   void update_vehicle(const song::FusionMeasurement& wheel) override;
   void update_group(const song::FusionMeasurement& rows, const io::GnssRecord* gnss) override;
+  /// To local filter 2, the in-vehicle sensors' filter.
+  void update_zero_velocity(const song::FusionMeasurement& zero_velocity) override;
+  [[nodiscard]] song::State state_now() const override { return (*locals_)[1].state(); }
 
  private:
   void share(const song::State& x, const song::StateMatrix& P, const Eigen::Vector2d& betas);

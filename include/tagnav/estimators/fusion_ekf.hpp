@@ -45,6 +45,8 @@ struct FusionEkfOptions {
   double nonholonomic_sigma_mps = 0.0;
   /// Which sensors update the filter (dr: use_ranges false, ranges only for its start).
   song::SensorSwitches sensors;
+  /// Not in S: hold the position while the car stands (`standstill:`; song_options.hpp).
+  song::StandstillHold standstill;
   bool joseph_form = true;  ///< EKF only: Joseph-form covariance update (else P − K S K^T)
   /// UKF only (`ukf` method, YAML map `ukf:` with alpha, beta, kappa): the Merwe scaled
   /// sigma points, α = 1, β = 2, κ = 0 by default (sigma_points.hpp), as in fukf.
@@ -82,6 +84,8 @@ class FusionFilterEstimator : public song::FilterDriver {
   void predict_to(double t) override;
   void update_vehicle(const song::FusionMeasurement& wheel) override;
   void update_group(const song::FusionMeasurement& rows, const io::GnssRecord* gnss) override;
+  void update_zero_velocity(const song::FusionMeasurement& zero_velocity) override;
+  [[nodiscard]] song::State state_now() const override { return filter_->state(); }
 
  private:
   void apply(const song::FusionMeasurement& measurement, std::size_t events);

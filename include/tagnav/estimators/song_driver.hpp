@@ -129,14 +129,19 @@ class FilterDriver : public SongDriver {
     /// dr: ranges and GNSS are not part of the method by design (only the start uses them);
     /// they are counted as "... not used by dr" whatever the switches say.
     bool dead_reckoning = false;
+    StandstillHold standstill;  ///< zero-velocity hold (not in S)
   };
   /// The Sensors of a method's options (members sensors, wheel_sigma_mps, compass_sigma_rad,
   /// nonholonomic_sigma_mps: FusionEkfOptions, FukfOptions).
   template <class FilterOptions>
   [[nodiscard]] static Sensors sensors_of(const FilterOptions& options,
                                           bool dead_reckoning = false) {
-    return {options.sensors, options.wheel_sigma_mps, options.compass_sigma_rad,
-            options.nonholonomic_sigma_mps, dead_reckoning};
+    return {options.sensors,
+            options.wheel_sigma_mps,
+            options.compass_sigma_rad,
+            options.nonholonomic_sigma_mps,
+            dead_reckoning,
+            options.standstill};
   }
   /// Throws tagnav::Error when the ranges (updates, or the start) need an RSSI conversion
   /// that the dataset and options do not give.
@@ -155,12 +160,19 @@ class FilterDriver : public SongDriver {
   /// (stacked or, with common().sequential_updates, one at a time: for_each_row) and
   /// accounts for them (account_update, update_gnss).
   virtual void update_group(const FusionMeasurement& rows, const io::GnssRecord* gnss) = 0;
+  /// While stopped (Sensors::standstill), after every event: the rows "velocity = 0" along
+  /// and across ψ, at the filter's time. A pseudo-measurement: no event to account for.
+  virtual void update_zero_velocity(const FusionMeasurement& zero_velocity) = 0;
+  /// The filter's state now (its speed decides whether a still IMU may be a stop).
+  [[nodiscard]] virtual State state_now() const = 0;
 
   void on_imu(const io::ImuRecord& imu) final;
   void on_odometry(const io::OdometryRecord& odometry) final;
   void on_measurements(const Group& group) final;
   [[nodiscard]] const char* ranges_ignored() const final;
   [[nodiscard]] const Sensors& sensors() const noexcept { return sensors_; }
+  /// Whether the zero-velocity hold is on now (for tests and diagnostics).
+  [[nodiscard]] bool stopped() const noexcept { return stopped_; }
 
   /// The sequential option: rows.ranges one at a time, then the wheel row (with its
   /// non-holonomic row), then the compass row, each as its own measurement passed to
@@ -192,8 +204,16 @@ class FilterDriver : public SongDriver {
   /// Initialises at t from a configured position when not yet started; false: not started.
   bool started_at(double t);
   [[nodiscard]] FusionMeasurement wheel_row(double speed_mps) const;
+  /// Feeds a wheel speed to the detector (when the wheel is used).
+  void watch_wheel(double t, double speed_mps);
+  /// After an event at t: re-evaluates the stop (every kStandstillCheckS) and, while
+  /// stopped, applies the zero-velocity rows.
+  void hold_if_stopped(double t);
 
   Sensors sensors_;
+  std::optional<togashi::StandstillDetector> standstill_;
+  bool stopped_ = false;
+  double next_check_t_ = -1e300;
 };
 
 /// Copies position/velocity/yaw/covariance of a 5-state into an Estimate.

@@ -61,7 +61,10 @@ class OptionReader {
     read_sensor_noise(options.wheel_sigma_mps, options.compass_sigma_rad,
                       options.nonholonomic_sigma_mps);
     read_switches(options.sensors);
+    read_standstill(options.standstill);
   }
+  /// The map `standstill:` (StandstillHold).
+  void read_standstill(StandstillHold& hold);
   /// The map `ukf:` of the UKF methods: alpha, beta, kappa of the Merwe scaled sigma points.
   void read_sigma_points(double& alpha, double& beta, double& kappa);
 

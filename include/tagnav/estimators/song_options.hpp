@@ -10,6 +10,7 @@
 #include "tagnav/estimators/event_pipeline.hpp"
 #include "tagnav/estimators/song_measurements.hpp"
 #include "tagnav/estimators/song_ranging.hpp"
+#include "tagnav/estimators/togashi_standstill.hpp"
 
 namespace tagnav::estimators::song {
 
@@ -66,6 +67,31 @@ struct SensorSwitches {
   bool use_compass = true;  ///< compass headings
   bool use_imu = true;      ///< IMU as the motion input (false: odometry yaw rate or none)
   bool use_gnss = true;     ///< GNSS fixes as updates (the start may still use them)
+};
+
+/// Zero-velocity hold of the 5-state filter methods (issue 15 item 3; not in S: S's drives
+/// never stop): while togashi's detector (togashi_standstill.hpp — the wheel at 0 over
+/// `detector.window_s`, or without a wheel a still IMU at a low speed) says the car stands,
+/// every event adds the pseudo-measurement "velocity = 0" (along and across ψ, σ `sigma_mps`),
+/// so the IMU's noise and bias cannot move the position. YAML map `standstill:` with enabled,
+/// window_s, wheel_limit_mps, gyro_limit_rad_s, accel_sigma_mps2, accel_bias_mps2,
+/// max_speed_mps, sigma_mps. docs/methods/fusion-ekf.md "Standstill".
+struct StandstillHold {
+  /// Off by default (S's model): on the benchmark's stop-and-go presets the hold lowers the
+  /// error while stopped but raises the whole drive's RMS (docs/methods/fusion-ekf.md).
+  togashi::StandstillOptions detector = [] {
+    togashi::StandstillOptions options;
+    options.enabled = false;
+    return options;
+  }();
+  double sigma_mps = 0.01;  ///< 1σ of each zero-velocity row [m/s], > 0
+  /// Ranges (RFID, radio) while stopped are ignored ("ranges while stopped (position
+  /// held)"): a standing link keeps its shadowing, so its repeated readings are one draw,
+  /// not independent evidence, and as updates they walk the held position (tight's
+  /// zero_velocity.hold_rssi). false: used as at any other time.
+  bool hold_ranges = false;
+  /// Throws tagnav::Error naming the field.
+  void validate() const;
 };
 
 /// Checks the in-vehicle sensor noise of the 5-state filters (wheel σ > 0 [m/s], compass

@@ -41,6 +41,10 @@ struct DriveOptions {
   bool rfid_phase_spread = false;  // true: each tag reports at its own phase within the second
   double rfid_outage_begin_s = -1.0, rfid_outage_end_s = -1.0;  // no RFID in [begin, end)
   double imu_outage_begin_s = -1.0, imu_outage_end_s = -1.0;    // no IMU in [begin, end)
+  // A stop: the speed (and yaw rate) scaled down linearly over stop_ramp_s to 0 at
+  // stop_begin_s, 0 for stop_duration_s (the wheel then reads exactly 0, as an odometer
+  // without pulses does), back up over stop_ramp_s. stop_begin_s < 0: no stop.
+  double stop_begin_s = -1.0, stop_duration_s = 20.0, stop_ramp_s = 4.0;
   unsigned seed = 1;
 };
 
@@ -78,8 +82,31 @@ struct Drive {
   }
 };
 
+// The factor of the stop on v0 + a t and on the yaw rate, in [0, 1] (1 without a stop).
+inline double stop_factor(const DriveOptions& o, double t) {
+  if (o.stop_begin_s < 0.0) return 1.0;
+  const double end = o.stop_begin_s + o.stop_duration_s;
+  if (t <= o.stop_begin_s - o.stop_ramp_s || t >= end + o.stop_ramp_s) return 1.0;
+  if (t < o.stop_begin_s) return (o.stop_begin_s - t) / o.stop_ramp_s;
+  if (t > end) return (t - end) / o.stop_ramp_s;
+  return 0.0;
+}
+
+inline double speed_at(const DriveOptions& o, double t) {
+  const double base = o.v0_mps + o.accel_mps2 * t;
+  return o.stop_begin_s < 0.0 ? base : base * stop_factor(o, t);
+}
+
+// Longitudinal acceleration (o.accel_mps2 exactly without a stop; else dv/dt by central
+// differences over 1 ms).
+inline double accel_at(const DriveOptions& o, double t) {
+  if (o.stop_begin_s < 0.0) return o.accel_mps2;
+  return (speed_at(o, t + 5e-4) - speed_at(o, t - 5e-4)) / 1e-3;
+}
+
 inline double yaw_rate(const DriveOptions& o, double t) {
-  return o.yaw_rate_amplitude_radps * std::sin(2.0 * std::numbers::pi * t / 20.0);
+  const double rate = o.yaw_rate_amplitude_radps * std::sin(2.0 * std::numbers::pi * t / 20.0);
+  return o.stop_begin_s < 0.0 ? rate : rate * stop_factor(o, t);
 }
 
 inline Drive make_drive(const DriveOptions& o) {
@@ -94,14 +121,14 @@ inline Drive make_drive(const DriveOptions& o) {
   std::vector<double> path_yaw;
   for (int k = 0; k <= samples; ++k) {
     const double t = k / 100.0;
-    const double speed = o.v0_mps + o.accel_mps2 * t;
+    const double speed = speed_at(o, t);
     drive.truth.push_back(
         {t, p, speed * Eigen::Vector2d(std::cos(yaw), std::sin(yaw)), yaw, speed});
     path.emplace_back(arc, p);
     path_yaw.push_back(yaw);
     for (int m = 0; m < 10; ++m) {
       const double tm = t + (m + 0.5) * 1e-3;
-      const double vm = o.v0_mps + o.accel_mps2 * tm;
+      const double vm = speed_at(o, tm);
       const double yaw_mid = yaw + 0.5e-3 * yaw_rate(o, tm);
       p += 1e-3 * vm * Eigen::Vector2d(std::cos(yaw_mid), std::sin(yaw_mid));
       arc += 1e-3 * vm;
@@ -140,7 +167,7 @@ inline Drive make_drive(const DriveOptions& o) {
     if (!(t >= o.imu_outage_begin_s && t < o.imu_outage_end_s)) {
       io::ImuRecord imu;
       imu.t = t;
-      imu.accel = Eigen::Vector3d(o.accel_mps2 + o.accel_sigma_mps2 * gauss(rng),
+      imu.accel = Eigen::Vector3d(accel_at(o, t) + o.accel_sigma_mps2 * gauss(rng),
                                   s.speed * yaw_rate(o, t) + o.accel_sigma_mps2 * gauss(rng), 9.81);
       imu.gyro = Eigen::Vector3d(0.0, 0.0, yaw_rate(o, t) + o.gyro_sigma_radps * gauss(rng));
       drive.events.emplace_back(imu);
@@ -156,7 +183,9 @@ inline Drive make_drive(const DriveOptions& o) {
             io::RfidRecord{t, 0, tags[i].id, o.r1 - 20.0 * std::log10(noisy)});
       }
     }
-    drive.events.emplace_back(io::WheelRecord{t, s.speed + o.wheel_sigma_mps * gauss(rng)});
+    const double wheel_noise = o.wheel_sigma_mps * gauss(rng);
+    const bool standing = o.stop_begin_s >= 0.0 && s.speed == 0.0;
+    drive.events.emplace_back(io::WheelRecord{t, standing ? 0.0 : s.speed + wheel_noise});
     if (k % 10 == 0) {
       drive.events.emplace_back(
           io::CompassRecord{t, math::wrap_angle(s.yaw + o.compass_sigma_rad * gauss(rng))});
