@@ -11,6 +11,7 @@
 #include <cmath>
 #include <iterator>
 #include <limits>
+#include <map>
 #include <optional>
 #include <string>
 #include <utility>
@@ -24,6 +25,7 @@
 #include "tagnav/eval/metrics.hpp"
 #include "tagnav/io/event_line.hpp"
 #include "tagnav/io/event_stream.hpp"
+#include "tagnav/io/plausibility.hpp"
 #include "tagnav/sim/scenario.hpp"
 #include "tagnav/sim/simulate.hpp"
 
@@ -142,11 +144,12 @@ py::dict metrics_to_dict(const eval::Metrics& m) {
 class StreamingEstimator {
  public:
   StreamingEstimator(const std::string& method, const SharedDataset& site, const YAML::Node& config,
-                     const SharedRangingModel* ranging)
+                     const SharedRangingModel* ranging, const io::StreamGuardOptions& guard)
       : site_(site.data),
         ranging_(ranging != nullptr ? ranging->model : nullptr),
         context_(*site_, ranging_.get()),
-        estimator_(estimators::make_estimator(method, context_.context(), config)) {}
+        estimator_(estimators::make_estimator(method, context_.context(), config)),
+        guard_({&site_->meta, &site_->tags}, guard) {}
 
   [[nodiscard]] std::string name() const { return estimator_->name(); }
 
@@ -196,12 +199,9 @@ class StreamingEstimator {
       py::gil_scoped_release release;
       for (const io::EventRef event : io::EventStream(*batch)) {
         ++inputs_;
-        if (event.t() < last_t_) {
-          ++out_of_order_;
-          continue;
-        }
-        accept(event.t());
-        estimator_->process(event.to_event(), fresh);
+        const io::Event record = event.to_event();
+        if (admit(record)) continue;
+        estimator_->process(record, fresh);
       }
     }
     return emit(fresh);
@@ -222,7 +222,7 @@ class StreamingEstimator {
     estimators::RunSummary s = estimator_->summary();
     // Refused before reaching the estimator, as `locate --follow` counts them.
     if (malformed_ > 0) s.rejected["malformed line"] += malformed_;
-    if (out_of_order_ > 0) s.rejected["timestamp goes back in time"] += out_of_order_;
+    for (const auto& [reason, count] : refused_) s.rejected[reason] += count;
     return summary_to_dict(estimator_->name(), s, inputs_, all_.size(), 0.0);
   }
 
@@ -232,6 +232,9 @@ class StreamingEstimator {
     throw Error("<event " + std::to_string(inputs_) + ">", inputs_, "", message);
   }
 
+  // A tuple (kind, t, values...) is the --follow line of the same fields: one parser
+  // (io::parse_event_line) for every event kind and its messages. Python's str() of a float
+  // is its shortest round-trip text, so no value changes on the way.
   io::Event event_from_sequence(const py::object& event) {
     py::sequence items;
     try {
@@ -240,64 +243,35 @@ class StreamingEstimator {
       refuse_malformed("expected a line of text or a tuple (kind, t, values...)");
     }
     if (items.size() < 1) refuse_malformed("empty event");
-    const std::string kind = py::str(items[0]);
-    auto number = [&](std::size_t i) {
-      const double value = items[i].cast<double>();
-      if (!std::isfinite(value))
-        refuse_malformed(kind + ": value " + std::to_string(i) + " is not finite");
-      return value;
-    };
-    auto expect = [&](std::size_t count) {
-      if (items.size() != count)
-        refuse_malformed(kind + ": expected " + std::to_string(count - 1) +
-                         " values after the kind");
-    };
-    if (kind == "imu") {
-      expect(8);
-      io::ImuRecord r;
-      r.t = number(1);
-      r.accel = {number(2), number(3), number(4)};
-      r.gyro = {number(5), number(6), number(7)};
-      return r;
+    std::string line;
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      if (i > 0) line += ',';
+      line += py::str(items[i]).cast<std::string>();
     }
-    if (kind == "wheel") {
-      expect(3);
-      return io::WheelRecord{number(1), number(2)};
-    }
-    if (kind == "compass") {
-      expect(3);
-      return io::CompassRecord{number(1), number(2)};
-    }
-    if (kind == "rfid") {
-      expect(5);
-      io::RfidRecord r;
-      r.t = number(1);
-      const long long antenna = items[2].cast<long long>();
-      const long long tag = items[3].cast<long long>();
-      if (antenna < 0 || tag < 0) refuse_malformed("rfid: antenna and tag_id must be >= 0");
-      r.antenna = static_cast<int>(antenna);
-      r.tag_id = static_cast<io::TagId>(tag);
-      r.rssi = number(4);
-      return r;
-    }
-    refuse_malformed("unknown event kind '" + kind + "' (expected imu, wheel, compass or rfid)");
+    const auto result = io::parse_event_line(line);
+    if (!result.error.empty()) refuse_malformed(result.error);
+    if (!result.event) refuse_malformed("empty event");
+    return *result.event;
+  }
+
+  // Every event passes io::StreamGuard first, as in `locate --follow`: the limits `validate`
+  // applies to files, time order and the maximum forward jump. A refused event never reaches
+  // the method; it is counted under the guard's reason and raised (feed) or skipped (feed_many).
+  std::optional<io::Refusal> admit(const io::Event& event) {
+    if (finished_) throw Error("<event>", 0, "", "the estimator has finished; make a new one");
+    auto refusal = guard_.admit(event);
+    if (refusal) ++refused_[refusal->reason];
+    return refusal;
   }
 
   void process(const io::Event& event, std::vector<estimators::Estimate>& fresh) {
-    const double t = io::event_time(event);
-    if (t < last_t_) {
-      ++out_of_order_;
-      throw Error("<event " + std::to_string(inputs_) + ">", inputs_, "t",
-                  "t = " + std::to_string(t) + " goes back in time (last " +
-                      std::to_string(last_t_) + "); event skipped");
+    if (const auto refusal = admit(event)) {
+      // Time refusals name their field already ("t = 0.2 goes back in time ...").
+      const bool named = refusal->message.starts_with(refusal->field + " ");
+      throw Error("<event " + std::to_string(inputs_) + ">", inputs_, named ? "" : refusal->field,
+                  refusal->message + "; event skipped");
     }
-    accept(t);
     estimator_->process(event, fresh);
-  }
-
-  void accept(double t) {
-    if (finished_) throw Error("<event>", 0, "", "the estimator has finished; make a new one");
-    last_t_ = t;
   }
 
   py::array emit(std::vector<estimators::Estimate>& fresh) {
@@ -312,8 +286,9 @@ class StreamingEstimator {
   estimators::DatasetContext context_;
   std::unique_ptr<estimators::Estimator> estimator_;
   std::vector<estimators::Estimate> all_;
-  std::size_t inputs_ = 0, malformed_ = 0, out_of_order_ = 0;
-  double last_t_ = -std::numeric_limits<double>::infinity();
+  io::StreamGuard guard_;
+  std::map<std::string, std::size_t> refused_;  // by the guard: reason -> count
+  std::size_t inputs_ = 0, malformed_ = 0;
   bool finished_ = false;
 };
 
@@ -410,12 +385,21 @@ void bind_run(py::module_& m) {
   py::class_<StreamingEstimator>(m, "_Estimator")
       .def(py::init([](const std::string& method, const SharedDataset& site,
                        const std::string& config, const std::string& config_source,
-                       bool config_is_file, const SharedRangingModel* ranging) {
+                       bool config_is_file, const SharedRangingModel* ranging,
+                       double max_time_jump_s) {
+             io::StreamGuardOptions guard;
+             guard.max_time_jump_s = max_time_jump_s;
+             try {
+               guard.validate();
+             } catch (const Error&) {
+               throw Error("", 0, "max_time_jump_s", "must be a finite number of seconds > 0");
+             }
              return new StreamingEstimator(
-                 method, site, config_node(config, config_source, config_is_file), ranging);
+                 method, site, config_node(config, config_source, config_is_file), ranging, guard);
            }),
            py::arg("method"), py::arg("site"), py::arg("config"), py::arg("config_source"),
-           py::arg("config_is_file"), py::arg("ranging").none(true))
+           py::arg("config_is_file"), py::arg("ranging").none(true),
+           py::arg("max_time_jump_s") = io::StreamGuardOptions{}.max_time_jump_s)
       .def_property_readonly("name", &StreamingEstimator::name)
       .def("feed", &StreamingEstimator::feed, py::arg("event"))
       .def("feed_many", &StreamingEstimator::feed_many, py::arg("arrays"))

@@ -207,16 +207,23 @@ class Estimator:
 
     site: a :class:`Dataset` (or a dataset directory) supplying dataset.yaml's contents and
     the tags; its records are not fed. feed() and feed_many() return the estimates produced
-    by that call (structured array, lanes recognised when the dataset has a road). An event
-    that is malformed or goes back in time raises :class:`Error` from feed() and is counted
-    as rejected in summary(), as ``--follow`` counts it; feed_many() skips and counts such
-    events without raising.
+    by that call (structured array, lanes recognised when the dataset has a road). Every
+    event passes the gate of ``--follow``: the plausibility limits of ``validate``, time
+    order and a maximum forward jump of max_time_jump_s seconds. An event that is malformed
+    or refused raises :class:`Error` from feed() and is counted as rejected in summary(), as
+    ``--follow`` counts it; feed_many() skips and counts such events without raising.
     """
 
-    def __init__(self, method, site, config=None, ranging=None):
+    def __init__(self, method, site, config=None, ranging=None, max_time_jump_s=10.0):
         text, source, is_file = _config_arguments(config, "<config dict>")
         self._core = _tagnav._Estimator(
-            method, _dataset(site), text, source, is_file, _ranging_model(ranging)
+            method,
+            _dataset(site),
+            text,
+            source,
+            is_file,
+            _ranging_model(ranging),
+            float(max_time_jump_s),
         )
 
     @property
@@ -225,9 +232,10 @@ class Estimator:
 
     def feed(self, event):
         """One event: a tuple ("imu", t, ax, ay, az, gx, gy, gz) | ("wheel", t, speed) |
-        ("compass", t, yaw) | ("rfid", t, antenna, tag_id, rssi), or the same as a
-        comma-separated --follow line (also range,... / gnss,... / odometry,... lines,
-        io/event_line.hpp). Returns the new estimates."""
+        ("compass", t, yaw) | ("rfid", t, antenna, tag_id, rssi) | ("odometry", t, speed,
+        yaw_rate) | ("range", ...) | ("gnss", ...), the fields of the --follow line of that
+        kind (io/event_line.hpp), or that comma-separated line itself. Returns the new
+        estimates."""
         return self._core.feed(event)
 
     def feed_many(self, arrays):

@@ -77,14 +77,27 @@ def test_bad_and_late_events_raise_and_are_counted(song_drive):
         estimator.feed("imu,1.5,not-a-number,0,9.81,0,0,0")
     with pytest.raises(tagnav.Error, match="goes back in time"):
         estimator.feed(("wheel", 0.5, 3.0))
-    with pytest.raises(tagnav.Error, match="unknown event kind"):
+    with pytest.raises(tagnav.Error, match="unknown sensor 'gps'"):
         estimator.feed(("gps", 2.0, 1.0))
+    # The limits `validate` applies to files apply to fed events too (io::StreamGuard, as in
+    # --follow): a gyro of 1e6 rad/s never reaches the method.
+    with pytest.raises(tagnav.Error, match="gx.*outside"):
+        estimator.feed(("imu", 1.6, 0.0, 0.0, 9.81, 1e6, 0.0, 0.0))
+    # A timestamp far ahead is refused, not adopted as the clock.
+    with pytest.raises(tagnav.Error, match="s ahead of the last event"):
+        estimator.feed(("wheel", 9.0e9, 8.0))
     assert len(estimator.feed("# a comment line")) == 0
     summary = estimator.summary()
     assert summary["rejected"]["malformed line"] == 2
     assert summary["rejected"]["timestamp goes back in time"] == 1
-    assert summary["events_total"] == 5
+    assert summary["rejected"]["time jump beyond --max-time-jump"] == 1
+    assert sum(summary["rejected"].values()) == 5
+    assert summary["events_total"] == 7
     estimator.feed(("imu", 2.0, 0.0, 0.0, 9.81, 0.0, 0.0, 0.0))  # still usable
+    # Every kind of the --follow lines is a tuple too (ranges, GNSS, odometry).
+    estimator.feed(("odometry", 2.1, 5.0, 0.01))
+    with pytest.raises(tagnav.Error, match="'odometry' needs 3 values"):
+        estimator.feed(("odometry", 2.2, 5.0))
     with pytest.raises(tagnav.Error, match="no-such"):
         tagnav.Estimator("no-such", ds)
 
