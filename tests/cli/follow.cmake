@@ -50,3 +50,15 @@ add_test(NAME cli.follow.json_stdout
                  sh "${follow_exe}" "${follow_site}" "${CMAKE_BINARY_DIR}/follow-json.csv")
 set_tests_properties(cli.follow.json_stdout PROPERTIES LABELS cli
                      PASS_REGULAR_EXPRESSION "\"method\": \"dr\".*\\[exit 1\\]")
+
+# Every method is on the one event pipeline (issue 12): the demo's drive fed as a live stream
+# (its CSVs merged into --follow lines in io::EventStream order: by time, ties imu < wheel <
+# compass < rfid, each file's own order kept) gives the demo's batch estimates byte for byte,
+# for togashi and for tight with the demo's survey-fitted law.
+foreach(method togashi tight)
+  add_test(NAME cli.follow.equals_batch_${method}
+           COMMAND sh -c "d=$2; m=$3; opts=''; if [ \"$m\" = tight ]; then opts=\"--config $d/configs/tight.yaml --ranging $d/survey/ranging.model\"; fi; for k in imu wheel compass rfid; do tail -n +2 \"$d/dataset/$k.csv\" | sed \"s/^/$k,/\"; done | sort -s -t, -k2,2g | \"$1\" --quiet locate \"$d/dataset\" --method $m $opts --follow -o \"$d/$m-follow.csv\" && cmp \"$d/estimates/$m.csv\" \"$d/$m-follow.csv\" && echo stream-equals-batch"
+                   sh "${follow_exe}" "${CMAKE_BINARY_DIR}/demo-test" "${method}")
+  set_tests_properties(cli.follow.equals_batch_${method} PROPERTIES
+    FIXTURES_REQUIRED demo_output PASS_REGULAR_EXPRESSION "stream-equals-batch" LABELS "cli;demo")
+endforeach()
