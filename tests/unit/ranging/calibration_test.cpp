@@ -18,16 +18,6 @@ namespace {
 using ::testing::AllOf;
 using ::testing::HasSubstr;
 
-std::string read_error(const std::string& text) {
-  std::istringstream in(text);
-  try {
-    (void)read_samples_csv(in, "s.csv");
-  } catch (const Error& e) {
-    return e.issues().front().to_string();
-  }
-  return "no error";
-}
-
 TEST(SampleCsv, ReadsHeaderCommentsAndOptionalTagId) {
   std::istringstream in(
       "# Song lab\n\ntag_id, distance ,rssi\n3,0.5,200\n# mid\n4,1.5,180\n5,3,150\n");
@@ -40,20 +30,21 @@ TEST(SampleCsv, ReadsHeaderCommentsAndOptionalTagId) {
 }
 
 TEST(SampleCsv, BadSamplesGiveClearErrors) {
-  EXPECT_THAT(read_error("distance,rssi\n1,-40\n2,nan\n3,-50\n"),
+  EXPECT_THAT(testing::first_samples_error("distance,rssi\n1,-40\n2,nan\n3,-50\n"),
               AllOf(HasSubstr("s.csv:3"), HasSubstr("rssi"), HasSubstr("not a finite number")));
-  EXPECT_THAT(read_error("distance,rssi\n1,-40\n-2,-45\n3,-50\n"),
+  EXPECT_THAT(testing::first_samples_error("distance,rssi\n1,-40\n-2,-45\n3,-50\n"),
               AllOf(HasSubstr("s.csv:3"), HasSubstr("distance"), HasSubstr("> 0 m")));
   // Issue 15 "Why" 7: one rule for every model (0 and absurd distances), '+', BOM, 1e400.
-  EXPECT_THAT(read_error("distance,rssi\n1,-40\n0,-45\n3,-50\n"),
+  EXPECT_THAT(testing::first_samples_error("distance,rssi\n1,-40\n0,-45\n3,-50\n"),
               AllOf(HasSubstr("s.csv:3"), HasSubstr("distance must be > 0 m")));
-  EXPECT_THAT(read_error("distance,rssi\n1,-40\n1e9,-45\n3,-50\n"),
+  EXPECT_THAT(testing::first_samples_error("distance,rssi\n1,-40\n1e9,-45\n3,-50\n"),
               AllOf(HasSubstr("s.csv:3"), HasSubstr("<= 1000 m")));
-  EXPECT_THAT(read_error("distance,rssi\n2,-40\n2,-45\n2,-50\n"),
+  EXPECT_THAT(testing::first_samples_error("distance,rssi\n2,-40\n2,-45\n2,-50\n"),
               AllOf(HasSubstr("s.csv:2"), HasSubstr("all 3 samples are at the same distance")));
-  EXPECT_THAT(read_error("distance,rssi\n1,-40\n2,-1e400\n3,-50\n"),
+  EXPECT_THAT(testing::first_samples_error("distance,rssi\n1,-40\n2,-1e400\n3,-50\n"),
               AllOf(HasSubstr("s.csv:3"), HasSubstr("out of range for a double")));
-  EXPECT_THAT(read_error("distance,rssi\n1,-40\n2,++4\n3,-50\n"), HasSubstr("expected a number"));
+  EXPECT_THAT(testing::first_samples_error("distance,rssi\n1,-40\n2,++4\n3,-50\n"),
+              HasSubstr("expected a number"));
   {
     std::istringstream in(
         "\xEF\xBB\xBF"
@@ -63,16 +54,17 @@ TEST(SampleCsv, BadSamplesGiveClearErrors) {
     EXPECT_EQ(set.samples[0].distance, 1.0);
     EXPECT_EQ(set.samples[2].rssi, 5.0);
   }
-  EXPECT_THAT(read_error("distance,rssi\n1,-40\n2,-45\n"),
+  EXPECT_THAT(testing::first_samples_error("distance,rssi\n1,-40\n2,-45\n"),
               HasSubstr("need at least 3 samples to fit a ranging model, found 2"));
-  EXPECT_THAT(read_error("distance,rssi\n1,-40\n2,-40\n3,-40\n"),
+  EXPECT_THAT(testing::first_samples_error("distance,rssi\n1,-40\n2,-40\n3,-40\n"),
               AllOf(HasSubstr("rssi"), HasSubstr("same RSSI")));
-  EXPECT_THAT(read_error("distance,rssi\n1,-40\n2,x\n"),
+  EXPECT_THAT(testing::first_samples_error("distance,rssi\n1,-40\n2,x\n"),
               AllOf(HasSubstr("s.csv:3"), HasSubstr("expected a number, found 'x'")));
-  EXPECT_THAT(read_error("distance,rssi\n1,-40,7\n"),
+  EXPECT_THAT(testing::first_samples_error("distance,rssi\n1,-40,7\n"),
               AllOf(HasSubstr("s.csv:2"), HasSubstr("fields")));
-  EXPECT_THAT(read_error("distance,power\n"), AllOf(HasSubstr("s.csv:1"), HasSubstr("power")));
-  EXPECT_THAT(read_error("# only comments\n"), HasSubstr("no header"));
+  EXPECT_THAT(testing::first_samples_error("distance,power\n"),
+              AllOf(HasSubstr("s.csv:1"), HasSubstr("power")));
+  EXPECT_THAT(testing::first_samples_error("# only comments\n"), HasSubstr("no header"));
 }
 
 TEST(SampleCsv, WriteReadRoundTrip) {
