@@ -24,6 +24,12 @@ foreach(module IN LISTS unit_modules)
   file(GLOB module_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/unit/${module}/*_test.cpp")
   file(GLOB module_slow_tests CONFIGURE_DEPENDS
        "${CMAKE_CURRENT_SOURCE_DIR}/unit/${module}/*_slow_test.cpp")
+  # The allocation tests count malloc calls through an interposed allocator, which a sanitizer
+  # build cannot have (its tests skip there), yet the file is one of the costliest objects
+  # under ASan (86 s CPU, session 6 CI): leave it out of sanitizer builds.
+  if(TAGNAV_SANITIZE)
+    list(REMOVE_ITEM module_tests "${CMAKE_CURRENT_SOURCE_DIR}/unit/filter/allocation_test.cpp")
+  endif()
   if(module_slow_tests)
     list(REMOVE_ITEM module_tests ${module_slow_tests})
   endif()
