@@ -25,8 +25,10 @@ foreach(module IN LISTS unit_modules)
   file(GLOB module_slow_tests CONFIGURE_DEPENDS
        "${CMAKE_CURRENT_SOURCE_DIR}/unit/${module}/*_slow_test.cpp")
   # The allocation tests count malloc calls through an interposed allocator, which a sanitizer
-  # build cannot have (its tests skip there), yet the file is one of the costliest objects
-  # under ASan (86 s CPU, session 6 CI): leave it out of sanitizer builds.
+  # build cannot have: four of the file's six tests skip there, and the other two
+  # (DiagnosticsOnlyWhenAsked) check which diagnostics an update fills, not memory, and run in
+  # the release suite. The file is one of the costliest objects under ASan (86 s CPU, session
+  # 6 CI): leave it out of sanitizer builds.
   if(TAGNAV_SANITIZE)
     list(REMOVE_ITEM module_tests "${CMAKE_CURRENT_SOURCE_DIR}/unit/filter/allocation_test.cpp")
   endif()
