@@ -24,8 +24,6 @@ constexpr double kStandstillCheckS = 0.1;
 // [m/s^2] (S §6), and g [m/s^2].
 constexpr double kDefaultAccelSigmaMps2 = 0.1;
 constexpr double kGravityMps2 = 9.80665;
-// Accounting reason of StandstillHold::hold_ranges (ignored: valid, not used while stopped).
-constexpr const char* kRangesWhileStopped = "ranges while stopped (position held)";
 
 }  // namespace
 
@@ -307,7 +305,7 @@ void FilterDriver::on_measurements(const Group& group) {
   rows.wheel_sigma_mps = sensors_.wheel_sigma_mps;
   rows.compass_sigma_rad = sensors_.compass_sigma_rad;
   if (stopped_ && sensors_.standstill.hold_ranges && sensors_.use.use_ranges) {
-    ignore(kRangesWhileStopped, group.ranges.size());
+    ignore(reasons::kRangesWhileStopped, group.ranges.size());
   } else if (sensors_.use.use_ranges) {
     rows.ranges = group.ranges;
   } else {

@@ -69,6 +69,8 @@ inline constexpr const char* kNoDistanceFromRssi = "no finite distance from rssi
 inline constexpr const char* kBeyondMaxRange = "beyond ranging.max_range_m";
 inline constexpr const char* kRssiWhileStopped = "rssi while stopped (position held)";
 inline constexpr const char* kOdometryOff = "odometry not used by configuration";
+// Ignored by the Song filters' standstill hold (`standstill: {hold_ranges: true}`).
+inline constexpr const char* kRangesWhileStopped = "ranges while stopped (position held)";
 // Rejected by tight's chi-square gate (one scalar row per reading) or its filter: the
 // latter is account_update's text for filter::UpdateStatus's innovation failure.
 inline constexpr const char* kRssiGated = "rssi gated (chi-square)";
