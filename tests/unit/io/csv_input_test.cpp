@@ -18,27 +18,17 @@ namespace {
 using test::IssueAt;
 using test::read_text;
 using test::replace_line;
-using test::ScratchDir;
 using test::write_text;
 using ::testing::Contains;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-class CsvInput : public ::testing::Test {
+class CsvInput : public test::DatasetOnDisk {
  protected:
-  void SetUp() override {
-    write_dataset(test::example_dataset(), dir_.str());
-    const ValidationReport clean = validate_dataset(dir_.str());
-    ASSERT_TRUE(clean.ok()) << test::dump(clean);
-  }
-  [[nodiscard]] std::string file(const std::string& name) const { return dir_.file(name); }
-  [[nodiscard]] ValidationReport validate() const { return validate_dataset(dir_.str()); }
   [[nodiscard]] std::size_t lines(const std::string& name) const {
     const std::string text = read_text(file(name));
     return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
   }
-
-  ScratchDir dir_;
 };
 
 // GIVEN wheel.csv cut inside its last field (no final newline) WHEN validated THEN the cut row

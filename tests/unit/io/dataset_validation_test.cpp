@@ -16,24 +16,12 @@ namespace {
 using test::append_line;
 using test::IssueAt;
 using test::replace_line;
-using test::ScratchDir;
 using ::testing::Contains;
 using ::testing::IsEmpty;
 using ::testing::SizeIs;
 
 // GIVEN a valid example dataset on disk, WHEN one file is damaged, THEN validation names it.
-class DatasetValidation : public ::testing::Test {
- protected:
-  void SetUp() override {
-    write_dataset(test::example_dataset(), dir_.str());
-    const ValidationReport clean = validate_dataset(dir_.str());
-    ASSERT_TRUE(clean.ok()) << test::dump(clean);
-  }
-  [[nodiscard]] std::string file(const std::string& name) const { return dir_.file(name); }
-  [[nodiscard]] ValidationReport validate() const { return validate_dataset(dir_.str()); }
-
-  ScratchDir dir_;
-};
+using DatasetValidation = test::DatasetOnDisk;
 
 TEST_F(DatasetValidation, BadNumber) {
   replace_line(file("imu.csv"), 3, "0.01,abc,-0.2,9.80665,0,0,0.01");
