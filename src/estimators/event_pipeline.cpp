@@ -65,58 +65,68 @@ void PipelineOptions::validate() const {
   }
 }
 
+namespace {
+
+// The value checks of input_rejection for one kind of record (SPEC §7): a non-finite value,
+// then an absurd wheel / odometry speed; nullptr when the values may be used.
+const char* value_rejection(const io::RfidRecord& record) {
+  return std::isfinite(record.rssi) ? nullptr : reasons::kNonFiniteValue;
+}
+const char* value_rejection(const io::ImuRecord& record) {
+  return record.accel.allFinite() && record.gyro.allFinite() ? nullptr : reasons::kNonFiniteValue;
+}
+const char* value_rejection(const io::WheelRecord& record) {
+  if (!std::isfinite(record.speed)) return reasons::kNonFiniteValue;
+  return std::abs(record.speed) > kMaxWheelSpeedMps ? reasons::kAbsurdWheelSpeed : nullptr;
+}
+const char* value_rejection(const io::CompassRecord& record) {
+  return std::isfinite(record.yaw) ? nullptr : reasons::kNonFiniteValue;
+}
+const char* value_rejection(const io::RangeRecord& record) {
+  return std::isfinite(record.range_m) && std::isfinite(record.sigma_m) ? nullptr
+                                                                        : reasons::kNonFiniteValue;
+}
+const char* value_rejection(const io::GnssRecord& record) {
+  const bool finite = record.position.allFinite() && std::isfinite(record.sigma_h_m) &&
+                      std::isfinite(record.sigma_v_m) &&
+                      (!record.speed_mps || std::isfinite(*record.speed_mps)) &&
+                      (!record.course_rad || std::isfinite(*record.course_rad));
+  return finite ? nullptr : reasons::kNonFiniteValue;
+}
+const char* value_rejection(const io::OdometryRecord& record) {
+  if (!std::isfinite(record.speed_mps) || !std::isfinite(record.yaw_rate_rad_s)) {
+    return reasons::kNonFiniteValue;
+  }
+  return std::abs(record.speed_mps) > kMaxWheelSpeedMps ? reasons::kAbsurdWheelSpeed : nullptr;
+}
+
+// input_rejection of one record: the time, then its values.
+template <class Record>
+const char* record_rejection(const Record& record, const std::optional<double>& last_t) {
+  if (!std::isfinite(record.t)) return reasons::kNonFiniteTime;
+  if (last_t && record.t < *last_t) return reasons::kTimeBackwards;
+  return value_rejection(record);
+}
+
+}  // namespace
+
 const char* input_rejection(const io::Event& event, const std::optional<double>& last_t) {
-  const double t = io::event_time(event);
-  if (!std::isfinite(t)) return reasons::kNonFiniteTime;
-  if (last_t && t < *last_t) return reasons::kTimeBackwards;
-  const bool finite = std::visit(
-      [](const auto& record) {
-        using T = std::decay_t<decltype(record)>;
-        if constexpr (std::is_same_v<T, io::RfidRecord>) return std::isfinite(record.rssi);
-        if constexpr (std::is_same_v<T, io::ImuRecord>)
-          return record.accel.allFinite() && record.gyro.allFinite();
-        if constexpr (std::is_same_v<T, io::WheelRecord>) return std::isfinite(record.speed);
-        if constexpr (std::is_same_v<T, io::CompassRecord>) return std::isfinite(record.yaw);
-        if constexpr (std::is_same_v<T, io::RangeRecord>)
-          return std::isfinite(record.range_m) && std::isfinite(record.sigma_m);
-        if constexpr (std::is_same_v<T, io::GnssRecord>)
-          return record.position.allFinite() && std::isfinite(record.sigma_h_m) &&
-                 std::isfinite(record.sigma_v_m) &&
-                 (!record.speed_mps || std::isfinite(*record.speed_mps)) &&
-                 (!record.course_rad || std::isfinite(*record.course_rad));
-        if constexpr (std::is_same_v<T, io::OdometryRecord>)
-          return std::isfinite(record.speed_mps) && std::isfinite(record.yaw_rate_rad_s);
-      },
-      event);
-  if (!finite) return reasons::kNonFiniteValue;
-  if (const auto* wheel = std::get_if<io::WheelRecord>(&event);
-      wheel && std::abs(wheel->speed) > kMaxWheelSpeedMps) {
-    return reasons::kAbsurdWheelSpeed;
-  }
-  if (const auto* odometry = std::get_if<io::OdometryRecord>(&event);
-      odometry && std::abs(odometry->speed_mps) > kMaxWheelSpeedMps) {
-    return reasons::kAbsurdWheelSpeed;
-  }
-  return nullptr;
+  return std::visit([&](const auto& record) { return record_rejection(record, last_t); }, event);
 }
 
 EventPipeline::EventPipeline(const EstimatorContext& context, const PipelineOptions& options)
     : context_(context), options_(options) {
   options_.validate();
+  start_time_ = options_.start_time_s.value_or(-std::numeric_limits<double>::infinity());
 }
 
 void EventPipeline::on_odometry(const io::OdometryRecord&) { ignore(reasons::kSensorNotUsed); }
 
 void EventPipeline::process(const io::Event& event, std::vector<Estimate>& out) {
-  on_received(event);
-  const double t = io::event_time(event);
+  if (receiving_) on_received(event);
   if (options_.reorder_window_s <= 0.0) {
     // No window: each event in arrival order, rejected when older than the previous one.
-    if (const char* reason = input_rejection(event, last_t_)) {
-      reject(reason);
-      return;
-    }
-    dispatch(event, out);
+    check_and_deliver(event, out);
     return;
   }
   // Window: values are checked now; the time only against what was already released.
@@ -124,10 +134,25 @@ void EventPipeline::process(const io::Event& event, std::vector<Estimate>& out) 
     reject(reason);
     return;
   }
+  const double t = io::event_time(event);
   held_.push_back({t, sequence_++, event});
   std::push_heap(held_.begin(), held_.end(), later<Held>);
   newest_t_ = newest_t_ ? std::max(*newest_t_, t) : t;
   release_until(*newest_t_ - options_.reorder_window_s, out);
+}
+
+void EventPipeline::check_and_deliver(const io::Event& event, std::vector<Estimate>& out) {
+  // One visit per event for its time, its checks and its hook (docs/performance.md "1-hour
+  // locate and the pipeline's cost").
+  std::visit(
+      [&](const auto& record) {
+        if (const char* reason = record_rejection(record, last_t_)) {
+          reject(reason);
+          return;
+        }
+        deliver(record, out);
+      },
+      event);
 }
 
 void EventPipeline::release_until(double t, std::vector<Estimate>& out) {
@@ -135,27 +160,32 @@ void EventPipeline::release_until(double t, std::vector<Estimate>& out) {
     std::pop_heap(held_.begin(), held_.end(), later<Held>);
     const io::Event event = std::move(held_.back().event);
     held_.pop_back();
-    dispatch(event, out);
+    // Checked on arrival (process); the window releases in time order: no check again.
+    std::visit([&](const auto& record) { deliver(record, out); }, event);
   }
 }
 
 void EventPipeline::finish(std::vector<Estimate>& out) {
   release_until(std::numeric_limits<double>::infinity(), out);  // the whole reorder window
-  if (pending_) flush_pending();
+  if (has_pending_) flush_pending();
   if (last_t_) emit_until(*last_t_, true, out);
   on_finish(out);
   summary_.not_started_reason = not_started_reason();
 }
 
 EventGroup& EventPipeline::group_at(double t) {
-  if (!pending_) {
-    // Default-initialised and moved in: emplace() would value-initialise, zeroing the whole
-    // group first (a `rep stos` per group, most of dispatch's own time).
-    EventGroup group;
-    group.t = t;
-    pending_.emplace(std::move(group));
+  if (!has_pending_) {
+    // Built in place in the one reused group: no group constructed, moved and destroyed
+    // per instant, and its vectors keep their capacity.
+    pending_.t = t;
+    pending_.rfid.clear();
+    pending_.ranges.clear();
+    pending_.wheel_speed_mps.reset();
+    pending_.compass_yaw_rad.reset();
+    pending_.gnss.reset();
+    has_pending_ = true;
   }
-  return *pending_;
+  return pending_;
 }
 
 const site::Tag* EventPipeline::resolve(io::TagId tag_id, int antenna,
@@ -181,14 +211,15 @@ const site::Tag* EventPipeline::resolve(io::TagId tag_id, int antenna,
   return tag;
 }
 
-void EventPipeline::dispatch(const io::Event& event, std::vector<Estimate>& out) {
-  const double t = io::event_time(event);
-  if (options_.start_time_s && t < *options_.start_time_s) {
+template <class Record>
+void EventPipeline::deliver(const Record& record, std::vector<Estimate>& out) {
+  const double t = record.t;
+  if (t < start_time_) {
     last_t_ = t;  // still in time order
     ignore(reasons::kBeforeStartTime);
     return;
   }
-  if (pending_ && t > pending_->t) flush_pending();
+  if (has_pending_ && t > pending_.t) flush_pending();
   if (!next_epoch_) {
     if (options_.epoch_grid == EpochGrid::kFromFirstEvent) {
       epoch_origin_ = t;
@@ -196,54 +227,60 @@ void EventPipeline::dispatch(const io::Event& event, std::vector<Estimate>& out)
     } else {
       next_epoch_ = static_cast<long long>(std::ceil(t * options_.output_rate_hz));
     }
+    next_epoch_t_ = epoch_time(*next_epoch_);
   }
-  emit_until(t, false, out);
+  // Most events come before the next epoch; emit_until would then stop at its first test
+  // (te >= t) with nothing to skip.
+  if (next_epoch_t_ < t) emit_until(t, false, out);
   last_t_ = t;
 
-  if (const auto* imu = std::get_if<io::ImuRecord>(&event)) {
-    on_imu(*imu);  // predicts to t with the previous input (zero-order hold)
-  } else if (const auto* odometry = std::get_if<io::OdometryRecord>(&event)) {
-    wheel_ = odometry->speed_mps;
-    on_odometry(*odometry);
-  } else if (const auto* rfid = std::get_if<io::RfidRecord>(&event)) {
-    TagReading reading{*rfid, nullptr, Eigen::Vector3d::Zero()};
-    reading.tag = resolve(rfid->tag_id, rfid->antenna, reading.p_antenna_body);
-    if (reading.tag != nullptr) group_at(t).rfid.push_back(reading);
-  } else if (const auto* range = std::get_if<io::RangeRecord>(&event)) {
-    RadioRangeReading reading{*range, nullptr, Eigen::Vector3d::Zero()};
-    reading.tag = resolve(range->tag_id, range->antenna, reading.p_antenna_body);
-    if (reading.tag != nullptr) group_at(t).ranges.push_back(reading);
-  } else if (const auto* wheel = std::get_if<io::WheelRecord>(&event)) {
+  using T = Record;
+  if constexpr (std::is_same_v<T, io::ImuRecord>) {
+    on_imu(record);  // predicts to t with the previous input (zero-order hold)
+  } else if constexpr (std::is_same_v<T, io::OdometryRecord>) {
+    wheel_ = record.speed_mps;
+    on_odometry(record);
+  } else if constexpr (std::is_same_v<T, io::RfidRecord>) {
+    Eigen::Vector3d p_antenna_body;
+    if (const site::Tag* tag = resolve(record.tag_id, record.antenna, p_antenna_body)) {
+      group_at(t).rfid.push_back({record, tag, p_antenna_body});
+    }
+  } else if constexpr (std::is_same_v<T, io::RangeRecord>) {
+    Eigen::Vector3d p_antenna_body;
+    if (const site::Tag* tag = resolve(record.tag_id, record.antenna, p_antenna_body)) {
+      group_at(t).ranges.push_back({record, tag, p_antenna_body});
+    }
+  } else if constexpr (std::is_same_v<T, io::WheelRecord>) {
     EventGroup& group = group_at(t);
     if (group.wheel_speed_mps) {
       reject(reasons::kDuplicateWheel);
     } else {
-      group.wheel_speed_mps = wheel->speed;
-      wheel_ = wheel->speed;
+      group.wheel_speed_mps = record.speed;
+      wheel_ = record.speed;
     }
-  } else if (const auto* compass = std::get_if<io::CompassRecord>(&event)) {
+  } else if constexpr (std::is_same_v<T, io::CompassRecord>) {
     EventGroup& group = group_at(t);
     if (group.compass_yaw_rad) {
       reject(reasons::kDuplicateCompass);
     } else {
-      group.compass_yaw_rad = math::wrap_angle(compass->yaw);
+      group.compass_yaw_rad = math::wrap_angle(record.yaw);
       compass_ = group.compass_yaw_rad;
     }
-  } else if (const auto* gnss = std::get_if<io::GnssRecord>(&event)) {
+  } else {
+    static_assert(std::is_same_v<T, io::GnssRecord>, "every event kind is delivered");
     EventGroup& group = group_at(t);
     if (group.gnss) {
       reject(reasons::kDuplicateGnss);
     } else {
-      group.gnss = *gnss;
+      group.gnss = record;
     }
   }
-  if (!options_.group_by_time && pending_) flush_pending();  // each reading at once
+  if (!options_.group_by_time && has_pending_) flush_pending();  // each reading at once
 }
 
 void EventPipeline::flush_pending() {
-  EventGroup group = std::move(*pending_);
-  pending_.reset();
-  on_group(group);
+  has_pending_ = false;
+  on_group(pending_);
 }
 
 double EventPipeline::epoch_time(long long k) const {
@@ -266,9 +303,9 @@ void EventPipeline::publish(const std::optional<Estimate>& estimate, std::vector
 void EventPipeline::emit_until(double t, bool inclusive, std::vector<Estimate>& out) {
   if (!next_epoch_) return;
   // Most events come before the next epoch: the loop below would then stop at its first test
-  // (te >= t) with nothing to skip; say so without the ceil (docs/performance.md, "Event
-  // pipeline overhead").
-  if (!inclusive && epoch_time(*next_epoch_) >= t) return;
+  // (te >= t) with nothing to skip; say so without the ceil (docs/performance.md, "1-hour
+  // locate and the pipeline's cost"; deliver() makes the same test before calling).
+  if (!inclusive && next_epoch_t_ >= t) return;
   const double rate = options_.output_rate_hz;
   const double x =
       (options_.epoch_grid == EpochGrid::kFromFirstEvent ? t - epoch_origin_ : t) * rate;
@@ -284,6 +321,7 @@ void EventPipeline::emit_until(double t, bool inclusive, std::vector<Estimate>& 
     if ((inclusive && te > t) || (!inclusive && te >= t)) break;  // guards rounding of t * rate
     on_epoch(te, out);
   }
+  next_epoch_t_ = epoch_time(*next_epoch_);
 }
 
 }  // namespace tagnav::estimators

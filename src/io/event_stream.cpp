@@ -107,22 +107,31 @@ Event EventRef::to_event() const {
   return visit([](const auto& record) { return Event(record); });
 }
 
-EventStream::Iterator::Iterator(const Dataset* dataset) : dataset_(dataset) { select(); }
+EventStream::Iterator::Iterator(const Dataset* dataset) : dataset_(dataset) {
+  for (std::size_t s = 0; s < kSensorCount; ++s) {
+    size_[s] = sensor_size(*dataset_, static_cast<Sensor>(s));
+    load_head(s);
+  }
+  select();
+}
+
+void EventStream::Iterator::load_head(std::size_t s) {
+  if (next_[s] < size_[s]) head_t_[s] = sensor_time(*dataset_, static_cast<Sensor>(s), next_[s]);
+}
 
 void EventStream::Iterator::select() {
   has_current_ = false;
   double best_t = 0.0;
   for (std::size_t s = 0; s < kSensorCount; ++s) {
-    const auto sensor = static_cast<Sensor>(s);
-    if (next_[s] >= sensor_size(*dataset_, sensor)) continue;
-    const double t = sensor_time(*dataset_, sensor, next_[s]);
+    if (next_[s] >= size_[s]) continue;
+    const double t = head_t_[s];
     // Strict '<': on equal times the earlier sensor in enum order wins (documented order).
     // A NaN time never wins a comparison but is still emitted once the others run out, so
     // the merge always terminates and emits every record.
     if (!has_current_ || t < best_t) {
       has_current_ = true;
       best_t = t;
-      current_ = sensor;
+      current_ = static_cast<Sensor>(s);
     }
   }
 }
@@ -134,7 +143,9 @@ EventRef EventStream::Iterator::operator*() const {
 
 EventStream::Iterator& EventStream::Iterator::operator++() {
   TAGNAV_CHECK(!at_end(), "incrementing the end of an EventStream");
-  ++next_[static_cast<std::size_t>(current_)];
+  const auto s = static_cast<std::size_t>(current_);
+  ++next_[s];
+  load_head(s);
   select();
   return *this;
 }

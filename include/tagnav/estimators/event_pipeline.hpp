@@ -191,8 +191,13 @@ class EventPipeline : public Estimator {
   /// 100,000 epochs: a corrupt timestamp) and counted without fix. Default: nothing more.
   virtual void on_epochs_skipped(std::size_t count) { static_cast<void>(count); }
   /// Every event as it arrives, before any check or the reorder window (a method that keeps
-  /// its input for an offline re-run: tight's self-calibration). Default: nothing.
-  virtual void on_received(const io::Event& event) { static_cast<void>(event); }
+  /// its input for an offline re-run: tight's self-calibration). Default: nothing, and the
+  /// pipeline then stops calling it (no virtual call per event for the methods that do not
+  /// override it); an override must therefore not call this default.
+  virtual void on_received(const io::Event& event) {
+    static_cast<void>(event);
+    receiving_ = false;
+  }
   /// At the end of the input: empty when the method started, else what it lacked (copied
   /// into RunSummary::not_started_reason so that the CLI can exit non-zero).
   [[nodiscard]] virtual std::string not_started_reason() const { return {}; }
@@ -206,6 +211,7 @@ class EventPipeline : public Estimator {
   void adopt_summary(const RunSummary& summary) {
     summary_ = summary;
     counters_.clear();  // they pointed into the replaced maps
+    last_counter_ = 0;
   }
 
   void accept(std::size_t events = 1) { summary_.events_used += events; }
@@ -243,17 +249,32 @@ class EventPipeline : public Estimator {
   void count_cached(std::map<std::string, std::size_t>& counts, const char* reason,
                     std::size_t events) {
     if (events == 0) return;
-    for (const auto& counter : counters_) {
-      if (counter.reason == reason && counter.map == &counts) {
-        *counter.count += events;
+    // A method counts the same reason for event after event (e.g. every IMU sample of a
+    // method without a motion model): the last counter used is tried first.
+    if (last_counter_ < counters_.size()) {
+      const Counter& last = counters_[last_counter_];
+      if (last.reason == reason && last.map == &counts) {
+        *last.count += events;
+        return;
+      }
+    }
+    for (std::size_t i = 0; i < counters_.size(); ++i) {
+      if (counters_[i].reason == reason && counters_[i].map == &counts) {
+        *counters_[i].count += events;
+        last_counter_ = i;
         return;
       }
     }
     std::size_t& count = counts[reason];
     count += events;
+    last_counter_ = counters_.size();
     counters_.push_back({reason, &counts, &count});
   }
-  void dispatch(const io::Event& event, std::vector<Estimate>& out);
+  /// Checks one event (input_rejection) and delivers it: one visit of the event per call.
+  void check_and_deliver(const io::Event& event, std::vector<Estimate>& out);
+  /// The event's way to its hook after its checks: start time, groups, epochs, look-ups.
+  template <class Record>
+  void deliver(const Record& record, std::vector<Estimate>& out);
   void release_until(double t, std::vector<Estimate>& out);
   void flush_pending();
   void emit_until(double t, bool inclusive, std::vector<Estimate>& out);
@@ -265,9 +286,16 @@ class EventPipeline : public Estimator {
   EstimatorContext context_;
   PipelineOptions options_;
   RunSummary summary_;
-  std::optional<EventGroup> pending_;
-  std::optional<double> last_t_;         ///< time of the last dispatched event
+  /// The group of the current instant, built in place and reused (its vectors keep their
+  /// capacity): valid while has_pending_.
+  EventGroup pending_;
+  bool has_pending_ = false;
+  bool receiving_ = true;         ///< on_received is called (false once the default ran)
+  std::optional<double> last_t_;  ///< time of the last dispatched event
+  /// Events before this are ignored: PipelineOptions::start_time_s, or -inf when unset.
+  double start_time_ = 0.0;
   std::optional<long long> next_epoch_;  ///< index k of the next output time k / rate
+  double next_epoch_t_ = 0.0;            ///< epoch_time(*next_epoch_), kept with it
   double epoch_origin_ = 0.0;            ///< t0 of EpochGrid::kFromFirstEvent
   std::optional<double> compass_;
   std::optional<double> wheel_;
@@ -285,6 +313,7 @@ class EventPipeline : public Estimator {
     std::size_t* count;                             ///< into *map (map nodes never move)
   };
   std::vector<Counter> counters_;
+  std::size_t last_counter_ = 0;  ///< index into counters_ of the last one used
 };
 
 }  // namespace tagnav::estimators

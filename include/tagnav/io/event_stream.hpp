@@ -103,7 +103,8 @@ class EventStream {
  public:
   explicit EventStream(const Dataset& dataset) noexcept : dataset_(&dataset) {}
 
-  /// Input iterator yielding EventRef by value; O(kSensorCount) per step.
+  /// Input iterator yielding EventRef by value; O(kSensorCount) comparisons of cached head
+  /// times per step.
   class Iterator {
    public:
     using iterator_category = std::input_iterator_tag;
@@ -131,8 +132,15 @@ class EventStream {
     [[nodiscard]] bool at_end() const noexcept { return dataset_ == nullptr || !has_current_; }
     void select();  // picks the head with the smallest (t, sensor)
 
+    /// Reads sensor s's head time into head_t_ (after next_[s] moved).
+    void load_head(std::size_t s);
+
     const Dataset* dataset_ = nullptr;
     std::array<std::size_t, kSensorCount> next_{};  // next unread index per sensor
+    std::array<std::size_t, kSensorCount> size_{};  // records per sensor
+    // Time of each sensor's next unread record (valid while next_[s] < size_[s]): select()
+    // compares these instead of looking every head up again per event.
+    std::array<double, kSensorCount> head_t_{};
     Sensor current_ = Sensor::kImu;
     bool has_current_ = false;
   };

@@ -5,9 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <string>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 #include "io_test_util.hpp"
@@ -77,6 +79,57 @@ TEST(EventStream, RandomDatasetsMatchAStableSort) {
     for (std::size_t i = 0; i < d.rfid.size(); ++i) expected.emplace_back(d.rfid[i].t, 6, i);
     std::sort(expected.begin(), expected.end());  // (t, sensor, index) is the documented order
     ASSERT_EQ(keys_of(d), expected) << "trial " << trial;
+  }
+}
+
+template <class Record>
+std::vector<double> times_of(const std::vector<Record>& records) {
+  std::vector<double> t;
+  for (const auto& r : records) t.push_back(r.t);
+  return t;
+}
+
+// Unsorted or NaN times (read_dataset refuses them, a hand-built Dataset may hold them): the
+// merge still emits every record once, by the documented rule applied to the heads — the
+// first sensor in enum order with records left is the candidate, a later one replaces it
+// only when its head time is strictly smaller (a NaN head is never smaller, and a NaN
+// candidate is never beaten). The reference here reads every head afresh per step.
+TEST(EventStream, NanAndUnsortedTimesFollowTheHeadRule) {
+  std::mt19937_64 rng(20261217);  // fixed seed: reproducible
+  std::uniform_int_distribution<int> tick(0, 8);
+  std::uniform_int_distribution<int> count(0, 12);
+  std::bernoulli_distribution nan(0.2);
+  for (int trial = 0; trial < 200; ++trial) {
+    Dataset d;
+    auto time = [&] { return nan(rng) ? std::nan("") : 0.5 * tick(rng); };
+    for (int i = count(rng); i > 0; --i)
+      d.imu.push_back({time(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
+    for (int i = count(rng); i > 0; --i) d.odometry.push_back({time(), 1.0, 0.0});
+    for (int i = count(rng); i > 0; --i) d.compass.push_back({time(), 0.0});
+    for (int i = count(rng); i > 0; --i) d.rfid.push_back({time(), 0, 1, -50});
+    // Head times per sensor, indexed by Sensor (wheel, gnss and range left empty).
+    const std::vector<std::vector<double>> heads = {
+        times_of(d.imu), times_of(d.odometry), {}, times_of(d.compass), {}, {}, times_of(d.rfid)};
+    std::vector<std::pair<int, std::size_t>> expected;
+    std::vector<std::size_t> next(heads.size(), 0);
+    while (true) {
+      int best = -1;
+      for (int s = 0; s < static_cast<int>(heads.size()); ++s) {
+        const auto u = static_cast<std::size_t>(s);
+        if (next[u] >= heads[u].size()) continue;
+        if (best < 0 ||
+            heads[u][next[u]] <
+                heads[static_cast<std::size_t>(best)][next[static_cast<std::size_t>(best)]])
+          best = s;
+      }
+      if (best < 0) break;
+      expected.emplace_back(best, next[static_cast<std::size_t>(best)]++);
+    }
+    std::vector<std::pair<int, std::size_t>> actual;
+    for (const EventRef event : EventStream(d)) {
+      actual.emplace_back(static_cast<int>(event.sensor()), event.index());
+    }
+    ASSERT_EQ(actual, expected) << "trial " << trial;
   }
 }
 
