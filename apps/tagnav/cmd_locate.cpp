@@ -168,6 +168,7 @@ void run_follow(const LocateOptions& options, GlobalOptions& global) {
     throw Error("", 0, "--max-time-jump", "must be a finite number of seconds > 0");
   }
   io::StreamGuard guard({&dataset.meta, &dataset.tags}, guard_options);
+  const io::EventLineParser parser(&dataset.meta);  // gnss_wgs84 lines: about DIR's origin
 
   std::ofstream file;
   std::ostream* out = &std::cout;
@@ -209,7 +210,7 @@ void run_follow(const LocateOptions& options, GlobalOptions& global) {
                                   " ('" + io::echo_token(line) + "'; line skipped)");
       continue;
     }
-    const auto parsed = io::parse_event_line(line);
+    const auto parsed = parser.parse(line);
     if (!parsed.error.empty()) {
       refuse("malformed line", parsed.error + " (line skipped)");
       continue;
@@ -282,7 +283,9 @@ void add_locate_command(CLI::App& app, GlobalOptions& global) {
       "--follow", options->follow,
       "Read events from stdin, one per line (imu,t,ax,ay,az,gx,gy,gz | wheel,t,speed | "
       "compass,t,yaw | rfid,t,antenna,tag_id,rssi | range,t,antenna,tag_id,range_m[,sigma] | "
-      "gnss,t,x,y,z,sigma_h_m,sigma_v_m,speed_mps,course_rad | odometry,t,speed,yaw_rate; "
+      "gnss,t,x,y,z,sigma_h_m,sigma_v_m,speed_mps,course_rad | gnss_wgs84,t,lat,lon,h,"
+      "sigma_h_m,sigma_v_m,speed_mps,course_rad (WGS-84, converted about DIR's origin as "
+      "gnss.csv's lat,lon) | odometry,t,speed,yaw_rate; "
       "docs/dataset-format.md) and write estimates as they come; "
       "DIR supplies dataset.yaml and tags.csv (its sensor files are not read). Every event "
       "passes the limits `validate` applies to files; refused lines are reported and counted");

@@ -149,7 +149,8 @@ class StreamingEstimator {
         ranging_(ranging != nullptr ? ranging->model : nullptr),
         context_(*site_, ranging_.get()),
         estimator_(estimators::make_estimator(method, context_.context(), config)),
-        guard_({&site_->meta, &site_->tags}, guard) {}
+        guard_({&site_->meta, &site_->tags}, guard),
+        parser_(&site_->meta) {}
 
   [[nodiscard]] std::string name() const { return estimator_->name(); }
 
@@ -158,7 +159,7 @@ class StreamingEstimator {
     ++inputs_;
     std::optional<io::Event> parsed;
     if (py::isinstance<py::str>(event)) {
-      const auto result = io::parse_event_line(event.cast<std::string>());
+      const auto result = parser_.parse(event.cast<std::string>());
       if (!result.error.empty()) refuse_malformed(result.error);
       if (!result.event) return estimates_to_array({});  // blank line or comment
       parsed = *result.event;
@@ -233,8 +234,8 @@ class StreamingEstimator {
   }
 
   // A tuple (kind, t, values...) is the --follow line of the same fields: one parser
-  // (io::parse_event_line) for every event kind and its messages. Python's str() of a float
-  // is its shortest round-trip text, so no value changes on the way.
+  // (io::EventLineParser, as --follow) for every event kind and its messages. Python's str()
+  // of a float is its shortest round-trip text, so no value changes on the way.
   io::Event event_from_sequence(const py::object& event) {
     py::sequence items;
     try {
@@ -248,7 +249,7 @@ class StreamingEstimator {
       if (i > 0) line += ',';
       line += py::str(items[i]).cast<std::string>();
     }
-    const auto result = io::parse_event_line(line);
+    const auto result = parser_.parse(line);
     if (!result.error.empty()) refuse_malformed(result.error);
     if (!result.event) refuse_malformed("empty event");
     return *result.event;
@@ -287,6 +288,7 @@ class StreamingEstimator {
   std::unique_ptr<estimators::Estimator> estimator_;
   std::vector<estimators::Estimate> all_;
   io::StreamGuard guard_;
+  io::EventLineParser parser_;  // gnss_wgs84 lines: about the site's origin, as --follow
   std::map<std::string, std::size_t> refused_;  // by the guard: reason -> count
   std::size_t inputs_ = 0, malformed_ = 0;
   bool finished_ = false;

@@ -31,6 +31,7 @@
 #include "tagnav/geo/local_frame.hpp"
 #include "tagnav/io/dataset_io.hpp"
 #include "tagnav/io/dataset_summary.hpp"
+#include "tagnav/io/geodetic.hpp"
 #include "tagnav/io/groundtruth.hpp"
 #include "tagnav/io/plausibility.hpp"
 #include "text_format.hpp"
@@ -442,19 +443,14 @@ std::optional<HeaderColumns> header_columns(std::string_view text, const std::st
 }
 
 // The ENU frame about the dataset origin for a file with geodetic positions (`needed_by`
-// says which); nullopt, logged against dataset.yaml, when the origin is missing or invalid.
+// says which; io/geodetic.hpp); nullopt, logged against dataset.yaml, when the origin is
+// missing or invalid.
 std::optional<geo::LocalFrame> origin_frame(const DatasetMeta& meta, const std::string& yaml_file,
                                             std::string_view needed_by, IssueLog& log) {
-  if (!meta.origin) {
-    log.error(yaml_file, 0, "origin",
-              "missing: " + std::string(needed_by) + ", which needs a geodetic origin");
-    return std::nullopt;
-  }
   try {
-    return geo::LocalFrame(meta.origin->latitude_deg, meta.origin->longitude_deg,
-                           meta.origin->height_m);
+    return io::origin_frame(meta, needed_by);
   } catch (const Error& e) {
-    log.error(yaml_file, 0, "origin", e.what());
+    log.error(yaml_file, 0, "origin", e.issues().front().message);
     return std::nullopt;
   }
 }
@@ -593,7 +589,6 @@ constexpr std::array<ColumnSpec, 14> kGnssColumns{{{"t"},
                                                    {"course_deg", false},
                                                    {"course", false},
                                                    {"heading", false}}};
-constexpr double kMaxAbsGeodeticHeight_m = 1e5;  // as tags.csv: inside LocalCartesian's domain
 
 void parse_gnss(std::string_view text, const std::string& file, IssueLog& log,
                 const DatasetMeta& meta, const std::string& yaml_file,
@@ -668,25 +663,25 @@ void parse_gnss(std::string_view text, const std::string& file, IssueLog& log,
     }
     Eigen::Vector3d position = Eigen::Vector3d::Zero();
     if (position_ok && geodetic) {
-      position_ok &= row.number(kGnssLat, position.x(), -90.0, 90.0, "deg", "valid");
-      position_ok &= row.number(kGnssLon, position.y(), -180.0, 180.0, "deg", "valid");
-      // A 2-D fix is converted at the origin's height (docs/dataset-format.md).
-      position.z() = meta.origin->height_m;
-      if (height) {
-        position_ok &= row.symmetric(kGnssH, position.z(), kMaxAbsGeodeticHeight_m, "m");
+      Eigen::Vector3d lat_lon_h = Eigen::Vector3d::Zero();
+      position_ok &= row.within(kGnssLat, lat_lon_h.x(), plausibility::kLatitude);
+      position_ok &= row.within(kGnssLon, lat_lon_h.y(), plausibility::kLongitude);
+      if (height) position_ok &= row.within(kGnssH, lat_lon_h.z(), plausibility::kGeodeticHeight);
+      if (position_ok) {
+        // The live stream's gnss_wgs84 line converts with the same call (io/geodetic.hpp).
+        const EnuPosition fix =
+            gnss_fix_to_enu(*frame, lat_lon_h.x(), lat_lon_h.y(),
+                            height ? std::optional<double>(lat_lon_h.z()) : std::nullopt);
+        if (!fix.error.empty()) {
+          row.error(kGnssLat, fix.error);
+          position_ok = false;
+        }
+        position = fix.position;
       }
     } else if (position_ok) {
       position_ok &= row.within(kGnssX, position.x(), plausibility::kPosition[0]);
       position_ok &= row.within(kGnssY, position.y(), plausibility::kPosition[1]);
       if (height) position_ok &= row.within(kGnssZ, position.z(), plausibility::kPosition[2]);
-    }
-    if (position_ok && frame) {
-      position = frame->to_enu(position);
-      if (position.cwiseAbs().maxCoeff() > limits::kMaxAbsCoordinate_m) {
-        row.error(kGnssLat, "position more than " + format_double(limits::kMaxAbsCoordinate_m) +
-                                " m from the dataset origin");
-        position_ok = false;
-      }
     }
     if (!height) position.z() = 0.0;  // the record's "no height" (sigma_v_m = 0)
     r.position = position;
@@ -753,9 +748,9 @@ void parse_tags(std::string_view text, const std::string& file, IssueLog& log,
     bool ok = row.tag_id(kTagId, tag.id);
     Eigen::Vector3d position;
     if (geodetic) {
-      ok &= row.number(kLat, position.x(), -90.0, 90.0, "deg", "valid");
-      ok &= row.number(kLon, position.y(), -180.0, 180.0, "deg", "valid");
-      ok &= row.symmetric(kH, position.z(), 1e5, "m");
+      ok &= row.within(kLat, position.x(), plausibility::kLatitude);
+      ok &= row.within(kLon, position.y(), plausibility::kLongitude);
+      ok &= row.within(kH, position.z(), plausibility::kGeodeticHeight);
     } else {
       ok &= row.symmetric(kX, position.x(), limits::kMaxAbsCoordinate_m, "m");
       ok &= row.symmetric(kY, position.y(), limits::kMaxAbsCoordinate_m, "m");
@@ -772,12 +767,12 @@ void parse_tags(std::string_view text, const std::string& file, IssueLog& log,
     }
     if (!ok) continue;
     if (frame) {
-      position = frame->to_enu(position);
-      if (position.cwiseAbs().maxCoeff() > limits::kMaxAbsCoordinate_m) {
-        row.error(kLat, "position more than " + format_double(limits::kMaxAbsCoordinate_m) +
-                            " m from the dataset origin");
+      const EnuPosition converted = geodetic_to_enu(*frame, position);
+      if (!converted.error.empty()) {
+        row.error(kLat, converted.error);
         continue;
       }
+      position = converted.position;
     }
     tag.position_enu = position;
     const auto [it, inserted] = first_line.emplace(tag.id, csv.line());

@@ -9,6 +9,10 @@
 #include <limits>
 #include <vector>
 
+#include "tagnav/core/error.hpp"
+#include "tagnav/io/dataset.hpp"
+#include "tagnav/io/geodetic.hpp"
+#include "tagnav/io/plausibility.hpp"
 #include "tagnav/io/text_fields.hpp"
 
 namespace tagnav::io {
@@ -92,7 +96,10 @@ LineStatus read_event_line(std::istream& in, std::string& line, std::size_t& ski
   }
 }
 
-EventLineResult parse_event_line(std::string_view line) {
+namespace {
+// parse_event_line with the frame of gnss_wgs84 fixes (null: refused, saying `no_frame`).
+EventLineResult parse_line(std::string_view line, const geo::LocalFrame* frame,
+                           std::string_view no_frame) {
   line = trim(line);
   if (line.empty() || line.front() == '#') return {};
   std::array<std::string_view, kMaxFields> fields;
@@ -167,19 +174,26 @@ EventLineResult parse_event_line(std::string_view line) {
     }
     return {record, {}};
   }
-  if (sensor == "gnss") {
-    // gnss,t,x,y,z,sigma_h_m,sigma_v_m,speed_mps,course_rad (ENU); z, sigma_v_m, speed_mps and
-    // course_rad may be empty (a 2-D fix; no velocity).
-    if (auto error = expect(9, "t,x,y,z,sigma_h_m,sigma_v_m,speed_mps,course_rad");
+  if (sensor == "gnss" || sensor == "gnss_wgs84") {
+    // gnss,t,x,y,z,sigma_h_m,sigma_v_m,speed_mps,course_rad (ENU) or gnss_wgs84,t,lat,lon,h,...
+    // (gnss.csv's WGS-84 columns); z / h, sigma_v_m, speed_mps and course_rad may be empty (a
+    // 2-D fix; no velocity).
+    const bool wgs84 = sensor == "gnss_wgs84";
+    if (auto error = expect(9, wgs84 ? "t,lat,lon,h,sigma_h_m,sigma_v_m,speed_mps,course_rad"
+                                     : "t,x,y,z,sigma_h_m,sigma_v_m,speed_mps,course_rad");
         !error.empty()) {
       return {{}, error};
     }
+    const std::string_view first = wgs84 ? "lat" : "x";
+    const std::string_view second = wgs84 ? "lon" : "y";
+    const std::string_view third = wgs84 ? "h" : "z";
     GnssRecord record;
     if (!parse_double(fields[1], record.t)) return bad_number("t", fields[1]);
-    if (!parse_double(fields[2], record.position.x())) return bad_number("x", fields[2]);
-    if (!parse_double(fields[3], record.position.y())) return bad_number("y", fields[3]);
-    if (!fields[4].empty() && !parse_double(fields[4], record.position.z())) {
-      return bad_number("z", fields[4]);
+    if (!parse_double(fields[2], record.position.x())) return bad_number(first, fields[2]);
+    if (!parse_double(fields[3], record.position.y())) return bad_number(second, fields[3]);
+    const bool height = !fields[4].empty();
+    if (height && !parse_double(fields[4], record.position.z())) {
+      return bad_number(third, fields[4]);
     }
     if (!parse_double(fields[5], record.sigma_h_m)) return bad_number("sigma_h_m", fields[5]);
     if (!fields[6].empty() && !parse_double(fields[6], record.sigma_v_m)) {
@@ -193,6 +207,25 @@ EventLineResult parse_event_line(std::string_view line) {
     if (!fields[8].empty()) {
       if (!parse_double(fields[8], value)) return bad_number("course_rad", fields[8]);
       record.course_rad = value;
+    }
+    if (wgs84) {
+      if (frame == nullptr) return {{}, std::string(no_frame)};
+      const Eigen::Vector3d lat_lon_h = record.position;
+      const FieldLimit* limits[] = {&plausibility::kLatitude, &plausibility::kLongitude,
+                                    &plausibility::kGeodeticHeight};
+      for (int i = 0; i < (height ? 3 : 2); ++i) {
+        if (!within(lat_lon_h[i], *limits[i])) {
+          return {{},
+                  std::string(limits[i]->field) + ": " +
+                      out_of_range_message(lat_lon_h[i], *limits[i])};
+        }
+      }
+      // As the same row of gnss.csv (dataset_reader.cpp calls the same function).
+      const EnuPosition fix =
+          gnss_fix_to_enu(*frame, lat_lon_h.x(), lat_lon_h.y(),
+                          height ? std::optional<double>(lat_lon_h.z()) : std::nullopt);
+      if (!fix.error.empty()) return {{}, "lat: " + fix.error};
+      record.position = fix.position;
     }
     return {record, {}};
   }
@@ -208,7 +241,35 @@ EventLineResult parse_event_line(std::string_view line) {
   }
   return {{},
           "unknown sensor '" + echo_token(sensor) +
-              "' (expected imu, wheel, compass, rfid, range, gnss or odometry)"};
+              "' (expected imu, wheel, compass, rfid, range, gnss or odometry; gnss_wgs84 for "
+              "a fix in lat,lon)"};
+}
+
+// Why a parser without a frame refuses gnss_wgs84 lines.
+constexpr std::string_view kNoOrigin =
+    "gnss_wgs84 needs the dataset's geodetic origin (dataset.yaml `origin:`) to convert "
+    "lat,lon to ENU; give the fix as a gnss line in ENU metres";
+
+}  // namespace
+
+EventLineResult parse_event_line(std::string_view line) {
+  return parse_line(line, nullptr, kNoOrigin);
+}
+
+EventLineParser::EventLineParser(const DatasetMeta* meta) {
+  if (meta == nullptr || !meta->origin) {
+    no_frame_ = std::string(kNoOrigin) + " (this dataset has no origin)";
+    return;
+  }
+  try {
+    frame_.emplace(origin_frame(*meta, "a gnss_wgs84 line"));
+  } catch (const Error& e) {
+    no_frame_ = std::string("gnss_wgs84: ") + e.what();
+  }
+}
+
+EventLineResult EventLineParser::parse(std::string_view line) const {
+  return parse_line(line, frame_ ? &*frame_ : nullptr, no_frame_);
 }
 
 namespace {

@@ -62,3 +62,21 @@ foreach(method togashi tight)
   set_tests_properties(cli.follow.equals_batch_${method} PROPERTIES
     FIXTURES_REQUIRED demo_output PASS_REGULAR_EXPRESSION "stream-equals-batch" LABELS "cli;demo")
 endforeach()
+
+# GNSS fixes in WGS-84 on the live stream (issue 12): `gnss_wgs84,t,lat,lon,h,...` lines are
+# converted about DIR's origin by the code that reads gnss.csv's lat,lon,h columns, so the GNSS
+# drive with a WGS-84 gnss.csv (tests/data/gnss_outage_wgs84_gnss.csv: the ENU fixes of
+# gnss_outage through geo::LocalFrame::to_geodetic, shortest round-trip text) gives the same
+# fusion-ekf estimates batch and followed, byte for byte.
+add_test(NAME cli.follow.gnss_wgs84_equals_batch
+         COMMAND sh -c "d=$2/follow-wgs84; rm -rf \"$d\" && cp -r \"$3/gnss_outage\" \"$d\" && cp \"$3/gnss_outage_wgs84_gnss.csv\" \"$d/gnss.csv\" && \"$1\" --quiet locate \"$d\" --method fusion-ekf -c \"$2/cli-v2-r255.yaml\" -o \"$d/batch.csv\" && for k in imu wheel compass gnss rfid; do w=$k; if [ $k = gnss ]; then w=gnss_wgs84; fi; tail -n +2 \"$d/$k.csv\" | sed \"s/^/$w,/\"; done | sort -s -t, -k2,2g | \"$1\" --quiet locate \"$d\" --method fusion-ekf -c \"$2/cli-v2-r255.yaml\" --follow --json -o \"$d/follow.csv\" > \"$d/follow.json\" && ! grep -q 'malformed line' \"$d/follow.json\" && cmp \"$d/batch.csv\" \"$d/follow.csv\" && echo stream-equals-batch"
+                 sh "${follow_exe}" "${CMAKE_BINARY_DIR}" "${PROJECT_SOURCE_DIR}/tests/data")
+set_tests_properties(cli.follow.gnss_wgs84_equals_batch PROPERTIES LABELS cli
+                     PASS_REGULAR_EXPRESSION "stream-equals-batch")
+# Without an origin in DIR (uwb_robot has none) a gnss_wgs84 line is refused with the reason,
+# counted as a malformed line; the ENU gnss line after it is used (dr starts from it).
+add_test(NAME cli.follow.gnss_wgs84_needs_origin
+         COMMAND sh -c "printf 'gnss_wgs84,0,35.68,139.76,,1.5,,,\\ngnss,0.5,1,2,,1.5,,,\\n' | \"$1\" locate \"$2\" --method dr --follow -o - --json 2>&1; echo \"[exit $?]\""
+                 sh "${follow_exe}" "${PROJECT_SOURCE_DIR}/tests/data/uwb_robot")
+set_tests_properties(cli.follow.gnss_wgs84_needs_origin PROPERTIES LABELS cli
+                     PASS_REGULAR_EXPRESSION "<stdin>:1: gnss_wgs84 needs the dataset's geodetic origin \\(dataset.yaml `origin:`\\).*\\(this dataset has no origin\\) \\(line skipped\\).*\"events_used\": 1.*\"malformed line\": 1")

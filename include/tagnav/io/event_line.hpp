@@ -10,10 +10,15 @@
 ///   range,t,antenna,tag_id,range_m[,range_sigma_m]        (format version 2)
 ///   gnss,t,x,y,z,sigma_h_m,sigma_v_m,speed_mps,course_rad  (ENU; z, sigma_v_m, speed_mps and
 ///                                                          course_rad may be empty)
+///   gnss_wgs84,t,lat,lon,h,sigma_h_m,sigma_v_m,speed_mps,course_rad  (gnss.csv's lat,lon[,h]:
+///                       WGS-84 deg and ellipsoidal m; h, sigma_v_m, speed, course may be empty)
 ///   odometry,t,speed_mps,yaw_rate_rad_s
 ///
 /// Blank lines and lines starting with '#' carry no event. An empty or absent optional value
 /// is 0 (range_sigma_m, z, sigma_v_m: not stated / no height) or absent (speed, course).
+/// A gnss_wgs84 fix becomes the GnssRecord (ENU) that the same row of gnss.csv gives: it is
+/// converted about the dataset's origin by the file reader's code (io/geodetic.hpp), so it
+/// needs an EventLineParser made with a DatasetMeta that has an `origin`.
 
 #include <cstddef>
 #include <iosfwd>
@@ -21,9 +26,12 @@
 #include <string>
 #include <string_view>
 
+#include "tagnav/geo/local_frame.hpp"
 #include "tagnav/io/records.hpp"
 
 namespace tagnav::io {
+
+struct DatasetMeta;
 
 /// Result of parsing one line: an event, nothing (blank/comment), or an error message.
 struct EventLineResult {
@@ -60,8 +68,26 @@ LineStatus read_event_line(std::istream& in, std::string& line, std::size_t& ski
 
 /// Parses one line (without its newline). Numbers must be finite; antenna and tag_id are
 /// non-negative integers. Never throws on bad input; bad tokens are echoed cut (echo_token).
-/// Plausibility limits are not checked here (plausibility.hpp: StreamGuard).
+/// Plausibility limits are not checked here (plausibility.hpp: StreamGuard), except the
+/// range of a gnss_wgs84 fix's lat, lon and h, which the conversion to ENU needs. Without a
+/// dataset origin (this function; EventLineParser without one), a gnss_wgs84 line is an
+/// error that says so.
 [[nodiscard]] EventLineResult parse_event_line(std::string_view line);
+
+/// parse_event_line for the lines of one dataset: gnss_wgs84 fixes are converted to ENU about
+/// the dataset's origin (the frame is made once, here).
+class EventLineParser {
+ public:
+  /// `meta` may be null or without an origin: gnss_wgs84 lines are then refused with the
+  /// reason (the origin's own error when it is invalid). Only meta's origin is read, here.
+  explicit EventLineParser(const DatasetMeta* meta);
+  /// As parse_event_line; never throws on bad input.
+  [[nodiscard]] EventLineResult parse(std::string_view line) const;
+
+ private:
+  std::optional<geo::LocalFrame> frame_;
+  std::string no_frame_;  ///< why there is no frame (origin missing or invalid)
+};
 
 /// The line for an event (inverse of parse_event_line, round-trip exact).
 [[nodiscard]] std::string format_event_line(const Event& event);
