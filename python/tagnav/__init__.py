@@ -233,7 +233,9 @@ class Estimator:
     def feed(self, event):
         """One event: a tuple ("imu", t, ax, ay, az, gx, gy, gz) | ("wheel", t, speed) |
         ("compass", t, yaw) | ("rfid", t, antenna, tag_id, rssi) | ("odometry", t, speed,
-        yaw_rate) | ("range", ...) | ("gnss", ...), the fields of the --follow line of that
+        yaw_rate) | ("range", ...) | ("gnss", ...) | ("gnss_wgs84", t, lat, lon, h, sigma_h_m,
+        sigma_v_m, speed_mps, course_rad) (about the dataset's origin; "" for an empty
+        field), the fields of the --follow line of that
         kind (io/event_line.hpp), or that comma-separated line itself. Returns the new
         estimates."""
         return self._core.feed(event)
