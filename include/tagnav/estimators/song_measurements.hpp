@@ -45,11 +45,11 @@ struct RangePrediction {
 /// antenna).
 inline constexpr double kMinPredictedRangeM = 1e-9;
 
-[[nodiscard]] inline RangePrediction predict_range(const RangeObservation& range, double pe,
-                                                   double pn, double yaw,
-                                                   const RangeGeometry& geometry) {
-  const double c = std::cos(yaw);
-  const double s = std::sin(yaw);
+/// The range prediction with c = cos ψ, s = sin ψ given: one sincos shared by every row of a
+/// stacked measurement at one state (the same values as predict_range(..., yaw, ...)).
+[[nodiscard]] inline RangePrediction predict_range_cs(const RangeObservation& range, double pe,
+                                                      double pn, double c, double s,
+                                                      const RangeGeometry& geometry) {
   const Eigen::Vector3d& l = range.p_antenna_body;
   const double ax = pe + c * l.x() - s * l.y();
   const double ay = pn + s * l.x() + c * l.y();
@@ -64,6 +64,24 @@ inline constexpr double kMinPredictedRangeM = 1e-9;
   const double day_dyaw = c * l.x() - s * l.y();
   prediction.gradient = Eigen::Vector3d(dx / r, dy / r, (dx * dax_dyaw + dy * day_dyaw) / r);
   return prediction;
+}
+
+/// Predicted range from antenna to tag at the vehicle pose (pe, pn, ψ = yaw), S eq. (14).
+[[nodiscard]] inline RangePrediction predict_range(const RangeObservation& range, double pe,
+                                                   double pn, double yaw,
+                                                   const RangeGeometry& geometry) {
+  return predict_range_cs(range, pe, pn, std::cos(yaw), std::sin(yaw), geometry);
+}
+
+/// Only the range of predict_range_cs (no gradient): the UKF's per-sigma-point prediction.
+[[nodiscard]] inline double predicted_range_cs(const RangeObservation& range, double pe, double pn,
+                                               double c, double s, const RangeGeometry& geometry) {
+  const Eigen::Vector3d& l = range.p_antenna_body;
+  const double dx = pe + c * l.x() - s * l.y() - range.p_tag_enu.x();
+  const double dy = pn + s * l.x() + c * l.y() - range.p_tag_enu.y();
+  const double dz =
+      geometry.horizontal ? 0.0 : geometry.vehicle_height_m + l.z() - range.p_tag_enu.z();
+  return std::sqrt(dx * dx + dy * dy + dz * dz);  // S eq. (14), 3-D
 }
 
 /// Stacked measurement on the 5-state model: ranges (S eq. 17/19), then the wheel speed
@@ -95,43 +113,63 @@ struct FusionMeasurement {
   [[nodiscard]] bool is_angle(Eigen::Index row) const { return has_compass && row == size() - 1; }
 
   // The model into storage of size() rows (filter::InPlaceDifferentiableMeasurementModel).
+  // Every row at one state shares one cos ψ, sin ψ (the same values as evaluating them per
+  // row, issue 17: they were one sincos per row and per call).
   void predict_into(const State& x, Eigen::Ref<Eigen::VectorXd> z) const {
-    Eigen::Index row = 0;
-    for (const auto& range : ranges) {
-      z(row++) = predict_range(range, x(kPe), x(kPn), x(kYaw), geometry).range_m;
-    }
-    if (has_wheel) z(row++) = x(kVe) * std::cos(x(kYaw)) + x(kVn) * std::sin(x(kYaw));  // S eq. 17
-    // Lateral velocity in the body frame (not in S).
-    if (has_nonholonomic) z(row++) = -x(kVe) * std::sin(x(kYaw)) + x(kVn) * std::cos(x(kYaw));
-    if (has_compass) z(row++) = x(kYaw);
+    predict_into_cs(x, std::cos(x(kYaw)), std::sin(x(kYaw)), z);
   }
   void jacobian_into(const State& x, Eigen::Ref<filter::MeasurementJacobian<kStateDim>> H) const {
     H.setZero();
+    const double c = std::cos(x(kYaw));
+    const double s = std::sin(x(kYaw));
     Eigen::Index row = 0;
     for (const auto& range : ranges) {
-      const RangePrediction p = predict_range(range, x(kPe), x(kPn), x(kYaw), geometry);
+      const RangePrediction p = predict_range_cs(range, x(kPe), x(kPn), c, s, geometry);
       H(row, kPe) = p.gradient(0);
       H(row, kPn) = p.gradient(1);
       H(row, kYaw) = p.gradient(2);
       ++row;
     }
-    if (has_wheel) {
-      const double c = std::cos(x(kYaw));
-      const double s = std::sin(x(kYaw));
-      H(row, kVe) = c;
-      H(row, kVn) = s;
-      H(row, kYaw) = -x(kVe) * s + x(kVn) * c;
+    vehicle_jacobian_rows(x, c, s, H, row);
+  }
+  /// h(x) and H together (filter::FusedMeasurementModel; H zero-filled on entry): one sincos
+  /// and one range evaluation per row for both; the same values as predict_into() and
+  /// jacobian_into().
+  void predict_jacobian_into(const State& x, Eigen::Ref<Eigen::VectorXd> z,
+                             Eigen::Ref<filter::MeasurementJacobian<kStateDim>> H) const {
+    const double c = std::cos(x(kYaw));
+    const double s = std::sin(x(kYaw));
+    Eigen::Index row = 0;
+    for (const auto& range : ranges) {
+      const RangePrediction p = predict_range_cs(range, x(kPe), x(kPn), c, s, geometry);
+      z(row) = p.range_m;
+      H(row, kPe) = p.gradient(0);
+      H(row, kPn) = p.gradient(1);
+      H(row, kYaw) = p.gradient(2);
       ++row;
     }
-    if (has_nonholonomic) {
-      const double c = std::cos(x(kYaw));
-      const double s = std::sin(x(kYaw));
-      H(row, kVe) = -s;
-      H(row, kVn) = c;
-      H(row, kYaw) = -x(kVe) * c - x(kVn) * s;
-      ++row;
+    vehicle_predict_rows(x, c, s, z, row);
+    vehicle_jacobian_rows(x, c, s, H, row);
+  }
+  /// h of every UKF sigma point (the columns of `points`, MerweSigmaPoints' layout χ0, χ0 + δ_i,
+  /// χ0 − δ_i) into the columns of Z (size() rows; filter::BatchMeasurementModel). The minus
+  /// point's cos ψ, sin ψ follow from χ0's and the plus point's by angle addition
+  /// (MotionModel::predict_points, pair_cos_sin): 6 sincos instead of 11. Equal to
+  /// predict_into() column by column up to round-off.
+  template <typename DerivedZ>
+  void predict_points_into(const Eigen::Matrix<double, kStateDim, 2 * kStateDim + 1>& points,
+                           Eigen::MatrixBase<DerivedZ>& Z) const {
+    const double c0 = std::cos(points(kYaw, 0));
+    const double s0 = std::sin(points(kYaw, 0));
+    predict_column_cs(points, 0, c0, s0, Z);
+    for (int i = 0; i < kStateDim; ++i) {
+      const int plus = 1 + i;
+      const int minus = 1 + kStateDim + i;
+      const PairCosSin cs =
+          pair_cos_sin(points(kYaw, 0), c0, s0, points(kYaw, plus), points(kYaw, minus));
+      predict_column_cs(points, plus, cs.c_plus, cs.s_plus, Z);
+      predict_column_cs(points, minus, cs.c_minus, cs.s_minus, Z);
     }
-    if (has_compass) H(row, kYaw) = 1.0;
   }
   void noise_into(Eigen::Ref<Eigen::MatrixXd> R) const {
     R.setZero();
@@ -179,6 +217,46 @@ struct FusionMeasurement {
     Eigen::VectorXd z(size());
     measured_into(z);
     return z;
+  }
+
+ private:
+  template <typename DerivedX, typename VecZ>
+  void predict_into_cs(const Eigen::MatrixBase<DerivedX>& x, double c, double s, VecZ&& z) const {
+    Eigen::Index row = 0;
+    for (const auto& range : ranges) {
+      z(row++) = predicted_range_cs(range, x(kPe), x(kPn), c, s, geometry);
+    }
+    vehicle_predict_rows(x, c, s, z, row);
+  }
+  template <typename DerivedZ>
+  void predict_column_cs(const Eigen::Matrix<double, kStateDim, 2 * kStateDim + 1>& points,
+                         int column, double c, double s, Eigen::MatrixBase<DerivedZ>& Z) const {
+    predict_into_cs(points.col(column), c, s, Z.col(column));
+  }
+  // The wheel (S eq. 17), lateral (not in S) and compass rows after the ranges, from `row` on.
+  template <typename DerivedX, typename VecZ>
+  void vehicle_predict_rows(const Eigen::MatrixBase<DerivedX>& x, double c, double s, VecZ&& z,
+                            Eigen::Index row) const {
+    if (has_wheel) z(row++) = x(kVe) * c + x(kVn) * s;  // S eq. 17
+    // Lateral velocity in the body frame (not in S).
+    if (has_nonholonomic) z(row++) = -x(kVe) * s + x(kVn) * c;
+    if (has_compass) z(row++) = x(kYaw);
+  }
+  template <typename MatH>
+  void vehicle_jacobian_rows(const State& x, double c, double s, MatH& H, Eigen::Index row) const {
+    if (has_wheel) {
+      H(row, kVe) = c;
+      H(row, kVn) = s;
+      H(row, kYaw) = -x(kVe) * s + x(kVn) * c;
+      ++row;
+    }
+    if (has_nonholonomic) {
+      H(row, kVe) = -s;
+      H(row, kVn) = c;
+      H(row, kYaw) = -x(kVe) * c - x(kVn) * s;
+      ++row;
+    }
+    if (has_compass) H(row, kYaw) = 1.0;
   }
 };
 

@@ -24,6 +24,35 @@ using StateMatrix = filter::Matrix<kStateDim>;
 /// [m/s²] and yaw rate [rad/s].
 using MotionInput = Eigen::Vector3d;
 
+/// cos ψ, sin ψ of the two points of a sigma pair χ0 ± δ.
+struct PairCosSin {
+  double c_plus, s_plus, c_minus, s_minus;
+};
+
+/// cos, sin of a sigma pair's angles ψ+ = ψ0 + δ and ψ− = ψ0 − δ given c0 = cos ψ0,
+/// s0 = sin ψ0: one sincos for ψ+, and ψ− from cos δ, sin δ by angle subtraction and addition
+/// (exact up to round-off, ~1e-16). A pair that is not symmetric about ψ0 (to 1e-9 rad) gets
+/// its own sincos. Shared by the UKF's time update (MotionModel::predict_points) and its
+/// measurement prediction (FusionMeasurement::predict_points_into).
+[[nodiscard]] inline PairCosSin pair_cos_sin(double psi0, double c0, double s0, double psi_plus,
+                                             double psi_minus) {
+  // A pair whose ψ is symmetric about χ0's to this [rad] takes the angle-addition path; the
+  // ± of Merwe points (sigma_points.hpp) is exact up to one rounding of ψ0 ± δ (~1e-16 rad).
+  constexpr double kPairSymmetryRad = 1e-9;
+  PairCosSin cs{std::cos(psi_plus), std::sin(psi_plus), 0.0, 0.0};
+  if (std::abs(psi_plus + psi_minus - 2.0 * psi0) <= kPairSymmetryRad) {
+    // δ = ψ+ − ψ0: cos δ, sin δ by angle subtraction, then ψ− = ψ0 − δ by angle addition.
+    const double cd = cs.c_plus * c0 + cs.s_plus * s0;
+    const double sd = cs.s_plus * c0 - cs.c_plus * s0;
+    cs.c_minus = c0 * cd + s0 * sd;
+    cs.s_minus = s0 * cd - c0 * sd;
+  } else {
+    cs.c_minus = std::cos(psi_minus);
+    cs.s_minus = std::sin(psi_minus);
+  }
+  return cs;
+}
+
 /// Process noise of the motion model.
 struct MotionNoise {
   double accel_sigma_mps2 = 0.1;  ///< 1σ of each accelerometer sample (S §6: 0.1 m/s²)
@@ -127,12 +156,15 @@ struct MotionModel {
     const double f_pn = 0.5 * ae * dt * dt;
     const double f_ve = -an * dt;
     const double f_vn = ae * dt;
+    // F P column by column (the same sums as row by row, without strided row access).
     StateMatrix FP;
-    FP.row(kPe) = P.row(kPe) + dt * P.row(kVe) + f_pe * P.row(kYaw);
-    FP.row(kPn) = P.row(kPn) + dt * P.row(kVn) + f_pn * P.row(kYaw);
-    FP.row(kVe) = P.row(kVe) + f_ve * P.row(kYaw);
-    FP.row(kVn) = P.row(kVn) + f_vn * P.row(kYaw);
-    FP.row(kYaw) = P.row(kYaw);
+    for (int j = 0; j < kStateDim; ++j) {
+      FP(kPe, j) = P(kPe, j) + dt * P(kVe, j) + f_pe * P(kYaw, j);
+      FP(kPn, j) = P(kPn, j) + dt * P(kVn, j) + f_pn * P(kYaw, j);
+      FP(kVe, j) = P(kVe, j) + f_ve * P(kYaw, j);
+      FP(kVn, j) = P(kVn, j) + f_vn * P(kYaw, j);
+      FP(kYaw, j) = P(kYaw, j);
+    }
     FPFt.col(kPe) = FP.col(kPe) + dt * FP.col(kVe) + f_pe * FP.col(kYaw);
     FPFt.col(kPn) = FP.col(kPn) + dt * FP.col(kVn) + f_pn * FP.col(kYaw);
     FPFt.col(kVe) = FP.col(kVe) + f_ve * FP.col(kYaw);
@@ -148,33 +180,15 @@ struct MotionModel {
   /// (to 1e-9 rad) is evaluated directly.
   void predict_points(Eigen::Matrix<double, kStateDim, 2 * kStateDim + 1>& points, const Input& u,
                       double dt) const {
-    // A pair whose ψ is symmetric about χ0's to this [rad] takes the angle-addition path; the
-    // ± of Merwe points (sigma_points.hpp) is exact up to one rounding of ψ0 ± δ (~1e-16 rad).
-    constexpr double kPairSymmetryRad = 1e-9;
     const double psi0 = points(kYaw, 0);
     const double c0 = std::cos(psi0);
     const double s0 = std::sin(psi0);
     for (int i = 0; i < kStateDim; ++i) {
       const int plus = 1 + i;
       const int minus = 1 + kStateDim + i;
-      const double psi_plus = points(kYaw, plus);
-      const double psi_minus = points(kYaw, minus);
-      const double cp = std::cos(psi_plus);
-      const double sp = std::sin(psi_plus);
-      double cm = 0.0;
-      double sm = 0.0;
-      if (std::abs(psi_plus + psi_minus - 2.0 * psi0) <= kPairSymmetryRad) {
-        // δ = ψ+ − ψ0: cos δ, sin δ by angle subtraction, then ψ− = ψ0 − δ by angle addition.
-        const double cd = cp * c0 + sp * s0;
-        const double sd = sp * c0 - cp * s0;
-        cm = c0 * cd + s0 * sd;
-        sm = s0 * cd - c0 * sd;
-      } else {
-        cm = std::cos(psi_minus);
-        sm = std::sin(psi_minus);
-      }
-      points.col(plus) = predict_with(points.col(plus), cp, sp, u, dt);
-      points.col(minus) = predict_with(points.col(minus), cm, sm, u, dt);
+      const PairCosSin cs = pair_cos_sin(psi0, c0, s0, points(kYaw, plus), points(kYaw, minus));
+      points.col(plus) = predict_with(points.col(plus), cs.c_plus, cs.s_plus, u, dt);
+      points.col(minus) = predict_with(points.col(minus), cs.c_minus, cs.s_minus, u, dt);
     }
     points.col(0) = predict_with(points.col(0), c0, s0, u, dt);
   }

@@ -123,4 +123,28 @@ concept InPlaceDifferentiableMeasurementModel = InPlaceMeasurementModel<M, N> &&
   model.jacobian_into(x, H);
 };
 
+/// Optional fast path of an in-place differentiable measurement model for the EKF: h(x) and
+/// H = dh/dx from one evaluation of the terms they share (e.g. one sincos for all rows):
+/// `void predict_jacobian_into(const State& x, Eigen::Ref<Eigen::VectorXd> z,
+///  Eigen::Ref<MeasurementJacobian<N>> H) const;` with H zero-filled on entry (the filter
+/// clears it at its compile-time size; only non-zero entries need writing). It must equal
+/// predict_into() and jacobian_into().
+template <typename M, int N>
+concept FusedMeasurementModel = InPlaceDifferentiableMeasurementModel<M, N> &&
+    requires(const M& model, const Vector<N>& x, Eigen::Ref<Eigen::VectorXd> z,
+             Eigen::Ref<MeasurementJacobian<N>> H) {
+  model.predict_jacobian_into(x, z, H);
+};
+
+/// Optional fast path of an in-place measurement model for the UKF (S eq. 27): h of every
+/// sigma point (the columns of `points`, MerweSigmaPoints' layout) into the columns of Z, so
+/// that terms shared between points (e.g. the sincos of the ± pairs' angles) are evaluated
+/// once: `template <class DerivedZ> void predict_points_into(const Points& points,
+/// Eigen::MatrixBase<DerivedZ>& Z) const;`. It must equal predict_into() column by column up
+/// to round-off.
+template <typename M, typename Points, typename Z>
+concept BatchMeasurementModel = requires(const M& model, const Points& points, Z& out) {
+  model.predict_points_into(points, out);
+};
+
 }  // namespace tagnav::filter

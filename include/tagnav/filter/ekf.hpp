@@ -83,7 +83,11 @@ class Ekf {
     if constexpr (FusedPropagationModel<Process>) {
       Covariance Q;
       x = process_.propagate(x_, u, dt, P_, P, Q);
-      P += noise_scale_ * Q;
+      if (noise_scale_ == 1.0) {
+        P += Q;  // the same sum as 1.0 * Q, without the product
+      } else {
+        P += noise_scale_ * Q;
+      }
     } else {
       const Covariance F = process_.jacobian(x_, u, dt);
       x = process_.predict(x_, u, dt);
@@ -140,8 +144,13 @@ class Ekf {
       z_hat.resize(m);
       H.resize(m, kN);
       R.resize(m, m);
-      model.predict_into(x_, z_hat);
-      model.jacobian_into(x_, H);
+      if constexpr (FusedMeasurementModel<Measurement, kN>) {
+        H.setZero();  // the fused call writes only the non-zero entries
+        model.predict_jacobian_into(x_, z_hat, H);
+      } else {
+        model.predict_into(x_, z_hat);
+        model.jacobian_into(x_, H);
+      }
       model.noise_into(R);
     } else {
       z_hat = model.predict(x_);
@@ -152,11 +161,15 @@ class Ekf {
       result.status = UpdateStatus::kDimensionMismatch;
       return result;
     }
-    if (!detail::all_finite(z, z_hat, H, R)) {
+    // Non-finite z or h(x) shows in the innovation (inf − inf is NaN); non-finite H or R in S,
+    // whose factorisation then fails (a NaN or inf entry reaches a pivot), and that failure is
+    // reported as kNotFinite when they are the cause: one check of m values per update
+    // instead of all of z, h, H, R.
+    RowVector innovation = z - z_hat;  // S eq. (14)
+    if (!detail::all_finite(innovation)) {
       result.status = UpdateStatus::kNotFinite;
       return result;
     }
-    RowVector innovation = z - z_hat;  // S eq. (14)
     detail::wrap_measurement_angles(model, innovation);
 
     Jacobian W = H * P_;  // H P, then L^-1 H P
@@ -178,7 +191,8 @@ class Ekf {
       detail::copy_entries(result.innovation_covariance, S);
     }
     if (!factored) {
-      result.status = UpdateStatus::kInnovationNotPositiveDefinite;
+      result.status = detail::all_finite(H, R) ? UpdateStatus::kInnovationNotPositiveDefinite
+                                               : UpdateStatus::kNotFinite;
       return result;
     }
     RowVector w = innovation;

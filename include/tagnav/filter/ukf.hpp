@@ -211,7 +211,11 @@ class Ukf {
     if constexpr (MaxRows != Eigen::Dynamic) {
       R.resize(m, m);
       model.noise_into(R);
-      for (int i = 0; i < kPoints; ++i) model.predict_into(points.col(i), Z.col(i));  // S eq. (27)
+      if constexpr (BatchMeasurementModel<Measurement, typename SigmaPoints::Points, RowPoints>) {
+        model.predict_points_into(points, Z);  // S eq. (27), all points in one call
+      } else {
+        for (int i = 0; i < kPoints; ++i) model.predict_into(points.col(i), Z.col(i));  // (27)
+      }
     } else {
       R = model.noise();
       if (R.rows() == m && R.cols() == m) {
