@@ -41,6 +41,7 @@ FukfOptions FukfOptions::from_yaml(const YAML::Node& node) {
   reader.read("beta_many_tags", options.beta_many_tags);
   reader.read("tag_threshold", options.tag_threshold);
   reader.read("beta_window_s", options.beta_window_s);
+  reader.read("shared_scale_ranges", options.shared_scale_ranges);
   reader.read_sigma_points(options.sigma_points.alpha, options.sigma_points.beta,
                            options.sigma_points.kappa);
   reader.finish();
@@ -106,10 +107,31 @@ void FukfEstimator::update_vehicle(const song::FusionMeasurement& wheel) {
 
 void FukfEstimator::apply(int j, const song::FusionMeasurement& measurement, std::size_t events) {
   if (measurement.size() == 0) return;
-  auto& local = (*locals_)[static_cast<std::size_t>(j)];
-  if (account_update(song::update_with_measured(local, measurement), events)) {
+  if (account_update(update_local(j, measurement), events)) {
     signals_since_output_ += static_cast<int>(measurement.ranges.size());
   }
+}
+
+filter::UpdateResult FukfEstimator::update_local(int j,
+                                                 const song::FusionMeasurement& measurement) {
+  auto& local = (*locals_)[static_cast<std::size_t>(j)];
+  const double beta = betas_(j);
+  if (j != 0 || !options_.shared_scale_ranges || measurement.ranges.empty() || beta >= 1.0) {
+    return song::update_with_measured(local, measurement);
+  }
+  // Not in S (option shared_scale_ranges): the update of local filter 1 on the scale of the
+  // shared estimate. Its covariance is P/beta1 (S eq. 34), so with beta1 = 0.05 its sigma
+  // points lie sqrt(20) x farther out than the master's uncertainty, where a range is far
+  // from linear (the points straddle the tag): P_ZZ grows, P_XZ vanishes and the ranges are
+  // starved. Scaling P and R by beta1 leaves a linear update unchanged (K is invariant, P'
+  // scales by beta1), so the update runs on (beta1 P, beta1 R) and P' is divided by beta1.
+  song::FusionMeasurement scaled = measurement;
+  const double sigma_scale = std::sqrt(beta);
+  for (auto& range : scaled.ranges) range.sigma_m *= sigma_scale;
+  local.reset(local.state(), beta * local.covariance());
+  const filter::UpdateResult result = song::update_with_measured(local, scaled);
+  local.reset(local.state(), local.covariance() / beta);
+  return result;
 }
 
 void FukfEstimator::update_group(const song::FusionMeasurement& rows, const io::GnssRecord* gnss) {

@@ -20,6 +20,9 @@ constexpr double kMinCourseSpeedMps = 1.0;
 // The stop state is re-evaluated at most this often [s] (the detector scans its window): a
 // start is then seen within 0.1 s, 0.01-0.03 m of travel at 1-3 m/s^2.
 constexpr double kStandstillCheckS = 0.1;
+// The speed bound of a still-IMU stop is the filter's speed + this many 1σ of it (~98 %
+// one-sided for a Gaussian speed).
+constexpr double kStandstillSpeedSigmas = 2.0;
 // Accelerometer 1σ for the detector when neither the options nor the dataset state it
 // [m/s^2] (S §6), and g [m/s^2].
 constexpr double kDefaultAccelSigmaMps2 = 0.1;
@@ -197,8 +200,14 @@ void FilterDriver::watch_wheel(double t, double speed_mps) {
 void FilterDriver::hold_if_stopped(double t) {
   if (!standstill_ || !started()) return;
   if (t >= next_check_t_) {
+    // A still IMU is also a car at constant velocity: the speed that may make it a stop is
+    // the filter's speed plus kStandstillSpeedSigmas of its uncertainty, so a filter that
+    // has not yet learnt its speed (a start at v = 0 with sigma_velocity_mps) does not hold.
     const State x = state_now();
-    stopped_ = standstill_->update(t, true, x.segment<2>(kVe).norm());
+    const StateMatrix P = covariance_now();
+    const double speed_sigma = std::sqrt(std::max(0.0, P(kVe, kVe) + P(kVn, kVn)));
+    stopped_ = standstill_->update(t, true,
+                                   x.segment<2>(kVe).norm() + kStandstillSpeedSigmas * speed_sigma);
     next_check_t_ = t + kStandstillCheckS;
   }
   if (!stopped_) return;

@@ -48,6 +48,11 @@ struct FukfOptions {
   int tag_threshold = 4;                      ///< "fewer than 4 tags" (S §5.4)
   double beta_window_s =
       1.0;  ///< tags counted over this window before a fusion [s] (one RFID cycle)
+  /// Not in S: local filter 1's range update on the shared estimate's scale (its sigma
+  /// points from β1 P1, the ranges' R scaled by β1, P divided by β1 after), so that β1 = 0.05
+  /// does not spread the points 4.5x wider than the uncertainty (docs/methods/fukf.md "Long
+  /// tunnels"). false: S's update of P/β1.
+  bool shared_scale_ranges = false;
   void validate() const;
   [[nodiscard]] static FukfOptions from_yaml(const YAML::Node& node);
 };
@@ -74,10 +79,16 @@ class FukfEstimator : public song::FilterDriver {
   /// To local filter 2, the in-vehicle sensors' filter.
   void update_zero_velocity(const song::FusionMeasurement& zero_velocity) override;
   [[nodiscard]] song::State state_now() const override { return (*locals_)[1].state(); }
+  /// Local filter 2's covariance times β2 (S eq. 34 undone: the shared covariance's scale).
+  [[nodiscard]] song::StateMatrix covariance_now() const override {
+    return betas_(1) * (*locals_)[1].covariance();
+  }
 
  private:
   void share(const song::State& x, const song::StateMatrix& P, const Eigen::Vector2d& betas);
   void apply(int j, const song::FusionMeasurement& measurement, std::size_t events);
+  /// Local filter j's update (shared_scale_ranges for local filter 1's ranges).
+  filter::UpdateResult update_local(int j, const song::FusionMeasurement& measurement);
 
   FukfOptions options_;
   std::optional<std::array<LocalFilter, 2>> locals_;

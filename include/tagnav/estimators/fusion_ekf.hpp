@@ -86,6 +86,7 @@ class FusionFilterEstimator : public song::FilterDriver {
   void update_group(const song::FusionMeasurement& rows, const io::GnssRecord* gnss) override;
   void update_zero_velocity(const song::FusionMeasurement& zero_velocity) override;
   [[nodiscard]] song::State state_now() const override { return filter_->state(); }
+  [[nodiscard]] song::StateMatrix covariance_now() const override { return filter_->covariance(); }
 
  private:
   void apply(const song::FusionMeasurement& measurement, std::size_t events);

@@ -165,6 +165,9 @@ class FilterDriver : public SongDriver {
   virtual void update_zero_velocity(const FusionMeasurement& zero_velocity) = 0;
   /// The filter's state now (its speed decides whether a still IMU may be a stop).
   [[nodiscard]] virtual State state_now() const = 0;
+  /// The covariance of state_now() (the speed's uncertainty: a still IMU is a stop only
+  /// while the filter knows it is slow).
+  [[nodiscard]] virtual StateMatrix covariance_now() const = 0;
 
   void on_imu(const io::ImuRecord& imu) final;
   void on_odometry(const io::OdometryRecord& odometry) final;

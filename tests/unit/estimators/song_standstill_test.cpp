@@ -103,6 +103,42 @@ TEST(SongStandstill, WithoutTheHoldTheStopDrifts) {
   EXPECT_GT(without.drift_m, with.drift_m);
 }
 
+TEST(SongStandstill, AStillImuAtConstantSpeedIsNotAStop) {
+  // Without a wheel the detector sees only the IMU, and an IMU at constant velocity on a
+  // straight road is as still as a parked one (f = g, no yaw rate). A filter that starts at
+  // v = 0 (the benchmark's start: sigma_velocity_mps 2 m/s) must not take that for a stop:
+  // the speed bound is its speed plus 2 sigma, not the speed alone (which held the car at 0
+  // for the first seconds of the benchmark's togashi_main_0p5_stop_and_go drives). No stop
+  // is ever detected, so every estimate equals the run without the hold.
+  for (const unsigned seed : {1u, 2u, 3u}) {
+    testing::DriveOptions o;
+    o.duration_s = 20.0;
+    o.accel_mps2 = 0.0;
+    o.yaw_rate_amplitude_radps = 0.0;
+    o.seed = seed;
+    const testing::Drive drive = testing::make_drive(o);
+    const auto& start = drive.truth.front();
+    const std::string common = "{use_wheel: false, initial: {position: [" +
+                               std::to_string(start.p.x()) + ", " + std::to_string(start.p.y()) +
+                               "], velocity: [0, 0], yaw: " + std::to_string(start.yaw) + "}";
+    for (const char* method : {"fusion-ekf", "ukf", "fukf"}) {
+      auto held = make_estimator(method, drive.context(),
+                                 YAML::Load(common + ", standstill: {enabled: true}}"));
+      auto free = make_estimator(method, drive.context(), YAML::Load(common + "}"));
+      const auto with = testing::run(*held, drive.events).estimates;
+      const auto without = testing::run(*free, drive.events).estimates;
+      const std::string label = std::string(method) + " seed " + std::to_string(seed);
+      ASSERT_EQ(with.size(), without.size()) << label;
+      ASSERT_FALSE(with.empty()) << label;
+      double largest = 0.0;
+      for (std::size_t i = 0; i < with.size(); ++i) {
+        largest = std::max(largest, (with[i].velocity - without[i].velocity).norm());
+      }
+      EXPECT_EQ(largest, 0.0) << label;  // the hold never engaged: the same arithmetic
+    }
+  }
+}
+
 TEST(SongStandstill, BadOptionsNameTheirField) {
   const testing::Drive drive = stop_drive(1);
   for (const char* config : {"{standstill: {sigma_mps: 0}}", "{standstill: {window_s: -1}}",
