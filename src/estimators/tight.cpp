@@ -98,6 +98,10 @@ TightEstimator::Impl::Impl(TightEstimator* pipeline, const EstimatorContext& c,
   if (context.meta != nullptr && context.meta->imu.present && context.meta->imu.rate_hz > 0.0) {
     options.process_noise.imu_rate_hz = context.meta->imu.rate_hz;
   }
+  if (options.rssi_sigma == 0.0) {
+    const bool dbm = context.meta == nullptr || context.meta->rssi_unit == io::RssiUnit::kDbm;
+    options.rssi_sigma = dbm ? kDefaultRssiSigmaDb : kDefaultRssiSigma255;
+  }
   resolve_law();
   resolve_image();
   if (options.gate_probability > 0.0) {
@@ -460,6 +464,7 @@ void TightEstimator::on_finish(std::vector<Estimate>& out) {
 std::string TightEstimator::not_started_reason() const { return impl_->not_started_reason(); }
 
 const tight::RssiLaw& TightEstimator::law() const { return impl_->law; }
+double TightEstimator::rssi_sigma() const { return impl_->options.rssi_sigma; }
 const tight::ImageLaw* TightEstimator::image_law() const {
   return impl_->image ? &*impl_->image : nullptr;
 }

@@ -15,6 +15,18 @@ namespace {
 // each state: far below any physical uncertainty, far above round-off of O(1) entries).
 constexpr double kMinEigenvalue = 1e-12;
 
+// F M, skipping F's zero entries: the transition is the identity plus ten terms
+// (tight_model.cpp propagate), so this is O(n²) where a dense 8 x 8 product is n³.
+StateMatrix transition_times(const StateMatrix& F, const StateMatrix& M) {
+  StateMatrix out = StateMatrix::Zero();
+  for (int i = 0; i < kStateDim; ++i) {
+    for (int j = 0; j < kStateDim; ++j) {
+      if (F(i, j) != 0.0) out.row(i) += F(i, j) * M.row(j);
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 TightFilter::TightFilter(const State& x, const StateMatrix& P, const ProcessNoise& noise)
@@ -25,9 +37,13 @@ void TightFilter::predict(const ImuInput& u, double dt) {
   StateMatrix F;
   const State previous = x_;
   x_ = propagate(previous, u, dt, &F);
-  P_ = F * P_ * F.transpose() + process_noise(previous, noise_, dt);
+  // F P Fᵀ = (F (F P)ᵀ)ᵀ from F's few non-zero terms (a dense 8 x 8 product takes Eigen's
+  // blocked GEMM path, sized at run time: it was a third of a 1-hour locate).
+  const StateMatrix FP = transition_times(F, P_);
+  P_ = transition_times(F, FP.transpose()).transpose() + process_noise(previous, noise_, dt);
   P_ = 0.5 * (P_ + P_.transpose()).eval();
-  if (has_epoch_) C_ = F * C_;  // Cov(x', x_lag) = F Cov(x, x_lag): the noise is independent
+  // Cov(x', x_lag) = F Cov(x, x_lag): the noise is independent of x_lag.
+  if (has_epoch_) C_ = transition_times(F, C_);
 }
 
 RowOutcome TightFilter::update(const ScalarPrediction& prediction, double z,
@@ -67,9 +83,12 @@ RowOutcome TightFilter::update(const ScalarPrediction& prediction, double z,
   const Eigen::Matrix<double, kStateDim, 1> K = PHt / S;
   x_ += K * y;
   x_(kYaw) = math::wrap_angle(x_(kYaw));
-  // Joseph form for a scalar row: (I − K H) P (I − K H)^T + K r K^T.
-  const StateMatrix IKH = StateMatrix::Identity() - K * prediction.H;
-  P_ = IKH * P_ * IKH.transpose() + r_eff * K * K.transpose();
+  // Joseph form for a scalar row, (I − K H) P (I − K H)^T + K r K^T, expanded with H P = PHtᵀ
+  // (P symmetric): P − K PHtᵀ − PHt Kᵀ + (H P Hᵀ + r) K Kᵀ — the same matrix from outer
+  // products, O(n²) instead of two n³ products.
+  P_.noalias() -= K * PHt.transpose();
+  P_.noalias() -= PHt * K.transpose();
+  P_.noalias() += (hph + r_eff) * K * K.transpose();
   P_ = 0.5 * (P_ + P_.transpose()).eval();
   if (has_epoch_) {
     // The lagged state x_lag is updated by the same innovation: its gain is Cov(x_lag, y)/S.

@@ -143,11 +143,8 @@ ImageValue evaluate_image(const ImageLaw& law, double r1_tag, double distance_m,
 ScalarPrediction predict_rssi_image(const State& x, const ImageReading& reading,
                                     const ImageLaw& law) {
   const RssiReading& r = reading.reading;
-  const double c = std::cos(x(kYaw));
-  const double s = std::sin(x(kYaw));
-  const Eigen::Vector3d& l = r.p_antenna_body;
-  const Eigen::Vector3d p_antenna(x(kPe) + c * l.x() - s * l.y(), x(kPn) + s * l.x() + c * l.y(),
-                                  r.vehicle_height_m + l.z());
+  const AntennaPosition antenna = antenna_position(x, r);
+  const Eigen::Vector3d& p_antenna = antenna.p_enu;
   const Eigen::Vector3d delta = p_antenna - r.p_tag_enu;
   const double d = delta.norm();
   const Eigen::Vector2d& n = reading.frame.normal;
@@ -155,17 +152,17 @@ ScalarPrediction predict_rssi_image(const State& x, const ImageReading& reading,
   link.tag_offset_m = reading.tag_offset_m;
   link.tag_height_m = reading.tag_height_m;
   link.antenna_offset_m = n.dot(p_antenna.head<2>() - reading.frame.origin);
-  link.antenna_height_m = l.z();  // the vehicle centre is on the road surface
+  link.antenna_height_m = r.p_antenna_body.z();  // the vehicle centre is on the road surface
   const ImageValue value = evaluate_image(law, r.r1, d, link);
   ScalarPrediction out;
   out.value = value.h;
   out.distance_m = std::max(d, law.min_distance_m);
-  // ∂h/∂p_antenna (horizontal) = h_d δ/d + h_y n; ∂p_antenna/∂ψ = [−s lx − c ly, c lx − s ly].
+  // ∂h/∂p_antenna (horizontal) = h_d δ/d + h_y n, times ∂p_antenna/∂ψ for the yaw.
   Eigen::Vector2d gradient = value.dh_doffset * n;
   if (d > law.min_distance_m) gradient += value.dh_dd * delta.head<2>() / d;
   out.H(kPe) = gradient.x();
   out.H(kPn) = gradient.y();
-  out.H(kYaw) = gradient.x() * (-s * l.x() - c * l.y()) + gradient.y() * (c * l.x() - s * l.y());
+  out.H(kYaw) = gradient.x() * antenna.d_dyaw.x() + gradient.y() * antenna.d_dyaw.y();
   return out;
 }
 

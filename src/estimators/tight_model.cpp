@@ -109,43 +109,34 @@ double RssiLaw::implied_distance(double rssi, double r1_tag) const {
 }
 
 ScalarPrediction predict_rssi(const State& x, const RssiReading& reading, const RssiLaw& law) {
-  const double c = std::cos(x(kYaw));
-  const double s = std::sin(x(kYaw));
-  const Eigen::Vector3d& l = reading.p_antenna_body;
-  const Eigen::Vector3d p_antenna(x(kPe) + c * l.x() - s * l.y(), x(kPn) + s * l.x() + c * l.y(),
-                                  reading.vehicle_height_m + l.z());
-  const Eigen::Vector3d delta = p_antenna - reading.p_tag_enu;
+  const AntennaPosition antenna = antenna_position(x, reading);
+  const Eigen::Vector3d delta = antenna.p_enu - reading.p_tag_enu;
   const double d = delta.norm();
   ScalarPrediction out;
   out.distance_m = std::max(d, law.min_distance_m);
   double dh_dd = 0.0;
   law.evaluate(d, reading.r1, out.value, dh_dd);
   if (d > law.min_distance_m) {
-    // ∂h/∂p_antenna = h'(d) δ / d; ∂p_antenna/∂ψ = [−s lx − c ly, c lx − s ly, 0].
+    // ∂h/∂p_antenna = h'(d) δ / d, times ∂p_antenna/∂ψ for the yaw.
     const double g = dh_dd / d;
     out.H(kPe) = g * delta.x();
     out.H(kPn) = g * delta.y();
-    out.H(kYaw) = g * (delta.x() * (-s * l.x() - c * l.y()) + delta.y() * (c * l.x() - s * l.y()));
+    out.H(kYaw) = g * (delta.x() * antenna.d_dyaw.x() + delta.y() * antenna.d_dyaw.y());
   }
   return out;
 }
 
 ScalarPrediction predict_range(const State& x, const RssiReading& reading) {
-  const double c = std::cos(x(kYaw));
-  const double s = std::sin(x(kYaw));
-  const Eigen::Vector3d& l = reading.p_antenna_body;
-  const Eigen::Vector3d p_antenna(x(kPe) + c * l.x() - s * l.y(), x(kPn) + s * l.x() + c * l.y(),
-                                  reading.vehicle_height_m + l.z());
-  const Eigen::Vector3d delta = p_antenna - reading.p_tag_enu;
+  const AntennaPosition antenna = antenna_position(x, reading);
+  const Eigen::Vector3d delta = antenna.p_enu - reading.p_tag_enu;
   ScalarPrediction out;
   out.value = delta.norm();
   out.distance_m = out.value;
   if (out.value > 1e-9) {
-    // ∂d/∂p_antenna = δ / d; ∂p_antenna/∂ψ = [−s lx − c ly, c lx − s ly, 0].
+    // ∂d/∂p_antenna = δ / d, times ∂p_antenna/∂ψ for the yaw.
     out.H(kPe) = delta.x() / out.value;
     out.H(kPn) = delta.y() / out.value;
-    out.H(kYaw) =
-        (delta.x() * (-s * l.x() - c * l.y()) + delta.y() * (c * l.x() - s * l.y())) / out.value;
+    out.H(kYaw) = (delta.x() * antenna.d_dyaw.x() + delta.y() * antenna.d_dyaw.y()) / out.value;
   }
   return out;
 }

@@ -67,7 +67,8 @@ void TightOptions::validate() const {
   require(!image.width_m || non_negative(*image.width_m), "image.width_m", "expected >= 0 [m]");
   require(!image.height_m || non_negative(*image.height_m), "image.height_m", "expected >= 0 [m]");
   require(positive(image.units_per_db), "image.units_per_db", "expected > 0");
-  require(positive(rssi_sigma), "rssi_sigma", "expected > 0 (dataset RSSI unit)");
+  require(non_negative(rssi_sigma), "rssi_sigma",
+          "expected > 0 (dataset RSSI unit), or 0 for the unit's default");
   require(non_negative(huber_k), "huber_k", "expected >= 0 (0 = Gaussian)");
   require(gate_probability >= 0.0 && gate_probability < 1.0, "gate_probability",
           "expected a probability in [0, 1) (0 = no gating)");
@@ -117,6 +118,7 @@ void TightOptions::validate() const {
   require(positive(start.prune_log_ratio) && start.prune_log_ratio > start.commit_log_ratio,
           "start.prune_log_ratio", "expected > start.commit_log_ratio");
   require(positive(start.separation_m), "start.separation_m", "expected > 0 [m]");
+  require(non_negative(start.widen_m), "start.widen_m", "expected >= 0 [m]");
   require(positive(start.max_wait_s) && start.max_wait_s > start.window_s + start.min_time_s,
           "start.max_wait_s", "expected > start.window_s + start.min_time_s [s]");
   require(start.max_hypotheses >= 1 && start.max_hypotheses <= 100000, "start.max_hypotheses",
@@ -225,7 +227,8 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"prune_log_ratio", &O::Start::prune_log_ratio},
             {"separation_m", &O::Start::separation_m},
             {"max_wait_s", &O::Start::max_wait_s},
-            {"max_hypotheses", &O::Start::max_hypotheses}});
+            {"max_hypotheses", &O::Start::max_hypotheses},
+            {"widen_m", &O::Start::widen_m}});
   read_map(reader, "road_constraint", o.road_constraint,
            {{"enabled", &O::RoadConstraint::enabled},
             {"margin_m", &O::RoadConstraint::margin_m},

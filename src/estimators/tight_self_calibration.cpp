@@ -2,14 +2,10 @@
 // an EM loop over the RSSI law inside one drive. E step: the smoothed drive with the current
 // law; M step: the law refitted to the readings against the smoothed antenna positions
 // (tight_calibration.hpp); then the whole drive again with it. No ground truth is used.
-#include <algorithm>
-#include <cmath>
 #include <variant>
 
 #include "tagnav/estimators/tight_calibration.hpp"
-#include "tagnav/geo/road.hpp"
 #include "tagnav/io/dataset.hpp"
-#include "tagnav/math/angles.hpp"
 #include "tagnav/site/tag_database.hpp"
 #include "tight_impl.hpp"
 
@@ -17,56 +13,29 @@ namespace tagnav::estimators {
 namespace {
 
 // The readings of `events` paired with the antenna positions of `track` (interpolated at
-// each reading's time), within max_range_m. With a road, the link's road coordinates too
-// (for the image law).
+// each reading's time), within max_range_m; with a road, the link's road coordinates too
+// (for the image law). The survey's pairing (tight::pair_with_track) on the smoothed track.
 std::vector<tight::CalibrationPair> pair_readings(const std::vector<io::Event>& events,
                                                   const std::vector<Estimate>& track,
                                                   const EstimatorContext& context,
                                                   double max_range_m, double law_r1,
                                                   double min_distance_m) {
-  std::vector<tight::CalibrationPair> pairs;
-  if (track.size() < 2) return pairs;
-  std::size_t k = 0;
+  if (track.size() < 2) return {};
+  std::vector<io::RfidRecord> readings;
   for (const io::Event& event : events) {
-    const auto* rfid = std::get_if<io::RfidRecord>(&event);
-    if (rfid == nullptr) continue;
-    while (k + 1 < track.size() && track[k + 1].t <= rfid->t) ++k;
-    if (k + 1 >= track.size() || rfid->t < track[k].t) continue;
-    const site::Tag* tag = context.tags->find(rfid->tag_id);
-    if (tag == nullptr) continue;
-    Eigen::Vector3d lever = Eigen::Vector3d::Zero();
-    if (context.meta != nullptr && !context.meta->antennas.empty()) {
-      if (rfid->antenna < 0 ||
-          static_cast<std::size_t>(rfid->antenna) >= context.meta->antennas.size()) {
-        continue;
-      }
-      lever = context.meta->antennas[static_cast<std::size_t>(rfid->antenna)];
-    }
-    const Estimate& a = track[k];
-    const Estimate& b = track[k + 1];
-    const double f = (rfid->t - a.t) / std::max(b.t - a.t, 1e-9);
-    const Eigen::Vector3d p = (1.0 - f) * a.position + f * b.position;
-    const double yaw = a.yaw + f * math::angle_difference(b.yaw, a.yaw);
-    const Eigen::Vector3d antenna(p.x() + std::cos(yaw) * lever.x() - std::sin(yaw) * lever.y(),
-                                  p.y() + std::sin(yaw) * lever.x() + std::cos(yaw) * lever.y(),
-                                  p.z() + lever.z());
-    const double d = std::max((antenna - tag->position_enu).norm(), min_distance_m);
-    if (d > max_range_m) continue;
-    tight::CalibrationPair q;
-    q.rssi = rfid->rssi;
-    q.r1_offset = tag->r1 ? *tag->r1 - law_r1 : 0.0;
-    q.distance_m = d;
-    if (context.road != nullptr) {
-      const geo::RoadCoordinates tag_rc = context.road->project(tag->position_enu);
-      const geo::RoadCoordinates antenna_rc = context.road->project(antenna);
-      q.link.tag_offset_m = tag_rc.offset_m;
-      q.link.tag_height_m = tag_rc.height_m;
-      q.link.antenna_offset_m = antenna_rc.offset_m;
-      q.link.antenna_height_m = lever.z();  // the vehicle centre is on the road surface
-    }
-    pairs.push_back(q);
+    if (const auto* rfid = std::get_if<io::RfidRecord>(&event)) readings.push_back(*rfid);
   }
-  return pairs;
+  std::vector<tight::TrackPose> poses;
+  poses.reserve(track.size());
+  for (const Estimate& e : track) poses.push_back({e.t, e.position, e.yaw});
+  tight::PairingSite site;
+  site.tags = context.tags;
+  site.antennas = context.meta != nullptr ? &context.meta->antennas : nullptr;
+  site.road = context.road;
+  site.max_range_m = max_range_m;
+  site.law_r1 = law_r1;
+  site.min_distance_m = min_distance_m;
+  return tight::pair_with_track(readings, poses, site);
 }
 
 }  // namespace

@@ -174,9 +174,18 @@ template <class Predict>
 void TightEstimator::Impl::update_all(Predict predict, double z, const tight::RowNoise& noise,
                                       bool rssi, const char* gated_reason) {
   if (phase == Phase::kSearching) {
+    const double widen2 = rssi ? options.start.widen_m * options.start.widen_m : 0.0;
     for (Hypothesis& h : bank) {
       refresh_road(h);
-      static_cast<void>(h.filter.update(predict(h), z, noise));
+      const tight::ScalarPrediction prediction = predict(h);
+      tight::RowNoise scored = noise;
+      if (widen2 > 0.0) {
+        // The prediction's change across a grid cell (TightOptions::Start::widen_m).
+        const double g2 = prediction.H(tight::kPe) * prediction.H(tight::kPe) +
+                          prediction.H(tight::kPn) * prediction.H(tight::kPn);
+        scored.sigma = std::sqrt(noise.sigma * noise.sigma + g2 * widen2);
+      }
+      static_cast<void>(h.filter.update(prediction, z, scored));
     }
     use();
     return;

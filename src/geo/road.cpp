@@ -352,26 +352,109 @@ RoadCoordinates Road::project(const Eigen::Vector3d& p_enu) const {
       if (found && border * border >= best_d2) break;
     }
   } else {
-    found = nearest_fan_foot_linear(p_enu, best_segment, best_t);
+    found = nearest_fan_foot_outside(p_enu, best_segment, best_t);
   }
-  if (!found) {
-    // Outside every fan (beyond the centre of curvature of all nearby segments): fall back to
-    // the plain nearest point of the polyline.
-    double best = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < segment_count(); ++i) {
-      const Eigen::Vector3d& a = spec_.centreline[i];
-      const Eigen::Vector3d d = spec_.centreline[i + 1] - a;
-      const double t =
-          std::clamp((p_enu - a).head<2>().dot(d.head<2>()) / d.head<2>().squaredNorm(), 0.0, 1.0);
-      const double d2 = (p_enu - (a + t * d)).squaredNorm();
-      if (d2 < best) {
-        best = d2;
-        best_segment = i;
-        best_t = t;
-      }
+  // Outside every fan (beyond the centre of curvature of all nearby segments): fall back to
+  // the plain nearest point of the polyline.
+  if (!found) nearest_polyline_point(p_enu, best_segment, best_t);
+  return coordinates_on(best_segment, best_t, p_enu);
+}
+
+RoadCoordinates Road::project_linear(const Eigen::Vector3d& p_enu) const {
+  std::size_t segment = 0;
+  double t = 0.0;
+  if (!nearest_fan_foot_linear(p_enu, segment, t)) nearest_polyline_point(p_enu, segment, t);
+  return coordinates_on(segment, t, p_enu);
+}
+
+void Road::nearest_polyline_point(const Eigen::Vector3d& p_enu, std::size_t& segment,
+                                  double& t) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < segment_count(); ++i) {
+    const Eigen::Vector3d& a = spec_.centreline[i];
+    const Eigen::Vector3d d = spec_.centreline[i + 1] - a;
+    const double ti =
+        std::clamp((p_enu - a).head<2>().dot(d.head<2>()) / d.head<2>().squaredNorm(), 0.0, 1.0);
+    const double d2 = (p_enu - (a + ti * d)).squaredNorm();
+    if (d2 < best) {
+      best = d2;
+      segment = i;
+      t = ti;
     }
   }
-  return coordinates_on(best_segment, best_t, p_enu);
+}
+
+bool Road::nearest_fan_foot_outside(const Eigen::Vector3d& p_enu, std::size_t& segment,
+                                    double& t) const {
+  const Eigen::Vector2d p = p_enu.head<2>();
+  const auto n_x =
+      static_cast<std::int64_t>(std::floor((grid_max_.x() - grid_min_.x()) / cell_m_)) + 1;
+  const auto n_y =
+      static_cast<std::int64_t>(std::floor((grid_max_.y() - grid_min_.y()) / cell_m_)) + 1;
+  // The box cell nearest to p: every segment lies in the box, so rings around this cell reach
+  // the segments in order of a lower bound on their distance from p.
+  const Eigen::Vector2d q = p.cwiseMax(grid_min_).cwiseMin(grid_max_);
+  const std::int64_t cx = std::clamp<std::int64_t>(
+      static_cast<std::int64_t>(std::floor((q.x() - grid_min_.x()) / cell_m_)), 0, n_x - 1);
+  const std::int64_t cy = std::clamp<std::int64_t>(
+      static_cast<std::int64_t>(std::floor((q.y() - grid_min_.y()) / cell_m_)), 0, n_y - 1);
+  double best_d2 = std::numeric_limits<double>::infinity();
+  bool found = false;
+  auto visit_segment = [&](std::size_t i) {
+    double ti = 0.0;
+    double d2 = 0.0;
+    // Ties go to the lower index, as in nearest_fan_foot_linear.
+    if (fan_foot(i, p_enu, ti, d2) && (d2 < best_d2 || (d2 == best_d2 && i < segment))) {
+      best_d2 = d2;
+      segment = i;
+      t = ti;
+      found = true;
+    }
+  };
+  auto visit = [&](std::int64_t ix, std::int64_t iy) {
+    const std::uint64_t key = cell_key(ix, iy);
+    const auto it = std::lower_bound(cell_keys_.begin(), cell_keys_.end(), key);
+    if (it == cell_keys_.end() || *it != key) return;
+    const auto cell = static_cast<std::size_t>(it - cell_keys_.begin());
+    for (std::uint32_t k = cell_begin_[cell]; k < cell_begin_[cell + 1]; ++k)
+      visit_segment(cell_segments_[k]);
+  };
+  // Feet on the extended end segments lie off the grid: always try both end segments.
+  visit_segment(0);
+  visit_segment(segment_count() - 1);
+  const std::int64_t max_ring = std::max({cx, n_x - 1 - cx, cy, n_y - 1 - cy});
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  for (std::int64_t ring = 0; ring <= max_ring; ++ring) {
+    // The ring's cells inside the grid (cells outside it hold no segment).
+    const std::int64_t x0 = std::max<std::int64_t>(cx - ring, 0);
+    const std::int64_t x1 = std::min<std::int64_t>(cx + ring, n_x - 1);
+    const std::int64_t y0 = std::max<std::int64_t>(cy - ring, 0);
+    const std::int64_t y1 = std::min<std::int64_t>(cy + ring, n_y - 1);
+    if (ring == 0) {
+      visit(cx, cy);
+    } else {
+      for (std::int64_t ix = x0; ix <= x1; ++ix) {
+        if (cy - ring >= 0) visit(ix, cy - ring);
+        if (cy + ring < n_y) visit(ix, cy + ring);
+      }
+      for (std::int64_t iy = std::max(y0, cy - ring + 1); iy <= std::min(y1, cy + ring - 1); ++iy) {
+        if (cx - ring >= 0) visit(cx - ring, iy);
+        if (cx + ring < n_x) visit(cx + ring, iy);
+      }
+    }
+    // A segment not seen yet lies in grid cells outside the block [cx ± ring] x [cy ± ring], so
+    // along x or along y it is beyond the block's side: p's distance to it is at least the
+    // smaller of p's distances to the block's sides that have grid cells beyond them.
+    const double lo_x = grid_min_.x() + static_cast<double>(cx - ring) * cell_m_;
+    const double hi_x = grid_min_.x() + static_cast<double>(cx + ring + 1) * cell_m_;
+    const double lo_y = grid_min_.y() + static_cast<double>(cy - ring) * cell_m_;
+    const double hi_y = grid_min_.y() + static_cast<double>(cy + ring + 1) * cell_m_;
+    const double bound = std::min(
+        {cx - ring > 0 ? p.x() - lo_x : kNone, cx + ring + 1 < n_x ? hi_x - p.x() : kNone,
+         cy - ring > 0 ? p.y() - lo_y : kNone, cy + ring + 1 < n_y ? hi_y - p.y() : kNone});
+    if (found && bound > 0.0 && bound * bound > best_d2) break;
+  }
+  return found;
 }
 
 std::size_t Road::segment_at(double station_m) const {

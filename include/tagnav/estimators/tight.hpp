@@ -26,6 +26,13 @@ class Node;
 
 namespace tagnav::estimators {
 
+/// Default RSSI σ on dBm data [dB] (TightOptions::rssi_sigma = 0).
+inline constexpr double kDefaultRssiSigmaDb = 4.0;
+/// Default RSSI σ on S's normalised 0–255 scale [units]: ≈ 2.8 dB of the song channel at
+/// 255 / 60 units per dB (docs/methods/tight.md). 4 units (≈ 0.9 dB) there made the filter
+/// gate 98 % of a 1-hour drive's readings and dead-reckon 1.4 km past the truth.
+inline constexpr double kDefaultRssiSigma255 = 12.0;
+
 /// Options of `tight` (YAML keys = member names; nested maps as named). Units in the names.
 struct TightOptions {
   double output_rate_hz = 10.0;  ///< estimate epochs per second, (0, 1000]
@@ -54,7 +61,9 @@ struct TightOptions {
     std::optional<double> height_m;  ///< ceiling height [m]; unset = the road's height_m
     double units_per_db = 1.0;       ///< dataset RSSI units per dB (1 for dBm), > 0
   } image;
-  double rssi_sigma = 4.0;           ///< RSSI 1σ in the dataset unit (shadowing + fading), > 0
+  /// RSSI 1σ in the dataset unit (shadowing + fading), > 0; 0 (default) = from the unit:
+  /// kDefaultRssiSigmaDb on dBm data, kDefaultRssiSigma255 on S's normalised 0–255 scale.
+  double rssi_sigma = 0.0;
   double huber_k = 1.5;              ///< Huber threshold [σ of the innovation], 0 = Gaussian
   double gate_probability = 0.9999;  ///< χ² gate of every row, in [0, 1); 0 = off
   double wheel_sigma_mps = 0.1;      ///< wheel speed 1σ [m/s], > 0
@@ -122,6 +131,11 @@ struct TightOptions {
     double separation_m = 1.5;       ///< rivals closer than this are the same hypothesis [m]
     double max_wait_s = 6.0;         ///< no commit by then: the search restarts [s]
     int max_hypotheses = 3000;       ///< cap (the station step is widened to fit)
+    /// While searching, each RSSI / range row's variance gets |∂h/∂p|² widen_m² added: the
+    /// change of the prediction across a grid cell, so a hypothesis up to a cell from the
+    /// truth is not out-scored by one on a wrong interference fringe that happens to fit a
+    /// sharp (σ ≈ 1 dB) likelihood better [m], >= 0 (0 = the rows' own σ).
+    double widen_m = 0.0;
   } start;
   /// Road-surface constraint (needs a road): the car stays on the road, so at every epoch a
   /// lateral offset beyond (half width − margin_m) is pulled back to it by a pseudo-
@@ -190,6 +204,9 @@ class TightEstimator final : public EventPipeline {
 
   /// The RSSI law in use (after resolving options, ranging model and defaults).
   [[nodiscard]] const tight::RssiLaw& law() const;
+  /// The RSSI σ of the rows: TightOptions::rssi_sigma, or the unit's default when that is 0
+  /// [dataset unit].
+  [[nodiscard]] double rssi_sigma() const;
   /// The image law in use (after self-calibration, the fitted one), or null when off.
   [[nodiscard]] const tight::ImageLaw* image_law() const;
   /// The committed filter, or null while searching (for tests and diagnostics).

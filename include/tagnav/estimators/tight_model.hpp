@@ -7,6 +7,7 @@
 /// parsing, so a later event pipeline can host them unchanged.
 
 #include <Eigen/Core>
+#include <cmath>
 #include <vector>
 
 namespace tagnav::estimators::tight {
@@ -89,6 +90,22 @@ struct RssiReading {
   double r1 = -70.0;              ///< this tag's RSSI at 1 m
   double rssi = 0.0;              ///< measured
 };
+
+/// A reading's antenna for state x: p = [pe, pn, vehicle height] + R_z(ψ) l (3-D, l the
+/// lever arm), and ∂p/∂ψ of its horizontal part — one place for the RSSI, range and image
+/// rows.
+struct AntennaPosition {
+  Eigen::Vector3d p_enu;   ///< [m]
+  Eigen::Vector2d d_dyaw;  ///< ∂(pe, pn)/∂ψ = [−s lx − c ly, c lx − s ly] [m/rad]
+};
+[[nodiscard]] inline AntennaPosition antenna_position(const State& x, const RssiReading& r) {
+  const double c = std::cos(x(kYaw));
+  const double s = std::sin(x(kYaw));
+  const Eigen::Vector3d& l = r.p_antenna_body;
+  return {Eigen::Vector3d(x(kPe) + c * l.x() - s * l.y(), x(kPn) + s * l.x() + c * l.y(),
+                          r.vehicle_height_m + l.z()),
+          Eigen::Vector2d(-s * l.x() - c * l.y(), c * l.x() - s * l.y())};
+}
 
 /// Scalar measurement prediction with its Jacobian row.
 struct ScalarPrediction {

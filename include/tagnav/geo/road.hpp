@@ -67,8 +67,13 @@ class Road {
   /// tangent of a sampled curve (neighbouring turn < 5 deg) extrapolates the circle through
   /// the three end points; a coarser polyline keeps its end chord. Cost: a grid look-up of
   /// nearby segments, O(1) for points within a few cells of the road (~3 us on a 2 838-segment
-  /// road, docs/performance.md); a linear scan for points 8 cells outside its bounding box.
+  /// road, docs/performance.md); for points more than 8 cells outside its bounding box, a ring
+  /// search of the grid from the box's nearest cell (O(distance / cell) look-ups along a
+  /// straight road, not O(segments)), with the same result as project_linear().
   [[nodiscard]] RoadCoordinates project(const Eigen::Vector3d& p_enu) const;
+  /// The same projection by a linear scan over every segment, O(segment_count()): the
+  /// reference project() is tested against (equal results for points far from the road).
+  [[nodiscard]] RoadCoordinates project_linear(const Eigen::Vector3d& p_enu) const;
   /// ENU point at a station and lateral offset, `height_m` vertically above the road surface.
   /// Stations outside [0, length] follow the extended ends (so that point_at inverts project
   /// everywhere).
@@ -115,6 +120,13 @@ class Road {
                               double& distance_sq) const;
   [[nodiscard]] bool nearest_fan_foot_linear(const Eigen::Vector3d& p_enu, std::size_t& segment,
                                              double& t) const;
+  /// The nearest fan foot for a point outside the grid's margin: rings of cells around the
+  /// box cell nearest to p, stopped when p's distance to every cell not yet visited exceeds
+  /// the best foot's (ties to the lower segment index, as the linear scan).
+  [[nodiscard]] bool nearest_fan_foot_outside(const Eigen::Vector3d& p_enu, std::size_t& segment,
+                                              double& t) const;
+  /// Plain nearest point of the polyline (p outside every fan).
+  void nearest_polyline_point(const Eigen::Vector3d& p_enu, std::size_t& segment, double& t) const;
   [[nodiscard]] RoadCoordinates coordinates_on(std::size_t segment, double t,
                                                const Eigen::Vector3d& p_enu) const;
   /// Centreline point at parameter t of a segment; t < 0 / t > 1 on the extended end segments.

@@ -717,6 +717,24 @@ TEST(TightOptions, UnknownKeysAndBadValuesNameTheField) {
   }
 }
 
+TEST(TightOptions, RssiSigmaDefaultsToTheDatasetUnit) {
+  Drive drive = make_drive(kDriveX0, kDriveSpeed, 1.0, 1);
+  EXPECT_EQ(TightOptions{}.rssi_sigma, 0.0);  // 0 = the unit's default
+  EXPECT_EQ(TightEstimator(drive.context(), TightOptions{}).rssi_sigma(), kDefaultRssiSigmaDb);
+  drive.meta.rssi_unit = io::RssiUnit::kNormalised255;
+  EXPECT_EQ(TightEstimator(drive.context(),
+                           TightOptions::from_yaml(YAML::Load("ranging: {r1: 170, exponent: 8.5}")))
+                .rssi_sigma(),
+            kDefaultRssiSigma255);
+  EXPECT_EQ(TightEstimator(drive.context(),
+                           TightOptions::from_yaml(YAML::Load("{ranging: {r1: 170, exponent: 8.5}, "
+                                                              "rssi_sigma: 5}")))
+                .rssi_sigma(),
+            5.0);
+  EXPECT_THROW(static_cast<void>(TightOptions::from_yaml(YAML::Load("{start: {widen_m: -1}}"))),
+               Error);
+}
+
 TEST(TightOptions, NormalisedRssiNeedsALaw) {
   Drive drive = make_drive(kDriveX0, kDriveSpeed, 1.0, 1);
   drive.meta.rssi_unit = io::RssiUnit::kNormalised255;

@@ -222,6 +222,61 @@ TEST(Road, GridProjectionAgreesWithBruteForceOnAWindingRoad) {
   EXPECT_GT(near_road, 200);  // the sample really exercised the road
 }
 
+// Points more than 8 grid cells outside the road's bounding box take the ring search from the
+// box's nearest cell: the same foot (segment, parameter, hence every coordinate) as the
+// linear scan over all segments, bit for bit.
+void expect_far_points_match_linear_scan(const Road& road, unsigned seed) {
+  const auto& c = road.spec().centreline;
+  Eigen::Vector2d lo = c.front().head<2>();
+  Eigen::Vector2d hi = lo;
+  for (const auto& v : c) {
+    lo = lo.cwiseMin(v.head<2>());
+    hi = hi.cwiseMax(v.head<2>());
+  }
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::uniform_real_distribution<double> outside(100.0, 2500.0);  // beyond the 8-cell margin
+  std::uniform_real_distribution<double> height(-5.0, 5.0);
+  for (int i = 0; i < 400; ++i) {
+    // A point of the box pushed out through one of its sides, or out of a corner.
+    Eigen::Vector2d p(lo.x() + unit(rng) * (hi.x() - lo.x()),
+                      lo.y() + unit(rng) * (hi.y() - lo.y()));
+    const int side = i % 5;
+    if (side == 0 || side == 4) p.x() = hi.x() + outside(rng);
+    if (side == 1) p.x() = lo.x() - outside(rng);
+    if (side == 2 || side == 4) p.y() = hi.y() + outside(rng);
+    if (side == 3) p.y() = lo.y() - outside(rng);
+    const Eigen::Vector3d q(p.x(), p.y(), height(rng));
+    ASSERT_FALSE(road.near_centreline_box(q, 32.0));
+    const RoadCoordinates fast = road.project(q);
+    const RoadCoordinates linear = road.project_linear(q);
+    EXPECT_EQ(fast.segment, linear.segment) << q.transpose();
+    EXPECT_EQ(fast.station_m, linear.station_m) << q.transpose();
+    EXPECT_EQ(fast.offset_m, linear.offset_m) << q.transpose();
+    EXPECT_EQ(fast.height_m, linear.height_m) << q.transpose();
+  }
+}
+
+TEST(Road, FarPointsProjectAsTheLinearScanDoes) {
+  // A long straight road sampled every metre (the 1-hour benchmark drive's road) ...
+  RoadSpec straight;
+  for (int i = 0; i <= 2000; ++i) straight.centreline.emplace_back(i, 0.0, 0.01 * i);
+  straight.lane_widths_m = {3.0, 3.0};
+  expect_far_points_match_linear_scan(Road(straight), 5);
+  // ... and a winding one, where many fans contain a far point.
+  RoadShapeOptions shape;
+  shape.shape = RoadShape::kSCurve;
+  shape.entry_length_m = 30.0;
+  shape.exit_length_m = 30.0;
+  shape.radius_m = 25.0;
+  shape.turn_deg = 120.0;
+  shape.transition_length_m = 10.0;
+  shape.lane_widths_m = {3.5, 3.5};
+  expect_far_points_match_linear_scan(Road(make_road_spec(shape)), 6);
+  const Road circle(make_arc_road(40.0, 1.5 * kPi, {3.0}, 0.0, 1.0));
+  expect_far_points_match_linear_scan(circle, 7);
+}
+
 TEST(Road, RoadPassingOverItselfProjectsOntoTheNearerLevel) {
   // East 40 m, a 270 degree left loop of R = 10 m about (40, 10), then south through (30, 0):
   // the last straight crosses the first at (30, 0), 6.7 m higher (10 % gradient throughout).
