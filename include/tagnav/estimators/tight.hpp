@@ -135,7 +135,7 @@ struct TightOptions {
     /// change of the prediction across a grid cell, so a hypothesis up to a cell from the
     /// truth is not out-scored by one on a wrong interference fringe that happens to fit a
     /// sharp (σ ≈ 1 dB) likelihood better [m], >= 0 (0 = the rows' own σ).
-    double widen_m = 0.25;
+    double widen_m = 0.0;
   } start;
   /// Road-surface constraint (needs a road): the car stays on the road, so at every epoch a
   /// lateral offset beyond (half width − margin_m) is pulled back to it by a pseudo-
