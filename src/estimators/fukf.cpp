@@ -12,6 +12,68 @@
 #include "tagnav/filter/federated.hpp"
 
 namespace tagnav::estimators {
+namespace {
+
+// Local filter 1's range update with the statistics of the shared scale (shared_scale_ranges,
+// not in S): the sigma points of beta1 P1 (the shared estimate's spread, not S eq. 34's
+// P1 = P / beta1) give the statistically linearised model z ~ zbar + H (x - xbar) with its
+// linearisation error E = P_ZZ - H P H^T; the linear update of P1 with it (R + E) adds to the
+// fusion exactly the information a centralised UKF's update would (S eq. 36: the betas cancel).
+filter::UpdateResult shared_scale_update(FukfEstimator::LocalFilter& local,
+                                         const song::FusionMeasurement& rows, double beta,
+                                         const filter::MerweParameters& parameters) {
+  constexpr int n = song::kStateDim;
+  filter::UpdateResult result;
+  const song::State x = local.state();
+  const song::StateMatrix P1 = local.covariance();
+  const song::StateMatrix P = beta * P1;
+  const filter::MerweSigmaPoints<n> sigma(parameters);
+  filter::MerweSigmaPoints<n>::Points X;
+  if (!sigma.generate(x, P, X)) {
+    result.status = filter::UpdateStatus::kCholeskyFailed;
+    return result;
+  }
+  const Eigen::Index m = rows.size();
+  Eigen::MatrixXd Z(m, X.cols());
+  for (Eigen::Index i = 0; i < X.cols(); ++i) {
+    const song::State point = X.col(i);
+    rows.predict_into(point, Z.col(i));
+  }
+  const Eigen::VectorXd zbar = Z * sigma.mean_weights();
+  Eigen::MatrixXd Pzz = Eigen::MatrixXd::Zero(m, m);
+  Eigen::MatrixXd Pxz = Eigen::MatrixXd::Zero(n, m);
+  for (Eigen::Index i = 0; i < X.cols(); ++i) {
+    const double w = sigma.covariance_weights()(i);
+    const Eigen::VectorXd dz = Z.col(i) - zbar;
+    Pzz.noalias() += w * dz * dz.transpose();
+    Pxz.noalias() += w * (X.col(i) - x) * dz.transpose();
+  }
+  const Eigen::MatrixXd H = P.ldlt().solve(Pxz).transpose();  // H = Pxz^T P^-1
+  Eigen::MatrixXd R(m, m);
+  rows.noise_into(R);
+  const Eigen::MatrixXd E = Pzz - H * P * H.transpose();
+  const Eigen::MatrixXd S = H * P1 * H.transpose() + R + E;
+  const Eigen::LLT<Eigen::MatrixXd> llt(S);
+  if (llt.info() != Eigen::Success) {
+    result.status = filter::UpdateStatus::kInnovationNotPositiveDefinite;
+    return result;
+  }
+  Eigen::VectorXd z(m);
+  rows.measured_into(z);
+  const Eigen::MatrixXd K = llt.solve(H * P1).transpose();  // P1 H^T S^-1
+  const Eigen::VectorXd y = z - zbar;
+  if (!y.allFinite() || !K.allFinite()) {
+    result.status = filter::UpdateStatus::kNotFinite;
+    return result;
+  }
+  local.reset(x + K * y, P1 - K * S * K.transpose());
+  result.status = filter::UpdateStatus::kOk;
+  result.innovation = y;
+  result.innovation_covariance = S;
+  return result;
+}
+
+}  // namespace
 
 void FukfOptions::validate() const {
   common.validate();
@@ -119,19 +181,11 @@ filter::UpdateResult FukfEstimator::update_local(int j,
   if (j != 0 || !options_.shared_scale_ranges || measurement.ranges.empty() || beta >= 1.0) {
     return song::update_with_measured(local, measurement);
   }
-  // Not in S (option shared_scale_ranges): the update of local filter 1 on the scale of the
-  // shared estimate. Its covariance is P/beta1 (S eq. 34), so with beta1 = 0.05 its sigma
-  // points lie sqrt(20) x farther out than the master's uncertainty, where a range is far
-  // from linear (the points straddle the tag): P_ZZ grows, P_XZ vanishes and the ranges are
-  // starved. Scaling P and R by beta1 leaves a linear update unchanged (K is invariant, P'
-  // scales by beta1), so the update runs on (beta1 P, beta1 R) and P' is divided by beta1.
-  song::FusionMeasurement scaled = measurement;
-  const double sigma_scale = std::sqrt(beta);
-  for (auto& range : scaled.ranges) range.sigma_m *= sigma_scale;
-  local.reset(local.state(), beta * local.covariance());
-  const filter::UpdateResult result = song::update_with_measured(local, scaled);
-  local.reset(local.state(), local.covariance() / beta);
-  return result;
+  // Not in S (shared_scale_ranges): S eq. (34) gives local filter 1 P / beta1, and with
+  // beta1 = 0.05 its sigma points lie sqrt(20) x farther out than the shared uncertainty, on
+  // both sides of the tags, where a range is far from linear: the ranges are starved
+  // (docs/methods/fukf.md "Long tunnels").
+  return shared_scale_update(local, measurement, beta, options_.sigma_points);
 }
 
 void FukfEstimator::update_group(const song::FusionMeasurement& rows, const io::GnssRecord* gnss) {

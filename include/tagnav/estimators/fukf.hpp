@@ -48,10 +48,10 @@ struct FukfOptions {
   int tag_threshold = 4;                      ///< "fewer than 4 tags" (S §5.4)
   double beta_window_s =
       1.0;  ///< tags counted over this window before a fusion [s] (one RFID cycle)
-  /// Not in S: local filter 1's range update on the shared estimate's scale (its sigma
-  /// points from β1 P1, the ranges' R scaled by β1, P divided by β1 after), so that β1 = 0.05
-  /// does not spread the points 4.5x wider than the uncertainty (docs/methods/fukf.md "Long
-  /// tunnels"). false: S's update of P/β1.
+  /// Not in S: local filter 1's range update with the statistics of the shared scale (sigma
+  /// points of β1 P1, not of S eq. 34's P1 = P/β1; the statistically linearised ranges then
+  /// update P1 linearly), so that β1 = 0.05 does not starve the ranges (docs/methods/fukf.md
+  /// "Long tunnels"; the χ² gate is not applied to these updates). false: S's update.
   bool shared_scale_ranges = false;
   void validate() const;
   [[nodiscard]] static FukfOptions from_yaml(const YAML::Node& node);

@@ -4,7 +4,7 @@
 // are seen per second (S §5.4: beta1 = 0.05, local filter 1 on P / 0.05) — WHEN fukf runs
 // with S's update and with `shared_scale_ranges: true`, THEN S's update lets the sigma
 // points of P / 0.05 straddle the tags and the ranges are starved, while the shared-scale
-// update keeps fukf near the centralised ukf on the same readings.
+// update gives the centralised ukf's error on the same readings.
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
@@ -41,12 +41,14 @@ double rms_of(const char* method, const testing::Drive& drive, const std::string
   return testing::rms(testing::position_errors(drive, output.estimates));
 }
 
-// Measured on seeds 1-3 (tuning seeds 101, 102 alike): S's update 15.4-15.6 m RMS, the
-// shared-scale update 2.7-3.2 m, ukf 2.0-2.7 m, fusion-ekf 0.56-0.80 m.
+// Measured on seeds 1-3: S's update 15.4-15.6 m RMS, the shared-scale update 1.97-2.69 m,
+// equal to ukf's to the millimetre (the statistically linearised update adds to the fusion
+// what the centralised UKF's update adds; only local filter 2's rows stay on P / beta2).
 // S's update on these drives: starved, many times the shared-scale error.
 constexpr double kStarvedFactor = 3.0;
-// The shared-scale fukf against the centralised ukf on the same readings (1.05-1.35 x).
-constexpr double kUkfFactor = 1.6;
+// The shared-scale fukf against the centralised ukf on the same readings: equal but for the
+// wheel and compass rows of local filter 2 (nearly linear) and round-off.
+constexpr double kUkfRelative = 0.02;
 
 TEST(SongFukfSharedScale, RangesAreNotStarvedOnTheSharedScale) {
   for (const unsigned seed : {1u, 2u, 3u}) {
@@ -56,7 +58,7 @@ TEST(SongFukfSharedScale, RangesAreNotStarvedOnTheSharedScale) {
     const double ukf = rms_of("ukf", drive, "");
     const std::string label = "seed " + std::to_string(seed);
     EXPECT_GT(paper, kStarvedFactor * shared) << label;  // S's behaviour, kept as the default
-    EXPECT_LT(shared, kUkfFactor * ukf) << label;
+    EXPECT_NEAR(shared, ukf, kUkfRelative * ukf) << label;
   }
 }
 
