@@ -44,6 +44,36 @@ std::uint64_t cell_key(std::int64_t ix, std::int64_t iy) {
 
 std::string point_field(std::size_t i) { return "road.centreline[" + std::to_string(i) + "]"; }
 
+// The nearest fan foot offered so far; ties go to the lower segment index (the linear scan's
+// order), so every search order gives the same foot.
+struct BestFoot {
+  double distance_sq = std::numeric_limits<double>::infinity();
+  std::size_t segment = 0;
+  double t = 0.0;
+  bool found = false;
+  void offer(std::size_t i, double ti, double d2) {
+    if (d2 < distance_sq || (d2 == distance_sq && i < segment)) {
+      distance_sq = d2;
+      segment = i;
+      t = ti;
+      found = true;
+    }
+  }
+};
+
+// Calls visit(segment) for every segment listed in grid cell (ix, iy), none for an empty cell.
+template <class Visit>
+void for_cell_segments(const std::vector<std::uint64_t>& keys,
+                       const std::vector<std::uint32_t>& begin,
+                       const std::vector<std::uint32_t>& segments, std::int64_t ix, std::int64_t iy,
+                       Visit&& visit) {
+  const std::uint64_t key = cell_key(ix, iy);
+  const auto it = std::lower_bound(keys.begin(), keys.end(), key);
+  if (it == keys.end() || *it != key) return;
+  const auto cell = static_cast<std::size_t>(it - keys.begin());
+  for (std::uint32_t k = begin[cell]; k < begin[cell + 1]; ++k) visit(segments[k]);
+}
+
 }  // namespace
 
 double RoadSpec::width_m() const {
@@ -254,19 +284,15 @@ bool Road::fan_foot(std::size_t segment, const Eigen::Vector3d& p_enu, double& t
 
 bool Road::nearest_fan_foot_linear(const Eigen::Vector3d& p_enu, std::size_t& segment,
                                    double& t) const {
-  double best = std::numeric_limits<double>::infinity();
-  bool found = false;
+  BestFoot best;
   for (std::size_t i = 0; i < segment_count(); ++i) {
     double ti = 0.0;
     double d2 = 0.0;
-    if (fan_foot(i, p_enu, ti, d2) && d2 < best) {
-      best = d2;
-      segment = i;
-      t = ti;
-      found = true;
-    }
+    if (fan_foot(i, p_enu, ti, d2)) best.offer(i, ti, d2);
   }
-  return found;
+  segment = best.segment;
+  t = best.t;
+  return best.found;
 }
 
 RoadCoordinates Road::coordinates_on(std::size_t segment, double t,
@@ -307,24 +333,14 @@ RoadCoordinates Road::project(const Eigen::Vector3d& p_enu) const {
     // Rings needed before the block around (cx, cy) covers every non-empty cell.
     const std::int64_t max_ring =
         std::max({cx, n_cells_x - 1 - cx, cy, n_cells_y - 1 - cy, std::int64_t{0}});
-    double best_d2 = std::numeric_limits<double>::infinity();
-    auto visit_segment = [&](std::size_t segment) {
+    BestFoot best;
+    auto visit_segment = [&](std::size_t i) {
       double t = 0.0;
       double d2 = 0.0;
-      if (fan_foot(segment, p_enu, t, d2) && d2 < best_d2) {
-        best_d2 = d2;
-        best_segment = segment;
-        best_t = t;
-        found = true;
-      }
+      if (fan_foot(i, p_enu, t, d2)) best.offer(i, t, d2);
     };
     auto visit = [&](std::int64_t ix, std::int64_t iy) {
-      const std::uint64_t key = cell_key(ix, iy);
-      const auto it = std::lower_bound(cell_keys_.begin(), cell_keys_.end(), key);
-      if (it == cell_keys_.end() || *it != key) return;
-      const auto cell = static_cast<std::size_t>(it - cell_keys_.begin());
-      for (std::uint32_t k = cell_begin_[cell]; k < cell_begin_[cell + 1]; ++k)
-        visit_segment(cell_segments_[k]);
+      for_cell_segments(cell_keys_, cell_begin_, cell_segments_, ix, iy, visit_segment);
     };
     // Feet on the extended end segments are not on their segment, so the grid's distance
     // bound does not hold for them: always try both end segments.
@@ -349,8 +365,11 @@ RoadCoordinates Road::project(const Eigen::Vector3d& p_enu) const {
           cell_m_ *
           std::min({gx - static_cast<double>(cx - ring), static_cast<double>(cx + ring + 1) - gx,
                     gy - static_cast<double>(cy - ring), static_cast<double>(cy + ring + 1) - gy});
-      if (found && border * border >= best_d2) break;
+      if (best.found && border * border >= best.distance_sq) break;
     }
+    found = best.found;
+    best_segment = best.segment;
+    best_t = best.t;
   } else {
     found = nearest_fan_foot_outside(p_enu, best_segment, best_t);
   }
@@ -398,26 +417,14 @@ bool Road::nearest_fan_foot_outside(const Eigen::Vector3d& p_enu, std::size_t& s
       static_cast<std::int64_t>(std::floor((q.x() - grid_min_.x()) / cell_m_)), 0, n_x - 1);
   const std::int64_t cy = std::clamp<std::int64_t>(
       static_cast<std::int64_t>(std::floor((q.y() - grid_min_.y()) / cell_m_)), 0, n_y - 1);
-  double best_d2 = std::numeric_limits<double>::infinity();
-  bool found = false;
+  BestFoot best;
   auto visit_segment = [&](std::size_t i) {
     double ti = 0.0;
     double d2 = 0.0;
-    // Ties go to the lower index, as in nearest_fan_foot_linear.
-    if (fan_foot(i, p_enu, ti, d2) && (d2 < best_d2 || (d2 == best_d2 && i < segment))) {
-      best_d2 = d2;
-      segment = i;
-      t = ti;
-      found = true;
-    }
+    if (fan_foot(i, p_enu, ti, d2)) best.offer(i, ti, d2);
   };
   auto visit = [&](std::int64_t ix, std::int64_t iy) {
-    const std::uint64_t key = cell_key(ix, iy);
-    const auto it = std::lower_bound(cell_keys_.begin(), cell_keys_.end(), key);
-    if (it == cell_keys_.end() || *it != key) return;
-    const auto cell = static_cast<std::size_t>(it - cell_keys_.begin());
-    for (std::uint32_t k = cell_begin_[cell]; k < cell_begin_[cell + 1]; ++k)
-      visit_segment(cell_segments_[k]);
+    for_cell_segments(cell_keys_, cell_begin_, cell_segments_, ix, iy, visit_segment);
   };
   // Feet on the extended end segments lie off the grid: always try both end segments.
   visit_segment(0);
@@ -452,9 +459,11 @@ bool Road::nearest_fan_foot_outside(const Eigen::Vector3d& p_enu, std::size_t& s
     const double bound = std::min(
         {cx - ring > 0 ? p.x() - lo_x : kNone, cx + ring + 1 < n_x ? hi_x - p.x() : kNone,
          cy - ring > 0 ? p.y() - lo_y : kNone, cy + ring + 1 < n_y ? hi_y - p.y() : kNone});
-    if (found && bound > 0.0 && bound * bound > best_d2) break;
+    if (best.found && bound * bound > best.distance_sq) break;
   }
-  return found;
+  segment = best.segment;
+  t = best.t;
+  return best.found;
 }
 
 std::size_t Road::segment_at(double station_m) const {

@@ -179,7 +179,8 @@ TEST_F(CircleRoad, CurvatureIsOneOverRadiusAndLeftPositive) {
   EXPECT_NEAR(right.heading_at(right.vertex_station_m(1)), -chord_turn, kExactTol);
 }
 
-TEST(Road, GridProjectionAgreesWithBruteForceOnAWindingRoad) {
+// An S-curve of R = 25 m with clothoid transitions, two 3.5 m lanes.
+RoadShapeOptions winding_shape() {
   RoadShapeOptions shape;
   shape.shape = RoadShape::kSCurve;
   shape.entry_length_m = 30.0;
@@ -188,6 +189,11 @@ TEST(Road, GridProjectionAgreesWithBruteForceOnAWindingRoad) {
   shape.turn_deg = 120.0;
   shape.transition_length_m = 10.0;
   shape.lane_widths_m = {3.5, 3.5};
+  return shape;
+}
+
+TEST(Road, GridProjectionAgreesWithBruteForceOnAWindingRoad) {
+  const RoadShapeOptions shape = winding_shape();
   const Road road(make_road_spec(shape));
   // The foot point lies on the centreline, so the projected distance sqrt(o^2 + h^2) is never
   // below the true (brute-force) distance to the polyline; it exceeds it only by the fan's
@@ -264,15 +270,7 @@ TEST(Road, FarPointsProjectAsTheLinearScanDoes) {
   straight.lane_widths_m = {3.0, 3.0};
   expect_far_points_match_linear_scan(Road(straight), 5);
   // ... and a winding one, where many fans contain a far point.
-  RoadShapeOptions shape;
-  shape.shape = RoadShape::kSCurve;
-  shape.entry_length_m = 30.0;
-  shape.exit_length_m = 30.0;
-  shape.radius_m = 25.0;
-  shape.turn_deg = 120.0;
-  shape.transition_length_m = 10.0;
-  shape.lane_widths_m = {3.5, 3.5};
-  expect_far_points_match_linear_scan(Road(make_road_spec(shape)), 6);
+  expect_far_points_match_linear_scan(Road(make_road_spec(winding_shape())), 6);
   const Road circle(make_arc_road(40.0, 1.5 * kPi, {3.0}, 0.0, 1.0));
   expect_far_points_match_linear_scan(circle, 7);
 }
