@@ -5,7 +5,7 @@ function(tagnav_add_test name module)
   cmake_parse_arguments(ARG "" "" "LABELS" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE tagnav::${module} GTest::gmock GTest::gtest_main
-                                        tagnav::warnings tagnav::sanitize)
+                                        tagnav::warnings tagnav::sanitize tagnav::sanitize_drivers)
   target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
   set(properties ENVIRONMENT "TAGNAV_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   if(ARG_LABELS)
