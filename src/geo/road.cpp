@@ -74,6 +74,28 @@ void for_cell_segments(const std::vector<std::uint64_t>& keys,
   for (std::uint32_t k = begin[cell]; k < begin[cell + 1]; ++k) visit(segments[k]);
 }
 
+// Calls visit(ix, iy) for the cells of the square ring at Chebyshev distance `ring` from cell
+// (cx, cy), skipping those outside the grid's n_x x n_y cells (they hold no segment); ring 0
+// is the cell itself. Both grid searches of Road::project walk their rings with it.
+template <class Visit>
+void for_ring_cells(std::int64_t cx, std::int64_t cy, std::int64_t ring, std::int64_t n_x,
+                    std::int64_t n_y, Visit&& visit) {
+  if (ring == 0) {
+    visit(cx, cy);
+    return;
+  }
+  for (std::int64_t ix = std::max<std::int64_t>(cx - ring, 0);
+       ix <= std::min<std::int64_t>(cx + ring, n_x - 1); ++ix) {
+    if (cy - ring >= 0) visit(ix, cy - ring);
+    if (cy + ring < n_y) visit(ix, cy + ring);
+  }
+  for (std::int64_t iy = std::max<std::int64_t>(cy - ring + 1, 0);
+       iy <= std::min<std::int64_t>(cy + ring - 1, n_y - 1); ++iy) {
+    if (cx - ring >= 0) visit(cx - ring, iy);
+    if (cx + ring < n_x) visit(cx + ring, iy);
+  }
+}
+
 }  // namespace
 
 double RoadSpec::width_m() const {
@@ -347,18 +369,7 @@ RoadCoordinates Road::project(const Eigen::Vector3d& p_enu) const {
     visit_segment(0);
     visit_segment(segment_count() - 1);
     for (std::int64_t ring = 0; ring <= max_ring; ++ring) {
-      if (ring == 0) {
-        visit(cx, cy);
-      } else {
-        for (std::int64_t ix = cx - ring; ix <= cx + ring; ++ix) {
-          visit(ix, cy - ring);
-          visit(ix, cy + ring);
-        }
-        for (std::int64_t iy = cy - ring + 1; iy <= cy + ring - 1; ++iy) {
-          visit(cx - ring, iy);
-          visit(cx + ring, iy);
-        }
-      }
+      for_ring_cells(cx, cy, ring, n_cells_x, n_cells_y, visit);
       // Any segment not seen yet lies wholly outside the examined block of cells, so its
       // distance to p is at least p's horizontal distance to the block's border.
       const double border =
@@ -432,23 +443,7 @@ bool Road::nearest_fan_foot_outside(const Eigen::Vector3d& p_enu, std::size_t& s
   const std::int64_t max_ring = std::max({cx, n_x - 1 - cx, cy, n_y - 1 - cy});
   constexpr double kNone = std::numeric_limits<double>::infinity();
   for (std::int64_t ring = 0; ring <= max_ring; ++ring) {
-    // The ring's cells inside the grid (cells outside it hold no segment).
-    const std::int64_t x0 = std::max<std::int64_t>(cx - ring, 0);
-    const std::int64_t x1 = std::min<std::int64_t>(cx + ring, n_x - 1);
-    const std::int64_t y0 = std::max<std::int64_t>(cy - ring, 0);
-    const std::int64_t y1 = std::min<std::int64_t>(cy + ring, n_y - 1);
-    if (ring == 0) {
-      visit(cx, cy);
-    } else {
-      for (std::int64_t ix = x0; ix <= x1; ++ix) {
-        if (cy - ring >= 0) visit(ix, cy - ring);
-        if (cy + ring < n_y) visit(ix, cy + ring);
-      }
-      for (std::int64_t iy = std::max(y0, cy - ring + 1); iy <= std::min(y1, cy + ring - 1); ++iy) {
-        if (cx - ring >= 0) visit(cx - ring, iy);
-        if (cx + ring < n_x) visit(cx + ring, iy);
-      }
-    }
+    for_ring_cells(cx, cy, ring, n_x, n_y, visit);
     // A segment not seen yet lies in grid cells outside the block [cx ± ring] x [cy ± ring], so
     // along x or along y it is beyond the block's side: p's distance to it is at least the
     // smaller of p's distances to the block's sides that have grid cells beyond them.
