@@ -122,7 +122,9 @@ bool report_no_start(const estimators::RunResult& run) {
 }
 
 void run_batch(const LocateOptions& options, GlobalOptions& global) {
-  const io::Dataset dataset = io::read_dataset(options.dataset);
+  // No method uses the ground truth: groundtruth.csv is for `evaluate` (on the 1-hour drive
+  // its 11 MB were a fifth of the read).
+  const io::Dataset dataset = io::read_dataset_inputs(options.dataset);
   const std::unique_ptr<ranging::RangingModel> model =
       options.ranging.empty() ? nullptr : ranging::load_ranging_model_file(options.ranging);
   const estimators::DatasetContext context(dataset, model.get());
@@ -132,19 +134,8 @@ void run_batch(const LocateOptions& options, GlobalOptions& global) {
                              [&](double fraction) { progress.update(fraction); });
   progress.done();
   eval::write_estimates_file(options.output, run.estimates);
-  double duration = 0.0;
-  const io::EventStream stream(dataset);
-  if (stream.size() > 0) {
-    double first = 0.0, last = 0.0;
-    bool any = false;
-    for (const io::EventRef event : stream) {
-      if (!any) first = event.t();
-      last = event.t();
-      any = true;
-    }
-    duration = last - first;
-  }
-  print_summary(run, duration, options.json, options.json ? std::cout : std::cerr);
+  const auto [first, last] = io::EventStream(dataset).time_span();
+  print_summary(run, last - first, options.json, options.json ? std::cout : std::cerr);
   if (report_no_start(run)) global.exit_code = 1;
 }
 
@@ -260,7 +251,11 @@ void add_locate_command(CLI::App& app, GlobalOptions& global) {
       "Run one positioning method on a dataset and write its estimates (estimates.csv, "
       "docs/dataset-format.md). Methods: " +
           methods + ".");
-  command->add_option("DIR", options->dataset, "Dataset directory")->required();
+  command
+      ->add_option("DIR", options->dataset,
+                   "Dataset directory: dataset.yaml, tags.csv and the sensor files are read "
+                   "(groundtruth.csv is not: `tagnav evaluate` scores against it)")
+      ->required();
   command->add_option("-m,--method", options->method, "Method name: " + methods)->required();
   command->add_option(
       "-c,--config", options->config,

@@ -789,8 +789,11 @@ void parse_tags(std::string_view text, const std::string& file, IssueLog& log,
 }  // namespace
 
 namespace {
-// `with_sensors` false: dataset.yaml and tags.csv only (read_dataset_site).
-ValidationReport validate_parts(const std::string& directory, Dataset* dataset, bool with_sensors) {
+// What validate_parts reads: the site only (read_dataset_site), the site and the sensor files
+// (read_dataset_inputs), or everything including groundtruth.csv.
+enum class Parts { kSite, kInputs, kAll };
+
+ValidationReport validate_parts(const std::string& directory, Dataset* dataset, Parts parts) {
   Dataset local;
   Dataset& data = dataset != nullptr ? *dataset : local;
   data = Dataset{};
@@ -850,7 +853,7 @@ ValidationReport validate_parts(const std::string& directory, Dataset* dataset, 
     have_tags = have_tags || load == Load::kFailed;
   }
 
-  if (!with_sensors) {
+  if (parts == Parts::kSite) {
     log.finish(report);
     return report;
   }
@@ -940,14 +943,28 @@ ValidationReport validate_parts(const std::string& directory, Dataset* dataset, 
         break;
     }
   };
+  IssueLog groundtruth_log;
+  const auto read_groundtruth = [&] {
+    const std::string file = path_in(directory, "groundtruth.csv");
+    FileBuffer buffer;
+    if (load_file(file, buffer, groundtruth_log) == Load::kLoaded) {
+      const GroundTruthColumnsRead read =
+          parse_groundtruth(buffer.view(), file, groundtruth_log, data.meta, data.groundtruth);
+      data.groundtruth_yaw_derived = read.yaw_derived;
+      data.groundtruth_speed_derived = read.speed_derived;
+    }
+  };
   {
     // The tasks touch disjoint members of `data` (imu vs. the other sensors and their
-    // SensorInfo) and only read data.meta's version, origin, antennas and RSSI range, fixed
-    // above.
+    // SensorInfo vs. the ground truth) and only read data.meta's version, origin, antennas
+    // and RSSI range, fixed above.
     std::future<void> imu = std::async(std::launch::async, read_sensor, std::size_t{0});
     std::exception_ptr failure;
     try {
       for (std::size_t i = 1; i < sensors.size(); ++i) read_sensor(i);
+      // groundtruth.csv (optional, silent when absent: recorded drives rarely have it), on
+      // this thread while imu.csv is still being parsed: it touches only data.groundtruth*.
+      if (parts == Parts::kAll) read_groundtruth();
     } catch (...) {
       failure = std::current_exception();
     }
@@ -955,18 +972,7 @@ ValidationReport validate_parts(const std::string& directory, Dataset* dataset, 
     if (failure) std::rethrow_exception(failure);
   }
   for (auto& sensor_log : sensor_logs) log.append(std::move(sensor_log));
-
-  // groundtruth.csv (optional, silent when absent: recorded drives rarely have it).
-  {
-    const std::string file = path_in(directory, "groundtruth.csv");
-    FileBuffer buffer;
-    if (load_file(file, buffer, log) == Load::kLoaded) {
-      const GroundTruthColumnsRead read =
-          parse_groundtruth(buffer.view(), file, log, data.meta, data.groundtruth);
-      data.groundtruth_yaw_derived = read.yaw_derived;
-      data.groundtruth_speed_derived = read.speed_derived;
-    }
-  }
+  log.append(std::move(groundtruth_log));  // after the sensors, as a sequential read reports
 
   log.finish(report);
   return report;
@@ -974,12 +980,19 @@ ValidationReport validate_parts(const std::string& directory, Dataset* dataset, 
 }  // namespace
 
 ValidationReport validate_dataset(const std::string& directory, Dataset* dataset) {
-  return validate_parts(directory, dataset, true);
+  return validate_parts(directory, dataset, Parts::kAll);
 }
 
 Dataset read_dataset_site(const std::string& directory) {
   Dataset dataset;
-  ValidationReport report = validate_parts(directory, &dataset, false);
+  ValidationReport report = validate_parts(directory, &dataset, Parts::kSite);
+  if (!report.ok()) throw Error(std::move(report.errors));
+  return dataset;
+}
+
+Dataset read_dataset_inputs(const std::string& directory) {
+  Dataset dataset;
+  ValidationReport report = validate_parts(directory, &dataset, Parts::kInputs);
   if (!report.ok()) throw Error(std::move(report.errors));
   return dataset;
 }

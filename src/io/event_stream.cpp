@@ -1,5 +1,8 @@
 #include "tagnav/io/event_stream.hpp"
 
+#include <algorithm>
+#include <limits>
+
 namespace tagnav::io {
 
 namespace {
@@ -154,6 +157,25 @@ std::size_t EventStream::size() const noexcept {
   return dataset_->imu.size() + dataset_->wheel.size() + dataset_->compass.size() +
          dataset_->rfid.size() + dataset_->ranges.size() + dataset_->gnss.size() +
          dataset_->odometry.size();
+}
+
+std::pair<double, double> EventStream::time_span() const noexcept {
+  double first = std::numeric_limits<double>::infinity();
+  double last = -std::numeric_limits<double>::infinity();
+  const auto widen = [&](const auto& records) {
+    if (records.empty()) return;
+    first = std::min(first, records.front().t);
+    last = std::max(last, records.back().t);
+  };
+  widen(dataset_->imu);
+  widen(dataset_->wheel);
+  widen(dataset_->compass);
+  widen(dataset_->rfid);
+  widen(dataset_->ranges);
+  widen(dataset_->gnss);
+  widen(dataset_->odometry);
+  if (first > last) return {0.0, 0.0};
+  return {first, last};
 }
 
 }  // namespace tagnav::io

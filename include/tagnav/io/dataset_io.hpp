@@ -49,6 +49,11 @@ struct ValidationReport {
 /// come from elsewhere. Throws tagnav::Error as read_dataset.
 [[nodiscard]] Dataset read_dataset_site(const std::string& directory);
 
+/// Reads what a positioning method takes: dataset.yaml, tags.csv and the sensor files,
+/// validated as read_dataset does; groundtruth.csv is not read (no method uses it: it is for
+/// `evaluate`), so `groundtruth` stays empty. For `tagnav locate`. Throws as read_dataset.
+[[nodiscard]] Dataset read_dataset_inputs(const std::string& directory);
+
 /// Reads and validates without throwing on data errors; `dataset` receives what could be read
 /// (rows with an error are left out). Checks: dataset.yaml keys, types and ranges; CSV
 /// headers, field counts, numbers (NaN/Inf rejected), time order (strictly increasing,

@@ -149,6 +149,9 @@ class EventStream {
   [[nodiscard]] Iterator end() const { return Iterator(); }
   /// Total number of events.
   [[nodiscard]] std::size_t size() const noexcept;
+  /// Times [s] of the first and the last event (the earliest and the latest record, as each
+  /// sensor vector is sorted), without walking the stream; {0, 0} when it is empty.
+  [[nodiscard]] std::pair<double, double> time_span() const noexcept;
 
  private:
   const Dataset* dataset_;

@@ -125,6 +125,21 @@ TEST(DatasetRoundTrip, WriteThenReadGivesTheSameDataset) {
   expect_same(original, read_dataset(dir.str()));
 }
 
+TEST(DatasetRoundTrip, InputsAreEverythingButTheGroundTruth) {
+  ScratchDir dir;
+  const Dataset original = example_dataset();
+  ASSERT_FALSE(original.groundtruth.empty());
+  write_dataset(original, dir.str());
+  // A ground truth that read_dataset refuses does not stop the read of a method's inputs.
+  test::append_line(dir.file("groundtruth.csv"), "not,a,row");
+  EXPECT_THROW((void)read_dataset(dir.str()), Error);
+  const Dataset inputs = read_dataset_inputs(dir.str());
+  EXPECT_TRUE(inputs.groundtruth.empty());
+  Dataset without_truth = original;
+  without_truth.groundtruth.clear();
+  expect_same(without_truth, inputs);
+}
+
 TEST(DatasetRoundTrip, ExtremeDoublesSurviveExactly) {
   ScratchDir dir;
   Dataset d = example_dataset();

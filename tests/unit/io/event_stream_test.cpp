@@ -55,6 +55,25 @@ TEST(EventStream, HandWorkedOrderWithTies) {
   EXPECT_EQ(EventStream(d).size(), expected.size());
 }
 
+TEST(EventStream, TimeSpanIsTheFirstAndLastEventTime) {
+  Dataset d;
+  EXPECT_EQ(EventStream(d).time_span(), (std::pair<double, double>{0.0, 0.0}));
+  d.wheel = {{1.0, 5.0}, {1.5, 5.0}};
+  d.compass = {{0.5, 0.1}, {1.0, 0.2}};
+  d.rfid = {{1.0, 0, 7, -60}, {2.5, 1, 7, -61}};
+  d.odometry = {{0.25, 5.0, 0.0}};
+  double first = 0.0, last = 0.0;
+  bool any = false;
+  for (const EventRef event : EventStream(d)) {
+    if (!any) first = event.t();
+    last = event.t();
+    any = true;
+  }
+  EXPECT_EQ(EventStream(d).time_span(), (std::pair<double, double>{first, last}));
+  EXPECT_EQ(first, 0.25);
+  EXPECT_EQ(last, 2.5);
+}
+
 TEST(EventStream, RandomDatasetsMatchAStableSort) {
   std::mt19937_64 rng(20261214);  // fixed seed: reproducible
   // Times on a coarse grid so that ties across and within sensors are frequent.
