@@ -958,7 +958,17 @@ ValidationReport validate_parts(const std::string& directory, Dataset* dataset, 
     // The tasks touch disjoint members of `data` (imu vs. the other sensors and their
     // SensorInfo vs. the ground truth) and only read data.meta's version, origin, antennas
     // and RSSI range, fixed above.
-    std::future<void> imu = std::async(std::launch::async, read_sensor, std::size_t{0});
+    // A small imu.csv is parsed on this thread (at imu.get()): below ~1 MB a thread costs
+    // more than it saves (test datasets, the fuzz target's inputs; under the sanitizers far
+    // more).
+    constexpr std::uintmax_t kImuThreadMinBytes = 1U << 20;
+    std::error_code size_error;
+    const std::uintmax_t imu_bytes =
+        std::filesystem::file_size(path_in(directory, sensors[0].name), size_error);
+    const bool imu_thread = !size_error && imu_bytes >= kImuThreadMinBytes;
+    std::future<void> imu = imu_thread
+                                ? std::async(std::launch::async, read_sensor, std::size_t{0})
+                                : std::async(std::launch::deferred, read_sensor, std::size_t{0});
     std::exception_ptr failure;
     try {
       for (std::size_t i = 1; i < sensors.size(); ++i) read_sensor(i);

@@ -140,6 +140,25 @@ TEST(DatasetRoundTrip, InputsAreEverythingButTheGroundTruth) {
   expect_same(without_truth, inputs);
 }
 
+TEST(DatasetRoundTrip, ALargeImuFileIsParsedOnItsOwnThreadWithTheSameResult) {
+  // Above 1 MiB imu.csv is parsed on a second thread (below it on the caller's): both paths
+  // must give the same dataset and the same report.
+  ScratchDir dir;
+  Dataset original = example_dataset();
+  original.imu.clear();
+  for (int i = 0; i < 12000; ++i) {
+    const double t = 0.01 * i + 1.0 / 3.0;
+    original.imu.push_back({t, Eigen::Vector3d(std::sin(t) / 3.0, -0.2, 9.81 + t / 7.0),
+                            Eigen::Vector3d(1e-5 * i, 0.0, std::cos(t) / 9.0)});
+  }
+  write_dataset(original, dir.str());
+  ASSERT_GE(std::filesystem::file_size(dir.file("imu.csv")), std::uintmax_t{1} << 20);
+  Dataset read;
+  const ValidationReport report = validate_dataset(dir.str(), &read);
+  ASSERT_TRUE(report.ok()) << test::dump(report);
+  expect_same(original, read);
+}
+
 TEST(DatasetRoundTrip, ExtremeDoublesSurviveExactly) {
   ScratchDir dir;
   Dataset d = example_dataset();
