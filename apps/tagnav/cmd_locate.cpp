@@ -66,8 +66,10 @@ std::string estimate_row(const estimators::Estimate& estimate) {
   return row;
 }
 
-void print_summary(const estimators::RunResult& run, double duration_s, bool json,
-                   std::ostream& out) {
+// `estimates`: how many were written (with --follow they are not kept: memory stays O(1) in
+// the drive's length).
+void print_summary(const estimators::RunResult& run, std::size_t estimates, double duration_s,
+                   bool json, std::ostream& out) {
   const auto& summary = run.summary;
   if (json) {
     nlohmann::json doc = {{"method", run.method},
@@ -75,7 +77,7 @@ void print_summary(const estimators::RunResult& run, double duration_s, bool jso
                           {"events_used", summary.events_used},
                           {"ignored", summary.ignored},
                           {"rejected", summary.rejected},
-                          {"estimates", run.estimates.size()},
+                          {"estimates", estimates},
                           {"epochs_without_fix", summary.epochs_without_fix},
                           {"not_started_reason", summary.not_started_reason},
                           {"wall_time_s", run.wall_time_s},
@@ -83,7 +85,7 @@ void print_summary(const estimators::RunResult& run, double duration_s, bool jso
     out << doc.dump(2) << '\n';
     return;
   }
-  out << run.method << ": " << run.estimates.size() << " estimates, " << summary.epochs_without_fix
+  out << run.method << ": " << estimates << " estimates, " << summary.epochs_without_fix
       << " epochs without fix; " << run.events_total << " events (" << summary.events_used
       << " used";
   // Ignored: valid input the method does not use (docs/methods); rejected: bad input.
@@ -101,8 +103,8 @@ void print_summary(const estimators::RunResult& run, double duration_s, bool jso
 // A method that produced no estimate from a non-empty input did not start (or never had a
 // fix): that is a failure, not a result, so the command says why and exits 1 (issue 12: never
 // exit 0 with 0 estimates). Returns whether it failed.
-bool report_no_start(const estimators::RunResult& run) {
-  if (!run.estimates.empty() || run.events_total == 0) return false;
+bool report_no_start(const estimators::RunResult& run, std::size_t estimates) {
+  if (estimates > 0 || run.events_total == 0) return false;
   std::string why = run.summary.not_started_reason;
   if (why.empty()) {
     // The method did not say: name the largest reason its events went unused.
@@ -135,8 +137,9 @@ void run_batch(const LocateOptions& options, GlobalOptions& global) {
   progress.done();
   eval::write_estimates_file(options.output, run.estimates);
   const auto [first, last] = io::EventStream(dataset).time_span();
-  print_summary(run, last - first, options.json, options.json ? std::cout : std::cerr);
-  if (report_no_start(run)) global.exit_code = 1;
+  print_summary(run, run.estimates.size(), last - first, options.json,
+                options.json ? std::cout : std::cerr);
+  if (report_no_start(run, run.estimates.size())) global.exit_code = 1;
 }
 
 // Streaming: one event per line on stdin, one estimate row per epoch on the output as soon as
@@ -173,6 +176,7 @@ void run_follow(const LocateOptions& options, GlobalOptions& global) {
   estimators::RunResult run;
   run.method = estimator->name();
   std::vector<estimators::Estimate> fresh;
+  std::size_t written = 0;
   std::string line;
   std::size_t line_number = 0, skipped_bytes = 0, refused_total = 0;
   std::map<std::string, std::size_t> refused;  // reason -> count, before the method
@@ -183,7 +187,7 @@ void run_follow(const LocateOptions& options, GlobalOptions& global) {
       estimators::apply_lane_recognition(*context.road(), fresh, {}, false);
     for (const auto& estimate : fresh) *out << estimate_row(estimate);
     if (!fresh.empty()) out->flush();
-    run.estimates.insert(run.estimates.end(), fresh.begin(), fresh.end());
+    written += fresh.size();  // counted, not kept: a live session may run for hours
     fresh.clear();
   };
   auto refuse = [&](const std::string& reason, const std::string& message) {
@@ -235,8 +239,8 @@ void run_follow(const LocateOptions& options, GlobalOptions& global) {
   for (const auto& [reason, count] : refused) run.summary.rejected[reason] += count;
   const double duration = run.events_total > 0 ? guard.last_time() - first_t : 0.0;
   run.events_total += refused_total;
-  print_summary(run, duration, options.json, options.json ? std::cout : std::cerr);
-  if (report_no_start(run)) global.exit_code = 1;
+  print_summary(run, written, duration, options.json, options.json ? std::cout : std::cerr);
+  if (report_no_start(run, written)) global.exit_code = 1;
 }
 
 }  // namespace

@@ -54,10 +54,11 @@ set_tests_properties(cli.follow.json_stdout PROPERTIES LABELS cli
 # Every method is on the one event pipeline (issue 12): the demo's drive fed as a live stream
 # (its CSVs merged into --follow lines in io::EventStream order: by time, ties imu < wheel <
 # compass < rfid, each file's own order kept) gives the demo's batch estimates byte for byte,
-# for togashi and for tight with the demo's survey-fitted law.
+# for togashi and for tight with the demo's survey-fitted law; the summary counts every row
+# written (the live loop counts its estimates instead of keeping them: memory O(1) in time).
 foreach(method togashi tight)
   add_test(NAME cli.follow.equals_batch_${method}
-           COMMAND sh -c "d=$2; m=$3; opts=''; if [ \"$m\" = tight ]; then opts=\"--config $d/configs/tight.yaml --ranging $d/survey/ranging.model\"; fi; for k in imu wheel compass rfid; do tail -n +2 \"$d/dataset/$k.csv\" | sed \"s/^/$k,/\"; done | sort -s -t, -k2,2g | \"$1\" --quiet locate \"$d/dataset\" --method $m $opts --follow -o \"$d/$m-follow.csv\" && cmp \"$d/estimates/$m.csv\" \"$d/$m-follow.csv\" && echo stream-equals-batch"
+           COMMAND sh -c "d=$2; m=$3; opts=''; if [ \"$m\" = tight ]; then opts=\"--config $d/configs/tight.yaml --ranging $d/survey/ranging.model\"; fi; for k in imu wheel compass rfid; do tail -n +2 \"$d/dataset/$k.csv\" | sed \"s/^/$k,/\"; done | sort -s -t, -k2,2g | \"$1\" --quiet locate \"$d/dataset\" --method $m $opts --follow --json -o \"$d/$m-follow.csv\" > \"$d/$m-follow.json\" && cmp \"$d/estimates/$m.csv\" \"$d/$m-follow.csv\" && n=$(($(wc -l < \"$d/$m-follow.csv\") - 1)) && grep -q \"\\\"estimates\\\": $n,\" \"$d/$m-follow.json\" && echo stream-equals-batch"
                    sh "${follow_exe}" "${CMAKE_BINARY_DIR}/demo-test" "${method}")
   set_tests_properties(cli.follow.equals_batch_${method} PROPERTIES
     FIXTURES_REQUIRED demo_output PASS_REGULAR_EXPRESSION "stream-equals-batch" LABELS "cli;demo")
