@@ -147,6 +147,11 @@ void run_batch(const LocateOptions& options, GlobalOptions& global) {
 // event passes io::StreamGuard (the limits `validate` applies to files, time order and the
 // maximum forward jump) before it reaches the method.
 void run_follow(const LocateOptions& options, GlobalOptions& global) {
+  // Synchronised with C stdio (the default), std::cin reads one character per getc call:
+  // 37 % of a replayed 1-hour stream's time. Unsynchronised, it reads what the pipe holds
+  // into its own buffer (a read() returns as soon as a line is there, so a live feed is not
+  // delayed); the estimates are flushed after each epoch as before. Nothing here uses C stdio.
+  std::ios::sync_with_stdio(false);
   // Only dataset.yaml and tags.csv: the sensor files of DIR are not the live input.
   const io::Dataset dataset = io::read_dataset_site(options.dataset);
   const std::unique_ptr<ranging::RangingModel> model =

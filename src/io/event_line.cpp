@@ -75,25 +75,34 @@ std::string echo_token(std::string_view token) {
 
 LineStatus read_event_line(std::istream& in, std::string& line, std::size_t& skipped,
                            std::size_t max_bytes) {
-  line.clear();
   skipped = 0;
-  std::streambuf* buffer = in.rdbuf();
-  bool any = false;
-  while (true) {
-    const int c = buffer->sbumpc();
-    if (c == std::char_traits<char>::eof()) {
-      in.setstate(std::ios::eofbit);
-      if (!any) return LineStatus::kEnd;
-      return skipped > 0 ? LineStatus::kTooLong : LineStatus::kUnterminated;
-    }
-    any = true;
-    if (c == '\n') return skipped > 0 ? LineStatus::kTooLong : LineStatus::kLine;
-    if (line.size() < max_bytes) {
-      line += static_cast<char>(c);
-    } else {
-      ++skipped;
-    }
+  // istream::getline with a count scans the stream's buffer for the newline (libstdc++
+  // specialises it for char with traits::find) instead of one virtual call per character, and
+  // stores at most max_bytes of a longer line.
+  line.resize(max_bytes + 1);
+  in.getline(line.data(), static_cast<std::streamsize>(max_bytes + 1));
+  const auto kept = static_cast<std::size_t>(in.gcount());
+  const bool newline_read = !in.fail() && !in.eof();  // the delimiter was extracted
+  if (newline_read) {
+    line.resize(kept - 1);  // gcount counts the extracted newline
+    return LineStatus::kLine;
   }
+  if (in.eof()) {
+    line.resize(kept);
+    in.clear(std::ios::eofbit);  // getline sets failbit when it read nothing
+    return kept == 0 ? LineStatus::kEnd : LineStatus::kUnterminated;
+  }
+  // failbit without eof: max_bytes stored and the next byte is neither the newline nor the
+  // end (getline takes a newline right after max_bytes as the line's end), so at least one
+  // byte is skipped. Skip to the newline or the end of the input, counting the bytes.
+  line.resize(kept);
+  in.clear();
+  in.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
+  skipped = static_cast<std::size_t>(in.gcount());
+  const bool newline = !in.eof();
+  if (newline) --skipped;  // ignore's count includes the newline
+  if (in.eof()) in.clear(std::ios::eofbit);
+  return LineStatus::kTooLong;
 }
 
 namespace {

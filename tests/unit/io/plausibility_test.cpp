@@ -4,8 +4,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <limits>
 #include <sstream>
+#include <string>
 
 #include "io_test_util.hpp"
 #include "tagnav/io/event_line.hpp"
@@ -147,6 +149,63 @@ TEST(EventLineReader, KeepsAtMostTheLimitOfAnOverLongLine) {
   EXPECT_EQ(read_event_line(in, line, skipped), LineStatus::kUnterminated);
   EXPECT_EQ(line, "wheel,1.5,2");
   EXPECT_EQ(read_event_line(in, line, skipped), LineStatus::kEnd);
+}
+
+// The reader's definition, one character at a time (what read_event_line did before it used
+// istream::getline): the reference for the boundary cases below.
+LineStatus reference_read(std::istream& in, std::string& line, std::size_t& skipped,
+                          std::size_t max_bytes) {
+  line.clear();
+  skipped = 0;
+  bool any = false;
+  while (true) {
+    const int c = in.rdbuf()->sbumpc();
+    if (c == std::char_traits<char>::eof()) {
+      if (!any) return LineStatus::kEnd;
+      return skipped > 0 ? LineStatus::kTooLong : LineStatus::kUnterminated;
+    }
+    any = true;
+    if (c == '\n') return skipped > 0 ? LineStatus::kTooLong : LineStatus::kLine;
+    if (line.size() < max_bytes) {
+      line += static_cast<char>(c);
+    } else {
+      ++skipped;
+    }
+  }
+}
+
+TEST(EventLineReader, EqualsTheCharacterByCharacterDefinitionAtEveryBoundary) {
+  // Lines of 0 .. limit + 2 bytes (NUL and other bytes included), with and without a final
+  // newline, for limits 0, 1, 2 and 5: status, kept bytes and skipped count as the reference.
+  std::uint32_t state = 12345;
+  const auto next = [&] { return state = state * 1664525U + 1013904223U; };
+  for (const std::size_t limit : {std::size_t{0}, std::size_t{1}, std::size_t{2}, std::size_t{5}}) {
+    for (int trial = 0; trial < 200; ++trial) {
+      std::string text;
+      const int lines = 1 + static_cast<int>(next() % 4);
+      for (int l = 0; l < lines; ++l) {
+        const std::size_t length = next() % (limit + 3);
+        for (std::size_t i = 0; i < length; ++i) {
+          const char bytes[] = {'a', ',', '\0', '\r', '\xff', '9'};
+          text += bytes[next() % sizeof(bytes)];
+        }
+        if (l + 1 < lines || next() % 2 == 0) text += '\n';
+      }
+      std::istringstream in(text), reference(text);
+      std::string line, expected_line;
+      std::size_t skipped = 0, expected_skipped = 0;
+      for (int call = 0; call < lines + 2; ++call) {
+        const LineStatus expected =
+            reference_read(reference, expected_line, expected_skipped, limit);
+        const LineStatus status = read_event_line(in, line, skipped, limit);
+        ASSERT_EQ(status, expected)
+            << "limit " << limit << ", trial " << trial << ", call " << call;
+        ASSERT_EQ(line, expected_line) << "limit " << limit << ", trial " << trial;
+        ASSERT_EQ(skipped, expected_skipped) << "limit " << limit << ", trial " << trial;
+        if (expected == LineStatus::kEnd) break;
+      }
+    }
+  }
 }
 
 TEST(EventLine, EchoedTokensAreCut) {
