@@ -16,6 +16,7 @@
 #include "tagnav/core/error.hpp"
 #include "tagnav/eval/efficiency.hpp"
 #include "tagnav/eval/estimates_io.hpp"
+#include "tagnav/eval/gnss_gaps.hpp"
 #include "tagnav/eval/metrics.hpp"
 #include "tagnav/geo/road.hpp"
 #include "tagnav/io/dataset_io.hpp"
@@ -33,8 +34,11 @@ struct EvaluateOptions {
   bool per_epoch = false;
   std::string bound_csv;  // --bound: a `tagnav bound -o` CSV; empty = computed when possible
   bool no_bound = false;
-  std::optional<eval::Efficiency> efficiency;  // filled by run_evaluate
+  double gnss_gap_s = eval::GnssGapOptions{}.min_gap_s;  // --gnss-gap
+  std::optional<eval::Efficiency> efficiency;            // filled by run_evaluate
   std::string bound_source;
+  std::vector<eval::GnssGapDrift> gnss_gaps;  // filled by run_evaluate
+  bool has_gnss = false;
 };
 
 std::string number(double value) {
@@ -49,6 +53,24 @@ std::string json_stats(const eval::ErrorStats& stats) {
   return "{\"count\": " + std::to_string(stats.count) + ", \"rms\": " + number(stats.rms) +
          ", \"mean\": " + number(stats.mean) + ", \"median\": " + number(stats.median) +
          ", \"p95\": " + number(stats.p95) + ", \"max\": " + number(stats.max) + "}";
+}
+
+// Drift through each gap of the GNSS fixes (null when the dataset has no GNSS).
+std::string json_gnss_gaps(const std::vector<eval::GnssGapDrift>& gaps, bool has_gnss) {
+  if (!has_gnss) return "null";
+  std::string out = "[";
+  for (std::size_t i = 0; i < gaps.size(); ++i) {
+    const eval::GnssGapDrift& g = gaps[i];
+    out += std::string(i == 0 ? "" : ", ") + "{\"t_begin_s\": " + number(g.t_begin_s) +
+           ", \"t_end_s\": " + number(g.t_end_s) + ", \"distance_m\": " + number(g.distance_m) +
+           ", \"epochs\": " + std::to_string(g.epochs) +
+           ", \"error_begin_m\": " + number(g.error_begin_m) +
+           ", \"error_end_m\": " + number(g.error_end_m) +
+           ", \"error_max_m\": " + number(g.error_max_m) +
+           ", \"growth_m_per_100m\": " + number(g.growth_m_per_100m) +
+           ", \"worst_m_per_100m\": " + number(g.worst_m_per_100m) + "}";
+  }
+  return out + "]";
 }
 
 // NEES and 95 % ellipse coverage of the reported covariance (null when the method reports none).
@@ -79,7 +101,8 @@ void print_json(const eval::Metrics& metrics, const EvaluateOptions& options, st
       << ",\n  \"expected_epochs\": " << metrics.expected_epochs
       << ",\n  \"fix_availability\": " << number(metrics.fix_availability)
       << ",\n  \"epochs_without_signal\": " << metrics.epochs_without_signal
-      << ",\n  \"consistency\": " << json_consistency(metrics.consistency);
+      << ",\n  \"consistency\": " << json_consistency(metrics.consistency)
+      << ",\n  \"gnss_gaps\": " << json_gnss_gaps(options.gnss_gaps, options.has_gnss);
   if (options.per_epoch) {
     out << ",\n  \"per_epoch\": [";
     for (std::size_t i = 0; i < metrics.per_epoch.size(); ++i) {
@@ -220,10 +243,34 @@ void run_evaluate(const EvaluateOptions& options) {
     }
     if (bound) printed.efficiency = eval::efficiency(metrics, *bound);
   }
+  // Dead-reckoning drift through the GNSS gaps (tunnels, outages), when the drive has GNSS.
+  eval::GnssGapOptions gap_options;
+  gap_options.min_gap_s = options.gnss_gap_s;
+  try {
+    gap_options.validate();
+  } catch (const Error&) {
+    throw Error("", 0, "--gnss-gap", "expected a positive time [s]");
+  }
+  printed.has_gnss = !dataset.gnss.empty();
+  printed.gnss_gaps = eval::gnss_gap_drift(metrics, dataset.groundtruth, dataset.gnss, gap_options);
   if (options.json) {
     print_json(metrics, printed, std::cout);
   } else {
     print_text(metrics, std::cout);
+    for (const eval::GnssGapDrift& g : printed.gnss_gaps) {
+      std::cout << "GNSS gap " << fixed(g.t_begin_s, 1) << "-" << fixed(g.t_end_s, 1) << " s ("
+                << fixed(g.distance_m, 0) << " m, " << g.epochs << " epochs): error "
+                << fixed(g.error_begin_m, 2) << " -> " << fixed(g.error_end_m, 2) << " m (max "
+                << fixed(g.error_max_m, 2) << " m)";
+      if (std::isfinite(g.growth_m_per_100m)) {
+        std::cout << ", growth " << fixed(g.growth_m_per_100m, 2) << " m per 100 m (worst "
+                  << fixed(g.worst_m_per_100m, 2) << ")";
+      } else {
+        std::cout << ", shorter than " << fixed(gap_options.min_distance_m, 0)
+                  << " m: no growth rate";
+      }
+      std::cout << "\n";
+    }
     if (printed.efficiency && printed.efficiency->valid()) {
       const eval::Efficiency& e = *printed.efficiency;
       std::cout << "efficiency (RMS / PCRB, bound " << printed.bound_source << ", " << e.epochs
@@ -274,6 +321,12 @@ void add_evaluate_command(CLI::App& app, GlobalOptions& /*global*/) {
       "PCRB CSV (tagnav bound -o) for RMS / bound; default: computed from the "
       "dataset with docs/bound.md's defaults when it has ground truth and antennas");
   command->add_flag("--no-bound", options->no_bound, "Do not compute or print the efficiency");
+  command
+      ->add_option("--gnss-gap", options->gnss_gap_s,
+                   "With GNSS in the dataset: two fixes further apart than this [s] are a gap "
+                   "(tunnel, outage), scored for dead-reckoning drift: the error when the "
+                   "fixes stop, when they return, at worst, and its growth per 100 m driven")
+      ->capture_default_str();
   command->callback([options] { run_evaluate(*options); });
 }
 

@@ -22,6 +22,7 @@
 #include "tagnav/estimators/registry.hpp"
 #include "tagnav/estimators/run.hpp"
 #include "tagnav/eval/estimates_io.hpp"
+#include "tagnav/eval/gnss_gaps.hpp"
 #include "tagnav/eval/metrics.hpp"
 #include "tagnav/io/event_line.hpp"
 #include "tagnav/io/event_stream.hpp"
@@ -355,6 +356,29 @@ void bind_run(py::module_& m) {
           metrics = eval::evaluate(rows, data->groundtruth, context.road(), options);
         }
         py::dict result = metrics_to_dict(metrics);
+        // Drift through the GNSS gaps (> 5 s between fixes), as `evaluate --json`.
+        result["gnss_gaps"] = py::none();
+        if (!data->gnss.empty()) {
+          py::list gaps;
+          for (const auto& g : eval::gnss_gap_drift(metrics, data->groundtruth, data->gnss)) {
+            py::dict gap;
+            gap["t_begin_s"] = g.t_begin_s;
+            gap["t_end_s"] = g.t_end_s;
+            gap["distance_m"] = g.distance_m;
+            gap["epochs"] = g.epochs;
+            gap["error_begin_m"] = g.error_begin_m;
+            gap["error_end_m"] = g.error_end_m;
+            gap["error_max_m"] = g.error_max_m;
+            gap["growth_m_per_100m"] = std::isfinite(g.growth_m_per_100m)
+                                           ? py::object(py::float_(g.growth_m_per_100m))
+                                           : py::none();
+            gap["worst_m_per_100m"] = std::isfinite(g.worst_m_per_100m)
+                                          ? py::object(py::float_(g.worst_m_per_100m))
+                                          : py::none();
+            gaps.append(gap);
+          }
+          result["gnss_gaps"] = gaps;
+        }
         result["efficiency"] = py::none();
 #if TAGNAV_PYTHON_BOUND
         if (efficiency) result["efficiency"] = efficiency_dict(*data, metrics, bound_csv);

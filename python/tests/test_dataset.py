@@ -97,8 +97,10 @@ def test_read_errors_carry_the_cli_text():
     with pytest.raises(tagnav.Error) as raised:
         tagnav.read_dataset(FAULTY_SMALL)
     issues = str(raised.value).split("\n")
-    located = run_cli("locate", FAULTY_SMALL, "--method", "dr", "-o", "/dev/null", check=False)
-    assert issues == cli_errors(located)
+    # `evaluate` reads the whole dataset, ground truth included, as read_dataset does
+    # (`locate` leaves groundtruth.csv out).
+    evaluated = run_cli("evaluate", FAULTY_SMALL, "/dev/null", check=False)
+    assert issues == cli_errors(evaluated)
     assert len(raised.value.issues) == len(issues) > 1
     first = raised.value.issues[0]
     assert set(first) == {"file", "line", "field", "message"}

@@ -48,3 +48,17 @@ tagnav_cli_fail_test(v2.togashi_without_rfid "togashi could not start: no estima
                      --quiet locate "${v2_data}/uwb_robot" --method togashi -o "${CMAKE_BINARY_DIR}/cli-v2-togashi.csv")
 tagnav_cli_fail_test(v2.tight_without_start "tight could not start: "
                      --quiet locate "${v2_data}/uwb_robot" --method tight -o "${CMAKE_BINARY_DIR}/cli-v2-tight.csv")
+# Dead-reckoning drift through the GNSS gap (the 100 m tunnel, 9.5-20 s; the 2 s bridge
+# outage is below the 5 s default): evaluate prints it and --json has it under gnss_gaps.
+add_test(NAME cli.v2.gnss_gap_drift
+         COMMAND sh -c "set -e; exe=$1; data=$2; out=$3; mkdir -p \"$out\"
+\"$exe\" --quiet locate \"$data\" --method fusion-ekf -c \"$4\" -o \"$out/e.csv\"
+\"$exe\" evaluate \"$data\" \"$out/e.csv\" --no-bound
+\"$exe\" evaluate \"$data\" \"$out/e.csv\" --no-bound --json | grep -A1 gnss_gaps
+\"$exe\" evaluate \"$data\" \"$out/e.csv\" --no-bound --gnss-gap 1"
+                 sh "$<TARGET_FILE:tagnav_cli>" "${v2_data}/gnss_outage" "${v2_out}/gnss_gap"
+                 "${CMAKE_BINARY_DIR}/cli-v2-r255.yaml")
+set_tests_properties(cli.v2.gnss_gap_drift PROPERTIES LABELS cli
+  PASS_REGULAR_EXPRESSION "GNSS gap 9\\.5-20\\.0 s \\(105 m, [0-9]+ epochs\\): error [0-9.]+ -> [0-9.]+ m \\(max [0-9.]+ m\\), growth -?[0-9.]+ m per 100 m.*\"gnss_gaps\": \\[\\{\"t_begin_s\": 9\\.5, \"t_end_s\": 20, \"distance_m\": 105,.*GNSS gap 2\\.5-5\\.0 s \\([0-9]+ m, [0-9]+ epochs\\).*shorter than 100 m: no growth rate.*GNSS gap 9\\.5-20\\.0 s")
+tagnav_cli_fail_test(v2.gnss_gap_bad "--gnss-gap: expected a positive time"
+                     evaluate "${v2_data}/gnss_outage" "${v2_data}/gnss_outage/groundtruth.csv" --gnss-gap 0)
