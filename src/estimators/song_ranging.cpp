@@ -41,6 +41,7 @@ void RangeConverter::require_rssi_conversion(bool only_for_start) const {
   const bool dbm = context_.meta == nullptr || context_.meta->rssi_unit == io::RssiUnit::kDbm;
   if (context_.ranging != nullptr || options_.r1 || dbm || context_.tags == nullptr) return;
   const auto& tags = context_.tags->tags();
+  if (tags.empty()) return;  // no tag map: no reading can be converted, none needs a law
   const bool every_tag_has_r1 =
       !tags.empty() && std::all_of(tags.begin(), tags.end(),
                                    [](const site::Tag& tag) { return tag.r1.has_value(); });

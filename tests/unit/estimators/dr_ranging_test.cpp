@@ -29,5 +29,16 @@ TEST(DrRanging, NonDbmDatasetNeedsRangesOnlyForTheStart) {
   }
 }
 
+TEST(DrRanging, WithoutTagsNoRssiLawIsNeeded) {
+  // A drive with GNSS / IMU only (no tag map) in a dataset whose RSSI unit is 0-255: no
+  // reading can be converted, so no method may ask for a ranging law.
+  testing::Drive drive = testing::make_drive(testing::DriveOptions{});
+  drive.meta.rssi_unit = io::RssiUnit::kNormalised255;
+  drive.tags = site::TagDatabase();
+  for (const char* method : {"fusion-ekf", "ukf", "fukf", "dr", "rfid-ekf"}) {
+    EXPECT_NO_THROW((void)make_estimator(method, drive.context(), YAML::Node())) << method;
+  }
+}
+
 }  // namespace
 }  // namespace tagnav::estimators
