@@ -104,6 +104,11 @@ RowOutcome TightFilter::update(const ScalarPrediction& prediction, double z,
   return outcome;
 }
 
+void TightFilter::shift_position(const Eigen::Vector2d& delta) {
+  x_.head<2>() += delta;
+  if (has_epoch_) x_lag_.head<2>() += delta;
+}
+
 EpochRecord TightFilter::close_epoch(double t) {
   EpochRecord record;
   record.t = t;

@@ -83,6 +83,15 @@ struct TightEstimator::Impl {
   // Lock monitor (TightOptions::Lock).
   std::deque<double> gated_times;  // gated RSSI rows of the committed filter, last window_s
   bool lost_lock = false;          // set by watch_lock, acted on by handle
+  // Fringe scan (TightOptions::Lock::scan_*): offsets from the committed estimate in road
+  // axes (along, across) and their forgotten robust costs.
+  std::vector<Eigen::Vector2d> scan_offsets;  // [0] = (0, 0), the estimate itself
+  std::vector<double> scan_cost;
+  double scan_t = 0.0;                // time of the last scored reading
+  double scan_since = 0.0;            // when the costs were last reset
+  std::optional<double> scan_commit;  // the commit the costs belong to
+  int scan_shifts = 0;
+  int scan_count = 0;  // readings seen by the scan (scan_every)
   int relocalisations = 0;
   // Outputs.
   std::vector<tight::EpochRecord> records;  // committed filter's epochs (smooth / lag)
@@ -145,6 +154,11 @@ struct TightEstimator::Impl {
   void zero_velocity(Hypothesis& h);
   void detect_stillness(const io::ImuRecord& record);
   void watch_lock();
+  // The fringe scan of one reading (committed, scan on): scores the offsets with the
+  // filter's innovation σ and moves the filter when one dominates the estimate.
+  template <class PredictAt>
+  void scan_lock(Hypothesis& h, PredictAt predict_at, double z, const tight::RowNoise& noise);
+
   // Searches the position again around the committed estimate (speed, heading and sensor
   // errors kept): stations within ±lock.search_m, lateral positions across the road.
   void relocalise(double t);

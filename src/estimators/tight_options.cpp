@@ -142,6 +142,14 @@ void TightOptions::validate() const {
           "expected 0..50 [m]");
   require(positive(lock.station_step_m), "lock.station_step_m", "expected > 0 [m]");
   require(positive(lock.lateral_step_m), "lock.lateral_step_m", "expected > 0 [m]");
+  require(non_negative(lock.scan_along_m) && lock.scan_along_m <= 10.0, "lock.scan_along_m",
+          "expected 0..10 [m] (0 = off)");
+  require(positive(lock.scan_step_m), "lock.scan_step_m", "expected > 0 [m]");
+  require(non_negative(lock.scan_lateral_m) && lock.scan_lateral_m <= 5.0, "lock.scan_lateral_m",
+          "expected 0..5 [m]");
+  require(positive(lock.scan_time_s), "lock.scan_time_s", "expected > 0 [s]");
+  require(positive(lock.scan_log_ratio), "lock.scan_log_ratio", "expected > 0");
+  require(lock.scan_every >= 1, "lock.scan_every", "expected >= 1");
   require(non_negative(lanes.change_rate_per_s), "lanes.change_rate_per_s", "expected >= 0 [1/s]");
   require(lanes.emission_exponent > 0.0 && lanes.emission_exponent <= 1.0,
           "lanes.emission_exponent", "expected a value in (0, 1]");
@@ -241,7 +249,13 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"window_s", &O::Lock::window_s},
             {"search_m", &O::Lock::search_m},
             {"station_step_m", &O::Lock::station_step_m},
-            {"lateral_step_m", &O::Lock::lateral_step_m}});
+            {"lateral_step_m", &O::Lock::lateral_step_m},
+            {"scan_along_m", &O::Lock::scan_along_m},
+            {"scan_step_m", &O::Lock::scan_step_m},
+            {"scan_lateral_m", &O::Lock::scan_lateral_m},
+            {"scan_time_s", &O::Lock::scan_time_s},
+            {"scan_log_ratio", &O::Lock::scan_log_ratio},
+            {"scan_every", &O::Lock::scan_every}});
   read_map(reader, "lanes", o.lanes,
            {{"enabled", &O::Lanes::enabled},
             {"change_rate_per_s", &O::Lanes::change_rate_per_s},

@@ -2,6 +2,7 @@
 // every hypothesis, and the road under a hypothesis (height, gradient, surface constraint).
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "tagnav/geo/road.hpp"
@@ -16,6 +17,10 @@ namespace {
 
 // The road look-up (height, gradient) of a hypothesis is refreshed after it moved this far.
 constexpr double kRoadCacheM = 0.5;
+// A gated burst opens a re-search only when some translation of the estimate scores this
+// share of lock.scan_log_ratio better than the estimate (TightOptions::Lock): chosen among
+// 0 / 0.25 / 0.5 on the tuning seeds 101–105 (default_outliers_5pct_20db, tunnel_curved_2km).
+constexpr double kScanVetoShare = 0.25;
 // A wheel silent for longer than this no longer decides whether the car is stopped [s].
 constexpr double kWheelLiveS = 0.5;
 
@@ -204,6 +209,79 @@ void TightEstimator::Impl::update_all(Predict predict, double z, const tight::Ro
   }
 }
 
+// The fringe scan (TightOptions::Lock::scan_*): a filter that slid onto a wrong interference
+// fringe (λ/2 along the tunnel) or tag period is as sure of itself as one on the right track,
+// and its gated count is no better a sign of it than 5 % outliers are (both gate bursts of
+// readings far stronger than predicted). The likelihood at fixed translations of the track
+// tells them apart: an outlier costs every offset about the same (gated, or Huber-weighted
+// at its large residual), a wrong lock makes one offset's cost fall steadily below the
+// estimate's.
+template <class PredictAt>
+void TightEstimator::Impl::scan_lock(Hypothesis& h, PredictAt predict_at, double z,
+                                     const tight::RowNoise& noise) {
+  const TightOptions::Lock& lock = options.lock;
+  if (scan_offsets.empty()) {
+    const int along = static_cast<int>(std::floor(lock.scan_along_m / lock.scan_step_m + 1e-9));
+    const int across = static_cast<int>(std::floor(lock.scan_lateral_m / lock.scan_step_m + 1e-9));
+    scan_offsets.emplace_back(0.0, 0.0);
+    for (int j = -across; j <= across; ++j) {
+      for (int i = -along; i <= along; ++i) {
+        if (i != 0 || j != 0) scan_offsets.emplace_back(i * lock.scan_step_m, j * lock.scan_step_m);
+      }
+    }
+  }
+  if (scan_commit != commit_time) {  // a new commit: its own evidence
+    scan_commit = commit_time;
+    scan_cost.assign(scan_offsets.size(), 0.0);
+    scan_since = scan_t = t_filter;
+  }
+  if (++scan_count % lock.scan_every != 0) return;
+  refresh_road(h);
+  const State& x = h.filter.state();
+  const tight::ScalarPrediction centre = predict_at(x, h.road);
+  const Eigen::Matrix<double, tight::kStateDim, 1> PHt =
+      h.filter.covariance() * centre.H.transpose();
+  const double S = centre.H.dot(PHt) + noise.sigma * noise.sigma;
+  if (!(S > 0.0) || !std::isfinite(S)) return;
+  const double inv_sigma = 1.0 / std::sqrt(S);
+  const double k = noise.huber_k;
+  const double cap =
+      noise.gate_nis > 0.0 ? 0.5 * noise.gate_nis : std::numeric_limits<double>::infinity();
+  // Huber's ρ of the normalised residual, a gated row costing the gate (as the start scores).
+  auto cost = [&](double e) {
+    const double a = std::abs(e);
+    const double rho = (k > 0.0 && a > k) ? k * a - 0.5 * k * k : 0.5 * a * a;
+    return std::min(rho, cap);
+  };
+  // Evidence older than scan_time_s fades: the offsets follow the estimate, whose own
+  // corrections make old residuals stale.
+  const double forget = std::exp(-(t_filter - scan_t) / lock.scan_time_s);
+  scan_t = t_filter;
+  const Eigen::Vector2d along(h.road.frame.normal.y(), -h.road.frame.normal.x());
+  const Eigen::Vector2d& across = h.road.frame.normal;
+  std::size_t best = 0;
+  for (std::size_t j = 0; j < scan_offsets.size(); ++j) {
+    double e = (z - centre.value) * inv_sigma;
+    if (j > 0) {
+      State shifted = x;
+      shifted.head<2>() += scan_offsets[j].x() * along + scan_offsets[j].y() * across;
+      e = (z - predict_at(shifted, h.road).value) * inv_sigma;
+    }
+    scan_cost[j] = forget * scan_cost[j] + cost(e);
+    if (scan_cost[j] < scan_cost[best]) best = j;
+  }
+  if (best == 0 || t_filter - scan_since < lock.scan_time_s ||
+      scan_cost[0] - scan_cost[best] < lock.scan_log_ratio) {
+    return;
+  }
+  // Position only: a wrong fringe or tag period is a translation of the track.
+  h.filter.shift_position(scan_offsets[best].x() * along + scan_offsets[best].y() * across);
+  scan_cost.assign(scan_offsets.size(), 0.0);
+  scan_since = t_filter;
+  gated_times.clear();
+  ++scan_shifts;
+}
+
 void TightEstimator::Impl::on_rfid(const io::RfidRecord& rfid) {
   const std::optional<Reading> r = convert(rfid);
   if (!r) return;
@@ -215,18 +293,22 @@ void TightEstimator::Impl::on_rfid(const io::RfidRecord& rfid) {
     return;
   }
   advance(rfid.t);
-  update_all(
-      [&](Hypothesis& h) {
-        tight::RssiReading reading = r->reading;
-        reading.vehicle_height_m = h.road.height_m;
-        if (image) {
-          const TagRoad& tag = tag_road[r->tag_index];
-          return tight::predict_rssi_image(
-              h.filter.state(), {reading, tag.offset_m, tag.height_m, h.road.frame}, *image);
-        }
-        return tight::predict_rssi(h.filter.state(), reading, law);
-      },
-      rfid.rssi, rssi_noise(r->sigma), true, reasons::kRssiGated);
+  auto predict_at = [&](const State& x, const RoadInfo& road) {
+    tight::RssiReading reading = r->reading;
+    reading.vehicle_height_m = road.height_m;
+    if (image) {
+      const TagRoad& tag = tag_road[r->tag_index];
+      return tight::predict_rssi_image(x, {reading, tag.offset_m, tag.height_m, road.frame},
+                                       *image);
+    }
+    return tight::predict_rssi(x, reading, law);
+  };
+  const tight::RowNoise noise = rssi_noise(r->sigma);
+  if (phase == Phase::kCommitted && options.lock.scan_along_m > 0.0 && context.road != nullptr) {
+    scan_lock(bank.front(), predict_at, rfid.rssi, noise);
+  }
+  update_all([&](Hypothesis& h) { return predict_at(h.filter.state(), h.road); }, rfid.rssi, noise,
+             true, reasons::kRssiGated);
 }
 
 void TightEstimator::Impl::on_wheel(const io::WheelRecord& record) {
@@ -326,6 +408,14 @@ void TightEstimator::Impl::watch_lock() {
   }
   if (commit_time && t_filter - *commit_time >= lock.window_s &&
       static_cast<int>(gated_times.size()) >= lock.max_gated) {
+    // With the fringe scan on, a burst that no translation of the estimate explains better
+    // (by a quarter of the scan's own margin) is outliers (they cost every offset alike), not
+    // a lost lock.
+    const bool scanned = !scan_cost.empty() && scan_commit == commit_time;
+    if (scanned && scan_cost.front() - *std::min_element(scan_cost.begin(), scan_cost.end()) <
+                       kScanVetoShare * lock.scan_log_ratio) {
+      return;
+    }
     lost_lock = true;
   }
 }

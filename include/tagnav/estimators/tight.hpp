@@ -172,6 +172,20 @@ struct TightOptions {
     double search_m = 3.0;          ///< [m], 0..50
     double station_step_m = 0.5;    ///< [m], > 0
     double lateral_step_m = 0.875;  ///< [m], > 0
+    /// Fringe scan (needs a road; scan_along_m > 0 turns it on), beside the gated count:
+    /// every scan_every-th RSSI reading of the committed filter is also scored at fixed
+    /// translations of its estimate — along-track within ±scan_along_m and across within
+    /// ±scan_lateral_m, every scan_step_m — with the filter's innovation σ and the rows'
+    /// Huber / gate cost, the costs forgotten with time constant scan_time_s. An offset
+    /// whose cost falls scan_log_ratio below the estimate's moves the filter there (position
+    /// only: a wrong interference fringe or tag period is a translation of the track).
+    /// +20 dB outliers trip the gated count but cost every offset alike.
+    double scan_along_m = 0.0;     ///< [m], 0..10 (0 = off)
+    double scan_step_m = 0.2;      ///< [m], > 0
+    double scan_lateral_m = 0.0;   ///< [m], 0..5 (0 = along-track offsets only)
+    double scan_time_s = 2.0;      ///< forgetting time constant [s], > 0
+    double scan_log_ratio = 10.0;  ///< [nats], > 0
+    int scan_every = 1;            ///< score every n-th RSSI reading (cost ∝ offsets / n), >= 1
   } lock;
   /// Lane HMM (needs a road).
   struct Lanes {

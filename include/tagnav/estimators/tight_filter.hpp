@@ -56,6 +56,10 @@ class TightFilter {
   RowOutcome update(const ScalarPrediction& prediction, double z, const RowNoise& noise);
   /// Closes the current output epoch at time t (the filter must be at t) and starts the next.
   [[nodiscard]] EpochRecord close_epoch(double t);
+  /// Moves the position by `delta` (ENU [m]), and the lagged epoch's with it: the track
+  /// since the last epoch is translated, P and the cross-covariance are kept (the fringe
+  /// scan's correction of a wrong lock, TightOptions::Lock).
+  void shift_position(const Eigen::Vector2d& delta);
   /// Adds to the RSSI rows counted in the current epoch.
   void count_signal() { ++signals_in_epoch_; }
 

@@ -428,6 +428,11 @@ const char* const kImageConfig =
     "image: {frequency_mhz: 312, wall_reflection: -0.6, floor_reflection: -0.4, "
     "ceiling_reflection: -0.6}";
 
+// The fringe scan as survey_law_config writes it for the image law.
+const char* const kScan =
+    "lock: {max_gated: 3, scan_along_m: 1.5, scan_step_m: 0.25, scan_lateral_m: 1.0, scan_every: "
+    "4}";
+
 TEST(TightEstimator, ImageLawTracksATunnelTheDistanceLawCannot) {
   // GIVEN readings from the image law of a 7 m x 5 m tunnel (2 dB noise) WHEN located with
   // the image law (road cross-section, known coefficients) and with the free-space law THEN
@@ -475,6 +480,57 @@ TEST(TightEstimator, LockMonitorIsSilentOnALockedDriveAndRecoversALostOne) {
   EXPECT_LT(rms_after(drive, found.estimates, 5.0), 0.3)
       << "without the monitor " << rms_after(drive, lost.estimates, 5.0);
   EXPECT_EQ(found.summary.events_accounted(), drive.events.size());
+}
+
+// 5 % of the readings 20 dB too strong (default_outliers_5pct_20db's channel fault).
+void add_outliers(Drive& drive, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  for (io::Event& event : drive.events) {
+    if (auto* rfid = std::get_if<io::RfidRecord>(&event); rfid && uniform(rng) < 0.05) {
+      rfid->rssi += 20.0;
+    }
+  }
+}
+
+TEST(TightEstimator, FringeScanIgnoresOutliersThatTripTheGatedCount) {
+  // GIVEN the image-law tunnel drive with 5 % of its readings +20 dB, started at the truth
+  // WHEN the gated count is the lock test THEN the outliers trip it (re-searches: epochs
+  // without fix); WHEN the fringe scan is THEN it never moves the filter and the track
+  // stays decimetre-level.
+  geo::RoadSpec spec = straight_road();
+  spec.height_m = 5.0;
+  Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 21, image_channel(test_tunnel()));
+  drive.road = geo::Road(spec);
+  add_outliers(drive, 5);
+  const std::string image = std::string("{") + kImageConfig + ", ";
+  const RunOut counted = run(drive, image + "lock: {max_gated: 3}, " + kKnownStart + "}");
+  const RunOut scanned = run(drive, image + kScan + ", " + kKnownStart + "}");
+  const RunOut plain = run(drive, image + kKnownStart + "}");
+  EXPECT_GT(counted.summary.epochs_without_fix, 0u);
+  EXPECT_EQ(scanned.summary.epochs_without_fix, 0u);
+  ASSERT_EQ(scanned.estimates.size(), plain.estimates.size());
+  for (std::size_t k = 0; k < plain.estimates.size(); ++k) {
+    EXPECT_EQ(scanned.estimates[k].position, plain.estimates[k].position);
+  }
+  EXPECT_LT(rms_error(drive, scanned.estimates), 0.3);
+  EXPECT_EQ(scanned.summary.events_accounted(), drive.events.size());
+}
+
+TEST(TightEstimator, FringeScanMovesAWrongLockBack) {
+  // GIVEN the image-law tunnel drive started 1.5 m behind the car (three fringes off) and
+  // 1 m across WHEN the fringe scan runs THEN the last half of the drive is on track.
+  geo::RoadSpec spec = straight_road();
+  spec.height_m = 5.0;
+  Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 21, image_channel(test_tunnel()));
+  drive.road = geo::Road(spec);
+  const std::string image = std::string("{") + kImageConfig + ", ";
+  const char* const off =
+      "initial: {position: [18.5, -1.75], yaw: 0.0, speed_mps: 8.0, sigma_position_m: 1.0}}";
+  const RunOut lost = run(drive, image + off);
+  const RunOut found = run(drive, image + kScan + ", " + off);
+  EXPECT_LT(rms_after(drive, found.estimates, 5.0), 0.3)
+      << "without the scan " << rms_after(drive, lost.estimates, 5.0);
 }
 
 TEST(TightEstimator, SelfCalibrationFitsTheImageCoefficients) {
