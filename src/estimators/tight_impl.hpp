@@ -82,6 +82,7 @@ struct TightEstimator::Impl {
   bool stationary = false;               // the car is stopped (wheel or IMU detector)
   // Lock monitor (TightOptions::Lock).
   std::deque<double> gated_times;  // gated RSSI rows of the committed filter, last window_s
+  std::deque<double> row_times;    // all its RSSI rows, last window_s (fringe scan only)
   bool lost_lock = false;          // set by watch_lock, acted on by handle
   // Fringe scan (TightOptions::Lock::scan_*): offsets from the committed estimate in road
   // axes (along, across) and their forgotten robust costs.

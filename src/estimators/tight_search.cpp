@@ -168,6 +168,7 @@ void TightEstimator::Impl::review(double t) {
 void TightEstimator::Impl::relocalise(double t) {
   lost_lock = false;
   gated_times.clear();
+  row_times.clear();
   const geo::Road* road = context.road;
   if (road == nullptr || bank.empty()) return;
   const TightOptions::Lock& lock = options.lock;

@@ -21,6 +21,10 @@ constexpr double kRoadCacheM = 0.5;
 // share of lock.scan_log_ratio better than the estimate (TightOptions::Lock): chosen among
 // 0 / 0.25 / 0.5 on the tuning seeds 101–105 (default_outliers_5pct_20db, tunnel_curved_2km).
 constexpr double kScanVetoShare = 0.25;
+// ... and only while the gated rows are below this share of the window's RSSI rows: 3× the
+// 5 % of the outlier fault preset (its share fluctuates by ~2 % over a dense drive's ~150 rows
+// of 2 s); a lock lost beyond the scan gates far more where readings are sparse.
+constexpr double kOutlierRowShare = 0.15;
 // A wheel silent for longer than this no longer decides whether the car is stopped [s].
 constexpr double kWheelLiveS = 0.5;
 
@@ -198,6 +202,10 @@ void TightEstimator::Impl::update_all(Predict predict, double z, const tight::Ro
   Hypothesis& h = bank.front();
   refresh_road(h);
   const tight::RowOutcome outcome = h.filter.update(predict(h), z, noise);
+  if (rssi && options.lock.scan_along_m > 0.0) {
+    row_times.push_back(t_filter);
+    while (t_filter - row_times.front() > options.lock.window_s) row_times.pop_front();
+  }
   if (outcome.applied) {
     use();
     if (rssi) h.filter.count_signal();
@@ -409,11 +417,15 @@ void TightEstimator::Impl::watch_lock() {
   if (commit_time && t_filter - *commit_time >= lock.window_s &&
       static_cast<int>(gated_times.size()) >= lock.max_gated) {
     // With the fringe scan on, a burst that no translation of the estimate explains better
-    // (by a quarter of the scan's own margin) is outliers (they cost every offset alike), not
-    // a lost lock.
+    // (by a quarter of the scan's own margin) and that is a small share of the rows is
+    // outliers (they cost every offset alike), not a lost lock; a lock lost beyond the
+    // scan's reach gates most rows (3 of the ~8 of 2 s in S's tunnels).
     const bool scanned = !scan_cost.empty() && scan_commit == commit_time;
-    if (scanned && scan_cost.front() - *std::min_element(scan_cost.begin(), scan_cost.end()) <
-                       kScanVetoShare * lock.scan_log_ratio) {
+    if (scanned &&
+        static_cast<double>(gated_times.size()) <
+            kOutlierRowShare * static_cast<double>(row_times.size()) &&
+        scan_cost.front() - *std::min_element(scan_cost.begin(), scan_cost.end()) <
+            kScanVetoShare * lock.scan_log_ratio) {
       return;
     }
     lost_lock = true;

@@ -533,6 +533,32 @@ TEST(TightEstimator, FringeScanMovesAWrongLockBack) {
       << "without the scan " << rms_after(drive, lost.estimates, 5.0);
 }
 
+// A lock lost 2.5 m behind, recovered by the re-search: the scan must not veto it (0.44 m
+// measured; 0.5 m leaves room for round-off of the re-search's commit, not for a veto: 1.18 m).
+constexpr double kFarLostRmsM = 0.5;
+
+TEST(TightEstimator, FringeScanLeavesALockLostBeyondItsReachToTheReSearch) {
+  // GIVEN the image-law tunnel drive started 2.5 m behind the car (beyond the scan's ±1.5 m,
+  // within the re-search's ±3 m) WHEN the scan runs beside the gated count THEN the burst
+  // of gated rows still opens a re-search and the last half of the drive is on track.
+  geo::RoadSpec spec = straight_road();
+  spec.height_m = 5.0;
+  Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 21, image_channel(test_tunnel()));
+  drive.road = geo::Road(spec);
+  const std::string image = std::string("{") + kImageConfig + ", ";
+  const char* const far =
+      "initial: {position: [17.5, -1.75], yaw: 0.0, speed_mps: 8.0, sigma_position_m: 1.0}}";
+  const RunOut lost = run(drive, image + far);
+  const RunOut found = run(drive, image + kScan + ", " + far);
+  EXPECT_GT(found.summary.epochs_without_fix, 0u);  // the re-search ran
+  // Measured: 0.44 m with the scan, 0.22 m with the gated count alone, 1.18 m with neither:
+  // the scan's shifts before the re-search cost some of its precision here.
+  const double rms_found = rms_after(drive, found.estimates, 5.0);
+  const double rms_lost = rms_after(drive, lost.estimates, 5.0);
+  EXPECT_LT(rms_found, 0.5 * rms_lost) << "without the lock tests " << rms_lost;
+  EXPECT_LT(rms_found, kFarLostRmsM);
+}
+
 TEST(TightEstimator, SelfCalibrationFitsTheImageCoefficients) {
   // GIVEN the image-law drive and coefficients mis-set to −0.2 and r1 to −66 dBm WHEN smoothed
   // with two self-calibration passes THEN the track is no worse than with the mis-set law and
