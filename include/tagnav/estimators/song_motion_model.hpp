@@ -53,6 +53,39 @@ struct PairCosSin {
   return cs;
 }
 
+/// pair_cos_sin() without any sincos for a symmetric pair of small half-spread
+/// δ = ψ+ − ψ0 (|δ| ≤ 0.5 rad, the sigma points of any heading σ below ~0.2 rad): cos δ, sin δ
+/// from their Taylor polynomials, then cos, sin of ψ0 ± δ by angle addition from c0, s0 —
+/// equal to the sincos values up to a few ulps. Wider or asymmetric pairs: pair_cos_sin().
+/// Used by the time update (MotionModel::predict_points), where it replaces 5 of its 6 sincos.
+[[nodiscard]] inline PairCosSin pair_cos_sin_small_delta(double psi0, double c0, double s0,
+                                                         double psi_plus, double psi_minus) {
+  constexpr double kPairSymmetryRad = 1e-9;  // as pair_cos_sin()
+  // Up to this |δ| [rad] the first omitted Taylor terms, δ^15/15! (sin) and δ^16/16! (cos),
+  // are below 2.4e-17 |δ| and 7e-19: under half an ulp of the results.
+  constexpr double kMaxDeltaRad = 0.5;
+  const double delta = psi_plus - psi0;
+  if (!(std::abs(psi_plus + psi_minus - 2.0 * psi0) <= kPairSymmetryRad) ||
+      !(std::abs(delta) <= kMaxDeltaRad)) {
+    return pair_cos_sin(psi0, c0, s0, psi_plus, psi_minus);
+  }
+  const double d2 = delta * delta;  // Horner forms of the Taylor series
+  const double sd =
+      delta * (1.0 + d2 * (-1.0 / 6.0 +
+                           d2 * (1.0 / 120.0 +
+                                 d2 * (-1.0 / 5040.0 +
+                                       d2 * (1.0 / 362880.0 + d2 * (-1.0 / 39916800.0 +
+                                                                    d2 * (1.0 / 6227020800.0)))))));
+  const double cd =
+      1.0 +
+      d2 * (-0.5 + d2 * (1.0 / 24.0 +
+                         d2 * (-1.0 / 720.0 +
+                               d2 * (1.0 / 40320.0 + d2 * (-1.0 / 3628800.0 +
+                                                           d2 * (1.0 / 479001600.0 +
+                                                                 d2 * (-1.0 / 87178291200.0)))))));
+  return {c0 * cd - s0 * sd, s0 * cd + c0 * sd, c0 * cd + s0 * sd, s0 * cd - c0 * sd};
+}
+
 /// Process noise of the motion model.
 struct MotionNoise {
   double accel_sigma_mps2 = 0.1;  ///< 1σ of each accelerometer sample (S §6: 0.1 m/s²)
@@ -175,9 +208,10 @@ struct MotionModel {
   }
 
   /// The UKF time update of all 2n + 1 Merwe points at once (filter::BatchPropagationModel):
-  /// for the pairs χ0 ± δ_i the minus point's cos ψ, sin ψ follow from χ0's and the plus
-  /// point's by angle addition, so 6 sincos instead of 11. A pair that is not symmetric in ψ
-  /// (to 1e-9 rad) is evaluated directly.
+  /// for the pairs χ0 ± δ_i both points' cos ψ, sin ψ follow from χ0's by angle addition with
+  /// cos δ_i, sin δ_i (pair_cos_sin_small_delta: polynomials for |δ_i| ≤ 0.5 rad, else one
+  /// sincos per pair), so 1 sincos instead of 11. A pair that is not symmetric in ψ (to
+  /// 1e-9 rad) is evaluated directly.
   void predict_points(Eigen::Matrix<double, kStateDim, 2 * kStateDim + 1>& points, const Input& u,
                       double dt) const {
     const double psi0 = points(kYaw, 0);
@@ -186,7 +220,8 @@ struct MotionModel {
     for (int i = 0; i < kStateDim; ++i) {
       const int plus = 1 + i;
       const int minus = 1 + kStateDim + i;
-      const PairCosSin cs = pair_cos_sin(psi0, c0, s0, points(kYaw, plus), points(kYaw, minus));
+      const PairCosSin cs =
+          pair_cos_sin_small_delta(psi0, c0, s0, points(kYaw, plus), points(kYaw, minus));
       points.col(plus) = predict_with(points.col(plus), cs.c_plus, cs.s_plus, u, dt);
       points.col(minus) = predict_with(points.col(minus), cs.c_minus, cs.s_minus, u, dt);
     }

@@ -19,6 +19,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <cmath>
+#include <type_traits>
 
 #include "tagnav/filter/detail.hpp"
 #include "tagnav/filter/types.hpp"
@@ -35,29 +36,78 @@ namespace detail {
 /// the square roots are off the chain of dependent operations (at N = 5 the factorisation is
 /// that chain: with a square root and a division per column it took about 80 ns). The same
 /// factor as the Cholesky–Banachiewicz recurrence up to rounding.
+/// Calls f(std::integral_constant<int, I>{}) for I = Begin … End − 1 while f returns true;
+/// true when every call did. Unrolls the small fixed-size loops below at compile time, so
+/// every matrix index is a constant (the N = 5 factor then lives in registers; as loops
+/// with triangular bounds GCC -O2 kept them rolled and zeroed L with `rep stos`).
+template <int Begin, int End, typename F>
+TAGNAV_FILTER_INLINE bool unrolled_all(F&& f) {
+  if constexpr (Begin < End) {
+    if (!f(std::integral_constant<int, Begin>{})) return false;
+    return unrolled_all<Begin + 1, End>(f);
+  } else {
+    return true;
+  }
+}
+
+/// Lower Cholesky factor L of a fixed-size SPD matrix (P = L L^T; the strict upper triangle of
+/// L is zero). Only the lower triangle of P is read. Returns false (L unspecified) when a pivot
+/// is not positive or not finite.
+///
+/// Evaluated as the LDL^T recurrence P = U D U^T (U unit lower triangular), then L = U √D:
+/// each pivot D_j = P_jj − Σ_k U_jk² D_k needs only the reciprocals of the earlier pivots, so
+/// the square roots are off the chain of dependent operations (at N = 5 the factorisation is
+/// that chain: with a square root and a division per column it took about 80 ns). The same
+/// factor as the Cholesky–Banachiewicz recurrence up to rounding. Every loop is unrolled at
+/// compile time (unrolled_all); the operations and their order are those of the plain loops.
 template <int N>
 [[nodiscard]] bool cholesky_lower(const Matrix<N>& P, Matrix<N>& L) {
+  // Eigen reads an std::integral_constant index as an indexed view: hence the plain ints.
+#define TAGNAV_INDEX(name, constant) constexpr int name = decltype(constant)::value
   Matrix<N> E;  // E_ij = U_ij D_j (i > j): the unscaled columns
-  Vector<N> inv_pivot;
-  L.setZero();
-  for (int j = 0; j < N; ++j) {
+  const bool ok = unrolled_all<0, N>([&](auto jc) {
+    TAGNAV_INDEX(j, jc);
     double pivot = P(j, j);
-    for (int k = 0; k < j; ++k) pivot -= L(j, k) * E(j, k);  // L holds U below the diagonal
+    unrolled_all<0, j>([&](auto kc) {
+      TAGNAV_INDEX(k, kc);
+      pivot -= L(j, k) * E(j, k);  // L holds U below the diagonal
+      return true;
+    });
     if (!(pivot > 0.0) || !std::isfinite(pivot)) return false;
-    inv_pivot(j) = 1.0 / pivot;
+    const double inv_pivot = 1.0 / pivot;
     L(j, j) = pivot;  // D_j until the final scaling
-    for (int i = j + 1; i < N; ++i) {
+    unrolled_all<0, j>([&](auto ic) {
+      TAGNAV_INDEX(i, ic);
+      L(i, j) = 0.0;  // strict upper triangle
+      return true;
+    });
+    unrolled_all<j + 1, N>([&](auto ic) {
+      TAGNAV_INDEX(i, ic);
       double v = P(i, j);
-      for (int k = 0; k < j; ++k) v -= L(i, k) * E(j, k);
+      unrolled_all<0, j>([&](auto kc) {
+        TAGNAV_INDEX(k, kc);
+        v -= L(i, k) * E(j, k);
+        return true;
+      });
       E(i, j) = v;
-      L(i, j) = v * inv_pivot(j);
-    }
-  }
-  for (int j = 0; j < N; ++j) {
+      L(i, j) = v * inv_pivot;
+      return true;
+    });
+    return true;
+  });
+  if (!ok) return false;
+  unrolled_all<0, N>([&](auto jc) {
+    TAGNAV_INDEX(j, jc);
     const double d = std::sqrt(L(j, j));
     L(j, j) = d;
-    for (int i = j + 1; i < N; ++i) L(i, j) *= d;
-  }
+    unrolled_all<j + 1, N>([&](auto ic) {
+      TAGNAV_INDEX(i, ic);
+      L(i, j) *= d;
+      return true;
+    });
+    return true;
+  });
+#undef TAGNAV_INDEX
   return true;
 }
 

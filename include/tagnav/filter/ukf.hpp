@@ -326,16 +326,25 @@ class Ukf {
 
   // P += Σ_i W_i^c (χ_i − x)(χ_i − x)^T (S eq. 26), angle deviations wrapped. Only the lower
   // triangle is summed (15 dot products of length 2N + 1 for N = 5 instead of 2N + 1 rank-1
-  // updates of the full matrix) and mirrored, so the sum is exactly symmetric.
+  // updates of the full matrix) and mirrored, so the sum is exactly symmetric. The deviations
+  // are held transposed (one state component over all points per contiguous column), so each
+  // dot product runs over contiguous memory in SIMD pairs; its summation order is Eigen's
+  // vectorised reduction instead of i = 0 … 2N in turn (the same sum up to round-off).
   void add_weighted_outer_products(const typename SigmaPoints::Points& points, const State& x,
                                    Covariance& P) const {
-    typename SigmaPoints::Points deviations = points.colwise() - x;
-    detail::wrap_state_angle_rows<Process>(deviations);
+    using Deviations = Eigen::Matrix<double, kPoints, kN>;  // column c: component c − x_c
+    Deviations deviations;
+    for (int c = 0; c < kN; ++c) {
+      deviations.col(c) = points.row(c).transpose().array() - x(c);
+      if (Process::is_angle(c)) {
+        for (int i = 0; i < kPoints; ++i) deviations(i, c) = detail::wrap(deviations(i, c));
+      }
+    }
     const auto& wc = sigma_.covariance_weights();
-    const typename SigmaPoints::Points weighted = deviations * wc.asDiagonal();
+    const Deviations weighted = wc.asDiagonal() * deviations;
     for (int j = 0; j < kN; ++j) {
       for (int i = j; i < kN; ++i) {
-        const double sum = weighted.row(i).dot(deviations.row(j));
+        const double sum = weighted.col(i).dot(deviations.col(j));
         P(i, j) += sum;
         if (i != j) P(j, i) += sum;
       }

@@ -46,6 +46,46 @@ TEST(CholeskyLower, EqualsEigensFactorOnRandomSpdMatrices) {
   }
 }
 
+// The LDL^T recurrence of cholesky_lower as plain loops (its form before the compile-time
+// unrolling): the unrolled factor must perform the same operations in the same order.
+template <int N>
+Matrix<N> ldlt_cholesky_loops(const Matrix<N>& P) {
+  Matrix<N> E;
+  Matrix<N> L = Matrix<N>::Zero();
+  for (int j = 0; j < N; ++j) {
+    double pivot = P(j, j);
+    for (int k = 0; k < j; ++k) pivot -= L(j, k) * E(j, k);
+    const double inv_pivot = 1.0 / pivot;
+    L(j, j) = pivot;
+    for (int i = j + 1; i < N; ++i) {
+      double v = P(i, j);
+      for (int k = 0; k < j; ++k) v -= L(i, k) * E(j, k);
+      E(i, j) = v;
+      L(i, j) = v * inv_pivot;
+    }
+  }
+  for (int j = 0; j < N; ++j) {
+    const double d = std::sqrt(L(j, j));
+    L(j, j) = d;
+    for (int i = j + 1; i < N; ++i) L(i, j) *= d;
+  }
+  return L;
+}
+
+TEST(CholeskyLower, UnrolledFactorIsBitIdenticalToTheLoops) {
+  std::mt19937_64 rng(11);
+  for (int trial = 0; trial < 100; ++trial) {
+    const Matrix<5> P = random_spd<5>(rng);
+    Matrix<5> L = Matrix<5>::Constant(7.0);  // the upper triangle must be overwritten
+    ASSERT_TRUE(detail::cholesky_lower(P, L));
+    EXPECT_EQ(L, ldlt_cholesky_loops(P)) << trial;
+    const Matrix<3> P3 = random_spd<3>(rng);
+    Matrix<3> L3;
+    ASSERT_TRUE(detail::cholesky_lower(P3, L3));
+    EXPECT_EQ(L3, ldlt_cholesky_loops(P3)) << trial;
+  }
+}
+
 TEST(CholeskyLower, RefusesIndefiniteAndNonFiniteMatrices) {
   Matrix<5> L;
   Matrix<5> P = Matrix<5>::Identity();
