@@ -73,6 +73,22 @@ filter::UpdateResult shared_scale_update(FukfEstimator::LocalFilter& local,
   return result;
 }
 
+// How far the ranges local filter 1 reads are from its estimate: max |z - h(x)| / sigma(d)
+// over the update's ranges, h at the local filter's mean (the divergence switch's measure).
+double range_disagreement(const song::State& x, const song::FusionMeasurement& rows) {
+  const Eigen::Index m = rows.size();
+  Eigen::VectorXd predicted(m);
+  Eigen::VectorXd measured(m);
+  rows.predict_into(x, predicted);
+  rows.measured_into(measured);
+  double sigmas = 0.0;
+  for (std::size_t i = 0; i < rows.ranges.size(); ++i) {
+    const auto row = static_cast<Eigen::Index>(i);  // the ranges are the first rows (S eq. 17)
+    sigmas = std::max(sigmas, std::abs(measured(row) - predicted(row)) / rows.ranges[i].sigma_m);
+  }
+  return sigmas;
+}
+
 }  // namespace
 
 void FukfOptions::validate() const {
@@ -93,6 +109,17 @@ void FukfOptions::validate() const {
   if (!(beta_window_s > 0.0) || !std::isfinite(beta_window_s)) {
     throw Error("", 0, "beta_window_s", "expected > 0 [s]");
   }
+  if (!(divergence_sigmas >= 0.0) || !std::isfinite(divergence_sigmas)) {
+    throw Error("", 0, "divergence_sigmas", "expected >= 0 [sigma] (0 = S's update always)");
+  }
+  if (divergence_sigmas > 0.0 &&
+      !(recovered_sigmas >= 0.0 && recovered_sigmas < divergence_sigmas)) {
+    throw Error("", 0, "recovered_sigmas", "expected >= 0 and < divergence_sigmas [sigma]");
+  }
+  if (!(divergence_window_s > 0.0) || !std::isfinite(divergence_window_s)) {
+    throw Error("", 0, "divergence_window_s", "expected > 0 [s]");
+  }
+  if (divergence_min_updates < 1) throw Error("", 0, "divergence_min_updates", "expected >= 1");
 }
 
 FukfOptions FukfOptions::from_yaml(const YAML::Node& node) {
@@ -104,6 +131,10 @@ FukfOptions FukfOptions::from_yaml(const YAML::Node& node) {
   reader.read("tag_threshold", options.tag_threshold);
   reader.read("beta_window_s", options.beta_window_s);
   reader.read("shared_scale_ranges", options.shared_scale_ranges);
+  reader.read("divergence_sigmas", options.divergence_sigmas);
+  reader.read("recovered_sigmas", options.recovered_sigmas);
+  reader.read("divergence_window_s", options.divergence_window_s);
+  reader.read("divergence_min_updates", options.divergence_min_updates);
   reader.read_sigma_points(options.sigma_points.alpha, options.sigma_points.beta,
                            options.sigma_points.kappa);
   reader.finish();
@@ -178,14 +209,34 @@ filter::UpdateResult FukfEstimator::update_local(int j,
                                                  const song::FusionMeasurement& measurement) {
   auto& local = (*locals_)[static_cast<std::size_t>(j)];
   const double beta = betas_(j);
-  if (j != 0 || !options_.shared_scale_ranges || measurement.ranges.empty() || beta >= 1.0) {
+  if (j != 0 || measurement.ranges.empty()) return song::update_with_measured(local, measurement);
+  if (options_.divergence_sigmas > 0.0) {
+    observe_disagreement(t_filter_, range_disagreement(local.state(), measurement));
+  }
+  if (!(options_.shared_scale_ranges || shared_scale_active_) || beta >= 1.0) {
     return song::update_with_measured(local, measurement);
   }
-  // Not in S (shared_scale_ranges): S eq. (34) gives local filter 1 P / beta1, and with
-  // beta1 = 0.05 its sigma points lie sqrt(20) x farther out than the shared uncertainty, on
-  // both sides of the tags, where a range is far from linear: the ranges are starved
-  // (docs/methods/fukf.md "Long tunnels").
+  // Not in S (shared_scale_ranges, or the divergence switch): S eq. (34) gives local filter 1
+  // P / beta1, and with beta1 = 0.05 its sigma points lie sqrt(20) x farther out than the
+  // shared uncertainty, on both sides of the tags, where a range is far from linear: the
+  // ranges are starved (docs/methods/fukf.md "Long tunnels").
   return shared_scale_update(local, measurement, beta, options_.sigma_points);
+}
+
+void FukfEstimator::observe_disagreement(double t, double sigmas) {
+  disagreement_.push_back({t, sigmas});
+  while (disagreement_.front().t < t - options_.divergence_window_s) disagreement_.pop_front();
+  if (disagreement_.size() < static_cast<std::size_t>(options_.divergence_min_updates)) return;
+  // The median, not the mean: one outlier reading (+20 dB: a range far too short) must not
+  // switch; an estimate that has left its tags disagrees with most of them.
+  std::vector<double> values;
+  values.reserve(disagreement_.size());
+  for (const Disagreement& d : disagreement_) values.push_back(d.sigmas);
+  const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), middle, values.end());
+  const double median = *middle;
+  if (!shared_scale_active_ && median > options_.divergence_sigmas) shared_scale_active_ = true;
+  if (shared_scale_active_ && median < options_.recovered_sigmas) shared_scale_active_ = false;
 }
 
 void FukfEstimator::update_group(const song::FusionMeasurement& rows, const io::GnssRecord* gnss) {

@@ -10,6 +10,7 @@
 /// to the motion input of both; starts and sensor switches as fusion-ekf. docs/methods/fukf.md.
 
 #include <array>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
@@ -53,6 +54,17 @@ struct FukfOptions {
   /// update P1 linearly), so that β1 = 0.05 does not starve the ranges (docs/methods/fukf.md
   /// "Long tunnels"; the χ² gate is not applied to these updates). false: S's update.
   bool shared_scale_ranges = false;
+  /// Not in S: the automatic switch to the shared-scale update (docs/methods/fukf.md "Long
+  /// tunnels"). Every range update of local filter 1 measures how far the ranges it reads are
+  /// from its estimate, max |z - h(x)| / σ(d) over the group's ranges; while the median of
+  /// that over the last `divergence_window_s` (at least `divergence_min_updates` updates)
+  /// exceeds `divergence_sigmas`, the estimate has left the tags it reads and the ranges use
+  /// the shared-scale update until the median falls below `recovered_sigmas`; else S's
+  /// update. `divergence_sigmas: 0` = S's update always (unless shared_scale_ranges).
+  double divergence_sigmas = 5.0;
+  double recovered_sigmas = 2.0;      ///< < divergence_sigmas (hysteresis)
+  double divergence_window_s = 20.0;  ///< [s], > 0
+  int divergence_min_updates = 10;    ///< >= 1
   void validate() const;
   [[nodiscard]] static FukfOptions from_yaml(const YAML::Node& node);
 };
@@ -68,6 +80,8 @@ class FukfEstimator : public song::FilterDriver {
   }
   /// β1, β2 used at the last fusion.
   [[nodiscard]] Eigen::Vector2d last_betas() const { return betas_; }
+  /// Whether local filter 1's ranges use the shared-scale update now (divergence_sigmas).
+  [[nodiscard]] bool shared_scale_active() const { return shared_scale_active_; }
 
  protected:
   std::optional<Estimate> estimate_at(double t) override;
@@ -89,12 +103,21 @@ class FukfEstimator : public song::FilterDriver {
   void apply(int j, const song::FusionMeasurement& measurement, std::size_t events);
   /// Local filter j's update (shared_scale_ranges for local filter 1's ranges).
   filter::UpdateResult update_local(int j, const song::FusionMeasurement& measurement);
+  /// Records an update's range disagreement [σ] at t and re-evaluates the switch
+  /// (divergence_sigmas).
+  void observe_disagreement(double t, double sigmas);
 
   FukfOptions options_;
   std::optional<std::array<LocalFilter, 2>> locals_;
   song::StateMatrix P0_ = song::StateMatrix::Identity();
   Eigen::Vector2d betas_{0.05, 0.95};
   double t_filter_ = 0.0;
+  struct Disagreement {
+    double t;
+    double sigmas;
+  };
+  std::deque<Disagreement> disagreement_;
+  bool shared_scale_active_ = false;
   int signals_since_output_ = 0;
 };
 

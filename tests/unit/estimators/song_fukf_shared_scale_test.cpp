@@ -4,12 +4,17 @@
 // are seen per second (S §5.4: beta1 = 0.05, local filter 1 on P / 0.05) — WHEN fukf runs
 // with S's update and with `shared_scale_ranges: true`, THEN S's update lets the sigma
 // points of P / 0.05 straddle the tags and the ranges are starved, while the shared-scale
-// update gives the centralised ukf's error on the same readings.
+// update gives the centralised ukf's error on the same readings. The default switches to
+// the shared-scale update by itself once the ranges it reads disagree with its estimate
+// (`divergence_sigmas`), and keeps S's update while they agree (S's conditions).
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
 #include <string>
 
+#include "tagnav/core/error.hpp"
+
+#include "tagnav/estimators/fukf.hpp"
 #include "tagnav/estimators/registry.hpp"
 #include "unit/estimators/song_test_drive.hpp"
 
@@ -50,10 +55,13 @@ constexpr double kStarvedFactor = 3.0;
 // wheel and compass rows of local filter 2 (nearly linear) and round-off.
 constexpr double kUkfRelative = 0.02;
 
+// S's update always (the divergence switch off): the paper's FUKF.
+constexpr const char* kPaperUpdate = ", divergence_sigmas: 0";
+
 TEST(SongFukfSharedScale, RangesAreNotStarvedOnTheSharedScale) {
   for (const unsigned seed : {1u, 2u, 3u}) {
     const testing::Drive drive = sparse_drive(seed);
-    const double paper = rms_of("fukf", drive, "");
+    const double paper = rms_of("fukf", drive, kPaperUpdate);
     const double shared = rms_of("fukf", drive, ", shared_scale_ranges: true");
     const double ukf = rms_of("ukf", drive, "");
     const std::string label = "seed " + std::to_string(seed);
@@ -62,16 +70,60 @@ TEST(SongFukfSharedScale, RangesAreNotStarvedOnTheSharedScale) {
   }
 }
 
-TEST(SongFukfSharedScale, OffByDefault) {
-  // S's update stays the default (the regression pins of song_regression_test hold it too).
-  const testing::Drive drive = sparse_drive(1);
-  auto a = make_estimator("fukf", drive.context(), YAML::Load(with_start(drive, "")));
-  auto b = make_estimator("fukf", drive.context(),
-                          YAML::Load(with_start(drive, ", shared_scale_ranges: false")));
-  const auto ea = testing::run(*a, drive.events).estimates;
-  const auto eb = testing::run(*b, drive.events).estimates;
-  ASSERT_EQ(ea.size(), eb.size());
-  for (std::size_t i = 0; i < ea.size(); ++i) EXPECT_EQ(ea[i].position, eb[i].position);
+// The default on the sparse drive read within 8 m (the benchmark tunnels' surveyed reach):
+// S's update starves until the median disagreement of the last 20 s (>= 10 range updates)
+// exceeds 5 sigma, then the shared-scale update pulls the estimate back. Measured on seeds
+// 1-3: 6.47 / 5.62 / 5.42 m RMS against S's update's 10.05 / 9.24 / 9.44 m (ratio
+// 0.57-0.64) and the shared scale's from the start 0.85 / 0.67 / 0.72 m (the error grown
+// before the switch stays in the RMS). Read within 5 m the drive gives fewer than 10 range
+// updates in 20 s and the switch never engages (the test above).
+constexpr double kSwitchedRatio = 0.75;
+
+TEST(SongFukfSharedScale, TheDefaultSwitchesWhenTheRangesDisagree) {
+  for (const unsigned seed : {1u, 2u, 3u}) {
+    testing::DriveOptions o;
+    o.duration_s = 60.0;
+    o.tag_spacing_m = 30.0;
+    o.rfid_range_m = 8.0;
+    o.seed = seed;
+    const testing::Drive drive = testing::make_drive(o);
+    auto estimator = make_estimator("fukf", drive.context(), YAML::Load(with_start(drive, "")));
+    const testing::RunOutput output = testing::run(*estimator, drive.events);
+    const double automatic = testing::rms(testing::position_errors(drive, output.estimates));
+    const double paper = rms_of("fukf", drive, kPaperUpdate);
+    const double shared = rms_of("fukf", drive, ", shared_scale_ranges: true");
+    const std::string label = "seed " + std::to_string(seed);
+    EXPECT_LT(automatic, kSwitchedRatio * paper) << label;
+    // The switch comes after the error has grown (and releases once the ranges agree again).
+    EXPECT_LT(shared, automatic) << label;
+  }
+}
+
+TEST(SongFukfSharedScale, SConditionsKeepSUpdate) {
+  // The default drive (tags every 6 m read within 7 m, S §4.1): the ranges agree with the
+  // estimate, the switch never engages and every estimate is S's update's to the bit.
+  for (const unsigned seed : {1u, 2u}) {
+    testing::DriveOptions o;
+    o.seed = seed;
+    const testing::Drive drive = testing::make_drive(o);
+    auto a = make_estimator("fukf", drive.context(), YAML::Load(with_start(drive, "")));
+    auto b = make_estimator("fukf", drive.context(), YAML::Load(with_start(drive, kPaperUpdate)));
+    const auto ea = testing::run(*a, drive.events).estimates;
+    const auto eb = testing::run(*b, drive.events).estimates;
+    ASSERT_EQ(ea.size(), eb.size());
+    ASSERT_FALSE(ea.empty());
+    for (std::size_t i = 0; i < ea.size(); ++i) EXPECT_EQ(ea[i].position, eb[i].position);
+    EXPECT_FALSE(dynamic_cast<const FukfEstimator&>(*a).shared_scale_active());
+  }
+}
+
+TEST(SongFukfSharedScale, SwitchOptionsAreChecked) {
+  for (const char* bad : {"{divergence_sigmas: -1}", "{divergence_sigmas: 5, recovered_sigmas: 5}",
+                          "{divergence_window_s: 0}", "{divergence_min_updates: 0}"}) {
+    EXPECT_THROW(static_cast<void>(FukfOptions::from_yaml(YAML::Load(bad))), Error) << bad;
+  }
+  // 0 turns the switch off; the hysteresis bound is then not checked.
+  EXPECT_NO_THROW(static_cast<void>(FukfOptions::from_yaml(YAML::Load("{divergence_sigmas: 0}"))));
 }
 
 }  // namespace
