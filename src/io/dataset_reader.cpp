@@ -125,6 +125,13 @@ std::string path_in(const std::string& directory, std::string_view name) {
   return (std::filesystem::path(directory) / name).string();
 }
 
+// Size of a file in bytes, 0 when it cannot be stat'ed (absent: the reader reports it).
+std::uintmax_t file_bytes(const std::string& path) {
+  std::error_code error;
+  const std::uintmax_t size = std::filesystem::file_size(path, error);
+  return error ? 0 : size;
+}
+
 // Field conversion of one CSV row with messages naming column and expectation.
 class Row {
  public:
@@ -878,11 +885,12 @@ ValidationReport validate_parts(const std::string& directory, Dataset* dataset, 
        {"gnss.csv", "GNSS", &data.meta.gnss, declared.gnss, 2},
        {"odometry.csv", "odometry", &data.meta.odometry, declared.odometry, 2}}};
   std::array<IssueLog, 7> sensor_logs;
-  const auto read_sensor = [&](std::size_t i) {
+  // Loads sensor file i into `buffer` with its bookkeeping (format version, presence, the
+  // absent / not-read warnings); true when there is text to parse.
+  const auto load_sensor = [&](std::size_t i, FileBuffer& buffer) -> bool {
     const SensorFile& sensor = sensors[i];
     IssueLog& sensor_log = sensor_logs[i];
     const std::string file = path_in(directory, sensor.name);
-    FileBuffer buffer;
     const Load load = load_file(file, buffer, sensor_log);
     if (sensor.since_version > data.meta.format_version) {
       // A version-1 dataset is read as version 1 was: without the newer files.
@@ -894,7 +902,7 @@ ValidationReport validate_parts(const std::string& directory, Dataset* dataset, 
                                " (set 'format_version: " + std::to_string(sensor.since_version) +
                                "' in dataset.yaml to read it)");
       }
-      return;
+      return false;
     }
     sensor.info->present = load != Load::kAbsent;
     if (load == Load::kAbsent) {
@@ -905,26 +913,29 @@ ValidationReport validate_parts(const std::string& directory, Dataset* dataset, 
             std::string("absent: the dataset has no ") + sensor.what + " data" +
                 (sensor.declared ? " although dataset.yaml declares it under sensors" : ""));
       }
-      return;
+      return false;
     }
-    if (load == Load::kFailed) return;
+    return load != Load::kFailed;
+  };
+  const auto parse_sensor = [&](std::size_t i, std::string_view text) {
+    IssueLog& sensor_log = sensor_logs[i];
+    const std::string file = path_in(directory, sensors[i].name);
     switch (i) {
       case 0:
-        parse_imu(buffer.view(), file, sensor_log, data.imu);
+        parse_imu(text, file, sensor_log, data.imu);
         break;
       case 1:
-        parse_wheel(buffer.view(), file, sensor_log, data.wheel);
+        parse_wheel(text, file, sensor_log, data.wheel);
         break;
       case 2:
-        parse_compass(buffer.view(), file, sensor_log, data.compass);
+        parse_compass(text, file, sensor_log, data.compass);
         break;
       case 3:
         if (!have_tags) {
           sensor_log.error(tags_file, 0, "",
                            "missing: rfid.csv refers to tag ids, which tags.csv defines");
         }
-        parse_rfid(buffer.view(), file, sensor_log, data.meta, have_tags ? &tag_ids : nullptr,
-                   data.rfid);
+        parse_rfid(text, file, sensor_log, data.meta, have_tags ? &tag_ids : nullptr, data.rfid);
         break;
       case 4:
         if (!have_tags) {
@@ -932,16 +943,20 @@ ValidationReport validate_parts(const std::string& directory, Dataset* dataset, 
                            "missing: ranges.csv refers to tag / anchor ids, which tags.csv "
                            "defines with their positions");
         }
-        parse_ranges(buffer.view(), file, sensor_log, data.meta, have_tags ? &tag_ids : nullptr,
+        parse_ranges(text, file, sensor_log, data.meta, have_tags ? &tag_ids : nullptr,
                      data.ranges);
         break;
       case 5:
-        parse_gnss(buffer.view(), file, sensor_log, data.meta, yaml_file, data.gnss);
+        parse_gnss(text, file, sensor_log, data.meta, yaml_file, data.gnss);
         break;
       default:
-        parse_odometry(buffer.view(), file, sensor_log, data.odometry);
+        parse_odometry(text, file, sensor_log, data.odometry);
         break;
     }
+  };
+  const auto read_sensor = [&](std::size_t i) {
+    FileBuffer buffer;
+    if (load_sensor(i, buffer)) parse_sensor(i, buffer.view());
   };
   IssueLog groundtruth_log;
   const auto read_groundtruth = [&] {
@@ -960,26 +975,73 @@ ValidationReport validate_parts(const std::string& directory, Dataset* dataset, 
     // and RSSI range, fixed above.
     // A small imu.csv is parsed on this thread (at imu.get()): below ~1 MB a thread costs
     // more than it saves (test datasets, the fuzz target's inputs; under the sanitizers far
-    // more).
+    // more). A large one is split so that both threads finish together: the second thread
+    // parses its head, this one the other files and then its tail.
     constexpr std::uintmax_t kImuThreadMinBytes = 1U << 20;
-    std::error_code size_error;
-    const std::uintmax_t imu_bytes =
-        std::filesystem::file_size(path_in(directory, sensors[0].name), size_error);
-    const bool imu_thread = !size_error && imu_bytes >= kImuThreadMinBytes;
-    std::future<void> imu = imu_thread
-                                ? std::async(std::launch::async, read_sensor, std::size_t{0})
-                                : std::async(std::launch::deferred, read_sensor, std::size_t{0});
+    const std::uintmax_t imu_bytes = file_bytes(path_in(directory, sensors[0].name));
+    const bool imu_thread = imu_bytes >= kImuThreadMinBytes;
+    FileBuffer imu_buffer;
+    const bool imu_text = load_sensor(0, imu_buffer);
+    const std::string_view imu_all = imu_text ? imu_buffer.view() : std::string_view();
+    std::size_t tail_at = 0;  // offset of the tail this thread parses (0 = no split)
+    if (imu_thread && imu_text) {
+      // Parse cost per byte relative to imu.csv's, from docs/performance.md "Dataset parsing"
+      // (438 / 334 / 172 MB/s per core): the other sensor files 1.3, groundtruth.csv 2.5 (its
+      // short numbers cost more per byte).
+      double other = 0.0;
+      for (std::size_t i = 1; i < sensors.size(); ++i)
+        other += 1.3 * static_cast<double>(file_bytes(path_in(directory, sensors[i].name)));
+      if (parts == Parts::kAll)
+        other += 2.5 * static_cast<double>(file_bytes(path_in(directory, "groundtruth.csv")));
+      const double tail = 0.5 * (static_cast<double>(imu_all.size()) + other) - other;
+      const std::size_t header_end = imu_all.find('\n');
+      if (tail >= static_cast<double>(kImuThreadMinBytes) && header_end != std::string_view::npos) {
+        const std::size_t newline =
+            imu_all.find('\n', imu_all.size() - static_cast<std::size_t>(tail));
+        if (newline != std::string_view::npos && newline > header_end &&
+            newline + 1 < imu_all.size()) {
+          tail_at = newline + 1;
+        }
+      }
+    }
+    const auto parse_imu_head = [&] {
+      if (imu_text) parse_sensor(0, tail_at > 0 ? imu_all.substr(0, tail_at) : imu_all);
+    };
+    std::vector<ImuRecord> imu_tail;
+    IssueLog imu_tail_log;
+    std::future<void> imu =
+        std::async(imu_thread ? std::launch::async : std::launch::deferred, parse_imu_head);
     std::exception_ptr failure;
     try {
       for (std::size_t i = 1; i < sensors.size(); ++i) read_sensor(i);
       // groundtruth.csv (optional, silent when absent: recorded drives rarely have it), on
       // this thread while imu.csv is still being parsed: it touches only data.groundtruth*.
       if (parts == Parts::kAll) read_groundtruth();
+      if (tail_at > 0) {
+        // The tail under the file's header line, so that it reads as a file of its own.
+        std::string text(imu_all.substr(0, imu_all.find('\n') + 1));
+        text += imu_all.substr(tail_at);
+        parse_imu(text, path_in(directory, sensors[0].name), imu_tail_log, imu_tail);
+      }
     } catch (...) {
       failure = std::current_exception();
     }
     imu.get();  // rethrows the IMU task's exception (e.g. bad_alloc), after joining it
     if (failure) std::rethrow_exception(failure);
+    if (tail_at > 0) {
+      // Both pieces clean and in time order across the cut: the same records as one pass.
+      // Anything else (an issue in either, whose line numbers in the tail would be off, or a
+      // time step back at the cut) is read again in one pass, for the exact report.
+      const bool joined = sensor_logs[0].empty() && imu_tail_log.empty() && !data.imu.empty() &&
+                          !imu_tail.empty() && imu_tail.front().t > data.imu.back().t;
+      if (joined) {
+        data.imu.insert(data.imu.end(), imu_tail.begin(), imu_tail.end());
+      } else {
+        data.imu.clear();
+        sensor_logs[0] = IssueLog();
+        parse_sensor(0, imu_all);
+      }
+    }
   }
   for (auto& sensor_log : sensor_logs) log.append(std::move(sensor_log));
   log.append(std::move(groundtruth_log));  // after the sensors, as a sequential read reports

@@ -22,6 +22,8 @@ class IssueLog {
                std::string message);
 
   [[nodiscard]] std::size_t error_count() const noexcept { return error_count_; }
+  /// Nothing logged (no error, no warning).
+  [[nodiscard]] bool empty() const noexcept { return per_file_.empty(); }
   /// Errors logged for one file (kept or not).
   [[nodiscard]] std::size_t error_count(const std::string& file) const;
 

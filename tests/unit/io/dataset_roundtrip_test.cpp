@@ -159,6 +159,41 @@ TEST(DatasetRoundTrip, ALargeImuFileIsParsedOnItsOwnThreadWithTheSameResult) {
   expect_same(original, read);
 }
 
+TEST(DatasetRoundTrip, AnImuFileReadInTwoPiecesGivesTheOnePassResultAndReport) {
+  // A few MiB of imu.csv is cut in two (the second thread parses the head, the caller the
+  // tail): clean, the records are the one-pass records; with a bad number or a time step back
+  // in either piece, the report is the one-pass report (file, line, field).
+  ScratchDir dir;
+  Dataset original = example_dataset();
+  original.imu.clear();
+  constexpr int kRows = 40000;
+  for (int i = 0; i < kRows; ++i) {
+    const double t = 0.01 * i + 1.0 / 3.0;
+    original.imu.push_back({t, Eigen::Vector3d(std::sin(t) / 3.0, -0.2, 9.81 + t / 7.0),
+                            Eigen::Vector3d(1e-5 * i, 0.0, std::cos(t) / 9.0)});
+  }
+  write_dataset(original, dir.str());
+  ASSERT_GE(std::filesystem::file_size(dir.file("imu.csv")), std::uintmax_t{3} << 20);
+  Dataset read;
+  ASSERT_TRUE(validate_dataset(dir.str(), &read).ok());
+  expect_same(original, read);
+  const std::string clean = test::read_text(dir.file("imu.csv"));
+  // Line 2 is the first data row; line kRows + 1 the last.
+  for (const std::size_t line : {std::size_t{10}, std::size_t{kRows / 2}, std::size_t{kRows - 5}}) {
+    test::write_text(dir.file("imu.csv"), clean);
+    for (const auto& [row, field] :
+         {std::pair<std::string, std::string>{"5,0,0,9.8,0,0,nope", "gz"},
+          {"0.001,0,0,9.8,0,0,0", "t"}}) {
+      test::replace_line(dir.file("imu.csv"), line, row);
+      const ValidationReport report = validate_dataset(dir.str());
+      ASSERT_EQ(report.errors.size(), 1u) << test::dump(report);
+      EXPECT_EQ(report.errors[0].where.line, line) << test::dump(report);
+      EXPECT_EQ(report.errors[0].where.field, field);
+      test::write_text(dir.file("imu.csv"), clean);
+    }
+  }
+}
+
 TEST(DatasetRoundTrip, ExtremeDoublesSurviveExactly) {
   ScratchDir dir;
   Dataset d = example_dataset();
