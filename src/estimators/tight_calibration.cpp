@@ -91,15 +91,6 @@ constexpr double kImageStartLateralStepM = 0.875;
 constexpr int kImageStartMaxHypotheses = 20000;
 constexpr double kImageImuTimeoutS = 5.0;
 constexpr int kImageLockMaxGated = 3;
-// The fringe scan beside it (TightOptions::Lock::scan_*; docs/methods/tight.md "Fringe
-// scan"), chosen on the tuning seeds 101–105 of the demo tunnel's outlier / RFID-outage /
-// dead-tag variants and tunnel_curved_2km: ±1.5 m along (three λ/2 fringes at 312 MHz each
-// way) and ±1 m across every 0.25 m (half a fringe), every 4th reading (a quarter of the
-// cost; every reading or every 2nd scored no better).
-constexpr double kImageScanAlongM = 1.5;
-constexpr double kImageScanLateralM = 1.0;
-constexpr double kImageScanStepM = 0.25;
-constexpr int kImageScanEvery = 4;
 
 }  // namespace
 
@@ -453,10 +444,6 @@ YAML::Node survey_law_config(const SurveyLaw& law) {
     config["start"]["max_hypotheses"] = kImageStartMaxHypotheses;
     config["imu_timeout_s"] = kImageImuTimeoutS;
     config["lock"]["max_gated"] = kImageLockMaxGated;
-    config["lock"]["scan_along_m"] = kImageScanAlongM;
-    config["lock"]["scan_lateral_m"] = kImageScanLateralM;
-    config["lock"]["scan_step_m"] = kImageScanStepM;
-    config["lock"]["scan_every"] = kImageScanEvery;
   } else {
     config["ranging"]["r1"] = law.distance.r1;
     config["ranging"]["exponent"] = law.distance.exponent;
