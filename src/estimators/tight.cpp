@@ -126,7 +126,10 @@ void TightEstimator::Impl::resolve_law() {
   const bool every_tag_has_r1 =
       !tags.empty() && std::all_of(tags.begin(), tags.end(),
                                    [](const site::Tag& tag) { return tag.r1.has_value(); });
-  if (!dbm && (!options.ranging.exponent || (!options.ranging.r1 && !every_tag_has_r1))) {
+  // Without a tag map no reading can be used, so none needs a law (a GNSS / IMU-only drive
+  // in a dataset whose RSSI unit is 0–255 is not refused; the Song methods do the same).
+  if (!dbm && !tags.empty() &&
+      (!options.ranging.exponent || (!options.ranging.r1 && !every_tag_has_r1))) {
     throw Error("dataset.yaml", 0, "rssi_unit",
                 "RSSI is not in dBm, so the default law (r1 = -70 dBm at 1 m, n = 2) does not "
                 "apply: give ranging: {r1: ..., exponent: ...} in the dataset's RSSI unit in "

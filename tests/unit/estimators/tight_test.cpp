@@ -824,6 +824,16 @@ TEST(TightOptions, NormalisedRssiNeedsALaw) {
   const TightEstimator ok(drive.context(),
                           TightOptions::from_yaml(YAML::Load("ranging: {r1: 170, exponent: 8.5}")));
   EXPECT_EQ(ok.law().r1, 170.0);
+
+  // No tag map (a GNSS / IMU-only drive): no reading can be converted, none needs a law; the
+  // drive's readings are then unknown tags, every event still accounted.
+  drive.tags = site::TagDatabase();
+  TightEstimator untagged(drive.context(), TightOptions{});
+  std::vector<Estimate> out;
+  for (const io::Event& event : drive.events) untagged.process(event, out);
+  untagged.finish(out);
+  EXPECT_EQ(untagged.summary().events_accounted(), drive.events.size());
+  EXPECT_GT(untagged.summary().rejected.count("unknown_tag"), 0u);
 }
 
 }  // namespace
