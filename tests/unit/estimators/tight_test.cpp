@@ -428,7 +428,16 @@ const char* const kImageConfig =
     "image: {frequency_mhz: 312, wall_reflection: -0.6, floor_reflection: -0.4, "
     "ceiling_reflection: -0.6}";
 
-// The fringe scan as survey_law_config writes it for the image law.
+// The test drive in the 7 m x 5 m image-law tunnel (seed 21), the road with its ceiling.
+Drive tunnel_drive() {
+  geo::RoadSpec spec = straight_road();
+  spec.height_m = 5.0;
+  Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 21, image_channel(test_tunnel()));
+  drive.road = geo::Road(spec);
+  return drive;
+}
+
+// The fringe scan as docs/methods/tight.md "Session 8" measured it (opt-in), with the count.
 const char* const kScan =
     "lock: {max_gated: 3, scan_along_m: 1.5, scan_step_m: 0.25, scan_lateral_m: 1.0, scan_every: "
     "4}";
@@ -437,10 +446,7 @@ TEST(TightEstimator, ImageLawTracksATunnelTheDistanceLawCannot) {
   // GIVEN readings from the image law of a 7 m x 5 m tunnel (2 dB noise) WHEN located with
   // the image law (road cross-section, known coefficients) and with the free-space law THEN
   // the image law is decimetre-level and the distance law is not.
-  geo::RoadSpec spec = straight_road();
-  spec.height_m = 5.0;
-  Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 21, image_channel(test_tunnel()));
-  drive.road = geo::Road(spec);
+  Drive drive = tunnel_drive();
   const RunOut image = run(drive, std::string("{") + kImageConfig + ", " + kKnownStart + "}");
   const RunOut distance = run(drive, kKnownStart);
   const double rms_image = rms_error(drive, image.estimates);
@@ -462,10 +468,7 @@ TEST(TightEstimator, LockMonitorIsSilentOnALockedDriveAndRecoversALostOne) {
   // GIVEN the image-law tunnel drive WHEN started at the truth THEN the lock monitor never
   // fires (same estimates as without it); WHEN started 1.5 m behind the car (three fringes
   // off) THEN the last half of the drive is on track with it.
-  geo::RoadSpec spec = straight_road();
-  spec.height_m = 5.0;
-  Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 21, image_channel(test_tunnel()));
-  drive.road = geo::Road(spec);
+  Drive drive = tunnel_drive();
   const std::string image = std::string("{") + kImageConfig + ", ";
   const RunOut off = run(drive, image + kKnownStart + "}");
   const RunOut on = run(drive, image + "lock: {max_gated: 3}, " + kKnownStart + "}");
@@ -498,10 +501,7 @@ TEST(TightEstimator, FringeScanIgnoresOutliersThatTripTheGatedCount) {
   // WHEN the gated count is the lock test THEN the outliers trip it (re-searches: epochs
   // without fix); WHEN the fringe scan is THEN it never moves the filter and the track
   // stays decimetre-level.
-  geo::RoadSpec spec = straight_road();
-  spec.height_m = 5.0;
-  Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 21, image_channel(test_tunnel()));
-  drive.road = geo::Road(spec);
+  Drive drive = tunnel_drive();
   add_outliers(drive, 5);
   const std::string image = std::string("{") + kImageConfig + ", ";
   const RunOut counted = run(drive, image + "lock: {max_gated: 3}, " + kKnownStart + "}");
@@ -520,10 +520,7 @@ TEST(TightEstimator, FringeScanIgnoresOutliersThatTripTheGatedCount) {
 TEST(TightEstimator, FringeScanMovesAWrongLockBack) {
   // GIVEN the image-law tunnel drive started 1.5 m behind the car (three fringes off) and
   // 1 m across WHEN the fringe scan runs THEN the last half of the drive is on track.
-  geo::RoadSpec spec = straight_road();
-  spec.height_m = 5.0;
-  Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 21, image_channel(test_tunnel()));
-  drive.road = geo::Road(spec);
+  Drive drive = tunnel_drive();
   const std::string image = std::string("{") + kImageConfig + ", ";
   const char* const off =
       "initial: {position: [18.5, -1.75], yaw: 0.0, speed_mps: 8.0, sigma_position_m: 1.0}}";
@@ -541,10 +538,7 @@ TEST(TightEstimator, FringeScanLeavesALockLostBeyondItsReachToTheReSearch) {
   // GIVEN the image-law tunnel drive started 2.5 m behind the car (beyond the scan's ±1.5 m,
   // within the re-search's ±3 m) WHEN the scan runs beside the gated count THEN the burst
   // of gated rows still opens a re-search and the last half of the drive is on track.
-  geo::RoadSpec spec = straight_road();
-  spec.height_m = 5.0;
-  Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 21, image_channel(test_tunnel()));
-  drive.road = geo::Road(spec);
+  Drive drive = tunnel_drive();
   const std::string image = std::string("{") + kImageConfig + ", ";
   const char* const far =
       "initial: {position: [17.5, -1.75], yaw: 0.0, speed_mps: 8.0, sigma_position_m: 1.0}}";
