@@ -517,15 +517,24 @@ TEST(TightEstimator, FringeScanIgnoresOutliersThatTripTheGatedCount) {
   EXPECT_EQ(scanned.summary.events_accounted(), drive.events.size());
 }
 
-TEST(TightEstimator, FringeScanMovesAWrongLockBack) {
-  // GIVEN the image-law tunnel drive started 1.5 m behind the car (three fringes off) and
-  // 1 m across WHEN the fringe scan runs THEN the last half of the drive is on track.
-  Drive drive = tunnel_drive();
+// The tunnel drive started at station x0 in the right lane (the car is at 20 m), located
+// without any lock test and with the fringe scan beside the gated count.
+struct LostAndFound {
+  RunOut lost;
+  RunOut found;
+};
+LostAndFound start_at(const Drive& drive, double x0) {
   const std::string image = std::string("{") + kImageConfig + ", ";
-  const char* const off =
-      "initial: {position: [18.5, -1.75], yaw: 0.0, speed_mps: 8.0, sigma_position_m: 1.0}}";
-  const RunOut lost = run(drive, image + off);
-  const RunOut found = run(drive, image + kScan + ", " + off);
+  const std::string start = "initial: {position: [" + std::to_string(x0) +
+                            ", -1.75], yaw: 0.0, speed_mps: 8.0, sigma_position_m: 1.0}}";
+  return {run(drive, image + start), run(drive, image + kScan + ", " + start)};
+}
+
+TEST(TightEstimator, FringeScanMovesAWrongLockBack) {
+  // GIVEN the image-law tunnel drive started 1.5 m behind the car (three fringes off) WHEN
+  // the fringe scan runs THEN the last half of the drive is on track.
+  const Drive drive = tunnel_drive();
+  const auto [lost, found] = start_at(drive, 18.5);
   EXPECT_LT(rms_after(drive, found.estimates, 5.0), 0.3)
       << "without the scan " << rms_after(drive, lost.estimates, 5.0);
 }
@@ -538,12 +547,8 @@ TEST(TightEstimator, FringeScanLeavesALockLostBeyondItsReachToTheReSearch) {
   // GIVEN the image-law tunnel drive started 2.5 m behind the car (beyond the scan's ±1.5 m,
   // within the re-search's ±3 m) WHEN the scan runs beside the gated count THEN the burst
   // of gated rows still opens a re-search and the last half of the drive is on track.
-  Drive drive = tunnel_drive();
-  const std::string image = std::string("{") + kImageConfig + ", ";
-  const char* const far =
-      "initial: {position: [17.5, -1.75], yaw: 0.0, speed_mps: 8.0, sigma_position_m: 1.0}}";
-  const RunOut lost = run(drive, image + far);
-  const RunOut found = run(drive, image + kScan + ", " + far);
+  const Drive drive = tunnel_drive();
+  const auto [lost, found] = start_at(drive, 17.5);
   EXPECT_GT(found.summary.epochs_without_fix, 0u);  // the re-search ran
   // Measured: 0.44 m with the scan, 0.22 m with the gated count alone, 1.18 m with neither:
   // the scan's shifts before the re-search cost some of its precision here.
