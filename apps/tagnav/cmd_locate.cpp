@@ -135,7 +135,12 @@ void run_batch(const LocateOptions& options, GlobalOptions& global) {
       estimators::run_method(options.method, load_config(options.config), dataset, context,
                              [&](double fraction) { progress.update(fraction); });
   progress.done();
-  eval::write_estimates_file(options.output, run.estimates);
+  if (options.output == "-") {
+    eval::write_estimates_csv(std::cout, run.estimates);  // as with --follow: '-' = stdout
+    std::cout.flush();
+  } else {
+    eval::write_estimates_file(options.output, run.estimates);
+  }
   const auto [first, last] = io::EventStream(dataset).time_span();
   print_summary(run, run.estimates.size(), last - first, options.json,
                 options.json ? std::cout : std::cerr);
@@ -281,7 +286,8 @@ void add_locate_command(CLI::App& app, GlobalOptions& global) {
                       "default: the method's own model");
   command
       ->add_option("-o,--output", options->output,
-                   "Estimates CSV to write ('-' = stdout with --follow)")
+                   "Estimates CSV to write ('-' = stdout; with --json the summary follows "
+                   "the estimates there)")
       ->required();
   command->add_flag(
       "--follow", options->follow,

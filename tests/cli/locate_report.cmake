@@ -18,6 +18,12 @@ tagnav_drive_test(locate.json "\"events_total\": [1-9].*\"method\": \"multilater
                   --quiet locate "${drive}" --method multilateration --json -o "${drive}/ml.csv")
 set_tests_properties(cli.locate.togashi PROPERTIES FIXTURES_SETUP cli_estimates)
 set_tests_properties(cli.locate.json PROPERTIES FIXTURES_SETUP cli_estimates)
+# -o - writes the estimates to stdout (the file's bytes), the --json summary after them.
+add_test(NAME cli.locate.stdout
+         COMMAND sh -c "\"$1\" --quiet locate \"$2\" --method multilateration --json -o - > \"$2/ml-stdout.txt\" && head -n \"$(wc -l < \"$2/ml.csv\")\" \"$2/ml-stdout.txt\" | cmp - \"$2/ml.csv\" && tail -n +\"$(($(wc -l < \"$2/ml.csv\") + 1))\" \"$2/ml-stdout.txt\" | grep -q '\"method\": \"multilateration\"' && echo stdout-ok"
+                 sh "${tagnav_exe}" "${drive}")
+set_tests_properties(cli.locate.stdout PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION "stdout-ok"
+                     FIXTURES_REQUIRED "cli_drive;cli_estimates")
 tagnav_cli_fail_test(locate.unknown_method "unknown method 'gps' \\(known: togashi, multilateration"
                      locate "${tagnav_data}/valid_small" --method gps -o /dev/null)
 tagnav_cli_fail_test(locate.missing_dataset "no-such-dir" locate /no-such-dir --method dr -o /dev/null)
