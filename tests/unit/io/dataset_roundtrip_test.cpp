@@ -140,17 +140,23 @@ TEST(DatasetRoundTrip, InputsAreEverythingButTheGroundTruth) {
   expect_same(without_truth, inputs);
 }
 
+// `count` IMU rows at 100 Hz with full-precision values (~110 bytes each in imu.csv).
+std::vector<ImuRecord> imu_rows(int count) {
+  std::vector<ImuRecord> rows;
+  for (int i = 0; i < count; ++i) {
+    const double t = 0.01 * i + 1.0 / 3.0;
+    rows.push_back({t, Eigen::Vector3d(std::sin(t) / 3.0, -0.2, 9.81 + t / 7.0),
+                    Eigen::Vector3d(1e-5 * i, 0.0, std::cos(t) / 9.0)});
+  }
+  return rows;
+}
+
 TEST(DatasetRoundTrip, ALargeImuFileIsParsedOnItsOwnThreadWithTheSameResult) {
   // Above 1 MiB imu.csv is parsed on a second thread (below it on the caller's): both paths
   // must give the same dataset and the same report.
   ScratchDir dir;
   Dataset original = example_dataset();
-  original.imu.clear();
-  for (int i = 0; i < 12000; ++i) {
-    const double t = 0.01 * i + 1.0 / 3.0;
-    original.imu.push_back({t, Eigen::Vector3d(std::sin(t) / 3.0, -0.2, 9.81 + t / 7.0),
-                            Eigen::Vector3d(1e-5 * i, 0.0, std::cos(t) / 9.0)});
-  }
+  original.imu = imu_rows(12000);
   write_dataset(original, dir.str());
   ASSERT_GE(std::filesystem::file_size(dir.file("imu.csv")), std::uintmax_t{1} << 20);
   Dataset read;
@@ -165,13 +171,8 @@ TEST(DatasetRoundTrip, AnImuFileReadInTwoPiecesGivesTheOnePassResultAndReport) {
   // in either piece, the report is the one-pass report (file, line, field).
   ScratchDir dir;
   Dataset original = example_dataset();
-  original.imu.clear();
   constexpr int kRows = 40000;
-  for (int i = 0; i < kRows; ++i) {
-    const double t = 0.01 * i + 1.0 / 3.0;
-    original.imu.push_back({t, Eigen::Vector3d(std::sin(t) / 3.0, -0.2, 9.81 + t / 7.0),
-                            Eigen::Vector3d(1e-5 * i, 0.0, std::cos(t) / 9.0)});
-  }
+  original.imu = imu_rows(kRows);
   write_dataset(original, dir.str());
   ASSERT_GE(std::filesystem::file_size(dir.file("imu.csv")), std::uintmax_t{3} << 20);
   Dataset read;
