@@ -21,11 +21,11 @@
 namespace tagnav::estimators {
 namespace {
 
-testing::Drive sparse_drive(unsigned seed) {
+testing::Drive sparse_drive(unsigned seed, double rfid_range_m = 5.0) {
   testing::DriveOptions o;
   o.duration_s = 60.0;
   o.tag_spacing_m = 30.0;
-  o.rfid_range_m = 5.0;
+  o.rfid_range_m = rfid_range_m;
   o.seed = seed;
   return testing::make_drive(o);
 }
@@ -81,12 +81,7 @@ constexpr double kSwitchedRatio = 0.75;
 
 TEST(SongFukfSharedScale, TheDefaultSwitchesWhenTheRangesDisagree) {
   for (const unsigned seed : {1u, 2u, 3u}) {
-    testing::DriveOptions o;
-    o.duration_s = 60.0;
-    o.tag_spacing_m = 30.0;
-    o.rfid_range_m = 8.0;
-    o.seed = seed;
-    const testing::Drive drive = testing::make_drive(o);
+    const testing::Drive drive = sparse_drive(seed, 8.0);
     auto estimator = make_estimator("fukf", drive.context(), YAML::Load(with_start(drive, "")));
     const testing::RunOutput output = testing::run(*estimator, drive.events);
     const double automatic = testing::rms(testing::position_errors(drive, output.estimates));
