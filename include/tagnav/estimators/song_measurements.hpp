@@ -153,9 +153,10 @@ struct FusionMeasurement {
   }
   /// h of every UKF sigma point (the columns of `points`, MerweSigmaPoints' layout χ0, χ0 + δ_i,
   /// χ0 − δ_i) into the columns of Z (size() rows; filter::BatchMeasurementModel). The minus
-  /// point's cos ψ, sin ψ follow from χ0's and the plus point's by angle addition
-  /// (MotionModel::predict_points, pair_cos_sin): 6 sincos instead of 11. Equal to
-  /// predict_into() column by column up to round-off.
+  /// point's cos ψ, sin ψ follow from χ0's by angle addition with cos δ, sin δ of the pair
+  /// (MotionModel::predict_points, pair_cos_sin_small_delta: polynomials for |δ| ≤ 0.5 rad,
+  /// else one sincos per pair): 1 sincos instead of 11. Equal to predict_into() column by
+  /// column up to round-off.
   template <typename DerivedZ>
   void predict_points_into(const Eigen::Matrix<double, kStateDim, 2 * kStateDim + 1>& points,
                            Eigen::MatrixBase<DerivedZ>& Z) const {
@@ -165,8 +166,8 @@ struct FusionMeasurement {
     for (int i = 0; i < kStateDim; ++i) {
       const int plus = 1 + i;
       const int minus = 1 + kStateDim + i;
-      const PairCosSin cs =
-          pair_cos_sin(points(kYaw, 0), c0, s0, points(kYaw, plus), points(kYaw, minus));
+      const PairCosSin cs = pair_cos_sin_small_delta(points(kYaw, 0), c0, s0, points(kYaw, plus),
+                                                     points(kYaw, minus));
       predict_column_cs(points, plus, cs.c_plus, cs.s_plus, Z);
       predict_column_cs(points, minus, cs.c_minus, cs.s_minus, Z);
     }

@@ -17,7 +17,7 @@
 namespace tagnav::estimators::song {
 namespace {
 
-// cos, sin of ψ0 − δ by angle addition vs directly: a few ulps of O(1) values, amplified by
+// cos, sin of ψ0 ± δ by angle addition vs directly: a few ulps of O(1) values, amplified by
 // ranges and speeds of O(100): 1e-12 absolute leaves a margin of ~10x over what was measured.
 constexpr double kAngleAdditionTol = 1e-12;
 
@@ -110,9 +110,9 @@ TEST(FusionMeasurementPaths, BatchedSigmaPointPredictionEqualsPerPointPrediction
     m.predict_points_into(points, Z);
     for (int i = 0; i < points.cols(); ++i) {
       const Eigen::VectorXd zi = m.predict(State(points.col(i)));
-      if (i <= kStateDim) {
-        EXPECT_EQ(Z.col(i), zi) << i;  // χ0 and the plus points: the same sincos
-      } else {
+      if (i == 0) {
+        EXPECT_EQ(Z.col(i), zi) << i;  // χ0: the same sincos
+      } else {  // both points of a pair by angle addition (pair_cos_sin_small_delta)
         EXPECT_LT((Z.col(i) - zi).cwiseAbs().maxCoeff(), kAngleAdditionTol) << i;
       }
     }
