@@ -75,10 +75,9 @@ filter::UpdateResult shared_scale_update(FukfEstimator::LocalFilter& local,
 
 // How far the ranges local filter 1 reads are from its estimate: max |z - h(x)| / sigma(d)
 // over the update's ranges, h at the local filter's mean (the divergence switch's measure).
-double range_disagreement(const song::State& x, const song::FusionMeasurement& rows) {
-  const Eigen::Index m = rows.size();
-  Eigen::VectorXd predicted(m);
-  Eigen::VectorXd measured(m);
+template <class Rows>
+double range_disagreement_into(const song::State& x, const song::FusionMeasurement& rows,
+                               Rows& predicted, Rows& measured) {
   rows.predict_into(x, predicted);
   rows.measured_into(measured);
   double sigmas = 0.0;
@@ -87,6 +86,17 @@ double range_disagreement(const song::State& x, const song::FusionMeasurement& r
     sigmas = std::max(sigmas, std::abs(measured(row) - predicted(row)) / rows.ranges[i].sigma_m);
   }
   return sigmas;
+}
+
+double range_disagreement(const song::State& x, const song::FusionMeasurement& rows) {
+  const Eigen::Index m = rows.size();
+  if (m > filter::kMaxStackRows) {
+    Eigen::VectorXd predicted(m), measured(m);
+    return range_disagreement_into(x, rows, predicted, measured);
+  }
+  // On the stack, as song::update_with_measured: no allocation per range update.
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, filter::kMaxStackRows, 1> predicted(m), measured(m);
+  return range_disagreement_into(x, rows, predicted, measured);
 }
 
 }  // namespace
