@@ -52,7 +52,8 @@ struct FukfOptions {
   /// Not in S: local filter 1's range update with the statistics of the shared scale (sigma
   /// points of β1 P1, not of S eq. 34's P1 = P/β1; the statistically linearised ranges then
   /// update P1 linearly), so that β1 = 0.05 does not starve the ranges (docs/methods/fukf.md
-  /// "Long tunnels"; the χ² gate is not applied to these updates). false: S's update.
+  /// "Long tunnels"; the χ² gate is not applied to these updates). false: S's update unless
+  /// the divergence switch below engages.
   bool shared_scale_ranges = false;
   /// Not in S: the automatic switch to the shared-scale update (docs/methods/fukf.md "Long
   /// tunnels"). Every range update of local filter 1 measures how far the ranges it reads are
