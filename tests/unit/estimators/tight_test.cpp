@@ -152,6 +152,33 @@ TEST(TightFilter, ZeroStepPredictIsIdentityAndHugeNoiseLeavesStateUnchanged) {
   EXPECT_LT((filter.state() - x).cwiseAbs().maxCoeff(), 1e-12);
 }
 
+TEST(TightFilter, PredictEqualsTheDenseCovarianceProduct) {
+  // predict() forms F P Fᵀ from F's non-zero terms only (tight_filter.cpp transition_times);
+  // against the dense F P Fᵀ + Q of the same propagate() on random states (every term
+  // non-zero), to round-off.
+  std::mt19937 rng(7);
+  std::normal_distribution<double> normal;
+  for (int trial = 0; trial < 50; ++trial) {
+    State x;
+    for (int k = 0; k < tight::kStateDim; ++k) x(k) = normal(rng);
+    x(tight::kSpeed) = 10.0 + 3.0 * normal(rng);
+    StateMatrix A;
+    for (int r = 0; r < tight::kStateDim; ++r)
+      for (int c = 0; c < tight::kStateDim; ++c) A(r, c) = normal(rng);
+    const StateMatrix P = A * A.transpose() + StateMatrix::Identity();
+    const tight::ImuInput u{0.1 * normal(rng), normal(rng), 0.02 * normal(rng)};
+    const double dt = 0.01;
+    StateMatrix F;
+    (void)tight::propagate(x, u, dt, &F);
+    const StateMatrix expected = F * P * F.transpose() + tight::process_noise(x, {}, dt);
+    tight::TightFilter filter(x, P, {});
+    filter.predict(u, dt);
+    const double scale = expected.cwiseAbs().maxCoeff();
+    EXPECT_LT((filter.covariance() - expected).cwiseAbs().maxCoeff(), 1e-13 * scale)
+        << "trial " << trial;
+  }
+}
+
 TEST(TightFilter, GateRefusesAnOutlierAndCountsItInTheLikelihood) {
   tight::TightFilter filter(sample_state(0.0), StateMatrix::Identity() * 0.01, {});
   tight::RowNoise noise;
