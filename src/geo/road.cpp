@@ -96,6 +96,41 @@ void for_ring_cells(std::int64_t cx, std::int64_t cy, std::int64_t ring, std::in
   }
 }
 
+// Cells of the grid along one axis, from its extent.
+std::int64_t grid_cells(double min, double max, double cell_m) {
+  return static_cast<std::int64_t>(std::floor((max - min) / cell_m)) + 1;
+}
+
+// The ring search of both grid searches of Road::project: the two end segments first (feet on
+// their extensions lie off the grid, where no distance bound holds), then rings of cells
+// around (cx, cy) until `done(ring, best distance²)` says no unseen segment can be nearer, or
+// the rings cover the grid. foot(i, t, d2) is Road::fan_foot of segment i.
+template <class Foot, class Done>
+BestFoot ring_search(const std::vector<std::uint64_t>& keys,
+                     const std::vector<std::uint32_t>& begin,
+                     const std::vector<std::uint32_t>& segments, std::size_t last_segment,
+                     std::int64_t cx, std::int64_t cy, std::int64_t n_x, std::int64_t n_y,
+                     Foot&& foot, Done&& done) {
+  BestFoot best;
+  const auto visit_segment = [&](std::size_t i) {
+    double t = 0.0;
+    double d2 = 0.0;
+    if (foot(i, t, d2)) best.offer(i, t, d2);
+  };
+  const auto visit = [&](std::int64_t ix, std::int64_t iy) {
+    for_cell_segments(keys, begin, segments, ix, iy, visit_segment);
+  };
+  visit_segment(0);
+  visit_segment(last_segment);
+  // Rings needed before the block around (cx, cy) covers every non-empty cell.
+  const std::int64_t max_ring = std::max({cx, n_x - 1 - cx, cy, n_y - 1 - cy, std::int64_t{0}});
+  for (std::int64_t ring = 0; ring <= max_ring; ++ring) {
+    for_ring_cells(cx, cy, ring, n_x, n_y, visit);
+    if (best.found && done(ring, best.distance_sq)) break;
+  }
+  return best;
+}
+
 }  // namespace
 
 double RoadSpec::width_m() const {
@@ -348,36 +383,20 @@ RoadCoordinates Road::project(const Eigen::Vector3d& p_enu) const {
     const double gy = (p.y() - grid_min_.y()) / cell_m_;
     const auto cx = static_cast<std::int64_t>(std::floor(gx));
     const auto cy = static_cast<std::int64_t>(std::floor(gy));
-    const auto n_cells_x =
-        static_cast<std::int64_t>(std::floor((grid_max_.x() - grid_min_.x()) / cell_m_)) + 1;
-    const auto n_cells_y =
-        static_cast<std::int64_t>(std::floor((grid_max_.y() - grid_min_.y()) / cell_m_)) + 1;
-    // Rings needed before the block around (cx, cy) covers every non-empty cell.
-    const std::int64_t max_ring =
-        std::max({cx, n_cells_x - 1 - cx, cy, n_cells_y - 1 - cy, std::int64_t{0}});
-    BestFoot best;
-    auto visit_segment = [&](std::size_t i) {
-      double t = 0.0;
-      double d2 = 0.0;
-      if (fan_foot(i, p_enu, t, d2)) best.offer(i, t, d2);
-    };
-    auto visit = [&](std::int64_t ix, std::int64_t iy) {
-      for_cell_segments(cell_keys_, cell_begin_, cell_segments_, ix, iy, visit_segment);
-    };
-    // Feet on the extended end segments are not on their segment, so the grid's distance
-    // bound does not hold for them: always try both end segments.
-    visit_segment(0);
-    visit_segment(segment_count() - 1);
-    for (std::int64_t ring = 0; ring <= max_ring; ++ring) {
-      for_ring_cells(cx, cy, ring, n_cells_x, n_cells_y, visit);
-      // Any segment not seen yet lies wholly outside the examined block of cells, so its
-      // distance to p is at least p's horizontal distance to the block's border.
-      const double border =
-          cell_m_ *
-          std::min({gx - static_cast<double>(cx - ring), static_cast<double>(cx + ring + 1) - gx,
-                    gy - static_cast<double>(cy - ring), static_cast<double>(cy + ring + 1) - gy});
-      if (best.found && border * border >= best.distance_sq) break;
-    }
+    const BestFoot best = ring_search(
+        cell_keys_, cell_begin_, cell_segments_, segment_count() - 1, cx, cy,
+        grid_cells(grid_min_.x(), grid_max_.x(), cell_m_),
+        grid_cells(grid_min_.y(), grid_max_.y(), cell_m_),
+        [&](std::size_t i, double& t, double& d2) { return fan_foot(i, p_enu, t, d2); },
+        [&](std::int64_t ring, double best_d2) {
+          // Any segment not seen yet lies wholly outside the examined block of cells, so its
+          // distance to p is at least p's horizontal distance to the block's border.
+          const double border = cell_m_ * std::min({gx - static_cast<double>(cx - ring),
+                                                    static_cast<double>(cx + ring + 1) - gx,
+                                                    gy - static_cast<double>(cy - ring),
+                                                    static_cast<double>(cy + ring + 1) - gy});
+          return border * border >= best_d2;
+        });
     found = best.found;
     best_segment = best.segment;
     best_t = best.t;
@@ -417,10 +436,8 @@ void Road::nearest_polyline_point(const Eigen::Vector3d& p_enu, std::size_t& seg
 bool Road::nearest_fan_foot_outside(const Eigen::Vector3d& p_enu, std::size_t& segment,
                                     double& t) const {
   const Eigen::Vector2d p = p_enu.head<2>();
-  const auto n_x =
-      static_cast<std::int64_t>(std::floor((grid_max_.x() - grid_min_.x()) / cell_m_)) + 1;
-  const auto n_y =
-      static_cast<std::int64_t>(std::floor((grid_max_.y() - grid_min_.y()) / cell_m_)) + 1;
+  const std::int64_t n_x = grid_cells(grid_min_.x(), grid_max_.x(), cell_m_);
+  const std::int64_t n_y = grid_cells(grid_min_.y(), grid_max_.y(), cell_m_);
   // The box cell nearest to p: every segment lies in the box, so rings around this cell reach
   // the segments in order of a lower bound on their distance from p.
   const Eigen::Vector2d q = p.cwiseMax(grid_min_).cwiseMin(grid_max_);
@@ -428,34 +445,24 @@ bool Road::nearest_fan_foot_outside(const Eigen::Vector3d& p_enu, std::size_t& s
       static_cast<std::int64_t>(std::floor((q.x() - grid_min_.x()) / cell_m_)), 0, n_x - 1);
   const std::int64_t cy = std::clamp<std::int64_t>(
       static_cast<std::int64_t>(std::floor((q.y() - grid_min_.y()) / cell_m_)), 0, n_y - 1);
-  BestFoot best;
-  auto visit_segment = [&](std::size_t i) {
-    double ti = 0.0;
-    double d2 = 0.0;
-    if (fan_foot(i, p_enu, ti, d2)) best.offer(i, ti, d2);
-  };
-  auto visit = [&](std::int64_t ix, std::int64_t iy) {
-    for_cell_segments(cell_keys_, cell_begin_, cell_segments_, ix, iy, visit_segment);
-  };
-  // Feet on the extended end segments lie off the grid: always try both end segments.
-  visit_segment(0);
-  visit_segment(segment_count() - 1);
-  const std::int64_t max_ring = std::max({cx, n_x - 1 - cx, cy, n_y - 1 - cy});
   constexpr double kNone = std::numeric_limits<double>::infinity();
-  for (std::int64_t ring = 0; ring <= max_ring; ++ring) {
-    for_ring_cells(cx, cy, ring, n_x, n_y, visit);
-    // A segment not seen yet lies in grid cells outside the block [cx ± ring] x [cy ± ring], so
-    // along x or along y it is beyond the block's side: p's distance to it is at least the
-    // smaller of p's distances to the block's sides that have grid cells beyond them.
-    const double lo_x = grid_min_.x() + static_cast<double>(cx - ring) * cell_m_;
-    const double hi_x = grid_min_.x() + static_cast<double>(cx + ring + 1) * cell_m_;
-    const double lo_y = grid_min_.y() + static_cast<double>(cy - ring) * cell_m_;
-    const double hi_y = grid_min_.y() + static_cast<double>(cy + ring + 1) * cell_m_;
-    const double bound = std::min(
-        {cx - ring > 0 ? p.x() - lo_x : kNone, cx + ring + 1 < n_x ? hi_x - p.x() : kNone,
-         cy - ring > 0 ? p.y() - lo_y : kNone, cy + ring + 1 < n_y ? hi_y - p.y() : kNone});
-    if (best.found && bound * bound > best.distance_sq) break;
-  }
+  const BestFoot best = ring_search(
+      cell_keys_, cell_begin_, cell_segments_, segment_count() - 1, cx, cy, n_x, n_y,
+      [&](std::size_t i, double& ti, double& d2) { return fan_foot(i, p_enu, ti, d2); },
+      [&](std::int64_t ring, double best_d2) {
+        // A segment not seen yet lies in grid cells outside the block [cx ± ring] x
+        // [cy ± ring], so along x or along y it is beyond the block's side: p's distance to it
+        // is at least the smaller of p's distances to the block's sides that have grid cells
+        // beyond them.
+        const double lo_x = grid_min_.x() + static_cast<double>(cx - ring) * cell_m_;
+        const double hi_x = grid_min_.x() + static_cast<double>(cx + ring + 1) * cell_m_;
+        const double lo_y = grid_min_.y() + static_cast<double>(cy - ring) * cell_m_;
+        const double hi_y = grid_min_.y() + static_cast<double>(cy + ring + 1) * cell_m_;
+        const double bound = std::min(
+            {cx - ring > 0 ? p.x() - lo_x : kNone, cx + ring + 1 < n_x ? hi_x - p.x() : kNone,
+             cy - ring > 0 ? p.y() - lo_y : kNone, cy + ring + 1 < n_y ? hi_y - p.y() : kNone});
+        return bound * bound > best_d2;
+      });
   segment = best.segment;
   t = best.t;
   return best.found;
