@@ -977,14 +977,14 @@ ValidationReport validate_parts(const std::string& directory, Dataset* dataset, 
     // more than it saves (test datasets, the fuzz target's inputs; under the sanitizers far
     // more). A large one is split so that both threads finish together: the second thread
     // parses its head, this one the other files and then its tail.
-    constexpr std::uintmax_t kImuThreadMinBytes = 1U << 20;
-    const std::uintmax_t imu_bytes = file_bytes(path_in(directory, sensors[0].name));
-    const bool imu_thread = imu_bytes >= kImuThreadMinBytes;
+    constexpr std::size_t kImuThreadMinBytes = 1U << 20;
     FileBuffer imu_buffer;
     const bool imu_text = load_sensor(0, imu_buffer);
     const std::string_view imu_all = imu_text ? imu_buffer.view() : std::string_view();
-    std::size_t tail_at = 0;  // offset of the tail this thread parses (0 = no split)
-    if (imu_thread && imu_text) {
+    const bool imu_thread = imu_all.size() >= kImuThreadMinBytes;
+    std::size_t tail_at = 0;       // offset of the tail this thread parses (0 = no split)
+    std::size_t header_bytes = 0;  // the header line with its newline, put above the tail
+    if (imu_thread) {
       // Parse cost per byte relative to imu.csv's, from docs/performance.md "Dataset parsing"
       // (438 / 334 / 172 MB/s per core): the other sensor files 1.3, groundtruth.csv 2.5 (its
       // short numbers cost more per byte).
@@ -1001,6 +1001,7 @@ ValidationReport validate_parts(const std::string& directory, Dataset* dataset, 
         if (newline != std::string_view::npos && newline > header_end &&
             newline + 1 < imu_all.size()) {
           tail_at = newline + 1;
+          header_bytes = header_end + 1;
         }
       }
     }
@@ -1019,7 +1020,7 @@ ValidationReport validate_parts(const std::string& directory, Dataset* dataset, 
       if (parts == Parts::kAll) read_groundtruth();
       if (tail_at > 0) {
         // The tail under the file's header line, so that it reads as a file of its own.
-        std::string text(imu_all.substr(0, imu_all.find('\n') + 1));
+        std::string text(imu_all.substr(0, header_bytes));
         text += imu_all.substr(tail_at);
         parse_imu(text, path_in(directory, sensors[0].name), imu_tail_log, imu_tail);
       }
