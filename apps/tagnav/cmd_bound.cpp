@@ -55,12 +55,12 @@ void print_summary(const bound::BoundResult& r, const std::string& input,
         "%.6g, \"rms_horizontal_m\": %.6g},\n \"smoothing\": {\"rms_along_m\": %.6g, "
         "\"rms_cross_m\": %.6g, \"rms_horizontal_m\": %.6g},\n \"reading\": {\"sigma_eq_db\": "
         "%.6g, \"fisher_per_db2\": %.6g, \"gaussian_sigma_db\": %.6g, \"used\": %zu, "
-        "\"skipped\": %zu}, \"output\": %s}\n",
+        "\"skipped\": %zu}, \"gnss_fixes_used\": %zu, \"output\": %s}\n",
         json_string(input).c_str(), seed ? std::to_string(*seed).c_str() : "null",
         json_string(r.source).c_str(), r.epochs.size(), window_start, window_end, r.rms_along_m,
         r.rms_cross_m, r.rms_horizontal_m, r.smooth_rms_along_m, r.smooth_rms_cross_m,
         r.smooth_rms_horizontal_m, r.reading.sigma_eq_db, r.reading.fisher_per_db2,
-        r.reading.gaussian_sigma_db, r.readings_used, r.readings_skipped,
+        r.reading.gaussian_sigma_db, r.readings_used, r.readings_skipped, r.gnss_fixes_used,
         options.output.empty() ? "null" : json_string(options.output).c_str());
     return;
   }
@@ -71,6 +71,7 @@ void print_summary(const bound::BoundResult& r, const std::string& input,
       "  reading information: sigma_eq %.3f dB (Gaussian part %.3f dB), %zu readings "
       "used, %zu skipped\n",
       r.reading.sigma_eq_db, r.reading.gaussian_sigma_db, r.readings_used, r.readings_skipped);
+  if (r.gnss_fixes_used > 0) std::printf("  GNSS: %zu fixes used\n", r.gnss_fixes_used);
   std::printf("  %-10s %10s %10s %14s\n", "RMS sigma", "along [m]", "cross [m]", "horizontal [m]");
   std::printf("  %-10s %10.3f %10.3f %14.3f\n", "filtering", r.rms_along_m, r.rms_cross_m,
               r.rms_horizontal_m);
@@ -92,6 +93,7 @@ void run_bound(BoundCommandOptions& options, const GlobalOptions& global) {
     if (sensor == "imu") options.bound.use_imu = false;
     if (sensor == "wheel") options.bound.use_wheel = false;
     if (sensor == "compass") options.bound.use_compass = false;
+    if (sensor == "gnss") options.bound.use_gnss = false;
   }
   options.bound.validate();
   Progress progress(global.quiet || options.quiet, "bound");
@@ -177,8 +179,8 @@ void add_bound_command(CLI::App& app, GlobalOptions& global) {
                       "(default), 0.001 = exact coherent-sum gradient");
   command
       ->add_option("--without", options->without,
-                   "Leave sensors out (ablation): rfid, imu, wheel, compass (repeatable)")
-      ->check(CLI::IsMember({"rfid", "imu", "wheel", "compass"}));
+                   "Leave sensors out (ablation): rfid, imu, wheel, compass, gnss (repeatable)")
+      ->check(CLI::IsMember({"rfid", "imu", "wheel", "compass", "gnss"}));
   command->add_flag("--expected", options->expected,
                     "Scenario only: bound from the expected decoded readings (no noise drawn; "
                     "fast, for planning) instead of one simulated drive");

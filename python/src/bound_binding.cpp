@@ -40,7 +40,8 @@ bound::BoundOptions bound_options(const py::dict& options) {
   const std::pair<const char*, bool*> flags[] = {{"use_rfid", &o.use_rfid},
                                                  {"use_imu", &o.use_imu},
                                                  {"use_wheel", &o.use_wheel},
-                                                 {"use_compass", &o.use_compass}};
+                                                 {"use_compass", &o.use_compass},
+                                                 {"use_gnss", &o.use_gnss}};
   for (const auto& item : options) {
     const std::string key = py::str(item.first);
     bool known = false;
@@ -106,6 +107,7 @@ py::dict result_to_dict(const bound::BoundResult& r) {
   d["reading_sigma_eq_db"] = r.reading.sigma_eq_db;
   d["readings_used"] = r.readings_used;
   d["readings_skipped"] = r.readings_skipped;
+  d["gnss_fixes_used"] = r.gnss_fixes_used;
   d["source"] = r.source;
   return d;
 }

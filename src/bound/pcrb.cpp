@@ -45,7 +45,16 @@ void require(bool ok, const char* field, const char* message) {
   if (!ok) bad(field, message);
 }
 
-enum class NodeKind : int { kReading = 0, kWheel = 1, kCompass = 2, kEpoch = 3 };
+enum class NodeKind : int {
+  kReading = 0,
+  kWheel = 1,
+  kCompass = 2,
+  kEpoch = 3,
+  kGnssEast = 4,
+  kGnssNorth = 5,
+  kGnssSpeed = 6,
+  kGnssCourse = 7
+};
 
 struct Node {
   double t = 0.0;
@@ -61,6 +70,9 @@ struct SensorModel {
   bool compass = false;
   double compass_variance = 0.0;
   bool compass_disturbance = false;
+  bool gnss = false;
+  double gnss_speed_variance = 0.0;   // 0 = the fixes' speed is not counted
+  double gnss_course_variance = 0.0;  // 0 = the fixes' course is not counted
   Matrix prior = Matrix::Zero();
 };
 
@@ -111,6 +123,15 @@ SensorModel sensor_model(const io::Dataset& dataset, const ChannelInformation& i
       m.prior(kCompassDisturbance, kCompassDisturbance) =
           s.compass.disturbance_sigma_rad * s.compass.disturbance_sigma_rad;
     }
+  }
+  m.gnss = options.use_gnss && !dataset.gnss.empty();
+  if (m.gnss && s.gnss.velocity) {
+    // gnss.csv states no σ for speed and course: the sensor model's white noise, when it has
+    // one (a noise-free figure would claim infinite information).
+    if (s.gnss.speed_noise_mps > 0.0)
+      m.gnss_speed_variance = s.gnss.speed_noise_mps * s.gnss.speed_noise_mps;
+    if (s.gnss.course_noise_rad > 0.0)
+      m.gnss_course_variance = s.gnss.course_noise_rad * s.gnss.course_noise_rad;
   }
   return m;
 }
@@ -334,6 +355,21 @@ BoundResult compute_weighted_bound(const io::Dataset& dataset,
       if (t >= t0 && t <= t1) nodes.push_back({t, NodeKind::kCompass, i});
     }
   }
+  if (sensors.gnss) {
+    for (std::size_t i = 0; i < dataset.gnss.size(); ++i) {
+      const io::GnssRecord& fix = dataset.gnss[i];
+      if (!(fix.t >= t0 && fix.t <= t1) || !(fix.sigma_h_m > 0.0)) continue;
+      nodes.push_back({fix.t, NodeKind::kGnssEast, i});
+      nodes.push_back({fix.t, NodeKind::kGnssNorth, i});
+      if (fix.speed_mps && sensors.gnss_speed_variance > 0.0) {
+        nodes.push_back({fix.t, NodeKind::kGnssSpeed, i});
+      }
+      if (fix.course_rad && sensors.gnss_course_variance > 0.0) {
+        nodes.push_back({fix.t, NodeKind::kGnssCourse, i});
+      }
+      ++result.gnss_fixes_used;
+    }
+  }
   std::stable_sort(nodes.begin(), nodes.end(),
                    [](const Node& a, const Node& b) { return a.t < b.t; });
 
@@ -406,6 +442,23 @@ BoundResult compute_weighted_bound(const io::Dataset& dataset,
         h(kCompassBias) = 1.0;
         if (sensors.compass_disturbance) h(kCompassDisturbance) = 1.0;
         variance = sensors.compass_variance;
+        break;
+      case NodeKind::kGnssEast:
+      case NodeKind::kGnssNorth:
+        // A fix of the vehicle centre, its error counted as white with the fix's own σ per
+        // axis (docs/bound.md "GNSS": correlated receiver errors carry less information
+        // about the absolute position, so this side of the bound is optimistic, i.e. lower).
+        h(node.kind == NodeKind::kGnssEast ? kPe : kPn) = 1.0;
+        variance = std::max(dataset.gnss[node.index].sigma_h_m * dataset.gnss[node.index].sigma_h_m,
+                            kMinSensorVariance);
+        break;
+      case NodeKind::kGnssSpeed:
+        h(kSpeed) = 1.0;
+        variance = sensors.gnss_speed_variance;
+        break;
+      case NodeKind::kGnssCourse:
+        h(kYaw) = 1.0;  // the course over ground is the heading of a car that does not slip
+        variance = sensors.gnss_course_variance;
         break;
       case NodeKind::kEpoch:
         variance = 0.0;

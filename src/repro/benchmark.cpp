@@ -23,6 +23,7 @@
 #include "tagnav/core/error.hpp"
 #include "tagnav/estimators/registry.hpp"
 #include "tagnav/estimators/run.hpp"
+#include "tagnav/eval/gnss_gaps.hpp"
 #include "tagnav/eval/metrics.hpp"
 #include "tagnav/geo/road.hpp"
 #include "tagnav/io/dataset.hpp"
@@ -89,7 +90,8 @@ Drive simulate_drive(const sim::Scenario& scenario, const std::string& label, st
   drive.preset = label;
   drive.seed = seed;
   drive.dataset = sim::simulate(scenario, seed);
-  if (survey) {
+  // A drive without tags (gnss_outage_dr) has nothing to range to: no survey, no law notes.
+  if (survey && drive.dataset.tags.size() > 0) {
     SiteSurveyOptions options;
     options.tight_law = true;  // tight's own calibration from the same survey
     drive.survey = survey_site(scenario, seed, options);
@@ -146,7 +148,8 @@ BenchmarkRun run_one(const Drive& drive, const std::string& method) {
     // result of the benchmark, not the end of it.
     out.error = error.what();
     out.rms_m = out.p95_m = out.max_m = out.lateral_rms_m = out.lateral_p95_m = out.lane_rate =
-        out.nees_mean = out.coverage_95 = kNaN;
+        out.nees_mean = out.coverage_95 = out.gap_growth_m_per_100m = out.gap_worst_m_per_100m =
+            kNaN;
     return out;
   }
   out.estimates = run.estimates.size();
@@ -177,6 +180,17 @@ BenchmarkRun run_one(const Drive& drive, const std::string& method) {
   out.coverage_95 = consistent ? m.consistency.coverage_95 : kNaN;
   out.rms_over_bound = ratio(out.rms_m, out.bound_m);
   out.lateral_over_bound = ratio(out.lateral_rms_m, out.bound_cross_m);
+  // Issue 14's dead-reckoning figure, where the drive has GNSS gaps (gnss_outage_dr): the
+  // largest growth over the gaps (NaN stays NaN until a gap states one).
+  out.gap_growth_m_per_100m = out.gap_worst_m_per_100m = kNaN;
+  auto keep_larger = [](double& kept, double value) {
+    if (std::isfinite(value) && (std::isnan(kept) || value > kept)) kept = value;
+  };
+  for (const eval::GnssGapDrift& gap :
+       eval::gnss_gap_drift(m, drive.dataset.groundtruth, drive.dataset.gnss)) {
+    keep_larger(out.gap_growth_m_per_100m, gap.growth_m_per_100m);
+    keep_larger(out.gap_worst_m_per_100m, gap.worst_m_per_100m);
+  }
   return out;
 }
 
@@ -212,6 +226,10 @@ BenchmarkCell make_cell(const std::string& preset, const std::string& method,
   cell.rms_over_bound = spread_of(runs, [](const BenchmarkRun& r) { return r.rms_over_bound; });
   cell.lateral_over_bound =
       spread_of(runs, [](const BenchmarkRun& r) { return r.lateral_over_bound; });
+  cell.gap_growth_m_per_100m =
+      spread_of(runs, [](const BenchmarkRun& r) { return r.gap_growth_m_per_100m; });
+  cell.gap_worst_m_per_100m =
+      spread_of(runs, [](const BenchmarkRun& r) { return r.gap_worst_m_per_100m; });
   // Worst seed: a seed without any fix is worse than any finite RMS.
   const BenchmarkRun* worst = nullptr;
   for (const BenchmarkRun* run : runs) {
@@ -289,6 +307,8 @@ std::vector<std::string> default_benchmark_presets() {
       "default_stop_and_go",
       "tunnel_straight_1km",
       "tunnel_curved_2km",
+      // Issue 14's dead-reckoning target: GNSS, then 600 m without GNSS or tags.
+      "gnss_outage_dr",
   };
 }
 

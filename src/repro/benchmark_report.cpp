@@ -2,6 +2,7 @@
 // report::write_experiment_outputs lays out README.md, tables/, figures/ and the interactive
 // page, which is named benchmark.html here; benchmark.csv and benchmark_runs.csv hold every
 // number for scripts.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -138,8 +139,9 @@ report::ExperimentReport benchmark_report(const BenchmarkResult& result) {
                          "surveyed model on S's 0-255 scale")
            : std::string("no site survey (--no-survey): every method ranges with its "
                          "built-in default model")) +
-      "; no method gets an initial state (no GNSS); the estimates are scored while the vehicle "
-      "centre is between the first and the last tag station. RMS, p95 and lateral RMS are "
+      "; no method gets an initial state (GNSS only where the preset has it: gnss_outage_dr); "
+      "the estimates are scored while the vehicle centre is between the first and the last "
+      "tag station (the whole drive on a preset without tags). RMS, p95 and lateral RMS are "
       "means over seeds; min–max and the worst seed show the spread.";
 
   out.messages = result.messages;
@@ -201,6 +203,35 @@ report::ExperimentReport benchmark_report(const BenchmarkResult& result) {
       "vehicle centre is between the first and the last tag station.";
   out.tables.push_back(std::move(presets));
 
+  const bool any_gap =
+      std::any_of(result.cells.begin(), result.cells.end(), [](const BenchmarkCell& c) {
+        return c.gap_growth_m_per_100m.count > 0 || c.gap_worst_m_per_100m.count > 0;
+      });
+  if (any_gap) {
+    report::Table gaps;
+    gaps.id = "benchmark_gnss_gaps";
+    gaps.title = "Dead reckoning through GNSS gaps";
+    gaps.columns = {"preset",
+                    "method",
+                    "net growth [m/100 m]",
+                    "net growth min–max",
+                    "worst point [m/100 m]",
+                    "worst point, max over seeds"};
+    for (const BenchmarkCell& cell : result.cells) {
+      if (cell.gap_growth_m_per_100m.count == 0 && cell.gap_worst_m_per_100m.count == 0) continue;
+      gaps.rows.push_back({cell.preset, cell.method, cell.gap_growth_m_per_100m.mean,
+                           range_text(cell.gap_growth_m_per_100m), cell.gap_worst_m_per_100m.mean,
+                           cell.gap_worst_m_per_100m.max});
+    }
+    gaps.caption =
+        "tagnav evaluate's GNSS-gap drift (eval/gnss_gaps.hpp: gaps of more than 5 s between "
+        "fixes): net growth = (error at the first fix after the gap − error at the last fix "
+        "before it) per 100 m driven, the largest over the drive's gaps; worst point = the "
+        "largest (error − error at the gap's start) per 100 m at least 100 m into a gap. Means "
+        "over seeds; issue 14's target: <= 1 m per 100 m.";
+    out.tables.push_back(std::move(gaps));
+  }
+
   out.figures.push_back(rms_figure(result));
   if (result.bound) out.figures.push_back(ratio_figure(result));
   return out;
@@ -221,7 +252,8 @@ report::Table benchmark_cells_table(const BenchmarkResult& result) {
   }
   table.columns.insert(table.columns.end(), {"worst_seed", "worst_rms_m", "non_finite"});
   // Added after the first release of this file: appended so existing columns keep their place.
-  for (const char* metric : {"nees_mean", "coverage_95"}) {
+  for (const char* metric :
+       {"nees_mean", "coverage_95", "gap_growth_m_per_100m", "gap_worst_m_per_100m"}) {
     for (const char* stat : {"mean", "min", "max", "sd"}) {
       table.columns.push_back(std::string(metric) + "_" + stat);
     }
@@ -239,7 +271,8 @@ report::Table benchmark_cells_table(const BenchmarkResult& result) {
     }
     row.insert(row.end(), {static_cast<double>(cell.worst_seed), cell.worst_rms_m,
                            static_cast<double>(cell.non_finite)});
-    for (const SeedSpread* s : {&cell.nees_mean, &cell.coverage_95}) {
+    for (const SeedSpread* s : {&cell.nees_mean, &cell.coverage_95, &cell.gap_growth_m_per_100m,
+                                &cell.gap_worst_m_per_100m}) {
       row.insert(row.end(), {s->mean, s->min, s->max, s->sd});
     }
     table.rows.push_back(std::move(row));
@@ -256,7 +289,7 @@ report::Table benchmark_runs_table(const BenchmarkResult& result) {
                    "availability", "run_time_s", "drive_s", "bound_m", "bound_cross_m",
                    "rms_over_bound", "lateral_over_bound", "error",
                    // appended after the first release: existing columns keep their place
-                   "nees_mean", "coverage_95"};
+                   "nees_mean", "coverage_95", "gap_growth_m_per_100m", "gap_worst_m_per_100m"};
   table.precision = 6;
   for (const BenchmarkRun& run : result.runs) {
     table.rows.push_back({run.preset,
@@ -281,7 +314,9 @@ report::Table benchmark_runs_table(const BenchmarkResult& result) {
                           run.lateral_over_bound,
                           run.error,
                           run.nees_mean,
-                          run.coverage_95});
+                          run.coverage_95,
+                          run.gap_growth_m_per_100m,
+                          run.gap_worst_m_per_100m});
   }
   return table;
 }

@@ -102,6 +102,9 @@ struct BoundOptions {
   bool use_imu = true;      ///< IMU as the motion input (else the no-IMU motion model)
   bool use_wheel = true;    ///< wheel speed (when the sensor is present)
   bool use_compass = true;  ///< compass (when the sensor is present)
+  /// GNSS fixes of gnss.csv (position with each fix's σ; speed and course when the sensor
+  /// model states their noise), when the dataset has any
+  bool use_gnss = true;
   /// Summary (RMS) over epochs in [summary_start_s, summary_end_s] (e.g. S's in-tunnel
   /// 7-68 s); end < start = the whole drive.
   double summary_start_s = 0.0;
@@ -135,6 +138,7 @@ struct BoundResult {
   ReadingInformation reading;        ///< the per-reading information used
   std::size_t readings_used = 0;     ///< rfid.csv rows counted
   std::size_t readings_skipped = 0;  ///< unknown tag or antenna, or outside the truth
+  std::size_t gnss_fixes_used = 0;   ///< gnss.csv fixes counted
   std::string source;                ///< ChannelInformation::source
 
   /// The bound at time t, linearly interpolated between epochs; nullopt outside them.

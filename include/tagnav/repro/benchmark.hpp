@@ -107,6 +107,11 @@ struct BenchmarkRun {
   double bound_cross_m = 0.0;       ///< cross-track
   double rms_over_bound = 0.0;      ///< rms_m / bound_m
   double lateral_over_bound = 0.0;  ///< lateral_rms_m / bound_cross_m
+  /// Dead reckoning through the drive's GNSS gaps (eval/gnss_gaps.hpp, default options): the
+  /// largest net error growth and the largest worst-point growth over its gaps [m / 100 m];
+  /// NaN when the drive has no GNSS gap with a growth to state.
+  double gap_growth_m_per_100m = 0.0;
+  double gap_worst_m_per_100m = 0.0;
 };
 
 /// Mean and spread over seeds of one figure (NaN values are left out and counted apart).
@@ -126,6 +131,7 @@ struct BenchmarkCell {
   SeedSpread rms_m, p95_m, lateral_rms_m, lane_rate, availability, run_time_s;
   SeedSpread nees_mean, coverage_95;
   SeedSpread bound_m, bound_cross_m, rms_over_bound, lateral_over_bound;
+  SeedSpread gap_growth_m_per_100m, gap_worst_m_per_100m;  ///< NaN spread: no GNSS gap
   std::uint64_t worst_seed = 0;  ///< seed of the largest RMS (a seed without fix counts worst)
   double worst_rms_m = 0.0;      ///< its RMS (NaN when that seed has no fix)
   std::size_t non_finite = 0;    ///< non-finite estimates over all seeds
@@ -155,8 +161,9 @@ struct BenchmarkResult {
 
 /// The tables and figures of a result: table "benchmark" (one row per preset x method:
 /// RMS mean, min..max and worst seed, p95, lateral RMS, lane rate, availability, bound,
-/// RMS/bound, run time), table "benchmark_presets", figures of RMS (and RMS/bound) per preset
-/// and method with the min..max band.
+/// RMS/bound, run time), table "benchmark_presets", when some drive has a GNSS gap table
+/// "benchmark_gnss_gaps" (dead-reckoning growth per 100 m through the gaps), figures of RMS (and
+/// RMS/bound) per preset and method with the min..max band.
 [[nodiscard]] report::ExperimentReport benchmark_report(const BenchmarkResult& result);
 
 /// Every number of the cells as one CSV table (one row per preset x method, mean/min/max/sd

@@ -124,6 +124,52 @@ TEST(Bound, RfidOffLeavesDeadReckoningGrowth) {
   EXPECT_EQ(r.readings_used, 0u);
 }
 
+// GNSS fixes of the true position every second, σ per axis kGnssSigma, on the drive without
+// its tags (use_rfid false): what a GNSS-aided dead-reckoning drive gives the bound.
+constexpr double kGnssSigma = 1.5;  // [m]
+io::Dataset with_gnss(io::Dataset d) {
+  for (double t = 0.0; t <= 10.0 + 1e-9; t += 1.0) {
+    io::GnssRecord fix;
+    fix.t = t;
+    fix.position = testing::position_at(DriveSpec{}, t);
+    fix.sigma_h_m = kGnssSigma;
+    d.gnss.push_back(fix);
+  }
+  return d;
+}
+
+TEST(Bound, GnssFixAtTheStartCombinesWithThePriorPerAxis) {
+  // GIVEN the prior σ0 = 3 m per axis and a fix at t = 0 (no other measurement at t = 0)
+  BoundOptions options;
+  options.use_rfid = false;
+  const BoundResult r =
+      compute_bound(with_gnss(make_drive(DriveSpec{})), gaussian_information(2.0), options);
+  // THEN the first epoch's per-axis variance is 1 / (1/σ0² + 1/σ²): information adds
+  const double sigma0 = options.start_position_sigma_m;
+  const double per_axis = 1.0 / (1.0 / (sigma0 * sigma0) + 1.0 / (kGnssSigma * kGnssSigma));
+  ASSERT_FALSE(r.epochs.empty());
+  EXPECT_NEAR(r.epochs.front().horizontal_m, std::sqrt(2.0 * per_axis), 1e-12);
+  EXPECT_EQ(r.gnss_fixes_used, 11u);
+}
+
+TEST(Bound, GnssStopsTheDeadReckoningGrowthAndCanBeLeftOut) {
+  BoundOptions options;
+  options.use_rfid = false;
+  const io::Dataset d = with_gnss(make_drive(DriveSpec{}));
+  const BoundResult aided = compute_bound(d, gaussian_information(2.0), options);
+  options.use_gnss = false;
+  const BoundResult unaided = compute_bound(d, gaussian_information(2.0), options);
+  EXPECT_EQ(unaided.gnss_fixes_used, 0u);
+  // Eleven fixes of σ per axis: the end is below one fix's horizontal σ, and far below dead
+  // reckoning alone (which only grows from the 3 m prior).
+  EXPECT_LT(aided.epochs.back().horizontal_m, std::sqrt(2.0) * kGnssSigma);
+  EXPECT_GT(unaided.epochs.back().horizontal_m, std::sqrt(2.0) * options.start_position_sigma_m);
+  for (std::size_t k = 0; k < aided.epochs.size(); ++k) {
+    EXPECT_LE(aided.epochs[k].horizontal_m, unaided.epochs[k].horizontal_m + kRoundOff);
+    EXPECT_LE(aided.epochs[k].smooth_horizontal_m, aided.epochs[k].horizontal_m + kRoundOff);
+  }
+}
+
 TEST(Bound, SummaryWindowAndInterpolation) {
   BoundOptions options;
   options.summary_start_s = 5.0;

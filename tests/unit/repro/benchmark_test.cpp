@@ -131,9 +131,14 @@ TEST(Benchmark, SmallRunWritesOneRowPerPresetAndMethod) {
   EXPECT_EQ(slurp(dir / "benchmark.csv").rfind("preset,method,seeds", 0), 0U);
   // the consistency columns come last, so the older columns keep their place
   const std::string runs_csv = slurp(dir / "benchmark_runs.csv");
-  EXPECT_NE(runs_csv.find(",error,nees_mean,coverage_95\n"), std::string::npos);
+  EXPECT_NE(
+      runs_csv.find(",error,nees_mean,coverage_95,gap_growth_m_per_100m,gap_worst_m_per_100m\n"),
+      std::string::npos);
   EXPECT_NE(slurp(dir / "benchmark.csv").find(",non_finite,nees_mean_mean,"), std::string::npos);
   EXPECT_NE(readme.find("95 % coverage"), std::string::npos);
+  // a drive without GNSS has no gap to score: NaN, and no GNSS-gap table
+  for (const BenchmarkRun& run : result.runs) EXPECT_TRUE(std::isnan(run.gap_growth_m_per_100m));
+  EXPECT_EQ(readme.find("Dead reckoning through GNSS gaps"), std::string::npos);
   // and the page is one self-contained file named benchmark.html
   EXPECT_TRUE(fs::exists(dir / "benchmark.html"));
   EXPECT_FALSE(fs::exists(dir / "report.html"));
@@ -150,6 +155,33 @@ TEST(Benchmark, SmallRunWritesOneRowPerPresetAndMethod) {
     EXPECT_EQ(serial.runs[i].rms_m, result.runs[i].rms_m);
     EXPECT_EQ(serial.runs[i].lateral_rms_m, result.runs[i].lateral_rms_m);
   }
+}
+
+TEST(Benchmark, GnssGapDriftOfTheDeadReckoningPreset) {
+  // GIVEN gnss_outage_dr (GNSS, then 600 m without GNSS or tags) and fusion-ekf, which uses
+  // GNSS, without survey and bound (neither is needed for the drift)
+  BenchmarkOptions options;
+  options.presets = {"gnss_outage_dr"};
+  options.methods = {"fusion-ekf"};
+  options.seeds = {1};
+  options.survey = false;
+  options.bound = false;
+  const BenchmarkResult result = run_benchmark(options);
+  ASSERT_EQ(result.runs.size(), 1U);
+  const BenchmarkRun& run = result.runs.front();
+  // THEN the gap is scored: a finite net growth, and the worst point at or above it (the
+  // worst point is the largest growth rate at least 100 m into the gap, the end among them)
+  ASSERT_TRUE(std::isfinite(run.gap_growth_m_per_100m)) << run.error;
+  ASSERT_TRUE(std::isfinite(run.gap_worst_m_per_100m));
+  EXPECT_GE(run.gap_worst_m_per_100m, run.gap_growth_m_per_100m - 1e-12);
+  EXPECT_EQ(result.cells.front().gap_growth_m_per_100m.count, 1U);
+  // and the report has the GNSS-gap table with the preset's row
+  const report::ExperimentReport report = benchmark_report(result);
+  const auto gaps =
+      std::find_if(report.tables.begin(), report.tables.end(),
+                   [](const report::Table& t) { return t.id == "benchmark_gnss_gaps"; });
+  ASSERT_NE(gaps, report.tables.end());
+  EXPECT_EQ(gaps->rows.size(), 1U);
 }
 
 TEST(Benchmark, SeedSpreadSkipsMissingValues) {
