@@ -46,6 +46,7 @@ Centreline::Centreline(CentrelineSpec spec, double grid_step_m)
     u += segment.length_m;
   }
   length_m_ = u;
+  TAGNAV_CHECK(length_m_ <= kMaxCentrelineLengthM, "centreline longer than 500 km");
   for (std::size_t i = 1; i < spec_.gradient.size(); ++i) {
     TAGNAV_CHECK(spec_.gradient[i].distance_m > spec_.gradient[i - 1].distance_m,
                  "gradient profile must be strictly increasing in distance");

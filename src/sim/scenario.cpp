@@ -227,6 +227,14 @@ RoadScenario parse_road(MapReader road) {
         break;
     }
   }
+  double total_m = 0.0;
+  for (const auto& segment : segments) total_m += segment.length_m;
+  if (!(total_m <= kMaxCentrelineLengthM)) {
+    std::ostringstream message;
+    message << "the road is " << total_m / 1e3 << " km long; at most "
+            << kMaxCentrelineLengthM / 1e3 << " km (a 5-hour drive at 100 km/h)";
+    road.fail(shape == "segments" ? "segments" : "shape", message.str());
+  }
   road.finish();
   return out;
 }

@@ -27,6 +27,11 @@ struct GradientPoint {
   double gradient = 0.0;    ///< dimensionless, |g| < 0.3
 };
 
+/// Longest centreline a scenario may describe [m]: 500 km, a 5-hour drive at 100 km/h. Its
+/// integration grid (one point per metre) grows with the length; fuzzing found a scenario of
+/// 2.5e41 m whose cell count overflowed.
+inline constexpr double kMaxCentrelineLengthM = 500e3;
+
 /// Declarative centreline.
 struct CentrelineSpec {
   Eigen::Vector3d start_enu = Eigen::Vector3d::Zero();  ///< [m]

@@ -129,6 +129,21 @@ TEST(Scenario, LaneChangeBeyondTheRoadIsRejected) {
   EXPECT_THAT(station.what(), HasSubstr("beyond the end"));
 }
 
+TEST(Scenario, RoadLongerThanTheLimitIsRejectedAtItsShape) {
+  // Fuzzing (scenario_yaml, session 9) found entry_length_m: 2.5e41 reaching the centreline's
+  // grid, whose cell count then overflowed (UB). A road beyond 500 km is an input error.
+  const Error e = parse_error(
+      replace(kValid, "entry_length_m: 30", "entry_length_m: 251111111111111111111111"));
+  EXPECT_EQ(e.where().file, "bad.yaml");
+  EXPECT_EQ(e.where().line, 5U);
+  EXPECT_EQ(e.where().field, "road.shape");
+  EXPECT_THAT(e.what(), HasSubstr("at most 500 km"));
+  const Error arc = parse_error(replace(kValid, "radius_m: 8", "radius_m: 4e5"));  // 628 km
+  EXPECT_THAT(arc.what(), HasSubstr("at most 500 km"));
+  EXPECT_NO_THROW((void)parse_scenario(replace(kValid, "entry_length_m: 30", "entry_length_m: 4e4"),
+                                       "long.yaml"));
+}
+
 TEST(Scenario, WrongTypesAreRejected) {
   const Error e = parse_error(replace(kValid, "radius_m: 8", "radius_m: eight"));
   EXPECT_EQ(e.where().line, 7U);
