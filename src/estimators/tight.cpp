@@ -166,6 +166,7 @@ void TightEstimator::Impl::resolve_image() {
 }
 
 void TightEstimator::Impl::epoch(double t, std::vector<Estimate>& out) {
+  flush_packet();  // a held transmission is at or before t
   switch (phase) {
     case Phase::kGathering:
       gathered.push_back({true, t, {}});  // closed by the replay, after the events before t
@@ -245,6 +246,20 @@ void TightEstimator::Impl::emit(double t, const State& x, const StateMatrix& P, 
 
 void TightEstimator::Impl::handle(const io::Event& event) {
   const double t = io::event_time(event);
+  if (options.outliers.packet_sigma > 0.0) {
+    // The packet screen: the committed filter holds one transmission's readings until the
+    // next event (flush_packet).
+    const auto* rfid = std::get_if<io::RfidRecord>(&event);
+    if (rfid == nullptr || phase != Phase::kCommitted ||
+        (!packet.empty() &&
+         (packet.front().tag_id != rfid->tag_id || packet.front().t != rfid->t))) {
+      flush_packet();
+    }
+    if (rfid != nullptr && phase == Phase::kCommitted) {
+      packet.push_back(*rfid);
+      return;
+    }
+  }
   if (const auto* imu_record = std::get_if<io::ImuRecord>(&event)) {
     on_imu(*imu_record);
   } else if (const auto* rfid = std::get_if<io::RfidRecord>(&event)) {
@@ -364,6 +379,7 @@ void TightEstimator::Impl::wait_accounted(const io::Event& event) {
 }
 
 void TightEstimator::Impl::finish(std::vector<Estimate>& out) {
+  flush_packet();
   if (phase == Phase::kGathering) replay(out);
   if ((options.smooth || options.smoother_lag_s > 0.0) && !records.empty()) {
     const std::vector<tight::SmoothedEpoch> smoothed = tight::smooth(records);

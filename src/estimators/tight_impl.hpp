@@ -81,9 +81,14 @@ struct TightEstimator::Impl {
   std::optional<double> wheel_t;         // time of the last wheel sample used
   bool stationary = false;               // the car is stopped (wheel or IMU detector)
   // Lock monitor (TightOptions::Lock).
-  std::deque<double> gated_times;  // gated RSSI rows of the committed filter, last window_s
-  std::deque<double> row_times;    // all its RSSI rows, last window_s (fringe scan only)
-  bool lost_lock = false;          // set by watch_lock, acted on by handle
+  std::deque<double> gated_times;     // gated RSSI rows of the committed filter, last window_s
+  std::deque<double> row_times;       // all its RSSI rows, last window_s (fringe scan only)
+  bool lost_lock = false;             // set by watch_lock, acted on by handle
+  std::optional<double> last_rssi_t;  // the committed filter's last RSSI reading (outage_s)
+  // The packet screen (TightOptions::Outliers): the committed filter's readings of one
+  // transmission (one tag, one time), held until the packet is complete.
+  std::vector<io::RfidRecord> packet;
+  void flush_packet();
   // Fringe scan (TightOptions::Lock::scan_*): offsets from the committed estimate in road
   // axes (along, across) and their forgotten robust costs.
   std::vector<Eigen::Vector2d> scan_offsets;  // [0] = (0, 0), the estimate itself
@@ -146,6 +151,9 @@ struct TightEstimator::Impl {
                   const char* gated_reason);
 
   void on_rfid(const io::RfidRecord& rfid);
+  // The RSSI prediction of a reading at a state and its road (distance or image law).
+  auto rssi_prediction(const Reading& r);
+  void apply_rssi(const Reading& r, const io::RfidRecord& rfid);
 
   void on_wheel(const io::WheelRecord& record);
 

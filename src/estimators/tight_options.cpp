@@ -119,6 +119,8 @@ void TightOptions::validate() const {
           "start.prune_log_ratio", "expected > start.commit_log_ratio");
   require(positive(start.separation_m), "start.separation_m", "expected > 0 [m]");
   require(non_negative(start.widen_m), "start.widen_m", "expected >= 0 [m]");
+  require(non_negative(start.scale_step) && start.scale_step <= 0.2, "start.scale_step",
+          "expected 0..0.2 (0 = the wheel's speed only)");
   require(positive(start.max_wait_s) && start.max_wait_s > start.window_s + start.min_time_s,
           "start.max_wait_s", "expected > start.window_s + start.min_time_s [s]");
   require(start.max_hypotheses >= 1 && start.max_hypotheses <= 100000, "start.max_hypotheses",
@@ -150,6 +152,10 @@ void TightOptions::validate() const {
   require(positive(lock.scan_time_s), "lock.scan_time_s", "expected > 0 [s]");
   require(positive(lock.scan_log_ratio), "lock.scan_log_ratio", "expected > 0");
   require(lock.scan_every >= 1, "lock.scan_every", "expected >= 1");
+  require(non_negative(lock.outage_s), "lock.outage_s", "expected >= 0 [s] (0 = off)");
+  require(non_negative(outliers.packet_sigma), "outliers.packet_sigma",
+          "expected >= 0 [σ] (0 = off)");
+  require(outliers.min_rows >= 3, "outliers.min_rows", "expected >= 3 (a median needs a majority)");
   require(non_negative(lanes.change_rate_per_s), "lanes.change_rate_per_s", "expected >= 0 [1/s]");
   require(lanes.emission_exponent > 0.0 && lanes.emission_exponent <= 1.0,
           "lanes.emission_exponent", "expected a value in (0, 1]");
@@ -236,7 +242,8 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"separation_m", &O::Start::separation_m},
             {"max_wait_s", &O::Start::max_wait_s},
             {"max_hypotheses", &O::Start::max_hypotheses},
-            {"widen_m", &O::Start::widen_m}});
+            {"widen_m", &O::Start::widen_m},
+            {"scale_step", &O::Start::scale_step}});
   read_map(reader, "road_constraint", o.road_constraint,
            {{"enabled", &O::RoadConstraint::enabled},
             {"margin_m", &O::RoadConstraint::margin_m},
@@ -255,7 +262,10 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"scan_lateral_m", &O::Lock::scan_lateral_m},
             {"scan_time_s", &O::Lock::scan_time_s},
             {"scan_log_ratio", &O::Lock::scan_log_ratio},
-            {"scan_every", &O::Lock::scan_every}});
+            {"scan_every", &O::Lock::scan_every},
+            {"outage_s", &O::Lock::outage_s}});
+  read_map(reader, "outliers", o.outliers,
+           {{"packet_sigma", &O::Outliers::packet_sigma}, {"min_rows", &O::Outliers::min_rows}});
   read_map(reader, "lanes", o.lanes,
            {{"enabled", &O::Lanes::enabled},
             {"change_rate_per_s", &O::Lanes::change_rate_per_s},

@@ -100,12 +100,23 @@ bool TightEstimator::Impl::start_search(double t_first, const std::vector<io::Ev
   if (laid.empty()) return false;
   bank.clear();
   const StateMatrix P_bias = bias_covariance();
+  // With start.scale_step, each hypothesis also at wheel scale ±step (its speed moved with
+  // it, so the wheel row still fits): the scale is then searched, not left to one filter.
+  const double step = options.start.scale_step;
+  const int scales = step > 0.0 && priors.wheel_speed_mps ? 1 : 0;
   for (const auto& hypothesis : laid) {
-    StateMatrix P = P_bias;
-    P.topLeftCorner<4, 4>() = hypothesis.P;
-    State x = State::Zero();
-    x.head<4>() = hypothesis.x;
-    bank.push_back({tight::TightFilter(x, P, options.process_noise), {}});
+    for (int k = -scales; k <= scales; ++k) {
+      StateMatrix P = P_bias;
+      P.topLeftCorner<4, 4>() = hypothesis.P;
+      State x = State::Zero();
+      x.head<4>() = hypothesis.x;
+      if (scales > 0) {
+        x(tight::kWheelScale) = k * step;
+        x(tight::kSpeed) = hypothesis.x(2) / (1.0 + k * step);
+        P(tight::kWheelScale, tight::kWheelScale) = 0.25 * step * step;  // half a step, 1σ
+      }
+      bank.push_back({tight::TightFilter(x, P, options.process_noise), {}});
+    }
   }
   t_filter = t_first;
   t_search = t_first;
@@ -120,6 +131,13 @@ void TightEstimator::Impl::review(double t) {
     return a.filter.log_likelihood() > b.filter.log_likelihood();
   });
   const double best = bank.front().filter.log_likelihood();
+  // With start.scale_step, hypotheses half a step apart in wheel scale are kept apart (not
+  // merged, and rivals of the leader) until the readings separate them.
+  const double scale_step = options.start.scale_step;
+  auto same_scale = [scale_step](const State& a, const State& b) {
+    return scale_step <= 0.0 ||
+           std::abs(a(tight::kWheelScale) - b(tight::kWheelScale)) < 0.5 * scale_step;
+  };
   // Drop the hopeless and the duplicates (a worse hypothesis that converged onto a better).
   std::vector<Hypothesis> kept;
   for (Hypothesis& h : bank) {
@@ -130,7 +148,7 @@ void TightEstimator::Impl::review(double t) {
       const State& b = k.filter.state();
       if ((a.head<2>() - b.head<2>()).norm() < 0.25 * options.start.separation_m &&
           std::abs(math::angle_difference(a(tight::kYaw), b(tight::kYaw))) < 0.1 &&
-          std::abs(a(tight::kSpeed) - b(tight::kSpeed)) < 0.5) {
+          std::abs(a(tight::kSpeed) - b(tight::kSpeed)) < 0.5 && same_scale(a, b)) {
         duplicate = true;
         break;
       }
@@ -145,7 +163,8 @@ void TightEstimator::Impl::review(double t) {
     const State& other = bank[i].filter.state();
     const bool distinct =
         (other.head<2>() - leader.head<2>()).norm() >= options.start.separation_m ||
-        std::abs(math::angle_difference(other(tight::kYaw), leader(tight::kYaw))) > 0.5;
+        std::abs(math::angle_difference(other(tight::kYaw), leader(tight::kYaw))) > 0.5 ||
+        !same_scale(other, leader);
     if (distinct) {
       rival = bank[i].filter.log_likelihood();
       break;

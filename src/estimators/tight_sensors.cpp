@@ -27,6 +27,15 @@ constexpr double kScanVetoShare = 0.25;
 constexpr double kOutlierRowShare = 0.15;
 // A wheel silent for longer than this no longer decides whether the car is stopped [s].
 constexpr double kWheelLiveS = 0.5;
+// Rows left out by the packet screen (TightOptions::Outliers).
+constexpr const char* kRssiPacketOutlier = "rssi outlier within its packet";
+
+double median(std::vector<double> values) {
+  const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), mid, values.end());
+  if (values.size() % 2 == 1) return *mid;
+  return 0.5 * (*mid + *std::max_element(values.begin(), mid));
+}
 
 }  // namespace
 
@@ -292,7 +301,28 @@ void TightEstimator::Impl::scan_lock(Hypothesis& h, PredictAt predict_at, double
 
 void TightEstimator::Impl::on_rfid(const io::RfidRecord& rfid) {
   const std::optional<Reading> r = convert(rfid);
-  if (!r) return;
+  if (r) apply_rssi(*r, rfid);
+}
+
+auto TightEstimator::Impl::rssi_prediction(const Reading& r) {
+  return [this, &r](const State& x, const RoadInfo& road) {
+    tight::RssiReading reading = r.reading;
+    reading.vehicle_height_m = road.height_m;
+    if (image) {
+      const TagRoad& tag = tag_road[r.tag_index];
+      return tight::predict_rssi_image(x, {reading, tag.offset_m, tag.height_m, road.frame},
+                                       *image);
+    }
+    return tight::predict_rssi(x, reading, law);
+  };
+}
+
+void TightEstimator::Impl::apply_rssi(const Reading& r, const io::RfidRecord& rfid) {
+  if (phase == Phase::kCommitted && options.lock.outage_s > 0.0 && last_rssi_t &&
+      rfid.t - *last_rssi_t > options.lock.outage_s && context.road != nullptr) {
+    lost_lock = true;  // the first reading after an RFID outage: search again around here
+  }
+  last_rssi_t = rfid.t;
   if (stationary && phase == Phase::kCommitted && options.zero_velocity.hold_rssi) {
     // While stopped the position is held: a stationary link keeps its shadowing (its
     // correlation exp(−Δd / d_c) is 1 at Δd = 0), so its repeated readings are one draw,
@@ -301,22 +331,69 @@ void TightEstimator::Impl::on_rfid(const io::RfidRecord& rfid) {
     return;
   }
   advance(rfid.t);
-  auto predict_at = [&](const State& x, const RoadInfo& road) {
-    tight::RssiReading reading = r->reading;
-    reading.vehicle_height_m = road.height_m;
-    if (image) {
-      const TagRoad& tag = tag_road[r->tag_index];
-      return tight::predict_rssi_image(x, {reading, tag.offset_m, tag.height_m, road.frame},
-                                       *image);
-    }
-    return tight::predict_rssi(x, reading, law);
-  };
-  const tight::RowNoise noise = rssi_noise(r->sigma);
+  const auto predict_at = rssi_prediction(r);
+  const tight::RowNoise noise = rssi_noise(r.sigma);
   if (phase == Phase::kCommitted && options.lock.scan_along_m > 0.0 && context.road != nullptr) {
     scan_lock(bank.front(), predict_at, rfid.rssi, noise);
   }
   update_all([&](Hypothesis& h) { return predict_at(h.filter.state(), h.road); }, rfid.rssi, noise,
              true, reasons::kRssiGated);
+}
+
+// The packet screen (TightOptions::Outliers): the antennas of one transmission read the same
+// tag at the same time, so on the right track their residuals agree up to each link's
+// fading; a +20 dB outlier is one antenna's reading, independent of the others, while a
+// filter on a wrong fringe or tag period mispredicts the links together (the median moves
+// and nothing is screened: the lock monitor sees it). A row whose normalised residual lies
+// more than packet_sigma from the packet's median, among at least min_rows rows of which the
+// majority agree, is left out before it can pull the filter or trip the lock monitor.
+void TightEstimator::Impl::flush_packet() {
+  if (packet.empty()) return;
+  std::vector<io::RfidRecord> rows = std::move(packet);
+  packet.clear();
+  std::vector<std::optional<Reading>> readings;
+  readings.reserve(rows.size());
+  for (const io::RfidRecord& rfid : rows) readings.push_back(convert(rfid));
+  std::vector<bool> outlier(rows.size(), false);
+  const TightOptions::Outliers& o = options.outliers;
+  if (phase == Phase::kCommitted && !(stationary && options.zero_velocity.hold_rssi)) {
+    advance(rows.front().t);
+    Hypothesis& h = bank.front();
+    refresh_road(h);
+    const State& x = h.filter.state();
+    const StateMatrix& P = h.filter.covariance();
+    std::vector<double> e(rows.size(), std::numeric_limits<double>::quiet_NaN());
+    std::vector<double> valid;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      if (!readings[i]) continue;
+      const tight::ScalarPrediction prediction = rssi_prediction(*readings[i])(x, h.road);
+      const double S =
+          prediction.H.dot(P * prediction.H.transpose()) + readings[i]->sigma * readings[i]->sigma;
+      if (!(S > 0.0) || !std::isfinite(prediction.value)) continue;
+      e[i] = (rows[i].rssi - prediction.value) / std::sqrt(S);
+      valid.push_back(e[i]);
+    }
+    if (static_cast<int>(valid.size()) >= o.min_rows) {
+      const double centre = median(valid);
+      std::size_t far = 0;
+      for (std::size_t i = 0; i < rows.size(); ++i) {
+        outlier[i] = std::isfinite(e[i]) && std::abs(e[i] - centre) > o.packet_sigma;
+        if (outlier[i]) ++far;
+      }
+      // No majority agrees: the packet as a whole is off (a wrong lock), nothing is screened.
+      if (2 * far >= valid.size()) std::fill(outlier.begin(), outlier.end(), false);
+    }
+  }
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (!readings[i]) continue;
+    if (outlier[i]) {
+      reject(kRssiPacketOutlier);
+    } else {
+      apply_rssi(*readings[i], rows[i]);
+    }
+    if (lost_lock && phase == Phase::kCommitted) relocalise(rows[i].t);
+    review(rows[i].t);
+  }
 }
 
 void TightEstimator::Impl::on_wheel(const io::WheelRecord& record) {

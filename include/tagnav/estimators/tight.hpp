@@ -136,6 +136,12 @@ struct TightOptions {
     /// truth is not out-scored by one on a wrong interference fringe that happens to fit a
     /// sharp (σ ≈ 1 dB) likelihood better [m], >= 0 (0 = the rows' own σ).
     double widen_m = 0.0;
+    /// > 0: with a wheel, every hypothesis is also laid at wheel scale ±scale_step (its
+    /// speed moved so the wheel row still fits, scale 1σ = step / 2), and hypotheses half a
+    /// step apart in scale are neither merged nor the same rival: the start commits only
+    /// when the readings have told the speeds apart (a sparse tunnel's start can otherwise
+    /// commit with a wheel scale several % off) [-], 0..0.2 (0 = the wheel's speed only).
+    double scale_step = 0.0;
   } start;
   /// Road-surface constraint (needs a road): the car stays on the road, so at every epoch a
   /// lateral offset beyond (half width − margin_m) is pulled back to it by a pseudo-
@@ -186,7 +192,22 @@ struct TightOptions {
     double scan_time_s = 2.0;      ///< forgetting time constant [s], > 0
     double scan_log_ratio = 10.0;  ///< [nats], > 0
     int scan_every = 1;            ///< score every n-th RSSI reading (cost ∝ offsets / n), >= 1
+    /// > 0: the first RSSI reading after a gap longer than this in the committed filter's
+    /// readings (an RFID outage) searches the position again as a gated burst does (dead
+    /// reckoning through the gap can leave the filter beyond an interference fringe) [s],
+    /// >= 0 (0 = off). Needs a road.
+    double outage_s = 0.0;
   } lock;
+  /// Packet screen (TightOptions::Outliers; packet_sigma > 0 turns it on): the committed
+  /// filter holds the readings of one transmission (one tag, one time, several antennas);
+  /// a reading whose normalised residual lies more than packet_sigma from the packet's
+  /// median is left out ("rssi outlier within its packet") when at least min_rows readings
+  /// have a residual and most of them agree. An outlier is one antenna's reading; a wrong
+  /// lock moves the whole packet (nothing is screened, the lock monitor sees it).
+  struct Outliers {
+    double packet_sigma = 0.0;  ///< [σ of the innovation], >= 0 (0 = off)
+    int min_rows = 3;           ///< >= 3
+  } outliers;
   /// Lane HMM (needs a road).
   struct Lanes {
     bool enabled = true;

@@ -585,6 +585,82 @@ TEST(TightEstimator, FringeScanLeavesALockLostBeyondItsReachToTheReSearch) {
   EXPECT_LT(rms_found, kFarLostRmsM);
 }
 
+// Readings the packet screen left out (TightOptions::Outliers).
+std::size_t screened(const RunOut& out) {
+  const auto it = out.summary.rejected.find("rssi outlier within its packet");
+  return it == out.summary.rejected.end() ? 0 : it->second;
+}
+
+TEST(TightEstimator, PacketScreenLeavesOutOutliersTheOtherAntennasContradict) {
+  // GIVEN the image-law tunnel drive with 5 % of its readings +20 dB (each on one antenna of
+  // a packet), started at the truth, the gated count as lock test WHEN the packet screen
+  // (4 σ from the packet's median) runs THEN it leaves readings out, fewer are gated and
+  // the track stays decimetre-level; on the clean drive it leaves out none.
+  Drive drive = tunnel_drive();
+  const Drive clean = drive;
+  add_outliers(drive, 5);
+  const std::string image = std::string("{") + kImageConfig + ", lock: {max_gated: 3}, ";
+  const std::string screen = "outliers: {packet_sigma: 4}, ";
+  const RunOut counted = run(drive, image + kKnownStart + "}");
+  const RunOut out = run(drive, image + screen + kKnownStart + "}");
+  const auto gated = [](const RunOut& r) {
+    return r.summary.rejected.at("rssi gated (chi-square)");
+  };
+  // Measured: 37 left out, 51 gated against 90, RMS 0.18 m (0.17 m without the screen).
+  EXPECT_GT(screened(out), 0u);
+  EXPECT_LT(gated(out), gated(counted));
+  EXPECT_LT(rms_error(drive, out.estimates), 0.3);
+  EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
+  const RunOut quiet = run(clean, image + screen + kKnownStart + "}");
+  EXPECT_EQ(screened(quiet), 0u);
+}
+
+// The tunnel drive without its RFID readings in [from_s, to_s) (an RFID outage).
+Drive without_readings(Drive drive, double from_s, double to_s) {
+  std::erase_if(drive.events, [&](const io::Event& event) {
+    const auto* rfid = std::get_if<io::RfidRecord>(&event);
+    return rfid != nullptr && rfid->t >= from_s && rfid->t < to_s;
+  });
+  return drive;
+}
+
+TEST(TightEstimator, OutageOpensAReSearchWhenTheReadingsReturn) {
+  // GIVEN the image-law tunnel drive without readings for 3 s WHEN lock.outage_s is 2 s THEN
+  // the first reading after the gap opens a re-search (epochs without fix; none without the
+  // option) and the track after it is decimetre-level; on the drive without a gap the
+  // estimates are those without the option.
+  const Drive drive = without_readings(tunnel_drive(), 3.0, 6.0);
+  const std::string image = std::string("{") + kImageConfig + ", lock: {max_gated: 3";
+  const RunOut plain = run(drive, image + "}, " + kKnownStart + "}");
+  const RunOut out = run(drive, image + ", outage_s: 2}, " + kKnownStart + "}");
+  EXPECT_EQ(plain.summary.epochs_without_fix, 0u);
+  EXPECT_GT(out.summary.epochs_without_fix, 0u);
+  // Measured after 7 s: 0.08 m with the re-search, 0.13 m without.
+  EXPECT_LT(rms_after(drive, out.estimates, 7.0), 0.3);
+  EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
+  const Drive clean = tunnel_drive();
+  const RunOut a = run(clean, image + "}, " + kKnownStart + "}");
+  const RunOut b = run(clean, image + ", outage_s: 2}, " + kKnownStart + "}");
+  ASSERT_EQ(a.estimates.size(), b.estimates.size());
+  for (std::size_t k = 0; k < a.estimates.size(); ++k) {
+    EXPECT_EQ(a.estimates[k].position, b.estimates[k].position);
+  }
+}
+
+TEST(TightEstimator, StartScaleStepKeepsWheelScalesApartUntilTheReadingsDecide) {
+  // GIVEN the synthetic drive (wheel 2 % high) WHEN the start also lays every hypothesis at
+  // wheel scale ±4 % THEN it still commits to the track, later (the scales are rivals
+  // until the readings separate them: 2.9 s against 0.5 s measured).
+  const Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 11);
+  const RunOut plain = run(drive, "{}");
+  const RunOut out = run(drive, "{start: {scale_step: 0.04}}");
+  ASSERT_TRUE(out.commit_time.has_value() && plain.commit_time.has_value());
+  EXPECT_GT(*out.commit_time, *plain.commit_time);
+  EXPECT_LT(*out.commit_time, 6.0);
+  EXPECT_LT(rms_error(drive, out.estimates), 0.5);
+  EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
+}
+
 TEST(TightEstimator, SelfCalibrationFitsTheImageCoefficients) {
   // GIVEN the image-law drive and coefficients mis-set to −0.2 and r1 to −66 dBm WHEN smoothed
   // with two self-calibration passes THEN the track is no worse than with the mis-set law and
@@ -841,6 +917,10 @@ TEST(TightOptions, RssiSigmaDefaultsToTheDatasetUnit) {
             5.0);
   EXPECT_THROW(static_cast<void>(TightOptions::from_yaml(YAML::Load("{start: {widen_m: -1}}"))),
                Error);
+  for (const char* bad : {"{start: {scale_step: 0.3}}", "{lock: {outage_s: -1}}",
+                          "{outliers: {packet_sigma: -1}}", "{outliers: {min_rows: 2}}"}) {
+    EXPECT_THROW(static_cast<void>(TightOptions::from_yaml(YAML::Load(bad))), Error) << bad;
+  }
 }
 
 TEST(TightOptions, NormalisedRssiNeedsALaw) {
