@@ -75,20 +75,33 @@ filter::UpdateResult shared_scale_update(FukfEstimator::LocalFilter& local,
 
 // How far the ranges local filter 1 reads are from its estimate: max |z - h(x)| / sigma(d)
 // over the update's ranges, h at the local filter's mean (the divergence switch's measure).
+// Also the signed drift of the CUSUM (divergence_cusum_*): the sum of the residuals
+// (h(x) - z) / sigma(d), each clamped to +-kDriftClampSigmas so that one outlier reading
+// (+20 dB: a range far too short) adds at most that much, over sqrt(n).
+constexpr double kDriftClampSigmas = 3.0;
+
+struct RangeDisagreement {
+  double max_sigmas = 0.0;     ///< max |z - h(x)| / sigma(d)
+  double signed_sigmas = 0.0;  ///< sum clamp((h(x) - z) / sigma(d)) / sqrt(n)
+};
+
 template <class Rows>
-double range_disagreement_into(const song::State& x, const song::FusionMeasurement& rows,
-                               Rows& predicted, Rows& measured) {
+RangeDisagreement range_disagreement_into(const song::State& x, const song::FusionMeasurement& rows,
+                                          Rows& predicted, Rows& measured) {
   rows.predict_into(x, predicted);
   rows.measured_into(measured);
-  double sigmas = 0.0;
+  RangeDisagreement d;
   for (std::size_t i = 0; i < rows.ranges.size(); ++i) {
     const auto row = static_cast<Eigen::Index>(i);  // the ranges are the first rows (S eq. 17)
-    sigmas = std::max(sigmas, std::abs(measured(row) - predicted(row)) / rows.ranges[i].sigma_m);
+    const double sigmas = (predicted(row) - measured(row)) / rows.ranges[i].sigma_m;
+    d.max_sigmas = std::max(d.max_sigmas, std::abs(sigmas));
+    d.signed_sigmas += std::clamp(sigmas, -kDriftClampSigmas, kDriftClampSigmas);
   }
-  return sigmas;
+  d.signed_sigmas /= std::sqrt(static_cast<double>(rows.ranges.size()));
+  return d;
 }
 
-double range_disagreement(const song::State& x, const song::FusionMeasurement& rows) {
+RangeDisagreement range_disagreement(const song::State& x, const song::FusionMeasurement& rows) {
   const Eigen::Index m = rows.size();
   if (m > filter::kMaxStackRows) {
     Eigen::VectorXd predicted(m), measured(m);
@@ -130,6 +143,12 @@ void FukfOptions::validate() const {
     throw Error("", 0, "divergence_window_s", "expected > 0 [s]");
   }
   if (divergence_min_updates < 1) throw Error("", 0, "divergence_min_updates", "expected >= 1");
+  if (!(divergence_cusum_drift > 0.0) || !std::isfinite(divergence_cusum_drift)) {
+    throw Error("", 0, "divergence_cusum_drift", "expected > 0 [sigma per update]");
+  }
+  if (!(divergence_cusum_limit >= 0.0) || !std::isfinite(divergence_cusum_limit)) {
+    throw Error("", 0, "divergence_cusum_limit", "expected >= 0 [sigma] (0 = off)");
+  }
 }
 
 FukfOptions FukfOptions::from_yaml(const YAML::Node& node) {
@@ -145,6 +164,8 @@ FukfOptions FukfOptions::from_yaml(const YAML::Node& node) {
   reader.read("recovered_sigmas", options.recovered_sigmas);
   reader.read("divergence_window_s", options.divergence_window_s);
   reader.read("divergence_min_updates", options.divergence_min_updates);
+  reader.read("divergence_cusum_drift", options.divergence_cusum_drift);
+  reader.read("divergence_cusum_limit", options.divergence_cusum_limit);
   reader.read_sigma_points(options.sigma_points.alpha, options.sigma_points.beta,
                            options.sigma_points.kappa);
   reader.finish();
@@ -221,7 +242,9 @@ filter::UpdateResult FukfEstimator::update_local(int j,
   const double beta = betas_(j);
   if (j != 0 || measurement.ranges.empty()) return song::update_with_measured(local, measurement);
   if (options_.divergence_sigmas > 0.0) {
-    observe_disagreement(t_filter_, range_disagreement(local.state(), measurement));
+    const RangeDisagreement d = range_disagreement(local.state(), measurement);
+    observe_disagreement(t_filter_, d.max_sigmas);
+    if (few_tags_) observe_residual_drift(d.signed_sigmas);
   }
   if (!(options_.shared_scale_ranges || shared_scale_active_) || beta >= 1.0) {
     return song::update_with_measured(local, measurement);
@@ -246,7 +269,21 @@ void FukfEstimator::observe_disagreement(double t, double sigmas) {
   std::nth_element(values.begin(), middle, values.end());
   const double median = *middle;
   if (!shared_scale_active_ && median > options_.divergence_sigmas) shared_scale_active_ = true;
-  if (shared_scale_active_ && median < options_.recovered_sigmas) shared_scale_active_ = false;
+  if (shared_scale_active_ && median < options_.recovered_sigmas) {
+    shared_scale_active_ = false;
+    residual_cusum_ = 0.0;
+  }
+}
+
+void FukfEstimator::observe_residual_drift(double signed_sigmas) {
+  if (options_.divergence_cusum_limit <= 0.0) return;
+  // Page's one-sided CUSUM: the ranges say, update after update, that the estimate is
+  // farther from the tags it reads than it is, by more than the drift allowance. The
+  // median rule needs half of its 20 s window to disagree; this sums the evidence as it
+  // comes, so a steady disagreement of a few sigma engages within a few updates.
+  residual_cusum_ =
+      std::max(0.0, residual_cusum_ + signed_sigmas - options_.divergence_cusum_drift);
+  if (residual_cusum_ > options_.divergence_cusum_limit) shared_scale_active_ = true;
 }
 
 void FukfEstimator::update_group(const song::FusionMeasurement& rows, const io::GnssRecord* gnss) {
@@ -289,6 +326,7 @@ std::optional<Estimate> FukfEstimator::estimate_at(double t) {
   const auto distinct = std::unique(tags.begin(), tags.end()) - tags.begin();
   const Eigen::Vector2d betas =
       distinct < options_.tag_threshold ? options_.beta_few_tags : options_.beta_many_tags;
+  few_tags_ = distinct < options_.tag_threshold;
   share(fused.x, fused.P, betas);  // reset from the master, S eq. (34)
   Estimate estimate = song::make_estimate(
       t, fused.x, fused.P, options_.common.geometry.vehicle_height_m, signals_since_output_);

@@ -60,12 +60,24 @@ struct FukfOptions {
   /// from its estimate, max |z - h(x)| / σ(d) over the group's ranges; while the median of
   /// that over the last `divergence_window_s` (at least `divergence_min_updates` updates)
   /// exceeds `divergence_sigmas`, the estimate has left the tags it reads and the ranges use
-  /// the shared-scale update until the median falls below `recovered_sigmas`; else S's
-  /// update. `divergence_sigmas: 0` = S's update always (unless shared_scale_ranges).
+  /// the shared-scale update until the median falls below `recovered_sigmas` (0, the default
+  /// since session 9: for the rest of the drive); else S's update. `divergence_sigmas: 0` =
+  /// S's update always (unless shared_scale_ranges).
   double divergence_sigmas = 5.0;
-  double recovered_sigmas = 2.0;      ///< < divergence_sigmas (hysteresis)
+  /// < divergence_sigmas (hysteresis); 0 = once engaged, the switch stays on (a drive whose
+  /// ranges starved S's update keeps the sparse reach that starved it).
+  double recovered_sigmas = 0.0;
   double divergence_window_s = 20.0;  ///< [s], > 0
   int divergence_min_updates = 10;    ///< >= 1
+  /// Not in S: the faster engage of the same switch, a one-sided CUSUM on the signed range
+  /// residuals of local filter 1's updates while it is on beta_few_tags (where S's update
+  /// starves): per update s = sum of clamp((h(x) - z) / σ(d), ±3) / sqrt(n) over its n
+  /// ranges (> 0: the estimate is farther from the tags it reads than they say),
+  /// g = max(0, g + s - divergence_cusum_drift); the shared-scale update once g exceeds
+  /// divergence_cusum_limit, released by the median rule above (recovered_sigmas).
+  /// `divergence_cusum_limit: 0` = the median rule alone (session 8's switch).
+  double divergence_cusum_drift = 2.0;   ///< [σ per update], > 0
+  double divergence_cusum_limit = 15.5;  ///< [σ], >= 0; 0 = off
   void validate() const;
   [[nodiscard]] static FukfOptions from_yaml(const YAML::Node& node);
 };
@@ -107,6 +119,9 @@ class FukfEstimator : public song::FilterDriver {
   /// Records an update's range disagreement [σ] at t and re-evaluates the switch
   /// (divergence_sigmas).
   void observe_disagreement(double t, double sigmas);
+  /// Adds an update's signed range residual [σ] to the CUSUM (divergence_cusum_*) and
+  /// engages the switch when it exceeds the limit.
+  void observe_residual_drift(double signed_sigmas);
 
   FukfOptions options_;
   std::optional<std::array<LocalFilter, 2>> locals_;
@@ -119,6 +134,8 @@ class FukfEstimator : public song::FilterDriver {
   };
   std::deque<Disagreement> disagreement_;
   bool shared_scale_active_ = false;
+  double residual_cusum_ = 0.0;  ///< divergence_cusum_* [σ]
+  bool few_tags_ = true;         ///< local filters on beta_few_tags (S §5.4)
   int signals_since_output_ = 0;
 };
 

@@ -6,7 +6,8 @@
 // points of P / 0.05 straddle the tags and the ranges are starved, while the shared-scale
 // update gives the centralised ukf's error on the same readings. The default switches to
 // the shared-scale update by itself once the ranges it reads disagree with its estimate
-// (`divergence_sigmas`), and keeps S's update while they agree (S's conditions).
+// (`divergence_sigmas`, and since session 9 sooner by a CUSUM of the signed residuals,
+// `divergence_cusum_*`), and keeps S's update while they agree (S's conditions).
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
@@ -72,10 +73,10 @@ TEST(SongFukfSharedScale, RangesAreNotStarvedOnTheSharedScale) {
 
 // The default on the sparse drive read within 8 m (the benchmark tunnels' surveyed reach):
 // S's update starves until the median disagreement of the last 20 s (>= 10 range updates)
-// exceeds 5 sigma, then the shared-scale update pulls the estimate back. Measured on seeds
-// 1-3: 6.47 / 5.62 / 5.42 m RMS against S's update's 10.05 / 9.24 / 9.44 m (ratio
-// 0.57-0.64) and the shared scale's from the start 0.85 / 0.67 / 0.72 m (the error grown
-// before the switch stays in the RMS). Read within 5 m the drive gives fewer than 10 range
+// exceeds 5 sigma (or the CUSUM engages), then the shared-scale update pulls the estimate
+// back. Measured on seeds 1-3: 6.45 / 5.57 / 5.35 m RMS against S's update's 10.05 / 9.24 /
+// 9.44 m (ratio 0.57-0.64) and the shared scale's from the start 0.85 / 0.67 / 0.72 m (the error
+// grown before the switch stays in the RMS). Read within 5 m the drive gives fewer than 10 range
 // updates in 20 s and the switch never engages (the test above).
 constexpr double kSwitchedRatio = 0.75;
 
@@ -89,8 +90,29 @@ TEST(SongFukfSharedScale, TheDefaultSwitchesWhenTheRangesDisagree) {
     const double shared = rms_of("fukf", drive, ", shared_scale_ranges: true");
     const std::string label = "seed " + std::to_string(seed);
     EXPECT_LT(automatic, kSwitchedRatio * paper) << label;
-    // The switch comes after the error has grown (and releases once the ranges agree again).
+    // The switch comes after the error has grown.
     EXPECT_LT(shared, automatic) << label;
+  }
+}
+
+// Session 9: the CUSUM on the signed residuals (divergence_cusum_*) engages where the median
+// rule cannot. Read within 6 m the sparse drive gives fewer than 10 range updates in 20 s, so
+// session 8's median rule never engages (its RMS is S's update's: 13.74 / 12.27 / 13.46 m on
+// seeds 1-3); the CUSUM sums the evidence update by update and switches after a few of them
+// (8.95 / 8.82 / 9.47 m, ratio 0.65-0.72; the shared scale from the start 2.03 / 1.15 / 1.82).
+constexpr double kCusumRatio = 0.8;
+// Session 8's switch: the median rule alone, released below 2 sigma.
+constexpr const char* kMedianSwitch = ", divergence_cusum_limit: 0, recovered_sigmas: 2";
+
+TEST(SongFukfSharedScale, TheCusumEngagesWhereTheMedianCannot) {
+  for (const unsigned seed : {1u, 2u, 3u}) {
+    const testing::Drive drive = sparse_drive(seed, 6.0);
+    const double automatic = rms_of("fukf", drive, "");
+    const double median = rms_of("fukf", drive, kMedianSwitch);
+    const double paper = rms_of("fukf", drive, kPaperUpdate);
+    const std::string label = "seed " + std::to_string(seed);
+    EXPECT_EQ(median, paper) << label;  // the median rule never engages here
+    EXPECT_LT(automatic, kCusumRatio * median) << label;
   }
 }
 
@@ -114,7 +136,8 @@ TEST(SongFukfSharedScale, SConditionsKeepSUpdate) {
 
 TEST(SongFukfSharedScale, SwitchOptionsAreChecked) {
   for (const char* bad : {"{divergence_sigmas: -1}", "{divergence_sigmas: 5, recovered_sigmas: 5}",
-                          "{divergence_window_s: 0}", "{divergence_min_updates: 0}"}) {
+                          "{divergence_window_s: 0}", "{divergence_min_updates: 0}",
+                          "{divergence_cusum_drift: 0}", "{divergence_cusum_limit: -1}"}) {
     EXPECT_THROW(static_cast<void>(FukfOptions::from_yaml(YAML::Load(bad))), Error) << bad;
   }
   // 0 turns the switch off; the hysteresis bound is then not checked.
