@@ -14,7 +14,7 @@ endif()
 
 # Coverage instrumentation for the libraries the targets reach (the sanitizers come from
 # TAGNAV_SANITIZE through tagnav::sanitize).
-set(fuzz_modules core math geo site io ranging sim)
+set(fuzz_modules core math geo site io ranging sim filter estimators)
 foreach(module IN LISTS fuzz_modules)
   target_compile_options(tagnav_${module} PRIVATE -fsanitize=fuzzer-no-link)
 endforeach()
@@ -38,6 +38,7 @@ tagnav_fuzz_target(dataset io)
 tagnav_fuzz_target(samples_csv ranging)
 tagnav_fuzz_target(ranging_model ranging)
 tagnav_fuzz_target(scenario_yaml sim)
+tagnav_fuzz_target(method_config estimators)
 
 # Seed corpora from the test data.
 set(data "${PROJECT_SOURCE_DIR}/tests/data")
@@ -57,3 +58,5 @@ file(GLOB model_seeds "${CMAKE_CURRENT_SOURCE_DIR}/corpus/ranging_model/*")
 file(COPY ${model_seeds} DESTINATION "${corpus_root}/ranging_model")
 file(GLOB scenario_seeds "${PROJECT_SOURCE_DIR}/scenarios/*.yaml")
 file(COPY ${scenario_seeds} DESTINATION "${corpus_root}/scenario_yaml")
+file(GLOB config_seeds "${CMAKE_CURRENT_SOURCE_DIR}/corpus/method_config/*")
+file(COPY ${config_seeds} DESTINATION "${corpus_root}/method_config")

@@ -10,7 +10,7 @@ shift 2
 build=$(cd "$build" && pwd)
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
-  targets=(event_line dataset samples_csv ranging_model scenario_yaml)
+  targets=(event_line dataset samples_csv ranging_model scenario_yaml method_config)
 fi
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
@@ -19,9 +19,13 @@ for target in "${targets[@]}"; do
   corpus="$build/fuzz/corpus/$target"
   work="$build/fuzz/work/$target"
   mkdir -p "$work"
+  # A dictionary of the target's keywords, when fuzz/TARGET.dict exists.
+  dict=()
+  source_dir=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+  if [ -f "$source_dir/$target.dict" ]; then dict=("-dict=$source_dir/$target.dict"); fi
   echo "--- fuzz $target for ${seconds}s"
   # The seed corpus stays read-only; new inputs go to the work directory (first corpus dir).
-  "$exe" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
+  "$exe" "${dict[@]}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
       -artifact_prefix="$build/fuzz/" -print_final_stats=1 "$work" "$corpus" 2>&1 |
       grep -E "^(Done |stat::average_exec_per_sec|==[0-9]+==ERROR|SUMMARY)" || true
   # libFuzzer's exit status is lost in the pipe: a finding leaves an artifact behind.

@@ -72,7 +72,8 @@ class Section {
   /// Fails on the first key not read.
   void finish() const {
     for (const auto& item : node_) {
-      const auto key = item.first.as<std::string>();
+      if (!item.first.IsScalar()) fail(item.first, prefix_, "a key must be a plain name");
+      const auto key = item.first.Scalar();
       if (std::find(handled_.begin(), handled_.end(), key) == handled_.end()) {
         fail(item.first, prefix_ + key, "unknown key");
       }

@@ -105,7 +105,13 @@ OptionReader OptionReader::child(const char* key) {
 void OptionReader::finish() const {
   if (!impl_->node || !impl_->node.IsMap()) return;
   for (const auto& entry : impl_->node) {
-    const std::string key = entry.first.as<std::string>();
+    // A complex key (`? [a, b]` or `? {a: 1}`) is no option name; as<std::string>() would
+    // throw yaml-cpp's exception (found by fuzz/method_config_fuzz.cpp).
+    if (!entry.first.IsScalar()) {
+      throw Error("", impl_->line_of(entry.first), impl_->prefix,
+                  "an option name must be a plain text key");
+    }
+    const std::string key = entry.first.Scalar();
     if (impl_->known.count(key) == 0) {
       std::string known;
       for (const auto& k : impl_->known) known += (known.empty() ? "" : ", ") + k;

@@ -51,7 +51,12 @@ void read_map(const YAML::Node& node, const std::string& source, const std::stri
                 "expected a YAML map of options");
   }
   for (const auto& entry : node) {
-    const std::string key = entry.first.as<std::string>();
+    // A complex key (`? [a, b]`) is no option name (fuzz/method_config_fuzz.cpp).
+    if (!entry.first.IsScalar()) {
+      throw Error(source, line_of(entry.first), prefix.empty() ? "togashi" : prefix,
+                  "an option name must be a plain text key");
+    }
+    const std::string key = entry.first.Scalar();
     const std::string full_key = prefix.empty() ? key : prefix + "." + key;
     const auto it = std::find_if(setters.begin(), setters.end(),
                                  [&](const auto& setter) { return setter.first == key; });

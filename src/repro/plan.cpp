@@ -62,7 +62,8 @@ void check_keys(const std::string& source, const YAML::Node& map, const std::str
                 const std::vector<std::string>& known) {
   if (!map.IsMap()) fail(source, map, field, "expected a mapping");
   for (const auto& entry : map) {
-    const std::string key = entry.first.as<std::string>();
+    if (!entry.first.IsScalar()) fail(source, entry.first, field, "a key must be a plain name");
+    const std::string key = entry.first.Scalar();
     if (std::find(known.begin(), known.end(), key) == known.end()) {
       std::string names;
       for (const auto& k : known) names += (names.empty() ? "" : ", ") + k;
@@ -171,7 +172,9 @@ PlanSpec parse_plan(const std::string& yaml_text, const std::string& source_name
   if (!root["road"] || !root["road"].IsMap()) fail(src, root, "road", "a `road:` map is required");
   spec.road_yaml = YAML::Dump(root["road"]);
   if (root["profile"]) {
-    spec.profile = root["profile"].as<std::string>();
+    if (!root["profile"].IsScalar())
+      fail(src, root["profile"], "profile", "expected togashi or song");
+    spec.profile = root["profile"].Scalar();
     if (spec.profile != "togashi" && spec.profile != "song")
       fail(src, root["profile"], "profile", "expected togashi or song");
   }
@@ -276,14 +279,26 @@ std::vector<PlanCandidate> plan_candidates(const PlanSpec& spec) {
 
 sim::Scenario plan_scenario(const PlanSpec& spec, const PlanCandidate& candidate) {
   YAML::Node road = YAML::Load(spec.road_yaml);
-  const std::string shape = road["shape"] ? road["shape"].as<std::string>() : "straight";
+  // The road is the user's: a value that is not what it should be is left as it is here, for
+  // sim::parse_scenario below to refuse with its line and field (as<T>() would throw
+  // yaml-cpp's own exception instead).
+  auto number = [&](const char* key, double fallback) {
+    const YAML::Node node = road[key];
+    if (!node || !node.IsScalar()) return fallback;
+    try {
+      return node.as<double>();
+    } catch (const YAML::Exception&) {
+      return fallback;
+    }
+  };
+  const std::string shape =
+      !road["shape"] ? "straight" : (road["shape"].IsScalar() ? road["shape"].Scalar() : "");
   // A uniform straight road: its bound per station is the same everywhere, so a stretch of
   // segment_m stands for every km (the cost is per km). Other shapes are simulated whole.
-  if (shape == "straight") {
-    const double length = road["length_m"] ? road["length_m"].as<double>() : 100.0;
-    road["length_m"] = std::min(length, spec.segment_m + 10.0);
+  if (shape == "straight" && (!road["length_m"] || std::isfinite(number("length_m", kNaN)))) {
+    road["length_m"] = std::min(number("length_m", 100.0), spec.segment_m + 10.0);
   }
-  const bool tunnel = road["tunnel_height_m"] && road["tunnel_height_m"].as<double>() > 0.0;
+  const bool tunnel = number("tunnel_height_m", 0.0) > 0.0;
   YAML::Node s(YAML::NodeType::Map);
   s["name"] = "plan";
   s["description"] = "tagnav plan candidate";

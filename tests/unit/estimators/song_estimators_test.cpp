@@ -344,6 +344,16 @@ TEST(SongMethods, RejectUnknownAndInvalidOptionsNamingTheKey) {
     } catch (const Error& e) {
       EXPECT_EQ(e.where().field, "initial.positon") << method;
     }
+    // A complex key is no option name: a tagnav::Error with its line, not yaml-cpp's
+    // exception (fuzz/method_config_fuzz.cpp found it, session 9).
+    try {
+      (void)make_estimator(method, drive.context(),
+                           YAML::Load("output_rate_hz: 1\n? [a, b]\n: 1\n"));
+      FAIL() << method << " accepted a list as an option name";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.where().line, 2u) << method;
+      EXPECT_NE(std::string(e.what()).find("plain text key"), std::string::npos) << e.what();
+    }
   }
   EXPECT_THROW(
       (void)make_estimator("fukf", drive.context(), YAML::Load("beta_few_tags: [0.5, 0.6]")),

@@ -309,6 +309,14 @@ TEST(TogashiOptions, YamlSetsOptionsAndRejectsUnknownKeysWithTheirLine) {
   EXPECT_DOUBLE_EQ(options.distance_cutoff_m, 30.0);
   EXPECT_FALSE(options.imu.tilt_from_accelerometer);
 
+  // A complex key is no option name (fuzz/method_config_fuzz.cpp, session 9).
+  try {
+    (void)TogashiOptions::from_yaml(YAML::Load("epsilon_m: 0.05\n? {a: 1}\n: 2\n"), "cfg.yaml");
+    FAIL() << "a map as an option name accepted";
+  } catch (const Error& error) {
+    EXPECT_EQ(error.where().file, "cfg.yaml");
+    EXPECT_EQ(error.where().line, 2u);
+  }
   try {
     (void)TogashiOptions::from_yaml(YAML::Load("epsilon_m: 0.05\nepsilonm: 1\n"), "cfg.yaml");
     FAIL() << "unknown key accepted";

@@ -66,6 +66,20 @@ TEST(PlanFile, ErrorsNameLineAndField) {
   EXPECT_EQ(error_of("road: {length_m: 100}\nsweep:\n  antennas: [3]\n"), "sweep.antennas[0]@3");
   EXPECT_EQ(error_of("road: {length_m: 100}\nsweep: {layouts: [roof]}\n"), "sweep.layouts[0]@2");
   EXPECT_EQ(error_of("profile: togashi\n"), "road@1");
+  // Non-scalar keys and values are errors with their line, not yaml-cpp exceptions.
+  EXPECT_EQ(error_of(small_plan("? [a]\n: 1\n")), "@6");
+  EXPECT_EQ(error_of("road: {length_m: 100}\nprofile: [togashi]\n"), "profile@2");
+  // A road value of the wrong kind reaches the scenario reader, which names it (parse_plan
+  // or plan_scenario, whichever reads it first).
+  auto simulate_plan = [](const std::string& text) {
+    const PlanSpec odd = parse_plan(text, "p.yaml");
+    (void)plan_scenario(odd, plan_candidates(odd).front());
+  };
+  EXPECT_THROW(simulate_plan("road: {shape: [straight], length_m: 1000}\n"
+                             "sweep: {spacing_m: [2], layouts: [edges]}\n"),
+               Error);
+  EXPECT_THROW(simulate_plan("road: {length_m: long}\nsweep: {spacing_m: [2], layouts: [edges]}\n"),
+               Error);
   const PlanSpec spec = parse_plan(small_plan(), "p.yaml");
   EXPECT_EQ(plan_candidates(spec).size(), 2U);
   // The straight road is cut to the simulated stretch.

@@ -1,0 +1,4 @@
+# tagnav demo: configuration of fukf, run with --ranging survey/ranging.model
+ranging:
+  max_range_m: 8
+  sigma_from_model: true
