@@ -288,9 +288,10 @@ def bound(data, config=None, seed=None, **options):
     its own) and bounded with the scenario's own channel and sensors. config: a YAML file with
     ``channel:`` / ``sensors:`` maps overriding them (``--config``). options: the fields of
     ``bound::BoundOptions`` (epoch_interval_s, batch_s, summary_start_s, summary_end_s,
-    use_rfid, use_imu, use_wheel, use_compass, ...). Returns a dict: ``epochs`` (arrays t,
-    along_m, cross_m, horizontal_m, smooth_*, speed_mps, yaw_rad, readings: 1-sigma bounds)
-    and the RMS summaries (rms_horizontal_m, smooth_rms_horizontal_m, ...).
+    use_rfid, use_imu, use_wheel, use_compass, use_gnss, ...). Returns a dict: ``epochs``
+    (arrays t, along_m, cross_m, horizontal_m, smooth_*, speed_mps, yaw_rad, readings: 1-sigma
+    bounds), the RMS summaries (rms_horizontal_m, smooth_rms_horizontal_m, ...) and the counts
+    (readings_used, readings_skipped, gnss_fixes_used).
     """
     if not hasattr(_tagnav, "_bound"):
         raise NotImplementedError("this build of tagnav has no bound module")
