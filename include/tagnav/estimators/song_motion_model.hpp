@@ -53,22 +53,12 @@ struct PairCosSin {
   return cs;
 }
 
-/// pair_cos_sin() without any sincos for a symmetric pair of small half-spread
-/// δ = ψ+ − ψ0 (|δ| ≤ 0.5 rad, the sigma points of any heading σ below ~0.2 rad): cos δ, sin δ
-/// from their Taylor polynomials, then cos, sin of ψ0 ± δ by angle addition from c0, s0 —
-/// equal to the sincos values up to a few ulps. Wider or asymmetric pairs: pair_cos_sin().
-/// Used by the time update (MotionModel::predict_points), where it replaces 5 of its 6 sincos.
-[[nodiscard]] inline PairCosSin pair_cos_sin_small_delta(double psi0, double c0, double s0,
-                                                         double psi_plus, double psi_minus) {
-  constexpr double kPairSymmetryRad = 1e-9;  // as pair_cos_sin()
-  // Up to this |δ| [rad] the first omitted Taylor terms, δ^15/15! (sin) and δ^16/16! (cos),
-  // are below 2.4e-17 |δ| and 7e-19: under half an ulp of the results.
-  constexpr double kMaxDeltaRad = 0.5;
-  const double delta = psi_plus - psi0;
-  if (!(std::abs(psi_plus + psi_minus - 2.0 * psi0) <= kPairSymmetryRad) ||
-      !(std::abs(delta) <= kMaxDeltaRad)) {
-    return pair_cos_sin(psi0, c0, s0, psi_plus, psi_minus);
-  }
+/// cos, sin of ψ0 + δ and ψ0 − δ from c0 = cos ψ0, s0 = sin ψ0 for a small δ (|δ| ≤ 0.5 rad):
+/// cos δ, sin δ from their Taylor polynomials, then angle addition — equal to the sincos
+/// values up to a few ulps (the first omitted terms, δ^15/15! and δ^16/16!, are below
+/// 2.4e-17 |δ| and 7e-19 there: under half an ulp). pair_cos_sin_small_delta checks the range.
+[[nodiscard]] TAGNAV_FILTER_INLINE PairCosSin pair_cos_sin_of_delta(double c0, double s0,
+                                                                    double delta) {
   const double d2 = delta * delta;  // Horner forms of the Taylor series
   const double sd =
       delta * (1.0 + d2 * (-1.0 / 6.0 +
@@ -84,6 +74,26 @@ struct PairCosSin {
                                                            d2 * (1.0 / 479001600.0 +
                                                                  d2 * (-1.0 / 87178291200.0)))))));
   return {c0 * cd - s0 * sd, s0 * cd + c0 * sd, c0 * cd + s0 * sd, s0 * cd - c0 * sd};
+}
+
+/// Largest half-spread |δ| [rad] of a sigma pair whose cos, sin come from the polynomials of
+/// pair_cos_sin_of_delta (the sigma points of any heading σ below ~0.2 rad).
+inline constexpr double kMaxPolynomialDeltaRad = 0.5;
+
+/// pair_cos_sin() without any sincos for a symmetric pair of small half-spread
+/// δ = ψ+ − ψ0 (|δ| ≤ kMaxPolynomialDeltaRad): pair_cos_sin_of_delta. Wider or asymmetric
+/// pairs: pair_cos_sin(). Used by the time update (MotionModel::predict_points), where it
+/// replaces 5 of its 6 sincos.
+[[nodiscard]] TAGNAV_FILTER_INLINE PairCosSin pair_cos_sin_small_delta(double psi0, double c0,
+                                                                       double s0, double psi_plus,
+                                                                       double psi_minus) {
+  constexpr double kPairSymmetryRad = 1e-9;  // as pair_cos_sin()
+  const double delta = psi_plus - psi0;
+  if (!(std::abs(psi_plus + psi_minus - 2.0 * psi0) <= kPairSymmetryRad) ||
+      !(std::abs(delta) <= kMaxPolynomialDeltaRad)) {
+    return pair_cos_sin(psi0, c0, s0, psi_plus, psi_minus);
+  }
+  return pair_cos_sin_of_delta(c0, s0, delta);
 }
 
 /// Process noise of the motion model.
@@ -161,11 +171,18 @@ struct MotionModel {
     const double sa2 = noise_options.accel_sigma_mps2 * noise_options.accel_sigma_mps2;
     const double sg2 = noise_options.gyro_sigma_radps * noise_options.gyro_sigma_radps;
     const double h = 0.5 * dt * dt;
-    StateMatrix Q = StateMatrix::Zero();
-    Q(kPe, kPe) = Q(kPn, kPn) = sa2 * h * h + noise_options.q_position_m2ps * dt;
-    Q(kPe, kVe) = Q(kVe, kPe) = Q(kPn, kVn) = Q(kVn, kPn) = sa2 * h * dt;
-    Q(kVe, kVe) = Q(kVn, kVn) = sa2 * dt * dt + noise_options.q_velocity_m2ps3 * dt;
-    Q(kYaw, kYaw) = sg2 * dt * dt + noise_options.q_yaw_rad2ps * dt;
+    const double qp = sa2 * h * h + noise_options.q_position_m2ps * dt;
+    const double qpv = sa2 * h * dt;
+    const double qv = sa2 * dt * dt + noise_options.q_velocity_m2ps3 * dt;
+    const double qy = sg2 * dt * dt + noise_options.q_yaw_rad2ps * dt;
+    // Every entry written (StateMatrix::Zero() and then the entries compiled to a `rep stos`,
+    // 4 % of an EKF step). Order pe, pn, ve, vn, ψ.
+    StateMatrix Q;
+    Q << qp, 0.0, qpv, 0.0, 0.0,  //
+        0.0, qp, 0.0, qpv, 0.0,   //
+        qpv, 0.0, qv, 0.0, 0.0,   //
+        0.0, qpv, 0.0, qv, 0.0,   //
+        0.0, 0.0, 0.0, 0.0, qy;
     return Q;
   }
 
@@ -198,13 +215,127 @@ struct MotionModel {
       FP(kVn, j) = P(kVn, j) + f_vn * P(kYaw, j);
       FP(kYaw, j) = P(kYaw, j);
     }
-    FPFt.col(kPe) = FP.col(kPe) + dt * FP.col(kVe) + f_pe * FP.col(kYaw);
-    FPFt.col(kPn) = FP.col(kPn) + dt * FP.col(kVn) + f_pn * FP.col(kYaw);
-    FPFt.col(kVe) = FP.col(kVe) + f_ve * FP.col(kYaw);
-    FPFt.col(kVn) = FP.col(kVn) + f_vn * FP.col(kYaw);
-    FPFt.col(kYaw) = FP.col(kYaw);
+    // (F P) F^T column by column, entry by entry (as Eigen column expressions GCC kept a call
+    // per column; the same sums in the same order).
+    for (int i = 0; i < kStateDim; ++i) {
+      FPFt(i, kPe) = FP(i, kPe) + dt * FP(i, kVe) + f_pe * FP(i, kYaw);
+      FPFt(i, kPn) = FP(i, kPn) + dt * FP(i, kVn) + f_pn * FP(i, kYaw);
+      FPFt(i, kVe) = FP(i, kVe) + f_ve * FP(i, kYaw);
+      FPFt(i, kVn) = FP(i, kVn) + f_vn * FP(i, kYaw);
+      FPFt(i, kYaw) = FP(i, kYaw);
+    }
     Q = noise(x, u, dt);
     return next;
+  }
+
+  /// The UKF time update in closed form (filter::UnscentedTransformModel), S eq. (24)-(26)
+  /// without Q. f is affine but for the heading: f(χ) = A χ + M a(ψ_χ) + ωz T e_ψ with
+  /// A = I + T (e_pe e_ve^T + e_pn e_vn^T), a(ψ) = [ax c − ay s, ax s + ay c] and
+  /// M = [T²/2 I₂; T I₂; 0] (5 × 2). On the Merwe points χ_0 = x, χ_±j = x ± c L_j
+  /// (deviations Δ_i with Σ W_i^m Δ_i = 0 and Σ W_i^c Δ_i Δ_i^T = P, since w c² = 1/2):
+  ///   mean = A x + M ā,  ā = Σ W_i^m a_i,                                  (S eq. 25)
+  ///   cov  = A P A^T + A C M^T + (A C M^T)^T + M D M^T,                    (S eq. 26)
+  ///   C = Σ W_i^c Δ_i (a_i − ā)^T = w c Σ_j L_j (a_+j − a_−j)^T,  D = Σ W_i^c (a_i − ā)(a_i −
+  ///   ā)^T:
+  /// the weighted sums over the propagated points, expanded (equal up to round-off), with
+  /// only a(ψ_i) evaluated per point (cos, sin of ψ_0 ± δ_j, δ_j = c L_ψj, from χ_0's by
+  /// pair_cos_sin_of_delta: 1 sincos). The heading's mean is ψ + ωz T (every point's heading
+  /// moves by that constant; the filter's sigma_angle_mean gives the same up to round-off).
+  /// False when a |δ_j| exceeds kMaxPolynomialDeltaRad or Σ w δ² is not below 1 (where the
+  /// filter's circular mean is no longer that arithmetic mean): the filter then propagates
+  /// the points.
+  [[nodiscard]] bool unscented_transform(const State& x, const StateMatrix& P, const StateMatrix& L,
+                                         double c, double w0_mean, double w0_cov, double w,
+                                         const Input& u, double dt, State& mean,
+                                         StateMatrix& cov) const {
+    // Scalar code throughout: as small Eigen products (outer products, 5 × 2 × 5) GCC kept
+    // them as out-of-line calls, more than the arithmetic itself.
+    const double c0 = std::cos(x(kYaw));
+    const double s0 = std::sin(x(kYaw));
+    const double a0e = u(0) * c0 - u(1) * s0;  // a(ψ) at χ0, as predict_with
+    const double a0n = u(0) * s0 + u(1) * c0;
+    double ape[kStateDim], apn[kStateDim], ame[kStateDim], amn[kStateDim];  // a(ψ0 ± δ_j)
+    double spread = 0.0;                                                    // Σ_j δ_j²
+    double sum_e = 0.0;
+    double sum_n = 0.0;
+    for (int j = 0; j < kStateDim; ++j) {
+      const double delta = c * L(kYaw, j);
+      if (!(std::abs(delta) <= kMaxPolynomialDeltaRad)) return false;
+      spread += delta * delta;
+      const PairCosSin cs = pair_cos_sin_of_delta(c0, s0, delta);
+      ape[j] = u(0) * cs.c_plus - u(1) * cs.s_plus;
+      apn[j] = u(0) * cs.s_plus + u(1) * cs.c_plus;
+      ame[j] = u(0) * cs.c_minus - u(1) * cs.s_minus;
+      amn[j] = u(0) * cs.s_minus + u(1) * cs.c_minus;
+      sum_e += ape[j] + ame[j];
+      sum_n += apn[j] + amn[j];
+    }
+    // filter::detail::sigma_angle_mean's condition for its arithmetic mean: Σ W_i d_i² < 2.
+    if (!(2.0 * w * spread < 2.0)) return false;
+    const double mean_e = w0_mean * a0e + w * sum_e;  // ā
+    const double mean_n = w0_mean * a0n + w * sum_n;
+    double d_ee = w0_cov * (a0e - mean_e) * (a0e - mean_e);  // D
+    double d_en = w0_cov * (a0e - mean_e) * (a0n - mean_n);
+    double d_nn = w0_cov * (a0n - mean_n) * (a0n - mean_n);
+    double C[kStateDim][2] = {};  // C / (w c)
+    for (int j = 0; j < kStateDim; ++j) {
+      const double pe = ape[j] - mean_e, pn = apn[j] - mean_n;
+      const double me = ame[j] - mean_e, mn = amn[j] - mean_n;
+      d_ee += w * (pe * pe + me * me);
+      d_en += w * (pe * pn + me * mn);
+      d_nn += w * (pn * pn + mn * mn);
+      const double diff_e = ape[j] - ame[j];
+      const double diff_n = apn[j] - amn[j];
+      for (int r = j; r < kStateDim; ++r) {  // L is lower triangular
+        C[r][0] += L(r, j) * diff_e;
+        C[r][1] += L(r, j) * diff_n;
+      }
+    }
+    const double wc = w * c;
+    for (auto& row : C) {
+      row[0] *= wc;
+      row[1] *= wc;
+    }
+    mean(kPe) = x(kPe) + x(kVe) * dt + 0.5 * mean_e * dt * dt;  // as predict_with
+    mean(kPn) = x(kPn) + x(kVn) * dt + 0.5 * mean_n * dt * dt;
+    mean(kVe) = x(kVe) + mean_e * dt;
+    mean(kVn) = x(kVn) + mean_n * dt;
+    mean(kYaw) = filter::detail::wrap(x(kYaw) + u(2) * dt);
+    // M's rows: coefficient m_k on component axis_k of a (0 for ψ).
+    const double h = 0.5 * dt * dt;
+    const double m[kStateDim] = {h, h, dt, dt, 0.0};
+    constexpr int axis[kStateDim] = {0, 1, 0, 1, 0};
+    const double D[2][2] = {{d_ee, d_en}, {d_en, d_nn}};
+    // A C: rows pe, pn gain T times rows ve, vn.
+    double AC[kStateDim][2];
+    for (int a = 0; a < 2; ++a) {
+      AC[kPe][a] = C[kPe][a] + dt * C[kVe][a];
+      AC[kPn][a] = C[kPn][a] + dt * C[kVn][a];
+      AC[kVe][a] = C[kVe][a];
+      AC[kVn][a] = C[kVn][a];
+      AC[kYaw][a] = C[kYaw][a];
+    }
+    // A P A^T, rows then columns (A = I + T (e_pe e_ve^T + e_pn e_vn^T)).
+    StateMatrix AP = P;
+    for (int k = 0; k < kStateDim; ++k) {
+      AP(kPe, k) += dt * P(kVe, k);
+      AP(kPn, k) += dt * P(kVn, k);
+    }
+    // Column by column, unrolled at compile time (every index and axis a constant).
+    filter::detail::unrolled_all<0, kStateDim>([&](auto kc) {
+      constexpr int k = decltype(kc)::value;
+      return filter::detail::unrolled_all<0, kStateDim>([&](auto ic) {
+        constexpr int i = decltype(ic)::value;
+        double v = AP(i, k);
+        if constexpr (k == kPe) v += dt * AP(i, kVe);
+        if constexpr (k == kPn) v += dt * AP(i, kVn);
+        // + A C M^T + (A C M^T)^T + M D M^T
+        v += m[k] * AC[i][axis[k]] + m[i] * AC[k][axis[i]] + m[i] * m[k] * D[axis[i]][axis[k]];
+        cov(i, k) = v;
+        return true;
+      });
+    });
+    return true;
   }
 
   /// The UKF time update of all 2n + 1 Merwe points at once (filter::BatchPropagationModel):

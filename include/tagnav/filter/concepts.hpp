@@ -80,6 +80,31 @@ concept BatchPropagationModel = ProcessModel<M> &&
   model.predict_points(points, u, dt);
 };
 
+/// Optional closed form of a process model's unscented time update (S eq. 24–26) for a model
+/// that is affine in most of its state (e.g. positions and velocities driven by a rotated
+/// input, only the heading entering non-linearly): the weighted mean and covariance of f over
+/// the Merwe points x, x ± c L_i (L the lower Cholesky factor of P, c = √(n + λ); weights
+/// W_0^m, W_0^c and w = W_i^m = W_i^c = 1 / (2 c²) for i ≥ 1, MerweSigmaPoints' set),
+/// without Q:
+/// ```
+/// bool unscented_transform(const State& x, const Matrix<N>& P, const Matrix<N>& L, double c,
+///                          double w0_mean, double w0_cov, double w, const Input& u,
+///                          double dt, State& mean, Matrix<N>& cov) const;
+/// ```
+/// It must equal the sigma-point recursion (predict() or predict_points() on the points, the
+/// filter's weighted and angle means, the weighted sum of outer products) up to round-off,
+/// and return false (outputs unspecified) where it cannot; the filter then propagates the
+/// points.
+template <typename M>
+concept UnscentedTransformModel = ProcessModel<M> &&
+    requires(const M& model, const typename M::State& x, const Matrix<M::kStateDim>& P,
+             const typename M::Input& u, double scalar, typename M::State& mean,
+             Matrix<M::kStateDim>& cov) {
+  {
+    model.unscented_transform(x, P, P, scalar, scalar, scalar, scalar, u, scalar, mean, cov)
+    } -> std::convertible_to<bool>;
+};
+
 /// A measurement model over an N-dimensional state (UKF).
 template <typename M, int N>
 concept MeasurementModel = requires(const M& model, const Vector<N>& x, Eigen::Index row) {

@@ -3,6 +3,7 @@
 /// Helpers shared by the EKF and UKF (angle-aware residuals and state correction).
 
 #include <Eigen/Core>
+#include <type_traits>
 
 #include "tagnav/math/angles.hpp"
 
@@ -15,6 +16,20 @@
 #endif
 
 namespace tagnav::filter::detail {
+
+/// Calls f(std::integral_constant<int, I>{}) for I = Begin … End − 1 while f returns true;
+/// true when every call did. Unrolls the small fixed-size loops below at compile time, so
+/// every matrix index is a constant (the N = 5 factor then lives in registers; as loops
+/// with triangular bounds GCC -O2 kept them rolled and zeroed L with `rep stos`).
+template <int Begin, int End, typename F>
+TAGNAV_FILTER_INLINE bool unrolled_all(F&& f) {
+  if constexpr (Begin < End) {
+    if (!f(std::integral_constant<int, Begin>{})) return false;
+    return unrolled_all<Begin + 1, End>(f);
+  } else {
+    return true;
+  }
+}
 
 /// True when every entry of every argument is finite: x·0 is ±0 for a finite x and NaN for
 /// ±inf or NaN, so the sum of all products is exactly 0 in the first case and NaN otherwise.

@@ -105,6 +105,15 @@ class Ekf {
   /// Measurement update with measured values z (same row order as the model).
   template <DifferentiableMeasurementModel<kN> Measurement, typename DerivedZ>
   UpdateResult update(const Measurement& model, const Eigen::MatrixBase<DerivedZ>& z) {
+    if constexpr (InPlaceDifferentiableMeasurementModel<Measurement, kN>) {
+      if (model.size() == 1) {  // one row, whatever TAGNAV_FILTER_EXACT_ROWS says
+        if constexpr (detail::kRowsFit<1, DerivedZ>) {
+          return update_one_row(model, z);
+        } else {
+          return detail::result_with(UpdateStatus::kDimensionMismatch);
+        }
+      }
+    }
     return detail::with_row_capacity<InPlaceDifferentiableMeasurementModel<Measurement, kN>>(
         model.size(), [&](auto rows, auto max_rows) {
           constexpr int kRows = decltype(rows)::value;
@@ -117,6 +126,96 @@ class Ekf {
   }
 
  private:
+  // The update of a single row (the wheel at every step of the Song filters), as the rank-1
+  // algebra it is, on scalars and N-vectors only: with h^T the row of H, r = R and
+  // ph = P h (= (h^T P)^T, P symmetric),
+  //   s = h^T P h + r,  K = ph / s,  x + K y,  NIS = y² / s,
+  //   simple form  P - K h^T P = P - K ph^T,
+  //   Joseph form  (I - K h^T) P (I - K h^T)^T + K r K^T = P - K ph^T - ph K^T + s K K^T,
+  // the last the Joseph product expanded exactly for any K (O(N²) work instead of two
+  // N x N x N products). No factorisation, square root or substitution: one division. The
+  // same results as update_impl<1, 1> up to round-off (which scales by 1 / sqrt(s) twice),
+  // and equal to the full Joseph product (I - K H) P (I - K H)^T + K R K^T to round-off:
+  // tests/unit/filter/ekf_rank_one_test.cpp.
+  template <typename Measurement, typename DerivedZ>
+  UpdateResult update_one_row(const Measurement& model, const Eigen::MatrixBase<DerivedZ>& z) {
+    UpdateResult result;
+    if (z.size() != 1) {
+      result.status = UpdateStatus::kDimensionMismatch;
+      return result;
+    }
+    Eigen::Matrix<double, 1, 1> z_hat;
+    Eigen::Matrix<double, 1, kN, detail::kStorage<1, kN>> h;
+    Eigen::Matrix<double, 1, 1> R;
+    if constexpr (FusedMeasurementModel<Measurement, kN>) {
+      h.setZero();  // the fused call writes only the non-zero entries
+      model.predict_jacobian_into(x_, z_hat, h);
+    } else {
+      model.predict_into(x_, z_hat);
+      model.jacobian_into(x_, h);
+    }
+    model.noise_into(R);
+    double y = z(0) - z_hat(0);  // S eq. (14); non-finite z or h(x) show here
+    if (!std::isfinite(y)) {
+      result.status = UpdateStatus::kNotFinite;
+      return result;
+    }
+    if (model.is_angle(0)) y = detail::wrap(y);
+    State ph;  // (h^T P)^T = P h
+    detail::unrolled_all<0, kN>([&](auto ic) {
+      constexpr int i = decltype(ic)::value;
+      ph(i) = h.dot(P_.col(i));
+      return true;
+    });
+    const double s = h.dot(ph) + R(0, 0);  // S eq. (13)
+    if (options_.diagnostics) {
+      result.innovation.setConstant(1, y);
+      result.innovation_covariance.setConstant(1, 1, s);
+    }
+    if (!(s > 0.0) || !std::isfinite(s)) {  // as a failed factorisation of S in update_impl
+      result.status = detail::all_finite(h, R) ? UpdateStatus::kInnovationNotPositiveDefinite
+                                               : UpdateStatus::kNotFinite;
+      return result;
+    }
+    const double inv_s = 1.0 / s;
+    if (options_.diagnostics || gate_.enabled()) result.nis = y * y * inv_s;
+    if (detail::gated(gate_, 1, result)) return result;
+    const State k = ph * inv_s;  // K = P h S^-1
+    State x = x_ + k * y;        // S eq. (14)
+    // Every entry, each grouped so that its value does not depend on the order of i and j
+    // (a product of two factors commutes exactly): P is exactly symmetric without mirroring.
+    // Unrolled at compile time (as Eigen column expressions GCC kept a call per column).
+    Covariance P;
+    if (options_.joseph_form) {  // S eq. (15) in Joseph form, rank 1 (see above)
+      detail::unrolled_all<0, kN>([&](auto jc) {
+        constexpr int j = decltype(jc)::value;
+        return detail::unrolled_all<0, kN>([&](auto ic) {
+          constexpr int i = decltype(ic)::value;
+          P(i, j) = P_(i, j) - ((k(i) * ph(j) + ph(i) * k(j)) - s * (k(i) * k(j)));
+          return true;
+        });
+      });
+    } else {  // P - K ph^T = P - ph ph^T / s
+      detail::unrolled_all<0, kN>([&](auto jc) {
+        constexpr int j = decltype(jc)::value;
+        return detail::unrolled_all<0, kN>([&](auto ic) {
+          constexpr int i = decltype(ic)::value;
+          P(i, j) = P_(i, j) - inv_s * (ph(i) * ph(j));
+          return true;
+        });
+      });
+    }
+    if (!detail::all_finite(x, P)) {
+      result.status = UpdateStatus::kNotFinite;
+      return result;
+    }
+    detail::wrap_state_angles<Process>(x);
+    x_ = x;
+    P_ = P;
+    result.status = UpdateStatus::kOk;
+    return result;
+  }
+
   // One update of `Rows` rows (exact, or Eigen::Dynamic with capacity MaxRows), see
   // update_rows.hpp. The arithmetic is written for the small sizes it runs on, around the
   // Cholesky factor S = L L^T (a small unrolled factorisation, not Eigen's blocked LLT) and

@@ -35,29 +35,6 @@ namespace detail {
 /// each pivot D_j = P_jj − Σ_k U_jk² D_k needs only the reciprocals of the earlier pivots, so
 /// the square roots are off the chain of dependent operations (at N = 5 the factorisation is
 /// that chain: with a square root and a division per column it took about 80 ns). The same
-/// factor as the Cholesky–Banachiewicz recurrence up to rounding.
-/// Calls f(std::integral_constant<int, I>{}) for I = Begin … End − 1 while f returns true;
-/// true when every call did. Unrolls the small fixed-size loops below at compile time, so
-/// every matrix index is a constant (the N = 5 factor then lives in registers; as loops
-/// with triangular bounds GCC -O2 kept them rolled and zeroed L with `rep stos`).
-template <int Begin, int End, typename F>
-TAGNAV_FILTER_INLINE bool unrolled_all(F&& f) {
-  if constexpr (Begin < End) {
-    if (!f(std::integral_constant<int, Begin>{})) return false;
-    return unrolled_all<Begin + 1, End>(f);
-  } else {
-    return true;
-  }
-}
-
-/// Lower Cholesky factor L of a fixed-size SPD matrix (P = L L^T; the strict upper triangle of
-/// L is zero). Only the lower triangle of P is read. Returns false (L unspecified) when a pivot
-/// is not positive or not finite.
-///
-/// Evaluated as the LDL^T recurrence P = U D U^T (U unit lower triangular), then L = U √D:
-/// each pivot D_j = P_jj − Σ_k U_jk² D_k needs only the reciprocals of the earlier pivots, so
-/// the square roots are off the chain of dependent operations (at N = 5 the factorisation is
-/// that chain: with a square root and a division per column it took about 80 ns). The same
 /// factor as the Cholesky–Banachiewicz recurrence up to rounding. Every loop is unrolled at
 /// compile time (unrolled_all); the operations and their order are those of the plain loops.
 template <int N>
@@ -143,6 +120,8 @@ class MerweSigmaPoints {
 
   [[nodiscard]] const MerweParameters& parameters() const noexcept { return parameters_; }
   [[nodiscard]] double lambda() const noexcept { return lambda_; }
+  /// √(n + λ): the points are x̄ ± scale() L_i (L the lower Cholesky factor of P).
+  [[nodiscard]] double scale() const noexcept { return scale_; }
   [[nodiscard]] const Weights& mean_weights() const noexcept { return wm_; }
   [[nodiscard]] const Weights& covariance_weights() const noexcept { return wc_; }
 

@@ -150,17 +150,20 @@ class Ukf {
   PredictResult predict(const Input& u, double dt) {
     if (!(dt >= 0.0) || !std::isfinite(dt)) return {PredictStatus::kNegativeDt};
     if (dt == 0.0) return {PredictStatus::kOk};
-    typename SigmaPoints::Points points;
-    if (!sigma_points_of_current(points)) return {PredictStatus::kCholeskyFailed};
-    if constexpr (BatchPropagationModel<Process, kPoints>) {
-      process_.predict_points(points, u, dt);
-    } else {
-      for (int i = 0; i < kPoints; ++i) points.col(i) = process_.predict(points.col(i), u, dt);
-    }
-    const State x = state_mean(points);
+    State x;
     Covariance P = noise_scale_ * process_.noise(x_, u, dt);
-    add_weighted_outer_products(points, x, P);  // S eq. (26)
-    detail::symmetrise(P);                      // Q from the model need not be exactly symmetric
+    if (!closed_form_time_update(u, dt, x, P)) {
+      typename SigmaPoints::Points points;
+      if (!sigma_points_of_current(points)) return {PredictStatus::kCholeskyFailed};
+      if constexpr (BatchPropagationModel<Process, kPoints>) {
+        process_.predict_points(points, u, dt);
+      } else {
+        for (int i = 0; i < kPoints; ++i) points.col(i) = process_.predict(points.col(i), u, dt);
+      }
+      x = state_mean(points);
+      add_weighted_outer_products(points, x, P);  // S eq. (26)
+    }
+    detail::symmetrise(P);  // Q from the model need not be exactly symmetric
     if (!detail::all_finite(x, P)) return {PredictStatus::kNotFinite};
     // With W_0^c >= 0 every term is PSD; only a negative W_0^c can break definiteness.
     Covariance L;
@@ -306,6 +309,35 @@ class Ukf {
     factor_valid_ = true;
     result.status = UpdateStatus::kOk;
     return result;
+  }
+
+  // S eq. (24)-(26) by the model's closed form of the unscented transform (concepts.hpp,
+  // UnscentedTransformModel) on the points of (x_, P_): x = the mean, P += the covariance.
+  // False (P unchanged) when the model has none or declines; the caller then propagates the
+  // points. A failed factorisation of P_ also returns false: the caller reports it.
+  bool closed_form_time_update(const Input& u, double dt, State& x, Covariance& P) const {
+    if constexpr (UnscentedTransformModel<Process>) {
+      Covariance L;
+      if (factor_valid_) {
+        L = L_;
+      } else if (!detail::cholesky_lower(P_, L)) {
+        return false;
+      }
+      Covariance cov;
+      if (!process_.unscented_transform(x_, P_, L, sigma_.scale(), sigma_.mean_weights()(0),
+                                        sigma_.covariance_weights()(0),
+                                        sigma_.covariance_weights()(1), u, dt, x, cov)) {
+        return false;
+      }
+      P += cov;
+      return true;
+    } else {
+      static_cast<void>(u);
+      static_cast<void>(dt);
+      static_cast<void>(x);
+      static_cast<void>(P);
+      return false;
+    }
   }
 
   // Sigma points of (x_, P_), from the cached factor of P_ when the last call computed one.
