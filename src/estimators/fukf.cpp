@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tagnav/core/error.hpp"
@@ -257,16 +258,33 @@ filter::UpdateResult FukfEstimator::update_local(int j,
 }
 
 void FukfEstimator::observe_disagreement(double t, double sigmas) {
-  disagreement_.push_back({t, sigmas});
-  while (disagreement_.front().t < t - options_.divergence_window_s) disagreement_.pop_front();
-  if (disagreement_.size() < static_cast<std::size_t>(options_.divergence_min_updates)) return;
+  if (disagreement_count_ == disagreement_.size()) {  // full: double the ring, oldest first
+    std::vector<Disagreement> grown(std::max<std::size_t>(16, 2 * disagreement_.size()));
+    for (std::size_t i = 0; i < disagreement_count_; ++i) {
+      grown[i] = disagreement_[(disagreement_head_ + i) % disagreement_.size()];
+    }
+    disagreement_ = std::move(grown);
+    disagreement_head_ = 0;
+    disagreement_scratch_.resize(disagreement_.size());
+  }
+  const std::size_t capacity = disagreement_.size();
+  disagreement_[(disagreement_head_ + disagreement_count_) % capacity] = {t, sigmas};
+  ++disagreement_count_;
+  while (disagreement_[disagreement_head_].t < t - options_.divergence_window_s) {
+    disagreement_head_ = (disagreement_head_ + 1) % capacity;
+    --disagreement_count_;
+  }
+  if (disagreement_count_ < static_cast<std::size_t>(options_.divergence_min_updates)) return;
   // The median, not the mean: one outlier reading (+20 dB: a range far too short) must not
-  // switch; an estimate that has left its tags disagrees with most of them.
-  std::vector<double> values;
-  values.reserve(disagreement_.size());
-  for (const Disagreement& d : disagreement_) values.push_back(d.sigmas);
-  const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
-  std::nth_element(values.begin(), middle, values.end());
+  // switch; an estimate that has left its tags disagrees with most of them. (The order
+  // statistic does not depend on the order of the values.)
+  for (std::size_t i = 0; i < disagreement_count_; ++i) {
+    disagreement_scratch_[i] = disagreement_[(disagreement_head_ + i) % capacity].sigmas;
+  }
+  const auto first = disagreement_scratch_.begin();
+  const auto last = first + static_cast<std::ptrdiff_t>(disagreement_count_);
+  const auto middle = first + static_cast<std::ptrdiff_t>(disagreement_count_ / 2);
+  std::nth_element(first, middle, last);
   const double median = *middle;
   if (!shared_scale_active_ && median > options_.divergence_sigmas) shared_scale_active_ = true;
   if (shared_scale_active_ && median < options_.recovered_sigmas) {

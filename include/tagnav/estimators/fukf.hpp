@@ -10,10 +10,10 @@
 /// to the motion input of both; starts and sensor switches as fusion-ekf. docs/methods/fukf.md.
 
 #include <array>
-#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "tagnav/estimators/estimator.hpp"
 #include "tagnav/estimators/song_common.hpp"
@@ -132,7 +132,13 @@ class FukfEstimator : public song::FilterDriver {
     double t;
     double sigmas;
   };
-  std::deque<Disagreement> disagreement_;
+  /// The disagreements inside the window, oldest first, in a ring buffer (disagreement_head_,
+  /// disagreement_count_) that grows, doubling, only when the window holds more updates than
+  /// it ever did, and the median's scratch array: no allocation per range update.
+  std::vector<Disagreement> disagreement_;
+  std::size_t disagreement_head_ = 0;
+  std::size_t disagreement_count_ = 0;
+  std::vector<double> disagreement_scratch_;
   bool shared_scale_active_ = false;
   double residual_cusum_ = 0.0;  ///< divergence_cusum_* [σ]
   bool few_tags_ = true;         ///< local filters on beta_few_tags (S §5.4)
