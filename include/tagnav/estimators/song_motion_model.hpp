@@ -206,23 +206,22 @@ struct MotionModel {
     const double f_pn = 0.5 * ae * dt * dt;
     const double f_ve = -an * dt;
     const double f_vn = ae * dt;
-    // F P column by column (the same sums as row by row, without strided row access).
+    // F applied to the 5 values v(0..4) of one column of P (F P) or one row of F P
+    // ((F P) F^T), written into out(0..4): entry by entry (the same sums as the matrix
+    // products; as Eigen column expressions GCC kept a call per column).
+    const auto apply_f = [&](auto v, auto out) {
+      out(kPe) = v(kPe) + dt * v(kVe) + f_pe * v(kYaw);
+      out(kPn) = v(kPn) + dt * v(kVn) + f_pn * v(kYaw);
+      out(kVe) = v(kVe) + f_ve * v(kYaw);
+      out(kVn) = v(kVn) + f_vn * v(kYaw);
+      out(kYaw) = v(kYaw);
+    };
     StateMatrix FP;
-    for (int j = 0; j < kStateDim; ++j) {
-      FP(kPe, j) = P(kPe, j) + dt * P(kVe, j) + f_pe * P(kYaw, j);
-      FP(kPn, j) = P(kPn, j) + dt * P(kVn, j) + f_pn * P(kYaw, j);
-      FP(kVe, j) = P(kVe, j) + f_ve * P(kYaw, j);
-      FP(kVn, j) = P(kVn, j) + f_vn * P(kYaw, j);
-      FP(kYaw, j) = P(kYaw, j);
+    for (int j = 0; j < kStateDim; ++j) {  // F P column by column (no strided row access)
+      apply_f([&](int k) { return P(k, j); }, [&](int k) -> double& { return FP(k, j); });
     }
-    // (F P) F^T column by column, entry by entry (as Eigen column expressions GCC kept a call
-    // per column; the same sums in the same order).
-    for (int i = 0; i < kStateDim; ++i) {
-      FPFt(i, kPe) = FP(i, kPe) + dt * FP(i, kVe) + f_pe * FP(i, kYaw);
-      FPFt(i, kPn) = FP(i, kPn) + dt * FP(i, kVn) + f_pn * FP(i, kYaw);
-      FPFt(i, kVe) = FP(i, kVe) + f_ve * FP(i, kYaw);
-      FPFt(i, kVn) = FP(i, kVn) + f_vn * FP(i, kYaw);
-      FPFt(i, kYaw) = FP(i, kYaw);
+    for (int i = 0; i < kStateDim; ++i) {  // (F P) F^T: F on each row of F P
+      apply_f([&](int k) { return FP(i, k); }, [&](int k) -> double& { return FPFt(i, k); });
     }
     Q = noise(x, u, dt);
     return next;

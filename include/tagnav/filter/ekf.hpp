@@ -205,14 +205,7 @@ class Ekf {
         });
       });
     }
-    if (!detail::all_finite(x, P)) {
-      result.status = UpdateStatus::kNotFinite;
-      return result;
-    }
-    detail::wrap_state_angles<Process>(x);
-    x_ = x;
-    P_ = P;
-    result.status = UpdateStatus::kOk;
+    commit(x, P, result);
     return result;
   }
 
@@ -328,15 +321,20 @@ class Ekf {
         }
       }
     }
+    commit(x, P, result);
+    return result;
+  }
+
+  // Applies an update's x and P (angles wrapped) when both are finite; the result's status.
+  void commit(State& x, const Covariance& P, UpdateResult& result) {
     if (!detail::all_finite(x, P)) {
       result.status = UpdateStatus::kNotFinite;
-      return result;
+      return;
     }
     detail::wrap_state_angles<Process>(x);
     x_ = x;
     P_ = P;
     result.status = UpdateStatus::kOk;
-    return result;
   }
 
   Process process_;
