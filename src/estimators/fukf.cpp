@@ -324,6 +324,14 @@ void FukfEstimator::update_zero_velocity(const song::FusionMeasurement& zero_vel
   static_cast<void>(song::update_with_measured((*locals_)[1], zero_velocity));
 }
 
+void FukfEstimator::keep_position_covariance(const Eigen::Matrix2d& floor) {
+  for (int j = 0; j < 2; ++j) {
+    auto& local = (*locals_)[static_cast<std::size_t>(j)];
+    const auto raised = song::position_covariance_at_least(local.covariance(), floor / betas_(j));
+    if (raised) local.reset(local.state(), *raised);
+  }
+}
+
 std::optional<Estimate> FukfEstimator::estimate_at(double t) {
   if (!locals_) return std::nullopt;
   predict_to(t);  // both local filters to the fusion time

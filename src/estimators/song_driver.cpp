@@ -1,5 +1,6 @@
 #include "tagnav/estimators/song_driver.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -206,8 +207,10 @@ void FilterDriver::hold_if_stopped(double t) {
     const State x = state_now();
     const StateMatrix P = covariance_now();
     const double speed_sigma = std::sqrt(std::max(0.0, P(kVe, kVe) + P(kVn, kVn)));
+    const bool was_stopped = stopped_;
     stopped_ = standstill_->update(t, true,
                                    x.segment<2>(kVe).norm() + kStandstillSpeedSigmas * speed_sigma);
+    if (stopped_ && !was_stopped) stop_position_covariance_ = P.block<2, 2>(kPe, kPe);
     next_check_t_ = t + kStandstillCheckS;
   }
   if (!stopped_) return;
@@ -219,6 +222,25 @@ void FilterDriver::hold_if_stopped(double t) {
   zero.has_nonholonomic = true;
   zero.nonholonomic_sigma_mps = sensors_.standstill.sigma_mps;
   update_zero_velocity(zero);
+  // The held filter is no more certain of where it stands than when it stopped: the
+  // zero-velocity rows pin the velocity, and the standing links' repeated readings (one
+  // shadowing draw) would otherwise shrink the position sigma (6.7 -> 0.8 m on
+  // default_stop_and_go) and keep the error it stopped with through and after the stop.
+  if (sensors_.standstill.keep_position_covariance) {
+    keep_position_covariance(stop_position_covariance_);
+  }
+}
+
+std::optional<StateMatrix> position_covariance_at_least(const StateMatrix& P,
+                                                        const Eigen::Matrix2d& floor) {
+  const Eigen::Matrix2d position = P.block<2, 2>(kPe, kPe);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eigen(floor - position);
+  const Eigen::Vector2d missing = eigen.eigenvalues().cwiseMax(0.0);
+  if (!(missing.maxCoeff() > 0.0)) return std::nullopt;
+  StateMatrix raised = P;
+  raised.block<2, 2>(kPe, kPe) +=
+      eigen.eigenvectors() * missing.asDiagonal() * eigen.eigenvectors().transpose();
+  return raised;
 }
 
 const char* FilterDriver::ranges_ignored() const {

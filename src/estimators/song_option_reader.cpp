@@ -208,6 +208,7 @@ void OptionReader::read_standstill(StandstillHold& hold) {
   z.read("max_speed_mps", hold.detector.max_speed_mps);
   z.read("sigma_mps", hold.sigma_mps);
   z.read("hold_ranges", hold.hold_ranges);
+  z.read("keep_position_covariance", hold.keep_position_covariance);
   z.finish();
 }
 

@@ -110,6 +110,8 @@ class FukfEstimator : public song::FilterDriver {
   [[nodiscard]] song::StateMatrix covariance_now() const override {
     return betas_(1) * (*locals_)[1].covariance();
   }
+  /// Each local filter j to at least floor / β_j (S eq. 34's scale of the shared floor).
+  void keep_position_covariance(const Eigen::Matrix2d& floor) override;
 
  private:
   void share(const song::State& x, const song::StateMatrix& P, const Eigen::Vector2d& betas);

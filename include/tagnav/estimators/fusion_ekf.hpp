@@ -87,6 +87,10 @@ class FusionFilterEstimator : public song::FilterDriver {
   void update_zero_velocity(const song::FusionMeasurement& zero_velocity) override;
   [[nodiscard]] song::State state_now() const override { return filter_->state(); }
   [[nodiscard]] song::StateMatrix covariance_now() const override { return filter_->covariance(); }
+  void keep_position_covariance(const Eigen::Matrix2d& floor) override {
+    const auto raised = song::position_covariance_at_least(filter_->covariance(), floor);
+    if (raised) filter_->reset(filter_->state(), *raised);
+  }
 
  private:
   void apply(const song::FusionMeasurement& measurement, std::size_t events);

@@ -168,6 +168,10 @@ class FilterDriver : public SongDriver {
   /// The covariance of state_now() (the speed's uncertainty: a still IMU is a stop only
   /// while the filter knows it is slow).
   [[nodiscard]] virtual StateMatrix covariance_now() const = 0;
+  /// While stopped with Sensors::standstill.keep_position_covariance: raises the position
+  /// covariance (on the scale of covariance_now()) to at least `floor` [m²]
+  /// (position_covariance_at_least), the state unchanged.
+  virtual void keep_position_covariance(const Eigen::Matrix2d& floor) = 0;
 
   void on_imu(const io::ImuRecord& imu) final;
   void on_odometry(const io::OdometryRecord& odometry) final;
@@ -217,7 +221,16 @@ class FilterDriver : public SongDriver {
   std::optional<togashi::StandstillDetector> standstill_;
   bool stopped_ = false;
   double next_check_t_ = -1e300;
+  /// The position covariance when the current stop began (keep_position_covariance).
+  Eigen::Matrix2d stop_position_covariance_ = Eigen::Matrix2d::Zero();
 };
+
+/// P with its position block raised to at least `floor` [m²]: P + E, where E is `floor` -
+/// P_pos with its negative eigenvalues set to 0 in the position block and zero elsewhere
+/// (adding a PSD matrix keeps P PSD; P_pos' - floor is PSD afterwards); nullopt when P_pos
+/// is already at least `floor` (nothing to add). Standstill hold.
+[[nodiscard]] std::optional<StateMatrix> position_covariance_at_least(const StateMatrix& P,
+                                                                      const Eigen::Matrix2d& floor);
 
 /// Copies position/velocity/yaw/covariance of a 5-state into an Estimate.
 [[nodiscard]] Estimate make_estimate(double t, const State& x, const StateMatrix& P,

@@ -90,6 +90,13 @@ struct StandstillHold {
   /// not independent evidence, and as updates they walk the held position (tight's
   /// zero_velocity.hold_rssi). false: used as at any other time.
   bool hold_ranges = false;
+  /// Not in S (session 9): the hold never leaves the filter more certain of its position
+  /// than at the stop's start. The position covariance of the first held epoch is kept as a
+  /// floor and, while stopped, after every zero-velocity update the position block is raised
+  /// back to it where it fell below (the PSD part of floor - P_pos is added): 20 s of one
+  /// standing link's readings share one shadowing and are not 20 s of evidence. false: the
+  /// zero-velocity rows and ranges shrink P as at any other time (session 8).
+  bool keep_position_covariance = true;
   /// Throws tagnav::Error naming the field.
   void validate() const;
 };

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <string>
+#include <utility>
 
 #include "tagnav/core/error.hpp"
 #include "tagnav/estimators/registry.hpp"
@@ -101,6 +102,52 @@ TEST(SongStandstill, WithoutTheHoldTheStopDrifts) {
   EXPECT_LT(with.drift_m, kMaxStopDriftM);
   EXPECT_GT(without.max_speed_mps, with.max_speed_mps);
   EXPECT_GT(without.drift_m, with.drift_m);
+}
+
+// Session 9 (standstill.keep_position_covariance, on with the hold): the held filter is no
+// more certain of its position than when it stopped. The floor is the position covariance
+// at the detection, ~0.5 s before the first scored epoch of the stop, so the trace there is
+// already a little lower: measured 0.967 (fusion-ekf, ukf), 0.982 (fukf), 1.000 (dr) of the
+// trace at 15.5 s over the whole stop, seeds 1-3.
+constexpr double kKeptTraceFraction = 0.95;
+// Without the floor (session 8's hold) the zero-velocity rows and the standing links' ranges
+// shrink it: the ranged methods' trace to 0.50-0.51 of the stop's start, and dr's position
+// sigma at the stop collapses from 22 m (1.5 m/s of dead-reckoning growth) to 6.9 m through
+// the position-velocity correlation; with the floor it stays 23.9 m.
+constexpr double kShrunkTraceFraction = 0.6;
+
+// Smallest trace of the position covariance over the stop, relative to its first epoch, and
+// that first trace [m^2].
+std::pair<double, double> stop_trace(const testing::Drive& drive, const char* method,
+                                     const char* config) {
+  auto estimator = make_estimator(method, drive.context(), YAML::Load(config));
+  double first = -1.0, smallest = 1e300;
+  for (const Estimate& e : testing::run(*estimator, drive.events).estimates) {
+    if (e.t < kStopBeginS + kSettleS || e.t > kStopBeginS + kStopS) continue;
+    const double trace = e.covariance.trace();
+    if (first < 0.0) first = trace;
+    smallest = std::min(smallest, trace / first);
+  }
+  return {smallest, first};
+}
+
+TEST(SongStandstill, TheHoldKeepsThePositionCovarianceOfTheStopsStart) {
+  for (const unsigned seed : {1u, 2u}) {
+    const testing::Drive drive = stop_drive(seed);
+    for (const char* method : {"fusion-ekf", "ukf", "fukf", "dr"}) {
+      const std::string label = std::string(method) + " seed " + std::to_string(seed);
+      const auto kept = stop_trace(drive, method, "{standstill: {enabled: true}}");
+      const auto shrunk = stop_trace(
+          drive, method, "{standstill: {enabled: true, keep_position_covariance: false}}");
+      EXPECT_GT(kept.first, kKeptTraceFraction) << label;
+      if (std::string(method) == "dr") {
+        // No ranges: the collapse comes with the stop's first zero-velocity rows.
+        EXPECT_LT(shrunk.second, kShrunkTraceFraction * kept.second) << label;
+      } else {
+        EXPECT_LT(shrunk.first, kShrunkTraceFraction) << label;
+      }
+    }
+  }
 }
 
 TEST(SongStandstill, AStillImuAtConstantSpeedIsNotAStop) {
