@@ -147,14 +147,7 @@ class Ekf {
     Eigen::Matrix<double, 1, 1> z_hat;
     Eigen::Matrix<double, 1, kN, detail::kStorage<1, kN>> h;
     Eigen::Matrix<double, 1, 1> R;
-    if constexpr (FusedMeasurementModel<Measurement, kN>) {
-      h.setZero();  // the fused call writes only the non-zero entries
-      model.predict_jacobian_into(x_, z_hat, h);
-    } else {
-      model.predict_into(x_, z_hat);
-      model.jacobian_into(x_, h);
-    }
-    model.noise_into(R);
+    evaluate_into(model, z_hat, h, R);
     double y = z(0) - z_hat(0);  // S eq. (14); non-finite z or h(x) show here
     if (!std::isfinite(y)) {
       result.status = UpdateStatus::kNotFinite;
@@ -236,14 +229,7 @@ class Ekf {
       z_hat.resize(m);
       H.resize(m, kN);
       R.resize(m, m);
-      if constexpr (FusedMeasurementModel<Measurement, kN>) {
-        H.setZero();  // the fused call writes only the non-zero entries
-        model.predict_jacobian_into(x_, z_hat, H);
-      } else {
-        model.predict_into(x_, z_hat);
-        model.jacobian_into(x_, H);
-      }
-      model.noise_into(R);
+      evaluate_into(model, z_hat, H, R);
     } else {
       z_hat = model.predict(x_);
       H = model.jacobian(x_);
@@ -323,6 +309,20 @@ class Ekf {
     }
     commit(x, P, result);
     return result;
+  }
+
+  // h(x), H and R of an in-place model into storage of its size (H zero-filled for the fused
+  // call, which writes only the non-zero entries).
+  template <typename Measurement, typename VecZ, typename MatH, typename MatR>
+  void evaluate_into(const Measurement& model, VecZ& z_hat, MatH& H, MatR& R) const {
+    if constexpr (FusedMeasurementModel<Measurement, kN>) {
+      H.setZero();
+      model.predict_jacobian_into(x_, z_hat, H);
+    } else {
+      model.predict_into(x_, z_hat);
+      model.jacobian_into(x_, H);
+    }
+    model.noise_into(R);
   }
 
   // Applies an update's x and P (angles wrapped) when both are finite; the result's status.
