@@ -444,14 +444,15 @@ BoundResult compute_weighted_bound(const io::Dataset& dataset,
         variance = sensors.compass_variance;
         break;
       case NodeKind::kGnssEast:
-      case NodeKind::kGnssNorth:
+      case NodeKind::kGnssNorth: {
         // A fix of the vehicle centre, its error counted as white with the fix's own σ per
         // axis (docs/bound.md "GNSS": correlated receiver errors carry less information
         // about the absolute position, so this side of the bound is optimistic, i.e. lower).
+        const double sigma = dataset.gnss[node.index].sigma_h_m;
         h(node.kind == NodeKind::kGnssEast ? kPe : kPn) = 1.0;
-        variance = std::max(dataset.gnss[node.index].sigma_h_m * dataset.gnss[node.index].sigma_h_m,
-                            kMinSensorVariance);
+        variance = std::max(sigma * sigma, kMinSensorVariance);
         break;
+      }
       case NodeKind::kGnssSpeed:
         h(kSpeed) = 1.0;
         variance = sensors.gnss_speed_variance;

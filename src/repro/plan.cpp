@@ -295,8 +295,9 @@ sim::Scenario plan_scenario(const PlanSpec& spec, const PlanCandidate& candidate
       !road["shape"] ? "straight" : (road["shape"].IsScalar() ? road["shape"].Scalar() : "");
   // A uniform straight road: its bound per station is the same everywhere, so a stretch of
   // segment_m stands for every km (the cost is per km). Other shapes are simulated whole.
-  if (shape == "straight" && (!road["length_m"] || std::isfinite(number("length_m", kNaN)))) {
-    road["length_m"] = std::min(number("length_m", 100.0), spec.segment_m + 10.0);
+  if (shape == "straight") {
+    const double length = road["length_m"] ? number("length_m", kNaN) : 100.0;
+    if (std::isfinite(length)) road["length_m"] = std::min(length, spec.segment_m + 10.0);
   }
   const bool tunnel = number("tunnel_height_m", 0.0) > 0.0;
   YAML::Node s(YAML::NodeType::Map);

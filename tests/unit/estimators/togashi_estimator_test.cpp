@@ -309,28 +309,25 @@ TEST(TogashiOptions, YamlSetsOptionsAndRejectsUnknownKeysWithTheirLine) {
   EXPECT_DOUBLE_EQ(options.distance_cutoff_m, 30.0);
   EXPECT_FALSE(options.imu.tilt_from_accelerometer);
 
+  // The error a configuration gives (a failure when it is accepted).
+  auto error_of = [](const char* yaml) {
+    try {
+      (void)TogashiOptions::from_yaml(YAML::Load(yaml), "cfg.yaml");
+    } catch (const Error& error) {
+      return error;
+    }
+    ADD_FAILURE() << "accepted: " << yaml;
+    return Error("", 0, "", "none");
+  };
   // A complex key is no option name (fuzz/method_config_fuzz.cpp, session 9).
-  try {
-    (void)TogashiOptions::from_yaml(YAML::Load("epsilon_m: 0.05\n? {a: 1}\n: 2\n"), "cfg.yaml");
-    FAIL() << "a map as an option name accepted";
-  } catch (const Error& error) {
-    EXPECT_EQ(error.where().file, "cfg.yaml");
-    EXPECT_EQ(error.where().line, 2u);
-  }
-  try {
-    (void)TogashiOptions::from_yaml(YAML::Load("epsilon_m: 0.05\nepsilonm: 1\n"), "cfg.yaml");
-    FAIL() << "unknown key accepted";
-  } catch (const Error& error) {
-    EXPECT_EQ(error.where().field, "epsilonm");
-    EXPECT_EQ(error.where().line, 2u);
-    EXPECT_EQ(error.where().file, "cfg.yaml");
-  }
-  try {
-    (void)TogashiOptions::from_yaml(YAML::Load("imu:\n  max_gap: 1\n"), "cfg.yaml");
-    FAIL() << "unknown nested key accepted";
-  } catch (const Error& error) {
-    EXPECT_EQ(error.where().field, "imu.max_gap");
-  }
+  const Error complex_key = error_of("epsilon_m: 0.05\n? {a: 1}\n: 2\n");
+  EXPECT_EQ(complex_key.where().file, "cfg.yaml");
+  EXPECT_EQ(complex_key.where().line, 2u);
+  const Error unknown = error_of("epsilon_m: 0.05\nepsilonm: 1\n");
+  EXPECT_EQ(unknown.where().field, "epsilonm");
+  EXPECT_EQ(unknown.where().line, 2u);
+  EXPECT_EQ(unknown.where().file, "cfg.yaml");
+  EXPECT_EQ(error_of("imu:\n  max_gap: 1\n").where().field, "imu.max_gap");
   EXPECT_THROW((void)TogashiOptions::from_yaml(YAML::Load("epsilon_m: fast\n")), Error);
   EXPECT_THROW((void)TogashiOptions::from_yaml(YAML::Load("centre_method: median\n")), Error);
   try {
