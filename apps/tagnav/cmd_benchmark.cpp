@@ -6,15 +6,18 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "commands.hpp"
 #include "progress.hpp"
 #include "run_settings.hpp"
+#include "tagnav/core/error.hpp"
 #include "tagnav/report/figure.hpp"
 #include "tagnav/repro/benchmark.hpp"
 #include "tagnav/repro/presets.hpp"
@@ -31,9 +34,28 @@ struct BenchmarkCliOptions {
   unsigned threads = 0;  // 0: hardware concurrency
   bool survey = true;
   bool bound = true;
+  std::vector<std::string> configs;  // METHOD=FILE
   bool list = false;
   bool json = false;
 };
+
+// --config METHOD=FILE: the method's options from FILE (parsed and checked by
+// BenchmarkOptions::validate and before the runs, with FILE and its line in the errors).
+repro::MethodConfig read_method_config(const std::string& argument) {
+  const auto equals = argument.find('=');
+  if (equals == std::string::npos || equals == 0 || equals + 1 == argument.size()) {
+    throw Error("", 0, "--config", "expected METHOD=FILE, got '" + argument + "'");
+  }
+  repro::MethodConfig config;
+  config.method = argument.substr(0, equals);
+  config.source = argument.substr(equals + 1);
+  std::ifstream file(config.source, std::ios::binary);
+  if (!file) throw Error(config.source, 0, "--config", "cannot open the file");
+  std::ostringstream text;
+  text << file.rdbuf();
+  config.yaml = text.str();
+  return config;
+}
 
 nlohmann::json number(double value) {
   return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
@@ -42,6 +64,14 @@ nlohmann::json number(double value) {
 nlohmann::json spread_json(const repro::SeedSpread& s) {
   return {{"mean", number(s.mean)}, {"min", number(s.min)}, {"max", number(s.max)},
           {"sd", number(s.sd)},     {"count", s.count},     {"missing", s.missing}};
+}
+
+nlohmann::json configs_json(const std::vector<repro::MethodConfig>& configs) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& config : configs) {
+    out.push_back({{"method", config.method}, {"file", config.source}, {"yaml", config.yaml}});
+  }
+  return out;
 }
 
 void run_benchmark_command(const BenchmarkCliOptions& cli, const GlobalOptions& global) {
@@ -64,6 +94,9 @@ void run_benchmark_command(const BenchmarkCliOptions& cli, const GlobalOptions& 
   options.threads = threads_to_use(cli.threads);
   options.survey = cli.survey;
   options.bound = cli.bound;
+  for (const auto& argument : cli.configs) {
+    options.method_configs.push_back(read_method_config(argument));
+  }
   options.validate();
 
   Progress progress(global.quiet || cli.json, "benchmark:");
@@ -101,6 +134,7 @@ void run_benchmark_command(const BenchmarkCliOptions& cli, const GlobalOptions& 
                                 {"threads", result.threads},
                                 {"survey", result.survey},
                                 {"bound", result.bound},
+                                {"configs", configs_json(result.method_configs)},
                                 {"wall_time_s", result.wall_time_s},
                                 {"output", cli.output},
                                 {"messages", written.messages},
@@ -148,6 +182,12 @@ void add_benchmark_command(CLI::App& app, GlobalOptions& global) {
       ->check(CLI::Range(1U, 1000U))
       ->default_val(3);
   cmd->add_option("-j,--threads", options->threads, "Worker threads (default: all cores)");
+  cmd->add_option("-c,--config", options->configs,
+                  "METHOD=FILE: run METHOD with the options in FILE (the YAML map `tagnav locate "
+                  "--config` takes), merged over the protocol's configuration key by key (a key "
+                  "in FILE wins; maps merge, so `ranging: {max_range_m: 10}` keeps the survey's "
+                  "σ(d)); repeat for other methods. README.md and --json record it")
+      ->type_name("METHOD=FILE");
   cmd->add_flag("!--no-survey", options->survey,
                 "No site survey: every method ranges with its built-in default model");
   cmd->add_flag("!--no-bound", options->bound,

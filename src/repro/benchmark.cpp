@@ -125,12 +125,13 @@ double ratio(double value, double bound) {
 }
 }  // namespace
 
-BenchmarkRun run_one(const Drive& drive, const std::string& method) {
+BenchmarkRun run_one(const Drive& drive, const std::string& method, const MethodConfig* user) {
   const bool surveyed =
       drive.survey.has_value() && protocol_uses_survey(method, drive.dataset.meta.rssi_unit);
   const estimators::DatasetContext context(drive.dataset,
                                            surveyed ? drive.survey->model.get() : nullptr);
-  const YAML::Node config = protocol_method_config(method, drive.survey ? &*drive.survey : nullptr);
+  YAML::Node config = protocol_method_config(method, drive.survey ? &*drive.survey : nullptr);
+  if (user != nullptr) config = merge_method_config(config, parse_method_config(*user));
   BenchmarkRun out;
   out.preset = drive.preset;
   out.method = method;
@@ -258,6 +259,40 @@ void check_unique(const std::vector<std::string>& names, const char* field) {
 
 }  // namespace
 
+YAML::Node parse_method_config(const MethodConfig& config) {
+  YAML::Node node;
+  try {
+    node = YAML::Load(config.yaml);
+  } catch (const YAML::Exception& e) {
+    throw Error(config.source, static_cast<std::size_t>(e.mark.line + 1), "", e.msg);
+  }
+  if (node.IsNull()) return YAML::Node(YAML::NodeType::Map);
+  if (!node.IsMap()) {
+    throw Error(config.source, 1, "",
+                "a configuration of '" + config.method + "' must be a YAML map of its options");
+  }
+  return node;
+}
+
+YAML::Node merge_method_config(const YAML::Node& base, const YAML::Node& over) {
+  YAML::Node merged = YAML::Clone(base);
+  if (!merged.IsMap()) merged = YAML::Node(YAML::NodeType::Map);
+  for (const auto& entry : over) {
+    // Plain keys only, as every option reader requires; another key is left for the method's
+    // reader to refuse with its line.
+    if (!entry.first.IsScalar()) {
+      merged.force_insert(YAML::Clone(entry.first), YAML::Clone(entry.second));
+      continue;
+    }
+    const std::string key = entry.first.Scalar();
+    const YAML::Node existing = merged[key];
+    merged[key] = existing.IsMap() && entry.second.IsMap()
+                      ? merge_method_config(existing, entry.second)
+                      : YAML::Clone(entry.second);
+  }
+  return merged;
+}
+
 void BenchmarkOptions::validate() const {
   if (seeds.empty()) throw Error("", 0, "seeds", "at least one seed is needed");
   std::set<std::uint64_t> unique_seeds(seeds.begin(), seeds.end());
@@ -280,6 +315,19 @@ void BenchmarkOptions::validate() const {
       for (const auto& m : known_methods) list += (list.empty() ? "" : ", ") + m;
       throw Error("", 0, "methods", "unknown method '" + method + "' (known: " + list + ")");
     }
+  }
+  std::set<std::string> configured;
+  for (const auto& config : method_configs) {
+    const auto& run = methods.empty() ? known_methods : methods;
+    if (std::find(run.begin(), run.end(), config.method) == run.end()) {
+      throw Error(config.source, 0, "config",
+                  "a configuration for '" + config.method + "', which this run does not include");
+    }
+    if (!configured.insert(config.method).second) {
+      throw Error(config.source, 0, "config",
+                  "a second configuration for '" + config.method + "' (one per method)");
+    }
+    (void)parse_method_config(config);  // a malformed file is refused before any drive runs
   }
 }
 
@@ -354,6 +402,31 @@ SeedSpread seed_spread(const std::vector<double>& values) {
   return s;
 }
 
+namespace {
+// A mistyped option in a user's configuration is the user's error, not a result of every
+// run: refused once, before phase 2, naming the file. A drive the method refuses with the
+// protocol's own configuration too is left to the runs (a result, as without --config).
+void check_user_config(const detail::Drive& drive, const MethodConfig& config) {
+  const bool surveyed =
+      drive.survey.has_value() && protocol_uses_survey(config.method, drive.dataset.meta.rssi_unit);
+  const estimators::DatasetContext context(drive.dataset,
+                                           surveyed ? drive.survey->model.get() : nullptr);
+  const YAML::Node protocol =
+      protocol_method_config(config.method, drive.survey ? &*drive.survey : nullptr);
+  try {
+    (void)estimators::make_estimator(config.method, context.context(), protocol);
+  } catch (const Error&) {
+    return;
+  }
+  try {
+    (void)estimators::make_estimator(config.method, context.context(),
+                                     merge_method_config(protocol, parse_method_config(config)));
+  } catch (const Error& error) {
+    throw Error(config.source, 0, "config", "'" + config.method + "': " + error.what());
+  }
+}
+}  // namespace
+
 BenchmarkResult run_benchmark(const BenchmarkOptions& options) {
   options.validate();
   const auto start = std::chrono::steady_clock::now();
@@ -378,12 +451,21 @@ BenchmarkResult run_benchmark(const BenchmarkOptions& options) {
                                        options.bound);
     progress.done("simulate " + preset + " seed " + std::to_string(seed));
   });
+  result.method_configs = options.method_configs;
+  std::vector<const MethodConfig*> user_config(n_methods, nullptr);
+  for (const MethodConfig& config : options.method_configs) {
+    const auto m = static_cast<std::size_t>(
+        std::find(result.methods.begin(), result.methods.end(), config.method) -
+        result.methods.begin());
+    user_config[m] = &config;
+    if (!drives.empty()) check_user_config(drives.front(), config);
+  }
   // Phase 2: every method on every drive.
   result.runs.resize(drives.size() * n_methods);
   parallel_for(result.runs.size(), options.threads, [&](std::size_t i) {
     const Drive& drive = drives[i / n_methods];
     const std::string& method = result.methods[i % n_methods];
-    result.runs[i] = detail::run_one(drive, method);
+    result.runs[i] = detail::run_one(drive, method, user_config[i % n_methods]);
     progress.done(method + " on " + drive.preset + " seed " + std::to_string(drive.seed));
   });
 

@@ -37,8 +37,10 @@ struct Drive {
 [[nodiscard]] Drive simulate_drive(const sim::Scenario& scenario, const std::string& label,
                                    std::uint64_t seed, bool survey, bool bound);
 
-/// Runs `method` on the drive with the protocol's configuration and scores it in the window.
-[[nodiscard]] BenchmarkRun run_one(const Drive& drive, const std::string& method);
+/// Runs `method` on the drive with the protocol's configuration (with `user`'s options
+/// merged over it when given) and scores it in the window.
+[[nodiscard]] BenchmarkRun run_one(const Drive& drive, const std::string& method,
+                                   const MethodConfig* user = nullptr);
 
 /// report::write_experiment_outputs into `dir`, with the interactive page named
 /// `html_name` (README.md links it) instead of report.html; returns the files written.

@@ -2,6 +2,8 @@
 // report::write_experiment_outputs lays out README.md, tables/, figures/ and the interactive
 // page, which is named benchmark.html here; benchmark.csv and benchmark_runs.csv hold every
 // number for scripts.
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -118,6 +120,22 @@ std::string read_text(const fs::path& path) {
   return text.str();
 }
 
+// The user's configurations (--config), each in YAML flow style, so that a README says what
+// was run.
+std::string configs_text(const std::vector<MethodConfig>& configs) {
+  if (configs.empty()) return "";
+  std::string text = " Method configurations given with --config, merged over the protocol's:";
+  for (std::size_t i = 0; i < configs.size(); ++i) {
+    YAML::Emitter flow;
+    flow.SetMapFormat(YAML::Flow);
+    flow.SetSeqFormat(YAML::Flow);
+    flow << parse_method_config(configs[i]);
+    text += std::string(i == 0 ? " " : "; ") + configs[i].method + " from " + configs[i].source +
+            " `" + flow.c_str() + "`";
+  }
+  return text + ".";
+}
+
 }  // namespace
 
 report::ExperimentReport benchmark_report(const BenchmarkResult& result) {
@@ -142,7 +160,8 @@ report::ExperimentReport benchmark_report(const BenchmarkResult& result) {
       "; no method gets an initial state (GNSS only where the preset has it: gnss_outage_dr); "
       "the estimates are scored while the vehicle centre is between the first and the last "
       "tag station (the whole drive on a preset without tags). RMS, p95 and lateral RMS are "
-      "means over seeds; min–max and the worst seed show the spread.";
+      "means over seeds; min–max and the worst seed show the spread." +
+      configs_text(result.method_configs);
 
   out.messages = result.messages;
   report::Table table;

@@ -34,6 +34,14 @@ namespace tagnav::repro {
 struct SiteSurvey;
 
 /// What to run.
+/// A method configuration given to the benchmark: the method, where it came from (a file
+/// name, for the report and the messages) and its YAML text (a map of the method's options).
+struct MethodConfig {
+  std::string method;
+  std::string source;
+  std::string yaml;
+};
+
 struct BenchmarkOptions {
   /// Preset names (scenarios/NAME.yaml, embedded); empty = default_benchmark_presets().
   std::vector<std::string> presets;
@@ -46,11 +54,17 @@ struct BenchmarkOptions {
   bool survey = true;
   /// Compute each drive's PCRB (bound/pcrb.hpp) for the bound and RMS/bound columns.
   bool bound = true;
+  /// A user's options for some methods (`tagnav benchmark --config METHOD=FILE`), merged over
+  /// the protocol's configuration (protocol_method_config): a key given here wins, maps are
+  /// merged key by key, so `ranging: {max_range_m: 10}` keeps the survey's σ(d). Each is
+  /// parsed per run (yaml-cpp nodes are not shared between the worker threads).
+  std::vector<MethodConfig> method_configs;
   /// Called from the worker threads one call at a time: stage ("simulate song_straight_walls
   /// seed 2", "locate ...") and the fraction of the whole run done, in [0, 1].
   ReproProgress progress;
   /// Throws tagnav::Error naming the bad field: no seeds or a repeated one, threads 0, an
-  /// unknown preset or method, a repeated preset or method.
+  /// unknown preset or method, a repeated preset or method; a method configuration for a
+  /// method not in the run, given twice, or not a YAML map (its source and line).
   void validate() const;
 };
 
@@ -73,6 +87,12 @@ struct BenchmarkOptions {
 /// togashi and runs without a survey get an empty map (the method's defaults).
 [[nodiscard]] YAML::Node protocol_method_config(const std::string& method,
                                                 const SiteSurvey* survey);
+/// The options map of a method configuration (an empty text is an empty map); throws
+/// tagnav::Error with its source and line when it is not YAML or not a map.
+[[nodiscard]] YAML::Node parse_method_config(const MethodConfig& config);
+/// `over` merged into a copy of `base`: keys of `over` win; where both hold a map under a
+/// key, the maps are merged the same way (sequences and scalars are replaced whole).
+[[nodiscard]] YAML::Node merge_method_config(const YAML::Node& base, const YAML::Node& over);
 
 /// One method on one drive.
 struct BenchmarkRun {
@@ -146,8 +166,9 @@ struct BenchmarkResult {
   unsigned threads = 1;
   bool survey = true;
   bool bound = true;
-  std::vector<BenchmarkRun> runs;    ///< preset-major, then seed, then method
-  std::vector<BenchmarkCell> cells;  ///< preset-major, then method: presets x methods
+  std::vector<MethodConfig> method_configs;  ///< as given (BenchmarkOptions)
+  std::vector<BenchmarkRun> runs;            ///< preset-major, then seed, then method
+  std::vector<BenchmarkCell> cells;          ///< preset-major, then method: presets x methods
   /// Per preset (aligned with `presets`): tags and the mean drive duration over seeds.
   std::vector<std::size_t> tags;
   std::vector<double> drive_s;

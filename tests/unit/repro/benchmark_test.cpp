@@ -235,6 +235,61 @@ TEST(Benchmark, ProtocolConfigFollowsTheDemo) {
   EXPECT_FALSE(tight["ranging"]["max_range_m"]);
 }
 
+TEST(Benchmark, UserConfigMergesOverTheProtocolKeyByKey) {
+  SiteSurvey survey;
+  survey.usable_range_m = 12.0;
+  const YAML::Node protocol = protocol_method_config("fukf", &survey);
+  const YAML::Node merged = merge_method_config(
+      protocol, YAML::Load("{ranging: {max_range_m: 9}, shared_scale_ranges: true, "
+                           "beta_few_tags: [0.5, 0.5]}"));
+  // a key of the user's wins, the map it sits in keeps the protocol's other keys
+  EXPECT_DOUBLE_EQ(merged["ranging"]["max_range_m"].as<double>(), 9.0);
+  EXPECT_TRUE(merged["ranging"]["sigma_from_model"].as<bool>());
+  EXPECT_TRUE(merged["shared_scale_ranges"].as<bool>());
+  EXPECT_EQ(merged["beta_few_tags"].size(), 2U);
+  // and the protocol's own node is left as it was
+  EXPECT_DOUBLE_EQ(protocol["ranging"]["max_range_m"].as<double>(), 12.0);
+  EXPECT_FALSE(protocol["shared_scale_ranges"]);
+  // a scalar over a map replaces it whole (the method's reader then says what it expects)
+  EXPECT_TRUE(merge_method_config(protocol, YAML::Load("{ranging: 3}"))["ranging"].IsScalar());
+  // an empty text is an empty map; a sequence or broken YAML names the file and line
+  EXPECT_EQ(parse_method_config({"fukf", "empty.yaml", ""}).size(), 0U);
+  try {
+    (void)parse_method_config({"fukf", "list.yaml", "\n[1, 2]"});
+    ADD_FAILURE() << "a sequence was taken as a configuration";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where().file, "list.yaml");
+  }
+  EXPECT_THROW((void)parse_method_config({"fukf", "bad.yaml", "a: [1, 2"}), Error);
+}
+
+TEST(Benchmark, UserConfigReachesTheRunsAndIsRecorded) {
+  // GIVEN rfid-ekf configured to output at 5 Hz instead of its default 1 Hz (S Table 3)
+  BenchmarkOptions options = small_options(1);
+  const BenchmarkResult plain = run_benchmark(options);
+  options.method_configs = {{"rfid-ekf", "five_hz.yaml", "output_rate_hz: 5"}};
+  const BenchmarkResult configured = run_benchmark(options);
+  // THEN its runs give about five times the estimates, togashi's are untouched
+  ASSERT_EQ(plain.runs.size(), 2U);
+  ASSERT_EQ(configured.runs.size(), 2U);
+  EXPECT_EQ(configured.runs[0].estimates, plain.runs[0].estimates);  // togashi
+  EXPECT_GT(configured.runs[1].estimates, 4 * plain.runs[1].estimates);
+  // AND the README says which configuration ran
+  const std::string summary = benchmark_report(configured).summary;
+  EXPECT_NE(summary.find("rfid-ekf from five_hz.yaml `{output_rate_hz: 5}`"), std::string::npos)
+      << summary;
+  EXPECT_EQ(benchmark_report(plain).summary.find("--config"), std::string::npos);
+  // AND a mistyped option is refused once, before the runs, naming the file
+  options.method_configs = {{"rfid-ekf", "typo.yaml", "output_rate: 5"}};
+  try {
+    (void)run_benchmark(options);
+    ADD_FAILURE() << "a mistyped option ran";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where().file, "typo.yaml");
+    EXPECT_NE(std::string(e.what()).find("output_rate"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Benchmark, BadOptionsNameTheirField) {
   auto field_of = [](const BenchmarkOptions& options) {
     try {
@@ -260,6 +315,11 @@ TEST(Benchmark, BadOptionsNameTheirField) {
   options = small_options(1);
   options.presets = {"default", "default"};
   EXPECT_EQ(field_of(options), "presets");
+  options = small_options(1);
+  options.method_configs = {{"fukf", "f.yaml", ""}};  // fukf is not in this run
+  EXPECT_EQ(field_of(options), "config");
+  options.method_configs = {{"togashi", "a.yaml", ""}, {"togashi", "b.yaml", ""}};
+  EXPECT_EQ(field_of(options), "config");
 }
 
 }  // namespace
