@@ -89,6 +89,10 @@ struct TightEstimator::Impl {
   // transmission (one tag, one time), held until the packet is complete.
   std::vector<io::RfidRecord> packet;
   void flush_packet();
+  // A filter of this run (the smoother's lag bookkeeping only when something smooths).
+  tight::TightFilter make_filter(const State& x, const StateMatrix& P) const;
+  // The error a reading shares with the tag's other readings (TightOptions::Correlated).
+  std::optional<tight::SharedError> shared_error(const Reading& r) const;
   // Fringe scan (TightOptions::Lock::scan_*): offsets from the committed estimate in road
   // axes (along, across) and their forgotten robust costs.
   std::vector<Eigen::Vector2d> scan_offsets;  // [0] = (0, 0), the estimate itself
@@ -148,7 +152,7 @@ struct TightEstimator::Impl {
   // One row on every hypothesis; accounting of the event by the committed filter's outcome.
   template <class Predict>
   void update_all(Predict predict, double z, const tight::RowNoise& noise, bool rssi,
-                  const char* gated_reason);
+                  const char* gated_reason, const tight::SharedError* shared = nullptr);
 
   void on_rfid(const io::RfidRecord& rfid);
   // The RSSI prediction of a reading at a state and its road (distance or image law).

@@ -156,6 +156,11 @@ void TightOptions::validate() const {
   require(non_negative(outliers.packet_sigma), "outliers.packet_sigma",
           "expected >= 0 [σ] (0 = off)");
   require(outliers.min_rows >= 3, "outliers.min_rows", "expected >= 3 (a median needs a majority)");
+  require(non_negative(correlated.tag_sigma), "correlated.tag_sigma",
+          "expected >= 0 [dataset unit] (0 = off)");
+  require(non_negative(correlated.tag_decorrelation_m), "correlated.tag_decorrelation_m",
+          "expected >= 0 [m] (0 = constant)");
+  require(positive(correlated.forget_m), "correlated.forget_m", "expected > 0 [m]");
   require(non_negative(lanes.change_rate_per_s), "lanes.change_rate_per_s", "expected >= 0 [1/s]");
   require(lanes.emission_exponent > 0.0 && lanes.emission_exponent <= 1.0,
           "lanes.emission_exponent", "expected a value in (0, 1]");
@@ -266,6 +271,12 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"outage_s", &O::Lock::outage_s}});
   read_map(reader, "outliers", o.outliers,
            {{"packet_sigma", &O::Outliers::packet_sigma}, {"min_rows", &O::Outliers::min_rows}});
+  read_map(reader, "correlated", o.correlated,
+           {{"tag_sigma", &O::Correlated::tag_sigma},
+            {"tag_decorrelation_m", &O::Correlated::tag_decorrelation_m},
+            {"forget_m", &O::Correlated::forget_m},
+            {"split", &O::Correlated::split},
+            {"searching", &O::Correlated::searching}});
   read_map(reader, "lanes", o.lanes,
            {{"enabled", &O::Lanes::enabled},
             {"change_rate_per_s", &O::Lanes::change_rate_per_s},

@@ -75,7 +75,7 @@ void TightEstimator::Impl::start_known(double t, const TightOptions::Initial& in
   P(tight::kSpeed, tight::kSpeed) = init.sigma_speed_mps * init.sigma_speed_mps;
   P(tight::kYaw, tight::kYaw) = init.sigma_yaw_rad * init.sigma_yaw_rad;
   bank.clear();
-  bank.push_back({tight::TightFilter(x, P, options.process_noise), {}});
+  bank.push_back({make_filter(x, P), {}});
   t_filter = t;
   phase = Phase::kCommitted;
   commit_time = t;
@@ -115,7 +115,7 @@ bool TightEstimator::Impl::start_search(double t_first, const std::vector<io::Ev
         x(tight::kSpeed) = hypothesis.x(2) / (1.0 + k * step);
         P(tight::kWheelScale, tight::kWheelScale) = 0.25 * step * step;  // half a step, 1σ
       }
-      bank.push_back({tight::TightFilter(x, P, options.process_noise), {}});
+      bank.push_back({make_filter(x, P), {}});
     }
   }
   t_filter = t_first;
@@ -218,7 +218,7 @@ void TightEstimator::Impl::relocalise(double t) {
       P.middleRows<2>(tight::kPe).setZero();
       P.middleCols<2>(tight::kPe).setZero();
       P.block<2, 2>(tight::kPe, tight::kPe) = P_position;
-      laid.push_back({tight::TightFilter(x, P, options.process_noise), {}});
+      laid.push_back({make_filter(x, P), {}});
     }
   }
   bank = std::move(laid);

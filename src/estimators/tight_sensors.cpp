@@ -168,7 +168,36 @@ std::optional<TightEstimator::Impl::Reading> TightEstimator::Impl::convert(
     const double sigma = std::abs(slope) * sigma_d;
     if (sigma > 0.0 && std::isfinite(sigma)) r.sigma = sigma;
   }
+  const TightOptions::Correlated& c = options.correlated;
+  if (c.split && c.tag_sigma > 0.0) {
+    // The part of the reading's variance the tag's offset takes (floored: fading stays).
+    r.sigma = std::sqrt(
+        std::max(r.sigma * r.sigma - c.tag_sigma * c.tag_sigma, 0.25 * r.sigma * r.sigma));
+  }
   return r;
+}
+
+tight::TightFilter TightEstimator::Impl::make_filter(const State& x, const StateMatrix& P) const {
+  tight::TightFilter filter(x, P, options.process_noise);
+  filter.set_track_lag(options.smooth || options.smoother_lag_s > 0.0);
+  return filter;
+}
+
+// The tag's RSSI offset (TightOptions::Correlated): its own r(1) error and the law's model
+// error at its geometry are in every antenna's reading of the tag and in its next packets
+// (docs/simulator.md: r1_i = r1 + σ_r1 e_i, common to the tag's links), so its readings are
+// not independent evidence of the position; as independent rows the filter over-counted the
+// along-track information and certified a wrong wheel scale (docs/methods/tight.md
+// "Session 9").
+std::optional<tight::SharedError> TightEstimator::Impl::shared_error(const Reading& r) const {
+  const TightOptions::Correlated& c = options.correlated;
+  if (!(c.tag_sigma > 0.0) || (!c.searching && phase != Phase::kCommitted)) return std::nullopt;
+  tight::SharedError error;
+  error.id = r.tag_index;
+  error.variance = c.tag_sigma * c.tag_sigma;
+  error.decorrelation_m = c.tag_decorrelation_m;
+  error.forget_m = c.forget_m;
+  return error;
 }
 
 tight::RowNoise TightEstimator::Impl::rssi_noise(double sigma) const {
@@ -190,7 +219,8 @@ tight::RowNoise TightEstimator::Impl::plain_noise(double sigma, bool angle) cons
 // One row on every hypothesis; accounting of the event by the committed filter's outcome.
 template <class Predict>
 void TightEstimator::Impl::update_all(Predict predict, double z, const tight::RowNoise& noise,
-                                      bool rssi, const char* gated_reason) {
+                                      bool rssi, const char* gated_reason,
+                                      const tight::SharedError* shared) {
   if (phase == Phase::kSearching) {
     const double widen2 = rssi ? options.start.widen_m * options.start.widen_m : 0.0;
     for (Hypothesis& h : bank) {
@@ -203,14 +233,14 @@ void TightEstimator::Impl::update_all(Predict predict, double z, const tight::Ro
                           prediction.H(tight::kPn) * prediction.H(tight::kPn);
         scored.sigma = std::sqrt(noise.sigma * noise.sigma + g2 * widen2);
       }
-      static_cast<void>(h.filter.update(prediction, z, scored));
+      static_cast<void>(h.filter.update(prediction, z, scored, shared));
     }
     use();
     return;
   }
   Hypothesis& h = bank.front();
   refresh_road(h);
-  const tight::RowOutcome outcome = h.filter.update(predict(h), z, noise);
+  const tight::RowOutcome outcome = h.filter.update(predict(h), z, noise, shared);
   if (rssi && options.lock.scan_along_m > 0.0) {
     row_times.push_back(t_filter);
     while (t_filter - row_times.front() > options.lock.window_s) row_times.pop_front();
@@ -336,8 +366,9 @@ void TightEstimator::Impl::apply_rssi(const Reading& r, const io::RfidRecord& rf
   if (phase == Phase::kCommitted && options.lock.scan_along_m > 0.0 && context.road != nullptr) {
     scan_lock(bank.front(), predict_at, rfid.rssi, noise);
   }
+  const std::optional<tight::SharedError> shared = shared_error(r);
   update_all([&](Hypothesis& h) { return predict_at(h.filter.state(), h.road); }, rfid.rssi, noise,
-             true, reasons::kRssiGated);
+             true, reasons::kRssiGated, shared ? &*shared : nullptr);
 }
 
 // The packet screen (TightOptions::Outliers): the antennas of one transmission read the same

@@ -208,6 +208,23 @@ struct TightOptions {
     double packet_sigma = 0.0;  ///< [σ of the innovation], >= 0 (0 = off)
     int min_rows = 3;           ///< >= 3
   } outliers;
+  /// Errors the RSSI rows share (docs/methods/tight.md "Session 10"; tag_sigma > 0 turns
+  /// it on): each tag's RSSI offset — its own r(1) and the law's model error at its
+  /// geometry, common to every antenna's reading of it and to its next packets — is a
+  /// Schmidt-Kalman consider state of the filter (tight::SharedError): its cross-covariance
+  /// with the state is carried, its value never estimated, so the tag's readings count once
+  /// for what they share. Opened at the tag's first reading, dropped after forget_m without
+  /// one.
+  struct Correlated {
+    double tag_sigma = 0.0;            ///< 1σ of a tag's offset [dataset unit], >= 0 (0 = off)
+    double tag_decorrelation_m = 0.0;  ///< Gauss–Markov length in distance [m], >= 0 (0 = constant)
+    double forget_m = 20.0;            ///< [m] travelled without a reading of the tag, > 0
+    /// The rows' own σ reduced so that a reading's total variance stays rssi_sigma²
+    /// (the survey's residual σ already holds the tags' spread), floored at rssi_sigma / 2.
+    bool split = false;
+    /// Also in the start search's hypotheses (false: only the committed filter's rows).
+    bool searching = true;
+  } correlated;
   /// Lane HMM (needs a road).
   struct Lanes {
     bool enabled = true;

@@ -8,6 +8,7 @@
 /// the smoother exact (tight_smoother.hpp).
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <vector>
 
 #include "tagnav/estimators/tight_model.hpp"
@@ -20,6 +21,20 @@ struct RowNoise {
   double huber_k = 0.0;   ///< Huber threshold in σ of the innovation; 0 = Gaussian
   double gate_nis = 0.0;  ///< χ² (1 dof) gate on the NIS; 0 = off
   bool angle = false;     ///< residual wrapped to (−π, π]
+};
+
+/// An error that several rows share (docs/methods/tight.md "Session 10"): a tag's RSSI offset
+/// (its own r(1) and the law's model error at its geometry) is in every antenna's reading of
+/// it and in its next packets, so those rows are not independent. The filter carries it as a
+/// Schmidt "consider" state: its cross-covariance with the state is propagated and updated,
+/// its value is never estimated (zero mean, its prior variance kept), so its rows count
+/// once for what they share. It is opened at its first row and forgotten (marginalised:
+/// its column dropped) once `forget_m` has been travelled without a row of it.
+struct SharedError {
+  std::size_t id = 0;            ///< which error (the caller's key, e.g. a tag's index)
+  double variance = 0.0;         ///< prior variance [unit² of the row], > 0
+  double decorrelation_m = 0.0;  ///< Gauss–Markov length in distance travelled [m]; 0 = constant
+  double forget_m = 0.0;         ///< dropped after this distance without a row [m], > 0
 };
 
 /// What one scalar update did.
@@ -52,14 +67,21 @@ class TightFilter {
 
   /// Time update over dt >= 0 with the IMU input held (zero-order hold).
   void predict(const ImuInput& u, double dt);
-  /// One scalar row: z measured, prediction from the models.
-  RowOutcome update(const ScalarPrediction& prediction, double z, const RowNoise& noise);
+  /// One scalar row: z measured, prediction from the models; `shared` (optional) is the
+  /// error the row shares with other rows (z = h(x) + o + v, o that error).
+  RowOutcome update(const ScalarPrediction& prediction, double z, const RowNoise& noise,
+                    const SharedError* shared = nullptr);
   /// Closes the current output epoch at time t (the filter must be at t) and starts the next.
   [[nodiscard]] EpochRecord close_epoch(double t);
   /// Moves the position by `delta` (ENU [m]), and the lagged epoch's with it: the track
   /// since the last epoch is translated, P and the cross-covariance are kept (the fringe
   /// scan's correction of a wrong lock, TightOptions::Lock).
   void shift_position(const Eigen::Vector2d& delta);
+  /// Whether the previous epoch is carried for the smoother (default true); a filter whose
+  /// epochs are not smoothed skips that bookkeeping (its filtered output is unchanged).
+  void set_track_lag(bool track) noexcept { track_lag_ = track; }
+  /// Shared errors currently carried (SharedError).
+  [[nodiscard]] std::size_t shared_errors() const noexcept { return shared_.size(); }
   /// Adds to the RSSI rows counted in the current epoch.
   void count_signal() { ++signals_in_epoch_; }
 
@@ -81,6 +103,19 @@ class TightFilter {
   StateMatrix C_ = StateMatrix::Zero();  ///< Cov(x_current, x_lag)
   int signals_in_epoch_ = 0;
   double log_likelihood_ = 0.0;
+  bool track_lag_ = true;
+  // Shared errors (SharedError): Cov(x, o) and Cov(x_lag, o) of each, and the distance
+  // travelled (odometer_m_) at its last row.
+  struct Shared {
+    SharedError error;
+    double last_odometer_m = 0.0;
+    Eigen::Matrix<double, kStateDim, 1> c = Eigen::Matrix<double, kStateDim, 1>::Zero();
+    Eigen::Matrix<double, kStateDim, 1> c_lag = Eigen::Matrix<double, kStateDim, 1>::Zero();
+  };
+  std::vector<Shared> shared_;
+  // The entry of `error` (forgetting the stale ones first), opened at its first row.
+  Shared* shared_entry(const SharedError& error);
+  double odometer_m_ = 0.0;  ///< distance travelled by the estimate [m]
 };
 
 }  // namespace tagnav::estimators::tight

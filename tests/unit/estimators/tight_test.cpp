@@ -193,6 +193,158 @@ TEST(TightFilter, GateRefusesAnOutlierAndCountsItInTheLikelihood) {
               1e-12);
 }
 
+// A row on the east position alone: z = pe (+ shared error) + noise.
+tight::ScalarPrediction east_row(const State& x) {
+  tight::ScalarPrediction prediction;
+  prediction.value = x(tight::kPe);
+  prediction.H(tight::kPe) = 1.0;
+  return prediction;
+}
+
+tight::SharedError shared_error(std::size_t id, double variance) {
+  tight::SharedError error;
+  error.id = id;
+  error.variance = variance;
+  error.forget_m = 1e9;
+  return error;
+}
+
+TEST(TightFilter, SharedErrorCovarianceIsTheTrueErrorOfItsEstimate) {
+  // GIVEN a static position with prior variance P0 and N rows z_i = pe + o + v_i that share
+  // one offset o (var p, a tag's r1 error) besides their own noise (var r) WHEN they are
+  // applied with the offset as a shared error (Schmidt-Kalman consider state) THEN the
+  // filter's variance is the Monte Carlo variance of its error, it is no better than the
+  // optimal batch 1/(1/P0 + N/(r + N p)), and the same rows as independent claim a variance
+  // far below their true error (the over-counting of docs/methods/tight.md "Session 9").
+  constexpr double kP0 = 4.0;
+  constexpr double kShared = 1.0;
+  constexpr double kOwn = 9.0;
+  constexpr int kRows = 20;
+  constexpr int kTrials = 4000;
+  // The variance of a variance estimated from 4000 draws is 2 σ⁴ / 4000: 2.2 % relative at
+  // 1σ; 8 % is ~3.5σ.
+  constexpr double kMonteCarloTol = 0.08;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> gauss;
+  StateMatrix P = StateMatrix::Identity() * 1e-4;
+  P(tight::kPe, tight::kPe) = kP0;
+  const State x0 = sample_state(0.0);
+  double sum_shared = 0.0;
+  double sum_plain = 0.0;
+  double p_shared = 0.0;
+  double p_plain = 0.0;
+  tight::RowNoise noise;
+  noise.sigma = std::sqrt(kOwn);
+  const tight::SharedError error = shared_error(3, kShared);
+  for (int trial = 0; trial < kTrials; ++trial) {
+    const double truth = x0(tight::kPe) + std::sqrt(kP0) * gauss(rng);
+    const double offset = std::sqrt(kShared) * gauss(rng);
+    tight::TightFilter with(x0, P, {});
+    tight::TightFilter without(x0, P, {});
+    for (int i = 0; i < kRows; ++i) {
+      const double z = truth + offset + std::sqrt(kOwn) * gauss(rng);
+      ASSERT_TRUE(with.update(east_row(with.state()), z, noise, &error).applied);
+      ASSERT_TRUE(without.update(east_row(without.state()), z, noise).applied);
+    }
+    sum_shared += std::pow(with.state()(tight::kPe) - truth, 2);
+    sum_plain += std::pow(without.state()(tight::kPe) - truth, 2);
+    p_shared = with.covariance()(tight::kPe, tight::kPe);
+    p_plain = without.covariance()(tight::kPe, tight::kPe);
+    EXPECT_EQ(with.shared_errors(), 1u);
+  }
+  const double mse_shared = sum_shared / kTrials;
+  const double mse_plain = sum_plain / kTrials;
+  EXPECT_NEAR(p_shared / mse_shared, 1.0, kMonteCarloTol);
+  EXPECT_GE(p_shared, 1.0 / (1.0 / kP0 + kRows / (kOwn + kRows * kShared)) - 1e-12);
+  EXPECT_LT(p_plain / mse_plain, 0.5);
+}
+
+TEST(TightFilter, DistinctSharedErrorsAreIndependentRows) {
+  // Each error seen once: a row with its own offset is a row of variance r + p, and the
+  // errors already carried (correlated with the state by their rows) do not enter it.
+  const State x0 = sample_state(0.3);
+  StateMatrix P = StateMatrix::Identity() * 0.2;
+  P(tight::kPe, tight::kPn) = P(tight::kPn, tight::kPe) = 0.05;
+  tight::TightFilter shared(x0, P, {});
+  tight::TightFilter plain(x0, P, {});
+  tight::RowNoise own;
+  own.sigma = 2.0;
+  tight::RowNoise total;
+  total.sigma = std::sqrt(4.0 + 1.5);
+  for (std::size_t id = 0; id < 6; ++id) {
+    const tight::SharedError error = shared_error(id, 1.5);
+    const double z = x0(tight::kPe) + 0.3 * static_cast<double>(id);
+    ASSERT_TRUE(shared.update(east_row(shared.state()), z, own, &error).applied);
+    ASSERT_TRUE(plain.update(east_row(plain.state()), z, total).applied);
+    shared.predict({0.1, 0.0, 0.01}, 0.05);
+    plain.predict({0.1, 0.0, 0.01}, 0.05);
+  }
+  EXPECT_EQ(shared.shared_errors(), 6u);
+  EXPECT_LT((shared.state() - plain.state()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((shared.covariance() - plain.covariance()).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(TightFilter, SharedErrorsAreForgottenAndDecorrelateWithDistance) {
+  // GIVEN errors forgotten after 15 m WHEN the filter drives 20 m (8 m/s, 2.5 s) THEN the
+  // first error is dropped at the next row of another; and an error with a 1 m Gauss–Markov
+  // length, seen again 20 m later, is a fresh draw: the row equals one of a new error.
+  const State x0 = sample_state(0.0);  // 7.5 m/s
+  const StateMatrix P = StateMatrix::Identity() * 0.1;
+  tight::RowNoise noise;
+  noise.sigma = 1.0;
+  tight::SharedError first = shared_error(1, 2.0);
+  first.forget_m = 15.0;
+  tight::SharedError second = shared_error(2, 2.0);
+  second.forget_m = 15.0;
+  tight::TightFilter filter(x0, P, {});
+  ASSERT_TRUE(filter.update(east_row(filter.state()), x0(tight::kPe) + 0.5, noise, &first).applied);
+  for (int k = 0; k < 25; ++k) filter.predict({0.0, 0.0, 0.0}, 0.1);
+  ASSERT_TRUE(
+      filter.update(east_row(filter.state()), filter.state()(tight::kPe), noise, &second).applied);
+  EXPECT_EQ(filter.shared_errors(), 1u);
+
+  tight::SharedError decaying = shared_error(1, 2.0);
+  decaying.decorrelation_m = 1.0;
+  tight::TightFilter again(x0, P, {});
+  tight::TightFilter fresh(x0, P, {});
+  for (tight::TightFilter* f : {&again, &fresh}) {
+    ASSERT_TRUE(f->update(east_row(f->state()), x0(tight::kPe) + 0.5, noise, &decaying).applied);
+    for (int k = 0; k < 25; ++k) f->predict({0.0, 0.0, 0.0}, 0.1);
+  }
+  const double z = again.state()(tight::kPe) - 0.4;
+  ASSERT_TRUE(again.update(east_row(again.state()), z, noise, &decaying).applied);
+  tight::SharedError other = decaying;
+  other.id = 9;
+  ASSERT_TRUE(fresh.update(east_row(fresh.state()), z, noise, &other).applied);
+  // ρ = exp(−18.75) ≈ 7e-9 of a cross-covariance of O(0.1).
+  EXPECT_LT((again.state() - fresh.state()).cwiseAbs().maxCoeff(), 1e-8);
+  EXPECT_LT((again.covariance() - fresh.covariance()).cwiseAbs().maxCoeff(), 1e-8);
+}
+
+TEST(TightFilter, LagBookkeepingOffLeavesTheFilteredStateUnchanged) {
+  // A filter whose epochs are not smoothed skips the lagged state (set_track_lag(false)):
+  // its own state and covariance are those of the filter that carries it, bit for bit.
+  const State x0 = sample_state(0.1);
+  const StateMatrix P = StateMatrix::Identity() * 0.3;
+  tight::TightFilter with(x0, P, {});
+  tight::TightFilter without(x0, P, {});
+  without.set_track_lag(false);
+  tight::RowNoise noise;
+  noise.sigma = 0.5;
+  noise.huber_k = 1.5;
+  const tight::SharedError error = shared_error(4, 0.5);
+  for (int k = 0; k < 40; ++k) {
+    for (tight::TightFilter* f : {&with, &without}) {
+      f->predict({0.2, 0.01 * k, 0.02}, 0.01);
+      const double z = x0(tight::kPe) + 0.05 * k + (k % 7 == 0 ? 3.0 : 0.0);
+      (void)f->update(east_row(f->state()), z, noise, k % 3 == 0 ? &error : nullptr);
+      if (k % 10 == 9) (void)f->close_epoch(0.01 * (k + 1));
+    }
+  }
+  EXPECT_EQ(with.state(), without.state());
+  EXPECT_EQ(with.covariance(), without.covariance());
+}
+
 TEST(TightLanes, HmmFollowsEvidenceAndStaysNormalised) {
   geo::RoadSpec spec;
   spec.centreline = {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(100, 0, 0)};
