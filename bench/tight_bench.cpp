@@ -95,6 +95,49 @@ void BM_TightImuPropagation(benchmark::State& state) {
 }
 BENCHMARK(BM_TightImuPropagation);
 
+// A filtered run's filter (no lag bookkeeping) carrying state.range(0) shared errors
+// (TightOptions::Correlated: ~30 tags in range on `default`), each opened by one row.
+tight::TightFilter filter_with_shared(int count, const tight::RowNoise& noise) {
+  tight::TightFilter filter(bench_state(), bench_covariance(), tight::ProcessNoise{});
+  filter.set_track_lag(false);
+  const tight::RssiLaw law;
+  const tight::RssiReading reading = bench_reading();
+  for (int i = 0; i < count; ++i) {
+    tight::SharedError error;
+    error.id = static_cast<std::size_t>(i);
+    error.variance = 1.0;
+    error.forget_m = 1e9;
+    const tight::ScalarPrediction p = tight::predict_rssi(filter.state(), reading, law);
+    static_cast<void>(filter.update(p, reading.rssi, noise, &error));
+  }
+  return filter;
+}
+
+void BM_TightImuPropagationShared(benchmark::State& state) {
+  tight::TightFilter filter = filter_with_shared(static_cast<int>(state.range(0)), bench_noise());
+  const tight::ImuInput u{0.01, 0.1, 0.0};
+  for (auto _ : state) {
+    filter.predict(u, 0.01);
+    benchmark::DoNotOptimize(filter.state());
+  }
+}
+BENCHMARK(BM_TightImuPropagationShared)->Arg(0)->Arg(30);
+
+void BM_TightRssiUpdateShared(benchmark::State& state) {
+  const tight::RowNoise noise = bench_noise();
+  tight::TightFilter filter = filter_with_shared(static_cast<int>(state.range(0)), noise);
+  const tight::RssiLaw law;
+  const tight::RssiReading reading = bench_reading();
+  tight::SharedError error;
+  error.variance = 1.0;
+  error.forget_m = 1e9;
+  for (auto _ : state) {
+    const tight::ScalarPrediction p = tight::predict_rssi(filter.state(), reading, law);
+    benchmark::DoNotOptimize(filter.update(p, reading.rssi, noise, &error));
+  }
+}
+BENCHMARK(BM_TightRssiUpdateShared)->Arg(1)->Arg(30);
+
 // A synthetic drive of state.range(0) seconds at 10 m/s on a straight two-lane road: tags
 // every 2 m on three lines transmitting once a second, four antennas within 20 m, IMU and
 // wheel at 100 Hz, compass at 10 Hz (~1 000 events per second), known start.
