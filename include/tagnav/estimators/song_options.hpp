@@ -77,13 +77,11 @@ struct SensorSwitches {
 /// window_s, wheel_limit_mps, gyro_limit_rad_s, accel_sigma_mps2, accel_bias_mps2,
 /// max_speed_mps, sigma_mps. docs/methods/fusion-ekf.md "Standstill".
 struct StandstillHold {
-  /// Off by default (S's model): on the benchmark's stop-and-go presets the hold lowers the
-  /// error while stopped but raises the whole drive's RMS (docs/methods/fusion-ekf.md).
-  togashi::StandstillOptions detector = [] {
-    togashi::StandstillOptions options;
-    options.enabled = false;
-    return options;
-  }();
+  /// On by default since session 10 (not in S, whose drives never stop; the detector never
+  /// engages on them): a parked car is held — zero speed, no dead-reckoning drift — at a
+  /// whole-drive RMS that is better on some stop presets and worse on others
+  /// (docs/methods/fusion-ekf.md "Standstill"). `standstill: {enabled: false}` = S's model.
+  togashi::StandstillOptions detector;
   double sigma_mps = 0.01;  ///< 1σ of each zero-velocity row [m/s], > 0
   /// Ranges (RFID, radio) while stopped are ignored ("ranges while stopped (position
   /// held)"): a standing link keeps its shadowing, so its repeated readings are one draw,

@@ -1,10 +1,10 @@
 // Zero-velocity hold of the 5-state filter methods (issue 15 item 3, not in S): GIVEN the
 // shared synthetic tunnel drive (song_test_drive.hpp) with a 20 s stop (the speed ramped to 0
 // over 4 s, the wheel reading exactly 0 while stopped, the IMU keeping its noise), WHEN
-// fusion-ekf, ukf, fukf and dr run with `standstill: {enabled: true}`, THEN over the stop the
-// estimated position drifts < 0.2 m (its error grows by less; dr's position moves less) and the
-// estimated speed stays ~0; without it (the default, S's model) the same stop lets the
-// position wander, which is what the hold fixes.
+// fusion-ekf, ukf, fukf and dr run with the hold (`standstill:`, on by default since session
+// 10), THEN over the stop the estimated position drifts < 0.2 m (its error grows by less; dr's
+// position moves less) and the estimated speed stays ~0; without it (`standstill: {enabled:
+// false}`, S's model) the same stop lets the position wander, which is what the hold fixes.
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
@@ -69,8 +69,8 @@ TEST(SongStandstill, EveryFilterMethodHoldsItsPositionOverA20sStop) {
   for (const unsigned seed : {1u, 2u, 3u}) {
     const testing::Drive drive = stop_drive(seed);
     for (const char* method : {"fusion-ekf", "ukf", "fukf", "dr"}) {
-      auto estimator =
-          make_estimator(method, drive.context(), YAML::Load("{standstill: {enabled: true}}"));
+      // the default configuration: the hold is on since session 10
+      auto estimator = make_estimator(method, drive.context(), YAML::Load("{}"));
       const testing::RunOutput output = testing::run(*estimator, drive.events);
       const StopFigures f = stop_figures(drive, output.estimates);
       const std::string label = std::string(method) + " seed " + std::to_string(seed);
@@ -95,8 +95,8 @@ TEST(SongStandstill, EveryFilterMethodHoldsItsPositionOverA20sStop) {
 TEST(SongStandstill, WithoutTheHoldTheStopDrifts) {
   // What the hold is for: dead reckoning through the same stop, IMU noise integrated.
   const testing::Drive drive = stop_drive(1);
-  auto held = make_estimator("dr", drive.context(), YAML::Load("{standstill: {enabled: true}}"));
-  auto free = make_estimator("dr", drive.context(), YAML::Load("{}"));  // off by default
+  auto held = make_estimator("dr", drive.context(), YAML::Load("{}"));  // on by default
+  auto free = make_estimator("dr", drive.context(), YAML::Load("{standstill: {enabled: false}}"));
   const StopFigures with = stop_figures(drive, testing::run(*held, drive.events).estimates);
   const StopFigures without = stop_figures(drive, testing::run(*free, drive.events).estimates);
   EXPECT_LT(with.drift_m, kMaxStopDriftM);
