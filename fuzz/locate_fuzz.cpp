@@ -1,0 +1,167 @@
+// libFuzzer target: every method on a dataset with one file replaced (`tagnav locate DIR -m M`),
+// for issue 15's "no input makes any method output NaN, inf or a position more than 10 km from
+// the road". Byte 0 picks the method (mod the number of methods); the rest replaces one file of
+// tests/data/valid_small as in the dataset target ("<file name>\n" + content, else file number
+// byte 1 mod 6 with the whole rest). `read_dataset_inputs` refusing it (tagnav::Error) and the
+// method refusing it (tagnav::Error: an input it cannot use, as `locate` reports) are answers.
+// Invariant: every estimate the method gives has a finite position (and velocity, yaw,
+// covariance where it reports them), a symmetric covariance with non-negative variances, and a
+// horizontal position within 10 km of the map (the road's centreline and the tags).
+//
+// Not fuzzed here, by design: datasets spanning more than kMaxSpanS. A method's work grows with
+// the span it must cover at its output rate (a file with rows at 0 s and 1e9 s asks for 1e10
+// epochs); that is the file's length, not a parser or filter fault, and would only time out.
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "tagnav/core/error.hpp"
+#include "tagnav/estimators/registry.hpp"
+#include "tagnav/estimators/run.hpp"
+#include "tagnav/io/dataset.hpp"
+#include "tagnav/io/dataset_io.hpp"
+
+namespace {
+
+constexpr std::array<const char*, 6> kFiles{"dataset.yaml", "tags.csv",  "rfid.csv",
+                                            "imu.csv",      "wheel.csv", "compass.csv"};
+constexpr double kMaxDistanceM = 10'000.0;  // issue 15 "Done when"
+constexpr double kMaxSpanS = 600.0;         // see the header
+
+std::string read_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void write_file(const std::filesystem::path& path, std::string_view text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(text.data(), static_cast<std::streamsize>(text.size()));
+}
+
+// A scratch copy of tests/data/valid_small without its ground truth (no method reads it).
+struct Scratch {
+  std::filesystem::path dir;
+  std::array<std::string, kFiles.size()> original;
+  std::vector<std::string> methods = tagnav::estimators::method_names();
+  Scratch() {
+    const std::filesystem::path base = std::filesystem::exists("/dev/shm")
+                                           ? std::filesystem::path("/dev/shm")
+                                           : std::filesystem::temp_directory_path();
+    dir = base / ("tagnav_fuzz_locate_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    const std::filesystem::path source =
+        std::filesystem::path(TAGNAV_SOURCE_DIR) / "tests" / "data" / "valid_small";
+    for (std::size_t i = 0; i < kFiles.size(); ++i) {
+      original[i] = read_file(source / kFiles[i]);
+      write_file(dir / kFiles[i], original[i]);
+    }
+  }
+  ~Scratch() {
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+  }
+};
+
+template <typename Records>
+void widen_span(const Records& records, double& first, double& last) {
+  for (const auto& r : records) {
+    first = std::min(first, r.t);
+    last = std::max(last, r.t);
+  }
+}
+
+double span_s(const tagnav::io::Dataset& d) {
+  double first = std::numeric_limits<double>::infinity();
+  double last = -first;
+  widen_span(d.rfid, first, last);
+  widen_span(d.imu, first, last);
+  widen_span(d.wheel, first, last);
+  widen_span(d.compass, first, last);
+  widen_span(d.ranges, first, last);
+  widen_span(d.gnss, first, last);
+  widen_span(d.odometry, first, last);
+  return last >= first ? last - first : 0.0;
+}
+
+// Whether (x, y) lies farther than kMaxDistanceM from every tag and from the road (outside the
+// centreline's bounding box grown by that distance: farther from every point of the road).
+bool far_from_map(const tagnav::io::Dataset& d, const tagnav::estimators::DatasetContext& c,
+                  double x, double y) {
+  for (const auto& tag : d.tags.tags()) {
+    if (std::hypot(x - tag.position_enu.x(), y - tag.position_enu.y()) <= kMaxDistanceM)
+      return false;
+  }
+  if (c.road() != nullptr) return !c.road()->near_centreline_box({x, y, 0.0}, kMaxDistanceM);
+  return d.tags.empty() && std::hypot(x, y) > kMaxDistanceM;
+}
+
+[[noreturn]] void fail(const std::string& method, const char* what, double t) {
+  std::fprintf(stderr, "locate fuzz: %s gave %s at t = %.17g\n", method.c_str(), what, t);
+  std::abort();
+}
+
+void check(const std::string& method, const tagnav::io::Dataset& dataset,
+           const tagnav::estimators::DatasetContext& context,
+           const std::vector<tagnav::estimators::Estimate>& estimates) {
+  for (const auto& e : estimates) {
+    if (!e.position.allFinite()) fail(method, "a non-finite position", e.t);
+    if (e.has_velocity && !e.velocity.allFinite()) fail(method, "a non-finite velocity", e.t);
+    if (e.has_yaw && !std::isfinite(e.yaw)) fail(method, "a non-finite yaw", e.t);
+    if (e.has_covariance) {
+      const auto& p = e.covariance;
+      if (!p.allFinite()) fail(method, "a non-finite covariance", e.t);
+      if (p(0, 0) < 0.0 || p(1, 1) < 0.0) fail(method, "a negative variance", e.t);
+      if (std::abs(p(0, 1) - p(1, 0)) > 1e-9 * (1.0 + std::abs(p(0, 1)))) {
+        fail(method, "an asymmetric covariance", e.t);
+      }
+    }
+    if (far_from_map(dataset, context, e.position.x(), e.position.y())) {
+      fail(method, "a position more than 10 km from the map", e.t);
+    }
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  static Scratch scratch;
+  if (size < 2) return 0;
+  const std::string& method = scratch.methods[data[0] % scratch.methods.size()];
+  std::string_view text(reinterpret_cast<const char*>(data) + 1, size - 1);
+  std::size_t file = data[1] % kFiles.size();
+  for (std::size_t i = 0; i < kFiles.size(); ++i) {
+    const std::string prefix = std::string(kFiles[i]) + "\n";
+    if (text.substr(0, prefix.size()) == prefix) {
+      file = i;
+      text.remove_prefix(prefix.size());
+      break;
+    }
+  }
+  write_file(scratch.dir / kFiles[file], text);
+  try {
+    const tagnav::io::Dataset dataset = tagnav::io::read_dataset_inputs(scratch.dir.string());
+    if (span_s(dataset) <= kMaxSpanS) {
+      const tagnav::estimators::DatasetContext context(dataset, nullptr);
+      const auto run =
+          tagnav::estimators::run_method(method, YAML::Node(YAML::NodeType::Map), dataset, context);
+      check(method, dataset, context, run.estimates);
+    }
+  } catch (const tagnav::Error&) {
+  }
+  write_file(scratch.dir / kFiles[file], scratch.original[file]);
+  return 0;
+}
