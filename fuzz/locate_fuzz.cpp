@@ -29,6 +29,7 @@
 #include <string_view>
 #include <vector>
 
+#include "estimate_invariants.hpp"
 #include "tagnav/core/error.hpp"
 #include "tagnav/estimators/registry.hpp"
 #include "tagnav/estimators/run.hpp"
@@ -39,8 +40,7 @@ namespace {
 
 constexpr std::array<const char*, 6> kFiles{"dataset.yaml", "tags.csv",  "rfid.csv",
                                             "imu.csv",      "wheel.csv", "compass.csv"};
-constexpr double kMaxDistanceM = 10'000.0;  // issue 15 "Done when"
-constexpr double kMaxSpanS = 600.0;         // see the header
+constexpr double kMaxSpanS = 600.0;  // see the header
 
 std::string read_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -97,44 +97,6 @@ double span_s(const tagnav::io::Dataset& d) {
   return last >= first ? last - first : 0.0;
 }
 
-// Whether (x, y) lies farther than kMaxDistanceM from every tag and from the road (outside the
-// centreline's bounding box grown by that distance: farther from every point of the road).
-bool far_from_map(const tagnav::io::Dataset& d, const tagnav::estimators::DatasetContext& c,
-                  double x, double y) {
-  for (const auto& tag : d.tags.tags()) {
-    if (std::hypot(x - tag.position_enu.x(), y - tag.position_enu.y()) <= kMaxDistanceM)
-      return false;
-  }
-  if (c.road() != nullptr) return !c.road()->near_centreline_box({x, y, 0.0}, kMaxDistanceM);
-  return d.tags.empty() && std::hypot(x, y) > kMaxDistanceM;
-}
-
-[[noreturn]] void fail(const std::string& method, const char* what, double t) {
-  std::fprintf(stderr, "locate fuzz: %s gave %s at t = %.17g\n", method.c_str(), what, t);
-  std::abort();
-}
-
-void check(const std::string& method, const tagnav::io::Dataset& dataset,
-           const tagnav::estimators::DatasetContext& context,
-           const std::vector<tagnav::estimators::Estimate>& estimates) {
-  for (const auto& e : estimates) {
-    if (!e.position.allFinite()) fail(method, "a non-finite position", e.t);
-    if (e.has_velocity && !e.velocity.allFinite()) fail(method, "a non-finite velocity", e.t);
-    if (e.has_yaw && !std::isfinite(e.yaw)) fail(method, "a non-finite yaw", e.t);
-    if (e.has_covariance) {
-      const auto& p = e.covariance;
-      if (!p.allFinite()) fail(method, "a non-finite covariance", e.t);
-      if (p(0, 0) < 0.0 || p(1, 1) < 0.0) fail(method, "a negative variance", e.t);
-      if (std::abs(p(0, 1) - p(1, 0)) > 1e-9 * (1.0 + std::abs(p(0, 1)))) {
-        fail(method, "an asymmetric covariance", e.t);
-      }
-    }
-    if (far_from_map(dataset, context, e.position.x(), e.position.y())) {
-      fail(method, "a position more than 10 km from the map", e.t);
-    }
-  }
-}
-
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -158,7 +120,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const tagnav::estimators::DatasetContext context(dataset, nullptr);
       const auto run =
           tagnav::estimators::run_method(method, YAML::Node(YAML::NodeType::Map), dataset, context);
-      check(method, dataset, context, run.estimates);
+      tagnav::fuzz::check_estimates(method, dataset.tags, context, run.estimates);
     }
   } catch (const tagnav::Error&) {
   }

@@ -10,7 +10,7 @@ shift 2
 build=$(cd "$build" && pwd)
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
-  targets=(event_line dataset samples_csv ranging_model scenario_yaml method_config locate)
+  targets=(event_line dataset samples_csv ranging_model scenario_yaml method_config locate follow)
 fi
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
