@@ -69,8 +69,7 @@ filter::UpdateResult shared_scale_update(FukfEstimator::LocalFilter& local,
   }
   local.reset(x + K * y, P1 - K * S * K.transpose());
   result.status = filter::UpdateStatus::kOk;
-  result.innovation = y;
-  result.innovation_covariance = S;
+  result.diagnostics = filter::UpdateDiagnostics{y, S};
   return result;
 }
 

@@ -67,10 +67,12 @@ inline constexpr double kMinPredictedRangeM = 1e-9;
 }
 
 /// Predicted range from antenna to tag at the vehicle pose (pe, pn, ψ = yaw), S eq. (14).
+/// cos ψ, sin ψ by filter::cos_sin, as every Song model row (within 1 ulp of std::cos/sin).
 [[nodiscard]] inline RangePrediction predict_range(const RangeObservation& range, double pe,
                                                    double pn, double yaw,
                                                    const RangeGeometry& geometry) {
-  return predict_range_cs(range, pe, pn, std::cos(yaw), std::sin(yaw), geometry);
+  const filter::CosSin cos_sin_yaw = filter::cos_sin(yaw);
+  return predict_range_cs(range, pe, pn, cos_sin_yaw.c, cos_sin_yaw.s, geometry);
 }
 
 /// Only the range of predict_range_cs (no gradient): the UKF's per-sigma-point prediction.
@@ -114,14 +116,17 @@ struct FusionMeasurement {
 
   // The model into storage of size() rows (filter::InPlaceDifferentiableMeasurementModel).
   // Every row at one state shares one cos ψ, sin ψ (the same values as evaluating them per
-  // row, issue 17: they were one sincos per row and per call).
+  // row, issue 17: they were one sincos per row and per call), from filter::cos_sin (inline,
+  // within 1 ulp of std::cos / std::sin; the library call was 16 % of the EKF's step).
   void predict_into(const State& x, Eigen::Ref<Eigen::VectorXd> z) const {
-    predict_into_cs(x, std::cos(x(kYaw)), std::sin(x(kYaw)), z);
+    const filter::CosSin cos_sin_yaw = filter::cos_sin(x(kYaw));
+    predict_into_cs(x, cos_sin_yaw.c, cos_sin_yaw.s, z);
   }
   void jacobian_into(const State& x, Eigen::Ref<filter::MeasurementJacobian<kStateDim>> H) const {
     H.setZero();
-    const double c = std::cos(x(kYaw));
-    const double s = std::sin(x(kYaw));
+    const filter::CosSin cos_sin_yaw = filter::cos_sin(x(kYaw));
+    const double c = cos_sin_yaw.c;
+    const double s = cos_sin_yaw.s;
     Eigen::Index row = 0;
     for (const auto& range : ranges) {
       const RangePrediction p = predict_range_cs(range, x(kPe), x(kPn), c, s, geometry);
@@ -137,8 +142,9 @@ struct FusionMeasurement {
   /// jacobian_into().
   void predict_jacobian_into(const State& x, Eigen::Ref<Eigen::VectorXd> z,
                              Eigen::Ref<filter::MeasurementJacobian<kStateDim>> H) const {
-    const double c = std::cos(x(kYaw));
-    const double s = std::sin(x(kYaw));
+    const filter::CosSin cos_sin_yaw = filter::cos_sin(x(kYaw));
+    const double c = cos_sin_yaw.c;
+    const double s = cos_sin_yaw.s;
     Eigen::Index row = 0;
     for (const auto& range : ranges) {
       const RangePrediction p = predict_range_cs(range, x(kPe), x(kPn), c, s, geometry);
@@ -160,8 +166,9 @@ struct FusionMeasurement {
   template <typename DerivedZ>
   void predict_points_into(const Eigen::Matrix<double, kStateDim, 2 * kStateDim + 1>& points,
                            Eigen::MatrixBase<DerivedZ>& Z) const {
-    const double c0 = std::cos(points(kYaw, 0));
-    const double s0 = std::sin(points(kYaw, 0));
+    const filter::CosSin cos_sin_yaw = filter::cos_sin(points(kYaw, 0));
+    const double c0 = cos_sin_yaw.c;
+    const double s0 = cos_sin_yaw.s;
     predict_column_cs(points, 0, c0, s0, Z);
     for (int i = 0; i < kStateDim; ++i) {
       const int plus = 1 + i;

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <cmath>
 
+#include "tagnav/filter/cos_sin.hpp"
 #include "tagnav/filter/detail.hpp"
 #include "tagnav/filter/types.hpp"
 
@@ -125,13 +126,15 @@ struct MotionModel {
   static constexpr bool is_angle(int i) { return i == kYaw; }
 
   [[nodiscard]] State predict(const State& x, const Input& u, double dt) const {
-    return predict_with(x, std::cos(x(kYaw)), std::sin(x(kYaw)), u, dt);
+    const filter::CosSin cos_sin_yaw = filter::cos_sin(x(kYaw));
+    return predict_with(x, cos_sin_yaw.c, cos_sin_yaw.s, u, dt);
   }
 
   /// F = ∂f/∂x, analytic.
   [[nodiscard]] StateMatrix jacobian(const State& x, const Input& u, double dt) const {
-    const double c = std::cos(x(kYaw));
-    const double s = std::sin(x(kYaw));
+    const filter::CosSin cos_sin_yaw = filter::cos_sin(x(kYaw));
+    const double c = cos_sin_yaw.c;
+    const double s = cos_sin_yaw.s;
     const double ae = u(0) * c - u(1) * s;
     const double an = u(0) * s + u(1) * c;  // ∂ae/∂ψ = −an, ∂an/∂ψ = ae
     StateMatrix F = StateMatrix::Identity();
@@ -146,8 +149,9 @@ struct MotionModel {
 
   /// G = ∂f/∂U (5 × 3), analytic.
   [[nodiscard]] Eigen::Matrix<double, 5, 3> input_jacobian(const State& x, double dt) const {
-    const double c = std::cos(x(kYaw));
-    const double s = std::sin(x(kYaw));
+    const filter::CosSin cos_sin_yaw = filter::cos_sin(x(kYaw));
+    const double c = cos_sin_yaw.c;
+    const double s = cos_sin_yaw.s;
     Eigen::Matrix<double, 5, 3> G = Eigen::Matrix<double, 5, 3>::Zero();
     const double h = 0.5 * dt * dt;
     G(kPe, 0) = h * c;
@@ -191,8 +195,9 @@ struct MotionModel {
   /// cos ψ, sin ψ once instead of once each in f, F and Q.
   [[nodiscard]] State propagate(const State& x, const Input& u, double dt, const StateMatrix& P,
                                 StateMatrix& FPFt, StateMatrix& Q) const {
-    const double c = std::cos(x(kYaw));
-    const double s = std::sin(x(kYaw));
+    const filter::CosSin cos_sin_yaw = filter::cos_sin(x(kYaw));
+    const double c = cos_sin_yaw.c;
+    const double s = cos_sin_yaw.s;
     const double ae = u(0) * c - u(1) * s;
     const double an = u(0) * s + u(1) * c;
     State next;  // as predict()
@@ -249,8 +254,9 @@ struct MotionModel {
                                          StateMatrix& cov) const {
     // Scalar code throughout: as small Eigen products (outer products, 5 × 2 × 5) GCC kept
     // them as out-of-line calls, more than the arithmetic itself.
-    const double c0 = std::cos(x(kYaw));
-    const double s0 = std::sin(x(kYaw));
+    const filter::CosSin cos_sin_yaw = filter::cos_sin(x(kYaw));
+    const double c0 = cos_sin_yaw.c;
+    const double s0 = cos_sin_yaw.s;
     const double a0e = u(0) * c0 - u(1) * s0;  // a(ψ) at χ0, as predict_with
     const double a0n = u(0) * s0 + u(1) * c0;
     double ape[kStateDim], apn[kStateDim], ame[kStateDim], amn[kStateDim];  // a(ψ0 ± δ_j)
@@ -345,8 +351,9 @@ struct MotionModel {
   void predict_points(Eigen::Matrix<double, kStateDim, 2 * kStateDim + 1>& points, const Input& u,
                       double dt) const {
     const double psi0 = points(kYaw, 0);
-    const double c0 = std::cos(psi0);
-    const double s0 = std::sin(psi0);
+    const filter::CosSin cos_sin_yaw = filter::cos_sin(psi0);
+    const double c0 = cos_sin_yaw.c;
+    const double s0 = cos_sin_yaw.s;
     for (int i = 0; i < kStateDim; ++i) {
       const int plus = 1 + i;
       const int minus = 1 + kStateDim + i;

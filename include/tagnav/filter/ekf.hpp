@@ -32,7 +32,8 @@ struct EkfOptions {
   /// true: Joseph-form covariance update; false: P - K S K^T (cheaper, symmetrised).
   bool joseph_form = true;
   /// true: every update's UpdateResult carries the NIS, the innovation and S (two heap
-  /// copies per update); false: the NIS only when the gate is on, innovation and S empty.
+  /// copies per update, in UpdateResult::diagnostics); false: the NIS only when the gate
+  /// is on, no diagnostics.
   bool diagnostics = false;
   /// Throws tagnav::Error naming the field when a value is out of range.
   void validate() const;
@@ -162,8 +163,9 @@ class Ekf {
     });
     const double s = h.dot(ph) + R(0, 0);  // S eq. (13)
     if (options_.diagnostics) {
-      result.innovation.setConstant(1, y);
-      result.innovation_covariance.setConstant(1, 1, s);
+      UpdateDiagnostics& diagnostics = result.diagnostics.emplace();
+      diagnostics.innovation.setConstant(1, y);
+      diagnostics.innovation_covariance.setConstant(1, 1, s);
     }
     if (!(s > 0.0) || !std::isfinite(s)) {  // as a failed factorisation of S in update_impl
       result.status = detail::all_finite(h, R) ? UpdateStatus::kInnovationNotPositiveDefinite
@@ -265,8 +267,9 @@ class Ekf {
     RowVector inv_diag(m);
     const bool factored = detail::small_cholesky(S, L, inv_diag);
     if (options_.diagnostics) {
-      detail::copy_entries(result.innovation, innovation);
-      detail::copy_entries(result.innovation_covariance, S);
+      UpdateDiagnostics& diagnostics = result.diagnostics.emplace();
+      detail::copy_entries(diagnostics.innovation, innovation);
+      detail::copy_entries(diagnostics.innovation_covariance, S);
     }
     if (!factored) {
       result.status = detail::all_finite(H, R) ? UpdateStatus::kInnovationNotPositiveDefinite

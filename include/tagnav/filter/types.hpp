@@ -5,6 +5,7 @@
 /// silently: every predict/update returns what happened.
 
 #include <Eigen/Core>
+#include <optional>
 #include <string_view>
 
 namespace tagnav::filter {
@@ -40,11 +41,20 @@ enum class UpdateStatus {
   kCovarianceNotPositiveDefinite   ///< updated P failed the SPD check
 };
 
+/// The innovation of one measurement update and its covariance (EkfOptions::diagnostics,
+/// UkfOptions::diagnostics).
+struct UpdateDiagnostics {
+  Eigen::VectorXd innovation;             ///< z - h(x) (angle rows wrapped to (-pi, pi])
+  Eigen::MatrixXd innovation_covariance;  ///< S [measurement units^2]
+};
+
 /// Diagnostics of one measurement update.
 struct UpdateResult {
   UpdateStatus status = UpdateStatus::kEmpty;
-  Eigen::VectorXd innovation;  ///< z - h(x) (angle rows wrapped to (-pi, pi]), when computed
-  Eigen::MatrixXd innovation_covariance;  ///< S [measurement units^2], when computed
+  /// The innovation and S, when the filter was asked for them (options `diagnostics`); an
+  /// update without them constructs and destroys no Eigen object (two empty Eigen members
+  /// cost two calls of free per update, issue 17).
+  std::optional<UpdateDiagnostics> diagnostics;
   double nis = 0.0;             ///< normalised innovation squared y^T S^-1 y (0 if not computed)
   double gate_threshold = 0.0;  ///< chi-square gate used (0 = gating off)
   [[nodiscard]] bool applied() const noexcept { return status == UpdateStatus::kOk; }

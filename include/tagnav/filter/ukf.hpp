@@ -41,7 +41,8 @@ struct UkfOptions {
   MerweParameters sigma;          ///< α, β, κ (defaults 1, 2, 0; see sigma_points.hpp)
   double gate_probability = 0.0;  ///< chi-square gate probability in (0, 1); 0 = off
   /// true: every update's UpdateResult carries the NIS, the innovation and P_ZZ (two heap
-  /// copies per update); false: the NIS only when the gate is on, innovation and P_ZZ empty.
+  /// copies per update, in UpdateResult::diagnostics); false: the NIS only when the gate
+  /// is on, no diagnostics.
   bool diagnostics = false;
   /// Throws tagnav::Error naming the field when out of range.
   void validate(int state_dim) const;
@@ -263,15 +264,18 @@ class Ukf {
     RowVector inv_diag(m);
     const bool factored = detail::small_cholesky(S, L, inv_diag);
     if (!factored) {
-      if (options_.diagnostics) detail::copy_entries(result.innovation_covariance, S);
+      if (options_.diagnostics) {
+        detail::copy_entries(result.diagnostics.emplace().innovation_covariance, S);
+      }
       result.status = UpdateStatus::kInnovationNotPositiveDefinite;
       return result;
     }
     RowVector innovation = z - z_mean;
     detail::wrap_measurement_angles(model, innovation);
     if (options_.diagnostics) {
-      detail::copy_entries(result.innovation, innovation);
-      detail::copy_entries(result.innovation_covariance, S);
+      UpdateDiagnostics& diagnostics = result.diagnostics.emplace();
+      detail::copy_entries(diagnostics.innovation, innovation);
+      detail::copy_entries(diagnostics.innovation_covariance, S);
     }
     RowVector w = innovation;
     detail::forward_substitute(L, inv_diag, w);  // L^-1 (z − z̄), P_ZZ = L L^T

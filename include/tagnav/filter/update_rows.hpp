@@ -89,7 +89,7 @@ inline constexpr bool kRowsFit =
     DerivedZ::SizeAtCompileTime == Rows;
 
 /// dst = src entry by entry, for the diagnostics copies of small fixed-size temporaries into
-/// the heap-sized UpdateResult members: GCC 12 at -O2 reports a false array-bounds error for
+/// the heap-sized UpdateDiagnostics members: GCC 12 at -O2 reports a false array-bounds error for
 /// Eigen's vectorised assignment from a 1 × 1 source.
 template <typename Dst, typename Src>
 void copy_entries(Dst& dst, const Src& src) {

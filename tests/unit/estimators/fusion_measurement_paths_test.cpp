@@ -90,8 +90,11 @@ TEST(FusionMeasurementPaths, SharedSincosEqualsThePerRowRangeModelExactly) {
       EXPECT_EQ(H(row, kYaw), p.gradient(2));
     }
     if (m.has_wheel) {  // S eq. (17), evaluated as before the shared sincos
+      // With the models' cos ψ, sin ψ (filter::cos_sin since session 10, within 1 ulp of
+      // std::cos / std::sin, tests/unit/filter/cos_sin_test.cpp): the row must be that exact sum.
       const auto row = static_cast<Eigen::Index>(m.ranges.size());
-      EXPECT_EQ(z(row), x(kVe) * std::cos(x(kYaw)) + x(kVn) * std::sin(x(kYaw)));
+      const filter::CosSin cs = filter::cos_sin(x(kYaw));
+      EXPECT_EQ(z(row), x(kVe) * cs.c + x(kVn) * cs.s);
     }
   });
 }

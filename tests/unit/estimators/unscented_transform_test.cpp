@@ -163,9 +163,18 @@ TEST(UnscentedTransform, UkfOnTheClosedFormEqualsTheUkfOnThePoints) {
     max_x = std::max(max_x, (closed.state() - points.state()).cwiseAbs().maxCoeff());
     max_p = std::max(max_p, (closed.covariance() - points.covariance()).cwiseAbs().maxCoeff());
   }
-  // 2 000 steps of round-off on positions of O(200) m (ulp 3e-14) and variances of O(1).
-  EXPECT_LT(max_x, 1e-10);
-  EXPECT_LT(max_p, 1e-11);
+  // 2 000 steps of round-off on positions of O(200) m (ulp 3e-14) and covariance entries up
+  // to ~2e2 (ulp 2.8e-14). Re-pinned in session 10 (filter::cos_sin, within 1 ulp of the
+  // library's cos / sin, moved this seed's max_p from 3.1e-12 to 1.03e-11): the same drive on
+  // seeds 1–12 gives max_p 4.4e-12 – 3.2e-11 with the library functions (session 9's code)
+  // and 6.1e-12 – 2.2e-11 with cos_sin, max_x 8.5e-12 – 1.05e-11 with both, so the old
+  // 1e-11 held on seed 8 by luck. Each step's closed form is checked against the long-double
+  // sigma-point recursion above (EqualsTheSigmaPointRecursionToRoundOff); this
+  // bound is their accumulation: 5e-11 ≈ 2e-13 of the largest entry, ~1 800 ulps of it.
+  constexpr double kStateTol = 1e-10;
+  constexpr double kCovarianceTol = 5e-11;
+  EXPECT_LT(max_x, kStateTol);
+  EXPECT_LT(max_p, kCovarianceTol);
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, "%.2g / %.2g", max_x, max_p);
   RecordProperty("max_state_covariance_difference", buffer);

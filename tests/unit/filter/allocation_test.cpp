@@ -188,21 +188,21 @@ TYPED_TEST(Allocations, DiagnosticsOnlyWhenAsked) {
   const UpdateResult none = quiet.update(sensor, z);
   ASSERT_TRUE(none.applied());
   EXPECT_EQ(none.nis, 0.0);
-  EXPECT_EQ(none.innovation.size(), 0);
-  EXPECT_EQ(none.innovation_covariance.size(), 0);
+  EXPECT_FALSE(none.diagnostics.has_value());
   TypeParam gated(Unicycle{}, x0, Matrix<3>::Identity() * 0.1, options<TypeParam>(false, 0.99));
   const UpdateResult nis_only = gated.update(sensor, z);
   ASSERT_TRUE(nis_only.applied());
   EXPECT_GT(nis_only.nis, 0.0);
-  EXPECT_EQ(nis_only.innovation.size(), 0);
+  EXPECT_FALSE(nis_only.diagnostics.has_value());
   TypeParam full(Unicycle{}, x0, Matrix<3>::Identity() * 0.1, options<TypeParam>(true, 0.0));
   const UpdateResult all = full.update(sensor, z);
   ASSERT_TRUE(all.applied());
   EXPECT_EQ(all.nis, nis_only.nis);  // same arithmetic, asked for differently
-  ASSERT_EQ(all.innovation.size(), 4);
-  EXPECT_GT(all.innovation(0), 0.1);           // the range read 0.2 m long
-  EXPECT_NEAR(all.innovation(3), 0.0, 1e-12);  // the heading read exactly
-  EXPECT_EQ(all.innovation_covariance.rows(), 4);
+  ASSERT_TRUE(all.diagnostics.has_value());
+  ASSERT_EQ(all.diagnostics->innovation.size(), 4);
+  EXPECT_GT(all.diagnostics->innovation(0), 0.1);           // the range read 0.2 m long
+  EXPECT_NEAR(all.diagnostics->innovation(3), 0.0, 1e-12);  // the heading read exactly
+  EXPECT_EQ(all.diagnostics->innovation_covariance.rows(), 4);
   // Asking changes nothing in the estimate.
   EXPECT_EQ(full.state(), quiet.state());
   EXPECT_EQ(full.covariance(), quiet.covariance());

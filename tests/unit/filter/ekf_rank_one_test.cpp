@@ -220,10 +220,11 @@ TEST(EkfRankOne, StatusesLeaveTheFilterUnchanged) {
     EXPECT_EQ(result.status, UpdateStatus::kGated);
     EXPECT_NEAR(result.nis, 100.0, 1e-9);
     EXPECT_GT(result.gate_threshold, 6.0);  // chi-square(1) at 0.99: 6.63
-    ASSERT_EQ(result.innovation.size(), 1);
-    EXPECT_NEAR(result.innovation(0), y, 1e-12);
-    ASSERT_EQ(result.innovation_covariance.size(), 1);
-    EXPECT_NEAR(result.innovation_covariance(0, 0), s, 1e-12);
+    ASSERT_TRUE(result.diagnostics.has_value());
+    ASSERT_EQ(result.diagnostics->innovation.size(), 1);
+    EXPECT_NEAR(result.diagnostics->innovation(0), y, 1e-12);
+    ASSERT_EQ(result.diagnostics->innovation_covariance.size(), 1);
+    EXPECT_NEAR(result.diagnostics->innovation_covariance(0, 0), s, 1e-12);
     EXPECT_TRUE(unchanged(ekf));
   }
 }

@@ -112,7 +112,8 @@ TEST(Ekf, WrapsHeadingResidualAcrossPlusMinusPi) {
   Ekf<Unicycle> ekf(Unicycle{}, x0, Matrix<3>::Identity() * 0.01, options);
   const auto result = ekf.update(RangeAndHeading{}, Eigen::Vector2d(5.0, -pi + 0.01));
   ASSERT_TRUE(result.applied());
-  EXPECT_NEAR(result.innovation(1), 0.02, 1e-12);
+  ASSERT_TRUE(result.diagnostics.has_value());
+  EXPECT_NEAR(result.diagnostics->innovation(1), 0.02, 1e-12);
   // The estimate moves toward the reading across the cut and stays wrapped.
   EXPECT_TRUE(ekf.state()(2) > pi - 0.01 || ekf.state()(2) < -pi + 0.01);
   EXPECT_LE(std::abs(ekf.state()(2)), pi);

@@ -108,7 +108,8 @@ TEST(Ukf, MeanOfHeadingAcrossPlusMinusPiStaysNearPi) {
   const auto result =
       ukf.update(RangeAndHeading{Eigen::Vector2d(10.0, 0.0)}, Eigen::Vector2d(10.0, -kPi + 0.05));
   ASSERT_TRUE(result.applied());
-  EXPECT_NEAR(result.innovation(1), 0.05, 1e-6);
+  ASSERT_TRUE(result.diagnostics.has_value());
+  EXPECT_NEAR(result.diagnostics->innovation(1), 0.05, 1e-6);
   EXPECT_LT(ukf.state()(2), -kPi + 0.05);
   EXPECT_LT(ukf.covariance()(2, 2), 0.04);
 }
