@@ -34,10 +34,20 @@ struct BenchmarkCliOptions {
   unsigned threads = 0;  // 0: hardware concurrency
   bool survey = true;
   bool bound = true;
-  std::vector<std::string> configs;  // METHOD=FILE
+  std::vector<std::string> configs;   // METHOD=FILE
+  std::vector<std::string> variants;  // LABEL=METHOD:FILE
   bool list = false;
   bool json = false;
 };
+
+// FILE's text into config.yaml (parsed and checked later, with FILE named in the errors).
+void read_config_file(repro::MethodConfig& config, const char* option) {
+  std::ifstream file(config.source, std::ios::binary);
+  if (!file) throw Error(config.source, 0, option, "cannot open the file");
+  std::ostringstream text;
+  text << file.rdbuf();
+  config.yaml = text.str();
+}
 
 // --config METHOD=FILE: the method's options from FILE (parsed and checked by
 // BenchmarkOptions::validate and before the runs, with FILE and its line in the errors).
@@ -49,11 +59,23 @@ repro::MethodConfig read_method_config(const std::string& argument) {
   repro::MethodConfig config;
   config.method = argument.substr(0, equals);
   config.source = argument.substr(equals + 1);
-  std::ifstream file(config.source, std::ios::binary);
-  if (!file) throw Error(config.source, 0, "--config", "cannot open the file");
-  std::ostringstream text;
-  text << file.rdbuf();
-  config.yaml = text.str();
+  read_config_file(config, "--config");
+  return config;
+}
+
+// --variant LABEL=METHOD:FILE: an extra column LABEL running METHOD with FILE's options.
+repro::MethodConfig read_variant(const std::string& argument) {
+  const auto equals = argument.find('=');
+  const auto colon = argument.find(':', equals == std::string::npos ? 0 : equals);
+  if (equals == std::string::npos || equals == 0 || colon == std::string::npos ||
+      colon == equals + 1 || colon + 1 == argument.size()) {
+    throw Error("", 0, "--variant", "expected LABEL=METHOD:FILE, got '" + argument + "'");
+  }
+  repro::MethodConfig config;
+  config.label = argument.substr(0, equals);
+  config.method = argument.substr(equals + 1, colon - equals - 1);
+  config.source = argument.substr(colon + 1);
+  read_config_file(config, "--variant");
   return config;
 }
 
@@ -69,7 +91,10 @@ nlohmann::json spread_json(const repro::SeedSpread& s) {
 nlohmann::json configs_json(const std::vector<repro::MethodConfig>& configs) {
   nlohmann::json out = nlohmann::json::array();
   for (const auto& config : configs) {
-    out.push_back({{"method", config.method}, {"file", config.source}, {"yaml", config.yaml}});
+    out.push_back({{"method", config.method},
+                   {"variant", config.label},
+                   {"file", config.source},
+                   {"yaml", config.yaml}});
   }
   return out;
 }
@@ -96,6 +121,9 @@ void run_benchmark_command(const BenchmarkCliOptions& cli, const GlobalOptions& 
   options.bound = cli.bound;
   for (const auto& argument : cli.configs) {
     options.method_configs.push_back(read_method_config(argument));
+  }
+  for (const auto& argument : cli.variants) {
+    options.method_configs.push_back(read_variant(argument));
   }
   options.validate();
 
@@ -188,6 +216,11 @@ void add_benchmark_command(CLI::App& app, GlobalOptions& global) {
                   "in FILE wins; maps merge, so `ranging: {max_range_m: 10}` keeps the survey's "
                   "σ(d)); repeat for other methods. README.md and --json record it")
       ->type_name("METHOD=FILE");
+  cmd->add_option("--variant", options->variants,
+                  "LABEL=METHOD:FILE: also run METHOD with the options in FILE (merged as "
+                  "--config merges them) as an extra column LABEL, on the same drives as the "
+                  "methods: an option beside the default in one table; repeat for more")
+      ->type_name("LABEL=METHOD:FILE");
   cmd->add_flag("!--no-survey", options->survey,
                 "No site survey: every method ranges with its built-in default model");
   cmd->add_flag("!--no-bound", options->bound,

@@ -316,8 +316,25 @@ void BenchmarkOptions::validate() const {
       throw Error("", 0, "methods", "unknown method '" + method + "' (known: " + list + ")");
     }
   }
-  std::set<std::string> configured;
+  std::set<std::string> configured, labels;
   for (const auto& config : method_configs) {
+    if (!config.label.empty()) {
+      if (std::find(known_methods.begin(), known_methods.end(), config.method) ==
+          known_methods.end()) {
+        throw Error(
+            config.source, 0, "variant",
+            "'" + config.label + "' is a variant of the unknown method '" + config.method + "'");
+      }
+      if (std::find(known_methods.begin(), known_methods.end(), config.label) !=
+              known_methods.end() ||
+          !labels.insert(config.label).second) {
+        throw Error(config.source, 0, "variant",
+                    "the label '" + config.label +
+                        "' is a method's name or another variant's: give each column its own");
+      }
+      (void)parse_method_config(config);
+      continue;
+    }
     const auto& run = methods.empty() ? known_methods : methods;
     if (std::find(run.begin(), run.end(), config.method) == run.end()) {
       throw Error(config.source, 0, "config",
@@ -433,6 +450,21 @@ BenchmarkResult run_benchmark(const BenchmarkOptions& options) {
   BenchmarkResult result;
   result.presets = options.presets.empty() ? default_benchmark_presets() : options.presets;
   result.methods = options.methods.empty() ? estimators::method_names() : options.methods;
+  // The columns: each method (with its --config, if any), then each variant.
+  std::vector<std::string> column_method = result.methods;
+  std::vector<const MethodConfig*> user_config(result.methods.size(), nullptr);
+  for (const MethodConfig& config : options.method_configs) {
+    if (config.label.empty()) {
+      const auto m = static_cast<std::size_t>(
+          std::find(result.methods.begin(), result.methods.end(), config.method) -
+          result.methods.begin());
+      user_config[m] = &config;
+    } else {
+      result.methods.push_back(config.label);
+      column_method.push_back(config.method);
+      user_config.push_back(&config);
+    }
+  }
   result.seeds = options.seeds;
   result.threads = options.threads;
   result.survey = options.survey;
@@ -452,25 +484,22 @@ BenchmarkResult run_benchmark(const BenchmarkOptions& options) {
     progress.done("simulate " + preset + " seed " + std::to_string(seed));
   });
   result.method_configs = options.method_configs;
-  std::vector<const MethodConfig*> user_config(n_methods, nullptr);
   for (const MethodConfig& config : options.method_configs) {
-    const auto m = static_cast<std::size_t>(
-        std::find(result.methods.begin(), result.methods.end(), config.method) -
-        result.methods.begin());
-    user_config[m] = &config;
     if (!drives.empty()) check_user_config(drives.front(), config);
   }
   // Phase 2: every method on every drive.
   result.runs.resize(drives.size() * n_methods);
   parallel_for(result.runs.size(), options.threads, [&](std::size_t i) {
     const Drive& drive = drives[i / n_methods];
-    const std::string& method = result.methods[i % n_methods];
-    result.runs[i] = detail::run_one(drive, method, user_config[i % n_methods]);
-    progress.done(method + " on " + drive.preset + " seed " + std::to_string(drive.seed));
+    const std::string& label = result.methods[i % n_methods];
+    result.runs[i] =
+        detail::run_one(drive, column_method[i % n_methods], user_config[i % n_methods]);
+    result.runs[i].method = label;
+    progress.done(label + " on " + drive.preset + " seed " + std::to_string(drive.seed));
   });
 
   const bool tight_runs =
-      std::find(result.methods.begin(), result.methods.end(), "tight") != result.methods.end();
+      std::find(column_method.begin(), column_method.end(), "tight") != column_method.end();
   for (const Drive& drive : drives) {
     if (tight_runs && drive.survey && drive.survey->tight_law) {
       const estimators::tight::SurveyLaw& law = *drive.survey->tight_law;

@@ -124,14 +124,18 @@ std::string read_text(const fs::path& path) {
 // was run.
 std::string configs_text(const std::vector<MethodConfig>& configs) {
   if (configs.empty()) return "";
-  std::string text = " Method configurations given with --config, merged over the protocol's:";
+  std::string text =
+      " Method configurations given with --config / --variant, merged over the protocol's:";
   for (std::size_t i = 0; i < configs.size(); ++i) {
     YAML::Emitter flow;
     flow.SetMapFormat(YAML::Flow);
     flow.SetSeqFormat(YAML::Flow);
     flow << parse_method_config(configs[i]);
-    text += std::string(i == 0 ? " " : "; ") + configs[i].method + " from " + configs[i].source +
-            " `" + flow.c_str() + "`";
+    const std::string column = configs[i].label.empty()
+                                   ? configs[i].method
+                                   : configs[i].label + " (a variant of " + configs[i].method + ")";
+    text += std::string(i == 0 ? " " : "; ") + column + " from " + configs[i].source + " `" +
+            flow.c_str() + "`";
   }
   return text + ".";
 }

@@ -36,10 +36,14 @@ struct SiteSurvey;
 /// What to run.
 /// A method configuration given to the benchmark: the method, where it came from (a file
 /// name, for the report and the messages) and its YAML text (a map of the method's options).
+/// Without a label it configures the method's own column (`--config METHOD=FILE`); with one it
+/// is an extra column of that name beside the methods (`--variant LABEL=METHOD:FILE`), so that
+/// an option and the default are scored on the same drives in one table.
 struct MethodConfig {
   std::string method;
   std::string source;
   std::string yaml;
+  std::string label;  ///< "" = the method's own column; else a variant column's name
 };
 
 struct BenchmarkOptions {
@@ -64,7 +68,8 @@ struct BenchmarkOptions {
   ReproProgress progress;
   /// Throws tagnav::Error naming the bad field: no seeds or a repeated one, threads 0, an
   /// unknown preset or method, a repeated preset or method; a method configuration for a
-  /// method not in the run, given twice, or not a YAML map (its source and line).
+  /// method not in the run, given twice, or not a YAML map (its source and line); a variant of
+  /// an unknown method, or whose label is empty of letters, a method's name or repeated.
   void validate() const;
 };
 
@@ -161,7 +166,8 @@ struct BenchmarkCell {
 /// A whole benchmark.
 struct BenchmarkResult {
   std::vector<std::string> presets;  ///< in run order
-  std::vector<std::string> methods;  ///< in run order
+  /// Column names in run order: the methods, then the variants' labels (MethodConfig::label).
+  std::vector<std::string> methods;
   std::vector<std::uint64_t> seeds;
   unsigned threads = 1;
   bool survey = true;

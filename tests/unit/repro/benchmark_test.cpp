@@ -253,21 +253,21 @@ TEST(Benchmark, UserConfigMergesOverTheProtocolKeyByKey) {
   // a scalar over a map replaces it whole (the method's reader then says what it expects)
   EXPECT_TRUE(merge_method_config(protocol, YAML::Load("{ranging: 3}"))["ranging"].IsScalar());
   // an empty text is an empty map; a sequence or broken YAML names the file and line
-  EXPECT_EQ(parse_method_config({"fukf", "empty.yaml", ""}).size(), 0U);
+  EXPECT_EQ(parse_method_config({"fukf", "empty.yaml", "", ""}).size(), 0U);
   try {
-    (void)parse_method_config({"fukf", "list.yaml", "\n[1, 2]"});
+    (void)parse_method_config({"fukf", "list.yaml", "\n[1, 2]", ""});
     ADD_FAILURE() << "a sequence was taken as a configuration";
   } catch (const Error& e) {
     EXPECT_EQ(e.where().file, "list.yaml");
   }
-  EXPECT_THROW((void)parse_method_config({"fukf", "bad.yaml", "a: [1, 2"}), Error);
+  EXPECT_THROW((void)parse_method_config({"fukf", "bad.yaml", "a: [1, 2", ""}), Error);
 }
 
 TEST(Benchmark, UserConfigReachesTheRunsAndIsRecorded) {
   // GIVEN rfid-ekf configured to output at 5 Hz instead of its default 1 Hz (S Table 3)
   BenchmarkOptions options = small_options(1);
   const BenchmarkResult plain = run_benchmark(options);
-  options.method_configs = {{"rfid-ekf", "five_hz.yaml", "output_rate_hz: 5"}};
+  options.method_configs = {{"rfid-ekf", "five_hz.yaml", "output_rate_hz: 5", ""}};
   const BenchmarkResult configured = run_benchmark(options);
   // THEN its runs give about five times the estimates, togashi's are untouched
   ASSERT_EQ(plain.runs.size(), 2U);
@@ -280,7 +280,7 @@ TEST(Benchmark, UserConfigReachesTheRunsAndIsRecorded) {
       << summary;
   EXPECT_EQ(benchmark_report(plain).summary.find("--config"), std::string::npos);
   // AND a mistyped option is refused once, before the runs, naming the file
-  options.method_configs = {{"rfid-ekf", "typo.yaml", "output_rate: 5"}};
+  options.method_configs = {{"rfid-ekf", "typo.yaml", "output_rate: 5", ""}};
   try {
     (void)run_benchmark(options);
     ADD_FAILURE() << "a mistyped option ran";
@@ -288,6 +288,39 @@ TEST(Benchmark, UserConfigReachesTheRunsAndIsRecorded) {
     EXPECT_EQ(e.where().file, "typo.yaml");
     EXPECT_NE(std::string(e.what()).find("output_rate"), std::string::npos) << e.what();
   }
+}
+
+TEST(Benchmark, AVariantIsAnExtraColumnOnTheSameDrives) {
+  // GIVEN rfid-ekf and a variant of it at 5 Hz
+  BenchmarkOptions options = small_options(1);
+  options.methods = {"rfid-ekf"};
+  options.method_configs = {{"rfid-ekf", "five_hz.yaml", "output_rate_hz: 5", "rfid-ekf-5hz"}};
+  const BenchmarkResult result = run_benchmark(options);
+  // THEN the variant is a column of its own after the methods, on the same drive
+  ASSERT_EQ(result.methods, (std::vector<std::string>{"rfid-ekf", "rfid-ekf-5hz"}));
+  ASSERT_EQ(result.runs.size(), 2U);
+  EXPECT_EQ(result.runs[1].method, "rfid-ekf-5hz");
+  EXPECT_EQ(result.runs[1].drive_s, result.runs[0].drive_s);
+  EXPECT_GT(result.runs[1].estimates, 4 * result.runs[0].estimates);
+  ASSERT_EQ(result.cells.size(), 2U);
+  EXPECT_EQ(result.cells[1].method, "rfid-ekf-5hz");
+  EXPECT_NE(benchmark_report(result).summary.find("rfid-ekf-5hz (a variant of rfid-ekf)"),
+            std::string::npos);
+  // AND a variant's label must not be a method's name or repeated, its method must exist
+  auto field_of = [&](std::vector<MethodConfig> configs) {
+    BenchmarkOptions bad = small_options(1);
+    bad.method_configs = std::move(configs);
+    try {
+      bad.validate();
+    } catch (const Error& e) {
+      return e.where().field;
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_EQ(field_of({{"rfid-ekf", "a.yaml", "", "togashi"}}), "variant");
+  EXPECT_EQ(field_of({{"rfid-ekf", "a.yaml", "", "v"}, {"togashi", "b.yaml", "", "v"}}), "variant");
+  EXPECT_EQ(field_of({{"kalman-magic", "a.yaml", "", "v"}}), "variant");
+  EXPECT_EQ(field_of({{"fukf", "a.yaml", "", "v"}}), "(no error)");  // not in the run: fine
 }
 
 TEST(Benchmark, BadOptionsNameTheirField) {
@@ -316,9 +349,9 @@ TEST(Benchmark, BadOptionsNameTheirField) {
   options.presets = {"default", "default"};
   EXPECT_EQ(field_of(options), "presets");
   options = small_options(1);
-  options.method_configs = {{"fukf", "f.yaml", ""}};  // fukf is not in this run
+  options.method_configs = {{"fukf", "f.yaml", "", ""}};  // fukf is not in this run
   EXPECT_EQ(field_of(options), "config");
-  options.method_configs = {{"togashi", "a.yaml", ""}, {"togashi", "b.yaml", ""}};
+  options.method_configs = {{"togashi", "a.yaml", "", ""}, {"togashi", "b.yaml", "", ""}};
   EXPECT_EQ(field_of(options), "config");
 }
 
