@@ -22,6 +22,8 @@ using detail::kAccelBias;
 using detail::kCompassBias;
 using detail::kCompassDisturbance;
 using detail::kDim;
+using detail::kGnssErrorEast;
+using detail::kGnssErrorNorth;
 using detail::kGyroBias;
 using detail::kPe;
 using detail::kPn;
@@ -36,6 +38,7 @@ using detail::Vector;
 constexpr double kMinSensorVariance = 1e-12;
 constexpr double kSpeedOfLight = 299792458.0;  // [m/s]
 constexpr double kMinDistanceM = 0.1;          // the channel's near-field clamp (sim/channel.cpp)
+constexpr double kGnssWhiteShare = 0.01;       // a correlated fix's white part, share of its σ
 
 [[noreturn]] void bad(const std::string& field, const std::string& message) {
   throw Error("", 0, field, message);
@@ -71,6 +74,7 @@ struct SensorModel {
   double compass_variance = 0.0;
   bool compass_disturbance = false;
   bool gnss = false;
+  bool gnss_correlated = false;       // the fixes' errors are the Gauss–Markov states
   double gnss_speed_variance = 0.0;   // 0 = the fixes' speed is not counted
   double gnss_course_variance = 0.0;  // 0 = the fixes' course is not counted
   Matrix prior = Matrix::Zero();
@@ -125,6 +129,15 @@ SensorModel sensor_model(const io::Dataset& dataset, const ChannelInformation& i
     }
   }
   m.gnss = options.use_gnss && !dataset.gnss.empty();
+  if (m.gnss && s.gnss.correlation_time_s > 0.0 && s.gnss.noise_h_m > 0.0) {
+    // Correlated receiver errors (the simulator's first-order Gauss–Markov, sim/gnss.cpp):
+    // two error states, so that successive fixes count only what is new in them.
+    m.gnss_correlated = true;
+    m.motion.gnss_error_sigma_m = s.gnss.noise_h_m;
+    m.motion.gnss_correlation_time_s = s.gnss.correlation_time_s;
+    m.prior(kGnssErrorEast, kGnssErrorEast) = m.prior(kGnssErrorNorth, kGnssErrorNorth) =
+        s.gnss.noise_h_m * s.gnss.noise_h_m;
+  }
   if (m.gnss && s.gnss.velocity) {
     // gnss.csv states no σ for speed and course: the sensor model's white noise, when it has
     // one (a noise-free figure would claim infinite information).
@@ -445,12 +458,21 @@ BoundResult compute_weighted_bound(const io::Dataset& dataset,
         break;
       case NodeKind::kGnssEast:
       case NodeKind::kGnssNorth: {
-        // A fix of the vehicle centre, its error counted as white with the fix's own σ per
-        // axis (docs/bound.md "GNSS": correlated receiver errors carry less information
-        // about the absolute position, so this side of the bound is optimistic, i.e. lower).
-        const double sigma = dataset.gnss[node.index].sigma_h_m;
-        h(node.kind == NodeKind::kGnssEast ? kPe : kPn) = 1.0;
-        variance = std::max(sigma * sigma, kMinSensorVariance);
+        // A fix of the vehicle centre. Its error is the Gauss–Markov state of its axis when
+        // the receiver's is correlated (z = p + e + v: the simulator's error is all e; a white
+        // v of kGnssWhiteShare × σ keeps the backward information finite — Y ~ 1/var(v) —
+        // and changes the bound by far less than its printed digits), else white with the
+        // fix's own σ per axis (docs/bound.md "GNSS").
+        const bool east = node.kind == NodeKind::kGnssEast;
+        h(east ? kPe : kPn) = 1.0;
+        if (sensors.gnss_correlated) {
+          h(east ? kGnssErrorEast : kGnssErrorNorth) = 1.0;
+          const double white = kGnssWhiteShare * sensors.motion.gnss_error_sigma_m;
+          variance = white * white;
+        } else {
+          const double sigma = dataset.gnss[node.index].sigma_h_m;
+          variance = std::max(sigma * sigma, kMinSensorVariance);
+        }
         break;
       }
       case NodeKind::kGnssSpeed:

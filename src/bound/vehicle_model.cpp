@@ -49,6 +49,10 @@ Matrix continuous_jacobian(const TruthSample& truth, const MotionNoise& noise) {
   if (noise.disturbance_sigma_rad > 0.0) {
     A(kCompassDisturbance, kCompassDisturbance) = -std::abs(v) / noise.disturbance_length_m;
   }
+  if (noise.gnss_error_sigma_m > 0.0) {
+    A(kGnssErrorEast, kGnssErrorEast) = A(kGnssErrorNorth, kGnssErrorNorth) =
+        -1.0 / noise.gnss_correlation_time_s;
+  }
   return A;
 }
 
@@ -57,7 +61,8 @@ void transition(const TruthSample& truth, const MotionNoise& noise, double dt, M
   // Continuous model along the truth (docs/bound.md): p' = v (cos ψ, sin ψ),
   // v' = a_imu - b_a - n_a, ψ' = ω_imu - b_g - n_g, biases random walks, wheel scale and
   // compass bias constant, compass disturbance d' = -(v/L) d + sqrt(2 v / L) σ_d w
-  // (Gudmundson-type AR(1) in travelled distance, as the simulator's compass).
+  // (Gudmundson-type AR(1) in travelled distance, as the simulator's compass), GNSS errors
+  // first-order Gauss–Markov in time when the receiver's are.
   const double c = std::cos(truth.yaw), s = std::sin(truth.yaw), v = truth.speed;
   Matrix A = Matrix::Zero();
   A(kPe, kSpeed) = c;
@@ -80,6 +85,13 @@ void transition(const TruthSample& truth, const MotionNoise& noise, double dt, M
     A(kCompassDisturbance, kCompassDisturbance) = -rate;
     qc(kCompassDisturbance) =
         2.0 * rate * noise.disturbance_sigma_rad * noise.disturbance_sigma_rad;
+  }
+  if (noise.gnss_error_sigma_m > 0.0) {
+    // The simulator's receiver error (sim/gnss.cpp): e' = -e / τ + sqrt(2 / τ) σ w per axis.
+    const double rate = 1.0 / noise.gnss_correlation_time_s;
+    const double q = 2.0 * rate * noise.gnss_error_sigma_m * noise.gnss_error_sigma_m;
+    A(kGnssErrorEast, kGnssErrorEast) = A(kGnssErrorNorth, kGnssErrorNorth) = -rate;
+    qc(kGnssErrorEast) = qc(kGnssErrorNorth) = q;
   }
   // F = exp(A dt) and Q = ∫ exp(A τ) Qc exp(A τ)^T dτ to second / third order in dt.
   const Matrix Adt = A * dt;

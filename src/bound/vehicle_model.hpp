@@ -21,6 +21,8 @@ enum : int {
   kWheelScale,          ///< wheel scale-factor error [-]
   kCompassBias,         ///< constant compass bias [rad]
   kCompassDisturbance,  ///< AR(1) compass disturbance (in travelled distance) [rad]
+  kGnssErrorEast,       ///< first-order Gauss–Markov GNSS position error, east [m]
+  kGnssErrorNorth,      ///< and north [m]
   kDim
 };
 
@@ -57,8 +59,10 @@ struct MotionNoise {
   double accel_bias_psd = 0.0;  ///< [(m/s^2)^2 / s]
   bool gyro_bias = false;       ///< the IMU drives speed and yaw (bias states coupled)
   bool accel_bias = false;
-  double disturbance_sigma_rad = 0.0;  ///< compass disturbance stationary σ [rad]
-  double disturbance_length_m = 1.0;   ///< its decorrelation distance [m]
+  double disturbance_sigma_rad = 0.0;    ///< compass disturbance stationary σ [rad]
+  double disturbance_length_m = 1.0;     ///< its decorrelation distance [m]
+  double gnss_error_sigma_m = 0.0;       ///< GNSS error stationary σ per axis [m]; 0 = white
+  double gnss_correlation_time_s = 0.0;  ///< its time constant [s] (with a σ > 0)
 };
 
 /// Continuous-time Jacobian A of the motion model at the truth (dx/dt = A x + noise).

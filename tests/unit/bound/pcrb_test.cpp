@@ -170,6 +170,45 @@ TEST(Bound, GnssStopsTheDeadReckoningGrowthAndCanBeLeftOut) {
   }
 }
 
+TEST(Bound, CorrelatedGnssFixesCountOnlyWhatIsNewInThem) {
+  // GIVEN the eleven fixes (1 s apart) of a receiver whose error is first-order Gauss–Markov
+  // with τ = 20 s (the simulator's model; gnss_outage_dr's τ), against the same fixes white
+  BoundOptions options;
+  options.use_rfid = false;
+  const io::Dataset d = with_gnss(make_drive(DriveSpec{}));
+  ChannelInformation white = gaussian_information(2.0);
+  white.sensors.gnss.present = true;
+  white.sensors.gnss.noise_h_m = kGnssSigma;
+  ChannelInformation correlated = white;
+  constexpr double kTau = 20.0;
+  correlated.sensors.gnss.correlation_time_s = kTau;
+  const BoundResult w = compute_bound(d, white, options);
+  const BoundResult c = compute_bound(d, correlated, options);
+  ASSERT_EQ(c.epochs.size(), w.epochs.size());
+  ASSERT_EQ(c.gnss_fixes_used, 11u);
+  // THEN the first fix counts as much either way (nothing is shared yet; the correlated row
+  // keeps a white 1 % of σ: a relative 1e-4 in variance)
+  EXPECT_NEAR(c.epochs.front().horizontal_m, w.epochs.front().horizontal_m,
+              1e-3 * w.epochs.front().horizontal_m);
+  // AND later fixes count less: at each fix the per-axis variance lies between what N fixes
+  // of a position that does not move at all would give — GLS of an AR(1) with the prior,
+  // 1 / (1/σ0² + (N(1 − ρ) + 2ρ) / (σ² (1 + ρ))), ρ = e^(−1 s/τ) — and one fix alone (σ²)
+  const double sigma0 = options.start_position_sigma_m;
+  const double rho = std::exp(-1.0 / kTau);
+  for (int n = 2; n <= 11; ++n) {
+    const auto wk = w.at(static_cast<double>(n - 1));
+    const auto ck = c.at(static_cast<double>(n - 1));
+    ASSERT_TRUE(wk && ck);
+    const double gls =
+        1.0 / (1.0 / (sigma0 * sigma0) +
+               (n * (1.0 - rho) + 2.0 * rho) / (kGnssSigma * kGnssSigma * (1.0 + rho)));
+    const double per_axis = ck->horizontal_m * ck->horizontal_m / 2.0;
+    EXPECT_GT(ck->horizontal_m, wk->horizontal_m) << n;
+    EXPECT_GE(per_axis, gls * (1.0 - 1e-6)) << n;
+    EXPECT_LE(per_axis, kGnssSigma * kGnssSigma) << n;
+  }
+}
+
 TEST(Bound, SummaryWindowAndInterpolation) {
   BoundOptions options;
   options.summary_start_s = 5.0;
