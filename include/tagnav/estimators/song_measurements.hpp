@@ -140,8 +140,9 @@ struct FusionMeasurement {
   /// h(x) and H together (filter::FusedMeasurementModel; H zero-filled on entry): one sincos
   /// and one range evaluation per row for both; the same values as predict_into() and
   /// jacobian_into().
-  void predict_jacobian_into(const State& x, Eigen::Ref<Eigen::VectorXd> z,
-                             Eigen::Ref<filter::MeasurementJacobian<kStateDim>> H) const {
+  TAGNAV_FILTER_INLINE void predict_jacobian_into(
+      const State& x, Eigen::Ref<Eigen::VectorXd> z,
+      Eigen::Ref<filter::MeasurementJacobian<kStateDim>> H) const {
     const filter::CosSin cos_sin_yaw = filter::cos_sin(x(kYaw));
     const double c = cos_sin_yaw.c;
     const double s = cos_sin_yaw.s;
@@ -179,7 +180,7 @@ struct FusionMeasurement {
       predict_column_cs(points, minus, cs.c_minus, cs.s_minus, Z);
     }
   }
-  void noise_into(Eigen::Ref<Eigen::MatrixXd> R) const {
+  TAGNAV_FILTER_INLINE void noise_into(Eigen::Ref<Eigen::MatrixXd> R) const {
     R.setZero();
     Eigen::Index row = 0;
     for (const auto& range : ranges) {

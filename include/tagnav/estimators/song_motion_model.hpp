@@ -193,8 +193,9 @@ struct MotionModel {
   /// The EKF time update in one pass (filter::FusedPropagationModel): returns f(x) and writes
   /// F P F^T (F applied through its sparsity: identity plus six entries) and Q, evaluating
   /// cos ψ, sin ψ once instead of once each in f, F and Q.
-  [[nodiscard]] State propagate(const State& x, const Input& u, double dt, const StateMatrix& P,
-                                StateMatrix& FPFt, StateMatrix& Q) const {
+  [[nodiscard]] TAGNAV_FILTER_INLINE State propagate(const State& x, const Input& u, double dt,
+                                                     const StateMatrix& P, StateMatrix& FPFt,
+                                                     StateMatrix& Q) const {
     const filter::CosSin cos_sin_yaw = filter::cos_sin(x(kYaw));
     const double c = cos_sin_yaw.c;
     const double s = cos_sin_yaw.s;
