@@ -191,6 +191,9 @@ struct TightEstimator::Impl {
 
   // Prunes the bank and commits when one hypothesis dominates its best distinct rival.
   void review(double t);
+  // The committed winner's wheel scale back to its prior (TightOptions::Start::
+  // reopen_scale_sigma), the speed to the wheel's.
+  void reopen_scale(Hypothesis& h) const;
   int restarts = 0;
 
   // --- the phases ----------------------------------------------------------------------------

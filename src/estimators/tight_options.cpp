@@ -121,6 +121,8 @@ void TightOptions::validate() const {
   require(non_negative(start.widen_m), "start.widen_m", "expected >= 0 [m]");
   require(non_negative(start.scale_step) && start.scale_step <= 0.2, "start.scale_step",
           "expected 0..0.2 (0 = the wheel's speed only)");
+  require(non_negative(start.reopen_scale_sigma) && start.reopen_scale_sigma <= 0.2,
+          "start.reopen_scale_sigma", "expected 0..0.2 (0 = keep the committed scale)");
   require(positive(start.max_wait_s) && start.max_wait_s > start.window_s + start.min_time_s,
           "start.max_wait_s", "expected > start.window_s + start.min_time_s [s]");
   require(start.max_hypotheses >= 1 && start.max_hypotheses <= 100000, "start.max_hypotheses",
@@ -248,7 +250,8 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"max_wait_s", &O::Start::max_wait_s},
             {"max_hypotheses", &O::Start::max_hypotheses},
             {"widen_m", &O::Start::widen_m},
-            {"scale_step", &O::Start::scale_step}});
+            {"scale_step", &O::Start::scale_step},
+            {"reopen_scale_sigma", &O::Start::reopen_scale_sigma}});
   read_map(reader, "road_constraint", o.road_constraint,
            {{"enabled", &O::RoadConstraint::enabled},
             {"margin_m", &O::RoadConstraint::margin_m},

@@ -124,6 +124,31 @@ bool TightEstimator::Impl::start_search(double t_first, const std::vector<io::Ev
   return true;
 }
 
+void TightEstimator::Impl::reopen_scale(Hypothesis& h) const {
+  const double sigma = options.start.reopen_scale_sigma;
+  if (sigma <= 0.0 || !wheel || !options.use_wheel) return;
+  State x = h.filter.state();
+  StateMatrix P = h.filter.covariance();
+  // The wheel reads w = (1 + s) v (tight_model.cpp wheel row); with s back at 0 ± σ and
+  // independent of the rest, v = w / (1 + s) ≈ w (1 − s): var(v) = w² σ² + the speed's
+  // variance beyond its scale share, Cov(v, s) = −w σ². A fresh filter: the winner's
+  // log-likelihood is no longer needed, and shared errors (`correlated`) open afresh.
+  const double w = (1.0 + x(tight::kWheelScale)) * x(tight::kSpeed);
+  const double own =
+      P(tight::kSpeed, tight::kSpeed) -
+      x(tight::kSpeed) * x(tight::kSpeed) * P(tight::kWheelScale, tight::kWheelScale);
+  x(tight::kWheelScale) = 0.0;
+  x(tight::kSpeed) = w;
+  for (int i : {tight::kWheelScale, tight::kSpeed}) {
+    P.row(i).setZero();
+    P.col(i).setZero();
+  }
+  P(tight::kWheelScale, tight::kWheelScale) = sigma * sigma;
+  P(tight::kSpeed, tight::kSpeed) = w * w * sigma * sigma + std::max(own, 0.0);
+  P(tight::kSpeed, tight::kWheelScale) = P(tight::kWheelScale, tight::kSpeed) = -w * sigma * sigma;
+  h.filter = make_filter(x, P);
+}
+
 // Prunes the bank and commits when one hypothesis dominates its best distinct rival.
 void TightEstimator::Impl::review(double t) {
   if (phase != Phase::kSearching || bank.empty()) return;
@@ -172,6 +197,7 @@ void TightEstimator::Impl::review(double t) {
   }
   if (best - rival >= options.start.commit_log_ratio) {
     bank.erase(bank.begin() + 1, bank.end());
+    if (relocalisations == 0 && !commit_time) reopen_scale(bank.front());
     phase = Phase::kCommitted;
     commit_time = t;
     return;

@@ -142,6 +142,13 @@ struct TightOptions {
     /// when the readings have told the speeds apart (a sparse tunnel's start can otherwise
     /// commit with a wheel scale several % off) [-], 0..0.2 (0 = the wheel's speed only).
     double scale_step = 0.0;
+    /// > 0: at the start search's commit (not a re-search's), the committed wheel scale is
+    /// set back to 0 with this σ and no correlation, and the speed to the wheel's, σ the
+    /// scale's share of it: the search's winner fitted its scale to a few seconds of readings
+    /// (selected from thousands of rivals, so its σ_s is optimistic), and the committed
+    /// filter's readings must then observe the scale themselves [-], 0..0.2 (0 = keep the
+    /// winner's scale and covariance).
+    double reopen_scale_sigma = 0.0;
   } start;
   /// Road-surface constraint (needs a road): the car stays on the road, so at every epoch a
   /// lateral offset beyond (half width − margin_m) is pulled back to it by a pseudo-

@@ -813,6 +813,34 @@ TEST(TightEstimator, StartScaleStepKeepsWheelScalesApartUntilTheReadingsDecide) 
   EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
 }
 
+TEST(TightEstimator, ReopenedScaleStartsFromTheWheel) {
+  // GIVEN the synthetic drive (wheel 2 % high) WHEN the start's commit sets the wheel scale
+  // back to 0 ± 2 % (start.reopen_scale_sigma) THEN the search and its commit are the same
+  // (no fix before it either way), the committed track is another (the option acts) and it
+  // stays < 0.5 m (0.28 m measured, 0.31 m without).
+  const Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 11);
+  const RunOut plain = run(drive, "{}");
+  const RunOut out = run(drive, "{start: {reopen_scale_sigma: 0.02}}");
+  ASSERT_TRUE(out.commit_time.has_value() && plain.commit_time.has_value());
+  EXPECT_EQ(*out.commit_time, *plain.commit_time);
+  ASSERT_EQ(out.estimates.size(), plain.estimates.size());
+  bool committed = false;
+  bool differs = false;
+  for (std::size_t k = 0; k < out.estimates.size(); ++k) {
+    const Estimate& e = out.estimates[k];
+    if (e.t < *out.commit_time) {
+      EXPECT_EQ(e.has_covariance, plain.estimates[k].has_covariance);  // no fix either way
+      continue;
+    }
+    committed = true;
+    differs = differs || e.position != plain.estimates[k].position;
+  }
+  ASSERT_TRUE(committed);
+  EXPECT_TRUE(differs);
+  EXPECT_LT(rms_error(drive, out.estimates), 0.5);
+  EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
+}
+
 TEST(TightEstimator, SelfCalibrationFitsTheImageCoefficients) {
   // GIVEN the image-law drive and coefficients mis-set to −0.2 and r1 to −66 dBm WHEN smoothed
   // with two self-calibration passes THEN the track is no worse than with the mis-set law and
@@ -1069,7 +1097,8 @@ TEST(TightOptions, RssiSigmaDefaultsToTheDatasetUnit) {
             5.0);
   EXPECT_THROW(static_cast<void>(TightOptions::from_yaml(YAML::Load("{start: {widen_m: -1}}"))),
                Error);
-  for (const char* bad : {"{start: {scale_step: 0.3}}", "{lock: {outage_s: -1}}",
+  for (const char* bad : {"{start: {scale_step: 0.3}}", "{start: {reopen_scale_sigma: 0.3}}",
+                          "{start: {reopen_scale_sigma: -0.01}}", "{lock: {outage_s: -1}}",
                           "{outliers: {packet_sigma: -1}}", "{outliers: {min_rows: 2}}"}) {
     EXPECT_THROW(static_cast<void>(TightOptions::from_yaml(YAML::Load(bad))), Error) << bad;
   }
