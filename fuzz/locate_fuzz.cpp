@@ -11,25 +11,18 @@
 // Not fuzzed here, by design: datasets spanning more than kMaxSpanS. A method's work grows with
 // the span it must cover at its output rate (a file with rows at 0 s and 1e9 s asks for 1e10
 // epochs); that is the file's length, not a parser or filter fault, and would only time out.
-#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
-#include <array>
-#include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <cstdio>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "estimate_invariants.hpp"
+#include "scratch_dataset.hpp"
 #include "tagnav/core/error.hpp"
 #include "tagnav/estimators/registry.hpp"
 #include "tagnav/estimators/run.hpp"
@@ -38,43 +31,7 @@
 
 namespace {
 
-constexpr std::array<const char*, 6> kFiles{"dataset.yaml", "tags.csv",  "rfid.csv",
-                                            "imu.csv",      "wheel.csv", "compass.csv"};
 constexpr double kMaxSpanS = 600.0;  // see the header
-
-std::string read_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-void write_file(const std::filesystem::path& path, std::string_view text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(text.data(), static_cast<std::streamsize>(text.size()));
-}
-
-// A scratch copy of tests/data/valid_small without its ground truth (no method reads it).
-struct Scratch {
-  std::filesystem::path dir;
-  std::array<std::string, kFiles.size()> original;
-  std::vector<std::string> methods = tagnav::estimators::method_names();
-  Scratch() {
-    const std::filesystem::path base = std::filesystem::exists("/dev/shm")
-                                           ? std::filesystem::path("/dev/shm")
-                                           : std::filesystem::temp_directory_path();
-    dir = base / ("tagnav_fuzz_locate_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir);
-    const std::filesystem::path source =
-        std::filesystem::path(TAGNAV_SOURCE_DIR) / "tests" / "data" / "valid_small";
-    for (std::size_t i = 0; i < kFiles.size(); ++i) {
-      original[i] = read_file(source / kFiles[i]);
-      write_file(dir / kFiles[i], original[i]);
-    }
-  }
-  ~Scratch() {
-    std::error_code ec;
-    std::filesystem::remove_all(dir, ec);
-  }
-};
 
 template <typename Records>
 void widen_span(const Records& records, double& first, double& last) {
@@ -100,22 +57,14 @@ double span_s(const tagnav::io::Dataset& d) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static Scratch scratch;
+  static tagnav::fuzz::ScratchDataset scratch(
+      "locate", {"dataset.yaml", "tags.csv", "rfid.csv", "imu.csv", "wheel.csv", "compass.csv"});
+  static const std::vector<std::string> methods = tagnav::estimators::method_names();
   if (size < 2) return 0;
-  const std::string& method = scratch.methods[data[0] % scratch.methods.size()];
-  std::string_view text(reinterpret_cast<const char*>(data) + 1, size - 1);
-  std::size_t file = data[1] % kFiles.size();
-  for (std::size_t i = 0; i < kFiles.size(); ++i) {
-    const std::string prefix = std::string(kFiles[i]) + "\n";
-    if (text.substr(0, prefix.size()) == prefix) {
-      file = i;
-      text.remove_prefix(prefix.size());
-      break;
-    }
-  }
-  write_file(scratch.dir / kFiles[file], text);
+  const std::string& method = methods[data[0] % methods.size()];
+  scratch.replace(std::string_view(reinterpret_cast<const char*>(data) + 1, size - 1), data[1]);
   try {
-    const tagnav::io::Dataset dataset = tagnav::io::read_dataset_inputs(scratch.dir.string());
+    const tagnav::io::Dataset dataset = tagnav::io::read_dataset_inputs(scratch.directory());
     if (span_s(dataset) <= kMaxSpanS) {
       const tagnav::estimators::DatasetContext context(dataset, nullptr);
       const auto run =
@@ -124,6 +73,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
   } catch (const tagnav::Error&) {
   }
-  write_file(scratch.dir / kFiles[file], scratch.original[file]);
+  scratch.restore();
   return 0;
 }
