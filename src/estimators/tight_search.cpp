@@ -163,14 +163,16 @@ void TightEstimator::Impl::review(double t) {
     return scale_step <= 0.0 ||
            std::abs(a(tight::kWheelScale) - b(tight::kWheelScale)) < 0.5 * scale_step;
   };
-  // Drop the hopeless and the duplicates (a worse hypothesis that converged onto a better).
-  std::vector<Hypothesis> kept;
-  for (Hypothesis& h : bank) {
-    if (h.filter.log_likelihood() < best - options.start.prune_log_ratio) break;
+  // Drop the hopeless and the duplicates (a worse hypothesis that converged onto a better),
+  // compacting the bank in place: this runs after every reading of a search, and a new
+  // vector of ~2 kB hypotheses per call (fresh pages, copies) was ~8 % of a slow start.
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < bank.size(); ++i) {
+    if (bank[i].filter.log_likelihood() < best - options.start.prune_log_ratio) break;
+    const State& a = bank[i].filter.state();
     bool duplicate = false;
-    for (const Hypothesis& k : kept) {
-      const State& a = h.filter.state();
-      const State& b = k.filter.state();
+    for (std::size_t j = 0; j < kept; ++j) {
+      const State& b = bank[j].filter.state();
       if ((a.head<2>() - b.head<2>()).norm() < 0.25 * options.start.separation_m &&
           std::abs(math::angle_difference(a(tight::kYaw), b(tight::kYaw))) < 0.1 &&
           std::abs(a(tight::kSpeed) - b(tight::kSpeed)) < 0.5 && same_scale(a, b)) {
@@ -178,9 +180,11 @@ void TightEstimator::Impl::review(double t) {
         break;
       }
     }
-    if (!duplicate) kept.push_back(std::move(h));
+    if (duplicate) continue;
+    if (kept != i) bank[kept] = std::move(bank[i]);
+    ++kept;
   }
-  bank = std::move(kept);
+  bank.erase(bank.begin() + static_cast<std::ptrdiff_t>(kept), bank.end());
   if (t - t_search < options.start.min_time_s) return;
   double rival = -std::numeric_limits<double>::infinity();
   const State& leader = bank.front().filter.state();
