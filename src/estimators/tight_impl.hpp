@@ -31,6 +31,7 @@ struct TightEstimator::Impl {
   struct Hypothesis {
     tight::TightFilter filter;
     RoadInfo road;
+    int id = 0;  // which hypothesis of its search (TightOptions::Start::confirm_tags)
   };
   struct Reading {
     tight::RssiReading reading;
@@ -194,7 +195,17 @@ struct TightEstimator::Impl {
   // The committed winner's wheel scale back to its prior (TightOptions::Start::
   // reopen_scale_sigma), the speed to the wheel's.
   void reopen_scale(Hypothesis& h) const;
+  // Whether the leader's margin has held over Start::confirm_tags further tags (it starts
+  // the count when the leader is new).
+  bool confirmed();
   int restarts = 0;
+  // TightOptions::Start::confirm_tags: whether the search is a start search, the leader
+  // whose margin is being confirmed, the tag that gave it and the further tags read since.
+  bool start_searching = false;
+  std::optional<int> confirming;
+  std::optional<io::TagId> confirm_tag;
+  std::vector<io::TagId> confirm_tags_seen;
+  std::optional<io::TagId> last_tag;  // the tag of the latest RSSI reading applied
 
   // --- the phases ----------------------------------------------------------------------------
   void handle(const io::Event& event);

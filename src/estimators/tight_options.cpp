@@ -123,6 +123,8 @@ void TightOptions::validate() const {
           "expected 0..0.2 (0 = the wheel's speed only)");
   require(non_negative(start.reopen_scale_sigma) && start.reopen_scale_sigma <= 0.2,
           "start.reopen_scale_sigma", "expected 0..0.2 (0 = keep the committed scale)");
+  require(start.confirm_tags >= 0 && start.confirm_tags <= 20, "start.confirm_tags",
+          "expected 0..20 distinct tags (0 = commit at the first margin)");
   require(positive(start.max_wait_s) && start.max_wait_s > start.window_s + start.min_time_s,
           "start.max_wait_s", "expected > start.window_s + start.min_time_s [s]");
   require(start.max_hypotheses >= 1 && start.max_hypotheses <= 100000, "start.max_hypotheses",
@@ -251,7 +253,8 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"max_hypotheses", &O::Start::max_hypotheses},
             {"widen_m", &O::Start::widen_m},
             {"scale_step", &O::Start::scale_step},
-            {"reopen_scale_sigma", &O::Start::reopen_scale_sigma}});
+            {"reopen_scale_sigma", &O::Start::reopen_scale_sigma},
+            {"confirm_tags", &O::Start::confirm_tags}});
   read_map(reader, "road_constraint", o.road_constraint,
            {{"enabled", &O::RoadConstraint::enabled},
             {"margin_m", &O::RoadConstraint::margin_m},

@@ -75,7 +75,7 @@ void TightEstimator::Impl::start_known(double t, const TightOptions::Initial& in
   P(tight::kSpeed, tight::kSpeed) = init.sigma_speed_mps * init.sigma_speed_mps;
   P(tight::kYaw, tight::kYaw) = init.sigma_yaw_rad * init.sigma_yaw_rad;
   bank.clear();
-  bank.push_back({make_filter(x, P), {}});
+  bank.push_back({make_filter(x, P), {}, 0});
   t_filter = t;
   phase = Phase::kCommitted;
   commit_time = t;
@@ -115,12 +115,14 @@ bool TightEstimator::Impl::start_search(double t_first, const std::vector<io::Ev
         x(tight::kSpeed) = hypothesis.x(2) / (1.0 + k * step);
         P(tight::kWheelScale, tight::kWheelScale) = 0.25 * step * step;  // half a step, 1σ
       }
-      bank.push_back({make_filter(x, P), {}});
+      bank.push_back({make_filter(x, P), {}, static_cast<int>(bank.size())});
     }
   }
   t_filter = t_first;
   t_search = t_first;
   phase = Phase::kSearching;
+  start_searching = true;
+  confirming.reset();
   return true;
 }
 
@@ -147,6 +149,25 @@ void TightEstimator::Impl::reopen_scale(Hypothesis& h) const {
   P(tight::kSpeed, tight::kSpeed) = w * w * sigma * sigma + std::max(own, 0.0);
   P(tight::kSpeed, tight::kWheelScale) = P(tight::kWheelScale, tight::kSpeed) = -w * sigma * sigma;
   h.filter = make_filter(x, P);
+}
+
+// TightOptions::Start::confirm_tags: the leader's margin, reached on the readings so far, is
+// confirmed when the same hypothesis still leads after readings of confirm_tags further
+// distinct tags (a new leader, or a lapse of the margin, starts the count again: review).
+bool TightEstimator::Impl::confirmed() {
+  const int leader = bank.front().id;
+  if (!confirming || *confirming != leader) {
+    confirming = leader;
+    confirm_tag = last_tag;
+    confirm_tags_seen.clear();
+    return false;
+  }
+  if (last_tag && last_tag != confirm_tag &&
+      std::find(confirm_tags_seen.begin(), confirm_tags_seen.end(), *last_tag) ==
+          confirm_tags_seen.end()) {
+    confirm_tags_seen.push_back(*last_tag);
+  }
+  return static_cast<int>(confirm_tags_seen.size()) >= options.start.confirm_tags;
 }
 
 // Prunes the bank and commits when one hypothesis dominates its best distinct rival.
@@ -199,7 +220,10 @@ void TightEstimator::Impl::review(double t) {
       break;
     }
   }
-  if (best - rival >= options.start.commit_log_ratio) {
+  const bool leads = best - rival >= options.start.commit_log_ratio;
+  if (!leads) confirming.reset();  // a lapse: the count starts again at the next lead
+  const bool confirm = start_searching && options.start.confirm_tags > 0;
+  if (leads && (!confirm || confirmed())) {
     bank.erase(bank.begin() + 1, bank.end());
     if (relocalisations == 0 && !commit_time) reopen_scale(bank.front());
     phase = Phase::kCommitted;
@@ -248,11 +272,13 @@ void TightEstimator::Impl::relocalise(double t) {
       P.middleRows<2>(tight::kPe).setZero();
       P.middleCols<2>(tight::kPe).setZero();
       P.block<2, 2>(tight::kPe, tight::kPe) = P_position;
-      laid.push_back({make_filter(x, P), {}});
+      laid.push_back({make_filter(x, P), {}, static_cast<int>(laid.size())});
     }
   }
   bank = std::move(laid);
   phase = Phase::kSearching;
+  start_searching = false;
+  confirming.reset();
   t_search = t;
   ++relocalisations;
 }

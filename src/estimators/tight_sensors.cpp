@@ -353,6 +353,7 @@ void TightEstimator::Impl::apply_rssi(const Reading& r, const io::RfidRecord& rf
     lost_lock = true;  // the first reading after an RFID outage: search again around here
   }
   last_rssi_t = rfid.t;
+  last_tag = rfid.tag_id;
   if (stationary && phase == Phase::kCommitted && options.zero_velocity.hold_rssi) {
     // While stopped the position is held: a stationary link keeps its shadowing (its
     // correlation exp(−Δd / d_c) is 1 at Δd = 0), so its repeated readings are one draw,

@@ -149,6 +149,13 @@ struct TightOptions {
     /// filter's readings must then observe the scale themselves [-], 0..0.2 (0 = keep the
     /// winner's scale and covariance).
     double reopen_scale_sigma = 0.0;
+    /// > 0: a start search (the first, or one after a failed re-search) commits only when
+    /// its leader has led its best distinct rival by commit_log_ratio since a reading, and
+    /// still does after readings of this many further distinct tags: a margin reached on
+    /// the readings of one tag pass can be a chance fit among thousands of hypotheses (a
+    /// sparse tunnel's start committed 4 m ahead at a 9 % wrong speed), a true lead grows
+    /// with the next tags [tags], 0..20 (0 = commit when the margin is first reached).
+    int confirm_tags = 0;
   } start;
   /// Road-surface constraint (needs a road): the car stays on the road, so at every epoch a
   /// lateral offset beyond (half width − margin_m) is pulled back to it by a pseudo-

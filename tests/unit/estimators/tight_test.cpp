@@ -841,6 +841,25 @@ TEST(TightEstimator, ReopenedScaleStartsFromTheWheel) {
   EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
 }
 
+TEST(TightEstimator, ConfirmedStartCommitsAfterFurtherTags) {
+  // GIVEN the synthetic drive WHEN the start must hold its leader's margin over the readings
+  // of two further tags (start.confirm_tags) THEN it commits later than at the first margin,
+  // with no fix before, still within the search's wait, and the track stays < 0.5 m.
+  const Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 11);
+  const RunOut plain = run(drive, "{}");
+  const RunOut out = run(drive, "{start: {confirm_tags: 2}}");
+  ASSERT_TRUE(out.commit_time.has_value() && plain.commit_time.has_value());
+  EXPECT_GT(*out.commit_time, *plain.commit_time);
+  EXPECT_LT(*out.commit_time, 6.0);
+  for (const Estimate& e : out.estimates) {
+    if (e.t < *out.commit_time) {
+      EXPECT_FALSE(e.has_covariance) << e.t;  // never a wild fix
+    }
+  }
+  EXPECT_LT(rms_error(drive, out.estimates), 0.5);
+  EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
+}
+
 TEST(TightEstimator, SelfCalibrationFitsTheImageCoefficients) {
   // GIVEN the image-law drive and coefficients mis-set to −0.2 and r1 to −66 dBm WHEN smoothed
   // with two self-calibration passes THEN the track is no worse than with the mis-set law and
@@ -1099,7 +1118,8 @@ TEST(TightOptions, RssiSigmaDefaultsToTheDatasetUnit) {
                Error);
   for (const char* bad : {"{start: {scale_step: 0.3}}", "{start: {reopen_scale_sigma: 0.3}}",
                           "{start: {reopen_scale_sigma: -0.01}}", "{lock: {outage_s: -1}}",
-                          "{outliers: {packet_sigma: -1}}", "{outliers: {min_rows: 2}}"}) {
+                          "{outliers: {packet_sigma: -1}}", "{outliers: {min_rows: 2}}",
+                          "{start: {confirm_tags: -1}}", "{start: {confirm_tags: 21}}"}) {
     EXPECT_THROW(static_cast<void>(TightOptions::from_yaml(YAML::Load(bad))), Error) << bad;
   }
 }
