@@ -147,8 +147,10 @@ struct TightOptions {
     /// scale's share of it: the search's winner fitted its scale to a few seconds of readings
     /// (selected from thousands of rivals, so its σ_s is optimistic), and the committed
     /// filter's readings must then observe the scale themselves [-], 0..0.2 (0 = keep the
-    /// winner's scale and covariance).
-    double reopen_scale_sigma = 0.0;
+    /// winner's scale and covariance). Default 0.03: about the RMS of a wheel's scale error
+    /// about 0 (the simulator's wheel: 3 % ± 1 %); measured in docs/methods/tight.md
+    /// "Session 11" (better on the benchmark's tuning seeds and seeds 1–3 as a whole).
+    double reopen_scale_sigma = 0.03;
     /// > 0: a start search (the first, or one after a failed re-search) commits only when
     /// its leader has led its best distinct rival by commit_log_ratio since a reading, and
     /// still does after readings of this many further distinct tags: a margin reached on
