@@ -241,7 +241,9 @@ filter::UpdateResult FukfEstimator::update_local(int j,
   auto& local = (*locals_)[static_cast<std::size_t>(j)];
   const double beta = betas_(j);
   if (j != 0 || measurement.ranges.empty()) return song::update_with_measured(local, measurement);
-  if (options_.divergence_sigmas > 0.0) {
+  // The switch only chooses between S's update and the shared-scale one: nothing to watch
+  // when every range takes the shared-scale update already.
+  if (options_.divergence_sigmas > 0.0 && !options_.shared_scale_ranges) {
     const RangeDisagreement d = range_disagreement(local.state(), measurement);
     observe_disagreement(t_filter_, d.max_sigmas);
     if (few_tags_) observe_residual_drift(d.signed_sigmas);

@@ -109,7 +109,10 @@ report::ExperimentReport reproduce_song(const ReproOptions& options) {
       seeds +
       ". Ranging: LS-SVM (S §3) trained per seed on the simulated tunnel calibration "
       "session (S §6.1). Filters with their documented default settings (S gives no Q, R or "
-      "initial covariance); DR, Fusion-EKF and FUKF start from the truth at the first sample "
+      "initial covariance), but FUKF with S eq. (34)'s range update as written "
+      "(`shared_scale_ranges: false`, tagnav's default is the update that does not starve "
+      "the ranges: docs/methods/fukf.md); DR, Fusion-EKF and FUKF start from the truth at the "
+      "first sample "
       "(S: GPS before the tunnel), RFID-EKF and multi-lateration initialise from RFID. Errors are "
       "horizontal, scored in the tunnel. Published values beside ours; "
       "ours are the mean over seeds with the min..max spread. Wall time " +

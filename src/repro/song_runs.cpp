@@ -71,6 +71,10 @@ bool uses_vehicle_sensors(const std::string& method) {
 YAML::Node method_config(const std::string& method, const io::Dataset& dataset,
                          const std::string& vehicle_method_options) {
   YAML::Node config(YAML::NodeType::Map);
+  // S eq. (34) as written: local filter 1 on P / beta1 for its ranges too. tagnav's fukf
+  // default is the update that does not starve them (FukfOptions::shared_scale_ranges); the
+  // reproduction runs S's (docs/methods/fukf.md "Session 11").
+  if (method == "fukf") config["shared_scale_ranges"] = false;
   if (uses_vehicle_sensors(method) && !vehicle_method_options.empty()) {
     for (const auto& entry : YAML::Load(vehicle_method_options)) {
       config[entry.first.as<std::string>()] = entry.second;

@@ -52,17 +52,19 @@ struct FukfOptions {
   /// Not in S: local filter 1's range update with the statistics of the shared scale (sigma
   /// points of β1 P1, not of S eq. 34's P1 = P/β1; the statistically linearised ranges then
   /// update P1 linearly), so that β1 = 0.05 does not starve the ranges (docs/methods/fukf.md
-  /// "Long tunnels"; the χ² gate is not applied to these updates). false: S's update unless
-  /// the divergence switch below engages.
-  bool shared_scale_ranges = false;
-  /// Not in S: the automatic switch to the shared-scale update (docs/methods/fukf.md "Long
-  /// tunnels"). Every range update of local filter 1 measures how far the ranges it reads are
-  /// from its estimate, max |z - h(x)| / σ(d) over the group's ranges; while the median of
-  /// that over the last `divergence_window_s` (at least `divergence_min_updates` updates)
-  /// exceeds `divergence_sigmas`, the estimate has left the tags it reads and the ranges use
-  /// the shared-scale update until the median falls below `recovered_sigmas` (0, the default
-  /// since session 9: for the rest of the drive); else S's update. `divergence_sigmas: 0` =
-  /// S's update always (unless shared_scale_ranges).
+  /// "Long tunnels"; the χ² gate is not applied to these updates). The default since session
+  /// 11 (issue 15: "fukf's information sharing must not starve RFID"; docs/methods/fukf.md
+  /// "Session 11"). false: S eq. (34)'s update as written — what `tagnav reproduce song`
+  /// runs — unless the divergence switch below engages.
+  bool shared_scale_ranges = true;
+  /// Not in S: the automatic switch to the shared-scale update when shared_scale_ranges is
+  /// false (docs/methods/fukf.md "Long tunnels"; unused when it is true). Every range update of
+  /// local filter 1 measures how far the ranges it reads are from its estimate, max |z - h(x)| /
+  /// σ(d) over the group's ranges; while the median of that over the last `divergence_window_s` (at
+  /// least `divergence_min_updates` updates) exceeds `divergence_sigmas`, the estimate has left the
+  /// tags it reads and the ranges use the shared-scale update until the median falls below
+  /// `recovered_sigmas` (0, the default since session 9: for the rest of the drive); else S's
+  /// update. `divergence_sigmas: 0` = S's update always (unless shared_scale_ranges).
   double divergence_sigmas = 5.0;
   /// < divergence_sigmas (hysteresis); 0 = once engaged, the switch stays on (a drive whose
   /// ranges starved S's update keeps the sparse reach that starved it).

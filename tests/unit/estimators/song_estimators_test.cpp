@@ -293,7 +293,11 @@ TEST(SongMethods, NonholonomicOptionHoldsTheLateralVelocityAndAccountsForEveryEv
                               "], yaw: " + std::to_string(start.yaw) + "}";
   for (const char* method : {"dr", "fusion-ekf", "fukf"}) {
     for (const char* sequential : {"false", "true"}) {
-      const std::string common = "{" + initial + ", sequential_updates: " + sequential;
+      // fukf with S's range update: the shared-scale default (session 11) keeps the lateral
+      // velocity near 0 by itself (0.026 m/s without the row), leaving nothing to compare.
+      const std::string common =
+          "{" + initial + ", sequential_updates: " + sequential +
+          (std::string(method) == "fukf" ? ", shared_scale_ranges: false" : "");
       auto off = make_estimator(method, drive.context(), YAML::Load(common + "}"));
       auto on = make_estimator(method, drive.context(),
                                YAML::Load(common + ", nonholonomic_sigma_mps: 0.2}"));

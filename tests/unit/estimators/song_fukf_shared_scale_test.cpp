@@ -4,10 +4,12 @@
 // are seen per second (S §5.4: beta1 = 0.05, local filter 1 on P / 0.05) — WHEN fukf runs
 // with S's update and with `shared_scale_ranges: true`, THEN S's update lets the sigma
 // points of P / 0.05 straddle the tags and the ranges are starved, while the shared-scale
-// update gives the centralised ukf's error on the same readings. The default switches to
-// the shared-scale update by itself once the ranges it reads disagree with its estimate
-// (`divergence_sigmas`, and since session 9 sooner by a CUSUM of the signed residuals,
-// `divergence_cusum_*`), and keeps S's update while they agree (S's conditions).
+// update gives the centralised ukf's error on the same readings; since session 11 the
+// shared-scale update is the default. With `shared_scale_ranges: false` (S's update, as
+// `tagnav reproduce song` runs it) fukf switches to the shared-scale update by itself once
+// the ranges it reads disagree with its estimate (`divergence_sigmas`, and since session 9
+// sooner by a CUSUM of the signed residuals, `divergence_cusum_*`), and keeps S's update
+// while they agree (S's conditions).
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
@@ -57,7 +59,9 @@ constexpr double kStarvedFactor = 3.0;
 constexpr double kUkfRelative = 0.02;
 
 // S's update always (the divergence switch off): the paper's FUKF.
-constexpr const char* kPaperUpdate = ", divergence_sigmas: 0";
+constexpr const char* kPaperUpdate = ", shared_scale_ranges: false, divergence_sigmas: 0";
+// S's update with the divergence switch (the default until session 10).
+constexpr const char* kSwitchedUpdate = ", shared_scale_ranges: false";
 
 TEST(SongFukfSharedScale, RangesAreNotStarvedOnTheSharedScale) {
   for (const unsigned seed : {1u, 2u, 3u}) {
@@ -66,13 +70,14 @@ TEST(SongFukfSharedScale, RangesAreNotStarvedOnTheSharedScale) {
     const double shared = rms_of("fukf", drive, ", shared_scale_ranges: true");
     const double ukf = rms_of("ukf", drive, "");
     const std::string label = "seed " + std::to_string(seed);
-    EXPECT_GT(paper, kStarvedFactor * shared) << label;  // S's behaviour, kept as the default
+    EXPECT_GT(paper, kStarvedFactor * shared) << label;  // S's behaviour, opt-in since session 11
     EXPECT_NEAR(shared, ukf, kUkfRelative * ukf) << label;
+    EXPECT_EQ(rms_of("fukf", drive, ""), shared) << label;  // the default since session 11
   }
 }
 
-// The default on the sparse drive read within 8 m (the benchmark tunnels' surveyed reach):
-// S's update starves until the median disagreement of the last 20 s (>= 10 range updates)
+// S's update with the switch on the sparse drive read within 8 m (the benchmark tunnels' surveyed
+// reach): S's update starves until the median disagreement of the last 20 s (>= 10 range updates)
 // exceeds 5 sigma (or the CUSUM engages), then the shared-scale update pulls the estimate
 // back. Measured on seeds 1-3: 6.45 / 5.57 / 5.35 m RMS against S's update's 10.05 / 9.24 /
 // 9.44 m (ratio 0.57-0.64) and the shared scale's from the start 0.85 / 0.67 / 0.72 m (the error
@@ -80,10 +85,11 @@ TEST(SongFukfSharedScale, RangesAreNotStarvedOnTheSharedScale) {
 // updates in 20 s and the switch never engages (the test above).
 constexpr double kSwitchedRatio = 0.75;
 
-TEST(SongFukfSharedScale, TheDefaultSwitchesWhenTheRangesDisagree) {
+TEST(SongFukfSharedScale, TheSwitchEngagesWhenTheRangesDisagree) {
   for (const unsigned seed : {1u, 2u, 3u}) {
     const testing::Drive drive = sparse_drive(seed, 8.0);
-    auto estimator = make_estimator("fukf", drive.context(), YAML::Load(with_start(drive, "")));
+    auto estimator =
+        make_estimator("fukf", drive.context(), YAML::Load(with_start(drive, kSwitchedUpdate)));
     const testing::RunOutput output = testing::run(*estimator, drive.events);
     const double automatic = testing::rms(testing::position_errors(drive, output.estimates));
     const double paper = rms_of("fukf", drive, kPaperUpdate);
@@ -102,12 +108,13 @@ TEST(SongFukfSharedScale, TheDefaultSwitchesWhenTheRangesDisagree) {
 // (8.95 / 8.82 / 9.47 m, ratio 0.65-0.72; the shared scale from the start 2.03 / 1.15 / 1.82).
 constexpr double kCusumRatio = 0.8;
 // Session 8's switch: the median rule alone, released below 2 sigma.
-constexpr const char* kMedianSwitch = ", divergence_cusum_limit: 0, recovered_sigmas: 2";
+constexpr const char* kMedianSwitch =
+    ", shared_scale_ranges: false, divergence_cusum_limit: 0, recovered_sigmas: 2";
 
 TEST(SongFukfSharedScale, TheCusumEngagesWhereTheMedianCannot) {
   for (const unsigned seed : {1u, 2u, 3u}) {
     const testing::Drive drive = sparse_drive(seed, 6.0);
-    const double automatic = rms_of("fukf", drive, "");
+    const double automatic = rms_of("fukf", drive, kSwitchedUpdate);
     const double median = rms_of("fukf", drive, kMedianSwitch);
     const double paper = rms_of("fukf", drive, kPaperUpdate);
     const std::string label = "seed " + std::to_string(seed);
@@ -119,11 +126,13 @@ TEST(SongFukfSharedScale, TheCusumEngagesWhereTheMedianCannot) {
 TEST(SongFukfSharedScale, SConditionsKeepSUpdate) {
   // The default drive (tags every 6 m read within 7 m, S §4.1): the ranges agree with the
   // estimate, the switch never engages and every estimate is S's update's to the bit.
+  // (S's update with its switch: `shared_scale_ranges: false`, as `reproduce song` runs it.)
   for (const unsigned seed : {1u, 2u}) {
     testing::DriveOptions o;
     o.seed = seed;
     const testing::Drive drive = testing::make_drive(o);
-    auto a = make_estimator("fukf", drive.context(), YAML::Load(with_start(drive, "")));
+    auto a =
+        make_estimator("fukf", drive.context(), YAML::Load(with_start(drive, kSwitchedUpdate)));
     auto b = make_estimator("fukf", drive.context(), YAML::Load(with_start(drive, kPaperUpdate)));
     const auto ea = testing::run(*a, drive.events).estimates;
     const auto eb = testing::run(*b, drive.events).estimates;
