@@ -182,6 +182,11 @@ void TightEstimator::Impl::epoch(double t, std::vector<Estimate>& out) {
       return;
     case Phase::kCommitted:
       advance(t);
+      for (std::size_t i = 1; i < bank.size(); ++i) {  // the scale bank (Start::scale_bank_step)
+        constrain_to_road(bank[i]);
+        bank[i].filter.repair();
+        static_cast<void>(bank[i].filter.close_epoch(t));
+      }
       constrain_to_road(bank.front());
       bank.front().filter.repair();
       on_record(bank.front().filter.close_epoch(t), out);

@@ -198,6 +198,10 @@ struct TightEstimator::Impl {
   // Whether the leader's margin has held over Start::confirm_tags further tags (it starts
   // the count when the leader is new).
   bool confirmed();
+  // TightOptions::Start::scale_bank_step: the committed winner as three scale hypotheses,
+  // and their review after each RSSI row of the committed phase.
+  void open_scale_bank();
+  void review_scale_bank();
   int restarts = 0;
   // TightOptions::Start::confirm_tags: whether the search is a start search, the leader
   // whose margin is being confirmed, the tag that gave it and the further tags read since.

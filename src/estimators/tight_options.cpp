@@ -123,6 +123,8 @@ void TightOptions::validate() const {
           "expected 0..0.2 (0 = the wheel's speed only)");
   require(non_negative(start.reopen_scale_sigma) && start.reopen_scale_sigma <= 0.2,
           "start.reopen_scale_sigma", "expected 0..0.2 (0 = keep the committed scale)");
+  require(non_negative(start.scale_bank_step) && start.scale_bank_step <= 0.1,
+          "start.scale_bank_step", "expected 0..0.1 (0 = one committed filter)");
   require(start.confirm_tags >= 0 && start.confirm_tags <= 20, "start.confirm_tags",
           "expected 0..20 distinct tags (0 = commit at the first margin)");
   require(positive(start.max_wait_s) && start.max_wait_s > start.window_s + start.min_time_s,
@@ -254,7 +256,8 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"widen_m", &O::Start::widen_m},
             {"scale_step", &O::Start::scale_step},
             {"reopen_scale_sigma", &O::Start::reopen_scale_sigma},
-            {"confirm_tags", &O::Start::confirm_tags}});
+            {"confirm_tags", &O::Start::confirm_tags},
+            {"scale_bank_step", &O::Start::scale_bank_step}});
   read_map(reader, "road_constraint", o.road_constraint,
            {{"enabled", &O::RoadConstraint::enabled},
             {"margin_m", &O::RoadConstraint::margin_m},

@@ -170,6 +170,72 @@ bool TightEstimator::Impl::confirmed() {
   return static_cast<int>(confirm_tags_seen.size()) >= options.start.confirm_tags;
 }
 
+void TightEstimator::Impl::open_scale_bank() {
+  const double step = options.start.scale_bank_step;
+  if (step <= 0.0 || !wheel || !options.use_wheel) return;
+  const State x0 = bank.front().filter.state();
+  const StateMatrix P0 = bank.front().filter.covariance();
+  // As reopen_scale: w = (1 + s) v is what the wheel reads; each member has its own scale s_k
+  // with σ = step / 2, independent of the rest, and v = w / (1 + s_k), so ∂v/∂s = −v / (1 + s_k).
+  const double w = (1.0 + x0(tight::kWheelScale)) * x0(tight::kSpeed);
+  const double own =
+      std::max(P0(tight::kSpeed, tight::kSpeed) - x0(tight::kSpeed) * x0(tight::kSpeed) *
+                                                      P0(tight::kWheelScale, tight::kWheelScale),
+               0.0);
+  const double sigma = 0.5 * step;
+  std::vector<Hypothesis> members;
+  for (const double s : {0.0, step, -step}) {
+    State x = x0;
+    StateMatrix P = P0;
+    x(tight::kWheelScale) = s;
+    x(tight::kSpeed) = w / (1.0 + s);
+    const double dv_ds = -x(tight::kSpeed) / (1.0 + s);
+    for (int i : {tight::kWheelScale, tight::kSpeed}) {
+      P.row(i).setZero();
+      P.col(i).setZero();
+    }
+    P(tight::kWheelScale, tight::kWheelScale) = sigma * sigma;
+    P(tight::kSpeed, tight::kSpeed) = dv_ds * dv_ds * sigma * sigma + own;
+    P(tight::kSpeed, tight::kWheelScale) = P(tight::kWheelScale, tight::kSpeed) =
+        dv_ds * sigma * sigma;
+    members.push_back({make_filter(x, P), bank.front().road, static_cast<int>(members.size())});
+  }
+  bank = std::move(members);
+}
+
+void TightEstimator::Impl::review_scale_bank() {
+  const double step = options.start.scale_bank_step;
+  // A member that converged onto a better one (scale within half a step, position within a
+  // quarter of the rivals' separation) is the same hypothesis: drop the worse.
+  for (std::size_t i = 0; i < bank.size(); ++i) {
+    for (std::size_t j = i + 1; j < bank.size(); ++j) {
+      const State& a = bank[i].filter.state();
+      const State& b = bank[j].filter.state();
+      if (std::abs(a(tight::kWheelScale) - b(tight::kWheelScale)) < 0.5 * step &&
+          (a.head<2>() - b.head<2>()).norm() < 0.25 * options.start.separation_m) {
+        const std::size_t worse =
+            bank[i].filter.log_likelihood() < bank[j].filter.log_likelihood() ? i : j;
+        bank.erase(bank.begin() + static_cast<std::ptrdiff_t>(worse));
+        return;  // one change per row: the indices moved
+      }
+    }
+  }
+  if (bank.size() < 2) return;
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < bank.size(); ++i) {
+    if (bank[i].filter.log_likelihood() > bank[best].filter.log_likelihood()) best = i;
+  }
+  double rival = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < bank.size(); ++i) {
+    if (i != best) rival = std::max(rival, bank[i].filter.log_likelihood());
+  }
+  if (bank[best].filter.log_likelihood() - rival >= options.start.commit_log_ratio) {
+    Hypothesis kept = std::move(bank[best]);
+    bank.clear();
+    bank.push_back(std::move(kept));
+  }
+}
+
 // Prunes the bank and commits when one hypothesis dominates its best distinct rival.
 void TightEstimator::Impl::review(double t) {
   if (phase != Phase::kSearching || bank.empty()) return;
@@ -225,7 +291,10 @@ void TightEstimator::Impl::review(double t) {
   const bool confirm = start_searching && options.start.confirm_tags > 0;
   if (leads && (!confirm || confirmed())) {
     bank.erase(bank.begin() + 1, bank.end());
-    if (relocalisations == 0 && !commit_time) reopen_scale(bank.front());
+    if (relocalisations == 0 && !commit_time) {
+      reopen_scale(bank.front());
+      open_scale_bank();
+    }
     phase = Phase::kCommitted;
     commit_time = t;
     return;

@@ -254,6 +254,13 @@ void TightEstimator::Impl::update_all(Predict predict, double z, const tight::Ro
   } else {
     reject(reasons::kInnovationNotPositiveDefinite);
   }
+  // The scale bank's other members (Start::scale_bank_step) take every row too, and after
+  // an RSSI row the bank is reviewed (the accounting is the output's, above).
+  for (std::size_t i = 1; i < bank.size(); ++i) {
+    refresh_road(bank[i]);
+    static_cast<void>(bank[i].filter.update(predict(bank[i]), z, noise, shared));
+  }
+  if (rssi && bank.size() > 1) review_scale_bank();
 }
 
 // The fringe scan (TightOptions::Lock::scan_*): a filter that slid onto a wrong interference

@@ -158,6 +158,16 @@ struct TightOptions {
     /// sparse tunnel's start committed 4 m ahead at a 9 % wrong speed), a true lead grows
     /// with the next tags [tags], 0..20 (0 = commit when the margin is first reached).
     int confirm_tags = 0;
+    /// > 0 (with a wheel): at the start search's commit the winner becomes a small bank of
+    /// three scale hypotheses — wheel scale 0 and ±scale_bank_step, each σ_s = step / 2,
+    /// the speed moved so the wheel row fits — fed every row after the commit, their
+    /// log-likelihoods from the commit on: the first (scale 0) is the output until one
+    /// leads both others by commit_log_ratio; only it is then kept (the output moves to
+    /// it). A member whose scale and position converged onto a better one is dropped. The
+    /// search selects a speed that fits a few seconds of readings, it does not observe the
+    /// scale (docs/methods/tight.md "Session 11"); hundreds of metres after it, the
+    /// readings do [-], 0..0.1 (0 = one committed filter).
+    double scale_bank_step = 0.0;
   } start;
   /// Road-surface constraint (needs a road): the car stays on the road, so at every epoch a
   /// lateral offset beyond (half width − margin_m) is pulled back to it by a pseudo-

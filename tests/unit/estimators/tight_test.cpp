@@ -860,6 +860,35 @@ TEST(TightEstimator, ConfirmedStartCommitsAfterFurtherTags) {
   EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
 }
 
+TEST(TightEstimator, ScaleBankKeepsTheScaleTheReadingsFavour) {
+  // GIVEN the synthetic drive (wheel 2 % high) WHEN the start's winner becomes a bank of
+  // scale hypotheses 0 / ±2 % (start.scale_bank_step) THEN the search and its commit are the
+  // same, the track is another (the option acts), it stays < 0.5 m, and the filter left at
+  // the end holds a scale within kScaleTolerance of the truth.
+  constexpr double kTrueScale = 0.02;
+  constexpr double kScaleTolerance = 0.01;  // half the bank's step: nearer +2 % than 0
+  const Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 11);
+  const RunOut plain = run(drive, "{}");
+  TightEstimator estimator(drive.context(),
+                           TightOptions::from_yaml(YAML::Load("{start: {scale_bank_step: 0.02}}")));
+  RunOut out;
+  for (const io::Event& event : drive.events) estimator.process(event, out.estimates);
+  ASSERT_NE(estimator.filter(), nullptr);
+  const double scale = estimator.filter()->state()(tight::kWheelScale);
+  estimator.finish(out.estimates);
+  ASSERT_TRUE(estimator.commit_time().has_value() && plain.commit_time.has_value());
+  EXPECT_EQ(*estimator.commit_time(), *plain.commit_time);
+  ASSERT_EQ(out.estimates.size(), plain.estimates.size());
+  bool differs = false;
+  for (std::size_t k = 0; k < out.estimates.size(); ++k) {
+    differs = differs || out.estimates[k].position != plain.estimates[k].position;
+  }
+  EXPECT_TRUE(differs);
+  EXPECT_LT(rms_error(drive, out.estimates), 0.5);
+  EXPECT_NEAR(scale, kTrueScale, kScaleTolerance);
+  EXPECT_EQ(estimator.summary().events_accounted(), drive.events.size());
+}
+
 TEST(TightEstimator, SelfCalibrationFitsTheImageCoefficients) {
   // GIVEN the image-law drive and coefficients mis-set to −0.2 and r1 to −66 dBm WHEN smoothed
   // with two self-calibration passes THEN the track is no worse than with the mis-set law and
@@ -1119,7 +1148,8 @@ TEST(TightOptions, RssiSigmaDefaultsToTheDatasetUnit) {
   for (const char* bad : {"{start: {scale_step: 0.3}}", "{start: {reopen_scale_sigma: 0.3}}",
                           "{start: {reopen_scale_sigma: -0.01}}", "{lock: {outage_s: -1}}",
                           "{outliers: {packet_sigma: -1}}", "{outliers: {min_rows: 2}}",
-                          "{start: {confirm_tags: -1}}", "{start: {confirm_tags: 21}}"}) {
+                          "{start: {confirm_tags: -1}}", "{start: {confirm_tags: 21}}",
+                          "{start: {scale_bank_step: -0.01}}", "{start: {scale_bank_step: 0.2}}"}) {
     EXPECT_THROW(static_cast<void>(TightOptions::from_yaml(YAML::Load(bad))), Error) << bad;
   }
 }
