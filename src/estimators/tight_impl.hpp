@@ -206,6 +206,8 @@ struct TightEstimator::Impl {
   // TightOptions::Start::confirm_tags: whether the search is a start search, the leader
   // whose margin is being confirmed, the tag that gave it and the further tags read since.
   bool start_searching = false;
+  double searched_m = 0.0;  // distance the search's leader travelled (Start::max_wait_m)
+  double searched_t = 0.0;  // time of the last review that integrated it
   std::optional<int> confirming;
   std::optional<io::TagId> confirm_tag;
   std::vector<io::TagId> confirm_tags_seen;

@@ -125,6 +125,8 @@ void TightOptions::validate() const {
           "start.reopen_scale_sigma", "expected 0..0.2 (0 = keep the committed scale)");
   require(non_negative(start.scale_bank_step) && start.scale_bank_step <= 0.1,
           "start.scale_bank_step", "expected 0..0.1 (0 = one committed filter)");
+  require(non_negative(start.max_wait_m), "start.max_wait_m",
+          "expected >= 0 [m] (0 = start.max_wait_s alone)");
   require(start.confirm_tags >= 0 && start.confirm_tags <= 20, "start.confirm_tags",
           "expected 0..20 distinct tags (0 = commit at the first margin)");
   require(positive(start.max_wait_s) && start.max_wait_s > start.window_s + start.min_time_s,
@@ -252,6 +254,7 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"prune_log_ratio", &O::Start::prune_log_ratio},
             {"separation_m", &O::Start::separation_m},
             {"max_wait_s", &O::Start::max_wait_s},
+            {"max_wait_m", &O::Start::max_wait_m},
             {"max_hypotheses", &O::Start::max_hypotheses},
             {"widen_m", &O::Start::widen_m},
             {"scale_step", &O::Start::scale_step},

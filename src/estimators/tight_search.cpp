@@ -123,6 +123,8 @@ bool TightEstimator::Impl::start_search(double t_first, const std::vector<io::Ev
   phase = Phase::kSearching;
   start_searching = true;
   confirming.reset();
+  searched_m = 0.0;
+  searched_t = t_first;
   return true;
 }
 
@@ -299,7 +301,10 @@ void TightEstimator::Impl::review(double t) {
     commit_time = t;
     return;
   }
-  if (t - t_search > options.start.max_wait_s) {
+  searched_m +=
+      std::abs(bank.front().filter.state()(tight::kSpeed)) * std::max(t - searched_t, 0.0);
+  searched_t = t;
+  if (t - t_search > options.start.max_wait_s && searched_m >= options.start.max_wait_m) {
     // No hypothesis dominates: begin again from the readings to come (never a wild fix).
     bank.clear();
     phase = Phase::kWaiting;
@@ -348,6 +353,8 @@ void TightEstimator::Impl::relocalise(double t) {
   phase = Phase::kSearching;
   start_searching = false;
   confirming.reset();
+  searched_m = 0.0;
+  searched_t = t;
   t_search = t;
   ++relocalisations;
 }

@@ -130,7 +130,13 @@ struct TightOptions {
     double prune_log_ratio = 30.0;   ///< hypotheses this far behind the best are dropped
     double separation_m = 1.5;       ///< rivals closer than this are the same hypothesis [m]
     double max_wait_s = 6.0;         ///< no commit by then: the search restarts [s]
-    int max_hypotheses = 3000;       ///< cap (the station step is widened to fit)
+    /// > 0: the search restarts only when it has also travelled this far (the leader's
+    /// speed integrated between readings): its evidence grows with the tags passed, not
+    /// with time, and a slow car (S's comprehensive drive: 2.2 m/s, 13 m in 6 s) restarted
+    /// from a new grid of hundreds of hypotheses before it had passed two tag pairs [m],
+    /// >= 0 (0 = max_wait_s alone).
+    double max_wait_m = 0.0;
+    int max_hypotheses = 3000;  ///< cap (the station step is widened to fit)
     /// While searching, each RSSI / range row's variance gets |∂h/∂p|² widen_m² added: the
     /// change of the prediction across a grid cell, so a hypothesis up to a cell from the
     /// truth is not out-scored by one on a wrong interference fringe that happens to fit a

@@ -506,6 +506,28 @@ TEST(TightEstimator, StartSearchRefusesAFlatLikelihood) {
   EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
 }
 
+TEST(TightEstimator, SearchRestartsOnlyAfterItsDistance) {
+  // GIVEN the flat likelihood above (no hypothesis ever dominates, the 10 s drive at 8 m/s)
+  // WHEN the search must also have travelled start.max_wait_m before it restarts THEN it
+  // restarts less often than every max_wait_s (3 s), and never within 1 km; still no fix.
+  const Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 11);
+  const std::string flat = "{rssi_sigma: 1000, huber_k: 0, start: {max_wait_s: 3";
+  auto searches = [&](const std::string& extra) {
+    const RunOut out = run(drive, flat + extra + "}}");
+    EXPECT_FALSE(out.commit_time.has_value());
+    EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
+    const std::string& reason = out.summary.not_started_reason;
+    const std::size_t open = reason.find('(');
+    return open == std::string::npos ? -1 : std::stoi(reason.substr(open + 1));
+  };
+  const int plain = searches("");
+  const int far = searches(", max_wait_m: 40");
+  EXPECT_GE(plain, 3);
+  EXPECT_GE(far, 2);
+  EXPECT_LT(far, plain);
+  EXPECT_EQ(searches(", max_wait_m: 1000"), 1);
+}
+
 TEST(TightEstimator, SmootherIsNoWorseThanTheFilter) {
   const Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 5);
   const RunOut filtered = run(drive, kKnownStart);
@@ -1149,7 +1171,8 @@ TEST(TightOptions, RssiSigmaDefaultsToTheDatasetUnit) {
                           "{start: {reopen_scale_sigma: -0.01}}", "{lock: {outage_s: -1}}",
                           "{outliers: {packet_sigma: -1}}", "{outliers: {min_rows: 2}}",
                           "{start: {confirm_tags: -1}}", "{start: {confirm_tags: 21}}",
-                          "{start: {scale_bank_step: -0.01}}", "{start: {scale_bank_step: 0.2}}"}) {
+                          "{start: {scale_bank_step: -0.01}}", "{start: {scale_bank_step: 0.2}}",
+                          "{start: {max_wait_m: -1}}"}) {
     EXPECT_THROW(static_cast<void>(TightOptions::from_yaml(YAML::Load(bad))), Error) << bad;
   }
 }
