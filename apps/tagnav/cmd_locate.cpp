@@ -12,6 +12,7 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -23,6 +24,7 @@
 #include "tagnav/estimators/run.hpp"
 #include "tagnav/eval/estimates_io.hpp"
 #include "tagnav/io/dataset_io.hpp"
+#include "tagnav/io/dataset_reading.hpp"
 #include "tagnav/io/event_line.hpp"
 #include "tagnav/io/event_stream.hpp"
 #include "tagnav/io/plausibility.hpp"
@@ -123,28 +125,56 @@ bool report_no_start(const estimators::RunResult& run, std::size_t estimates) {
   return true;
 }
 
+// The complete dataset, or its errors (read_dataset_inputs' report) with the progress line
+// erased, so that the terminal shows what it showed when the dataset was read before any
+// estimation.
+const io::Dataset& finish_reading(io::DatasetReading& reading, Progress& progress) {
+  try {
+    return reading.finish();
+  } catch (...) {
+    progress.clear();
+    throw;
+  }
+}
+
+// Batch: the estimator runs while imu.csv (two thirds of a recorded drive's bytes) is still
+// being parsed on a second thread (io::DatasetReading, docs/performance.md "Session 11"); the
+// estimates are written only once the whole dataset has been read and found valid, so a
+// broken file gives read_dataset_inputs' report and no output, as when it was read first.
 void run_batch(const LocateOptions& options, GlobalOptions& global) {
   // No method uses the ground truth: groundtruth.csv is for `evaluate` (on the 1-hour drive
   // its 11 MB were a fifth of the read).
-  const io::Dataset dataset = io::read_dataset_inputs(options.dataset);
-  const std::unique_ptr<ranging::RangingModel> model =
-      options.ranging.empty() ? nullptr : ranging::load_ranging_model_file(options.ranging);
-  const estimators::DatasetContext context(dataset, model.get());
+  io::DatasetReading reading(options.dataset);
+  if (reading.failed_so_far()) (void)reading.finish();  // throws the whole report
   Progress progress(global.quiet, "locate " + options.method);
-  const auto run =
-      estimators::run_method(options.method, load_config(options.config), dataset, context,
-                             [&](double fraction) { progress.update(fraction); });
+  std::optional<estimators::RunResult> run;
+  std::unique_ptr<ranging::RangingModel> model;
+  try {
+    // Until the reader's report is in, a failure here (a bad --ranging or --config, the
+    // method refusing its options or its input) gives way to the dataset's own errors, which
+    // came first when the whole dataset was read before anything else.
+    if (!options.ranging.empty()) model = ranging::load_ranging_model_file(options.ranging);
+    const estimators::DatasetContext context(reading.dataset(), model.get());
+    const YAML::Node config = load_config(options.config);
+    const auto estimator = estimators::make_estimator(options.method, context.context(), config);
+    run = estimators::run_estimator(*estimator, reading.events(), context.road(),
+                                    [&](double fraction) { progress.update(fraction); });
+  } catch (...) {
+    finish_reading(reading, progress);  // the dataset's errors, if any, instead
+    throw;
+  }
+  const io::Dataset& dataset = finish_reading(reading, progress);
   progress.done();
   if (options.output == "-") {
-    eval::write_estimates_csv(std::cout, run.estimates);  // as with --follow: '-' = stdout
+    eval::write_estimates_csv(std::cout, run->estimates);  // as with --follow: '-' = stdout
     std::cout.flush();
   } else {
-    eval::write_estimates_file(options.output, run.estimates);
+    eval::write_estimates_file(options.output, run->estimates);
   }
   const auto [first, last] = io::EventStream(dataset).time_span();
-  print_summary(run, run.estimates.size(), last - first, options.json,
+  print_summary(*run, run->estimates.size(), last - first, options.json,
                 options.json ? std::cout : std::cerr);
-  if (report_no_start(run, run.estimates.size())) global.exit_code = 1;
+  if (report_no_start(*run, run->estimates.size())) global.exit_code = 1;
 }
 
 // Streaming: one event per line on stdin, one estimate row per epoch on the output as soon as

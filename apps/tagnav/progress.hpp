@@ -33,6 +33,12 @@ class Progress {
     if (open_) std::fputc('\n', stderr);
     open_ = false;
   }
+  /// Erases the progress line (nothing of it stays on the terminal), e.g. before an error
+  /// that is reported as if the work had never started.
+  void clear() {
+    if (open_) std::fputs("\r\033[K", stderr);
+    open_ = false;
+  }
 
  private:
   bool enabled_;

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include "tagnav/estimators/lane_recognition.hpp"
@@ -20,22 +21,32 @@ DatasetContext::DatasetContext(const io::Dataset& dataset, const ranging::Rangin
 
 RunResult run_estimator(Estimator& estimator, const io::Dataset& dataset, const geo::Road* road,
                         const RunProgress& progress) {
+  return run_estimator(estimator, io::EventStream(dataset), road, progress);
+}
+
+RunResult run_estimator(Estimator& estimator, const io::EventStream& events, const geo::Road* road,
+                        const RunProgress& progress) {
   RunResult result;
   result.method = estimator.name();
-  const io::EventStream stream(dataset);
-  const std::size_t total = stream.size();
-  const std::size_t progress_step = total / 100 + 1;
   const auto start = std::chrono::steady_clock::now();
+  // begin() before size(): over an IMU feed it waits for the first rows, and the size then
+  // counts the rows the reader expects.
+  auto event = events.begin();
+  const auto end = events.end();
+  const std::size_t total = events.size();
+  const std::size_t progress_step = total / 100 + 1;
   std::size_t fed = 0;
-  for (const io::EventRef event : stream) {
-    estimator.process(event.to_event(), result.estimates);
-    if (progress && ++fed % progress_step == 0) progress(static_cast<double>(fed) / total);
+  for (; event != end; ++event) {
+    estimator.process((*event).to_event(), result.estimates);
+    ++fed;
+    if (progress && fed % progress_step == 0)
+      progress(std::min(1.0, static_cast<double>(fed) / static_cast<double>(total)));
   }
   estimator.finish(result.estimates);
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (progress) progress(1.0);
-  result.events_total = total;
+  result.events_total = fed;
   result.summary = estimator.summary();
   if (road != nullptr) apply_lane_recognition(*road, result.estimates, {}, /*overwrite=*/false);
   return result;

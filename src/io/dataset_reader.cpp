@@ -15,6 +15,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <unordered_map>
 #include <unordered_set>
 #include <utility>
@@ -30,10 +31,13 @@
 #include "tagnav/core/error.hpp"
 #include "tagnav/geo/local_frame.hpp"
 #include "tagnav/io/dataset_io.hpp"
+#include "tagnav/io/dataset_reading.hpp"
 #include "tagnav/io/dataset_summary.hpp"
+#include "tagnav/io/event_stream.hpp"
 #include "tagnav/io/geodetic.hpp"
 #include "tagnav/io/groundtruth.hpp"
 #include "tagnav/io/plausibility.hpp"
+#include "tagnav/io/record_feed.hpp"
 #include "text_format.hpp"
 
 namespace tagnav::io {
@@ -300,26 +304,61 @@ std::size_t count_lines(std::string_view text) {
   return lines;
 }
 
-// The common loop of every record file: header, rows, time order.
+// Where parse_records publishes its records while it parses (DatasetReading): every
+// `every` records (>= 1) and never the final count, which the caller gives at close().
+template <class Record>
+struct Publication {
+  RecordFeed<Record>* feed = nullptr;
+  std::size_t every = 0;
+};
+
+// The common loop of every record file: header, rows, time order. With a publication, the
+// records are handed to the feed's consumer while the loop runs: `out` is reserved for every
+// line of the text before the first row, so it never reallocates (the consumer reads the
+// attached storage), and it is not shrunk afterwards.
 template <class Record, class ParseRow>
 std::size_t parse_records(std::string_view text, const std::string& file,
                           std::span<const ColumnSpec> columns, bool strict_time, IssueLog& log,
-                          std::vector<Record>& out, ParseRow&& parse_row) {
+                          std::vector<Record>& out, ParseRow&& parse_row,
+                          const Publication<Record>& publication = {}) {
   CsvReader csv(text, file, columns, log);
   if (!csv.ok()) return 0;
   out.reserve(count_lines(text));
+  RecordFeed<Record>* const feed = publication.feed;
+  if (feed != nullptr) {
+    TAGNAV_CHECK(out.empty() && publication.every >= 1, "a published parse starts empty");
+    feed->attach(out.data(), out.capacity());
+  }
+  std::size_t until_publish = publication.every;
+  bool failed = false;
   TimeOrder order(strict_time);
   const Row row(csv, log);
   while (csv.next()) {
+    if (feed != nullptr && !failed && log.error_count() > 0) {
+      // The file will be refused (every error is still collected, for the exact report):
+      // the consumer may stop (EventStream ends a stream over a failed feed).
+      feed->fail();
+      failed = true;
+    }
     Record record;
     if (!parse_row(row, record)) continue;
     if (!order.accept(record.t, csv, log)) continue;
+    if (feed != nullptr) {
+      // A data row is a line: the reserve holds them all (count_lines counts one more).
+      TAGNAV_CHECK(out.size() < out.capacity(), "a published record vector must not move");
+      out.push_back(record);
+      if (--until_publish == 0) {
+        feed->publish(out.size());
+        until_publish = publication.every;
+      }
+      continue;
+    }
     out.push_back(record);
   }
   if (csv.rows() == 0) log.warning(file, csv.header_line(), "", "no data rows");
   // Comment lines make the reserve an over-estimate; give memory back only when it matters
   // (a shrink copies the whole vector).
-  if (out.capacity() > out.size() + out.size() / 4 + 1024) out.shrink_to_fit();
+  if (feed == nullptr && out.capacity() > out.size() + out.size() / 4 + 1024) out.shrink_to_fit();
   return csv.rows();
 }
 
@@ -345,17 +384,20 @@ constexpr std::array<ColumnSpec, 10> kTagColumns{{{"tag_id"},
 constexpr const char* kYawUnit = "rad (yaw from east, counter-clockwise; degrees?)";
 
 void parse_imu(std::string_view text, const std::string& file, IssueLog& log,
-               std::vector<ImuRecord>& out) {
-  parse_records(text, file, kImuColumns, true, log, out, [](const Row& row, ImuRecord& r) {
-    bool ok = row.within(0, r.t, plausibility::kTime);
-    for (Eigen::Index i = 0; i < 3; ++i) {
-      ok &= row.within(1 + static_cast<std::size_t>(i), r.accel[i], plausibility::kAccel[i]);
-    }
-    for (Eigen::Index i = 0; i < 3; ++i) {
-      ok &= row.within(4 + static_cast<std::size_t>(i), r.gyro[i], plausibility::kGyro[i]);
-    }
-    return ok;
-  });
+               std::vector<ImuRecord>& out, const Publication<ImuRecord>& publication = {}) {
+  parse_records(
+      text, file, kImuColumns, true, log, out,
+      [](const Row& row, ImuRecord& r) {
+        bool ok = row.within(0, r.t, plausibility::kTime);
+        for (Eigen::Index i = 0; i < 3; ++i) {
+          ok &= row.within(1 + static_cast<std::size_t>(i), r.accel[i], plausibility::kAccel[i]);
+        }
+        for (Eigen::Index i = 0; i < 3; ++i) {
+          ok &= row.within(4 + static_cast<std::size_t>(i), r.gyro[i], plausibility::kGyro[i]);
+        }
+        return ok;
+      },
+      publication);
 }
 
 void parse_wheel(std::string_view text, const std::string& file, IssueLog& log,
@@ -796,261 +838,406 @@ void parse_tags(std::string_view text, const std::string& file, IssueLog& log,
 }  // namespace
 
 namespace {
-// What validate_parts reads: the site only (read_dataset_site), the site and the sensor files
-// (read_dataset_inputs), or everything including groundtruth.csv.
+// What a read takes: the site only (read_dataset_site), the site and the sensor files
+// (read_dataset_inputs, DatasetReading), or everything including groundtruth.csv.
 enum class Parts { kSite, kInputs, kAll };
 
-ValidationReport validate_parts(const std::string& directory, Dataset* dataset, Parts parts) {
-  Dataset local;
-  Dataset& data = dataset != nullptr ? *dataset : local;
-  data = Dataset{};
-  IssueLog log;
-  ValidationReport report;
+// One read of a dataset directory: dataset.yaml first (it declares what the CSV checks need),
+// tags.csv, then the sensor files, each into a log of its own. finish() merges them in file
+// order, so that a file parsed on another thread (imu.csv) reads in the report as a
+// sequential read's would (IssueLog::append keeps the per-file caps).
+class DirectoryRead {
+ public:
+  // imu.csv, wheel.csv, compass.csv, rfid.csv, ranges.csv, gnss.csv, odometry.csv.
+  static constexpr std::size_t kSensorFiles = 7;
 
+  // `data` is reset and receives what is read; it must outlive this object.
+  DirectoryRead(std::string directory, Dataset& data)
+      : directory_(std::move(directory)),
+        yaml_file_(path_in(directory_, "dataset.yaml")),
+        tags_file_(path_in(directory_, "tags.csv")),
+        data_(data) {
+    data_ = Dataset{};
+  }
+
+  // dataset.yaml and tags.csv; false when `directory` is not a directory (nothing else to
+  // read then).
+  bool read_site();
+
+  // The sensor files (and groundtruth.csv for Parts::kAll); a large imu.csv is split across
+  // this thread and a second one.
+  void read_sensors(Parts parts);
+
+  // Loads sensor file i (0 = imu.csv, file order of the report) into `buffer` with its
+  // bookkeeping (format version, presence, the absent / not-read warnings); true when there
+  // is text to parse.
+  bool load_sensor(std::size_t i, FileBuffer& buffer);
+
+  // Parses sensor file i; imu.csv's records published as they are parsed when `imu` has a
+  // feed. Sensor 0 touches only data.imu and imu.csv's log, so it may run on another thread
+  // while this one reads the others.
+  void parse_sensor(std::size_t i, std::string_view text, const Publication<ImuRecord>& imu = {});
+
+  // load_sensor + parse_sensor.
+  void read_sensor(std::size_t i) {
+    FileBuffer buffer;
+    if (load_sensor(i, buffer)) parse_sensor(i, buffer.view());
+  }
+
+  // An error in the files read so far; imu.csv's log only when `with_imu` (the caller knows
+  // no other thread is writing it).
+  [[nodiscard]] bool has_errors(bool with_imu) const {
+    if (log_.error_count() > 0) return true;
+    for (std::size_t i = with_imu ? 0 : 1; i < sensor_logs_.size(); ++i) {
+      if (sensor_logs_[i].error_count() > 0) return true;
+    }
+    return groundtruth_log_.error_count() > 0;
+  }
+
+  // Everything logged, in file order (the sensors, then groundtruth.csv), into `report`.
+  void finish(ValidationReport& report) {
+    for (auto& sensor_log : sensor_logs_) log_.append(std::move(sensor_log));
+    log_.append(std::move(groundtruth_log_));  // after the sensors, as a sequential read reports
+    log_.finish(report);
+  }
+
+ private:
+  struct SensorFile {
+    const char* name = "";
+    const char* what = "";
+    SensorInfo* info = nullptr;
+    bool declared = false;
+    int since_version = 1;  // format version that introduced the file
+  };
+
+  void read_groundtruth();
+
+  std::string directory_;
+  std::string yaml_file_;
+  std::string tags_file_;
+  Dataset& data_;
+  IssueLog log_;
+  std::array<SensorFile, kSensorFiles> sensors_{};
+  std::array<IssueLog, kSensorFiles> sensor_logs_;
+  IssueLog groundtruth_log_;
+  bool have_tags_ = false;
+  std::unordered_set<TagId> tag_ids_;
+};
+
+bool DirectoryRead::read_site() {
   std::error_code ec;
-  if (!std::filesystem::is_directory(directory, ec)) {
-    log.error(directory, 0, "", "not a dataset directory (expected a folder with dataset.yaml)");
-    log.finish(report);
-    return report;
+  if (!std::filesystem::is_directory(directory_, ec)) {
+    log_.error(directory_, 0, "", "not a dataset directory (expected a folder with dataset.yaml)");
+    return false;
   }
 
   // dataset.yaml (required).
-  const std::string yaml_file = path_in(directory, "dataset.yaml");
   detail::DeclaredSensors declared;
   {
     FileBuffer buffer;
-    switch (load_file(yaml_file, buffer, log)) {
+    switch (load_file(yaml_file_, buffer, log_)) {
       case Load::kAbsent:
-        log.error(yaml_file, 0, "", "missing (every dataset directory needs dataset.yaml)");
+        log_.error(yaml_file_, 0, "", "missing (every dataset directory needs dataset.yaml)");
         break;
       case Load::kFailed:
         break;
       case Load::kLoaded:
         if (buffer.size() > kMaxYamlBytes) {
-          log.error(yaml_file, 0, "",
-                    "too large (" + std::to_string(buffer.size()) + " bytes, at most " +
-                        std::to_string(kMaxYamlBytes) + ")");
+          log_.error(yaml_file_, 0, "",
+                     "too large (" + std::to_string(buffer.size()) + " bytes, at most " +
+                         std::to_string(kMaxYamlBytes) + ")");
         } else {
-          detail::read_meta(buffer.view(), yaml_file, log, data.meta, declared);
+          detail::read_meta(buffer.view(), yaml_file_, log_, data_.meta, declared);
         }
         break;
     }
   }
 
   // tags.csv (optional, but rfid.csv needs it).
-  const std::string tags_file = path_in(directory, "tags.csv");
-  bool have_tags = false;
-  std::unordered_set<TagId> tag_ids;
   {
     FileBuffer buffer;
-    const Load load = load_file(tags_file, buffer, log);
+    const Load load = load_file(tags_file_, buffer, log_);
     if (load == Load::kLoaded) {
-      have_tags = true;
+      have_tags_ = true;
       std::vector<site::Tag> tags;
-      parse_tags(buffer.view(), tags_file, log, data.meta, yaml_file, tags);
-      tag_ids.reserve(tags.size());
-      for (const auto& tag : tags) tag_ids.insert(tag.id);
+      parse_tags(buffer.view(), tags_file_, log_, data_.meta, yaml_file_, tags);
+      tag_ids_.reserve(tags.size());
+      for (const auto& tag : tags) tag_ids_.insert(tag.id);
       try {
-        data.tags = site::TagDatabase(std::move(tags));
+        data_.tags = site::TagDatabase(std::move(tags));
       } catch (const Error& e) {
         for (const auto& issue : e.issues())
-          log.error(tags_file, issue.where.line, issue.where.field, issue.message);
+          log_.error(tags_file_, issue.where.line, issue.where.field, issue.message);
       }
     }
-    have_tags = have_tags || load == Load::kFailed;
+    have_tags_ = have_tags_ || load == Load::kFailed;
   }
 
-  if (parts == Parts::kSite) {
-    log.finish(report);
-    return report;
-  }
+  sensors_ = {{{"imu.csv", "IMU", &data_.meta.imu, declared.imu, 1},
+               {"wheel.csv", "wheel speed", &data_.meta.wheel, declared.wheel, 1},
+               {"compass.csv", "compass", &data_.meta.compass, declared.compass, 1},
+               {"rfid.csv", "RFID", &data_.meta.rfid, declared.rfid, 1},
+               {"ranges.csv", "range", &data_.meta.ranges, declared.ranges, 2},
+               {"gnss.csv", "GNSS", &data_.meta.gnss, declared.gnss, 2},
+               {"odometry.csv", "odometry", &data_.meta.odometry, declared.odometry, 2}}};
+  return true;
+}
 
-  // Sensor files. Each is read and parsed into its own log, merged below in file order, so
-  // that imu.csv (in a recorded drive two thirds of the bytes: 100 Hz × 7 columns) is parsed
-  // on a second thread while this one does the others; the report is the same as a
-  // sequential read's (IssueLog::append keeps the per-file caps).
-  struct SensorFile {
-    const char* name;
-    const char* what;
-    SensorInfo* info;
-    bool declared;
-    int since_version;  // format version that introduced the file
-  };
-  const std::array<SensorFile, 7> sensors{
-      {{"imu.csv", "IMU", &data.meta.imu, declared.imu, 1},
-       {"wheel.csv", "wheel speed", &data.meta.wheel, declared.wheel, 1},
-       {"compass.csv", "compass", &data.meta.compass, declared.compass, 1},
-       {"rfid.csv", "RFID", &data.meta.rfid, declared.rfid, 1},
-       {"ranges.csv", "range", &data.meta.ranges, declared.ranges, 2},
-       {"gnss.csv", "GNSS", &data.meta.gnss, declared.gnss, 2},
-       {"odometry.csv", "odometry", &data.meta.odometry, declared.odometry, 2}}};
-  std::array<IssueLog, 7> sensor_logs;
-  // Loads sensor file i into `buffer` with its bookkeeping (format version, presence, the
-  // absent / not-read warnings); true when there is text to parse.
-  const auto load_sensor = [&](std::size_t i, FileBuffer& buffer) -> bool {
-    const SensorFile& sensor = sensors[i];
-    IssueLog& sensor_log = sensor_logs[i];
-    const std::string file = path_in(directory, sensor.name);
-    const Load load = load_file(file, buffer, sensor_log);
-    if (sensor.since_version > data.meta.format_version) {
-      // A version-1 dataset is read as version 1 was: without the newer files.
-      sensor.info->present = false;
-      if (load != Load::kAbsent) {
-        sensor_log.warning(file, 0, "",
-                           std::string("not read: dataset format version ") +
-                               std::to_string(data.meta.format_version) + " has no " + sensor.name +
-                               " (set 'format_version: " + std::to_string(sensor.since_version) +
-                               "' in dataset.yaml to read it)");
+bool DirectoryRead::load_sensor(std::size_t i, FileBuffer& buffer) {
+  const SensorFile& sensor = sensors_[i];
+  IssueLog& sensor_log = sensor_logs_[i];
+  const std::string file = path_in(directory_, sensor.name);
+  const Load load = load_file(file, buffer, sensor_log);
+  if (sensor.since_version > data_.meta.format_version) {
+    // A version-1 dataset is read as version 1 was: without the newer files.
+    sensor.info->present = false;
+    if (load != Load::kAbsent) {
+      sensor_log.warning(file, 0, "",
+                         std::string("not read: dataset format version ") +
+                             std::to_string(data_.meta.format_version) + " has no " + sensor.name +
+                             " (set 'format_version: " + std::to_string(sensor.since_version) +
+                             "' in dataset.yaml to read it)");
+    }
+    return false;
+  }
+  sensor.info->present = load != Load::kAbsent;
+  if (load == Load::kAbsent) {
+    // The version-2 sensors are optional extras: absent is only worth a word when declared.
+    if (sensor.since_version == 1 || sensor.declared) {
+      sensor_log.warning(
+          file, 0, "",
+          std::string("absent: the dataset has no ") + sensor.what + " data" +
+              (sensor.declared ? " although dataset.yaml declares it under sensors" : ""));
+    }
+    return false;
+  }
+  return load != Load::kFailed;
+}
+
+void DirectoryRead::parse_sensor(std::size_t i, std::string_view text,
+                                 const Publication<ImuRecord>& imu) {
+  IssueLog& sensor_log = sensor_logs_[i];
+  const std::string file = path_in(directory_, sensors_[i].name);
+  const std::unordered_set<TagId>* known_tags = have_tags_ ? &tag_ids_ : nullptr;
+  switch (i) {
+    case 0:
+      parse_imu(text, file, sensor_log, data_.imu, imu);
+      break;
+    case 1:
+      parse_wheel(text, file, sensor_log, data_.wheel);
+      break;
+    case 2:
+      parse_compass(text, file, sensor_log, data_.compass);
+      break;
+    case 3:
+      if (!have_tags_) {
+        sensor_log.error(tags_file_, 0, "",
+                         "missing: rfid.csv refers to tag ids, which tags.csv defines");
       }
-      return false;
-    }
-    sensor.info->present = load != Load::kAbsent;
-    if (load == Load::kAbsent) {
-      // The version-2 sensors are optional extras: absent is only worth a word when declared.
-      if (sensor.since_version == 1 || sensor.declared) {
-        sensor_log.warning(
-            file, 0, "",
-            std::string("absent: the dataset has no ") + sensor.what + " data" +
-                (sensor.declared ? " although dataset.yaml declares it under sensors" : ""));
+      parse_rfid(text, file, sensor_log, data_.meta, known_tags, data_.rfid);
+      break;
+    case 4:
+      if (!have_tags_) {
+        sensor_log.error(tags_file_, 0, "",
+                         "missing: ranges.csv refers to tag / anchor ids, which tags.csv "
+                         "defines with their positions");
       }
-      return false;
-    }
-    return load != Load::kFailed;
-  };
-  const auto parse_sensor = [&](std::size_t i, std::string_view text) {
-    IssueLog& sensor_log = sensor_logs[i];
-    const std::string file = path_in(directory, sensors[i].name);
-    switch (i) {
-      case 0:
-        parse_imu(text, file, sensor_log, data.imu);
-        break;
-      case 1:
-        parse_wheel(text, file, sensor_log, data.wheel);
-        break;
-      case 2:
-        parse_compass(text, file, sensor_log, data.compass);
-        break;
-      case 3:
-        if (!have_tags) {
-          sensor_log.error(tags_file, 0, "",
-                           "missing: rfid.csv refers to tag ids, which tags.csv defines");
-        }
-        parse_rfid(text, file, sensor_log, data.meta, have_tags ? &tag_ids : nullptr, data.rfid);
-        break;
-      case 4:
-        if (!have_tags) {
-          sensor_log.error(tags_file, 0, "",
-                           "missing: ranges.csv refers to tag / anchor ids, which tags.csv "
-                           "defines with their positions");
-        }
-        parse_ranges(text, file, sensor_log, data.meta, have_tags ? &tag_ids : nullptr,
-                     data.ranges);
-        break;
-      case 5:
-        parse_gnss(text, file, sensor_log, data.meta, yaml_file, data.gnss);
-        break;
-      default:
-        parse_odometry(text, file, sensor_log, data.odometry);
-        break;
-    }
-  };
-  const auto read_sensor = [&](std::size_t i) {
-    FileBuffer buffer;
-    if (load_sensor(i, buffer)) parse_sensor(i, buffer.view());
-  };
-  IssueLog groundtruth_log;
-  const auto read_groundtruth = [&] {
-    const std::string file = path_in(directory, "groundtruth.csv");
-    FileBuffer buffer;
-    if (load_file(file, buffer, groundtruth_log) == Load::kLoaded) {
-      const GroundTruthColumnsRead read =
-          parse_groundtruth(buffer.view(), file, groundtruth_log, data.meta, data.groundtruth);
-      data.groundtruth_yaw_derived = read.yaw_derived;
-      data.groundtruth_speed_derived = read.speed_derived;
-    }
-  };
-  {
-    // The tasks touch disjoint members of `data` (imu vs. the other sensors and their
-    // SensorInfo vs. the ground truth) and only read data.meta's version, origin, antennas
-    // and RSSI range, fixed above.
-    // A small imu.csv is parsed on this thread (at imu.get()): below ~1 MB a thread costs
-    // more than it saves (test datasets, the fuzz target's inputs; under the sanitizers far
-    // more). A large one is split so that both threads finish together: the second thread
-    // parses its head, this one the other files and then its tail.
-    constexpr std::size_t kImuThreadMinBytes = 1U << 20;
-    FileBuffer imu_buffer;
-    const bool imu_text = load_sensor(0, imu_buffer);
-    const std::string_view imu_all = imu_text ? imu_buffer.view() : std::string_view();
-    const bool imu_thread = imu_all.size() >= kImuThreadMinBytes;
-    std::size_t tail_at = 0;       // offset of the tail this thread parses (0 = no split)
-    std::size_t header_bytes = 0;  // the header line with its newline, put above the tail
-    if (imu_thread) {
-      // Parse cost per byte relative to imu.csv's, from docs/performance.md "Dataset parsing"
-      // (438 / 334 / 172 MB/s per core): the other sensor files 1.3, groundtruth.csv 2.5 (its
-      // short numbers cost more per byte).
-      double other = 0.0;
-      for (std::size_t i = 1; i < sensors.size(); ++i)
-        other += 1.3 * static_cast<double>(file_bytes(path_in(directory, sensors[i].name)));
-      if (parts == Parts::kAll)
-        other += 2.5 * static_cast<double>(file_bytes(path_in(directory, "groundtruth.csv")));
-      const double tail = 0.5 * (static_cast<double>(imu_all.size()) + other) - other;
-      const std::size_t header_end = imu_all.find('\n');
-      if (tail >= static_cast<double>(kImuThreadMinBytes) && header_end != std::string_view::npos) {
-        const std::size_t newline =
-            imu_all.find('\n', imu_all.size() - static_cast<std::size_t>(tail));
-        if (newline != std::string_view::npos && newline > header_end &&
-            newline + 1 < imu_all.size()) {
-          tail_at = newline + 1;
-          header_bytes = header_end + 1;
-        }
+      parse_ranges(text, file, sensor_log, data_.meta, known_tags, data_.ranges);
+      break;
+    case 5:
+      parse_gnss(text, file, sensor_log, data_.meta, yaml_file_, data_.gnss);
+      break;
+    default:
+      parse_odometry(text, file, sensor_log, data_.odometry);
+      break;
+  }
+}
+
+void DirectoryRead::read_groundtruth() {
+  const std::string file = path_in(directory_, "groundtruth.csv");
+  FileBuffer buffer;
+  if (load_file(file, buffer, groundtruth_log_) == Load::kLoaded) {
+    const GroundTruthColumnsRead read =
+        parse_groundtruth(buffer.view(), file, groundtruth_log_, data_.meta, data_.groundtruth);
+    data_.groundtruth_yaw_derived = read.yaw_derived;
+    data_.groundtruth_speed_derived = read.speed_derived;
+  }
+}
+
+void DirectoryRead::read_sensors(Parts parts) {
+  // imu.csv (in a recorded drive two thirds of the bytes: 100 Hz × 7 columns) is parsed on a
+  // second thread while this one does the others. The tasks touch disjoint members of
+  // `data_` (imu vs. the other sensors and their SensorInfo vs. the ground truth) and only
+  // read data_.meta's version, origin, antennas and RSSI range, fixed above.
+  // A small imu.csv is parsed on this thread (at imu.get()): below ~1 MB a thread costs
+  // more than it saves (test datasets, the fuzz target's inputs; under the sanitizers far
+  // more). A large one is split so that both threads finish together: the second thread
+  // parses its head, this one the other files and then its tail.
+  constexpr std::size_t kImuThreadMinBytes = 1U << 20;
+  FileBuffer imu_buffer;
+  const bool imu_text = load_sensor(0, imu_buffer);
+  const std::string_view imu_all = imu_text ? imu_buffer.view() : std::string_view();
+  const bool imu_thread = imu_all.size() >= kImuThreadMinBytes;
+  std::size_t tail_at = 0;       // offset of the tail this thread parses (0 = no split)
+  std::size_t header_bytes = 0;  // the header line with its newline, put above the tail
+  if (imu_thread) {
+    // Parse cost per byte relative to imu.csv's, from docs/performance.md "Dataset parsing"
+    // (438 / 334 / 172 MB/s per core): the other sensor files 1.3, groundtruth.csv 2.5 (its
+    // short numbers cost more per byte).
+    double other = 0.0;
+    for (std::size_t i = 1; i < sensors_.size(); ++i)
+      other += 1.3 * static_cast<double>(file_bytes(path_in(directory_, sensors_[i].name)));
+    if (parts == Parts::kAll)
+      other += 2.5 * static_cast<double>(file_bytes(path_in(directory_, "groundtruth.csv")));
+    const double tail = 0.5 * (static_cast<double>(imu_all.size()) + other) - other;
+    const std::size_t header_end = imu_all.find('\n');
+    if (tail >= static_cast<double>(kImuThreadMinBytes) && header_end != std::string_view::npos) {
+      const std::size_t newline =
+          imu_all.find('\n', imu_all.size() - static_cast<std::size_t>(tail));
+      if (newline != std::string_view::npos && newline > header_end &&
+          newline + 1 < imu_all.size()) {
+        tail_at = newline + 1;
+        header_bytes = header_end + 1;
       }
     }
-    const auto parse_imu_head = [&] {
-      if (imu_text) parse_sensor(0, tail_at > 0 ? imu_all.substr(0, tail_at) : imu_all);
-    };
-    std::vector<ImuRecord> imu_tail;
-    IssueLog imu_tail_log;
-    std::future<void> imu =
-        std::async(imu_thread ? std::launch::async : std::launch::deferred, parse_imu_head);
-    std::exception_ptr failure;
-    try {
-      for (std::size_t i = 1; i < sensors.size(); ++i) read_sensor(i);
-      // groundtruth.csv (optional, silent when absent: recorded drives rarely have it), on
-      // this thread while imu.csv is still being parsed: it touches only data.groundtruth*.
-      if (parts == Parts::kAll) read_groundtruth();
-      if (tail_at > 0) {
-        // The tail under the file's header line, so that it reads as a file of its own.
-        std::string text(imu_all.substr(0, header_bytes));
-        text += imu_all.substr(tail_at);
-        parse_imu(text, path_in(directory, sensors[0].name), imu_tail_log, imu_tail);
-      }
-    } catch (...) {
-      failure = std::current_exception();
-    }
-    imu.get();  // rethrows the IMU task's exception (e.g. bad_alloc), after joining it
-    if (failure) std::rethrow_exception(failure);
+  }
+  const auto parse_imu_head = [&] {
+    if (imu_text) parse_sensor(0, tail_at > 0 ? imu_all.substr(0, tail_at) : imu_all);
+  };
+  std::vector<ImuRecord> imu_tail;
+  IssueLog imu_tail_log;
+  std::future<void> imu =
+      std::async(imu_thread ? std::launch::async : std::launch::deferred, parse_imu_head);
+  std::exception_ptr failure;
+  try {
+    for (std::size_t i = 1; i < sensors_.size(); ++i) read_sensor(i);
+    // groundtruth.csv (optional, silent when absent: recorded drives rarely have it), on
+    // this thread while imu.csv is still being parsed: it touches only data_.groundtruth*.
+    if (parts == Parts::kAll) read_groundtruth();
     if (tail_at > 0) {
-      // Both pieces clean and in time order across the cut: the same records as one pass.
-      // Anything else (an issue in either, whose line numbers in the tail would be off, or a
-      // time step back at the cut) is read again in one pass, for the exact report.
-      const bool joined = sensor_logs[0].empty() && imu_tail_log.empty() && !data.imu.empty() &&
-                          !imu_tail.empty() && imu_tail.front().t > data.imu.back().t;
-      if (joined) {
-        data.imu.insert(data.imu.end(), imu_tail.begin(), imu_tail.end());
-      } else {
-        data.imu.clear();
-        sensor_logs[0] = IssueLog();
-        parse_sensor(0, imu_all);
-      }
+      // The tail under the file's header line, so that it reads as a file of its own.
+      std::string text(imu_all.substr(0, header_bytes));
+      text += imu_all.substr(tail_at);
+      parse_imu(text, path_in(directory_, sensors_[0].name), imu_tail_log, imu_tail);
+    }
+  } catch (...) {
+    failure = std::current_exception();
+  }
+  imu.get();  // rethrows the IMU task's exception (e.g. bad_alloc), after joining it
+  if (failure) std::rethrow_exception(failure);
+  if (tail_at > 0) {
+    // Both pieces clean and in time order across the cut: the same records as one pass.
+    // Anything else (an issue in either, whose line numbers in the tail would be off, or a
+    // time step back at the cut) is read again in one pass, for the exact report.
+    const bool joined = sensor_logs_[0].empty() && imu_tail_log.empty() && !data_.imu.empty() &&
+                        !imu_tail.empty() && imu_tail.front().t > data_.imu.back().t;
+    if (joined) {
+      data_.imu.insert(data_.imu.end(), imu_tail.begin(), imu_tail.end());
+    } else {
+      data_.imu.clear();
+      sensor_logs_[0] = IssueLog();
+      parse_sensor(0, imu_all);
     }
   }
-  for (auto& sensor_log : sensor_logs) log.append(std::move(sensor_log));
-  log.append(std::move(groundtruth_log));  // after the sensors, as a sequential read reports
+}
 
-  log.finish(report);
+ValidationReport validate_parts(const std::string& directory, Dataset* dataset, Parts parts) {
+  Dataset local;
+  DirectoryRead read(directory, dataset != nullptr ? *dataset : local);
+  if (read.read_site() && parts != Parts::kSite) read.read_sensors(parts);
+  ValidationReport report;
+  read.finish(report);
   return report;
 }
 }  // namespace
+
+void DatasetReadingOptions::validate() const {
+  if (publish_rows < 1) throw Error("", 0, "publish_rows", "must be at least 1 (rows)");
+}
+
+struct DatasetReading::State {
+  State(const std::string& directory) : read(directory, data) {}
+  State(const State&) = delete;
+  State& operator=(const State&) = delete;
+  ~State() {
+    if (imu_thread.joinable()) imu_thread.join();
+  }
+
+  Dataset data;  // before `read`, which refers to it
+  DirectoryRead read;
+  RecordFeed<ImuRecord> imu_feed;
+  FileBuffer imu_buffer;  // imu.csv's bytes, parsed in place until the thread is done
+  std::thread imu_thread;
+  std::exception_ptr imu_failure;  // the IMU thread's exception (e.g. bad_alloc)
+  bool finished = false;
+  std::exception_ptr failure;  // what finish() throws
+};
+
+DatasetReading::DatasetReading(const std::string& directory, const DatasetReadingOptions& options)
+    : state_(std::make_unique<State>(directory)) {
+  options.validate();
+  State& state = *state_;
+  if (!state.read.read_site()) {
+    state.imu_feed.close(0);
+    return;
+  }
+  if (!state.read.load_sensor(0, state.imu_buffer)) {
+    state.imu_feed.close(0);
+  } else if (state.imu_buffer.size() < options.imu_thread_min_bytes) {
+    // Small: parsed here, before the other files (a thread costs more than it saves).
+    state.read.parse_sensor(0, state.imu_buffer.view());
+    state.imu_feed.attach(state.data.imu.data(), state.data.imu.capacity());
+    state.imu_feed.close(state.data.imu.size());
+  } else {
+    const Publication<ImuRecord> publication{&state.imu_feed, options.publish_rows};
+    state.imu_thread = std::thread([&state, publication] {
+      try {
+        state.read.parse_sensor(0, state.imu_buffer.view(), publication);
+      } catch (...) {
+        state.imu_failure = std::current_exception();
+      }
+      // Also after a failure: the consumer may be waiting for the next record.
+      state.imu_feed.close(state.data.imu.size());
+    });
+  }
+  // The other sensor files meanwhile, on this thread (an exception here joins the IMU thread
+  // in ~State before it leaves the constructor).
+  for (std::size_t i = 1; i < DirectoryRead::kSensorFiles; ++i) state.read.read_sensor(i);
+}
+
+DatasetReading::~DatasetReading() = default;
+DatasetReading::DatasetReading(DatasetReading&&) noexcept = default;
+DatasetReading& DatasetReading::operator=(DatasetReading&&) noexcept = default;
+
+bool DatasetReading::failed_so_far() const noexcept {
+  // imu.csv's log is the IMU thread's until it has joined; without one it is complete.
+  return state_->read.has_errors(!state_->imu_thread.joinable());
+}
+
+const Dataset& DatasetReading::dataset() const noexcept { return state_->data; }
+
+const RecordFeed<ImuRecord>& DatasetReading::imu_feed() const noexcept { return state_->imu_feed; }
+
+EventStream DatasetReading::events() const noexcept {
+  return EventStream(state_->data, state_->imu_feed);
+}
+
+const Dataset& DatasetReading::finish() {
+  State& state = *state_;
+  if (!state.finished) {
+    if (state.imu_thread.joinable()) state.imu_thread.join();
+    state.finished = true;
+    if (state.imu_failure) {
+      state.failure = state.imu_failure;
+    } else {
+      ValidationReport report;
+      state.read.finish(report);
+      if (!report.ok()) state.failure = std::make_exception_ptr(Error(std::move(report.errors)));
+    }
+  }
+  if (state.failure) std::rethrow_exception(state.failure);
+  return state.data;
+}
 
 ValidationReport validate_dataset(const std::string& directory, Dataset* dataset) {
   return validate_parts(directory, dataset, Parts::kAll);

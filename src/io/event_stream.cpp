@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <limits>
+#include <utility>
+#include <vector>
 
 namespace tagnav::io {
 
@@ -26,24 +28,51 @@ std::size_t sensor_size(const Dataset& dataset, Sensor sensor) noexcept {
   return dataset.rfid.size();
 }
 
-double sensor_time(const Dataset& dataset, Sensor sensor, std::size_t index) noexcept {
+// The address of record `index` of one sensor's vector; null when out of range.
+template <class Record>
+const void* record_at(const std::vector<Record>& records, std::size_t index) noexcept {
+  return index < records.size() ? &records[index] : nullptr;
+}
+
+const void* sensor_record(const Dataset& dataset, Sensor sensor, std::size_t index) noexcept {
   switch (sensor) {
     case Sensor::kImu:
-      return dataset.imu[index].t;
+      return record_at(dataset.imu, index);
     case Sensor::kWheel:
-      return dataset.wheel[index].t;
+      return record_at(dataset.wheel, index);
     case Sensor::kCompass:
-      return dataset.compass[index].t;
+      return record_at(dataset.compass, index);
     case Sensor::kOdometry:
-      return dataset.odometry[index].t;
+      return record_at(dataset.odometry, index);
     case Sensor::kGnss:
-      return dataset.gnss[index].t;
+      return record_at(dataset.gnss, index);
     case Sensor::kRange:
-      return dataset.ranges[index].t;
+      return record_at(dataset.ranges, index);
     case Sensor::kRfid:
       break;
   }
-  return dataset.rfid[index].t;
+  return record_at(dataset.rfid, index);
+}
+
+// Every record type is a struct whose time is its member `t`.
+double record_time(const void* record, Sensor sensor) noexcept {
+  switch (sensor) {
+    case Sensor::kImu:
+      return static_cast<const ImuRecord*>(record)->t;
+    case Sensor::kWheel:
+      return static_cast<const WheelRecord*>(record)->t;
+    case Sensor::kCompass:
+      return static_cast<const CompassRecord*>(record)->t;
+    case Sensor::kOdometry:
+      return static_cast<const OdometryRecord*>(record)->t;
+    case Sensor::kGnss:
+      return static_cast<const GnssRecord*>(record)->t;
+    case Sensor::kRange:
+      return static_cast<const RangeRecord*>(record)->t;
+    case Sensor::kRfid:
+      break;
+  }
+  return static_cast<const RfidRecord*>(record)->t;
 }
 
 void check_sensor(Sensor actual, Sensor wanted) {
@@ -72,58 +101,108 @@ std::string_view to_string(Sensor sensor) noexcept {
   return "rfid";
 }
 
-double EventRef::t() const noexcept { return sensor_time(*dataset_, sensor_, index_); }
+EventRef::EventRef(const Dataset& dataset, Sensor sensor, std::size_t index) noexcept
+    : record_(sensor_record(dataset, sensor, index)), sensor_(sensor), index_(index) {}
+
+double EventRef::t() const noexcept { return record_time(record_, sensor_); }
 
 const ImuRecord& EventRef::imu() const {
   check_sensor(sensor_, Sensor::kImu);
-  return dataset_->imu[index_];
+  return *static_cast<const ImuRecord*>(record_);
 }
 const WheelRecord& EventRef::wheel() const {
   check_sensor(sensor_, Sensor::kWheel);
-  return dataset_->wheel[index_];
+  return *static_cast<const WheelRecord*>(record_);
 }
 const CompassRecord& EventRef::compass() const {
   check_sensor(sensor_, Sensor::kCompass);
-  return dataset_->compass[index_];
+  return *static_cast<const CompassRecord*>(record_);
 }
 const RfidRecord& EventRef::rfid() const {
   check_sensor(sensor_, Sensor::kRfid);
-  return dataset_->rfid[index_];
+  return *static_cast<const RfidRecord*>(record_);
 }
 
 const RangeRecord& EventRef::range() const {
   check_sensor(sensor_, Sensor::kRange);
-  return dataset_->ranges[index_];
+  return *static_cast<const RangeRecord*>(record_);
 }
 
 const GnssRecord& EventRef::gnss() const {
   check_sensor(sensor_, Sensor::kGnss);
-  return dataset_->gnss[index_];
+  return *static_cast<const GnssRecord*>(record_);
 }
 
 const OdometryRecord& EventRef::odometry() const {
   check_sensor(sensor_, Sensor::kOdometry);
-  return dataset_->odometry[index_];
+  return *static_cast<const OdometryRecord*>(record_);
 }
 
 Event EventRef::to_event() const {
   return visit([](const auto& record) { return Event(record); });
 }
 
-EventStream::Iterator::Iterator(const Dataset* dataset) : dataset_(dataset) {
-  for (std::size_t s = 0; s < kSensorCount; ++s) {
-    size_[s] = sensor_size(*dataset_, static_cast<Sensor>(s));
-    load_head(s);
+EventStream::Iterator::Iterator(const Dataset* dataset, const RecordFeed<ImuRecord>* imu_feed)
+    : dataset_(dataset), imu_feed_(imu_feed) {
+  static_assert(static_cast<std::size_t>(Sensor::kImu) == 0);
+  if (imu_feed_ != nullptr) {
+    // dataset_->imu is not looked at (not even its size): the producer may be filling it.
+    imu_open_ = true;
+  } else {
+    size_[0] = dataset_->imu.size();
+    imu_ = dataset_->imu.data();
   }
+  for (std::size_t s = 1; s < kSensorCount; ++s)
+    size_[s] = sensor_size(*dataset_, static_cast<Sensor>(s));
+  for (std::size_t s = 0; s < kSensorCount; ++s) load_head(s);
   select();
 }
 
+const void* EventStream::Iterator::record(std::size_t s, std::size_t index) const noexcept {
+  switch (static_cast<Sensor>(s)) {
+    case Sensor::kImu:
+      return imu_ + index;
+    case Sensor::kWheel:
+      return &dataset_->wheel[index];
+    case Sensor::kCompass:
+      return &dataset_->compass[index];
+    case Sensor::kOdometry:
+      return &dataset_->odometry[index];
+    case Sensor::kGnss:
+      return &dataset_->gnss[index];
+    case Sensor::kRange:
+      return &dataset_->ranges[index];
+    case Sensor::kRfid:
+      break;
+  }
+  return &dataset_->rfid[index];
+}
+
+double EventStream::Iterator::time_of(std::size_t s, std::size_t index) const noexcept {
+  return record_time(record(s, index), static_cast<Sensor>(s));
+}
+
+void EventStream::Iterator::refresh_imu() {
+  // The next IMU record's time decides the merge (it may come before every other head), so
+  // nothing is emitted until it is published or the feed says there is none. Between waits
+  // the published count is only read (one atomic load per IMU record), which also notices a
+  // failed feed while the consumer is behind the producer.
+  const RecordFeed<ImuRecord>::Available now =
+      next_[0] >= size_[0] && imu_open_ ? imu_feed_->wait_beyond(next_[0]) : imu_feed_->available();
+  size_[0] = now.count;
+  imu_open_ = !now.closed;
+  imu_failed_ = now.failed;
+  if (now.count > 0) imu_ = imu_feed_->records();
+}
+
 void EventStream::Iterator::load_head(std::size_t s) {
-  if (next_[s] < size_[s]) head_t_[s] = sensor_time(*dataset_, static_cast<Sensor>(s), next_[s]);
+  if (s == 0 && imu_feed_ != nullptr) refresh_imu();
+  if (next_[s] < size_[s]) head_t_[s] = time_of(s, next_[s]);
 }
 
 void EventStream::Iterator::select() {
   has_current_ = false;
+  if (imu_failed_) return;  // the end: the dataset will be refused
   double best_t = 0.0;
   for (std::size_t s = 0; s < kSensorCount; ++s) {
     if (next_[s] >= size_[s]) continue;
@@ -141,7 +220,8 @@ void EventStream::Iterator::select() {
 
 EventRef EventStream::Iterator::operator*() const {
   TAGNAV_CHECK(!at_end(), "dereferencing the end of an EventStream");
-  return EventRef(*dataset_, current_, next_[static_cast<std::size_t>(current_)]);
+  const auto s = static_cast<std::size_t>(current_);
+  return EventRef(record(s, next_[s]), current_, next_[s]);
 }
 
 EventStream::Iterator& EventStream::Iterator::operator++() {
@@ -153,21 +233,36 @@ EventStream::Iterator& EventStream::Iterator::operator++() {
   return *this;
 }
 
+namespace {
+// The IMU records a stream sees: the dataset's, or those its feed has published so far.
+std::pair<const ImuRecord*, std::size_t> stream_imu(const Dataset& dataset,
+                                                    const RecordFeed<ImuRecord>* feed) noexcept {
+  if (feed == nullptr) return {dataset.imu.data(), dataset.imu.size()};
+  const std::size_t count = feed->available().count;
+  return {count > 0 ? feed->records() : nullptr, count};
+}
+}  // namespace
+
 std::size_t EventStream::size() const noexcept {
-  return dataset_->imu.size() + dataset_->wheel.size() + dataset_->compass.size() +
-         dataset_->rfid.size() + dataset_->ranges.size() + dataset_->gnss.size() +
-         dataset_->odometry.size();
+  std::size_t imu = stream_imu(*dataset_, imu_feed_).second;
+  if (imu_feed_ != nullptr && !imu_feed_->available().closed)
+    imu = std::max(imu, imu_feed_->capacity());
+  return imu + dataset_->wheel.size() + dataset_->compass.size() + dataset_->rfid.size() +
+         dataset_->ranges.size() + dataset_->gnss.size() + dataset_->odometry.size();
 }
 
 std::pair<double, double> EventStream::time_span() const noexcept {
   double first = std::numeric_limits<double>::infinity();
   double last = -std::numeric_limits<double>::infinity();
-  const auto widen = [&](const auto& records) {
-    if (records.empty()) return;
-    first = std::min(first, records.front().t);
-    last = std::max(last, records.back().t);
+  const auto widen_by = [&](double front, double back) {
+    first = std::min(first, front);
+    last = std::max(last, back);
   };
-  widen(dataset_->imu);
+  const auto widen = [&](const auto& records) {
+    if (!records.empty()) widen_by(records.front().t, records.back().t);
+  };
+  const auto [imu, imu_count] = stream_imu(*dataset_, imu_feed_);
+  if (imu_count > 0) widen_by(imu[0].t, imu[imu_count - 1].t);
   widen(dataset_->wheel);
   widen(dataset_->compass);
   widen(dataset_->rfid);

@@ -13,6 +13,10 @@
 #include "tagnav/geo/road.hpp"
 #include "tagnav/io/dataset.hpp"
 
+namespace tagnav::io {
+class EventStream;
+}
+
 namespace YAML {
 class Node;
 }
@@ -52,6 +56,14 @@ using RunProgress = std::function<void(double fraction)>;
 /// finish(). Lane recognition is applied to every estimate when the context has a road and
 /// the method left lane = -1.
 [[nodiscard]] RunResult run_estimator(Estimator& estimator, const io::Dataset& dataset,
+                                      const geo::Road* road, const RunProgress& progress = {});
+
+/// The same over the events of `events`, e.g. io::DatasetReading::events(), whose IMU
+/// records arrive while imu.csv is still being parsed (the loop then waits for them): the
+/// estimates are those of the complete dataset's run. events_total counts the events fed;
+/// progress fractions are over events.size() once the first event is known (an upper
+/// bound while a feed is open); wall_time_s includes any wait for the reader.
+[[nodiscard]] RunResult run_estimator(Estimator& estimator, const io::EventStream& events,
                                       const geo::Road* road, const RunProgress& progress = {});
 
 /// make_estimator + run_estimator.

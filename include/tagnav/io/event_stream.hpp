@@ -8,6 +8,12 @@
 /// first, then apply measurements at that instant), and within one sensor in file order. The merge
 /// is therefore stable and deterministic. Each sensor vector must be sorted by time (read_dataset
 /// guarantees it).
+///
+/// A stream may also take the IMU records from a RecordFeed while imu.csv is still being
+/// parsed (io::DatasetReading, `tagnav locate`): it then waits whenever the next IMU record is
+/// not yet published and the feed is open, so the events and their order are exactly those of
+/// the complete dataset. A feed whose producer reports broken input (RecordFeed::fail) ends
+/// the stream early (a prefix of the complete stream): the dataset will be refused anyway.
 
 #include <array>
 #include <cstddef>
@@ -18,6 +24,7 @@
 
 #include "tagnav/core/error.hpp"
 #include "tagnav/io/dataset.hpp"
+#include "tagnav/io/record_feed.hpp"
 #include "tagnav/io/records.hpp"
 
 namespace tagnav::io {
@@ -41,8 +48,8 @@ inline constexpr std::size_t kSensorCount = 7;
 /// vectors are not modified.
 class EventRef {
  public:
-  EventRef(const Dataset& dataset, Sensor sensor, std::size_t index) noexcept
-      : dataset_(&dataset), sensor_(sensor), index_(index) {}
+  /// `index` < the sensor's record count.
+  EventRef(const Dataset& dataset, Sensor sensor, std::size_t index) noexcept;
 
   [[nodiscard]] Sensor sensor() const noexcept { return sensor_; }
   /// Index of the record in its sensor's vector (= data row order of its file).
@@ -64,32 +71,39 @@ class EventRef {
   decltype(auto) visit(F&& f) const {
     switch (sensor_) {
       case Sensor::kImu:
-        return std::forward<F>(f)(dataset_->imu[index_]);
+        return std::forward<F>(f)(*static_cast<const ImuRecord*>(record_));
       case Sensor::kWheel:
-        return std::forward<F>(f)(dataset_->wheel[index_]);
+        return std::forward<F>(f)(*static_cast<const WheelRecord*>(record_));
       case Sensor::kCompass:
-        return std::forward<F>(f)(dataset_->compass[index_]);
+        return std::forward<F>(f)(*static_cast<const CompassRecord*>(record_));
       case Sensor::kOdometry:
-        return std::forward<F>(f)(dataset_->odometry[index_]);
+        return std::forward<F>(f)(*static_cast<const OdometryRecord*>(record_));
       case Sensor::kGnss:
-        return std::forward<F>(f)(dataset_->gnss[index_]);
+        return std::forward<F>(f)(*static_cast<const GnssRecord*>(record_));
       case Sensor::kRange:
-        return std::forward<F>(f)(dataset_->ranges[index_]);
+        return std::forward<F>(f)(*static_cast<const RangeRecord*>(record_));
       case Sensor::kRfid:
         break;
     }
-    return std::forward<F>(f)(dataset_->rfid[index_]);
+    return std::forward<F>(f)(*static_cast<const RfidRecord*>(record_));
   }
 
   /// A copy as the value type the estimators consume (Estimator::process).
   [[nodiscard]] Event to_event() const;
 
+  /// The same record (of the same sensor, at the same index).
   friend bool operator==(const EventRef& a, const EventRef& b) noexcept {
-    return a.dataset_ == b.dataset_ && a.sensor_ == b.sensor_ && a.index_ == b.index_;
+    return a.record_ == b.record_ && a.sensor_ == b.sensor_ && a.index_ == b.index_;
   }
 
  private:
-  const Dataset* dataset_;
+  friend class EventStream;
+  // The record itself, not its dataset: a stream over a RecordFeed hands out IMU records
+  // whose vector the producer is still filling, which the consumer must not touch.
+  EventRef(const void* record, Sensor sensor, std::size_t index) noexcept
+      : record_(record), sensor_(sensor), index_(index) {}
+
+  const void* record_;
   Sensor sensor_;
   std::size_t index_;
 };
@@ -102,9 +116,16 @@ class EventRef {
 class EventStream {
  public:
   explicit EventStream(const Dataset& dataset) noexcept : dataset_(&dataset) {}
+  /// The records of `dataset` but its IMU records, which come from `imu` as they are
+  /// published; `dataset.imu` is not touched (it may be the vector the feed's producer is
+  /// filling). Iterating waits while the next IMU record is unpublished and the feed open;
+  /// the events and their order are those of EventStream over the complete dataset (or a
+  /// prefix of them once the feed failed). Both must outlive the stream and its iterators.
+  EventStream(const Dataset& dataset, const RecordFeed<ImuRecord>& imu) noexcept
+      : dataset_(&dataset), imu_feed_(&imu) {}
 
   /// Input iterator yielding EventRef by value; O(kSensorCount) comparisons of cached head
-  /// times per step.
+  /// times per step. Over an open IMU feed, begin() and ++ may wait for the producer.
   class Iterator {
    public:
     using iterator_category = std::input_iterator_tag;
@@ -128,16 +149,24 @@ class EventStream {
 
    private:
     friend class EventStream;
-    explicit Iterator(const Dataset* dataset);
+    Iterator(const Dataset* dataset, const RecordFeed<ImuRecord>* imu_feed);
     [[nodiscard]] bool at_end() const noexcept { return dataset_ == nullptr || !has_current_; }
     void select();  // picks the head with the smallest (t, sensor)
 
-    /// Reads sensor s's head time into head_t_ (after next_[s] moved).
+    /// Reads sensor s's head time into head_t_ (after next_[s] moved); for the IMU of an
+    /// open feed whose published records are all read, waits for more (or the end) first.
     void load_head(std::size_t s);
+    void refresh_imu();
+    [[nodiscard]] const void* record(std::size_t s, std::size_t index) const noexcept;
+    [[nodiscard]] double time_of(std::size_t s, std::size_t index) const noexcept;
 
     const Dataset* dataset_ = nullptr;
-    std::array<std::size_t, kSensorCount> next_{};  // next unread index per sensor
-    std::array<std::size_t, kSensorCount> size_{};  // records per sensor
+    const RecordFeed<ImuRecord>* imu_feed_ = nullptr;  // null: the IMU records are dataset_'s
+    const ImuRecord* imu_ = nullptr;                   // the IMU records (of either source)
+    bool imu_open_ = false;                            // the feed may publish more
+    bool imu_failed_ = false;                          // the feed failed: the stream ends
+    std::array<std::size_t, kSensorCount> next_{};     // next unread index per sensor
+    std::array<std::size_t, kSensorCount> size_{};     // records per sensor
     // Time of each sensor's next unread record (valid while next_[s] < size_[s]): select()
     // compares these instead of looking every head up again per event.
     std::array<double, kSensorCount> head_t_{};
@@ -145,16 +174,19 @@ class EventStream {
     bool has_current_ = false;
   };
 
-  [[nodiscard]] Iterator begin() const { return Iterator(dataset_); }
+  [[nodiscard]] Iterator begin() const { return Iterator(dataset_, imu_feed_); }
   [[nodiscard]] Iterator end() const { return Iterator(); }
-  /// Total number of events.
+  /// Total number of events. Over an IMU feed: with the IMU records published so far, or,
+  /// while the feed is open, its attached capacity when larger (an upper bound, for progress).
   [[nodiscard]] std::size_t size() const noexcept;
   /// Times [s] of the first and the last event (the earliest and the latest record, as each
-  /// sensor vector is sorted), without walking the stream; {0, 0} when it is empty.
+  /// sensor vector is sorted), without walking the stream; {0, 0} when it is empty. Over an
+  /// IMU feed: of the IMU records published so far.
   [[nodiscard]] std::pair<double, double> time_span() const noexcept;
 
  private:
   const Dataset* dataset_;
+  const RecordFeed<ImuRecord>* imu_feed_ = nullptr;
 };
 
 /// Calls f(const XxxRecord&) for every event of the dataset in stream order (see above).
