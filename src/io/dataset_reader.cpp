@@ -72,6 +72,14 @@ class FileBuffer {
   }
   [[nodiscard]] std::size_t size() const noexcept { return size_; }
 
+  /// Gives the bytes back (unmapped or freed); view() is empty afterwards.
+  void release() noexcept {
+    if (map_ != nullptr) ::munmap(map_, size_);
+    map_ = nullptr;
+    heap_.reset();
+    size_ = 0;
+  }
+
   /// Reads an open regular file of `size` bytes; false with errno set on failure.
   bool load(int fd, std::size_t size) {
     size_ = size;
@@ -1168,6 +1176,7 @@ struct DatasetReading::State {
   RecordFeed<ImuRecord> imu_feed;
   FileBuffer imu_buffer;  // imu.csv's bytes, parsed in place until the thread is done
   std::thread imu_thread;
+  std::future<void> imu_loaded;    // the IMU thread has loaded imu.csv (SensorInfo set)
   std::exception_ptr imu_failure;  // the IMU thread's exception (e.g. bad_alloc)
   bool finished = false;
   std::exception_ptr failure;  // what finish() throws
@@ -1181,21 +1190,32 @@ DatasetReading::DatasetReading(const std::string& directory, const DatasetReadin
     state.imu_feed.close(0);
     return;
   }
-  if (!state.read.load_sensor(0, state.imu_buffer)) {
-    state.imu_feed.close(0);
-  } else if (state.imu_buffer.size() < options.imu_thread_min_bytes) {
-    // Small: parsed here, before the other files (a thread costs more than it saves).
-    state.read.parse_sensor(0, state.imu_buffer.view());
-    state.imu_feed.attach(state.data.imu.data(), state.data.imu.capacity());
+  // Small (or absent, or unreadable): loaded and parsed here, before the other files (a
+  // thread costs more than it saves). The size is a stat; the reader's own load decides
+  // what the file is.
+  const std::uintmax_t imu_bytes = file_bytes(path_in(directory, "imu.csv"));
+  if (imu_bytes == 0 || imu_bytes < options.imu_thread_min_bytes) {
+    if (state.read.load_sensor(0, state.imu_buffer)) {
+      state.read.parse_sensor(0, state.imu_buffer.view());
+      state.imu_feed.attach(state.data.imu.data(), state.data.imu.capacity());
+    }
     state.imu_feed.close(state.data.imu.size());
   } else {
+    // The second thread maps imu.csv (MAP_POPULATE: ~10k pages of page table for the hour's
+    // 48 MB), says when its bookkeeping is done (data.meta.imu, read by the estimators, is
+    // set by the load), parses and publishes, and unmaps the file when done.
+    std::promise<void> loaded;
+    state.imu_loaded = loaded.get_future();
     const Publication<ImuRecord> publication{&state.imu_feed, options.publish_rows};
-    state.imu_thread = std::thread([&state, publication] {
+    state.imu_thread = std::thread([&state, publication, loaded = std::move(loaded)]() mutable {
       try {
-        state.read.parse_sensor(0, state.imu_buffer.view(), publication);
+        const bool text = state.read.load_sensor(0, state.imu_buffer);
+        loaded.set_value();
+        if (text) state.read.parse_sensor(0, state.imu_buffer.view(), publication);
       } catch (...) {
         state.imu_failure = std::current_exception();
       }
+      state.imu_buffer.release();  // here, not on the caller's thread at the end
       // Also after a failure: the consumer may be waiting for the next record.
       state.imu_feed.close(state.data.imu.size());
     });
@@ -1203,6 +1223,9 @@ DatasetReading::DatasetReading(const std::string& directory, const DatasetReadin
   // The other sensor files meanwhile, on this thread (an exception here joins the IMU thread
   // in ~State before it leaves the constructor).
   for (std::size_t i = 1; i < DirectoryRead::kSensorFiles; ++i) state.read.read_sensor(i);
+  // data.meta.imu complete before the caller reads the metadata (a load that threw leaves
+  // the promise broken: its exception comes from finish()).
+  if (state.imu_loaded.valid()) state.imu_loaded.wait();
 }
 
 DatasetReading::~DatasetReading() = default;

@@ -178,10 +178,6 @@ const void* EventStream::Iterator::record(std::size_t s, std::size_t index) cons
   return &dataset_->rfid[index];
 }
 
-double EventStream::Iterator::time_of(std::size_t s, std::size_t index) const noexcept {
-  return record_time(record(s, index), static_cast<Sensor>(s));
-}
-
 void EventStream::Iterator::refresh_imu() {
   // The next IMU record's time decides the merge (it may come before every other head), so
   // nothing is emitted until it is published or the feed says there is none. Between waits
@@ -197,7 +193,10 @@ void EventStream::Iterator::refresh_imu() {
 
 void EventStream::Iterator::load_head(std::size_t s) {
   if (s == 0 && imu_feed_ != nullptr) refresh_imu();
-  if (next_[s] < size_[s]) head_t_[s] = time_of(s, next_[s]);
+  if (next_[s] < size_[s]) {
+    head_[s] = record(s, next_[s]);
+    head_t_[s] = record_time(head_[s], static_cast<Sensor>(s));
+  }
 }
 
 void EventStream::Iterator::select() {
@@ -221,7 +220,7 @@ void EventStream::Iterator::select() {
 EventRef EventStream::Iterator::operator*() const {
   TAGNAV_CHECK(!at_end(), "dereferencing the end of an EventStream");
   const auto s = static_cast<std::size_t>(current_);
-  return EventRef(record(s, next_[s]), current_, next_[s]);
+  return EventRef(head_[s], current_, next_[s]);
 }
 
 EventStream::Iterator& EventStream::Iterator::operator++() {

@@ -158,7 +158,6 @@ class EventStream {
     void load_head(std::size_t s);
     void refresh_imu();
     [[nodiscard]] const void* record(std::size_t s, std::size_t index) const noexcept;
-    [[nodiscard]] double time_of(std::size_t s, std::size_t index) const noexcept;
 
     const Dataset* dataset_ = nullptr;
     const RecordFeed<ImuRecord>* imu_feed_ = nullptr;  // null: the IMU records are dataset_'s
@@ -170,6 +169,7 @@ class EventStream {
     // Time of each sensor's next unread record (valid while next_[s] < size_[s]): select()
     // compares these instead of looking every head up again per event.
     std::array<double, kSensorCount> head_t_{};
+    std::array<const void*, kSensorCount> head_{};  // the record itself, for operator*
     Sensor current_ = Sensor::kImu;
     bool has_current_ = false;
   };
