@@ -7,6 +7,8 @@
 
 #include <chrono>
 #include <fstream>
+#include <functional>
+#include <future>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -15,6 +17,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "progress.hpp"
@@ -125,6 +128,45 @@ bool report_no_start(const estimators::RunResult& run, std::size_t estimates) {
   return true;
 }
 
+// estimates.csv's text, byte for byte eval::write_estimates_csv's. A long run's is formatted in
+// two halves at once: the second core is idle by then (imu.csv was parsed long before), and
+// the shortest round-trip text of ~12 numbers a row is most of the writing (36 000 rows of
+// the 1-hour drive).
+std::string estimates_text(const std::vector<estimators::Estimate>& estimates) {
+  const auto format = [](const std::vector<estimators::Estimate>& part) {
+    std::ostringstream out;
+    eval::write_estimates_csv(out, part);
+    return std::move(out).str();
+  };
+  constexpr std::size_t kSplitMin = 8192;  // below, a thread costs about what it saves
+  if (estimates.size() < kSplitMin) return format(estimates);
+  const auto middle = estimates.begin() + static_cast<std::ptrdiff_t>(estimates.size() / 2);
+  const std::vector<estimators::Estimate> first(estimates.begin(), middle);
+  std::future<std::string> head = std::async(std::launch::async, format, std::cref(first));
+  std::string tail = format(std::vector<estimators::Estimate>(middle, estimates.end()));
+  tail.erase(0, tail.find('\n') + 1);  // the second half's own header line
+  std::string text = head.get();
+  text += tail;
+  return text;
+}
+
+// `-o`: '-' = stdout (as with --follow), else the file, with eval::write_estimates_file's
+// messages.
+void write_estimates(const std::string& output,
+                     const std::vector<estimators::Estimate>& estimates) {
+  const std::string text = estimates_text(estimates);
+  if (output == "-") {
+    std::cout << text;
+    std::cout.flush();
+    return;
+  }
+  std::ofstream out(output, std::ios::binary);
+  if (!out) throw Error(output, 0, "", "cannot open for writing");
+  out << text;
+  out.flush();
+  if (!out) throw Error(output, 0, "", "write failed");
+}
+
 // The complete dataset, or its errors (read_dataset_inputs' report) with the progress line
 // erased, so that the terminal shows what it showed when the dataset was read before any
 // estimation.
@@ -165,12 +207,7 @@ void run_batch(const LocateOptions& options, GlobalOptions& global) {
   }
   const io::Dataset& dataset = finish_reading(reading, progress);
   progress.done();
-  if (options.output == "-") {
-    eval::write_estimates_csv(std::cout, run->estimates);  // as with --follow: '-' = stdout
-    std::cout.flush();
-  } else {
-    eval::write_estimates_file(options.output, run->estimates);
-  }
+  write_estimates(options.output, run->estimates);
   const auto [first, last] = io::EventStream(dataset).time_span();
   print_summary(*run, run->estimates.size(), last - first, options.json,
                 options.json ? std::cout : std::cerr);
