@@ -138,7 +138,7 @@ std::string estimates_text(const std::vector<estimators::Estimate>& estimates) {
     eval::write_estimates_csv(out, part);
     return std::move(out).str();
   };
-  constexpr std::size_t kSplitMin = 8192;  // below, a thread costs about what it saves
+  constexpr std::size_t kSplitMin = 8192;  // ~1.5 MB of text: a smaller run needs no thread
   if (estimates.size() < kSplitMin) return format(estimates);
   const auto middle = estimates.begin() + static_cast<std::ptrdiff_t>(estimates.size() / 2);
   const std::vector<estimators::Estimate> first(estimates.begin(), middle);

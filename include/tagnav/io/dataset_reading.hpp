@@ -47,6 +47,7 @@ class DatasetReading {
   ~DatasetReading();
   DatasetReading(const DatasetReading&) = delete;
   DatasetReading& operator=(const DatasetReading&) = delete;
+  /// A moved-from reading may only be destroyed or assigned to.
   DatasetReading(DatasetReading&&) noexcept;
   DatasetReading& operator=(DatasetReading&&) noexcept;
 
