@@ -202,6 +202,11 @@ struct TightEstimator::Impl {
   // and their review after each RSSI row of the committed phase.
   void open_scale_bank();
   void review_scale_bank();
+  // TightOptions::Start::offset_bank_m: the committed winner as along-track position
+  // hypotheses, and their review after each RSSI row of the committed phase (the leader to
+  // the front: it is the output).
+  void open_offset_bank();
+  void review_offset_bank();
   int restarts = 0;
   // TightOptions::Start::confirm_tags: whether the search is a start search, the leader
   // whose margin is being confirmed, the tag that gave it and the further tags read since.

@@ -125,6 +125,14 @@ void TightOptions::validate() const {
           "start.reopen_scale_sigma", "expected 0..0.2 (0 = keep the committed scale)");
   require(non_negative(start.scale_bank_step) && start.scale_bank_step <= 0.1,
           "start.scale_bank_step", "expected 0..0.1 (0 = one committed filter)");
+  require(non_negative(start.offset_bank_m) && start.offset_bank_m <= 10.0, "start.offset_bank_m",
+          "expected 0..10 [m] (0 = one committed filter)");
+  require(start.offset_bank_count >= 1 && start.offset_bank_count <= 5, "start.offset_bank_count",
+          "expected 1..5 members on each side");
+  require(non_negative(start.offset_bank_lateral_m) && start.offset_bank_lateral_m <= 5.0,
+          "start.offset_bank_lateral_m", "expected 0..5 [m] (0 = along-track only)");
+  require(start.offset_bank_m <= 0.0 || start.scale_bank_step <= 0.0, "start.offset_bank_m",
+          "expected 0 when start.scale_bank_step is set (one bank at a time)");
   require(non_negative(start.max_wait_m), "start.max_wait_m",
           "expected >= 0 [m] (0 = start.max_wait_s alone)");
   require(start.confirm_tags >= 0 && start.confirm_tags <= 20, "start.confirm_tags",
@@ -260,7 +268,10 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"scale_step", &O::Start::scale_step},
             {"reopen_scale_sigma", &O::Start::reopen_scale_sigma},
             {"confirm_tags", &O::Start::confirm_tags},
-            {"scale_bank_step", &O::Start::scale_bank_step}});
+            {"scale_bank_step", &O::Start::scale_bank_step},
+            {"offset_bank_m", &O::Start::offset_bank_m},
+            {"offset_bank_count", &O::Start::offset_bank_count},
+            {"offset_bank_lateral_m", &O::Start::offset_bank_lateral_m}});
   read_map(reader, "road_constraint", o.road_constraint,
            {{"enabled", &O::RoadConstraint::enabled},
             {"margin_m", &O::RoadConstraint::margin_m},

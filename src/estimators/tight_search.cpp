@@ -238,6 +238,74 @@ void TightEstimator::Impl::review_scale_bank() {
   }
 }
 
+void TightEstimator::Impl::open_offset_bank() {
+  const double step = options.start.offset_bank_m;
+  const geo::Road* road = context.road;
+  if (step <= 0.0 || road == nullptr || bank.empty()) return;
+  const State x0 = bank.front().filter.state();
+  const StateMatrix P0 = bank.front().filter.covariance();
+  const geo::RoadCoordinates rc = road->project(Eigen::Vector3d(x0(0), x0(1), 0.0));
+  // Member 0 is the winner itself; the others are moved along the road (its curvature
+  // followed) at the same lateral offset, the covariance kept: the search's σ is about the
+  // cell's, and the offsets are the alternatives it cannot tell apart from its window.
+  std::vector<Hypothesis> members;
+  members.push_back(std::move(bank.front()));
+  const int count = options.start.offset_bank_count;
+  const double across = options.start.offset_bank_lateral_m;
+  const int lateral = across > 0.0 ? 1 : 0;
+  const double half = std::max(0.5 * road->width_m() - options.road_constraint.margin_m, 0.0);
+  for (int j = -lateral; j <= lateral; ++j) {
+    const double offset = rc.offset_m + j * across;
+    if (j != 0 && std::abs(offset) > half + 1e-9) continue;  // off the road
+    for (int k = -count; k <= count; ++k) {
+      if (k == 0 && j == 0) continue;  // the winner itself
+      const Eigen::Vector3d p = road->point_at(rc.station_m + k * step, offset);
+      State x = x0;
+      x(tight::kPe) = p.x();
+      x(tight::kPn) = p.y();
+      members.push_back({make_filter(x, P0), {}, static_cast<int>(members.size())});
+    }
+  }
+  bank = std::move(members);
+}
+
+void TightEstimator::Impl::review_offset_bank() {
+  // The output (the front) stays until a member leads it by commit_log_ratio: the leader of
+  // a few rows is a chance (following it moved the first output 1 m on a right commit, and
+  // measured worse on the benchmark's tuning seeds); the leader then takes the front.
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < bank.size(); ++i) {
+    if (bank[i].filter.log_likelihood() > bank[best].filter.log_likelihood()) best = i;
+  }
+  const double lead = bank[best].filter.log_likelihood();
+  if (bank.front().filter.log_likelihood() <= lead - options.start.commit_log_ratio) {
+    std::swap(bank[0], bank[best]);
+  }
+  const double merge_m =
+      0.25 * (options.start.offset_bank_lateral_m > 0.0
+                  ? std::min(options.start.offset_bank_m, options.start.offset_bank_lateral_m)
+                  : options.start.offset_bank_m);
+  // Members commit_log_ratio behind the leader are dropped, and so is one that converged
+  // onto a better member (the bank is short: a quadratic pass costs nothing).
+  std::size_t kept = 1;  // the front, kept (it is within commit_log_ratio or the leader)
+  for (std::size_t i = 1; i < bank.size(); ++i) {
+    if (bank[i].filter.log_likelihood() <= lead - options.start.commit_log_ratio) continue;
+    const State& a = bank[i].filter.state();
+    bool merged = false;
+    for (std::size_t j = 0; j < kept && !merged; ++j) {
+      if ((a.head<2>() - bank[j].filter.state().head<2>()).norm() >= merge_m) continue;
+      merged = true;  // the better of the two stays, in the earlier slot
+      if (bank[i].filter.log_likelihood() > bank[j].filter.log_likelihood()) {
+        bank[j] = std::move(bank[i]);
+      }
+    }
+    if (merged) continue;
+    if (kept != i) bank[kept] = std::move(bank[i]);
+    ++kept;
+  }
+  bank.erase(bank.begin() + static_cast<std::ptrdiff_t>(kept), bank.end());
+}
+
 // Prunes the bank and commits when one hypothesis dominates its best distinct rival.
 void TightEstimator::Impl::review(double t) {
   if (phase != Phase::kSearching || bank.empty()) return;
@@ -296,6 +364,7 @@ void TightEstimator::Impl::review(double t) {
     if (relocalisations == 0 && !commit_time) {
       reopen_scale(bank.front());
       open_scale_bank();
+      open_offset_bank();
     }
     phase = Phase::kCommitted;
     commit_time = t;

@@ -260,7 +260,13 @@ void TightEstimator::Impl::update_all(Predict predict, double z, const tight::Ro
     refresh_road(bank[i]);
     static_cast<void>(bank[i].filter.update(predict(bank[i]), z, noise, shared));
   }
-  if (rssi && bank.size() > 1) review_scale_bank();
+  if (rssi && bank.size() > 1) {
+    if (options.start.offset_bank_m > 0.0) {
+      review_offset_bank();
+    } else {
+      review_scale_bank();
+    }
+  }
 }
 
 // The fringe scan (TightOptions::Lock::scan_*): a filter that slid onto a wrong interference

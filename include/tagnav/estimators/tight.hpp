@@ -174,6 +174,23 @@ struct TightOptions {
     /// scale (docs/methods/tight.md "Session 11"); hundreds of metres after it, the
     /// readings do [-], 0..0.1 (0 = one committed filter).
     double scale_bank_step = 0.0;
+    /// > 0 (with a road): at the start search's commit the winner becomes a bank of
+    /// 2 offset_bank_count + 1 position hypotheses moved along the road by k offset_bank_m
+    /// (k = −count … count; the rest of the state and its covariance kept), each a full
+    /// filter fed every row, their log-likelihoods from the commit on; the output is the
+    /// leader, a member commit_log_ratio behind it is dropped, and one that converged onto
+    /// a better one (within offset_bank_m / 4) is merged. The search's winner stands ahead of
+    /// the truth or on a neighbouring fringe of the image law (λ/2 ≈ 0.35–0.5 m) on most
+    /// drives, and a wrong speed then explains its readings (docs/methods/tight.md "Session
+    /// 11"); the readings after the commit tell the offsets apart [m], 0..10 (0 = one
+    /// committed filter). Not with scale_bank_step.
+    double offset_bank_m = 0.0;
+    int offset_bank_count = 1;  ///< members on each side of the winner, 1..5
+    /// > 0: the offset bank is also laid across the road, at ±offset_bank_lateral_m (kept on
+    /// the road: beyond the road-surface margin a member is not laid), every along-track
+    /// offset × {−1, 0, +1} of it: a winner on a neighbouring lateral fringe [m], 0..5
+    /// (0 = along-track only).
+    double offset_bank_lateral_m = 0.0;
   } start;
   /// Road-surface constraint (needs a road): the car stays on the road, so at every epoch a
   /// lateral offset beyond (half width − margin_m) is pulled back to it by a pseudo-

@@ -911,6 +911,45 @@ TEST(TightEstimator, ScaleBankKeepsTheScaleTheReadingsFavour) {
   EXPECT_EQ(estimator.summary().events_accounted(), drive.events.size());
 }
 
+TEST(TightEstimator, OffsetBankPicksTheOffsetTheReadingsFavour) {
+  // GIVEN the image-law tunnel drive of seed 24, whose search commits on a wrong fringe
+  // (0.44 m off at the first fix; without a lock test the filter slides: RMS 2.66 m
+  // measured) WHEN the winner becomes a bank of along-track offsets 0 / ±0.5 m
+  // (start.offset_bank_m) THEN the commit is the same, the output moves to the member the
+  // readings favour and the track is decimetre-level (0.10 m measured).
+  constexpr double kPlainAtLeast = 1.0;  // the wrong fringe: metres (2.66 measured)
+  constexpr double kBankBelow = 0.3;     // decimetres (0.10 measured)
+  geo::RoadSpec spec = straight_road();
+  spec.height_m = 5.0;
+  Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 24, image_channel(test_tunnel()));
+  drive.road = geo::Road(spec);
+  const std::string image = std::string("{") + kImageConfig;
+  const RunOut plain = run(drive, image + "}");
+  const RunOut out = run(drive, image + ", start: {offset_bank_m: 0.5}}");
+  ASSERT_TRUE(out.commit_time.has_value() && plain.commit_time.has_value());
+  EXPECT_EQ(*out.commit_time, *plain.commit_time);
+  EXPECT_GT(rms_error(drive, plain.estimates), kPlainAtLeast);
+  EXPECT_LT(rms_error(drive, out.estimates), kBankBelow);
+  EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
+}
+
+TEST(TightEstimator, OffsetBankLeavesARightCommitAlone) {
+  // GIVEN the synthetic drive, whose search commits on the track WHEN the winner becomes a
+  // bank of along-track (±0.5 m, two each side) and lateral (±0.875 m) offsets THEN the
+  // output never leaves the winner: every estimate equals the one-filter run's (the other
+  // members fall commit_log_ratio behind and are dropped).
+  const Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 11);
+  const RunOut plain = run(drive, "{}");
+  const RunOut out = run(
+      drive, "{start: {offset_bank_m: 0.5, offset_bank_count: 2, offset_bank_lateral_m: 0.875}}");
+  ASSERT_TRUE(out.commit_time.has_value());
+  ASSERT_EQ(out.estimates.size(), plain.estimates.size());
+  for (std::size_t k = 0; k < plain.estimates.size(); ++k) {
+    EXPECT_EQ(out.estimates[k].position, plain.estimates[k].position) << k;
+  }
+  EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
+}
+
 TEST(TightEstimator, SelfCalibrationFitsTheImageCoefficients) {
   // GIVEN the image-law drive and coefficients mis-set to −0.2 and r1 to −66 dBm WHEN smoothed
   // with two self-calibration passes THEN the track is no worse than with the mis-set law and
@@ -1172,7 +1211,10 @@ TEST(TightOptions, RssiSigmaDefaultsToTheDatasetUnit) {
                           "{outliers: {packet_sigma: -1}}", "{outliers: {min_rows: 2}}",
                           "{start: {confirm_tags: -1}}", "{start: {confirm_tags: 21}}",
                           "{start: {scale_bank_step: -0.01}}", "{start: {scale_bank_step: 0.2}}",
-                          "{start: {max_wait_m: -1}}"}) {
+                          "{start: {max_wait_m: -1}}", "{start: {offset_bank_m: -0.5}}",
+                          "{start: {offset_bank_m: 11}}", "{start: {offset_bank_count: 0}}",
+                          "{start: {offset_bank_count: 6}}", "{start: {offset_bank_lateral_m: -1}}",
+                          "{start: {offset_bank_m: 0.5, scale_bank_step: 0.03}}"}) {
     EXPECT_THROW(static_cast<void>(TightOptions::from_yaml(YAML::Load(bad))), Error) << bad;
   }
 }
@@ -1197,4 +1239,5 @@ TEST(TightOptions, NormalisedRssiNeedsALaw) {
 }
 
 }  // namespace
+
 }  // namespace tagnav::estimators
