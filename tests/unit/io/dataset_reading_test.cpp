@@ -166,7 +166,8 @@ TEST(GrowingImuStream, ClosedFeedsAndTheirSizeAndTimeSpan) {
     EXPECT_EQ(EventStream(d, feed).time_span(), (std::pair<double, double>{0.5, 1.5}));
   }
   // IMU records only, and the IMU first and last in time.
-  const std::vector<ImuRecord> imu{{0.25, {}, {}}, {1.0, {}, {}}, {2.0, {}, {}}};
+  const Eigen::Vector3d a(0.1, -0.2, 9.8), w(0.0, 0.0, 0.01);  // values compared, so set
+  const std::vector<ImuRecord> imu{{0.25, a, w}, {1.0, a, w}, {2.0, a, w}};
   for (const bool imu_only : {true, false}) {
     Dataset complete = imu_only ? Dataset{} : d;
     complete.imu = imu;
@@ -189,7 +190,7 @@ TEST(GrowingImuStream, AnOpenFeedCountsItsCapacityInTheSize) {
   std::vector<ImuRecord> storage;
   storage.reserve(10);
   feed.attach(storage.data(), storage.capacity());
-  storage.push_back({0.5, {}, {}});
+  storage.push_back({0.5, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
   feed.publish(1);
   EXPECT_EQ(EventStream(d, feed).size(), 1U + storage.capacity());  // an upper bound
   EXPECT_EQ(EventStream(d, feed).time_span(), (std::pair<double, double>{0.5, 1.0}));
