@@ -21,6 +21,11 @@ using tight::StateMatrix;
 constexpr double kUnknownSpeedSigmaMps = 15.0;
 // Heading prior of a GNSS start from the road's heading alone [rad].
 constexpr double kRoadHeadingSigmaRad = 0.3;
+// Offset-bank members closer than this in speed (and a quarter step in position) are the
+// same hypothesis: about a tenth of the ~0.5 m/s a 0.5 m offset leaves a filter to make up
+// over its first second (tunnel_curved_2km seed 102: a member 0.5 m behind caught up with
+// the output at +0.6 m/s) [m/s].
+constexpr double kBankMergeSpeedMps = 0.05;
 
 }  // namespace
 
@@ -293,9 +298,16 @@ void TightEstimator::Impl::review_offset_bank() {
     const State& a = bank[i].filter.state();
     bool merged = false;
     for (std::size_t j = 0; j < kept && !merged; ++j) {
-      if ((a.head<2>() - bank[j].filter.state().head<2>()).norm() >= merge_m) continue;
-      merged = true;  // the better of the two stays, in the earlier slot
-      if (bank[i].filter.log_likelihood() > bank[j].filter.log_likelihood()) {
+      const State& b = bank[j].filter.state();
+      if ((a.head<2>() - b.head<2>()).norm() >= merge_m ||
+          std::abs(a(tight::kSpeed) - b(tight::kSpeed)) >= kBankMergeSpeedMps) {
+        continue;
+      }
+      // The same hypothesis: one copy stays. Onto the output, the output (a member that
+      // caught up with it has done so at a wrong speed: the output changes only by the
+      // lead above); else the better, in the earlier slot.
+      merged = true;
+      if (j != 0 && bank[i].filter.log_likelihood() > bank[j].filter.log_likelihood()) {
         bank[j] = std::move(bank[i]);
       }
     }
