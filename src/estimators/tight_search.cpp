@@ -246,7 +246,10 @@ void TightEstimator::Impl::review_scale_bank() {
 void TightEstimator::Impl::open_offset_bank() {
   const double step = options.start.offset_bank_m;
   const geo::Road* road = context.road;
-  if (step <= 0.0 || road == nullptr || bank.empty()) return;
+  // With a wheel only: the fault the bank answers is a commit off the track that a wrong
+  // speed explains (docs/methods/tight.md "Session 11, part 2"); without a wheel (Togashi's
+  // road) the bank was worse on the tuning seeds, noise-free drive included.
+  if (step <= 0.0 || road == nullptr || bank.empty() || !wheel || !options.use_wheel) return;
   const State x0 = bank.front().filter.state();
   const StateMatrix P0 = bank.front().filter.covariance();
   const geo::RoadCoordinates rc = road->project(Eigen::Vector3d(x0(0), x0(1), 0.0));

@@ -174,7 +174,7 @@ struct TightOptions {
     /// scale (docs/methods/tight.md "Session 11"); hundreds of metres after it, the
     /// readings do [-], 0..0.1 (0 = one committed filter).
     double scale_bank_step = 0.0;
-    /// > 0 (with a road): at the start search's commit the winner becomes a bank of
+    /// > 0 (with a road and a wheel): at the start search's commit the winner becomes a bank of
     /// 2 offset_bank_count + 1 position hypotheses moved along the road by k offset_bank_m
     /// (k = −count … count; the rest of the state and its covariance kept), each a full
     /// filter fed every row, their log-likelihoods from the commit on; the output is the
