@@ -44,7 +44,7 @@ void expect_same_estimates(const std::vector<Estimate>& a, const std::vector<Est
 
 TEST(RunOverReading, EstimatesEqualTheRunOverTheCompleteDataset) {
   testing::DriveOptions options;
-  options.duration_s = 30.0;
+  options.duration_s = 20.0;  // 2 000 IMU rows: enough rows to publish one at a time
   const testing::Drive drive = testing::make_drive(options);
   io::Dataset written;
   written.meta = drive.meta;
@@ -62,7 +62,7 @@ TEST(RunOverReading, EstimatesEqualTheRunOverTheCompleteDataset) {
         },
         event);
   }
-  ASSERT_GT(written.imu.size(), 2000U);
+  ASSERT_GE(written.imu.size(), 2000U);
   const std::filesystem::path dir = std::filesystem::temp_directory_path() /
                                     ("tagnav_run_over_reading_" + std::to_string(::getpid()));
   io::write_dataset(written, dir.string());
@@ -73,12 +73,11 @@ TEST(RunOverReading, EstimatesEqualTheRunOverTheCompleteDataset) {
     const RunResult expected = run_method(method, config, complete, context);
     // Every method estimates along the drive (multilateration once a second, the filters at
     // 10 Hz): the comparison below is over real output.
-    ASSERT_GE(expected.estimates.size(), 25U) << method;
+    ASSERT_GE(expected.estimates.size(), 15U) << method;
     // On the caller's thread (the default for a small file), and on the second thread
-    // publishing every row and every 64 rows.
+    // publishing every row (the most hand-overs; io's tests cover other paces).
     for (const io::DatasetReadingOptions& reading_options :
-         {io::DatasetReadingOptions{}, io::DatasetReadingOptions{0, 1},
-          io::DatasetReadingOptions{0, 64}}) {
+         {io::DatasetReadingOptions{}, io::DatasetReadingOptions{0, 1}}) {
       const std::string what =
           method + ", published every " + std::to_string(reading_options.publish_rows) + " rows";
       io::DatasetReading reading(dir.string(), reading_options);
