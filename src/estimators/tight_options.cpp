@@ -131,6 +131,8 @@ void TightOptions::validate() const {
           "expected 1..5 members on each side");
   require(non_negative(start.offset_bank_lateral_m) && start.offset_bank_lateral_m <= 5.0,
           "start.offset_bank_lateral_m", "expected 0..5 [m] (0 = along-track only)");
+  require(non_negative(start.offset_bank_scale_step) && start.offset_bank_scale_step <= 0.1,
+          "start.offset_bank_scale_step", "expected 0..0.1 (0 = the winner's scale only)");
   require(start.offset_bank_m <= 0.0 || start.scale_bank_step <= 0.0, "start.offset_bank_m",
           "expected 0 when start.scale_bank_step is set (one bank at a time)");
   require(non_negative(start.max_wait_m), "start.max_wait_m",
@@ -271,7 +273,8 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"scale_bank_step", &O::Start::scale_bank_step},
             {"offset_bank_m", &O::Start::offset_bank_m},
             {"offset_bank_count", &O::Start::offset_bank_count},
-            {"offset_bank_lateral_m", &O::Start::offset_bank_lateral_m}});
+            {"offset_bank_lateral_m", &O::Start::offset_bank_lateral_m},
+            {"offset_bank_scale_step", &O::Start::offset_bank_scale_step}});
   read_map(reader, "road_constraint", o.road_constraint,
            {{"enabled", &O::RoadConstraint::enabled},
             {"margin_m", &O::RoadConstraint::margin_m},

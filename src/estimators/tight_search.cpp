@@ -274,6 +274,38 @@ void TightEstimator::Impl::open_offset_bank() {
       members.push_back({make_filter(x, P0), {}, static_cast<int>(members.size())});
     }
   }
+  const double scale_step = options.start.offset_bank_scale_step;
+  if (scale_step > 0.0) {
+    // As open_scale_bank: w = (1 + s) v is what the wheel reads; each copy at s ± step with
+    // σ_s = step / 2, independent of the rest, and v = w / (1 + s).
+    const std::size_t positions = members.size();
+    for (std::size_t m = 0; m < positions; ++m) {
+      const State xm = members[m].filter.state();
+      const StateMatrix Pm = members[m].filter.covariance();
+      const double w = (1.0 + xm(tight::kWheelScale)) * xm(tight::kSpeed);
+      const double own = std::max(
+          Pm(tight::kSpeed, tight::kSpeed) -
+              xm(tight::kSpeed) * xm(tight::kSpeed) * Pm(tight::kWheelScale, tight::kWheelScale),
+          0.0);
+      const double sigma = 0.5 * scale_step;
+      for (const double ds : {scale_step, -scale_step}) {
+        State x = xm;
+        StateMatrix P = Pm;
+        x(tight::kWheelScale) = xm(tight::kWheelScale) + ds;
+        x(tight::kSpeed) = w / (1.0 + x(tight::kWheelScale));
+        const double dv_ds = -x(tight::kSpeed) / (1.0 + x(tight::kWheelScale));
+        for (int i : {tight::kWheelScale, tight::kSpeed}) {
+          P.row(i).setZero();
+          P.col(i).setZero();
+        }
+        P(tight::kWheelScale, tight::kWheelScale) = sigma * sigma;
+        P(tight::kSpeed, tight::kSpeed) = dv_ds * dv_ds * sigma * sigma + own;
+        P(tight::kSpeed, tight::kWheelScale) = P(tight::kWheelScale, tight::kSpeed) =
+            dv_ds * sigma * sigma;
+        members.push_back({make_filter(x, P), {}, static_cast<int>(members.size())});
+      }
+    }
+  }
   bank = std::move(members);
 }
 

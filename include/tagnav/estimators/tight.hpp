@@ -191,6 +191,11 @@ struct TightOptions {
     /// offset × {−1, 0, +1} of it: a winner on a neighbouring lateral fringe [m], 0..5
     /// (0 = along-track only).
     double offset_bank_lateral_m = 0.0;
+    /// > 0: every offset-bank member is also laid at wheel scale ±offset_bank_scale_step
+    /// (σ_s = step / 2, the speed moved so the wheel row fits, as scale_bank_step): a member
+    /// at the right position still runs at the committed speed [-], 0..0.1 (0 = the
+    /// winner's scale only).
+    double offset_bank_scale_step = 0.0;
   } start;
   /// Road-surface constraint (needs a road): the car stays on the road, so at every epoch a
   /// lateral offset beyond (half width − margin_m) is pulled back to it by a pseudo-

@@ -950,6 +950,34 @@ TEST(TightEstimator, OffsetBankLeavesARightCommitAlone) {
   EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
 }
 
+TEST(TightEstimator, OffsetBankWithScalesLeavesARightCommitAlone) {
+  // GIVEN the synthetic drive (wheel 2 % high; a right commit) WHEN the start's winner
+  // becomes a bank of offsets 0 / ±0.5 m, each also at wheel scale ±2 %
+  // (start.offset_bank_scale_step) THEN no member leads the winner by commit_log_ratio:
+  // every estimate equals the one-filter run's, and the output's scale ends within
+  // kScaleTolerance of the truth.
+  constexpr double kTrueScale = 0.02;
+  constexpr double kScaleTolerance = 0.01;  // half the step: nearer +2 % than 0
+  const Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 11);
+  const RunOut plain = run(drive, "{}");
+  TightEstimator estimator(drive.context(),
+                           TightOptions::from_yaml(YAML::Load(
+                               "{start: {offset_bank_m: 0.5, offset_bank_scale_step: 0.02}}")));
+  RunOut out;
+  for (const io::Event& event : drive.events) estimator.process(event, out.estimates);
+  ASSERT_NE(estimator.filter(), nullptr);
+  const double scale = estimator.filter()->state()(tight::kWheelScale);
+  estimator.finish(out.estimates);
+  ASSERT_TRUE(estimator.commit_time().has_value() && plain.commit_time.has_value());
+  EXPECT_EQ(*estimator.commit_time(), *plain.commit_time);
+  ASSERT_EQ(out.estimates.size(), plain.estimates.size());
+  for (std::size_t k = 0; k < out.estimates.size(); ++k) {
+    EXPECT_EQ(out.estimates[k].position, plain.estimates[k].position) << k;
+  }
+  EXPECT_NEAR(scale, kTrueScale, kScaleTolerance);
+  EXPECT_EQ(estimator.summary().events_accounted(), drive.events.size());
+}
+
 TEST(TightEstimator, SelfCalibrationFitsTheImageCoefficients) {
   // GIVEN the image-law drive and coefficients mis-set to −0.2 and r1 to −66 dBm WHEN smoothed
   // with two self-calibration passes THEN the track is no worse than with the mis-set law and
@@ -1206,15 +1234,17 @@ TEST(TightOptions, RssiSigmaDefaultsToTheDatasetUnit) {
             5.0);
   EXPECT_THROW(static_cast<void>(TightOptions::from_yaml(YAML::Load("{start: {widen_m: -1}}"))),
                Error);
-  for (const char* bad : {"{start: {scale_step: 0.3}}", "{start: {reopen_scale_sigma: 0.3}}",
-                          "{start: {reopen_scale_sigma: -0.01}}", "{lock: {outage_s: -1}}",
-                          "{outliers: {packet_sigma: -1}}", "{outliers: {min_rows: 2}}",
-                          "{start: {confirm_tags: -1}}", "{start: {confirm_tags: 21}}",
-                          "{start: {scale_bank_step: -0.01}}", "{start: {scale_bank_step: 0.2}}",
-                          "{start: {max_wait_m: -1}}", "{start: {offset_bank_m: -0.5}}",
-                          "{start: {offset_bank_m: 11}}", "{start: {offset_bank_count: 0}}",
-                          "{start: {offset_bank_count: 6}}", "{start: {offset_bank_lateral_m: -1}}",
-                          "{start: {offset_bank_m: 0.5, scale_bank_step: 0.03}}"}) {
+  for (const char* bad :
+       {"{start: {scale_step: 0.3}}", "{start: {reopen_scale_sigma: 0.3}}",
+        "{start: {reopen_scale_sigma: -0.01}}", "{lock: {outage_s: -1}}",
+        "{outliers: {packet_sigma: -1}}", "{outliers: {min_rows: 2}}",
+        "{start: {confirm_tags: -1}}", "{start: {confirm_tags: 21}}",
+        "{start: {scale_bank_step: -0.01}}", "{start: {scale_bank_step: 0.2}}",
+        "{start: {max_wait_m: -1}}", "{start: {offset_bank_m: -0.5}}",
+        "{start: {offset_bank_m: 11}}", "{start: {offset_bank_count: 0}}",
+        "{start: {offset_bank_count: 6}}", "{start: {offset_bank_lateral_m: -1}}",
+        "{start: {offset_bank_m: 0.5, scale_bank_step: 0.03}}",
+        "{start: {offset_bank_scale_step: -0.01}}", "{start: {offset_bank_scale_step: 0.2}}"}) {
     EXPECT_THROW(static_cast<void>(TightOptions::from_yaml(YAML::Load(bad))), Error) << bad;
   }
 }
