@@ -27,6 +27,30 @@ constexpr double kRoadHeadingSigmaRad = 0.3;
 // the output at +0.6 m/s) [m/s].
 constexpr double kBankMergeSpeedMps = 0.05;
 
+// (x, P) with the wheel scale moved to `scale` ± `sigma`, independent of the rest, and the speed
+// moved with it so that what the wheel reads, w = (1 + s) v (tight_model.cpp wheel row), still
+// fits: v = w / (1 + scale), ∂v/∂s = −v / (1 + scale), var(v) = (∂v/∂s)² σ² + the speed's
+// variance beyond its scale share, Cov(v, s) = ∂v/∂s σ². The reopened scale at the commit
+// (scale 0) and the scale banks lay their hypotheses with it.
+void lay_at_wheel_scale(State& x, StateMatrix& P, double scale, double sigma) {
+  const double w = (1.0 + x(tight::kWheelScale)) * x(tight::kSpeed);
+  const double own =
+      std::max(P(tight::kSpeed, tight::kSpeed) -
+                   x(tight::kSpeed) * x(tight::kSpeed) * P(tight::kWheelScale, tight::kWheelScale),
+               0.0);
+  x(tight::kWheelScale) = scale;
+  x(tight::kSpeed) = w / (1.0 + scale);
+  const double dv_ds = -x(tight::kSpeed) / (1.0 + scale);
+  for (int i : {tight::kWheelScale, tight::kSpeed}) {
+    P.row(i).setZero();
+    P.col(i).setZero();
+  }
+  P(tight::kWheelScale, tight::kWheelScale) = sigma * sigma;
+  P(tight::kSpeed, tight::kSpeed) = dv_ds * dv_ds * sigma * sigma + own;
+  P(tight::kSpeed, tight::kWheelScale) = P(tight::kWheelScale, tight::kSpeed) =
+      dv_ds * sigma * sigma;
+}
+
 }  // namespace
 
 StateMatrix TightEstimator::Impl::bias_covariance() const {
@@ -138,23 +162,11 @@ void TightEstimator::Impl::reopen_scale(Hypothesis& h) const {
   if (sigma <= 0.0 || !wheel || !options.use_wheel) return;
   State x = h.filter.state();
   StateMatrix P = h.filter.covariance();
-  // The wheel reads w = (1 + s) v (tight_model.cpp wheel row); with s back at 0 ± σ and
-  // independent of the rest, v = w / (1 + s) ≈ w (1 − s): var(v) = w² σ² + the speed's
-  // variance beyond its scale share, Cov(v, s) = −w σ². A fresh filter: the winner's
-  // log-likelihood is no longer needed, and shared errors (`correlated`) open afresh.
-  const double w = (1.0 + x(tight::kWheelScale)) * x(tight::kSpeed);
-  const double own =
-      P(tight::kSpeed, tight::kSpeed) -
-      x(tight::kSpeed) * x(tight::kSpeed) * P(tight::kWheelScale, tight::kWheelScale);
-  x(tight::kWheelScale) = 0.0;
-  x(tight::kSpeed) = w;
-  for (int i : {tight::kWheelScale, tight::kSpeed}) {
-    P.row(i).setZero();
-    P.col(i).setZero();
-  }
-  P(tight::kWheelScale, tight::kWheelScale) = sigma * sigma;
-  P(tight::kSpeed, tight::kSpeed) = w * w * sigma * sigma + std::max(own, 0.0);
-  P(tight::kSpeed, tight::kWheelScale) = P(tight::kWheelScale, tight::kSpeed) = -w * sigma * sigma;
+  // The scale back at 0 ± σ, independent of the rest, and the speed the wheel's (v = w): var(v)
+  // = w² σ² + the speed's variance beyond its scale share, Cov(v, s) = −w σ². A fresh filter:
+  // the winner's log-likelihood is no longer needed, and shared errors (`correlated`) open
+  // afresh.
+  lay_at_wheel_scale(x, P, 0.0, sigma);
   h.filter = make_filter(x, P);
 }
 
@@ -182,29 +194,14 @@ void TightEstimator::Impl::open_scale_bank() {
   if (step <= 0.0 || !wheel || !options.use_wheel) return;
   const State x0 = bank.front().filter.state();
   const StateMatrix P0 = bank.front().filter.covariance();
-  // As reopen_scale: w = (1 + s) v is what the wheel reads; each member has its own scale s_k
-  // with σ = step / 2, independent of the rest, and v = w / (1 + s_k), so ∂v/∂s = −v / (1 + s_k).
-  const double w = (1.0 + x0(tight::kWheelScale)) * x0(tight::kSpeed);
-  const double own =
-      std::max(P0(tight::kSpeed, tight::kSpeed) - x0(tight::kSpeed) * x0(tight::kSpeed) *
-                                                      P0(tight::kWheelScale, tight::kWheelScale),
-               0.0);
+  // As reopen_scale: each member has its own scale s_k with σ = step / 2, independent of the
+  // rest, and the speed that keeps the wheel's reading.
   const double sigma = 0.5 * step;
   std::vector<Hypothesis> members;
   for (const double s : {0.0, step, -step}) {
     State x = x0;
     StateMatrix P = P0;
-    x(tight::kWheelScale) = s;
-    x(tight::kSpeed) = w / (1.0 + s);
-    const double dv_ds = -x(tight::kSpeed) / (1.0 + s);
-    for (int i : {tight::kWheelScale, tight::kSpeed}) {
-      P.row(i).setZero();
-      P.col(i).setZero();
-    }
-    P(tight::kWheelScale, tight::kWheelScale) = sigma * sigma;
-    P(tight::kSpeed, tight::kSpeed) = dv_ds * dv_ds * sigma * sigma + own;
-    P(tight::kSpeed, tight::kWheelScale) = P(tight::kWheelScale, tight::kSpeed) =
-        dv_ds * sigma * sigma;
+    lay_at_wheel_scale(x, P, s, sigma);
     members.push_back({make_filter(x, P), bank.front().road, static_cast<int>(members.size())});
   }
   bank = std::move(members);
@@ -282,26 +279,11 @@ void TightEstimator::Impl::open_offset_bank() {
     for (std::size_t m = 0; m < positions; ++m) {
       const State xm = members[m].filter.state();
       const StateMatrix Pm = members[m].filter.covariance();
-      const double w = (1.0 + xm(tight::kWheelScale)) * xm(tight::kSpeed);
-      const double own = std::max(
-          Pm(tight::kSpeed, tight::kSpeed) -
-              xm(tight::kSpeed) * xm(tight::kSpeed) * Pm(tight::kWheelScale, tight::kWheelScale),
-          0.0);
       const double sigma = 0.5 * scale_step;
       for (const double ds : {scale_step, -scale_step}) {
         State x = xm;
         StateMatrix P = Pm;
-        x(tight::kWheelScale) = xm(tight::kWheelScale) + ds;
-        x(tight::kSpeed) = w / (1.0 + x(tight::kWheelScale));
-        const double dv_ds = -x(tight::kSpeed) / (1.0 + x(tight::kWheelScale));
-        for (int i : {tight::kWheelScale, tight::kSpeed}) {
-          P.row(i).setZero();
-          P.col(i).setZero();
-        }
-        P(tight::kWheelScale, tight::kWheelScale) = sigma * sigma;
-        P(tight::kSpeed, tight::kSpeed) = dv_ds * dv_ds * sigma * sigma + own;
-        P(tight::kSpeed, tight::kWheelScale) = P(tight::kWheelScale, tight::kSpeed) =
-            dv_ds * sigma * sigma;
+        lay_at_wheel_scale(x, P, xm(tight::kWheelScale) + ds, sigma);
         members.push_back({make_filter(x, P), {}, static_cast<int>(members.size())});
       }
     }
