@@ -27,6 +27,7 @@ namespace tagnav::io {
 namespace {
 
 using test::example_dataset;
+using test::imu_rows;
 using test::ScratchDir;
 
 // What the consumer sees of one event: sensor, index in its vector, the time's bits and, for
@@ -237,17 +238,6 @@ TEST(GrowingImuStream, AFailedFeedEndsTheStreamWithAPrefixOfTheCompleteOne) {
     EXPECT_TRUE(seen_of(EventStream(others, feed)).empty());
   }
   EXPECT_GE(cut, 15);  // all but trials whose IMU ran out before the half-way point
-}
-
-// `count` IMU rows at 100 Hz with full-precision values (~110 bytes each in imu.csv).
-std::vector<ImuRecord> imu_rows(int count) {
-  std::vector<ImuRecord> rows;
-  for (int i = 0; i < count; ++i) {
-    const double t = 0.01 * i + 1.0 / 3.0;
-    rows.push_back({t, Eigen::Vector3d(std::sin(t) / 3.0, -0.2, 9.81 + t / 7.0),
-                    Eigen::Vector3d(1e-5 * i, 0.0, std::cos(t) / 9.0)});
-  }
-  return rows;
 }
 
 // The read paths compared: on the caller's thread (small file, the default threshold), and

@@ -16,6 +16,7 @@ namespace tagnav::io {
 namespace {
 
 using test::example_dataset;
+using test::imu_rows;
 using test::read_text;
 using test::ScratchDir;
 using ::testing::IsEmpty;
@@ -138,17 +139,6 @@ TEST(DatasetRoundTrip, InputsAreEverythingButTheGroundTruth) {
   Dataset without_truth = original;
   without_truth.groundtruth.clear();
   expect_same(without_truth, inputs);
-}
-
-// `count` IMU rows at 100 Hz with full-precision values (~110 bytes each in imu.csv).
-std::vector<ImuRecord> imu_rows(int count) {
-  std::vector<ImuRecord> rows;
-  for (int i = 0; i < count; ++i) {
-    const double t = 0.01 * i + 1.0 / 3.0;
-    rows.push_back({t, Eigen::Vector3d(std::sin(t) / 3.0, -0.2, 9.81 + t / 7.0),
-                    Eigen::Vector3d(1e-5 * i, 0.0, std::cos(t) / 9.0)});
-  }
-  return rows;
 }
 
 TEST(DatasetRoundTrip, ALargeImuFileIsParsedOnItsOwnThreadWithTheSameResult) {

@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -24,6 +25,17 @@ inline void PrintTo(const Issue& issue, std::ostream* os) { *os << issue.to_stri
 }  // namespace tagnav
 
 namespace tagnav::io::test {
+
+// `count` IMU rows at 100 Hz with full-precision values (~110 bytes each in imu.csv).
+inline std::vector<ImuRecord> imu_rows(int count) {
+  std::vector<ImuRecord> rows;
+  for (int i = 0; i < count; ++i) {
+    const double t = 0.01 * i + 1.0 / 3.0;
+    rows.push_back({t, Eigen::Vector3d(std::sin(t) / 3.0, -0.2, 9.81 + t / 7.0),
+                    Eigen::Vector3d(1e-5 * i, 0.0, std::cos(t) / 9.0)});
+  }
+  return rows;
+}
 
 /// A fresh directory under the system temp dir named after the running test; removed on
 /// destruction.
