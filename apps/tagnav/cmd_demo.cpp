@@ -51,15 +51,14 @@ std::string cell(double value, const char* format) {
   return buffer;
 }
 
-// Each method is calibrated as its own paper calibrates it. The survey is S §6.1's step, so
-// the Song methods (multilateration, rfid-ekf, fusion-ekf, fukf, dr) range with its LS-SVM,
-// take its usable reach as their range limit and its σ(d) as R (their common `ranging:`
-// options, docs/methods/fusion-ekf.md). togashi keeps T eq. (1) with the tags' pre-measured
-// RSSI at 1 m (T's calibration) and its defaults.
-// The configs are the benchmark protocol's (repro::protocol_method_config), so `tagnav
-// benchmark` and the demo run every method alike.
-bool uses_survey(const std::string& method) { return method != "togashi"; }
-
+// Each method is calibrated as its own paper calibrates it, by the benchmark's rule
+// (repro::protocol_uses_survey): the survey is S §6.1's step, so the Song methods
+// (multilateration, rfid-ekf, fusion-ekf, fukf, dr, ukf) range with its LS-SVM, take its usable
+// reach as their range limit and its σ(d) as R (their common `ranging:` options,
+// docs/methods/fusion-ekf.md); togashi keeps T eq. (1) with the tags' pre-measured RSSI at 1 m
+// (T's calibration) on dBm data and takes the surveyed model on S's 0-255 scale (eq. (1) is a
+// dBm law). The configs are the benchmark protocol's (repro::protocol_method_config), so
+// `tagnav benchmark` and the demo run every method alike.
 void run_demo(const DemoOptions& options, const GlobalOptions& global) {
   namespace fs = std::filesystem;
   const sim::Scenario scenario =
@@ -103,6 +102,9 @@ void run_demo(const DemoOptions& options, const GlobalOptions& global) {
     if (!samples || !model) throw Error(dir.string(), 0, "", "cannot write the site survey");
   }
   const estimators::DatasetContext surveyed(dataset, survey ? survey->model.get() : nullptr);
+  const std::string togashi_ranging = repro::protocol_uses_survey("togashi", dataset.meta.rssi_unit)
+                                          ? std::string(" and togashi (T eq. (1) needs dBm)")
+                                          : std::string(", T eq. (1) for togashi");
   const estimators::DatasetContext unsurveyed(dataset, nullptr);
   report::ReportInput report;
   report.title = "tagnav demo";
@@ -112,11 +114,12 @@ void run_demo(const DemoOptions& options, const GlobalOptions& global) {
       std::to_string(dataset.rfid.size()) + " RFID receptions, " + cell(duration, "%.1f") +
       " s. Defaults for every method, plus the survey's range limit and σ(d) for the Song "
       "methods and tight's RSSI law fitted to the survey (configs/); ranging: " +
-      (survey ? survey->description + " for the Song methods, T eq. (1) for togashi"
+      (survey ? survey->description + " for the Song methods" + togashi_ranging
               : std::string("each method's built-in default (--no-survey)")) +
       ".";
   report.dataset = &dataset;
   nlohmann::json json_rows = nlohmann::json::array();
+  std::vector<std::string> no_estimate;  // "method: why" of each method without an estimate
 
   const auto methods = estimators::method_names();
   for (std::size_t i = 0; i < methods.size(); ++i) {
@@ -126,7 +129,8 @@ void run_demo(const DemoOptions& options, const GlobalOptions& global) {
       Progress progress(global.quiet, "demo: " + method + " (" + std::to_string(i + 1) + "/" +
                                           std::to_string(methods.size()) + ")");
       const YAML::Node config = repro::protocol_method_config(method, survey ? &*survey : nullptr);
-      const estimators::DatasetContext& context = uses_survey(method) ? surveyed : unsurveyed;
+      const bool ranged = survey && repro::protocol_uses_survey(method, dataset.meta.rssi_unit);
+      const estimators::DatasetContext& context = ranged ? surveyed : unsurveyed;
       run = estimators::run_method(method, config, dataset, context,
                                    [&](double fraction) { progress.update(fraction); });
       // What `tagnav locate DIR/dataset --method M --config DIR/configs/M.yaml --ranging
@@ -134,8 +138,7 @@ void run_demo(const DemoOptions& options, const GlobalOptions& global) {
       std::ofstream file(fs::path(options.output) / "configs" / (method + ".yaml"),
                          std::ios::binary | std::ios::trunc);
       file << "# tagnav demo: configuration of " << method
-           << (survey && uses_survey(method) ? ", run with --ranging survey/ranging.model"
-                                             : ", run without --ranging")
+           << (ranged ? ", run with --ranging survey/ranging.model" : ", run without --ranging")
            << "\n"
            << (config.size() == 0 ? std::string("{}") : YAML::Dump(config)) << '\n';
       if (!file) throw Error(options.output + "/configs", 0, method, "cannot write the config");
@@ -145,7 +148,10 @@ void run_demo(const DemoOptions& options, const GlobalOptions& global) {
     const eval::Metrics metrics =
         eval::evaluate(run.estimates, dataset.groundtruth, surveyed.road());
     report.methods.push_back(report::make_method_result(run, metrics, duration));
-    json_rows.push_back({{"method", method},
+    const std::string why = estimators::no_estimate_reason(run);
+    if (!why.empty()) no_estimate.push_back(method + ": " + why);
+    json_rows.push_back({{"no_estimate_reason", why},
+                         {"method", method},
                          {"estimates", run.estimates.size()},
                          {"rms_m", metrics.horizontal.rms},
                          {"p95_m", metrics.horizontal.p95},
@@ -172,8 +178,8 @@ void run_demo(const DemoOptions& options, const GlobalOptions& global) {
     return;
   }
   if (survey) {
-    std::printf("ranging: %s for the Song methods, T eq. (1) for togashi\n",
-                survey->description.c_str());
+    std::printf("ranging: %s for the Song methods%s\n", survey->description.c_str(),
+                togashi_ranging.c_str());
     if (survey->tight_law) {
       const auto& law = *survey->tight_law;
       std::printf("tight: %s law fitted to the survey's %zu readings (%s)\n",
@@ -196,6 +202,8 @@ void run_demo(const DemoOptions& options, const GlobalOptions& global) {
         cell(value("lane rate"), "%.3f").c_str(), cell(value("availability"), "%.3f").c_str(),
         cell(value("rate [Hz]"), "%.2f").c_str(), cell(value("run time [ms]"), "%.1f").c_str());
   }
+  if (!no_estimate.empty()) std::printf("\nno estimate (docs/methods/<method>.md: its inputs):\n");
+  for (const std::string& line : no_estimate) std::printf("  %s\n", line.c_str());
   std::printf("\nwrote %s/dataset,%s %s/configs/*.yaml, %s/estimates/*.csv and %s\n",
               options.output.c_str(),
               survey ? (" " + options.output + "/survey/{samples.csv,ranging.model},").c_str() : "",

@@ -110,18 +110,8 @@ void print_summary(const estimators::RunResult& run, std::size_t estimates, doub
 // exit 0 with 0 estimates). Returns whether it failed.
 bool report_no_start(const estimators::RunResult& run, std::size_t estimates) {
   if (estimates > 0 || run.events_total == 0) return false;
-  std::string why = run.summary.not_started_reason;
-  if (why.empty()) {
-    // The method did not say: name the largest reason its events went unused.
-    std::pair<std::string, std::size_t> top{"", 0};
-    for (const auto* counts : {&run.summary.ignored, &run.summary.rejected}) {
-      for (const auto& [reason, count] : *counts) {
-        if (count > top.second) top = {reason, count};
-      }
-    }
-    why = "no estimate from " + std::to_string(run.events_total) + " events";
-    if (top.second > 0) why += " (" + std::to_string(top.second) + " of them: " + top.first + ")";
-  }
+  std::string why = estimators::no_estimate_reason(run);
+  if (why.empty()) why = "no estimate from " + std::to_string(run.events_total) + " events";
   std::cerr << "tagnav: locate: " << run.method << " could not start: " << why << " (docs/methods/"
             << run.method
             << ".md: the inputs it needs, and `initial:` in --config where it takes a start)\n";

@@ -59,4 +59,19 @@ RunResult run_method(const std::string& method, const YAML::Node& config,
   return run_estimator(*estimator, dataset, context.road(), progress);
 }
 
+std::string no_estimate_reason(const RunResult& run) {
+  if (!run.estimates.empty() || run.events_total == 0) return "";
+  if (!run.summary.not_started_reason.empty()) return run.summary.not_started_reason;
+  // The method did not say: name the largest reason its events went unused.
+  std::pair<std::string, std::size_t> top{"", 0};
+  for (const auto* counts : {&run.summary.ignored, &run.summary.rejected}) {
+    for (const auto& [reason, count] : *counts) {
+      if (count > top.second) top = {reason, count};
+    }
+  }
+  std::string why = "no estimate from " + std::to_string(run.events_total) + " events";
+  if (top.second > 0) why += " (" + std::to_string(top.second) + " of them: " + top.first + ")";
+  return why;
+}
+
 }  // namespace tagnav::estimators

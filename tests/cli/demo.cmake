@@ -23,6 +23,17 @@ add_test(NAME cli.demo.rerun_tight_with_survey_law
 set_tests_properties(cli.demo.rerun_tight_with_survey_law PROPERTIES
   FIXTURES_REQUIRED demo_output PASS_REGULAR_EXPRESSION "identical-estimates" LABELS "cli;demo")
 
+# On a scenario of S's hardware (0-255 RSSI, one antenna) the demo follows the benchmark's
+# protocol: togashi ranges with the surveyed model (T eq. (1) is a dBm law) instead of refusing
+# the unit and ending the demo, and a method without an estimate is listed with its reason.
+add_test(NAME cli.demo.song_scenario
+         COMMAND sh -c "\"$1\" --quiet demo --scenario \"$2\" -o \"$3\" 2>&1; echo \"[exit $?]\""
+                 sh "$<TARGET_FILE:tagnav_cli>" "${PROJECT_SOURCE_DIR}/scenarios/song_straight_walls.yaml"
+                 "${CMAKE_BINARY_DIR}/demo-song-test")
+set_tests_properties(cli.demo.song_scenario PROPERTIES
+  PASS_REGULAR_EXPRESSION "for the Song methods and togashi \\(T eq. \\(1\\) needs dBm\\).*tight .*no estimate .*togashi: no estimate from [0-9]+ events.*antennas_without_position.*\\[exit 0\\]"
+  LABELS "cli;demo" TIMEOUT 300)
+
 find_program(TAGNAV_CHROMIUM chromium)
 find_program(TAGNAV_NODE node)
 if(TAGNAV_CHROMIUM AND TAGNAV_NODE AND EXISTS "${PROJECT_SOURCE_DIR}/web/node_modules/playwright-core")

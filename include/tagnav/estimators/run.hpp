@@ -66,6 +66,11 @@ using RunProgress = std::function<void(double fraction)>;
 [[nodiscard]] RunResult run_estimator(Estimator& estimator, const io::EventStream& events,
                                       const geo::Road* road, const RunProgress& progress = {});
 
+/// Why a run gave no estimate: the method's own reason (RunSummary::not_started_reason), else
+/// "no estimate from N events" with the largest reason its events went unused; "" when it
+/// gave estimates or had no input.
+[[nodiscard]] std::string no_estimate_reason(const RunResult& run);
+
 /// make_estimator + run_estimator.
 [[nodiscard]] RunResult run_method(const std::string& method, const YAML::Node& config,
                                    const io::Dataset& dataset, const DatasetContext& context,
