@@ -3,6 +3,7 @@
 // whole synthetic drive located filtered and smoothed.
 #include <benchmark/benchmark.h>
 
+#include <array>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -82,6 +83,32 @@ void BM_TightRssiUpdateImageLaw(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_TightRssiUpdateImageLaw);
+
+// The fringe-averaged image law (TightOptions::Image::fringe_averaging): the pairwise sum
+// over the rays with their coherence under the filter's (pe, pn, ψ) covariance.
+void BM_TightRssiUpdateImageLawAveraged(benchmark::State& state) {
+  tight::TightFilter filter(bench_state(), bench_covariance(), tight::ProcessNoise{});
+  static_cast<void>(filter.close_epoch(0.0));
+  tight::ImageLaw law;
+  law.width_m = 7.0;
+  law.height_m = 5.0;
+  law.frequency_hz = 312e6;
+  tight::ImageReading reading;
+  reading.reading = bench_reading();
+  reading.tag_offset_m = -3.5;
+  const tight::RowNoise noise = bench_noise();
+  const std::array<int, 3> index{tight::kPe, tight::kPn, tight::kYaw};
+  for (auto _ : state) {
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) {
+        reading.state_covariance(i, j) = filter.covariance()(index[i], index[j]);
+      }
+    }
+    const tight::ScalarPrediction p = tight::predict_rssi_image(filter.state(), reading, law);
+    benchmark::DoNotOptimize(filter.update(p, reading.reading.rssi, noise));
+  }
+}
+BENCHMARK(BM_TightRssiUpdateImageLawAveraged);
 
 // Per IMU sample: propagation of x and P (and the smoother's cross-covariance) over 10 ms.
 void BM_TightImuPropagation(benchmark::State& state) {

@@ -41,6 +41,10 @@ tagnav_module(estimators DEPENDS filter ranging io site geo PUBLIC_LIBS yaml-cpp
 if(NOT TAGNAV_FILTER_EXACT_ROWS)
   target_compile_definitions(tagnav_estimators PUBLIC TAGNAV_FILTER_EXACT_ROWS=0)
 endif()
+# The fringe-averaged image law's ray-pair loop (tight_image.cpp) is written to vectorise; GCC's
+# -O2 cost model ("very cheap") refuses any loop that needs a remainder iteration.
+set_source_files_properties("${CMAKE_CURRENT_SOURCE_DIR}/estimators/tight_image.cpp"
+                            PROPERTIES COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU>:-fvect-cost-model=dynamic>")
 tagnav_module(bound DEPENDS estimators sim ranging io site geo filter math PRIVATE_LIBS yaml-cpp)
 tagnav_module(eval DEPENDS bound estimators io geo sim)
 tagnav_module(report DEPENDS eval estimators io geo PRIVATE_LIBS nlohmann_json::nlohmann_json)

@@ -1,8 +1,10 @@
 #include "tagnav/estimators/tight_image.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <complex>
+#include <cstdint>
 #include <numbers>
 #include <string>
 
@@ -72,6 +74,134 @@ void require(bool ok, const char* field, const std::string& expected) {
   if (!ok) throw Error("tight options", 0, std::string("image.") + field, expected);
 }
 
+// e^x for x <= 0 (to about 1e-10 relative; below −700 it is e^−700), branch-free so that the
+// ray-pair loop below vectorises: as a scalar call per pair std::exp was half of the averaged
+// law's cost (bench/tight_bench.cpp, BM_TightRssiUpdateImageLawAveraged). The floor is
+// max(x, −700) written as ½ (x + f + |x − f|), a ternary would be a branch to GCC's
+// vectoriser; 2^n by the exponent bits, e^u on |u| <= ln 2 / 2 by its Taylor series to u^9
+// (remainder < 3e-10).
+inline double exp_non_positive(double x) {
+  constexpr double kFloor = -700.0;
+  constexpr double kRound = 6755399441055744.0;  // 1.5 · 2^52: t + kRound rounds t to an integer
+  const double floored = 0.5 * (x + kFloor + std::abs(x - kFloor));
+  const double t = floored * std::numbers::log2e;
+  const double shifted = t + kRound;
+  const double n = shifted - kRound;
+  const double u = (t - n) * std::numbers::ln2;
+  double p = 1.0 / 362880.0;
+  p = p * u + 1.0 / 40320.0;
+  p = p * u + 1.0 / 5040.0;
+  p = p * u + 1.0 / 720.0;
+  p = p * u + 1.0 / 120.0;
+  p = p * u + 1.0 / 24.0;
+  p = p * u + 1.0 / 6.0;
+  p = p * u + 0.5;
+  p = p * u + 1.0;
+  p = p * u + 1.0;
+  const std::int64_t exponent =
+      std::bit_cast<std::int64_t>(shifted) - std::bit_cast<std::int64_t>(kRound);
+  return p * std::bit_cast<double>((exponent + 1023) << 52);
+}
+
+// The fringe-averaged law (ImageLink::position_covariance): E|F|² over a Gaussian antenna
+// position, the path differences linearised about the mean. Per ray: amplitude a = g / L,
+// phase φ = k L and their derivatives along the two link coordinates (3-D distance d with the
+// offsets held, antenna offset y with d held, as the coherent law's); per pair the coherence
+// ρ_ij = exp(−½ (g_i − g_j)ᵀ Σ (g_i − g_j)), g_i = k (∂L_i/∂s, ∂L_i/∂y) the phase gradient
+// in road axes (s along the antenna − tag separation). The rays are kept as arrays and each
+// pair's terms accumulated per j, so that the inner loop has no reduction and vectorises.
+ImageValue evaluate_image_averaged(const ImageLaw& law, double r1_tag, double distance_m,
+                                   const ImageLink& link) {
+  std::array<Image1d, kMaxImages> ys;
+  std::array<Image1d, kMaxImages> zs;
+  const std::size_t ny = lateral_images(law, link.tag_offset_m, ys);
+  const std::size_t nz = vertical_images(law, link.tag_height_m, zs);
+  const double k = 2.0 * std::numbers::pi * law.frequency_hz / kSpeedOfLight;
+  const double d = std::max(distance_m, law.min_distance_m);
+  const double dy0 = link.antenna_offset_m - link.tag_offset_m;
+  const double dz0 = link.antenna_height_m - link.tag_height_m;
+  const double ds2_raw = d * d - dy0 * dy0 - dz0 * dz0;
+  const bool along = ds2_raw > 0.0;
+  const double ds = along ? std::sqrt(ds2_raw) : 0.0;
+  const Eigen::Matrix2d& sigma = link.position_covariance;
+  constexpr std::size_t kMaxRays = kMaxImages * kMaxImages;
+  struct Rays {
+    // amplitude g / L, cos φ, sin φ; ∂a/∂d, ∂a/∂y; ∂φ/∂d, ∂φ/∂y; k ∇L in road axes (s, y);
+    // ½ gᵀΣg (half the ray's phase variance)
+    std::array<double, kMaxRays> a, c, s, da_d, da_y, dphi_d, dphi_y, gs, gy, half_q;
+    // per-j sums over i < j of the pair terms of Q, ∂Q/∂d, ∂Q/∂y
+    std::array<double, kMaxRays> q, q_d, q_y;
+  } r;
+  std::size_t n = 0;
+  for (std::size_t iy = 0; iy < ny; ++iy) {
+    const double dy = link.antenna_offset_m - ys[iy].coordinate;
+    for (std::size_t iz = 0; iz < nz; ++iz) {
+      const double gain = ys[iy].gain * zs[iz].gain;
+      if (gain == 0.0) continue;
+      const double dz = link.antenna_height_m - zs[iz].coordinate;
+      const double raw = std::sqrt(ds * ds + dy * dy + dz * dz);
+      const double path = std::max(raw, law.min_distance_m);
+      r.a[n] = gain / path;
+      r.c[n] = std::cos(k * path);
+      r.s[n] = std::sin(k * path);
+      r.da_d[n] = r.da_y[n] = r.dphi_d[n] = r.dphi_y[n] = r.gs[n] = r.gy[n] = 0.0;
+      if (raw > law.min_distance_m) {
+        // ∂L/∂d = d/L (along), ∂L/∂y_a = (dy − dy0)/L with d held; dy/L without separation.
+        const double dl_dd = along ? d / path : 0.0;
+        const double dl_dy = along ? (dy - dy0) / path : dy / path;
+        r.da_d[n] = -r.a[n] / path * dl_dd;
+        r.da_y[n] = -r.a[n] / path * dl_dy;
+        r.dphi_d[n] = k * dl_dd;
+        r.dphi_y[n] = k * dl_dy;
+        r.gs[n] = k * ds / path;
+        r.gy[n] = k * dy / path;
+      }
+      r.half_q[n] = 0.5 * (sigma(0, 0) * r.gs[n] * r.gs[n] + 2.0 * sigma(0, 1) * r.gs[n] * r.gy[n] +
+                           sigma(1, 1) * r.gy[n] * r.gy[n]);
+      r.q[n] = r.q_d[n] = r.q_y[n] = 0.0;
+      ++n;
+    }
+  }
+  // Q = Σ_i a_i² + 2 Σ_{i<j} a_i a_j ρ_ij cos(φ_i − φ_j) and its derivatives, ρ held.
+  for (std::size_t i = 0; i < n; ++i) {
+    const double sgs = sigma(0, 0) * r.gs[i] + sigma(0, 1) * r.gy[i];  // (Σ g_i)_s
+    const double sgy = sigma(0, 1) * r.gs[i] + sigma(1, 1) * r.gy[i];  // (Σ g_i)_y
+    const double ai = r.a[i], ci = r.c[i], si = r.s[i], hqi = r.half_q[i];
+    const double dai_d = r.da_d[i], dai_y = r.da_y[i];
+    const double dpi_d = r.dphi_d[i], dpi_y = r.dphi_y[i];
+    for (std::size_t j = i + 1; j < n; ++j) {
+      // ln ρ_ij = −½ (g_i − g_j)ᵀ Σ (g_i − g_j) <= 0
+      const double log_rho = r.gs[j] * sgs + r.gy[j] * sgy - hqi - r.half_q[j];
+      const double w = 2.0 * exp_non_positive(log_rho);
+      const double cos_ij = ci * r.c[j] + si * r.s[j];  // cos(φ_i − φ_j)
+      const double sin_ij = si * r.c[j] - ci * r.s[j];  // sin(φ_i − φ_j)
+      const double aa = ai * r.a[j];
+      r.q[j] += w * aa * cos_ij;
+      r.q_d[j] +=
+          w * ((dai_d * r.a[j] + ai * r.da_d[j]) * cos_ij - aa * (dpi_d - r.dphi_d[j]) * sin_ij);
+      r.q_y[j] +=
+          w * ((dai_y * r.a[j] + ai * r.da_y[j]) * cos_ij - aa * (dpi_y - r.dphi_y[j]) * sin_ij);
+    }
+  }
+  double q = 0.0;
+  double dq_d = 0.0;
+  double dq_y = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    q += r.a[i] * r.a[i] + r.q[i];
+    dq_d += 2.0 * r.a[i] * r.da_d[i] + r.q_d[i];
+    dq_y += 2.0 * r.a[i] * r.da_y[i] + r.q_y[i];
+  }
+  const double floor2 = kMinFieldMagnitude * kMinFieldMagnitude;
+  const bool floored = !(q > floor2);
+  const double power = floored ? floor2 : q;
+  const double scale = law.units_per_db * 10.0 / std::numbers::ln10;
+  ImageValue out;
+  out.h = r1_tag + law.units_per_db * 10.0 * std::log10(power);
+  out.dh_dd = floored ? 0.0 : scale * dq_d / power;
+  out.dh_doffset = floored ? 0.0 : scale * dq_y / power;
+  return out;
+}
+
 }  // namespace
 
 void ImageLaw::validate() const {
@@ -92,6 +222,9 @@ void ImageLaw::validate() const {
 
 ImageValue evaluate_image(const ImageLaw& law, double r1_tag, double distance_m,
                           const ImageLink& link) {
+  if (!link.position_covariance.isZero(0.0)) {
+    return evaluate_image_averaged(law, r1_tag, distance_m, link);
+  }
   std::array<Image1d, kMaxImages> ys;
   std::array<Image1d, kMaxImages> zs;
   const std::size_t ny = lateral_images(law, link.tag_offset_m, ys);
@@ -153,6 +286,19 @@ ScalarPrediction predict_rssi_image(const State& x, const ImageReading& reading,
   link.tag_height_m = reading.tag_height_m;
   link.antenna_offset_m = n.dot(p_antenna.head<2>() - reading.frame.origin);
   link.antenna_height_m = r.p_antenna_body.z();  // the vehicle centre is on the road surface
+  if (!reading.state_covariance.isZero(0.0)) {
+    // The antenna's horizontal covariance J P Jᵀ (J = [I₂ ∂p_antenna/∂ψ]) in road axes: s
+    // along the antenna − tag separation (ImageLink::position_covariance), y the left normal.
+    Eigen::Matrix<double, 2, 3> jacobian;
+    jacobian << 1.0, 0.0, antenna.d_dyaw.x(), 0.0, 1.0, antenna.d_dyaw.y();
+    Eigen::Vector2d along(n.y(), -n.x());
+    if (along.dot(delta.head<2>()) < 0.0) along = -along;
+    Eigen::Matrix2d axes;
+    axes.row(0) = along.transpose();
+    axes.row(1) = n.transpose();
+    const Eigen::Matrix<double, 2, 3> road_jacobian = axes * jacobian;
+    link.position_covariance = road_jacobian * reading.state_covariance * road_jacobian.transpose();
+  }
   const ImageValue value = evaluate_image(law, r.r1, d, link);
   ScalarPrediction out;
   out.value = value.h;

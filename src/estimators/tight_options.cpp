@@ -220,7 +220,8 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"max_order", &O::Image::max_order},
             {"width_m", &O::Image::width_m},
             {"height_m", &O::Image::height_m},
-            {"units_per_db", &O::Image::units_per_db}});
+            {"units_per_db", &O::Image::units_per_db},
+            {"fringe_averaging", &O::Image::fringe_averaging}});
   read_map(reader, "zero_velocity", o.zero_velocity,
            {{"enabled", &O::ZeroVelocity::enabled},
             {"wheel_threshold_mps", &O::ZeroVelocity::wheel_threshold_mps},
@@ -269,6 +270,7 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"widen_m", &O::Start::widen_m},
             {"scale_step", &O::Start::scale_step},
             {"reopen_scale_sigma", &O::Start::reopen_scale_sigma},
+            {"reopen_every_commit", &O::Start::reopen_every_commit},
             {"confirm_tags", &O::Start::confirm_tags},
             {"scale_bank_step", &O::Start::scale_bank_step},
             {"offset_bank_m", &O::Start::offset_bank_m},

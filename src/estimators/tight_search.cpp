@@ -390,6 +390,7 @@ void TightEstimator::Impl::review(double t) {
   const bool confirm = start_searching && options.start.confirm_tags > 0;
   if (leads && (!confirm || confirmed())) {
     bank.erase(bank.begin() + 1, bank.end());
+    if (relocalisations > 0 && options.start.reopen_every_commit) reopen_scale(bank.front());
     if (relocalisations == 0 && !commit_time) {
       reopen_scale(bank.front());
       open_scale_bank();

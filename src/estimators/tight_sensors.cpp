@@ -1,6 +1,7 @@
 // `tight`: the sensor rows (RSSI, wheel with zero velocity, compass, IMU input) applied to
 // every hypothesis, and the road under a hypothesis (height, gradient, surface constraint).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -348,13 +349,21 @@ void TightEstimator::Impl::on_rfid(const io::RfidRecord& rfid) {
 }
 
 auto TightEstimator::Impl::rssi_prediction(const Reading& r) {
-  return [this, &r](const State& x, const RoadInfo& road) {
+  // P (optional): the filter's covariance, for the fringe-averaged law
+  // (TightOptions::Image::fringe_averaging); null = the coherent law.
+  return [this, &r](const State& x, const RoadInfo& road, const StateMatrix* P = nullptr) {
     tight::RssiReading reading = r.reading;
     reading.vehicle_height_m = road.height_m;
     if (image) {
       const TagRoad& tag = tag_road[r.tag_index];
-      return tight::predict_rssi_image(x, {reading, tag.offset_m, tag.height_m, road.frame},
-                                       *image);
+      tight::ImageReading link{reading, tag.offset_m, tag.height_m, road.frame};
+      if (P != nullptr) {
+        const std::array<int, 3> index{tight::kPe, tight::kPn, tight::kYaw};
+        for (int i = 0; i < 3; ++i) {
+          for (int j = 0; j < 3; ++j) link.state_covariance(i, j) = (*P)(index[i], index[j]);
+        }
+      }
+      return tight::predict_rssi_image(x, link, *image);
     }
     return tight::predict_rssi(x, reading, law);
   };
@@ -381,8 +390,12 @@ void TightEstimator::Impl::apply_rssi(const Reading& r, const io::RfidRecord& rf
     scan_lock(bank.front(), predict_at, rfid.rssi, noise);
   }
   const std::optional<tight::SharedError> shared = shared_error(r);
-  update_all([&](Hypothesis& h) { return predict_at(h.filter.state(), h.road); }, rfid.rssi, noise,
-             true, reasons::kRssiGated, shared ? &*shared : nullptr);
+  const bool average = image && options.image.fringe_averaging && phase == Phase::kCommitted;
+  update_all(
+      [&](Hypothesis& h) {
+        return predict_at(h.filter.state(), h.road, average ? &h.filter.covariance() : nullptr);
+      },
+      rfid.rssi, noise, true, reasons::kRssiGated, shared ? &*shared : nullptr);
 }
 
 // The packet screen (TightOptions::Outliers): the antennas of one transmission read the same

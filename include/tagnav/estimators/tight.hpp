@@ -60,6 +60,14 @@ struct TightOptions {
     std::optional<double> width_m;   ///< wall separation [m]; unset = the road width
     std::optional<double> height_m;  ///< ceiling height [m]; unset = the road's height_m
     double units_per_db = 1.0;       ///< dataset RSSI units per dB (1 for dBm), > 0
+    /// true: once committed, each row predicts the *expected* power over the filter's
+    /// antenna-position uncertainty (tight_image.hpp, ImageLink::position_covariance): the
+    /// cross terms of the image sum fade by exp(−½ k² vᵀΣv) where the fringes are finer than
+    /// the uncertainty, so an unsure filter sees the smooth (incoherent) law and a sure one
+    /// the coherent fringes. false: the coherent law always (sessions 5–11). The start
+    /// search scores its grid with the coherent law (Start::widen_m covers its cells).
+    /// Default true since session 12 (docs/methods/tight.md "Session 12").
+    bool fringe_averaging = true;
   } image;
   /// RSSI 1σ in the dataset unit (shadowing + fading), > 0; 0 (default) = from the unit:
   /// kDefaultRssiSigmaDb on dBm data, kDefaultRssiSigma255 on S's normalised 0–255 scale.
@@ -148,15 +156,21 @@ struct TightOptions {
     /// when the readings have told the speeds apart (a sparse tunnel's start can otherwise
     /// commit with a wheel scale several % off) [-], 0..0.2 (0 = the wheel's speed only).
     double scale_step = 0.0;
-    /// > 0: at the start search's commit (not a re-search's), the committed wheel scale is
-    /// set back to 0 with this σ and no correlation, and the speed to the wheel's, σ the
-    /// scale's share of it: the search's winner fitted its scale to a few seconds of readings
-    /// (selected from thousands of rivals, so its σ_s is optimistic), and the committed
-    /// filter's readings must then observe the scale themselves [-], 0..0.2 (0 = keep the
+    /// > 0: at the start search's commit (and a re-search's, reopen_every_commit), the
+    /// committed wheel scale is set back to 0 with this σ and no correlation, and the speed
+    /// to the wheel's, σ the scale's share of it: the search's winner fitted its scale to a few
+    /// seconds of readings (selected from thousands of rivals, so its σ_s is optimistic), and the
+    /// committed filter's readings must then observe the scale themselves [-], 0..0.2 (0 = keep the
     /// winner's scale and covariance). Default 0.03: about the RMS of a wheel's scale error
     /// about 0 (the simulator's wheel: 3 % ± 1 %); measured in docs/methods/tight.md
     /// "Session 11" (better on the benchmark's tuning seeds and seeds 1–3 as a whole).
     double reopen_scale_sigma = 0.03;
+    /// true: a re-search's commit (after a lost lock, TightOptions::Lock) reopens the wheel
+    /// scale too (reopen_scale_sigma): the lost filter's scale, which the re-search's
+    /// hypotheses inherit, is often what drove it off the track (it kept a speed that explained
+    /// a wrong position), and carried into the new commit it drives that one off again.
+    /// Default true since session 12 (docs/methods/tight.md "Session 12").
+    bool reopen_every_commit = true;
     /// > 0: a start search (the first, or one after a failed re-search) commits only when
     /// its leader has led its best distinct rival by commit_log_ratio since a reading, and
     /// still does after readings of this many further distinct tags: a margin reached on

@@ -46,6 +46,17 @@ struct ImageLink {
   double tag_height_m = 0.0;      ///< tag height above the road surface [m]
   double antenna_offset_m = 0.0;  ///< antenna lateral offset [m]
   double antenna_height_m = 0.0;  ///< antenna height above the road surface [m]
+  /// Covariance of the antenna's horizontal position in road axes (along the antenna − tag
+  /// separation, lateral offset) [m²]. Zero (the default): the coherent law. Otherwise the
+  /// expected power over that Gaussian uncertainty with the path differences linearised,
+  ///
+  ///     E|F|² = Σ_ij a_i a_j ρ_ij cos(k (L_i − L_j)),  ρ_ij = exp(−½ k² v_ijᵀ Σ v_ij),
+  ///
+  /// a_i = g_i / L_i, v_ij = ∇L_i − ∇L_j (the rays' path gradients in road axes): fringes
+  /// finer than the uncertainty average out (ρ → 0, the incoherent power sum), the ones the
+  /// filter resolves stay (ρ → 1). The derivatives hold ρ fixed (it moves with the geometry
+  /// far more slowly than the phases do).
+  Eigen::Matrix2d position_covariance = Eigen::Matrix2d::Zero();
 };
 
 /// Value and derivatives of the image law for one link.
@@ -74,6 +85,9 @@ struct ImageReading {
   double tag_offset_m = 0.0;
   double tag_height_m = 0.0;
   RoadFrame frame;
+  /// Covariance of the state's (pe, pn, ψ) [m², m rad, rad²] for the fringe-averaged law
+  /// (ImageLink::position_covariance); zero = the coherent law.
+  Eigen::Matrix3d state_covariance = Eigen::Matrix3d::Zero();
 };
 
 /// h(x) of one reading with the image law and its Jacobian row (entries on pe, pn, ψ).

@@ -115,6 +115,102 @@ TEST(TightImage, JacobianMatchesCentralDifferences) {
   EXPECT_EQ(checked, 36);
 }
 
+TEST(TightImage, FringeAveragingWithAVanishingCovarianceIsTheCoherentLaw) {
+  // GIVEN the tunnel law and links at several separations WHEN the averaged law is taken
+  // over a covariance of 1e-14 m² THEN value and slopes are the coherent law's.
+  const ImageLaw law = tunnel_law();
+  int checked = 0;
+  for (double d : {1.2, 4.0, 9.5, 23.0}) {
+    for (double antenna_y : {-2.5, 0.4}) {
+      ImageLink link{-3.5, 0.0, antenna_y, 0.5};
+      const ImageValue coherent = evaluate_image(law, -70.0, d, link);
+      link.position_covariance = 1e-14 * Eigen::Matrix2d::Identity();
+      const ImageValue averaged = evaluate_image(law, -70.0, d, link);
+      EXPECT_NEAR(averaged.h, coherent.h, 1e-6) << d;
+      EXPECT_NEAR(averaged.dh_dd, coherent.dh_dd, 1e-5 * std::max(1.0, std::abs(coherent.dh_dd)));
+      EXPECT_NEAR(averaged.dh_doffset, coherent.dh_doffset,
+                  1e-5 * std::max(1.0, std::abs(coherent.dh_doffset)));
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 8);
+}
+
+TEST(TightImage, FringeAveragingOverAWideCovarianceIsThePowerSum) {
+  // GIVEN walls only (width 7 m, order 1: the direct ray and one image in each wall, no floor
+  // or ceiling) WHEN averaged over σ = 100 m (every pair's phase difference spread over many
+  // cycles: the direct ray and the near wall's image differ in direction by only 0.11 rad
+  // here, so σ = 5 m still leaves ρ ≈ 0.002 between them) THEN h is the power sum r1 + 10 log10 Σ
+  // (g_i / L_i)², by hand, with its slopes.
+  ImageLaw law = tunnel_law();
+  law.height_m = 0.0;
+  law.floor_reflection = 0.0;
+  law.max_order = 1;
+  const double w = law.width_m;
+  const double tag_y = -3.0;
+  const double antenna_y = 1.0;
+  const double dz = 0.5;
+  const double ds = 6.0;
+  const double dy0 = antenna_y - tag_y;
+  const double d = std::sqrt(ds * ds + dy0 * dy0 + dz * dz);
+  // Images across the walls at ±w/2: y_t (gain 1), −w − y_t and w − y_t (gain Γ each).
+  const std::vector<std::pair<double, double>> images{
+      {tag_y, 1.0}, {-w - tag_y, law.wall_reflection}, {w - tag_y, law.wall_reflection}};
+  double q = 0.0;
+  double dq_dd = 0.0;
+  double dq_dy = 0.0;
+  for (const auto& [y, gain] : images) {
+    const double dy = antenna_y - y;
+    const double length = std::sqrt(ds * ds + dy * dy + dz * dz);
+    q += gain * gain / (length * length);
+    // ∂(g²/L²)/∂L = −2 g² / L³; ∂L/∂d = d / L, ∂L/∂y_a = (dy − dy0) / L with d held.
+    dq_dd += -2.0 * gain * gain / std::pow(length, 3) * (d / length);
+    dq_dy += -2.0 * gain * gain / std::pow(length, 3) * ((dy - dy0) / length);
+  }
+  ImageLink link{tag_y, 1.0, antenna_y, 1.0 + dz};
+  link.position_covariance = 1e4 * Eigen::Matrix2d::Identity();
+  const ImageValue v = evaluate_image(law, -70.0, d, link);
+  EXPECT_NEAR(v.h, -70.0 + 10.0 * std::log10(q), kHandTolDb);
+  EXPECT_NEAR(v.dh_dd, 10.0 / std::numbers::ln10 * dq_dd / q, 1e-9);
+  EXPECT_NEAR(v.dh_doffset, 10.0 / std::numbers::ln10 * dq_dy / q, 1e-9);
+  // Between the two limits the cross terms fade: the fringes' depth shrinks.
+  link.position_covariance.setZero();
+  const ImageValue coherent = evaluate_image(law, -70.0, d, link);
+  link.position_covariance = 0.01 * Eigen::Matrix2d::Identity();
+  const ImageValue partial = evaluate_image(law, -70.0, d, link);
+  EXPECT_LT(std::abs(partial.h - v.h), std::abs(coherent.h - v.h));
+}
+
+TEST(TightImage, StateCovarianceReachesTheLawInRoadAxes) {
+  // GIVEN a reading on a road along +x and a state covariance of 0.3² m² east, 0.1² m² north
+  // (no yaw variance) WHEN predicted THEN the value is the averaged law's over that
+  // covariance in road axes (along the separation, lateral), and the Jacobian is the law's
+  // slopes through the geometry.
+  const ImageLaw law = tunnel_law();
+  ImageReading reading;
+  reading.reading.p_tag_enu = Eigen::Vector3d(9.0, -3.5, 0.0);
+  reading.reading.p_antenna_body = Eigen::Vector3d(0.0, 0.0, 0.5);
+  reading.reading.r1 = -71.0;
+  reading.tag_offset_m = -3.5;
+  reading.frame.normal = Eigen::Vector2d(0.0, 1.0);
+  reading.state_covariance.diagonal() << 0.09, 0.01, 0.0;
+  State x = State::Zero();
+  x(kPe) = 4.0;
+  x(kPn) = -1.0;
+  const ScalarPrediction p = predict_rssi_image(x, reading, law);
+  const double d = std::sqrt(25.0 + 2.5 * 2.5 + 0.25);
+  ImageLink link{-3.5, 0.0, -1.0, 0.5};
+  link.position_covariance.diagonal() << 0.09, 0.01;
+  const ImageValue v = evaluate_image(law, -71.0, d, link);
+  EXPECT_NEAR(p.value, v.h, 1e-9);
+  // Antenna − tag = (−5, 2.5): ∂d/∂pe = −5/d, ∂d/∂pn = 2.5/d, and ∂offset/∂pn = 1.
+  EXPECT_NEAR(p.H(kPe), v.dh_dd * (-5.0 / d), 1e-9);
+  EXPECT_NEAR(p.H(kPn), v.dh_dd * (2.5 / d) + v.dh_doffset, 1e-9);
+  // The along and lateral variances are not interchangeable: swapped, the value moves.
+  link.position_covariance.diagonal() << 0.01, 0.09;
+  EXPECT_GT(std::abs(evaluate_image(law, -71.0, d, link).h - p.value), 1e-6);
+}
+
 TEST(TightImage, ValidateNamesTheField) {
   ImageLaw law = tunnel_law();
   law.frequency_hz = 0.0;

@@ -719,13 +719,17 @@ TEST(TightEstimator, FringeScanIgnoresOutliersThatTripTheGatedCount) {
 }
 
 // The tunnel drive started at station x0 in the right lane (the car is at 20 m), located
-// without any lock test and with the fringe scan beside the gated count.
+// without any lock test and with the fringe scan beside the gated count. With the coherent
+// law, on which the scan (opt-in) was built and measured: with the fringe-averaged default the
+// lock lost 2.5 m behind ends 0.58 m off with the scan (docs/methods/tight.md "Session 12").
 struct LostAndFound {
   RunOut lost;
   RunOut found;
 };
 LostAndFound start_at(const Drive& drive, double x0) {
-  const std::string image = std::string("{") + kImageConfig + ", ";
+  const std::string image =
+      "{image: {frequency_mhz: 312, wall_reflection: -0.6, floor_reflection: -0.4, "
+      "ceiling_reflection: -0.6, fringe_averaging: false}, ";
   const std::string start = "initial: {position: [" + std::to_string(x0) +
                             ", -1.75], yaw: 0.0, speed_mps: 8.0, sigma_position_m: 1.0}}";
   return {run(drive, image + start), run(drive, image + kScan + ", " + start)};
@@ -980,8 +984,11 @@ TEST(TightEstimator, OffsetBankWithScalesLeavesARightCommitAlone) {
 
 TEST(TightEstimator, SelfCalibrationFitsTheImageCoefficients) {
   // GIVEN the image-law drive and coefficients mis-set to −0.2 and r1 to −66 dBm WHEN smoothed
-  // with two self-calibration passes THEN the track is no worse than with the mis-set law and
+  // with three self-calibration passes THEN the track is no worse than with the mis-set law and
   // the fitted law predicts the true mean RSSI to within 1 dB (RMS over the drive's links).
+  // (Two passes sufficed with the coherent law; with the fringe-averaged law, the default
+  // since session 12, the mis-set law's first track is 5.6 m RMS off instead of 3.8 m, and the
+  // law after two passes is still 3.1 dB off: the EM needs its third pass, 0.05 m track.)
   geo::RoadSpec spec = straight_road();
   spec.height_m = 5.0;
   const tight::ImageLaw truth = test_tunnel();
@@ -993,7 +1000,7 @@ TEST(TightEstimator, SelfCalibrationFitsTheImageCoefficients) {
   const RunOut plain = run(drive, mis_set + kKnownStart + "}");
   TightEstimator estimator(drive.context(),
                            TightOptions::from_yaml(YAML::Load(
-                               mis_set + "self_calibration: {passes: 2}, " + kKnownStart + "}")));
+                               mis_set + "self_calibration: {passes: 3}, " + kKnownStart + "}")));
   std::vector<Estimate> calibrated;
   for (const io::Event& event : drive.events) estimator.process(event, calibrated);
   estimator.finish(calibrated);
