@@ -271,6 +271,7 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"scale_step", &O::Start::scale_step},
             {"reopen_scale_sigma", &O::Start::reopen_scale_sigma},
             {"reopen_every_commit", &O::Start::reopen_every_commit},
+            {"fringe_averaging", &O::Start::fringe_averaging},
             {"confirm_tags", &O::Start::confirm_tags},
             {"scale_bank_step", &O::Start::scale_bank_step},
             {"offset_bank_m", &O::Start::offset_bank_m},

@@ -390,7 +390,8 @@ void TightEstimator::Impl::apply_rssi(const Reading& r, const io::RfidRecord& rf
     scan_lock(bank.front(), predict_at, rfid.rssi, noise);
   }
   const std::optional<tight::SharedError> shared = shared_error(r);
-  const bool average = image && options.image.fringe_averaging && phase == Phase::kCommitted;
+  const bool average = image && options.image.fringe_averaging &&
+                       (phase == Phase::kCommitted || options.start.fringe_averaging);
   update_all(
       [&](Hypothesis& h) {
         return predict_at(h.filter.state(), h.road, average ? &h.filter.covariance() : nullptr);

@@ -65,7 +65,7 @@ struct TightOptions {
     /// cross terms of the image sum fade by exp(−½ k² vᵀΣv) where the fringes are finer than
     /// the uncertainty, so an unsure filter sees the smooth (incoherent) law and a sure one
     /// the coherent fringes. false: the coherent law always (sessions 5–11). The start
-    /// search scores its grid with the coherent law (Start::widen_m covers its cells).
+    /// search's hypotheses use it too when Start::fringe_averaging is set.
     /// Default true since session 12 (docs/methods/tight.md "Session 12").
     bool fringe_averaging = true;
   } image;
@@ -171,6 +171,12 @@ struct TightOptions {
     /// a wrong position), and carried into the new commit it drives that one off again.
     /// Default true since session 12 (docs/methods/tight.md "Session 12").
     bool reopen_every_commit = true;
+    /// true (with image.fringe_averaging): the search's hypotheses score their rows with the
+    /// fringe-averaged law too, each over its own covariance (its grid cell's), instead of
+    /// the coherent law: a hypothesis a fringe off is then not scored as if a fringe decided
+    /// it. About twice the search's cost on the presets. Default true since session 12
+    /// (docs/methods/tight.md "Session 12").
+    bool fringe_averaging = true;
     /// > 0: a start search (the first, or one after a failed re-search) commits only when
     /// its leader has led its best distinct rival by commit_log_ratio since a reading, and
     /// still does after readings of this many further distinct tags: a margin reached on

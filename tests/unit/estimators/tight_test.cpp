@@ -915,21 +915,41 @@ TEST(TightEstimator, ScaleBankKeepsTheScaleTheReadingsFavour) {
   EXPECT_EQ(estimator.summary().events_accounted(), drive.events.size());
 }
 
-TEST(TightEstimator, OffsetBankPicksTheOffsetTheReadingsFavour) {
-  // GIVEN the image-law tunnel drive of seed 24, whose search commits on a wrong fringe
-  // (0.44 m off at the first fix; without a lock test the filter slides: RMS 2.66 m
-  // measured) WHEN the winner becomes a bank of along-track offsets 0 / ±0.5 m
-  // (start.offset_bank_m) THEN the commit is the same, the output moves to the member the
-  // readings favour and the track is decimetre-level (0.10 m measured).
-  constexpr double kPlainAtLeast = 1.0;  // the wrong fringe: metres (2.66 measured)
-  constexpr double kBankBelow = 0.3;     // decimetres (0.10 measured)
+// The image-law tunnel drive of seed 24: with the coherent law in the start search its
+// commit is on a wrong fringe (0.44 m off at the first fix).
+Drive wrong_fringe_drive() {
   geo::RoadSpec spec = straight_road();
   spec.height_m = 5.0;
   Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 24, image_channel(test_tunnel()));
   drive.road = geo::Road(spec);
+  return drive;
+}
+
+TEST(TightEstimator, FringeAveragedSearchCommitsOnTheRightFringe) {
+  // GIVEN the drive whose coherent-law search commits a fringe off (metres RMS after it)
+  // WHEN the search's hypotheses score their rows with the fringe-averaged law (the default,
+  // start.fringe_averaging) THEN the track is decimetre-level (0.05 m measured).
+  const Drive drive = wrong_fringe_drive();
   const std::string image = std::string("{") + kImageConfig;
-  const RunOut plain = run(drive, image + "}");
-  const RunOut out = run(drive, image + ", start: {offset_bank_m: 0.5}}");
+  const RunOut coherent = run(drive, image + ", start: {fringe_averaging: false}}");
+  const RunOut averaged = run(drive, image + "}");
+  EXPECT_GT(rms_error(drive, coherent.estimates), 1.0);
+  EXPECT_LT(rms_error(drive, averaged.estimates), 0.3);
+  EXPECT_EQ(averaged.summary.events_accounted(), drive.events.size());
+}
+
+TEST(TightEstimator, OffsetBankPicksTheOffsetTheReadingsFavour) {
+  // GIVEN the wrong-fringe drive with the coherent-law search (its commit 0.44 m off; without
+  // a lock test the filter slides: RMS 2.66 m measured) WHEN the winner becomes a bank of
+  // along-track offsets 0 / ±0.5 m (start.offset_bank_m) THEN the commit is the same, the
+  // output moves to the member the readings favour and the track is decimetre-level (0.10 m
+  // measured).
+  constexpr double kPlainAtLeast = 1.0;  // the wrong fringe: metres (2.66 measured)
+  constexpr double kBankBelow = 0.3;     // decimetres (0.10 measured)
+  const Drive drive = wrong_fringe_drive();
+  const std::string image = std::string("{") + kImageConfig + ", start: {fringe_averaging: false";
+  const RunOut plain = run(drive, image + "}}");
+  const RunOut out = run(drive, image + ", offset_bank_m: 0.5}}");
   ASSERT_TRUE(out.commit_time.has_value() && plain.commit_time.has_value());
   EXPECT_EQ(*out.commit_time, *plain.commit_time);
   EXPECT_GT(rms_error(drive, plain.estimates), kPlainAtLeast);
