@@ -100,7 +100,7 @@ inline double exp_non_positive(double x) {
   p = p * u + 1.0;
   const std::int64_t exponent =
       std::bit_cast<std::int64_t>(shifted) - std::bit_cast<std::int64_t>(kRound);
-  return p * std::bit_cast<double>((exponent + 1023) << 52);
+  return p * std::bit_cast<double>(static_cast<std::uint64_t>(exponent + 1023) << 52);
 }
 
 // The fringe-averaged law (ImageLink::position_covariance): E|F|² over a Gaussian antenna
