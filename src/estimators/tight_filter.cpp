@@ -115,7 +115,7 @@ RowOutcome TightFilter::update(const ScalarPrediction& prediction, double z, con
   if (noise.gate_nis > 0.0 && outcome.nis > noise.gate_nis) {
     outcome.gated = true;
     outcome.log_likelihood = log_norm - 0.5 * noise.gate_nis;
-    log_likelihood_ += outcome.log_likelihood;
+    log_likelihood_ += noise.pseudo ? outcome.log_likelihood - log_norm : outcome.log_likelihood;
     return outcome;
   }
   double r_eff = r;
@@ -129,7 +129,7 @@ RowOutcome TightFilter::update(const ScalarPrediction& prediction, double z, con
   } else {
     outcome.log_likelihood = log_norm - 0.5 * outcome.nis;
   }
-  log_likelihood_ += outcome.log_likelihood;
+  log_likelihood_ += noise.pseudo ? outcome.log_likelihood - log_norm : outcome.log_likelihood;
   const Eigen::Matrix<double, kStateDim, 1> K = M / S;
   x_ += K * y;
   x_(kYaw) = math::wrap_angle(x_(kYaw));

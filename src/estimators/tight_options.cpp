@@ -282,7 +282,8 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
            {{"enabled", &O::RoadConstraint::enabled},
             {"margin_m", &O::RoadConstraint::margin_m},
             {"sigma_m", &O::RoadConstraint::sigma_m},
-            {"heading_sigma_rad", &O::RoadConstraint::heading_sigma_rad}});
+            {"heading_sigma_rad", &O::RoadConstraint::heading_sigma_rad},
+            {"scored", &O::RoadConstraint::scored}});
   read_map(reader, "self_calibration", o.self_calibration,
            {{"passes", &O::SelfCalibration::passes}});
   read_map(reader, "lock", o.lock,

@@ -79,6 +79,7 @@ void TightEstimator::Impl::constrain_to_road(Hypothesis& h) {
     offset.H(tight::kPn) = normal.y();
     tight::RowNoise noise;
     noise.sigma = options.road_constraint.sigma_m;
+    noise.pseudo = !options.road_constraint.scored;
     static_cast<void>(h.filter.update(offset, std::copysign(limit, offset.value), noise));
   }
   if (options.road_constraint.heading_sigma_rad > 0.0) {
@@ -90,6 +91,7 @@ void TightEstimator::Impl::constrain_to_road(Hypothesis& h) {
     tight::RowNoise noise;
     noise.sigma = options.road_constraint.heading_sigma_rad;
     noise.angle = true;
+    noise.pseudo = !options.road_constraint.scored;
     tight::ScalarPrediction prediction;
     prediction.value = yaw;
     prediction.H(tight::kYaw) = 1.0;

@@ -226,6 +226,11 @@ struct TightOptions {
     double margin_m = 0.6;
     double sigma_m = 0.2;
     double heading_sigma_rad = 0.1;
+    /// true: the road rows score a start hypothesis as readings do (sessions 1–11); false
+    /// (default since session 12): as pseudo-measurements, their residual only
+    /// (tight_filter.hpp, RowNoise::pseudo) — the hypotheses held at the road's edge were
+    /// rewarded for it and won most of S's starts there.
+    bool scored = false;
   } road_constraint;
   /// Site self-calibration (issue 14 item 6), offline: with `smooth: true`, after the drive
   /// the log-distance law (r1, n) is refitted to the readings against the *smoothed* antenna

@@ -21,6 +21,13 @@ struct RowNoise {
   double huber_k = 0.0;   ///< Huber threshold in σ of the innovation; 0 = Gaussian
   double gate_nis = 0.0;  ///< χ² (1 dof) gate on the NIS; 0 = off
   bool angle = false;     ///< residual wrapped to (−π, π]
+  /// true: a pseudo-measurement (the road surface): the row adds only its residual term
+  /// −½ y²/S to log_likelihood(), not the normalisation −½ ln(2π S). A row only some
+  /// hypotheses get must not reward them for getting it: the road offset row, applied to
+  /// the hypotheses at the road's edge alone, gave each of them −½ ln(2π S) ≈ +0.6 per
+  /// epoch (docs/methods/tight.md "Session 12"); its residual still costs a hypothesis the
+  /// readings push off the road.
+  bool pseudo = false;
 };
 
 /// An error that several rows share (docs/methods/tight.md "Session 10"): a tag's RSSI offset

@@ -193,6 +193,25 @@ TEST(TightFilter, GateRefusesAnOutlierAndCountsItInTheLikelihood) {
               1e-12);
 }
 
+TEST(TightFilter, PseudoRowScoresOnlyItsResidual) {
+  // GIVEN two equal filters WHEN each takes the same speed row, once as a reading and once as
+  // a pseudo-measurement (RowNoise::pseudo: the road surface) THEN both states move alike, the
+  // reading adds log N(y; 0, S), the pseudo row only −½ y²/S (S = P_vv + σ² = 0.02, y = 0.1).
+  const StateMatrix P = StateMatrix::Identity() * 0.01;
+  tight::TightFilter reading(sample_state(0.0), P, {});
+  tight::TightFilter pseudo(sample_state(0.0), P, {});
+  tight::RowNoise noise;
+  noise.sigma = 0.1;
+  static_cast<void>(reading.update(tight::predict_speed(reading.state()), 7.6, noise));
+  noise.pseudo = true;
+  static_cast<void>(pseudo.update(tight::predict_speed(pseudo.state()), 7.6, noise));
+  EXPECT_EQ(pseudo.state(), reading.state());
+  const double residual = -0.5 * 0.1 * 0.1 / 0.02;
+  EXPECT_NEAR(reading.log_likelihood(), -0.5 * std::log(2.0 * std::numbers::pi * 0.02) + residual,
+              1e-12);
+  EXPECT_NEAR(pseudo.log_likelihood(), residual, 1e-12);
+}
+
 // A row on the east position alone: z = pe (+ shared error) + noise.
 tight::ScalarPrediction east_row(const State& x) {
   tight::ScalarPrediction prediction;
