@@ -66,16 +66,27 @@ void BM_TightRssiUpdateDistanceLaw(benchmark::State& state) {
 }
 BENCHMARK(BM_TightRssiUpdateDistanceLaw);
 
-void BM_TightRssiUpdateImageLaw(benchmark::State& state) {
-  tight::TightFilter filter(bench_state(), bench_covariance(), tight::ProcessNoise{});
-  static_cast<void>(filter.close_epoch(0.0));
+// The demo's tunnel (7 m x 5 m, 312 MHz, order 3: 49 rays) and a reading in it.
+tight::ImageLaw bench_image_law() {
   tight::ImageLaw law;
   law.width_m = 7.0;
   law.height_m = 5.0;
   law.frequency_hz = 312e6;
+  return law;
+}
+
+tight::ImageReading bench_image_reading() {
   tight::ImageReading reading;
   reading.reading = bench_reading();
   reading.tag_offset_m = -3.5;
+  return reading;
+}
+
+void BM_TightRssiUpdateImageLaw(benchmark::State& state) {
+  tight::TightFilter filter(bench_state(), bench_covariance(), tight::ProcessNoise{});
+  static_cast<void>(filter.close_epoch(0.0));
+  const tight::ImageLaw law = bench_image_law();
+  const tight::ImageReading reading = bench_image_reading();
   const tight::RowNoise noise = bench_noise();
   for (auto _ : state) {
     const tight::ScalarPrediction p = tight::predict_rssi_image(filter.state(), reading, law);
@@ -89,13 +100,8 @@ BENCHMARK(BM_TightRssiUpdateImageLaw);
 void BM_TightRssiUpdateImageLawAveraged(benchmark::State& state) {
   tight::TightFilter filter(bench_state(), bench_covariance(), tight::ProcessNoise{});
   static_cast<void>(filter.close_epoch(0.0));
-  tight::ImageLaw law;
-  law.width_m = 7.0;
-  law.height_m = 5.0;
-  law.frequency_hz = 312e6;
-  tight::ImageReading reading;
-  reading.reading = bench_reading();
-  reading.tag_offset_m = -3.5;
+  const tight::ImageLaw law = bench_image_law();
+  tight::ImageReading reading = bench_image_reading();
   const tight::RowNoise noise = bench_noise();
   const std::array<int, 3> index{tight::kPe, tight::kPn, tight::kYaw};
   for (auto _ : state) {

@@ -74,6 +74,72 @@ void require(bool ok, const char* field, const std::string& expected) {
   if (!ok) throw Error("tight options", 0, std::string("image.") + field, expected);
 }
 
+// What both forms of the law need of a link: the images across each axis, the wave number,
+// the 3-D distance (floored) and the along-track separation that gives the direct ray that
+// length (the tunnel unrolled along its axis).
+struct LinkRays {
+  std::array<Image1d, kMaxImages> ys;  // lateral images (offset, gain)
+  std::array<Image1d, kMaxImages> zs;  // vertical images (height, gain)
+  std::size_t ny = 0;
+  std::size_t nz = 0;
+  double k = 0.0;      // 2π f / c [rad/m]
+  double d = 0.0;      // 3-D distance, floored at min_distance_m [m]
+  double dy0 = 0.0;    // antenna − tag offset [m]
+  bool along = false;  // the link has an along-track separation
+  double ds2 = 0.0;    // its square [m²] (0 without)
+};
+
+LinkRays link_rays(const ImageLaw& law, double distance_m, const ImageLink& link) {
+  LinkRays r;
+  r.ny = lateral_images(law, link.tag_offset_m, r.ys);
+  r.nz = vertical_images(law, link.tag_height_m, r.zs);
+  r.k = 2.0 * std::numbers::pi * law.frequency_hz / kSpeedOfLight;
+  r.d = std::max(distance_m, law.min_distance_m);
+  r.dy0 = link.antenna_offset_m - link.tag_offset_m;
+  const double dz0 = link.antenna_height_m - link.tag_height_m;
+  const double ds2_raw = r.d * r.d - r.dy0 * r.dy0 - dz0 * dz0;
+  r.along = ds2_raw > 0.0;
+  r.ds2 = r.along ? ds2_raw : 0.0;
+  return r;
+}
+
+// One image ray of a link: its gain, its lateral separation from the antenna, its length
+// (raw and floored) and, where not floored, ∂L/∂d (offsets held) and ∂L/∂y_a (d held):
+// L² = d² − dy0² − dz0² + dy² + dz², so ∂L/∂d = d/L and ∂L/∂y_a = (dy − dy0)/L; without an
+// along-track separation ∂L/∂y_a = dy/L.
+struct RayPath {
+  double gain = 0.0;
+  double dy = 0.0;
+  double path = 0.0;
+  bool sloped = false;  // raw length above min_distance_m: the ray has a slope
+  double dl_dd = 0.0;
+  double dl_dy = 0.0;
+};
+
+// Calls visit(RayPath) for every ray of the link with a non-zero gain.
+template <class Visit>
+void for_each_ray(const LinkRays& g, const ImageLaw& law, const ImageLink& link, Visit&& visit) {
+  for (std::size_t iy = 0; iy < g.ny; ++iy) {
+    const double dy = link.antenna_offset_m - g.ys[iy].coordinate;
+    for (std::size_t iz = 0; iz < g.nz; ++iz) {
+      const double gain = g.ys[iy].gain * g.zs[iz].gain;
+      if (gain == 0.0) continue;
+      const double dz = link.antenna_height_m - g.zs[iz].coordinate;
+      const double raw = std::sqrt(g.ds2 + dy * dy + dz * dz);
+      RayPath ray;
+      ray.gain = gain;
+      ray.dy = dy;
+      ray.path = std::max(raw, law.min_distance_m);
+      ray.sloped = raw > law.min_distance_m;
+      if (ray.sloped) {
+        ray.dl_dd = g.along ? g.d / ray.path : 0.0;
+        ray.dl_dy = g.along ? (dy - g.dy0) / ray.path : dy / ray.path;
+      }
+      visit(ray);
+    }
+  }
+}
+
 // e^x for x <= 0 (to about 1e-10 relative; below −700 it is e^−700), branch-free so that the
 // ray-pair loop below vectorises: as a scalar call per pair std::exp was half of the averaged
 // law's cost (bench/tight_bench.cpp, BM_TightRssiUpdateImageLawAveraged). The floor is
@@ -112,17 +178,9 @@ inline double exp_non_positive(double x) {
 // pair's terms accumulated per j, so that the inner loop has no reduction and vectorises.
 ImageValue evaluate_image_averaged(const ImageLaw& law, double r1_tag, double distance_m,
                                    const ImageLink& link) {
-  std::array<Image1d, kMaxImages> ys;
-  std::array<Image1d, kMaxImages> zs;
-  const std::size_t ny = lateral_images(law, link.tag_offset_m, ys);
-  const std::size_t nz = vertical_images(law, link.tag_height_m, zs);
-  const double k = 2.0 * std::numbers::pi * law.frequency_hz / kSpeedOfLight;
-  const double d = std::max(distance_m, law.min_distance_m);
-  const double dy0 = link.antenna_offset_m - link.tag_offset_m;
-  const double dz0 = link.antenna_height_m - link.tag_height_m;
-  const double ds2_raw = d * d - dy0 * dy0 - dz0 * dz0;
-  const bool along = ds2_raw > 0.0;
-  const double ds = along ? std::sqrt(ds2_raw) : 0.0;
+  const LinkRays geometry = link_rays(law, distance_m, link);
+  const double k = geometry.k;
+  const double ds = std::sqrt(geometry.ds2);
   const Eigen::Matrix2d& sigma = link.position_covariance;
   constexpr std::size_t kMaxRays = kMaxImages * kMaxImages;
   struct Rays {
@@ -133,35 +191,25 @@ ImageValue evaluate_image_averaged(const ImageLaw& law, double r1_tag, double di
     std::array<double, kMaxRays> q, q_d, q_y;
   } r;
   std::size_t n = 0;
-  for (std::size_t iy = 0; iy < ny; ++iy) {
-    const double dy = link.antenna_offset_m - ys[iy].coordinate;
-    for (std::size_t iz = 0; iz < nz; ++iz) {
-      const double gain = ys[iy].gain * zs[iz].gain;
-      if (gain == 0.0) continue;
-      const double dz = link.antenna_height_m - zs[iz].coordinate;
-      const double raw = std::sqrt(ds * ds + dy * dy + dz * dz);
-      const double path = std::max(raw, law.min_distance_m);
-      r.a[n] = gain / path;
-      r.c[n] = std::cos(k * path);
-      r.s[n] = std::sin(k * path);
-      r.da_d[n] = r.da_y[n] = r.dphi_d[n] = r.dphi_y[n] = r.gs[n] = r.gy[n] = 0.0;
-      if (raw > law.min_distance_m) {
-        // ∂L/∂d = d/L (along), ∂L/∂y_a = (dy − dy0)/L with d held; dy/L without separation.
-        const double dl_dd = along ? d / path : 0.0;
-        const double dl_dy = along ? (dy - dy0) / path : dy / path;
-        r.da_d[n] = -r.a[n] / path * dl_dd;
-        r.da_y[n] = -r.a[n] / path * dl_dy;
-        r.dphi_d[n] = k * dl_dd;
-        r.dphi_y[n] = k * dl_dy;
-        r.gs[n] = k * ds / path;
-        r.gy[n] = k * dy / path;
-      }
-      r.half_q[n] = 0.5 * (sigma(0, 0) * r.gs[n] * r.gs[n] + 2.0 * sigma(0, 1) * r.gs[n] * r.gy[n] +
-                           sigma(1, 1) * r.gy[n] * r.gy[n]);
-      r.q[n] = r.q_d[n] = r.q_y[n] = 0.0;
-      ++n;
+  for_each_ray(geometry, law, link, [&](const RayPath& ray) {
+    const double path = ray.path;
+    r.a[n] = ray.gain / path;
+    r.c[n] = std::cos(k * path);
+    r.s[n] = std::sin(k * path);
+    r.da_d[n] = r.da_y[n] = r.dphi_d[n] = r.dphi_y[n] = r.gs[n] = r.gy[n] = 0.0;
+    if (ray.sloped) {
+      r.da_d[n] = -r.a[n] / path * ray.dl_dd;
+      r.da_y[n] = -r.a[n] / path * ray.dl_dy;
+      r.dphi_d[n] = k * ray.dl_dd;
+      r.dphi_y[n] = k * ray.dl_dy;
+      r.gs[n] = k * ds / path;
+      r.gy[n] = k * ray.dy / path;
     }
-  }
+    r.half_q[n] = 0.5 * (sigma(0, 0) * r.gs[n] * r.gs[n] + 2.0 * sigma(0, 1) * r.gs[n] * r.gy[n] +
+                         sigma(1, 1) * r.gy[n] * r.gy[n]);
+    r.q[n] = r.q_d[n] = r.q_y[n] = 0.0;
+    ++n;
+  });
   // Q = Σ_i a_i² + 2 Σ_{i<j} a_i a_j ρ_ij cos(φ_i − φ_j) and its derivatives, ρ held.
   for (std::size_t i = 0; i < n; ++i) {
     const double sgs = sigma(0, 0) * r.gs[i] + sigma(0, 1) * r.gy[i];  // (Σ g_i)_s
@@ -225,44 +273,23 @@ ImageValue evaluate_image(const ImageLaw& law, double r1_tag, double distance_m,
   if (!link.position_covariance.isZero(0.0)) {
     return evaluate_image_averaged(law, r1_tag, distance_m, link);
   }
-  std::array<Image1d, kMaxImages> ys;
-  std::array<Image1d, kMaxImages> zs;
-  const std::size_t ny = lateral_images(law, link.tag_offset_m, ys);
-  const std::size_t nz = vertical_images(law, link.tag_height_m, zs);
-  const double k = 2.0 * std::numbers::pi * law.frequency_hz / kSpeedOfLight;
-  const double d = std::max(distance_m, law.min_distance_m);
-  const double dy0 = link.antenna_offset_m - link.tag_offset_m;
-  const double dz0 = link.antenna_height_m - link.tag_height_m;
-  // Along-track separation: the one that gives the direct ray the true 3-D length.
-  const double ds2_raw = d * d - dy0 * dy0 - dz0 * dz0;
-  const bool along = ds2_raw > 0.0;
-  const double ds2 = along ? ds2_raw : 0.0;
+  const LinkRays geometry = link_rays(law, distance_m, link);
+  const double k = geometry.k;
+  const bool along = geometry.along;
   std::complex<double> field(0.0, 0.0);
   std::complex<double> dfield_dd(0.0, 0.0);
   std::complex<double> dfield_dy(0.0, 0.0);
-  for (std::size_t iy = 0; iy < ny; ++iy) {
-    const double dy = link.antenna_offset_m - ys[iy].coordinate;
-    for (std::size_t iz = 0; iz < nz; ++iz) {
-      const double gain = ys[iy].gain * zs[iz].gain;
-      if (gain == 0.0) continue;
-      const double dz = link.antenna_height_m - zs[iz].coordinate;
-      const double raw = std::sqrt(ds2 + dy * dy + dz * dz);
-      const double path = std::max(raw, law.min_distance_m);
-      const std::complex<double> phase(std::cos(k * path), -std::sin(k * path));
-      field += (gain / path) * phase;
-      if (raw <= law.min_distance_m) continue;  // floored: no slope
-      // ∂(g e^{−jkL}/L)/∂L = −g e^{−jkL} (1 + jkL) / L².
-      const std::complex<double> dray =
-          -gain * phase * std::complex<double>(1.0, k * path) / (path * path);
-      // L² = d² − dy0² − dz0² + dy² + dz²: ∂L/∂d = d/L; ∂L/∂y_a = (dy − dy0)/L (d held).
-      if (along) {
-        dfield_dd += dray * (d / path);
-        dfield_dy += dray * ((dy - dy0) / path);
-      } else {
-        dfield_dy += dray * (dy / path);
-      }
-    }
-  }
+  for_each_ray(geometry, law, link, [&](const RayPath& ray) {
+    const double path = ray.path;
+    const std::complex<double> phase(std::cos(k * path), -std::sin(k * path));
+    field += (ray.gain / path) * phase;
+    if (!ray.sloped) return;  // floored: no slope
+    // ∂(g e^{−jkL}/L)/∂L = −g e^{−jkL} (1 + jkL) / L², times ∂L/∂d and ∂L/∂y_a.
+    const std::complex<double> dray =
+        -ray.gain * phase * std::complex<double>(1.0, k * path) / (path * path);
+    if (along) dfield_dd += dray * ray.dl_dd;
+    dfield_dy += dray * ray.dl_dy;
+  });
   const double scale = law.units_per_db * 20.0 / std::numbers::ln10;
   ImageValue out;
   const double magnitude2 = std::max(std::norm(field), kMinFieldMagnitude * kMinFieldMagnitude);
