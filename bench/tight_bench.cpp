@@ -105,11 +105,7 @@ void BM_TightRssiUpdateImageLawAveraged(benchmark::State& state) {
   const tight::RowNoise noise = bench_noise();
   const std::array<int, 3> index{tight::kPe, tight::kPn, tight::kYaw};
   for (auto _ : state) {
-    for (int i = 0; i < 3; ++i) {
-      for (int j = 0; j < 3; ++j) {
-        reading.state_covariance(i, j) = filter.covariance()(index[i], index[j]);
-      }
-    }
+    reading.state_covariance = filter.covariance()(index, index);
     const tight::ScalarPrediction p = tight::predict_rssi_image(filter.state(), reading, law);
     benchmark::DoNotOptimize(filter.update(p, reading.reading.rssi, noise));
   }

@@ -390,9 +390,9 @@ void TightEstimator::Impl::review(double t) {
   const bool confirm = start_searching && options.start.confirm_tags > 0;
   if (leads && (!confirm || confirmed())) {
     bank.erase(bank.begin() + 1, bank.end());
-    if (relocalisations > 0 && options.start.reopen_every_commit) reopen_scale(bank.front());
-    if (relocalisations == 0 && !commit_time) {
-      reopen_scale(bank.front());
+    const bool first = relocalisations == 0 && !commit_time;  // the start's, not a re-search's
+    if (first || options.start.reopen_every_commit) reopen_scale(bank.front());
+    if (first) {
       open_scale_bank();
       open_offset_bank();
     }

@@ -361,9 +361,7 @@ auto TightEstimator::Impl::rssi_prediction(const Reading& r) {
       tight::ImageReading link{reading, tag.offset_m, tag.height_m, road.frame};
       if (P != nullptr) {
         const std::array<int, 3> index{tight::kPe, tight::kPn, tight::kYaw};
-        for (int i = 0; i < 3; ++i) {
-          for (int j = 0; j < 3; ++j) link.state_covariance(i, j) = (*P)(index[i], index[j]);
-        }
+        link.state_covariance = (*P)(index, index);
       }
       return tight::predict_rssi_image(x, link, *image);
     }

@@ -465,12 +465,16 @@ struct RunOut {
   std::vector<Estimate> estimates;
   RunSummary summary;
   std::optional<double> commit_time;
+  std::optional<double> final_scale;  // the output filter's wheel scale after the last event
 };
 
 RunOut run(const Drive& drive, const std::string& yaml) {
   TightEstimator estimator(drive.context(), TightOptions::from_yaml(YAML::Load(yaml)));
   RunOut out;
   for (const io::Event& event : drive.events) estimator.process(event, out.estimates);
+  if (estimator.filter() != nullptr) {
+    out.final_scale = estimator.filter()->state()(tight::kWheelScale);
+  }
   estimator.finish(out.estimates);
   out.summary = estimator.summary();
   out.commit_time = estimator.commit_time();
@@ -914,15 +918,11 @@ TEST(TightEstimator, ScaleBankKeepsTheScaleTheReadingsFavour) {
   constexpr double kScaleTolerance = 0.01;  // half the bank's step: nearer +2 % than 0
   const Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 11);
   const RunOut plain = run(drive, "{}");
-  TightEstimator estimator(drive.context(),
-                           TightOptions::from_yaml(YAML::Load("{start: {scale_bank_step: 0.02}}")));
-  RunOut out;
-  for (const io::Event& event : drive.events) estimator.process(event, out.estimates);
-  ASSERT_NE(estimator.filter(), nullptr);
-  const double scale = estimator.filter()->state()(tight::kWheelScale);
-  estimator.finish(out.estimates);
-  ASSERT_TRUE(estimator.commit_time().has_value() && plain.commit_time.has_value());
-  EXPECT_EQ(*estimator.commit_time(), *plain.commit_time);
+  const RunOut out = run(drive, "{start: {scale_bank_step: 0.02}}");
+  ASSERT_TRUE(out.final_scale.has_value());
+  const double scale = *out.final_scale;
+  ASSERT_TRUE(out.commit_time.has_value() && plain.commit_time.has_value());
+  EXPECT_EQ(*out.commit_time, *plain.commit_time);
   ASSERT_EQ(out.estimates.size(), plain.estimates.size());
   bool differs = false;
   for (std::size_t k = 0; k < out.estimates.size(); ++k) {
@@ -931,7 +931,7 @@ TEST(TightEstimator, ScaleBankKeepsTheScaleTheReadingsFavour) {
   EXPECT_TRUE(differs);
   EXPECT_LT(rms_error(drive, out.estimates), 0.5);
   EXPECT_NEAR(scale, kTrueScale, kScaleTolerance);
-  EXPECT_EQ(estimator.summary().events_accounted(), drive.events.size());
+  EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
 }
 
 // The image-law tunnel drive of seed 24: with the coherent law in the start search its
@@ -1003,22 +1003,17 @@ TEST(TightEstimator, OffsetBankWithScalesLeavesARightCommitAlone) {
   constexpr double kScaleTolerance = 0.01;  // half the step: nearer +2 % than 0
   const Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 11);
   const RunOut plain = run(drive, "{}");
-  TightEstimator estimator(drive.context(),
-                           TightOptions::from_yaml(YAML::Load(
-                               "{start: {offset_bank_m: 0.5, offset_bank_scale_step: 0.02}}")));
-  RunOut out;
-  for (const io::Event& event : drive.events) estimator.process(event, out.estimates);
-  ASSERT_NE(estimator.filter(), nullptr);
-  const double scale = estimator.filter()->state()(tight::kWheelScale);
-  estimator.finish(out.estimates);
-  ASSERT_TRUE(estimator.commit_time().has_value() && plain.commit_time.has_value());
-  EXPECT_EQ(*estimator.commit_time(), *plain.commit_time);
+  const RunOut out = run(drive, "{start: {offset_bank_m: 0.5, offset_bank_scale_step: 0.02}}");
+  ASSERT_TRUE(out.final_scale.has_value());
+  const double scale = *out.final_scale;
+  ASSERT_TRUE(out.commit_time.has_value() && plain.commit_time.has_value());
+  EXPECT_EQ(*out.commit_time, *plain.commit_time);
   ASSERT_EQ(out.estimates.size(), plain.estimates.size());
   for (std::size_t k = 0; k < out.estimates.size(); ++k) {
     EXPECT_EQ(out.estimates[k].position, plain.estimates[k].position) << k;
   }
   EXPECT_NEAR(scale, kTrueScale, kScaleTolerance);
-  EXPECT_EQ(estimator.summary().events_accounted(), drive.events.size());
+  EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
 }
 
 TEST(TightEstimator, SelfCalibrationFitsTheImageCoefficients) {
