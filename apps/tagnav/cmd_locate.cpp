@@ -5,6 +5,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <array>
 #include <chrono>
 #include <fstream>
 #include <functional>
@@ -15,6 +16,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <span>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -64,10 +66,8 @@ YAML::Node load_config(const std::string& path) {
 
 // One estimates.csv row (the writer's format, without its header line).
 std::string estimate_row(const estimators::Estimate& estimate) {
-  std::ostringstream text;
-  eval::write_estimates_csv(text, {estimate});
-  std::string row = text.str();
-  row.erase(0, row.find('\n') + 1);
+  std::string row;
+  eval::append_estimates_csv_rows(row, {&estimate, 1});
   return row;
 }
 
@@ -118,25 +118,30 @@ bool report_no_start(const estimators::RunResult& run, std::size_t estimates) {
   return true;
 }
 
-// estimates.csv's text, byte for byte eval::write_estimates_csv's. A long run's is formatted in
-// two halves at once: the second core is idle by then (imu.csv was parsed long before), and
-// the shortest round-trip text of ~12 numbers a row is most of the writing (36 000 rows of
-// the 1-hour drive).
-std::string estimates_text(const std::vector<estimators::Estimate>& estimates) {
-  const auto format = [](const std::vector<estimators::Estimate>& part) {
-    std::ostringstream out;
-    eval::write_estimates_csv(out, part);
-    return std::move(out).str();
+// estimates.csv's text, byte for byte eval::write_estimates_csv's, in the parts written one
+// after the other. A long run's rows are formatted in two halves at once: the second core is
+// idle by then (imu.csv was parsed long before), and the shortest round-trip text of ~12
+// numbers a row is most of the writing (36 000 rows of the 1-hour drive). The halves are
+// spans of the run's vector and are written as they are: copying the estimates, or joining
+// the texts, cost more than the formatting on the 1-hour drive (fresh pages each time).
+std::array<std::string, 2> estimates_text(const std::vector<estimators::Estimate>& estimates) {
+  const auto format = [](std::span<const estimators::Estimate> part) {
+    std::string text;
+    eval::append_estimates_csv_rows(text, part);
+    return text;
   };
+  std::array<std::string, 2> text;
+  text[0] = eval::estimates_csv_header() + "\n";
   constexpr std::size_t kSplitMin = 8192;  // ~1.5 MB of text: a smaller run needs no thread
-  if (estimates.size() < kSplitMin) return format(estimates);
-  const auto middle = estimates.begin() + static_cast<std::ptrdiff_t>(estimates.size() / 2);
-  const std::vector<estimators::Estimate> first(estimates.begin(), middle);
-  std::future<std::string> head = std::async(std::launch::async, format, std::cref(first));
-  std::string tail = format(std::vector<estimators::Estimate>(middle, estimates.end()));
-  tail.erase(0, tail.find('\n') + 1);  // the second half's own header line
-  std::string text = head.get();
-  text += tail;
+  if (estimates.size() < kSplitMin) {
+    eval::append_estimates_csv_rows(text[0], estimates);
+    return text;
+  }
+  const std::span<const estimators::Estimate> all(estimates);
+  const std::size_t middle = estimates.size() / 2;
+  std::future<std::string> head = std::async(std::launch::async, format, all.first(middle));
+  text[1] = format(all.subspan(middle));
+  text[0] += head.get();
   return text;
 }
 
@@ -144,15 +149,15 @@ std::string estimates_text(const std::vector<estimators::Estimate>& estimates) {
 // messages.
 void write_estimates(const std::string& output,
                      const std::vector<estimators::Estimate>& estimates) {
-  const std::string text = estimates_text(estimates);
+  const std::array<std::string, 2> text = estimates_text(estimates);
   if (output == "-") {
-    std::cout << text;
+    for (const std::string& part : text) std::cout << part;
     std::cout.flush();
     return;
   }
   std::ofstream out(output, std::ios::binary);
   if (!out) throw Error(output, 0, "", "cannot open for writing");
-  out << text;
+  for (const std::string& part : text) out << part;
   out.flush();
   if (!out) throw Error(output, 0, "", "write failed");
 }

@@ -24,6 +24,19 @@ RunResult run_estimator(Estimator& estimator, const io::Dataset& dataset, const 
   return run_estimator(estimator, io::EventStream(dataset), road, progress);
 }
 
+namespace {
+
+// A stream shorter than this reserves nothing: its vector's growth costs little.
+constexpr std::size_t kReserveMinEvents = 100'000;
+
+void reserve_for_stream(std::vector<Estimate>& estimates, std::size_t fed, std::size_t total) {
+  const double per_event = static_cast<double>(estimates.size()) / static_cast<double>(fed);
+  const auto expected = static_cast<std::size_t>(per_event * static_cast<double>(total) * 1.02);
+  estimates.reserve(expected + 16);
+}
+
+}  // namespace
+
 RunResult run_estimator(Estimator& estimator, const io::EventStream& events, const geo::Road* road,
                         const RunProgress& progress) {
   RunResult result;
@@ -36,9 +49,15 @@ RunResult run_estimator(Estimator& estimator, const io::EventStream& events, con
   const std::size_t total = events.size();
   const std::size_t progress_step = total / 100 + 1;
   std::size_t fed = 0;
+  // The estimates vector's doublings each copy it into fresh pages (page faults are ~4 us
+  // each on the VMs measured): on the 1-hour drive ~5 % of fukf's run. Once a thirty-second
+  // of a long stream is in, the rows so far, scaled to the whole stream, are reserved once
+  // (a method whose rate changes later only grows the vector as before).
+  const std::size_t reserve_at = total >= kReserveMinEvents ? total / 32 : 0;
   for (; event != end; ++event) {
     estimator.process((*event).to_event(), result.estimates);
     ++fed;
+    if (fed == reserve_at) reserve_for_stream(result.estimates, fed, total);
     if (progress && fed % progress_step == 0)
       progress(std::min(1.0, static_cast<double>(fed) / static_cast<double>(total)));
   }

@@ -94,8 +94,13 @@ const std::string& estimates_csv_header() {
   return header;
 }
 
-void write_estimates_csv(std::ostream& out, const std::vector<Estimate>& estimates) {
-  std::string text = estimates_csv_header() + "\n";
+// The longest row (13 fields of up to 24 characters) is under 330 bytes; a typical one is
+// ~190 (the 1-hour drive's 6.7 MB / 36,000 rows). Reserving the typical size once saves the
+// string's doublings, each a copy into freshly faulted pages.
+constexpr std::size_t kTypicalRowBytes = 200;
+
+void append_estimates_csv_rows(std::string& text, std::span<const Estimate> estimates) {
+  text.reserve(text.size() + estimates.size() * kTypicalRowBytes);
   for (const Estimate& estimate : estimates) {
     append_double(text, estimate.t);
     for (int axis = 0; axis < 3; ++axis) {
@@ -122,6 +127,11 @@ void write_estimates_csv(std::ostream& out, const std::vector<Estimate>& estimat
     append_integer(text, estimate.signals_used);
     text += '\n';
   }
+}
+
+void write_estimates_csv(std::ostream& out, const std::vector<Estimate>& estimates) {
+  std::string text = estimates_csv_header() + "\n";
+  append_estimates_csv_rows(text, estimates);
   out << text;
 }
 

@@ -7,6 +7,7 @@
 /// exact and the output is deterministic.
 
 #include <iosfwd>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,9 @@ namespace tagnav::eval {
 /// The header row, without newline.
 [[nodiscard]] const std::string& estimates_csv_header();
 
+/// Appends one row per estimate (each ending in '\n', no header) to `text`: the rows of
+/// write_estimates_csv, for a caller that formats parts of a run or one row at a time.
+void append_estimates_csv_rows(std::string& text, std::span<const estimators::Estimate> estimates);
 /// Writes the header and one row per estimate.
 void write_estimates_csv(std::ostream& out, const std::vector<estimators::Estimate>& estimates);
 /// Same, to a file; throws tagnav::Error naming the file when it cannot be written.
