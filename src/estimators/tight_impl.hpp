@@ -192,6 +192,8 @@ struct TightEstimator::Impl {
 
   // Prunes the bank and commits when one hypothesis dominates its best distinct rival.
   void review(double t);
+  // Start::basin_m: the moments of the leader's basin when it dominates the bank (review).
+  [[nodiscard]] std::optional<std::pair<State, StateMatrix>> dominant_basin() const;
   // The committed winner's wheel scale back to its prior (TightOptions::Start::
   // reopen_scale_sigma), the speed to the wheel's.
   void reopen_scale(Hypothesis& h) const;

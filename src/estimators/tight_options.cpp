@@ -135,6 +135,8 @@ void TightOptions::validate() const {
           "start.offset_bank_scale_step", "expected 0..0.1 (0 = the winner's scale only)");
   require(start.offset_bank_m <= 0.0 || start.scale_bank_step <= 0.0, "start.offset_bank_m",
           "expected 0 when start.scale_bank_step is set (one bank at a time)");
+  require(non_negative(start.basin_m), "start.basin_m",
+          "expected >= 0 [m] (0 = the leader's lead alone)");
   require(non_negative(start.max_wait_m), "start.max_wait_m",
           "expected >= 0 [m] (0 = start.max_wait_s alone)");
   require(start.confirm_tags >= 0 && start.confirm_tags <= 20, "start.confirm_tags",
@@ -266,6 +268,7 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"separation_m", &O::Start::separation_m},
             {"max_wait_s", &O::Start::max_wait_s},
             {"max_wait_m", &O::Start::max_wait_m},
+            {"basin_m", &O::Start::basin_m},
             {"max_hypotheses", &O::Start::max_hypotheses},
             {"widen_m", &O::Start::widen_m},
             {"scale_step", &O::Start::scale_step},

@@ -1,5 +1,6 @@
 // `tight`: starting — from a known `initial:` state, or by the multi-hypothesis search over
 // the road (tight_start.hpp lays the grid; here the bank is scored, pruned and committed).
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -335,7 +336,64 @@ void TightEstimator::Impl::review_offset_bank() {
   bank.erase(bank.begin() + static_cast<std::ptrdiff_t>(kept), bank.end());
 }
 
-// Prunes the bank and commits when one hypothesis dominates its best distinct rival.
+std::optional<std::pair<tight::State, tight::StateMatrix>> TightEstimator::Impl::dominant_basin()
+    const {
+  const double radius = options.start.basin_m;
+  if (radius <= 0.0 || bank.empty()) return std::nullopt;
+  const State& leader = bank.front().filter.state();
+  const double best = bank.front().filter.log_likelihood();
+  const double scale_step = options.start.scale_step;
+  // Weights e^(ℓ_i − ℓ_best): the hypotheses laid with equal prior weight, each a Gaussian of
+  // the bank's mixture posterior. The basin's members are moment-matched about the leader
+  // (yaw differences wrapped, so the mean is near ψ_leader, not across ±π).
+  double inside = 0.0, outside = 0.0;
+  State mean = State::Zero();
+  for (const Hypothesis& h : bank) {
+    const State& x = h.filter.state();
+    const double w = std::exp(h.filter.log_likelihood() - best);
+    const double yaw = math::angle_difference(x(tight::kYaw), leader(tight::kYaw));
+    const bool member =
+        (x.head<2>() - leader.head<2>()).norm() <= radius && std::abs(yaw) <= 0.5 &&
+        (scale_step <= 0.0 ||
+         std::abs(x(tight::kWheelScale) - leader(tight::kWheelScale)) < 0.5 * scale_step);
+    if (!member) {
+      outside += w;
+      continue;
+    }
+    inside += w;
+    State d = x - leader;
+    d(tight::kYaw) = yaw;
+    mean += w * d;
+  }
+  if (!(outside <= inside * std::exp(-options.start.commit_log_ratio))) return std::nullopt;
+  mean /= inside;
+  StateMatrix covariance = StateMatrix::Zero();
+  for (const Hypothesis& h : bank) {
+    const State& x = h.filter.state();
+    const double yaw = math::angle_difference(x(tight::kYaw), leader(tight::kYaw));
+    if ((x.head<2>() - leader.head<2>()).norm() > radius || std::abs(yaw) > 0.5 ||
+        (scale_step > 0.0 &&
+         std::abs(x(tight::kWheelScale) - leader(tight::kWheelScale)) >= 0.5 * scale_step)) {
+      continue;
+    }
+    State d = x - leader;
+    d(tight::kYaw) = yaw;
+    d -= mean;
+    const double w = std::exp(h.filter.log_likelihood() - best) / inside;
+    covariance += w * (h.filter.covariance() + d * d.transpose());
+  }
+  // Compact: the basin's edge at least 3σ from its mean on the widest horizontal axis.
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> spread(covariance.topLeftCorner<2, 2>(),
+                                                              Eigen::EigenvaluesOnly);
+  if (!(spread.eigenvalues().maxCoeff() <= radius * radius / 9.0)) return std::nullopt;
+  State x = leader + mean;
+  x(tight::kYaw) = math::wrap_angle(x(tight::kYaw));
+  covariance = 0.5 * (covariance + covariance.transpose());
+  return std::pair{x, covariance};
+}
+
+// Prunes the bank and commits when one hypothesis dominates its best distinct rival (or,
+// with start.basin_m, one basin dominates the bank: its moments are committed).
 void TightEstimator::Impl::review(double t) {
   if (phase != Phase::kSearching || bank.empty()) return;
   std::sort(bank.begin(), bank.end(), [](const Hypothesis& a, const Hypothesis& b) {
@@ -385,11 +443,22 @@ void TightEstimator::Impl::review(double t) {
       break;
     }
   }
+  searched_m +=
+      std::abs(bank.front().filter.state()(tight::kSpeed)) * std::max(t - searched_t, 0.0);
+  searched_t = t;
+  const bool restart_due =
+      t - t_search > options.start.max_wait_s && searched_m >= options.start.max_wait_m;
   const bool leads = best - rival >= options.start.commit_log_ratio;
+  // start.basin_m: before a restart throws the search's evidence away, the moments of a
+  // dominant basin are committed instead (a last resort: a search whose leader leads commits
+  // as it did, so dense layouts are untouched).
+  std::optional<std::pair<State, StateMatrix>> basin;
+  if (!leads && restart_due) basin = dominant_basin();
   if (!leads) confirming.reset();  // a lapse: the count starts again at the next lead
   const bool confirm = start_searching && options.start.confirm_tags > 0;
-  if (leads && (!confirm || confirmed())) {
+  if ((leads && (!confirm || confirmed())) || basin) {
     bank.erase(bank.begin() + 1, bank.end());
+    if (basin) bank.front().filter = make_filter(basin->first, basin->second);
     const bool first = relocalisations == 0 && !commit_time;  // the start's, not a re-search's
     if (first || options.start.reopen_every_commit) reopen_scale(bank.front());
     if (first) {
@@ -400,10 +469,7 @@ void TightEstimator::Impl::review(double t) {
     commit_time = t;
     return;
   }
-  searched_m +=
-      std::abs(bank.front().filter.state()(tight::kSpeed)) * std::max(t - searched_t, 0.0);
-  searched_t = t;
-  if (t - t_search > options.start.max_wait_s && searched_m >= options.start.max_wait_m) {
+  if (restart_due) {
     // No hypothesis dominates: begin again from the readings to come (never a wild fix).
     bank.clear();
     phase = Phase::kWaiting;

@@ -144,6 +144,15 @@ struct TightOptions {
     /// from a new grid of hundreds of hypotheses before it had passed two tag pairs [m],
     /// >= 0 (0 = max_wait_s alone).
     double max_wait_m = 0.0;
+    /// > 0: the search also commits when one basin dominates: the hypotheses within
+    /// basin_m of the leader (same heading and scale class) hold all but e^−commit_log_ratio
+    /// of the bank's likelihood mass, and their spread is compact (the basin's moment-matched
+    /// position σ ≤ basin_m / 3 on its widest axis). It commits the basin's moments — the
+    /// members' weighted mean and covariance (their spread included) — not the leader: with
+    /// sparse tags the likelihood is one broad hump, its leader never leads a neighbour
+    /// separation_m away by the margin, and the search restarted and lost the track
+    /// (S's clustered layout: no fix on any seed) [m], >= 0 (0 = the leader's lead only).
+    double basin_m = 0.0;
     int max_hypotheses = 3000;  ///< cap (the station step is widened to fit)
     /// While searching, each RSSI / range row's variance gets |∂h/∂p|² widen_m² added: the
     /// change of the prediction across a grid cell, so a hypothesis up to a cell from the

@@ -551,6 +551,34 @@ TEST(TightEstimator, SearchRestartsOnlyAfterItsDistance) {
   EXPECT_EQ(searches(", max_wait_m: 1000"), 1);
 }
 
+TEST(TightEstimator, BasinCommitTakesABroadSingleHumpInsteadOfARestart) {
+  // GIVEN readings the filter believes 10x noisier than they are (σ 20 dB against 2 dB): the
+  // likelihood over the start grid is one broad hump, no hypothesis leads its neighbour
+  // separation_m away by commit_log_ratio, and the search restarts every max_wait_s (3 s)
+  // WHEN start.basin_m lets the hump's mass commit when a restart is due THEN the first
+  // search commits at its restart, on the basin's moments: the first estimate is near the
+  // truth and the truth inside its 3σ ellipse; the flat likelihood of
+  // StartSearchRefusesAFlatLikelihood still commits nothing.
+  const Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 11);
+  const std::string broad = "{rssi_sigma: 20, huber_k: 0, start: {max_wait_s: 3";
+  const RunOut leader = run(drive, broad + "}}");
+  const RunOut basin = run(drive, broad + ", basin_m: 6}}");
+  EXPECT_FALSE(leader.commit_time.has_value());  // 3 searches, none committed
+  ASSERT_TRUE(basin.commit_time.has_value());
+  EXPECT_LT(*basin.commit_time, 3.5);  // the first restart's review: 3.04 s measured
+  ASSERT_FALSE(basin.estimates.empty());
+  const Estimate& first = basin.estimates.front();
+  const Eigen::Vector2d error = first.position.head<2>() - drive.truth(first.t);
+  EXPECT_LT(error.norm(), 1.5);                                    // 0.99 m measured
+  EXPECT_LT(error.dot(first.covariance.llt().solve(error)), 9.0);  // inside 3σ (1.7)
+  EXPECT_LT(rms_error(drive, basin.estimates), 1.5);               // 0.93 m measured
+  EXPECT_EQ(basin.summary.events_accounted(), drive.events.size());
+  const RunOut flat =
+      run(drive, "{rssi_sigma: 1000, huber_k: 0, start: {max_wait_s: 3, basin_m: 6}}");
+  EXPECT_FALSE(flat.commit_time.has_value());
+  EXPECT_TRUE(flat.estimates.empty());
+}
+
 TEST(TightEstimator, SmootherIsNoWorseThanTheFilter) {
   const Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 5);
   const RunOut filtered = run(drive, kKnownStart);
