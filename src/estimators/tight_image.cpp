@@ -173,7 +173,7 @@ inline double exp_non_positive(double x) {
 // results as sin and cos — 2·10⁷ random angles in [0, 3000) rad compared, no difference — in
 // about half their time); they were a fifth of the averaged law.
 inline void sin_cos(double angle, double& sine, double& cosine) {
-#if defined(__GNUC__)
+#if defined(__GNUC__) && !defined(__clang__)
   __builtin_sincos(angle, &sine, &cosine);
 #else
   sine = std::sin(angle);
