@@ -61,8 +61,22 @@ void StandstillDetector::add(const io::ImuRecord& sample) {
 void StandstillDetector::add(const io::WheelRecord& sample) {
   if (!std::isfinite(sample.t) || !std::isfinite(sample.speed)) return;
   if (!wheel_.empty() && sample.t < wheel_.back().t) return;
-  wheel_.push_back(sample);
+  const bool moving = !(std::abs(sample.speed) <= options_.wheel_limit_mps);
+  wheel_.push_back({sample.t, moving, wheel_moving_});
+  if (moving) ++wheel_moving_;
   prune(sample.t);
+}
+
+// By binary search: the windows are checked every 0.1 s over ~5 s of 100 Hz history, and a
+// scan of the whole deque per check was ~5 % of a Song filter's 1-hour locate.
+template <class Samples>
+std::pair<std::size_t, std::size_t> StandstillDetector::in_window(const Samples& samples,
+                                                                  double from, double to) {
+  const auto later = [](double time, const auto& sample) { return time < sample.t; };
+  const auto first = std::upper_bound(samples.begin(), samples.end(), from, later);
+  const auto last = std::upper_bound(first, samples.end(), to, later);
+  return {static_cast<std::size_t>(first - samples.begin()),
+          static_cast<std::size_t>(last - samples.begin())};
 }
 
 void StandstillDetector::prune(double t) {
@@ -75,8 +89,9 @@ StandstillDetector::ImuStats StandstillDetector::imu_stats(double t) const {
   ImuStats stats;
   const double start = t - options_.window_s;
   double first_t = t;
-  for (const io::ImuRecord& sample : imu_) {
-    if (sample.t <= start || sample.t > t) continue;
+  const auto [first, last] = in_window(imu_, start, t);
+  for (std::size_t i = first; i < last; ++i) {
+    const io::ImuRecord& sample = imu_[i];
     first_t = std::min(first_t, sample.t);
     ++stats.count;
     stats.mean_accel += sample.accel;
@@ -89,9 +104,8 @@ StandstillDetector::ImuStats StandstillDetector::imu_stats(double t) const {
   const double n = static_cast<double>(stats.count);
   stats.mean_accel /= n;
   stats.mean_gyro /= n;
-  for (const io::ImuRecord& sample : imu_) {
-    if (sample.t <= start || sample.t > t) continue;
-    stats.accel_scatter += (sample.accel - stats.mean_accel).squaredNorm();
+  for (std::size_t i = first; i < last; ++i) {
+    stats.accel_scatter += (imu_[i].accel - stats.mean_accel).squaredNorm();
   }
   return stats;
 }
@@ -122,29 +136,26 @@ StandstillDetector::Evidence StandstillDetector::imu_evidence(const ImuStats& st
 }
 
 StandstillDetector::Evidence StandstillDetector::evidence(double t) const {
-  const double start = t - options_.window_s;
-  bool any_wheel = false;
-  bool wheel_still = true;
-  for (const io::WheelRecord& sample : wheel_) {
-    if (sample.t <= start || sample.t > t) continue;
-    any_wheel = true;
-    wheel_still = wheel_still && std::abs(sample.speed) <= options_.wheel_limit_mps;
+  const auto [first, last] = in_window(wheel_, t - options_.window_s, t);
+  if (first < last) {
+    const WheelSample& end = wheel_[last - 1];
+    const std::uint64_t moving =
+        end.moving_before + (end.moving ? 1 : 0) - wheel_[first].moving_before;
+    return moving == 0 ? Evidence::kStill : Evidence::kMoving;
   }
-  if (any_wheel) return wheel_still ? Evidence::kStill : Evidence::kMoving;
   return imu_evidence(imu_stats(t));
 }
 
 bool StandstillDetector::update(double t, bool speed_known, double speed_mps) {
   if (!options_.enabled) return false;
   const double start = t - options_.window_s;
-  const bool wheel_now =
-      std::any_of(wheel_.begin(), wheel_.end(),
-                  [&](const io::WheelRecord& sample) { return sample.t > start && sample.t <= t; });
+  const auto [wheel_first, wheel_last] = in_window(wheel_, start, t);
+  const bool wheel_now = wheel_first < wheel_last;
   const Evidence now = evidence(t);
   const auto add_to_reference = [&](double from) {
-    for (const io::ImuRecord& sample : imu_) {
-      if (sample.t <= from || sample.t > t) continue;
-      reference_sum_ += sample.accel;
+    const auto [first, last] = in_window(imu_, from, t);
+    for (std::size_t i = first; i < last; ++i) {
+      reference_sum_ += imu_[i].accel;
       ++reference_count_;
     }
     reference_t_ = t;

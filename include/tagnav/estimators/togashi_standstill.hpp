@@ -10,7 +10,9 @@
 /// without accelerating). docs/methods/togashi.md, "Standstill".
 
 #include <cstddef>
+#include <cstdint>
 #include <deque>
+#include <utility>
 
 #include "tagnav/io/records.hpp"
 
@@ -82,6 +84,17 @@ class StandstillDetector {
     Eigen::Vector3d mean_gyro = Eigen::Vector3d::Zero();
     double accel_scatter = 0.0;  ///< sum |f_k - mean f|^2 [m^2/s^4]
   };
+  // A wheel sample with the number of moving ones (|speed| > wheel_limit_mps) added before
+  // it: the moving samples of any index range are then a difference, not a scan.
+  struct WheelSample {
+    double t = 0.0;
+    bool moving = false;
+    std::uint64_t moving_before = 0;
+  };
+  // The samples of a deque (sorted by time) in (from, to]: an index range [first, second).
+  template <class Samples>
+  [[nodiscard]] static std::pair<std::size_t, std::size_t> in_window(const Samples& samples,
+                                                                     double from, double to);
   [[nodiscard]] ImuStats imu_stats(double t) const;
   [[nodiscard]] Evidence imu_evidence(const ImuStats& stats) const;
   void prune(double t);
@@ -90,7 +103,8 @@ class StandstillDetector {
   double accel_sigma_ = 0.1;
   double gravity_ = 9.80665;
   std::deque<io::ImuRecord> imu_;
-  std::deque<io::WheelRecord> wheel_;
+  std::deque<WheelSample> wheel_;
+  std::uint64_t wheel_moving_ = 0;  ///< moving wheel samples added so far
   bool stopped_ = false;
   double since_ = 0.0;
   bool wheel_stop_ = false;  ///< the current stop was entered on wheel evidence
