@@ -502,6 +502,10 @@ std::size_t TightEstimator::hypotheses() const {
 }
 std::optional<double> TightEstimator::commit_time() const { return impl_->commit_time; }
 
+std::pair<int, int> TightEstimator::re_searches() const {
+  return {impl_->relocalisations, impl_->held_commits};
+}
+
 std::unique_ptr<Estimator> make_tight_estimator(const EstimatorContext& context,
                                                 const YAML::Node& config) {
   return std::make_unique<TightEstimator>(context, TightOptions::from_yaml(config));

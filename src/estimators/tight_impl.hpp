@@ -104,6 +104,7 @@ struct TightEstimator::Impl {
   int scan_shifts = 0;
   int scan_count = 0;  // readings seen by the scan (scan_every)
   int relocalisations = 0;
+  int held_commits = 0;  // re-searches that committed the held filter (Lock::keep_held)
   // Outputs.
   std::vector<tight::EpochRecord> records;  // committed filter's epochs (smooth / lag)
   std::optional<tight::LaneHmm> lane_hmm;
@@ -216,6 +217,8 @@ struct TightEstimator::Impl {
   double searched_m = 0.0;  // distance the search's leader travelled (Start::max_wait_m)
   double searched_t = 0.0;  // time of the last review that integrated it
   std::optional<int> confirming;
+  // A re-search's member that is the lost filter itself (TightOptions::Lock::keep_held): its id.
+  std::optional<int> held_id;
   std::optional<io::TagId> confirm_tag;
   std::vector<io::TagId> confirm_tags_seen;
   std::optional<io::TagId> last_tag;  // the tag of the latest RSSI reading applied

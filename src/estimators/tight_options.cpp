@@ -295,6 +295,7 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"search_m", &O::Lock::search_m},
             {"station_step_m", &O::Lock::station_step_m},
             {"lateral_step_m", &O::Lock::lateral_step_m},
+            {"keep_held", &O::Lock::keep_held},
             {"scan_along_m", &O::Lock::scan_along_m},
             {"scan_step_m", &O::Lock::scan_step_m},
             {"scan_lateral_m", &O::Lock::scan_lateral_m},

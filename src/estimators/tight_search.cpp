@@ -457,10 +457,14 @@ void TightEstimator::Impl::review(double t) {
   if (!leads) confirming.reset();  // a lapse: the count starts again at the next lead
   const bool confirm = start_searching && options.start.confirm_tags > 0;
   if ((leads && (!confirm || confirmed())) || basin) {
+    // The held filter committed: the lock was not lost, and its wheel scale is its own.
+    const bool kept_held = held_id && bank.front().id == *held_id;
+    if (kept_held) ++held_commits;
+    held_id.reset();
     bank.erase(bank.begin() + 1, bank.end());
     if (basin) bank.front().filter = make_filter(basin->first, basin->second);
     const bool first = relocalisations == 0 && !commit_time;  // the start's, not a re-search's
-    if (first || options.start.reopen_every_commit) reopen_scale(bank.front());
+    if (first || (options.start.reopen_every_commit && !kept_held)) reopen_scale(bank.front());
     if (first) {
       open_scale_bank();
       open_offset_bank();
@@ -471,6 +475,7 @@ void TightEstimator::Impl::review(double t) {
   }
   if (restart_due) {
     // No hypothesis dominates: begin again from the readings to come (never a wild fix).
+    held_id.reset();
     bank.clear();
     phase = Phase::kWaiting;
     ++restarts;
@@ -513,6 +518,11 @@ void TightEstimator::Impl::relocalise(double t) {
       P.block<2, 2>(tight::kPe, tight::kPe) = P_position;
       laid.push_back({make_filter(x, P), {}, static_cast<int>(laid.size())});
     }
+  }
+  held_id.reset();
+  if (lock.keep_held) {
+    held_id = static_cast<int>(laid.size());
+    laid.push_back({make_filter(x0, P0), bank.front().road, *held_id});
   }
   bank = std::move(laid);
   phase = Phase::kSearching;

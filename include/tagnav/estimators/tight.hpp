@@ -13,6 +13,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tagnav/estimators/event_pipeline.hpp"
@@ -266,6 +267,14 @@ struct TightOptions {
     double search_m = 3.0;          ///< [m], 0..50
     double station_step_m = 0.5;    ///< [m], > 0
     double lateral_step_m = 0.875;  ///< [m], > 0
+    /// true: the re-search also carries the filter that lost the lock, whole (its state and
+    /// covariance), as one more hypothesis; when it wins, it is committed as it was (its wheel
+    /// scale not reopened): a burst of outliers trips the gated count as a lost lock does,
+    /// and the re-search then found the track again only from a grid cell's σ (a fresh start
+    /// of the covariance, off by a cell). Default true since session 13 (docs/methods/tight.md
+    /// "Session 13, part 3": the outlier drive 0.28 → 0.24 m on the tuning seeds, 0.48 →
+    /// 0.36 m on seeds 1–3, no other preset's mean changed).
+    bool keep_held = true;
     /// Fringe scan (needs a road; scan_along_m > 0 turns it on), beside the gated count:
     /// every scan_every-th RSSI reading of the committed filter is also scored at fixed
     /// translations of its estimate — along-track within ±scan_along_m and across within
@@ -355,6 +364,9 @@ class TightEstimator final : public EventPipeline {
   [[nodiscard]] std::size_t hypotheses() const;
   /// Time of the commit, if it happened.
   [[nodiscard]] std::optional<double> commit_time() const;
+  /// Re-searches opened after a lost lock, and those of them that committed the held filter
+  /// (Lock::keep_held) (for tests and diagnostics).
+  [[nodiscard]] std::pair<int, int> re_searches() const;
 
  private:
   struct Impl;

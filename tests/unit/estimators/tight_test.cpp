@@ -466,6 +466,7 @@ struct RunOut {
   RunSummary summary;
   std::optional<double> commit_time;
   std::optional<double> final_scale;  // the output filter's wheel scale after the last event
+  std::pair<int, int> re_searches;    // after a lost lock, and of them those that kept the held
 };
 
 RunOut run(const Drive& drive, const std::string& yaml) {
@@ -478,6 +479,7 @@ RunOut run(const Drive& drive, const std::string& yaml) {
   estimator.finish(out.estimates);
   out.summary = estimator.summary();
   out.commit_time = estimator.commit_time();
+  out.re_searches = estimator.re_searches();
   return out;
 }
 
@@ -767,6 +769,24 @@ TEST(TightEstimator, FringeScanIgnoresOutliersThatTripTheGatedCount) {
   }
   EXPECT_LT(rms_error(drive, scanned.estimates), 0.3);
   EXPECT_EQ(scanned.summary.events_accounted(), drive.events.size());
+}
+
+TEST(TightEstimator, ReSearchKeepsTheHeldFilterWhenTheLockWasNotLost) {
+  // GIVEN the image-law tunnel drive with 5 % of its readings +20 dB, started at the truth,
+  // and the gated count as the lock test (the outliers trip it) WHEN the re-search carries
+  // the filter that "lost" the lock (lock.keep_held, the default) THEN some re-searches
+  // commit that filter as it was and the track stays decimetre-level; without it none can.
+  Drive drive = tunnel_drive();
+  const std::string image = std::string("{") + kImageConfig + ", ";
+  add_outliers(drive, 5);
+  const RunOut kept = run(drive, image + "lock: {max_gated: 3}, " + kKnownStart + "}");
+  const RunOut fresh =
+      run(drive, image + "lock: {max_gated: 3, keep_held: false}, " + kKnownStart + "}");
+  EXPECT_GT(kept.re_searches.second, 0);
+  EXPECT_LE(kept.re_searches.second, kept.re_searches.first);
+  EXPECT_EQ(fresh.re_searches.second, 0);
+  EXPECT_LT(rms_error(drive, kept.estimates), 0.3);
+  EXPECT_EQ(kept.summary.events_accounted(), drive.events.size());
 }
 
 // The tunnel drive started at station x0 in the right lane (the car is at 20 m), located
