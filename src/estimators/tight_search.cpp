@@ -346,39 +346,34 @@ std::optional<std::pair<tight::State, tight::StateMatrix>> TightEstimator::Impl:
   // Weights e^(ℓ_i − ℓ_best): the hypotheses laid with equal prior weight, each a Gaussian of
   // the bank's mixture posterior. The basin's members are moment-matched about the leader
   // (yaw differences wrapped, so the mean is near ψ_leader, not across ±π).
+  auto in_basin = [&](const State& x) {
+    return (x.head<2>() - leader.head<2>()).norm() <= radius &&
+           std::abs(math::angle_difference(x(tight::kYaw), leader(tight::kYaw))) <= 0.5 &&
+           (scale_step <= 0.0 ||
+            std::abs(x(tight::kWheelScale) - leader(tight::kWheelScale)) < 0.5 * scale_step);
+  };
+  auto from_leader = [&](const State& x) {
+    State d = x - leader;
+    d(tight::kYaw) = math::angle_difference(x(tight::kYaw), leader(tight::kYaw));
+    return d;
+  };
   double inside = 0.0, outside = 0.0;
   State mean = State::Zero();
   for (const Hypothesis& h : bank) {
-    const State& x = h.filter.state();
     const double w = std::exp(h.filter.log_likelihood() - best);
-    const double yaw = math::angle_difference(x(tight::kYaw), leader(tight::kYaw));
-    const bool member =
-        (x.head<2>() - leader.head<2>()).norm() <= radius && std::abs(yaw) <= 0.5 &&
-        (scale_step <= 0.0 ||
-         std::abs(x(tight::kWheelScale) - leader(tight::kWheelScale)) < 0.5 * scale_step);
-    if (!member) {
+    if (!in_basin(h.filter.state())) {
       outside += w;
       continue;
     }
     inside += w;
-    State d = x - leader;
-    d(tight::kYaw) = yaw;
-    mean += w * d;
+    mean += w * from_leader(h.filter.state());
   }
   if (!(outside <= inside * std::exp(-options.start.commit_log_ratio))) return std::nullopt;
   mean /= inside;
   StateMatrix covariance = StateMatrix::Zero();
   for (const Hypothesis& h : bank) {
-    const State& x = h.filter.state();
-    const double yaw = math::angle_difference(x(tight::kYaw), leader(tight::kYaw));
-    if ((x.head<2>() - leader.head<2>()).norm() > radius || std::abs(yaw) > 0.5 ||
-        (scale_step > 0.0 &&
-         std::abs(x(tight::kWheelScale) - leader(tight::kWheelScale)) >= 0.5 * scale_step)) {
-      continue;
-    }
-    State d = x - leader;
-    d(tight::kYaw) = yaw;
-    d -= mean;
+    if (!in_basin(h.filter.state())) continue;
+    const State d = from_leader(h.filter.state()) - mean;
     const double w = std::exp(h.filter.log_likelihood() - best) / inside;
     covariance += w * (h.filter.covariance() + d * d.transpose());
   }
