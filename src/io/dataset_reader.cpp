@@ -409,12 +409,15 @@ void parse_imu(std::string_view text, const std::string& file, IssueLog& log,
 }
 
 void parse_wheel(std::string_view text, const std::string& file, IssueLog& log,
-                 std::vector<WheelRecord>& out) {
-  parse_records(text, file, kWheelColumns, true, log, out, [](const Row& row, WheelRecord& r) {
-    bool ok = row.within(0, r.t, plausibility::kTime);
-    ok &= row.within(1, r.speed, plausibility::kSpeed);
-    return ok;
-  });
+                 std::vector<WheelRecord>& out, const Publication<WheelRecord>& publication = {}) {
+  parse_records(
+      text, file, kWheelColumns, true, log, out,
+      [](const Row& row, WheelRecord& r) {
+        bool ok = row.within(0, r.t, plausibility::kTime);
+        ok &= row.within(1, r.speed, plausibility::kSpeed);
+        return ok;
+      },
+      publication);
 }
 
 void parse_compass(std::string_view text, const std::string& file, IssueLog& log,
@@ -881,10 +884,12 @@ class DirectoryRead {
   // is text to parse.
   bool load_sensor(std::size_t i, FileBuffer& buffer);
 
-  // Parses sensor file i; imu.csv's records published as they are parsed when `imu` has a
-  // feed. Sensor 0 touches only data.imu and imu.csv's log, so it may run on another thread
-  // while this one reads the others.
-  void parse_sensor(std::size_t i, std::string_view text, const Publication<ImuRecord>& imu = {});
+  // Parses sensor file i; imu.csv's (wheel.csv's) records published as they are parsed when
+  // `imu` (`wheel`) has a feed. Sensor 0 touches only data.imu and imu.csv's log, sensor 1
+  // only data.wheel and wheel.csv's log, so each may run on another thread while this one
+  // reads the others.
+  void parse_sensor(std::size_t i, std::string_view text, const Publication<ImuRecord>& imu = {},
+                    const Publication<WheelRecord>& wheel = {});
 
   // load_sensor + parse_sensor.
   void read_sensor(std::size_t i) {
@@ -892,11 +897,12 @@ class DirectoryRead {
     if (load_sensor(i, buffer)) parse_sensor(i, buffer.view());
   }
 
-  // An error in the files read so far; imu.csv's log only when `with_imu` (the caller knows
-  // no other thread is writing it).
-  [[nodiscard]] bool has_errors(bool with_imu) const {
+  // An error in the files read so far; imu.csv's and wheel.csv's logs only when `with_imu` /
+  // `with_wheel` (the caller knows no other thread is writing it).
+  [[nodiscard]] bool has_errors(bool with_imu, bool with_wheel = true) const {
     if (log_.error_count() > 0) return true;
-    for (std::size_t i = with_imu ? 0 : 1; i < sensor_logs_.size(); ++i) {
+    for (std::size_t i = 0; i < sensor_logs_.size(); ++i) {
+      if ((i == 0 && !with_imu) || (i == 1 && !with_wheel)) continue;
       if (sensor_logs_[i].error_count() > 0) return true;
     }
     return groundtruth_log_.error_count() > 0;
@@ -1023,7 +1029,8 @@ bool DirectoryRead::load_sensor(std::size_t i, FileBuffer& buffer) {
 }
 
 void DirectoryRead::parse_sensor(std::size_t i, std::string_view text,
-                                 const Publication<ImuRecord>& imu) {
+                                 const Publication<ImuRecord>& imu,
+                                 const Publication<WheelRecord>& wheel) {
   IssueLog& sensor_log = sensor_logs_[i];
   const std::string file = path_in(directory_, sensors_[i].name);
   const std::unordered_set<TagId>* known_tags = have_tags_ ? &tag_ids_ : nullptr;
@@ -1032,7 +1039,7 @@ void DirectoryRead::parse_sensor(std::size_t i, std::string_view text,
       parse_imu(text, file, sensor_log, data_.imu, imu);
       break;
     case 1:
-      parse_wheel(text, file, sensor_log, data_.wheel);
+      parse_wheel(text, file, sensor_log, data_.wheel, wheel);
       break;
     case 2:
       parse_compass(text, file, sensor_log, data_.compass);
@@ -1169,6 +1176,7 @@ struct DatasetReading::State {
   State& operator=(const State&) = delete;
   ~State() {
     if (imu_thread.joinable()) imu_thread.join();
+    if (wheel_thread.joinable()) wheel_thread.join();
   }
 
   Dataset data;  // before `read`, which refers to it
@@ -1178,6 +1186,13 @@ struct DatasetReading::State {
   std::thread imu_thread;
   std::future<void> imu_loaded;    // the IMU thread has loaded imu.csv (SensorInfo set)
   std::exception_ptr imu_failure;  // the IMU thread's exception (e.g. bad_alloc)
+  // wheel.csv the same way, when it is large enough for a thread of its own.
+  bool wheel_threaded = false;
+  RecordFeed<WheelRecord> wheel_feed;
+  FileBuffer wheel_buffer;
+  std::thread wheel_thread;
+  std::future<void> wheel_loaded;
+  std::exception_ptr wheel_failure;
   bool finished = false;
   std::exception_ptr failure;  // what finish() throws
 };
@@ -1220,12 +1235,35 @@ DatasetReading::DatasetReading(const std::string& directory, const DatasetReadin
       state.imu_feed.close(state.data.imu.size());
     });
   }
-  // The other sensor files meanwhile, on this thread (an exception here joins the IMU thread
+  // wheel.csv (sensor 1) on a thread of its own when large: the estimation need not wait for
+  // it (the rows are published as imu.csv's). The same steps as the IMU thread's.
+  const std::uintmax_t wheel_bytes = file_bytes(path_in(directory, "wheel.csv"));
+  state.wheel_threaded = wheel_bytes > 0 && wheel_bytes >= options.wheel_thread_min_bytes;
+  if (state.wheel_threaded) {
+    std::promise<void> loaded;
+    state.wheel_loaded = loaded.get_future();
+    const Publication<WheelRecord> publication{&state.wheel_feed, options.publish_rows};
+    state.wheel_thread = std::thread([&state, publication, loaded = std::move(loaded)]() mutable {
+      try {
+        const bool text = state.read.load_sensor(1, state.wheel_buffer);
+        loaded.set_value();
+        if (text) state.read.parse_sensor(1, state.wheel_buffer.view(), {}, publication);
+      } catch (...) {
+        state.wheel_failure = std::current_exception();
+      }
+      state.wheel_buffer.release();
+      state.wheel_feed.close(state.data.wheel.size());
+    });
+  }
+  // The other sensor files meanwhile, on this thread (an exception here joins the threads
   // in ~State before it leaves the constructor).
-  for (std::size_t i = 1; i < DirectoryRead::kSensorFiles; ++i) state.read.read_sensor(i);
-  // data.meta.imu complete before the caller reads the metadata (a load that threw leaves
-  // the promise broken: its exception comes from finish()).
+  for (std::size_t i = 1; i < DirectoryRead::kSensorFiles; ++i) {
+    if (i != 1 || !state.wheel_threaded) state.read.read_sensor(i);
+  }
+  // data.meta.imu and data.meta.wheel complete before the caller reads the metadata (a load
+  // that threw leaves its promise broken: its exception comes from finish()).
   if (state.imu_loaded.valid()) state.imu_loaded.wait();
+  if (state.wheel_loaded.valid()) state.wheel_loaded.wait();
 }
 
 DatasetReading::~DatasetReading() = default;
@@ -1233,8 +1271,9 @@ DatasetReading::DatasetReading(DatasetReading&&) noexcept = default;
 DatasetReading& DatasetReading::operator=(DatasetReading&&) noexcept = default;
 
 bool DatasetReading::failed_so_far() const noexcept {
-  // imu.csv's log is the IMU thread's until it has joined; without one it is complete.
-  return state_->read.has_errors(!state_->imu_thread.joinable());
+  // imu.csv's (wheel.csv's) log is its thread's until it has joined; without one it is
+  // complete.
+  return state_->read.has_errors(!state_->imu_thread.joinable(), !state_->wheel_thread.joinable());
 }
 
 const Dataset& DatasetReading::dataset() const noexcept { return state_->data; }
@@ -1242,16 +1281,20 @@ const Dataset& DatasetReading::dataset() const noexcept { return state_->data; }
 const RecordFeed<ImuRecord>& DatasetReading::imu_feed() const noexcept { return state_->imu_feed; }
 
 EventStream DatasetReading::events() const noexcept {
-  return EventStream(state_->data, state_->imu_feed);
+  return EventStream(state_->data, state_->imu_feed,
+                     state_->wheel_threaded ? &state_->wheel_feed : nullptr);
 }
 
 const Dataset& DatasetReading::finish() {
   State& state = *state_;
   if (!state.finished) {
     if (state.imu_thread.joinable()) state.imu_thread.join();
+    if (state.wheel_thread.joinable()) state.wheel_thread.join();
     state.finished = true;
     if (state.imu_failure) {
       state.failure = state.imu_failure;
+    } else if (state.wheel_failure) {
+      state.failure = state.wheel_failure;
     } else {
       ValidationReport report;
       state.read.finish(report);

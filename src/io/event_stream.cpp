@@ -142,18 +142,23 @@ Event EventRef::to_event() const {
   return visit([](const auto& record) { return Event(record); });
 }
 
-EventStream::Iterator::Iterator(const Dataset* dataset, const RecordFeed<ImuRecord>* imu_feed)
-    : dataset_(dataset), imu_feed_(imu_feed) {
+EventStream::Iterator::Iterator(const Dataset* dataset, const RecordFeed<ImuRecord>* imu_feed,
+                                const RecordFeed<WheelRecord>* wheel_feed)
+    : dataset_(dataset) {
   static_assert(static_cast<std::size_t>(Sensor::kImu) == 0);
-  if (imu_feed_ != nullptr) {
-    // dataset_->imu is not looked at (not even its size): the producer may be filling it.
-    imu_open_ = true;
-  } else {
-    size_[0] = dataset_->imu.size();
-    imu_ = dataset_->imu.data();
+  constexpr auto kWheel = static_cast<std::size_t>(Sensor::kWheel);
+  // A fed sensor's vector is not looked at (not even its size): the producer may be filling
+  // it; its size comes from the feed (load_head).
+  imu_.feed = imu_feed;
+  imu_.open = imu_feed != nullptr;
+  if (imu_feed == nullptr) imu_.records = dataset_->imu.data();
+  wheel_.feed = wheel_feed;
+  wheel_.open = wheel_feed != nullptr;
+  if (wheel_feed == nullptr) wheel_.records = dataset_->wheel.data();
+  for (std::size_t s = 0; s < kSensorCount; ++s) {
+    const bool fed = (s == 0 && imu_feed != nullptr) || (s == kWheel && wheel_feed != nullptr);
+    if (!fed) size_[s] = sensor_size(*dataset_, static_cast<Sensor>(s));
   }
-  for (std::size_t s = 1; s < kSensorCount; ++s)
-    size_[s] = sensor_size(*dataset_, static_cast<Sensor>(s));
   for (std::size_t s = 0; s < kSensorCount; ++s) load_head(s);
   select();
 }
@@ -161,9 +166,9 @@ EventStream::Iterator::Iterator(const Dataset* dataset, const RecordFeed<ImuReco
 const void* EventStream::Iterator::record(std::size_t s, std::size_t index) const noexcept {
   switch (static_cast<Sensor>(s)) {
     case Sensor::kImu:
-      return imu_ + index;
+      return imu_.records + index;
     case Sensor::kWheel:
-      return &dataset_->wheel[index];
+      return wheel_.records + index;
     case Sensor::kCompass:
       return &dataset_->compass[index];
     case Sensor::kOdometry:
@@ -178,21 +183,23 @@ const void* EventStream::Iterator::record(std::size_t s, std::size_t index) cons
   return &dataset_->rfid[index];
 }
 
-void EventStream::Iterator::refresh_imu() {
-  // The next IMU record's time decides the merge (it may come before every other head), so
+template <class Record>
+void EventStream::Iterator::refresh(Fed<Record>& fed, std::size_t s) {
+  // The next fed record's time decides the merge (it may come before every other head), so
   // nothing is emitted until it is published or the feed says there is none. Between waits
-  // the published count is only read (one atomic load per IMU record), which also notices a
+  // the published count is only read (one atomic load per record), which also notices a
   // failed feed while the consumer is behind the producer.
-  const RecordFeed<ImuRecord>::Available now =
-      next_[0] >= size_[0] && imu_open_ ? imu_feed_->wait_beyond(next_[0]) : imu_feed_->available();
-  size_[0] = now.count;
-  imu_open_ = !now.closed;
-  imu_failed_ = now.failed;
-  if (now.count > 0) imu_ = imu_feed_->records();
+  const typename RecordFeed<Record>::Available now =
+      next_[s] >= size_[s] && fed.open ? fed.feed->wait_beyond(next_[s]) : fed.feed->available();
+  size_[s] = now.count;
+  fed.open = !now.closed;
+  failed_ = failed_ || now.failed;
+  if (now.count > 0) fed.records = fed.feed->records();
 }
 
 void EventStream::Iterator::load_head(std::size_t s) {
-  if (s == 0 && imu_feed_ != nullptr) refresh_imu();
+  if (s == 0 && imu_.feed != nullptr) refresh(imu_, s);
+  if (s == static_cast<std::size_t>(Sensor::kWheel) && wheel_.feed != nullptr) refresh(wheel_, s);
   if (next_[s] < size_[s]) {
     head_[s] = record(s, next_[s]);
     head_t_[s] = record_time(head_[s], static_cast<Sensor>(s));
@@ -201,7 +208,7 @@ void EventStream::Iterator::load_head(std::size_t s) {
 
 void EventStream::Iterator::select() {
   has_current_ = false;
-  if (imu_failed_) return;  // the end: the dataset will be refused
+  if (failed_) return;  // the end: the dataset will be refused
   double best_t = 0.0;
   for (std::size_t s = 0; s < kSensorCount; ++s) {
     if (next_[s] >= size_[s]) continue;
@@ -233,21 +240,29 @@ EventStream::Iterator& EventStream::Iterator::operator++() {
 }
 
 namespace {
-// The IMU records a stream sees: the dataset's, or those its feed has published so far.
-std::pair<const ImuRecord*, std::size_t> stream_imu(const Dataset& dataset,
-                                                    const RecordFeed<ImuRecord>* feed) noexcept {
-  if (feed == nullptr) return {dataset.imu.data(), dataset.imu.size()};
+// The records of a sensor a stream sees: the dataset's, or those its feed has published so far.
+template <class Record>
+std::pair<const Record*, std::size_t> stream_records(const std::vector<Record>& records,
+                                                     const RecordFeed<Record>* feed) noexcept {
+  if (feed == nullptr) return {records.data(), records.size()};
   const std::size_t count = feed->available().count;
   return {count > 0 ? feed->records() : nullptr, count};
+}
+
+// Their count for size(): while the feed is open, its capacity when larger.
+template <class Record>
+std::size_t stream_size(const std::vector<Record>& records,
+                        const RecordFeed<Record>* feed) noexcept {
+  std::size_t count = stream_records(records, feed).second;
+  if (feed != nullptr && !feed->available().closed) count = std::max(count, feed->capacity());
+  return count;
 }
 }  // namespace
 
 std::size_t EventStream::size() const noexcept {
-  std::size_t imu = stream_imu(*dataset_, imu_feed_).second;
-  if (imu_feed_ != nullptr && !imu_feed_->available().closed)
-    imu = std::max(imu, imu_feed_->capacity());
-  return imu + dataset_->wheel.size() + dataset_->compass.size() + dataset_->rfid.size() +
-         dataset_->ranges.size() + dataset_->gnss.size() + dataset_->odometry.size();
+  return stream_size(dataset_->imu, imu_feed_) + stream_size(dataset_->wheel, wheel_feed_) +
+         dataset_->compass.size() + dataset_->rfid.size() + dataset_->ranges.size() +
+         dataset_->gnss.size() + dataset_->odometry.size();
 }
 
 std::pair<double, double> EventStream::time_span() const noexcept {
@@ -260,9 +275,10 @@ std::pair<double, double> EventStream::time_span() const noexcept {
   const auto widen = [&](const auto& records) {
     if (!records.empty()) widen_by(records.front().t, records.back().t);
   };
-  const auto [imu, imu_count] = stream_imu(*dataset_, imu_feed_);
+  const auto [imu, imu_count] = stream_records(dataset_->imu, imu_feed_);
   if (imu_count > 0) widen_by(imu[0].t, imu[imu_count - 1].t);
-  widen(dataset_->wheel);
+  const auto [wheel, wheel_count] = stream_records(dataset_->wheel, wheel_feed_);
+  if (wheel_count > 0) widen_by(wheel[0].t, wheel[wheel_count - 1].t);
   widen(dataset_->compass);
   widen(dataset_->rfid);
   widen(dataset_->ranges);

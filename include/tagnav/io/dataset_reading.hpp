@@ -24,6 +24,11 @@ struct DatasetReadingOptions {
   /// IMU rows parsed between two publications of the row count, >= 1 (1: every row). At
   /// 1024 a publication is ~0.3 ms of parsing: the consumer waits rarely and never long.
   std::size_t publish_rows = 1024;
+  /// wheel.csv of at least this many bytes is parsed on a thread of its own too (its rows
+  /// published as imu.csv's, every publish_rows), so that the estimation does not wait for
+  /// it: the 1-hour drive's 9.2 MB took ~40 ms of the main thread before the first event
+  /// (docs/performance.md "Session 13"). 0: always (tests).
+  std::size_t wheel_thread_min_bytes = std::size_t{1} << 20;
 
   /// Throws tagnav::Error when publish_rows is 0.
   void validate() const;
@@ -37,13 +42,14 @@ struct DatasetReadingOptions {
 /// and publishes its row count (io::RecordFeed). events() is then the dataset's event stream,
 /// which waits for IMU rows not yet parsed; finish() joins the thread and throws when any
 /// file had an error. A caller that must not act on a broken dataset (write estimates)
-/// does so only after finish() returned.
+/// does so only after finish() returned. A large wheel.csv (DatasetReadingOptions::
+/// wheel_thread_min_bytes) is parsed and published the same way on a third thread.
 class DatasetReading {
  public:
   /// Reads all but imu.csv (see above). Throws only what read_dataset_inputs throws besides
   /// the dataset's own errors (e.g. std::bad_alloc); those errors come from finish().
   explicit DatasetReading(const std::string& directory, const DatasetReadingOptions& options = {});
-  /// Waits for the IMU thread.
+  /// Waits for the IMU (and wheel) thread.
   ~DatasetReading();
   DatasetReading(const DatasetReading&) = delete;
   DatasetReading& operator=(const DatasetReading&) = delete;
@@ -51,22 +57,25 @@ class DatasetReading {
   DatasetReading(DatasetReading&&) noexcept;
   DatasetReading& operator=(DatasetReading&&) noexcept;
 
-  /// An error already found (dataset.yaml, tags.csv, a sensor file other than imu.csv, or
-  /// imu.csv when it was parsed in the constructor): finish() will throw.
+  /// An error already found (dataset.yaml, tags.csv, a sensor file other than imu.csv and a
+  /// threaded wheel.csv, or those when they were parsed in the constructor): finish() will
+  /// throw.
   [[nodiscard]] bool failed_so_far() const noexcept;
 
-  /// The dataset as read so far: meta, tags and every sensor vector complete except `imu`,
-  /// which must not be touched before finish() returned (read the IMU through events() or
-  /// imu_feed()). The object stays at this address while the reading lives.
+  /// The dataset as read so far: meta, tags and every sensor vector complete except `imu`
+  /// and, when it has a thread, `wheel`, which must not be touched before finish() returned
+  /// (read them through events() or imu_feed()). The object stays at this address while the
+  /// reading lives.
   [[nodiscard]] const Dataset& dataset() const noexcept;
   /// imu.csv's records as the second thread publishes them (closed when done).
   [[nodiscard]] const RecordFeed<ImuRecord>& imu_feed() const noexcept;
-  /// EventStream(dataset(), imu_feed()): every event of the dataset in stream order, waiting
-  /// for the IMU rows as they are parsed. Valid while the reading lives.
+  /// EventStream(dataset(), imu_feed(), the wheel's feed when threaded): every event of the
+  /// dataset in stream order, waiting for the IMU (and wheel) rows as they are parsed. Valid
+  /// while the reading lives.
   [[nodiscard]] EventStream events() const noexcept;
 
-  /// Waits for imu.csv; throws tagnav::Error with read_dataset_inputs' issues when any file
-  /// has an error (or rethrows the IMU thread's exception), otherwise returns the complete
+  /// Waits for imu.csv (and wheel.csv); throws tagnav::Error with read_dataset_inputs' issues
+  /// when any file has an error (or rethrows a reading thread's exception), otherwise the complete
   /// dataset (the object dataset() refers to). Later calls return (or throw) the same.
   const Dataset& finish();
 

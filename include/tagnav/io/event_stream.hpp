@@ -123,6 +123,11 @@ class EventStream {
   /// prefix of them once the feed failed). Both must outlive the stream and its iterators.
   EventStream(const Dataset& dataset, const RecordFeed<ImuRecord>& imu) noexcept
       : dataset_(&dataset), imu_feed_(&imu) {}
+  /// The same with the wheel records from `wheel` too, when not null (wheel.csv parsed on a
+  /// thread of its own beside imu.csv's): `dataset.wheel` is then not touched either.
+  EventStream(const Dataset& dataset, const RecordFeed<ImuRecord>& imu,
+              const RecordFeed<WheelRecord>* wheel) noexcept
+      : dataset_(&dataset), imu_feed_(&imu), wheel_feed_(wheel) {}
 
   /// Input iterator yielding EventRef by value; O(kSensorCount) comparisons of cached head
   /// times per step. Over an open IMU feed, begin() and ++ may wait for the producer.
@@ -149,23 +154,31 @@ class EventStream {
 
    private:
     friend class EventStream;
-    Iterator(const Dataset* dataset, const RecordFeed<ImuRecord>* imu_feed);
+    Iterator(const Dataset* dataset, const RecordFeed<ImuRecord>* imu_feed,
+             const RecordFeed<WheelRecord>* wheel_feed);
     [[nodiscard]] bool at_end() const noexcept { return dataset_ == nullptr || !has_current_; }
     void select();  // picks the head with the smallest (t, sensor)
 
-    /// Reads sensor s's head time into head_t_ (after next_[s] moved); for the IMU of an
+    /// Reads sensor s's head time into head_t_ (after next_[s] moved); for a sensor of an
     /// open feed whose published records are all read, waits for more (or the end) first.
     void load_head(std::size_t s);
-    void refresh_imu();
+    // A sensor whose records may come from a feed (the IMU, the wheel).
+    template <class Record>
+    struct Fed {
+      const RecordFeed<Record>* feed = nullptr;  // null: the records are dataset_'s
+      const Record* records = nullptr;           // the records (of either source)
+      bool open = false;                         // the feed may publish more
+    };
+    template <class Record>
+    void refresh(Fed<Record>& fed, std::size_t s);
     [[nodiscard]] const void* record(std::size_t s, std::size_t index) const noexcept;
 
     const Dataset* dataset_ = nullptr;
-    const RecordFeed<ImuRecord>* imu_feed_ = nullptr;  // null: the IMU records are dataset_'s
-    const ImuRecord* imu_ = nullptr;                   // the IMU records (of either source)
-    bool imu_open_ = false;                            // the feed may publish more
-    bool imu_failed_ = false;                          // the feed failed: the stream ends
-    std::array<std::size_t, kSensorCount> next_{};     // next unread index per sensor
-    std::array<std::size_t, kSensorCount> size_{};     // records per sensor
+    Fed<ImuRecord> imu_;
+    Fed<WheelRecord> wheel_;
+    bool failed_ = false;                           // a feed failed: the stream ends
+    std::array<std::size_t, kSensorCount> next_{};  // next unread index per sensor
+    std::array<std::size_t, kSensorCount> size_{};  // records per sensor
     // Time of each sensor's next unread record (valid while next_[s] < size_[s]): select()
     // compares these instead of looking every head up again per event.
     std::array<double, kSensorCount> head_t_{};
@@ -174,19 +187,20 @@ class EventStream {
     bool has_current_ = false;
   };
 
-  [[nodiscard]] Iterator begin() const { return Iterator(dataset_, imu_feed_); }
+  [[nodiscard]] Iterator begin() const { return Iterator(dataset_, imu_feed_, wheel_feed_); }
   [[nodiscard]] Iterator end() const { return Iterator(); }
-  /// Total number of events. Over an IMU feed: with the IMU records published so far, or,
-  /// while the feed is open, its attached capacity when larger (an upper bound, for progress).
+  /// Total number of events. Over a feed: with its records published so far, or, while the
+  /// feed is open, its attached capacity when larger (an upper bound, for progress).
   [[nodiscard]] std::size_t size() const noexcept;
   /// Times [s] of the first and the last event (the earliest and the latest record, as each
-  /// sensor vector is sorted), without walking the stream; {0, 0} when it is empty. Over an
-  /// IMU feed: of the IMU records published so far.
+  /// sensor vector is sorted), without walking the stream; {0, 0} when it is empty. Over a
+  /// feed: of its records published so far.
   [[nodiscard]] std::pair<double, double> time_span() const noexcept;
 
  private:
   const Dataset* dataset_;
   const RecordFeed<ImuRecord>* imu_feed_ = nullptr;
+  const RecordFeed<WheelRecord>* wheel_feed_ = nullptr;
 };
 
 /// Calls f(const XxxRecord&) for every event of the dataset in stream order (see above).

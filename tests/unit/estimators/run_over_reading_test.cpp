@@ -74,12 +74,15 @@ TEST(RunOverReading, EstimatesEqualTheRunOverTheCompleteDataset) {
     // Every method estimates along the drive (multilateration once a second, the filters at
     // 10 Hz): the comparison below is over real output.
     ASSERT_GE(expected.estimates.size(), 15U) << method;
-    // On the caller's thread (the default for a small file), and on the second thread
-    // publishing every row (the most hand-overs; io's tests cover other paces).
+    // On the caller's thread (the default for a small file), on the second thread publishing
+    // every row (the most hand-overs; io's tests cover other paces), and with wheel.csv on a
+    // third thread too.
     for (const io::DatasetReadingOptions& reading_options :
-         {io::DatasetReadingOptions{}, io::DatasetReadingOptions{0, 1}}) {
-      const std::string what =
-          method + ", published every " + std::to_string(reading_options.publish_rows) + " rows";
+         {io::DatasetReadingOptions{}, io::DatasetReadingOptions{0, 1},
+          io::DatasetReadingOptions{0, 1, 0}}) {
+      const std::string what = method + ", published every " +
+                               std::to_string(reading_options.publish_rows) + " rows, wheel " +
+                               (reading_options.wheel_thread_min_bytes == 0 ? "threaded" : "not");
       io::DatasetReading reading(dir.string(), reading_options);
       const DatasetContext reading_context(reading.dataset(), nullptr);
       const auto estimator = make_estimator(method, reading_context.context(), config);

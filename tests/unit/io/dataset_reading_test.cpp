@@ -241,15 +241,24 @@ TEST(GrowingImuStream, AFailedFeedEndsTheStreamWithAPrefixOfTheCompleteOne) {
 }
 
 // The read paths compared: on the caller's thread (small file, the default threshold), and
-// on the second thread publishing every row, every 7 rows and at the default pace.
+// on the second thread publishing every row, every 7 rows and at the default pace; then with
+// wheel.csv on a thread of its own too (beside the IMU's, and with imu.csv on the caller's).
 std::vector<DatasetReadingOptions> reading_paths() {
-  return {DatasetReadingOptions{}, DatasetReadingOptions{0, 1}, DatasetReadingOptions{0, 7},
-          DatasetReadingOptions{0, DatasetReadingOptions{}.publish_rows}};
+  constexpr std::size_t kPace = DatasetReadingOptions{}.publish_rows;
+  constexpr std::size_t kImuMin = DatasetReadingOptions{}.imu_thread_min_bytes;
+  return {DatasetReadingOptions{},
+          DatasetReadingOptions{0, 1},
+          DatasetReadingOptions{0, 7},
+          DatasetReadingOptions{0, kPace},
+          DatasetReadingOptions{0, 1, 0},
+          DatasetReadingOptions{0, 7, 0},
+          DatasetReadingOptions{kImuMin, kPace, 0}};
 }
 
 std::string describe(const DatasetReadingOptions& o) {
-  return "thread from " + std::to_string(o.imu_thread_min_bytes) + " bytes, published every " +
-         std::to_string(o.publish_rows) + " rows";
+  return "IMU thread from " + std::to_string(o.imu_thread_min_bytes) +
+         " bytes, wheel thread from " + std::to_string(o.wheel_thread_min_bytes) +
+         " bytes, published every " + std::to_string(o.publish_rows) + " rows";
 }
 
 // Every file of a dataset as the deterministic writer prints it: equal texts, equal data.
@@ -284,10 +293,13 @@ TEST(DatasetReading, GivesTheEventsAndTheDatasetOfReadDatasetInputs) {
     EXPECT_EQ(&read, &reading.dataset());
     EXPECT_EQ(files_of(read, out, "read" + std::to_string(n++)), expected_files)
         << describe(options);
-    // The IMU events point into the finished dataset's vector (it never moved).
+    // The IMU and wheel events point into the finished dataset's vectors (they never moved).
     for (const EventRef event : reading.events()) {
       if (event.sensor() == Sensor::kImu) {
         ASSERT_EQ(&event.imu(), &read.imu[event.index()]);
+      }
+      if (event.sensor() == Sensor::kWheel) {
+        ASSERT_EQ(&event.wheel(), &read.wheel[event.index()]);
       }
     }
   }
@@ -399,7 +411,10 @@ TEST(DatasetReading, ErrorsInTheOtherFilesAreKnownFirstAndReportedInFileOrder) {
   EXPECT_THAT(expected[0], ::testing::HasSubstr("imu.csv:300"));  // imu.csv first, as read
   for (const DatasetReadingOptions& options : reading_paths()) {
     const DatasetReading reading(dir.str(), options);
-    EXPECT_TRUE(reading.failed_so_far()) << describe(options);
+    // A wheel.csv on its own thread is still being read: its error is finish()'s.
+    if (options.wheel_thread_min_bytes > 0) {
+      EXPECT_TRUE(reading.failed_so_far()) << describe(options);
+    }
     EXPECT_EQ(reading_errors(dir.str(), options), expected) << describe(options);
   }
   // Not a directory, and a directory without dataset.yaml: known before any sensor file.
