@@ -1238,7 +1238,8 @@ DatasetReading::DatasetReading(const std::string& directory, const DatasetReadin
   // wheel.csv (sensor 1) on a thread of its own when large: the estimation need not wait for
   // it (the rows are published as imu.csv's). The same steps as the IMU thread's.
   const std::uintmax_t wheel_bytes = file_bytes(path_in(directory, "wheel.csv"));
-  state.wheel_threaded = wheel_bytes > 0 && wheel_bytes >= options.wheel_thread_min_bytes;
+  state.wheel_threaded = wheel_bytes > 0 && wheel_bytes >= options.wheel_thread_min_bytes &&
+                         std::thread::hardware_concurrency() >= options.wheel_thread_min_cores;
   if (state.wheel_threaded) {
     std::promise<void> loaded;
     state.wheel_loaded = loaded.get_future();

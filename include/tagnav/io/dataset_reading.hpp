@@ -29,6 +29,11 @@ struct DatasetReadingOptions {
   /// it: the 1-hour drive's 9.2 MB took ~40 ms of the main thread before the first event
   /// (docs/performance.md "Session 13"). 0: always (tests).
   std::size_t wheel_thread_min_bytes = std::size_t{1} << 20;
+  /// ... and only where the machine runs at least this many threads at once
+  /// (std::thread::hardware_concurrency): with two, the estimation, imu.csv's and wheel.csv's
+  /// threads share the cores and the estimation lost what it gained (measured on the 2-core
+  /// VM: the first event 31 ms earlier, the estimation 17–30 ms slower). 0: any machine.
+  unsigned wheel_thread_min_cores = 3;
 
   /// Throws tagnav::Error when publish_rows is 0.
   void validate() const;

@@ -79,7 +79,7 @@ TEST(RunOverReading, EstimatesEqualTheRunOverTheCompleteDataset) {
     // third thread too.
     for (const io::DatasetReadingOptions& reading_options :
          {io::DatasetReadingOptions{}, io::DatasetReadingOptions{0, 1},
-          io::DatasetReadingOptions{0, 1, 0}}) {
+          io::DatasetReadingOptions{0, 1, 0, 0}}) {
       const std::string what = method + ", published every " +
                                std::to_string(reading_options.publish_rows) + " rows, wheel " +
                                (reading_options.wheel_thread_min_bytes == 0 ? "threaded" : "not");

@@ -250,15 +250,16 @@ std::vector<DatasetReadingOptions> reading_paths() {
           DatasetReadingOptions{0, 1},
           DatasetReadingOptions{0, 7},
           DatasetReadingOptions{0, kPace},
-          DatasetReadingOptions{0, 1, 0},
-          DatasetReadingOptions{0, 7, 0},
-          DatasetReadingOptions{kImuMin, kPace, 0}};
+          DatasetReadingOptions{0, 1, 0, 0},
+          DatasetReadingOptions{0, 7, 0, 0},
+          DatasetReadingOptions{kImuMin, kPace, 0, 0}};
 }
 
 std::string describe(const DatasetReadingOptions& o) {
   return "IMU thread from " + std::to_string(o.imu_thread_min_bytes) +
-         " bytes, wheel thread from " + std::to_string(o.wheel_thread_min_bytes) +
-         " bytes, published every " + std::to_string(o.publish_rows) + " rows";
+         " bytes, wheel thread from " + std::to_string(o.wheel_thread_min_bytes) + " bytes and " +
+         std::to_string(o.wheel_thread_min_cores) + " cores, published every " +
+         std::to_string(o.publish_rows) + " rows";
 }
 
 // Every file of a dataset as the deterministic writer prints it: equal texts, equal data.
@@ -412,7 +413,7 @@ TEST(DatasetReading, ErrorsInTheOtherFilesAreKnownFirstAndReportedInFileOrder) {
   for (const DatasetReadingOptions& options : reading_paths()) {
     const DatasetReading reading(dir.str(), options);
     // A wheel.csv on its own thread is still being read: its error is finish()'s.
-    if (options.wheel_thread_min_bytes > 0) {
+    if (options.wheel_thread_min_bytes > 0 || options.wheel_thread_min_cores > 0) {
       EXPECT_TRUE(reading.failed_so_far()) << describe(options);
     }
     EXPECT_EQ(reading_errors(dir.str(), options), expected) << describe(options);
