@@ -1170,29 +1170,61 @@ void DatasetReadingOptions::validate() const {
   if (publish_rows < 1) throw Error("", 0, "publish_rows", "must be at least 1 (rows)");
 }
 
+// One sensor file parsed on a thread of its own and published through its feed as it is
+// parsed (imu.csv; a large wheel.csv).
+template <class Record>
+struct ReadingThread {
+  ~ReadingThread() { join(); }
+  void join() {
+    if (thread.joinable()) thread.join();
+  }
+  RecordFeed<Record> feed;
+  FileBuffer buffer;  // the file's bytes, parsed in place until the thread is done
+  std::thread thread;
+  std::future<void> loaded;    // the thread has loaded the file (its SensorInfo set)
+  std::exception_ptr failure;  // the thread's exception (e.g. bad_alloc)
+};
+
 struct DatasetReading::State {
   State(const std::string& directory) : read(directory, data) {}
   State(const State&) = delete;
   State& operator=(const State&) = delete;
   ~State() {
-    if (imu_thread.joinable()) imu_thread.join();
-    if (wheel_thread.joinable()) wheel_thread.join();
+    imu.join();
+    wheel.join();
+  }
+
+  // Maps sensor file `sensor` on `reading`'s thread, says when its bookkeeping is done (the
+  // SensorInfo, read by the estimators, is set by the load), parses and publishes its rows into
+  // `records` (`parse` calls DirectoryRead::parse_sensor with the publication), and unmaps
+  // the file when done.
+  template <class Record, class Parse>
+  void start(ReadingThread<Record>& reading, std::size_t sensor, std::vector<Record>& records,
+             std::size_t publish_rows, Parse parse) {
+    std::promise<void> loaded;
+    reading.loaded = loaded.get_future();
+    const Publication<Record> publication{&reading.feed, publish_rows};
+    reading.thread = std::thread([this, &reading, &records, sensor, publication, parse,
+                                  loaded = std::move(loaded)]() mutable {
+      try {
+        const bool text = read.load_sensor(sensor, reading.buffer);
+        loaded.set_value();
+        if (text) parse(reading.buffer.view(), publication);
+      } catch (...) {
+        reading.failure = std::current_exception();
+      }
+      reading.buffer.release();  // here, not on the caller's thread at the end
+      // Also after a failure: the consumer may be waiting for the next record.
+      reading.feed.close(records.size());
+    });
   }
 
   Dataset data;  // before `read`, which refers to it
   DirectoryRead read;
-  RecordFeed<ImuRecord> imu_feed;
-  FileBuffer imu_buffer;  // imu.csv's bytes, parsed in place until the thread is done
-  std::thread imu_thread;
-  std::future<void> imu_loaded;    // the IMU thread has loaded imu.csv (SensorInfo set)
-  std::exception_ptr imu_failure;  // the IMU thread's exception (e.g. bad_alloc)
+  ReadingThread<ImuRecord> imu;
   // wheel.csv the same way, when it is large enough for a thread of its own.
   bool wheel_threaded = false;
-  RecordFeed<WheelRecord> wheel_feed;
-  FileBuffer wheel_buffer;
-  std::thread wheel_thread;
-  std::future<void> wheel_loaded;
-  std::exception_ptr wheel_failure;
+  ReadingThread<WheelRecord> wheel;
   bool finished = false;
   std::exception_ptr failure;  // what finish() throws
 };
@@ -1202,7 +1234,7 @@ DatasetReading::DatasetReading(const std::string& directory, const DatasetReadin
   options.validate();
   State& state = *state_;
   if (!state.read.read_site()) {
-    state.imu_feed.close(0);
+    state.imu.feed.close(0);
     return;
   }
   // Small (or absent, or unreadable): loaded and parsed here, before the other files (a
@@ -1210,51 +1242,28 @@ DatasetReading::DatasetReading(const std::string& directory, const DatasetReadin
   // what the file is.
   const std::uintmax_t imu_bytes = file_bytes(path_in(directory, "imu.csv"));
   if (imu_bytes == 0 || imu_bytes < options.imu_thread_min_bytes) {
-    if (state.read.load_sensor(0, state.imu_buffer)) {
-      state.read.parse_sensor(0, state.imu_buffer.view());
-      state.imu_feed.attach(state.data.imu.data(), state.data.imu.capacity());
+    if (state.read.load_sensor(0, state.imu.buffer)) {
+      state.read.parse_sensor(0, state.imu.buffer.view());
+      state.imu.feed.attach(state.data.imu.data(), state.data.imu.capacity());
     }
-    state.imu_feed.close(state.data.imu.size());
+    state.imu.feed.close(state.data.imu.size());
   } else {
-    // The second thread maps imu.csv (MAP_POPULATE: ~10k pages of page table for the hour's
-    // 48 MB), says when its bookkeeping is done (data.meta.imu, read by the estimators, is
-    // set by the load), parses and publishes, and unmaps the file when done.
-    std::promise<void> loaded;
-    state.imu_loaded = loaded.get_future();
-    const Publication<ImuRecord> publication{&state.imu_feed, options.publish_rows};
-    state.imu_thread = std::thread([&state, publication, loaded = std::move(loaded)]() mutable {
-      try {
-        const bool text = state.read.load_sensor(0, state.imu_buffer);
-        loaded.set_value();
-        if (text) state.read.parse_sensor(0, state.imu_buffer.view(), publication);
-      } catch (...) {
-        state.imu_failure = std::current_exception();
-      }
-      state.imu_buffer.release();  // here, not on the caller's thread at the end
-      // Also after a failure: the consumer may be waiting for the next record.
-      state.imu_feed.close(state.data.imu.size());
-    });
+    // MAP_POPULATE on the second thread: ~10k pages of page table for the hour's 48 MB.
+    state.start(state.imu, 0, state.data.imu, options.publish_rows,
+                [&state](std::string_view text, const Publication<ImuRecord>& publication) {
+                  state.read.parse_sensor(0, text, publication);
+                });
   }
   // wheel.csv (sensor 1) on a thread of its own when large: the estimation need not wait for
-  // it (the rows are published as imu.csv's). The same steps as the IMU thread's.
+  // it (the rows are published as imu.csv's).
   const std::uintmax_t wheel_bytes = file_bytes(path_in(directory, "wheel.csv"));
   state.wheel_threaded = wheel_bytes > 0 && wheel_bytes >= options.wheel_thread_min_bytes &&
                          std::thread::hardware_concurrency() >= options.wheel_thread_min_cores;
   if (state.wheel_threaded) {
-    std::promise<void> loaded;
-    state.wheel_loaded = loaded.get_future();
-    const Publication<WheelRecord> publication{&state.wheel_feed, options.publish_rows};
-    state.wheel_thread = std::thread([&state, publication, loaded = std::move(loaded)]() mutable {
-      try {
-        const bool text = state.read.load_sensor(1, state.wheel_buffer);
-        loaded.set_value();
-        if (text) state.read.parse_sensor(1, state.wheel_buffer.view(), {}, publication);
-      } catch (...) {
-        state.wheel_failure = std::current_exception();
-      }
-      state.wheel_buffer.release();
-      state.wheel_feed.close(state.data.wheel.size());
-    });
+    state.start(state.wheel, 1, state.data.wheel, options.publish_rows,
+                [&state](std::string_view text, const Publication<WheelRecord>& publication) {
+                  state.read.parse_sensor(1, text, {}, publication);
+                });
   }
   // The other sensor files meanwhile, on this thread (an exception here joins the threads
   // in ~State before it leaves the constructor).
@@ -1263,8 +1272,8 @@ DatasetReading::DatasetReading(const std::string& directory, const DatasetReadin
   }
   // data.meta.imu and data.meta.wheel complete before the caller reads the metadata (a load
   // that threw leaves its promise broken: its exception comes from finish()).
-  if (state.imu_loaded.valid()) state.imu_loaded.wait();
-  if (state.wheel_loaded.valid()) state.wheel_loaded.wait();
+  if (state.imu.loaded.valid()) state.imu.loaded.wait();
+  if (state.wheel.loaded.valid()) state.wheel.loaded.wait();
 }
 
 DatasetReading::~DatasetReading() = default;
@@ -1274,28 +1283,28 @@ DatasetReading& DatasetReading::operator=(DatasetReading&&) noexcept = default;
 bool DatasetReading::failed_so_far() const noexcept {
   // imu.csv's (wheel.csv's) log is its thread's until it has joined; without one it is
   // complete.
-  return state_->read.has_errors(!state_->imu_thread.joinable(), !state_->wheel_thread.joinable());
+  return state_->read.has_errors(!state_->imu.thread.joinable(), !state_->wheel.thread.joinable());
 }
 
 const Dataset& DatasetReading::dataset() const noexcept { return state_->data; }
 
-const RecordFeed<ImuRecord>& DatasetReading::imu_feed() const noexcept { return state_->imu_feed; }
+const RecordFeed<ImuRecord>& DatasetReading::imu_feed() const noexcept { return state_->imu.feed; }
 
 EventStream DatasetReading::events() const noexcept {
-  return EventStream(state_->data, state_->imu_feed,
-                     state_->wheel_threaded ? &state_->wheel_feed : nullptr);
+  return EventStream(state_->data, state_->imu.feed,
+                     state_->wheel_threaded ? &state_->wheel.feed : nullptr);
 }
 
 const Dataset& DatasetReading::finish() {
   State& state = *state_;
   if (!state.finished) {
-    if (state.imu_thread.joinable()) state.imu_thread.join();
-    if (state.wheel_thread.joinable()) state.wheel_thread.join();
+    state.imu.join();
+    state.wheel.join();
     state.finished = true;
-    if (state.imu_failure) {
-      state.failure = state.imu_failure;
-    } else if (state.wheel_failure) {
-      state.failure = state.wheel_failure;
+    if (state.imu.failure) {
+      state.failure = state.imu.failure;
+    } else if (state.wheel.failure) {
+      state.failure = state.wheel.failure;
     } else {
       ValidationReport report;
       state.read.finish(report);
