@@ -193,6 +193,8 @@ struct TightEstimator::Impl {
 
   // Prunes the bank and commits when one hypothesis dominates its best distinct rival.
   void review(double t);
+  // Two hypotheses in one wheel-scale class (Start::scale_step; always, without it).
+  [[nodiscard]] bool same_scale_class(const State& a, const State& b) const;
   // Start::basin_m: the moments of the leader's basin when it dominates the bank (review).
   [[nodiscard]] std::optional<std::pair<State, StateMatrix>> dominant_basin() const;
   // The committed winner's wheel scale back to its prior (TightOptions::Start::

@@ -336,21 +336,26 @@ void TightEstimator::Impl::review_offset_bank() {
   bank.erase(bank.begin() + static_cast<std::ptrdiff_t>(kept), bank.end());
 }
 
+// With start.scale_step, hypotheses half a step apart in wheel scale are kept apart (not
+// merged, rivals of the leader, outside its basin) until the readings separate them.
+bool TightEstimator::Impl::same_scale_class(const State& a, const State& b) const {
+  const double step = options.start.scale_step;
+  return step <= 0.0 || std::abs(a(tight::kWheelScale) - b(tight::kWheelScale)) < 0.5 * step;
+}
+
 std::optional<std::pair<tight::State, tight::StateMatrix>> TightEstimator::Impl::dominant_basin()
     const {
   const double radius = options.start.basin_m;
   if (radius <= 0.0 || bank.empty()) return std::nullopt;
   const State& leader = bank.front().filter.state();
   const double best = bank.front().filter.log_likelihood();
-  const double scale_step = options.start.scale_step;
   // Weights e^(ℓ_i − ℓ_best): the hypotheses laid with equal prior weight, each a Gaussian of
   // the bank's mixture posterior. The basin's members are moment-matched about the leader
   // (yaw differences wrapped, so the mean is near ψ_leader, not across ±π).
   auto in_basin = [&](const State& x) {
     return (x.head<2>() - leader.head<2>()).norm() <= radius &&
            std::abs(math::angle_difference(x(tight::kYaw), leader(tight::kYaw))) <= 0.5 &&
-           (scale_step <= 0.0 ||
-            std::abs(x(tight::kWheelScale) - leader(tight::kWheelScale)) < 0.5 * scale_step);
+           same_scale_class(x, leader);
   };
   auto from_leader = [&](const State& x) {
     State d = x - leader;
@@ -395,13 +400,6 @@ void TightEstimator::Impl::review(double t) {
     return a.filter.log_likelihood() > b.filter.log_likelihood();
   });
   const double best = bank.front().filter.log_likelihood();
-  // With start.scale_step, hypotheses half a step apart in wheel scale are kept apart (not
-  // merged, and rivals of the leader) until the readings separate them.
-  const double scale_step = options.start.scale_step;
-  auto same_scale = [scale_step](const State& a, const State& b) {
-    return scale_step <= 0.0 ||
-           std::abs(a(tight::kWheelScale) - b(tight::kWheelScale)) < 0.5 * scale_step;
-  };
   // Drop the hopeless and the duplicates (a worse hypothesis that converged onto a better),
   // compacting the bank in place: this runs after every reading of a search, and a new
   // vector of ~2 kB hypotheses per call (fresh pages, copies) was ~8 % of a slow start.
@@ -414,7 +412,7 @@ void TightEstimator::Impl::review(double t) {
       const State& b = bank[j].filter.state();
       if ((a.head<2>() - b.head<2>()).norm() < 0.25 * options.start.separation_m &&
           std::abs(math::angle_difference(a(tight::kYaw), b(tight::kYaw))) < 0.1 &&
-          std::abs(a(tight::kSpeed) - b(tight::kSpeed)) < 0.5 && same_scale(a, b)) {
+          std::abs(a(tight::kSpeed) - b(tight::kSpeed)) < 0.5 && same_scale_class(a, b)) {
         duplicate = true;
         break;
       }
@@ -432,7 +430,7 @@ void TightEstimator::Impl::review(double t) {
     const bool distinct =
         (other.head<2>() - leader.head<2>()).norm() >= options.start.separation_m ||
         std::abs(math::angle_difference(other(tight::kYaw), leader(tight::kYaw))) > 0.5 ||
-        !same_scale(other, leader);
+        !same_scale_class(other, leader);
     if (distinct) {
       rival = bank[i].filter.log_likelihood();
       break;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "tagnav/core/error.hpp"
 
@@ -28,6 +29,18 @@ void require(bool ok, const char* field, const std::string& expected) {
 
 bool positive_finite(double value) { return value > 0.0 && std::isfinite(value); }
 bool nonnegative_finite(double value) { return value >= 0.0 && std::isfinite(value); }
+
+// The samples of a deque sorted by time in (from, to], as an index range [first, second),
+// by binary search: the windows are checked every 0.1 s over ~5 s of 100 Hz history, and a
+// scan of the whole deque per check was ~5 % of a Song filter's 1-hour locate.
+template <class Samples>
+std::pair<std::size_t, std::size_t> in_window(const Samples& samples, double from, double to) {
+  const auto later = [](double time, const auto& sample) { return time < sample.t; };
+  const auto first = std::upper_bound(samples.begin(), samples.end(), from, later);
+  const auto last = std::upper_bound(first, samples.end(), to, later);
+  return {static_cast<std::size_t>(first - samples.begin()),
+          static_cast<std::size_t>(last - samples.begin())};
+}
 
 }  // namespace
 
@@ -61,22 +74,9 @@ void StandstillDetector::add(const io::ImuRecord& sample) {
 void StandstillDetector::add(const io::WheelRecord& sample) {
   if (!std::isfinite(sample.t) || !std::isfinite(sample.speed)) return;
   if (!wheel_.empty() && sample.t < wheel_.back().t) return;
-  const bool moving = !(std::abs(sample.speed) <= options_.wheel_limit_mps);
-  wheel_.push_back({sample.t, moving, wheel_moving_});
-  if (moving) ++wheel_moving_;
+  wheel_.push_back({sample.t, wheel_moving_});
+  if (!(std::abs(sample.speed) <= options_.wheel_limit_mps)) ++wheel_moving_;
   prune(sample.t);
-}
-
-// By binary search: the windows are checked every 0.1 s over ~5 s of 100 Hz history, and a
-// scan of the whole deque per check was ~5 % of a Song filter's 1-hour locate.
-template <class Samples>
-std::pair<std::size_t, std::size_t> StandstillDetector::in_window(const Samples& samples,
-                                                                  double from, double to) {
-  const auto later = [](double time, const auto& sample) { return time < sample.t; };
-  const auto first = std::upper_bound(samples.begin(), samples.end(), from, later);
-  const auto last = std::upper_bound(first, samples.end(), to, later);
-  return {static_cast<std::size_t>(first - samples.begin()),
-          static_cast<std::size_t>(last - samples.begin())};
 }
 
 void StandstillDetector::prune(double t) {
@@ -138,10 +138,8 @@ StandstillDetector::Evidence StandstillDetector::imu_evidence(const ImuStats& st
 StandstillDetector::Evidence StandstillDetector::evidence(double t) const {
   const auto [first, last] = in_window(wheel_, t - options_.window_s, t);
   if (first < last) {
-    const WheelSample& end = wheel_[last - 1];
-    const std::uint64_t moving =
-        end.moving_before + (end.moving ? 1 : 0) - wheel_[first].moving_before;
-    return moving == 0 ? Evidence::kStill : Evidence::kMoving;
+    const std::uint64_t through = last < wheel_.size() ? wheel_[last].moving_before : wheel_moving_;
+    return through == wheel_[first].moving_before ? Evidence::kStill : Evidence::kMoving;
   }
   return imu_evidence(imu_stats(t));
 }

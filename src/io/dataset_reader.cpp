@@ -899,7 +899,7 @@ class DirectoryRead {
 
   // An error in the files read so far; imu.csv's and wheel.csv's logs only when `with_imu` /
   // `with_wheel` (the caller knows no other thread is writing it).
-  [[nodiscard]] bool has_errors(bool with_imu, bool with_wheel = true) const {
+  [[nodiscard]] bool has_errors(bool with_imu, bool with_wheel) const {
     if (log_.error_count() > 0) return true;
     for (std::size_t i = 0; i < sensor_logs_.size(); ++i) {
       if ((i == 0 && !with_imu) || (i == 1 && !with_wheel)) continue;

@@ -12,7 +12,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
-#include <utility>
 
 #include "tagnav/io/records.hpp"
 
@@ -88,13 +87,8 @@ class StandstillDetector {
   // it: the moving samples of any index range are then a difference, not a scan.
   struct WheelSample {
     double t = 0.0;
-    bool moving = false;
     std::uint64_t moving_before = 0;
   };
-  // The samples of a deque (sorted by time) in (from, to]: an index range [first, second).
-  template <class Samples>
-  [[nodiscard]] static std::pair<std::size_t, std::size_t> in_window(const Samples& samples,
-                                                                     double from, double to);
   [[nodiscard]] ImuStats imu_stats(double t) const;
   [[nodiscard]] Evidence imu_evidence(const ImuStats& stats) const;
   void prune(double t);

@@ -117,16 +117,14 @@ class EventStream {
  public:
   explicit EventStream(const Dataset& dataset) noexcept : dataset_(&dataset) {}
   /// The records of `dataset` but its IMU records, which come from `imu` as they are
-  /// published; `dataset.imu` is not touched (it may be the vector the feed's producer is
-  /// filling). Iterating waits while the next IMU record is unpublished and the feed open;
-  /// the events and their order are those of EventStream over the complete dataset (or a
-  /// prefix of them once the feed failed). Both must outlive the stream and its iterators.
-  EventStream(const Dataset& dataset, const RecordFeed<ImuRecord>& imu) noexcept
-      : dataset_(&dataset), imu_feed_(&imu) {}
-  /// The same with the wheel records from `wheel` too, when not null (wheel.csv parsed on a
-  /// thread of its own beside imu.csv's): `dataset.wheel` is then not touched either.
+  /// published, and, when `wheel` is not null, its wheel records, from `wheel` (wheel.csv
+  /// parsed on a thread of its own); `dataset.imu` (`dataset.wheel`) is not touched: it may be
+  /// the vector the feed's producer is filling. Iterating waits while the next fed record is
+  /// unpublished and its feed open; the events and their order are those of EventStream over
+  /// the complete dataset (or a prefix of them once a feed failed). The feeds must outlive the
+  /// stream and its iterators.
   EventStream(const Dataset& dataset, const RecordFeed<ImuRecord>& imu,
-              const RecordFeed<WheelRecord>* wheel) noexcept
+              const RecordFeed<WheelRecord>* wheel = nullptr) noexcept
       : dataset_(&dataset), imu_feed_(&imu), wheel_feed_(wheel) {}
 
   /// Input iterator yielding EventRef by value; O(kSensorCount) comparisons of cached head
