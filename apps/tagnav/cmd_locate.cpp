@@ -119,18 +119,19 @@ bool report_no_start(const estimators::RunResult& run, std::size_t estimates) {
 }
 
 // estimates.csv's text, byte for byte eval::write_estimates_csv's, in the parts written one
-// after the other. A long run's rows are formatted in two halves at once: the second core is
-// idle by then (imu.csv was parsed long before), and the shortest round-trip text of ~12
-// numbers a row is most of the writing (36 000 rows of the 1-hour drive). The halves are
-// spans of the run's vector and are written as they are: copying the estimates, or joining
-// the texts, cost more than the formatting on the 1-hour drive (fresh pages each time).
-std::array<std::string, 2> estimates_text(const std::vector<estimators::Estimate>& estimates) {
+// after the other (the header, then the rows). A long run's rows are formatted in two halves
+// at once: the second core is idle by then (imu.csv was parsed long before), and the shortest
+// round-trip text of ~12 numbers a row is most of the writing (36 000 rows of the 1-hour
+// drive). The halves are spans of the run's vector and are written as they are: copying the
+// estimates, or joining the texts (the header and a 3.3 MB half were ~15 ms of the 1-hour
+// drive's write), cost more than the formatting (fresh pages each time).
+std::array<std::string, 3> estimates_text(const std::vector<estimators::Estimate>& estimates) {
   const auto format = [](std::span<const estimators::Estimate> part) {
     std::string text;
     eval::append_estimates_csv_rows(text, part);
     return text;
   };
-  std::array<std::string, 2> text;
+  std::array<std::string, 3> text;
   text[0] = eval::estimates_csv_header() + "\n";
   constexpr std::size_t kSplitMin = 8192;  // ~1.5 MB of text: a smaller run needs no thread
   if (estimates.size() < kSplitMin) {
@@ -140,8 +141,8 @@ std::array<std::string, 2> estimates_text(const std::vector<estimators::Estimate
   const std::span<const estimators::Estimate> all(estimates);
   const std::size_t middle = estimates.size() / 2;
   std::future<std::string> head = std::async(std::launch::async, format, all.first(middle));
-  text[1] = format(all.subspan(middle));
-  text[0] += head.get();
+  text[2] = format(all.subspan(middle));
+  text[1] = head.get();
   return text;
 }
 
@@ -149,7 +150,7 @@ std::array<std::string, 2> estimates_text(const std::vector<estimators::Estimate
 // messages.
 void write_estimates(const std::string& output,
                      const std::vector<estimators::Estimate>& estimates) {
-  const std::array<std::string, 2> text = estimates_text(estimates);
+  const std::array<std::string, 3> text = estimates_text(estimates);
   if (output == "-") {
     for (const std::string& part : text) std::cout << part;
     std::cout.flush();

@@ -320,54 +320,110 @@ struct Publication {
   std::size_t every = 0;
 };
 
-// The common loop of every record file: header, rows, time order. With a publication, the
-// records are handed to the feed's consumer while the loop runs: `out` is reserved for every
-// line of the text before the first row, so it never reallocates (the consumer reads the
-// attached storage), and it is not shrunk afterwards.
+// The common loop of every record file: header, rows, time order, as an object so that one
+// thread can parse two files in turn (imu.csv and wheel.csv, DatasetReading): step() parses
+// up to the first record at or after a time. With a publication, the records are handed to
+// the feed's consumer while the loop runs: `out` is reserved for every line of the text before
+// the first row, so it never reallocates (the consumer reads the attached storage), and it is
+// not shrunk afterwards.
+template <class Record, class ParseRow>
+class RecordParse {
+ public:
+  RecordParse(std::string_view text, const std::string& file, std::span<const ColumnSpec> columns,
+              bool strict_time, IssueLog& log, std::vector<Record>& out, ParseRow parse_row,
+              const Publication<Record>& publication)
+      : csv_(text, file, columns, log),
+        log_(log),
+        out_(out),
+        parse_row_(std::move(parse_row)),
+        feed_(publication.feed),
+        every_(publication.every),
+        until_publish_(publication.every),
+        order_(strict_time),
+        row_(csv_, log),
+        done_(!csv_.ok()) {
+    if (done_) return;
+    out.reserve(count_lines(text));
+    if (feed_ != nullptr) {
+      TAGNAV_CHECK(out.empty() && every_ >= 1, "a published parse starts empty");
+      feed_->attach(out.data(), out.capacity());
+    }
+  }
+  RecordParse(const RecordParse&) = delete;  // row_ refers to csv_
+  RecordParse& operator=(const RecordParse&) = delete;
+
+  // Parses rows until a record at or after `until_t` is taken (true) or the text ends (false).
+  bool step(double until_t = std::numeric_limits<double>::infinity()) {
+    if (done_) return false;
+    while (csv_.next()) {
+      if (feed_ != nullptr && !failed_ && log_.error_count() > 0) {
+        // The file will be refused (every error is still collected, for the exact report):
+        // the consumer may stop (EventStream ends a stream over a failed feed).
+        feed_->fail();
+        failed_ = true;
+      }
+      Record record;
+      if (!parse_row_(row_, record)) continue;
+      if (!order_.accept(record.t, csv_, log_)) continue;
+      last_t_ = record.t;
+      if (feed_ != nullptr) {
+        // A data row is a line: the reserve holds them all (count_lines counts one more).
+        TAGNAV_CHECK(out_.size() < out_.capacity(), "a published record vector must not move");
+        out_.push_back(record);
+        if (--until_publish_ == 0) {
+          feed_->publish(out_.size());
+          until_publish_ = every_;
+        }
+      } else {
+        out_.push_back(record);
+      }
+      if (record.t >= until_t) return true;
+    }
+    done_ = true;
+    return false;
+  }
+
+  // Time of the last record taken; -infinity before the first.
+  [[nodiscard]] double last_t() const noexcept { return last_t_; }
+
+  // After the last step: the "no data rows" warning, the memory given back; the data rows.
+  std::size_t finish() {
+    if (!csv_.ok()) return 0;
+    if (csv_.rows() == 0) log_.warning(csv_.file(), csv_.header_line(), "", "no data rows");
+    // Comment lines make the reserve an over-estimate; give memory back only when it matters
+    // (a shrink copies the whole vector).
+    if (feed_ == nullptr && out_.capacity() > out_.size() + out_.size() / 4 + 1024) {
+      out_.shrink_to_fit();
+    }
+    return csv_.rows();
+  }
+
+ private:
+  CsvReader csv_;
+  IssueLog& log_;
+  std::vector<Record>& out_;
+  ParseRow parse_row_;
+  RecordFeed<Record>* feed_;
+  std::size_t every_;
+  std::size_t until_publish_;
+  TimeOrder order_;
+  Row row_;
+  bool done_;
+  bool failed_ = false;
+  double last_t_ = -std::numeric_limits<double>::infinity();
+};
+
+// A whole file in one pass.
 template <class Record, class ParseRow>
 std::size_t parse_records(std::string_view text, const std::string& file,
                           std::span<const ColumnSpec> columns, bool strict_time, IssueLog& log,
                           std::vector<Record>& out, ParseRow&& parse_row,
                           const Publication<Record>& publication = {}) {
-  CsvReader csv(text, file, columns, log);
-  if (!csv.ok()) return 0;
-  out.reserve(count_lines(text));
-  RecordFeed<Record>* const feed = publication.feed;
-  if (feed != nullptr) {
-    TAGNAV_CHECK(out.empty() && publication.every >= 1, "a published parse starts empty");
-    feed->attach(out.data(), out.capacity());
+  RecordParse<Record, std::decay_t<ParseRow>> parse(text, file, columns, strict_time, log, out,
+                                                    std::forward<ParseRow>(parse_row), publication);
+  while (parse.step()) {
   }
-  std::size_t until_publish = publication.every;
-  bool failed = false;
-  TimeOrder order(strict_time);
-  const Row row(csv, log);
-  while (csv.next()) {
-    if (feed != nullptr && !failed && log.error_count() > 0) {
-      // The file will be refused (every error is still collected, for the exact report):
-      // the consumer may stop (EventStream ends a stream over a failed feed).
-      feed->fail();
-      failed = true;
-    }
-    Record record;
-    if (!parse_row(row, record)) continue;
-    if (!order.accept(record.t, csv, log)) continue;
-    if (feed != nullptr) {
-      // A data row is a line: the reserve holds them all (count_lines counts one more).
-      TAGNAV_CHECK(out.size() < out.capacity(), "a published record vector must not move");
-      out.push_back(record);
-      if (--until_publish == 0) {
-        feed->publish(out.size());
-        until_publish = publication.every;
-      }
-      continue;
-    }
-    out.push_back(record);
-  }
-  if (csv.rows() == 0) log.warning(file, csv.header_line(), "", "no data rows");
-  // Comment lines make the reserve an over-estimate; give memory back only when it matters
-  // (a shrink copies the whole vector).
-  if (feed == nullptr && out.capacity() > out.size() + out.size() / 4 + 1024) out.shrink_to_fit();
-  return csv.rows();
+  return parse.finish();
 }
 
 constexpr std::array<ColumnSpec, 7> kImuColumns{
@@ -391,33 +447,31 @@ constexpr std::array<ColumnSpec, 10> kTagColumns{{{"tag_id"},
 
 constexpr const char* kYawUnit = "rad (yaw from east, counter-clockwise; degrees?)";
 
+// imu.csv's and wheel.csv's rows (named: DirectoryRead::parse_imu_and_wheel parses them in turn).
+constexpr auto kImuRow = [](const Row& row, ImuRecord& r) {
+  bool ok = row.within(0, r.t, plausibility::kTime);
+  for (Eigen::Index i = 0; i < 3; ++i) {
+    ok &= row.within(1 + static_cast<std::size_t>(i), r.accel[i], plausibility::kAccel[i]);
+  }
+  for (Eigen::Index i = 0; i < 3; ++i) {
+    ok &= row.within(4 + static_cast<std::size_t>(i), r.gyro[i], plausibility::kGyro[i]);
+  }
+  return ok;
+};
+constexpr auto kWheelRow = [](const Row& row, WheelRecord& r) {
+  bool ok = row.within(0, r.t, plausibility::kTime);
+  ok &= row.within(1, r.speed, plausibility::kSpeed);
+  return ok;
+};
+
 void parse_imu(std::string_view text, const std::string& file, IssueLog& log,
                std::vector<ImuRecord>& out, const Publication<ImuRecord>& publication = {}) {
-  parse_records(
-      text, file, kImuColumns, true, log, out,
-      [](const Row& row, ImuRecord& r) {
-        bool ok = row.within(0, r.t, plausibility::kTime);
-        for (Eigen::Index i = 0; i < 3; ++i) {
-          ok &= row.within(1 + static_cast<std::size_t>(i), r.accel[i], plausibility::kAccel[i]);
-        }
-        for (Eigen::Index i = 0; i < 3; ++i) {
-          ok &= row.within(4 + static_cast<std::size_t>(i), r.gyro[i], plausibility::kGyro[i]);
-        }
-        return ok;
-      },
-      publication);
+  parse_records(text, file, kImuColumns, true, log, out, kImuRow, publication);
 }
 
 void parse_wheel(std::string_view text, const std::string& file, IssueLog& log,
                  std::vector<WheelRecord>& out, const Publication<WheelRecord>& publication = {}) {
-  parse_records(
-      text, file, kWheelColumns, true, log, out,
-      [](const Row& row, WheelRecord& r) {
-        bool ok = row.within(0, r.t, plausibility::kTime);
-        ok &= row.within(1, r.speed, plausibility::kSpeed);
-        return ok;
-      },
-      publication);
+  parse_records(text, file, kWheelColumns, true, log, out, kWheelRow, publication);
 }
 
 void parse_compass(std::string_view text, const std::string& file, IssueLog& log,
@@ -891,6 +945,13 @@ class DirectoryRead {
   void parse_sensor(std::size_t i, std::string_view text, const Publication<ImuRecord>& imu = {},
                     const Publication<WheelRecord>& wheel = {});
 
+  // imu.csv's and wheel.csv's texts (each absent when not loaded) parsed on the calling
+  // thread in turn, both published.
+  void parse_imu_and_wheel(std::optional<std::string_view> imu,
+                           std::optional<std::string_view> wheel,
+                           const Publication<ImuRecord>& imu_publication,
+                           const Publication<WheelRecord>& wheel_publication);
+
   // load_sensor + parse_sensor.
   void read_sensor(std::size_t i) {
     FileBuffer buffer;
@@ -1068,6 +1129,36 @@ void DirectoryRead::parse_sensor(std::size_t i, std::string_view text,
   }
 }
 
+void DirectoryRead::parse_imu_and_wheel(std::optional<std::string_view> imu_text,
+                                        std::optional<std::string_view> wheel_text,
+                                        const Publication<ImuRecord>& imu_publication,
+                                        const Publication<WheelRecord>& wheel_publication) {
+  if (!imu_text || !wheel_text) {
+    if (imu_text) parse_sensor(0, *imu_text, imu_publication);
+    if (wheel_text) parse_sensor(1, *wheel_text, {}, wheel_publication);
+    return;
+  }
+  RecordParse<ImuRecord, decltype(kImuRow)> imu(*imu_text, path_in(directory_, sensors_[0].name),
+                                                kImuColumns, true, sensor_logs_[0], data_.imu,
+                                                kImuRow, imu_publication);
+  RecordParse<WheelRecord, decltype(kWheelRow)> wheel(
+      *wheel_text, path_in(directory_, sensors_[1].name), kWheelColumns, true, sensor_logs_[1],
+      data_.wheel, kWheelRow, wheel_publication);
+  // The wheel rows up to the last IMU row's time, then the IMU rows this much further: both
+  // feeds advance together, so the estimation (which takes the events in time order) waits
+  // for neither longer than a publication. Every step takes at least one line.
+  constexpr double kImuLead_s = 1.0;
+  constexpr double kToTheEnd = std::numeric_limits<double>::infinity();
+  bool imu_more = true;
+  bool wheel_more = true;
+  while (imu_more || wheel_more) {
+    if (imu_more) imu_more = imu.step(wheel_more ? wheel.last_t() + kImuLead_s : kToTheEnd);
+    if (wheel_more) wheel_more = wheel.step(imu_more ? imu.last_t() : kToTheEnd);
+  }
+  (void)imu.finish();
+  (void)wheel.finish();
+}
+
 void DirectoryRead::read_groundtruth() {
   const std::string file = path_in(directory_, "groundtruth.csv");
   FileBuffer buffer;
@@ -1201,30 +1292,65 @@ struct DatasetReading::State {
   template <class Record, class Parse>
   void start(ReadingThread<Record>& reading, std::size_t sensor, std::vector<Record>& records,
              std::size_t publish_rows, Parse parse) {
+    const Publication<Record> publication{&reading.feed, publish_rows};
+    launch(
+        reading,
+        [this, &reading, sensor, publication, parse](const auto& loaded) {
+          const bool text = read.load_sensor(sensor, reading.buffer);
+          loaded();
+          if (text) parse(reading.buffer.view(), publication);
+        },
+        [&reading, &records] {
+          reading.buffer.release();  // here, not on the caller's thread at the end
+          reading.feed.close(records.size());
+        });
+  }
+
+  // imu.csv and wheel.csv the same way, both on imu's thread, in turn by time
+  // (DirectoryRead::parse_imu_and_wheel).
+  void start_imu_and_wheel(std::size_t publish_rows) {
+    launch(
+        imu,
+        [this, publish_rows](const auto& loaded) {
+          const bool imu_text = read.load_sensor(0, imu.buffer);
+          const bool wheel_text = read.load_sensor(1, wheel.buffer);
+          loaded();
+          read.parse_imu_and_wheel(imu_text ? std::optional(imu.buffer.view()) : std::nullopt,
+                                   wheel_text ? std::optional(wheel.buffer.view()) : std::nullopt,
+                                   {&imu.feed, publish_rows}, {&wheel.feed, publish_rows});
+        },
+        [this] {
+          imu.buffer.release();
+          wheel.buffer.release();
+          imu.feed.close(data.imu.size());
+          wheel.feed.close(data.wheel.size());
+        });
+    wheel_writer = &imu.thread;
+  }
+
+  // Runs `body(loaded)` on `reading`'s thread (`loaded()`: the files are mapped, their
+  // SensorInfo set), keeping its exception (e.g. bad_alloc) in reading.failure, then `close()`,
+  // also after a failure: the consumer may be waiting for the next record.
+  template <class Record, class Body, class Close>
+  static void launch(ReadingThread<Record>& reading, Body body, Close close) {
     std::promise<void> loaded;
     reading.loaded = loaded.get_future();
-    const Publication<Record> publication{&reading.feed, publish_rows};
-    reading.thread = std::thread([this, &reading, &records, sensor, publication, parse,
-                                  loaded = std::move(loaded)]() mutable {
+    reading.thread = std::thread([&reading, body, close, loaded = std::move(loaded)]() mutable {
       try {
-        const bool text = read.load_sensor(sensor, reading.buffer);
-        loaded.set_value();
-        if (text) parse(reading.buffer.view(), publication);
+        body([&loaded] { loaded.set_value(); });
       } catch (...) {
         reading.failure = std::current_exception();
       }
-      reading.buffer.release();  // here, not on the caller's thread at the end
-      // Also after a failure: the consumer may be waiting for the next record.
-      reading.feed.close(records.size());
+      close();
     });
   }
 
   Dataset data;  // before `read`, which refers to it
   DirectoryRead read;
   ReadingThread<ImuRecord> imu;
-  // wheel.csv the same way, when it is large enough for a thread of its own.
-  bool wheel_threaded = false;
+  // wheel.csv the same way when it is large enough: on a thread of its own, or on imu's.
   ReadingThread<WheelRecord> wheel;
+  const std::thread* wheel_writer = nullptr;  // the thread that parses wheel.csv; null: the caller
   bool finished = false;
   std::exception_ptr failure;  // what finish() throws
 };
@@ -1241,34 +1367,43 @@ DatasetReading::DatasetReading(const std::string& directory, const DatasetReadin
   // thread costs more than it saves). The size is a stat; the reader's own load decides
   // what the file is.
   const std::uintmax_t imu_bytes = file_bytes(path_in(directory, "imu.csv"));
-  if (imu_bytes == 0 || imu_bytes < options.imu_thread_min_bytes) {
+  const bool imu_threaded = imu_bytes > 0 && imu_bytes >= options.imu_thread_min_bytes;
+  if (!imu_threaded) {
     if (state.read.load_sensor(0, state.imu.buffer)) {
       state.read.parse_sensor(0, state.imu.buffer.view());
       state.imu.feed.attach(state.data.imu.data(), state.data.imu.capacity());
     }
     state.imu.feed.close(state.data.imu.size());
-  } else {
-    // MAP_POPULATE on the second thread: ~10k pages of page table for the hour's 48 MB.
-    state.start(state.imu, 0, state.data.imu, options.publish_rows,
-                [&state](std::string_view text, const Publication<ImuRecord>& publication) {
-                  state.read.parse_sensor(0, text, publication);
-                });
   }
-  // wheel.csv (sensor 1) on a thread of its own when large: the estimation need not wait for
-  // it (the rows are published as imu.csv's).
+  // A large wheel.csv (sensor 1) is parsed off this thread too, so that the estimation need
+  // not wait for it (its rows are published as imu.csv's): on a thread of its own where the
+  // machine has the cores, otherwise in turn with imu.csv on its thread.
   const std::uintmax_t wheel_bytes = file_bytes(path_in(directory, "wheel.csv"));
-  state.wheel_threaded = wheel_bytes > 0 && wheel_bytes >= options.wheel_thread_min_bytes &&
-                         std::thread::hardware_concurrency() >= options.wheel_thread_min_cores;
-  if (state.wheel_threaded) {
-    state.start(state.wheel, 1, state.data.wheel, options.publish_rows,
-                [&state](std::string_view text, const Publication<WheelRecord>& publication) {
-                  state.read.parse_sensor(1, text, {}, publication);
-                });
+  const bool wheel_large = wheel_bytes > 0 && wheel_bytes >= options.wheel_thread_min_bytes;
+  const bool wheel_own_thread =
+      std::thread::hardware_concurrency() >= options.wheel_thread_min_cores;
+  if (imu_threaded && wheel_large && !wheel_own_thread) {
+    state.start_imu_and_wheel(options.publish_rows);
+  } else {
+    if (imu_threaded) {
+      // MAP_POPULATE on the second thread: ~10k pages of page table for the hour's 48 MB.
+      state.start(state.imu, 0, state.data.imu, options.publish_rows,
+                  [&state](std::string_view text, const Publication<ImuRecord>& publication) {
+                    state.read.parse_sensor(0, text, publication);
+                  });
+    }
+    if (wheel_large && wheel_own_thread) {
+      state.start(state.wheel, 1, state.data.wheel, options.publish_rows,
+                  [&state](std::string_view text, const Publication<WheelRecord>& publication) {
+                    state.read.parse_sensor(1, text, {}, publication);
+                  });
+      state.wheel_writer = &state.wheel.thread;
+    }
   }
   // The other sensor files meanwhile, on this thread (an exception here joins the threads
   // in ~State before it leaves the constructor).
   for (std::size_t i = 1; i < DirectoryRead::kSensorFiles; ++i) {
-    if (i != 1 || !state.wheel_threaded) state.read.read_sensor(i);
+    if (i != 1 || state.wheel_writer == nullptr) state.read.read_sensor(i);
   }
   // data.meta.imu and data.meta.wheel complete before the caller reads the metadata (a load
   // that threw leaves its promise broken: its exception comes from finish()).
@@ -1283,7 +1418,9 @@ DatasetReading& DatasetReading::operator=(DatasetReading&&) noexcept = default;
 bool DatasetReading::failed_so_far() const noexcept {
   // imu.csv's (wheel.csv's) log is its thread's until it has joined; without one it is
   // complete.
-  return state_->read.has_errors(!state_->imu.thread.joinable(), !state_->wheel.thread.joinable());
+  const State& state = *state_;
+  return state.read.has_errors(!state.imu.thread.joinable(),
+                               state.wheel_writer == nullptr || !state.wheel_writer->joinable());
 }
 
 const Dataset& DatasetReading::dataset() const noexcept { return state_->data; }
@@ -1292,7 +1429,7 @@ const RecordFeed<ImuRecord>& DatasetReading::imu_feed() const noexcept { return 
 
 EventStream DatasetReading::events() const noexcept {
   return EventStream(state_->data, state_->imu.feed,
-                     state_->wheel_threaded ? &state_->wheel.feed : nullptr);
+                     state_->wheel_writer != nullptr ? &state_->wheel.feed : nullptr);
 }
 
 const Dataset& DatasetReading::finish() {

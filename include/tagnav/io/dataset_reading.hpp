@@ -24,15 +24,19 @@ struct DatasetReadingOptions {
   /// IMU rows parsed between two publications of the row count, >= 1 (1: every row). At
   /// 1024 a publication is ~0.3 ms of parsing: the consumer waits rarely and never long.
   std::size_t publish_rows = 1024;
-  /// wheel.csv of at least this many bytes is parsed on a thread of its own too (its rows
+  /// wheel.csv of at least this many bytes is parsed off the calling thread too (its rows
   /// published as imu.csv's, every publish_rows), so that the estimation does not wait for
   /// it: the 1-hour drive's 9.2 MB took ~40 ms of the main thread before the first event
   /// (docs/performance.md "Session 13"). 0: always (tests).
   std::size_t wheel_thread_min_bytes = std::size_t{1} << 20;
-  /// ... and only where the machine runs at least this many threads at once
-  /// (std::thread::hardware_concurrency): with two, the estimation, imu.csv's and wheel.csv's
-  /// threads share the cores and the estimation lost what it gained (measured on the 2-core
-  /// VM: the first event 31 ms earlier, the estimation 17–30 ms slower). 0: any machine.
+  /// ... on a thread of its own where the machine runs at least this many threads at once
+  /// (std::thread::hardware_concurrency); otherwise, when imu.csv has its thread, in turn
+  /// with imu.csv on that thread (by time: the wheel rows up to the last IMU row's time, then
+  /// the IMU rows a second further), else on the calling thread. With two cores a third
+  /// thread shared them with the estimation, which lost what it gained (measured on the
+  /// 2-core VM: the first event 31 ms earlier, the estimation 17–30 ms slower); in turn, the
+  /// first event is ~38 ms earlier for ~20 ms more estimation (docs/performance.md
+  /// "Session 14"). 0: any machine.
   unsigned wheel_thread_min_cores = 3;
 
   /// Throws tagnav::Error when publish_rows is 0.
@@ -48,7 +52,8 @@ struct DatasetReadingOptions {
 /// which waits for IMU rows not yet parsed; finish() joins the thread and throws when any
 /// file had an error. A caller that must not act on a broken dataset (write estimates)
 /// does so only after finish() returned. A large wheel.csv (DatasetReadingOptions::
-/// wheel_thread_min_bytes) is parsed and published the same way on a third thread.
+/// wheel_thread_min_bytes) is parsed and published the same way, on a third thread or in
+/// turn with imu.csv on the second.
 class DatasetReading {
  public:
   /// Reads all but imu.csv (see above). Throws only what read_dataset_inputs throws besides
@@ -63,20 +68,20 @@ class DatasetReading {
   DatasetReading& operator=(DatasetReading&&) noexcept;
 
   /// An error already found (dataset.yaml, tags.csv, a sensor file other than imu.csv and a
-  /// threaded wheel.csv, or those when they were parsed in the constructor): finish() will
-  /// throw.
+  /// wheel.csv read off the calling thread, or those when they were parsed in the
+  /// constructor): finish() will throw.
   [[nodiscard]] bool failed_so_far() const noexcept;
 
   /// The dataset as read so far: meta, tags and every sensor vector complete except `imu`
-  /// and, when it has a thread, `wheel`, which must not be touched before finish() returned
-  /// (read them through events() or imu_feed()). The object stays at this address while the
-  /// reading lives.
+  /// and, when read off the calling thread, `wheel`, which must not be touched before finish()
+  /// returned (read them through events() or imu_feed()). The object stays at this address while
+  /// the reading lives.
   [[nodiscard]] const Dataset& dataset() const noexcept;
   /// imu.csv's records as the second thread publishes them (closed when done).
   [[nodiscard]] const RecordFeed<ImuRecord>& imu_feed() const noexcept;
-  /// EventStream(dataset(), imu_feed(), the wheel's feed when threaded): every event of the
-  /// dataset in stream order, waiting for the IMU (and wheel) rows as they are parsed. Valid
-  /// while the reading lives.
+  /// EventStream(dataset(), imu_feed(), the wheel's feed when read off the calling thread): every
+  /// event of the dataset in stream order, waiting for the IMU (and wheel) rows as they are parsed.
+  /// Valid while the reading lives.
   [[nodiscard]] EventStream events() const noexcept;
 
   /// Waits for imu.csv (and wheel.csv); throws tagnav::Error with read_dataset_inputs' issues

@@ -7,6 +7,7 @@
 
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <type_traits>
 #include <variant>
@@ -75,14 +76,20 @@ TEST(RunOverReading, EstimatesEqualTheRunOverTheCompleteDataset) {
     // 10 Hz): the comparison below is over real output.
     ASSERT_GE(expected.estimates.size(), 15U) << method;
     // On the caller's thread (the default for a small file), on the second thread publishing
-    // every row (the most hand-overs; io's tests cover other paces), and with wheel.csv on a
-    // third thread too.
+    // every row (the most hand-overs; io's tests cover other paces), with wheel.csv on a
+    // third thread too, and with wheel.csv in turn with imu.csv on the second (no machine has
+    // the cores asked for).
+    constexpr unsigned kNoCoreCount = std::numeric_limits<unsigned>::max();
     for (const io::DatasetReadingOptions& reading_options :
          {io::DatasetReadingOptions{}, io::DatasetReadingOptions{0, 1},
-          io::DatasetReadingOptions{0, 1, 0, 0}}) {
-      const std::string what = method + ", published every " +
-                               std::to_string(reading_options.publish_rows) + " rows, wheel " +
-                               (reading_options.wheel_thread_min_bytes == 0 ? "threaded" : "not");
+          io::DatasetReadingOptions{0, 1, 0, 0},
+          io::DatasetReadingOptions{0, 1, 0, kNoCoreCount}}) {
+      const std::string what =
+          method + ", published every " + std::to_string(reading_options.publish_rows) +
+          " rows, wheel " +
+          (reading_options.wheel_thread_min_bytes > 0               ? "on the caller's thread"
+           : reading_options.wheel_thread_min_cores == kNoCoreCount ? "in turn with the IMU"
+                                                                    : "on its own thread");
       io::DatasetReading reading(dir.string(), reading_options);
       const DatasetContext reading_context(reading.dataset(), nullptr);
       const auto estimator = make_estimator(method, reading_context.context(), config);

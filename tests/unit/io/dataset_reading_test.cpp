@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <ostream>
 #include <random>
 #include <string>
@@ -242,7 +243,11 @@ TEST(GrowingImuStream, AFailedFeedEndsTheStreamWithAPrefixOfTheCompleteOne) {
 
 // The read paths compared: on the caller's thread (small file, the default threshold), and
 // on the second thread publishing every row, every 7 rows and at the default pace; then with
-// wheel.csv on a thread of its own too (beside the IMU's, and with imu.csv on the caller's).
+// wheel.csv on a thread of its own too (beside the IMU's, and with imu.csv on the caller's),
+// and with wheel.csv parsed in turn with imu.csv on its thread (a machine with fewer cores
+// than wheel_thread_min_cores).
+constexpr unsigned kNoCoreCount = std::numeric_limits<unsigned>::max();
+
 std::vector<DatasetReadingOptions> reading_paths() {
   constexpr std::size_t kPace = DatasetReadingOptions{}.publish_rows;
   constexpr std::size_t kImuMin = DatasetReadingOptions{}.imu_thread_min_bytes;
@@ -252,14 +257,30 @@ std::vector<DatasetReadingOptions> reading_paths() {
           DatasetReadingOptions{0, kPace},
           DatasetReadingOptions{0, 1, 0, 0},
           DatasetReadingOptions{0, 7, 0, 0},
-          DatasetReadingOptions{kImuMin, kPace, 0, 0}};
+          DatasetReadingOptions{kImuMin, kPace, 0, 0},
+          DatasetReadingOptions{0, 1, 0, kNoCoreCount},
+          DatasetReadingOptions{0, 7, 0, kNoCoreCount},
+          DatasetReadingOptions{kImuMin, kPace, 0, kNoCoreCount}};
+}
+
+// Where a small test dataset's wheel.csv is parsed with these options.
+enum class WheelPath { kCaller, kOwnThread, kImuThread };
+WheelPath wheel_path(const DatasetReadingOptions& o) {
+  if (o.wheel_thread_min_bytes > 0) return WheelPath::kCaller;  // the tests' files are small
+  if (std::thread::hardware_concurrency() >= o.wheel_thread_min_cores) return WheelPath::kOwnThread;
+  // The tests' imu.csv is small too: on the IMU's thread only when that threshold is 0.
+  return o.imu_thread_min_bytes == 0 ? WheelPath::kImuThread : WheelPath::kCaller;
 }
 
 std::string describe(const DatasetReadingOptions& o) {
+  const WheelPath wheel = wheel_path(o);
   return "IMU thread from " + std::to_string(o.imu_thread_min_bytes) +
          " bytes, wheel thread from " + std::to_string(o.wheel_thread_min_bytes) + " bytes and " +
-         std::to_string(o.wheel_thread_min_cores) + " cores, published every " +
-         std::to_string(o.publish_rows) + " rows";
+         std::to_string(o.wheel_thread_min_cores) + " cores (wheel.csv " +
+         (wheel == WheelPath::kCaller      ? "on the caller's thread"
+          : wheel == WheelPath::kOwnThread ? "on its own thread"
+                                           : "in turn with imu.csv") +
+         "), published every " + std::to_string(o.publish_rows) + " rows";
 }
 
 // Every file of a dataset as the deterministic writer prints it: equal texts, equal data.
@@ -412,8 +433,8 @@ TEST(DatasetReading, ErrorsInTheOtherFilesAreKnownFirstAndReportedInFileOrder) {
   EXPECT_THAT(expected[0], ::testing::HasSubstr("imu.csv:300"));  // imu.csv first, as read
   for (const DatasetReadingOptions& options : reading_paths()) {
     const DatasetReading reading(dir.str(), options);
-    // A wheel.csv on its own thread is still being read: its error is finish()'s.
-    if (options.wheel_thread_min_bytes > 0 || options.wheel_thread_min_cores > 0) {
+    // A wheel.csv read off the caller's thread is still being read: its error is finish()'s.
+    if (wheel_path(options) == WheelPath::kCaller) {
       EXPECT_TRUE(reading.failed_so_far()) << describe(options);
     }
     EXPECT_EQ(reading_errors(dir.str(), options), expected) << describe(options);
@@ -425,6 +446,85 @@ TEST(DatasetReading, ErrorsInTheOtherFilesAreKnownFirstAndReportedInFileOrder) {
     EXPECT_TRUE(reading.failed_so_far()) << where;
     EXPECT_EQ(reading_errors(where, {}), inputs_errors(where)) << where;
   }
+}
+
+// wheel.csv parsed in turn with imu.csv on one thread (the 2-core path): the same events, the
+// same dataset and the same report as read_dataset_inputs, with the files overlapping in
+// time or not, one much longer than the other, wheel.csv broken or absent.
+TEST(DatasetReading, WheelInTurnWithImuGivesReadDatasetInputsEventsAndReport) {
+  ScratchDir dir, out;
+  const DatasetReadingOptions in_turn_every_row{0, 1, 0, kNoCoreCount};
+  const DatasetReadingOptions in_turn{0, 64, 0, kNoCoreCount};
+  ASSERT_EQ(wheel_path(in_turn), WheelPath::kImuThread);
+  struct Layout {
+    std::string what;
+    int imu_rows;
+    int wheel_rows;
+    double wheel_start_s;  // the IMU's rows start at 1/3 s
+  };
+  const std::vector<Layout> layouts{
+      {"overlapping, 100 Hz each", 3000, 3000, 0.337},
+      {"wheel.csv ten times longer", 300, 3000, 0.0},
+      {"imu.csv ten times longer", 3000, 300, 5.0},
+      {"wheel.csv after the last IMU row", 500, 500, 100.0},
+  };
+  int n = 0;
+  for (const Layout& layout : layouts) {
+    Dataset original = example_dataset();
+    original.imu = imu_rows(layout.imu_rows);
+    original.wheel.clear();
+    for (int i = 0; i < layout.wheel_rows; ++i)
+      original.wheel.push_back({layout.wheel_start_s + 0.01 * i, 10.0 + std::sin(0.1 * i)});
+    write_dataset(original, dir.str());
+    const Dataset inputs = read_dataset_inputs(dir.str());
+    const std::vector<Seen> expected = seen_of(EventStream(inputs));
+    const std::vector<std::string> expected_files = files_of(inputs, out, "inputs");
+    for (const DatasetReadingOptions& options : {in_turn_every_row, in_turn}) {
+      DatasetReading reading(dir.str(), options);
+      EXPECT_EQ(seen_of(reading.events()), expected) << layout.what << ", " << describe(options);
+      const Dataset& read = reading.finish();
+      EXPECT_EQ(files_of(read, out, "read" + std::to_string(n++)), expected_files)
+          << layout.what << ", " << describe(options);
+    }
+  }
+  // Broken: a bad number, a time step back, a short last row without its newline, both files
+  // broken; then wheel.csv absent (a warning; the IMU alone on the thread).
+  const std::string wheel_file = dir.file("wheel.csv");
+  const std::string imu_file = dir.file("imu.csv");
+  Dataset original = example_dataset();
+  original.imu = imu_rows(2000);
+  original.wheel.clear();
+  for (int i = 0; i < 2000; ++i) original.wheel.push_back({0.34 + 0.01 * i, 10.0});
+  write_dataset(original, dir.str());
+  const std::string clean_wheel = test::read_text(wheel_file);
+  const std::string clean_imu = test::read_text(imu_file);
+  const auto expect_same_report = [&](const std::string& what) {
+    const std::vector<std::string> expected = inputs_errors(dir.str());
+    for (const DatasetReadingOptions& options : {in_turn_every_row, in_turn}) {
+      EXPECT_EQ(reading_errors(dir.str(), options), expected) << what << ", " << describe(options);
+      EXPECT_EQ(reading_errors(dir.str(), options, /*consume=*/false), expected)
+          << what << ", not consumed, " << describe(options);
+    }
+    return expected.size();
+  };
+  test::replace_line(wheel_file, 1000, "9.99,fast");
+  EXPECT_EQ(expect_same_report("a bad wheel speed"), 1U);
+  test::write_text(wheel_file, clean_wheel);
+  test::replace_line(wheel_file, 1500, "0.5,10");
+  EXPECT_EQ(expect_same_report("a wheel time step back"), 1U);
+  test::write_text(wheel_file, clean_wheel.substr(0, clean_wheel.size() - 3));
+  EXPECT_EQ(expect_same_report("wheel.csv truncated"), 1U);
+  test::write_text(wheel_file, clean_wheel);
+  test::replace_line(wheel_file, 10, "0.4,fast");
+  test::replace_line(imu_file, 1900, "1,0,0,9.8,0,0,x");
+  EXPECT_EQ(expect_same_report("both files broken"), 2U);
+  test::write_text(imu_file, clean_imu);
+  std::filesystem::remove(wheel_file);
+  EXPECT_EQ(expect_same_report("wheel.csv absent"), 0U);
+  const Dataset inputs = read_dataset_inputs(dir.str());
+  DatasetReading reading(dir.str(), in_turn);
+  EXPECT_EQ(seen_of(reading.events()), seen_of(EventStream(inputs)));
+  EXPECT_TRUE(reading.finish().wheel.empty());
 }
 
 TEST(DatasetReading, OptionsAreValidated) {
