@@ -171,4 +171,34 @@ ScalarPrediction predict_gyro_bias(const State& x) {
   return out;
 }
 
+namespace {
+constexpr double kMinTruncatedMass = 1e-9;
+}  // namespace
+
+std::optional<TruncationRow> truncation_row(double m, double variance, double limit) {
+  if (!(variance > 0.0) || !std::isfinite(m) || !std::isfinite(variance)) return std::nullopt;
+  const double s = std::sqrt(variance);
+  // Mirrored so that the mean is on the upper side: the mass inside is then Φ(b) − Φ(a) with
+  // Φ(a) the smaller term, without cancellation.
+  const double sign = m < 0.0 ? -1.0 : 1.0;
+  const double mean = sign * m;
+  const double a = (-limit - mean) / s;
+  const double b = (limit - mean) / s;
+  if (b > kTruncationSigmas && a < -kTruncationSigmas) return std::nullopt;
+  const auto pdf = [](double u) {
+    return std::exp(-0.5 * u * u) / std::sqrt(2.0 * std::numbers::pi);
+  };
+  const auto cdf = [](double u) { return 0.5 * std::erfc(-u / std::numbers::sqrt2); };
+  const double mass = cdf(b) - cdf(a);
+  if (!(mass > kMinTruncatedMass)) return std::nullopt;
+  const double ratio = (pdf(a) - pdf(b)) / mass;
+  const double truncated_mean = mean + s * ratio;
+  const double truncated_variance =
+      variance * (1.0 + (a * pdf(a) - b * pdf(b)) / mass - ratio * ratio);
+  if (!(truncated_variance > 0.0 && truncated_variance < variance)) return std::nullopt;
+  const double r = variance * truncated_variance / (variance - truncated_variance);
+  const double z = mean + (truncated_mean - mean) * (variance + r) / variance;
+  return TruncationRow{sign * z, std::sqrt(r)};
+}
+
 }  // namespace tagnav::estimators::tight

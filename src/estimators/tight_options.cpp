@@ -286,7 +286,8 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"margin_m", &O::RoadConstraint::margin_m},
             {"sigma_m", &O::RoadConstraint::sigma_m},
             {"heading_sigma_rad", &O::RoadConstraint::heading_sigma_rad},
-            {"scored", &O::RoadConstraint::scored}});
+            {"scored", &O::RoadConstraint::scored},
+            {"truncated", &O::RoadConstraint::truncated}});
   read_map(reader, "self_calibration", o.self_calibration,
            {{"passes", &O::SelfCalibration::passes}});
   read_map(reader, "lock", o.lock,

@@ -70,16 +70,34 @@ void TightEstimator::Impl::constrain_to_road(Hypothesis& h) {
   const State& x = h.filter.state();
   const geo::RoadCoordinates rc = road->project(Eigen::Vector3d(x(0), x(1), h.road.height_m));
   const double limit = std::max(0.5 * road->width_m() - options.road_constraint.margin_m, 0.0);
-  if (std::abs(rc.offset_m) > limit) {
+  const auto offset_row = [&] {
     const Eigen::Vector3d normal = road->normal_at(rc.station_m);
     const Eigen::Vector3d centre = road->point_at(rc.station_m, 0.0);
     tight::ScalarPrediction offset;
     offset.value = normal.x() * (x(0) - centre.x()) + normal.y() * (x(1) - centre.y());
     offset.H(tight::kPe) = normal.x();
     offset.H(tight::kPn) = normal.y();
-    tight::RowNoise noise;
-    noise.sigma = options.road_constraint.sigma_m;
-    noise.pseudo = !options.road_constraint.scored;
+    return offset;
+  };
+  tight::RowNoise noise;
+  noise.sigma = options.road_constraint.sigma_m;
+  noise.pseudo = !options.road_constraint.scored;
+  if (options.road_constraint.truncated) {
+    // The offset's Gaussian truncated to the road (tight::truncation_row) instead of the clamp
+    // row, which sets the lateral σ to <= sigma_m at once however far inside the car may be:
+    // on the RFID outage drive (seed 2) it took σ from 0.46 to 0.12 m with the estimate 1.2 m
+    // off, which the returning readings then locked onto a wrong fringe (docs/methods/tight.md
+    // "Session 14").
+    const tight::ScalarPrediction offset = offset_row();
+    const double variance = offset.H * h.filter.covariance() * offset.H.transpose();
+    if (const auto row = tight::truncation_row(offset.value, variance, limit)) {
+      noise.sigma = row->sigma;
+      static_cast<void>(h.filter.update(offset, row->z, noise));
+    } else if (std::abs(offset.value) > limit) {  // far outside: the clamp row
+      static_cast<void>(h.filter.update(offset, std::copysign(limit, offset.value), noise));
+    }
+  } else if (std::abs(rc.offset_m) > limit) {
+    const tight::ScalarPrediction offset = offset_row();
     static_cast<void>(h.filter.update(offset, std::copysign(limit, offset.value), noise));
   }
   if (options.road_constraint.heading_sigma_rad > 0.0) {

@@ -241,6 +241,11 @@ struct TightOptions {
     /// (tight_filter.hpp, RowNoise::pseudo) — the hypotheses held at the road's edge were
     /// rewarded for it and won most of S's starts there.
     bool scored = false;
+    /// true (default since session 14): the offset limit as an inequality — the offset's
+    /// Gaussian truncated to the road (its moments as one row, tight::truncation_row) wherever
+    /// a limit is within 4 σ, for the committed filter and every search hypothesis alike;
+    /// false (sessions 1–13): the row "offset = limit" with sigma_m, beyond the limit only.
+    bool truncated = true;
   } road_constraint;
   /// Site self-calibration (issue 14 item 6), offline: with `smooth: true`, after the drive
   /// the log-distance law (r1, n) is refitted to the readings against the *smoothed* antenna

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 namespace tagnav::estimators::tight {
@@ -129,5 +130,24 @@ struct ScalarPrediction {
 [[nodiscard]] ScalarPrediction predict_speed(const State& x);
 /// zero yaw rate when stopped: measured gyro z = b_g.
 [[nodiscard]] ScalarPrediction predict_gyro_bias(const State& x);
+
+/// The inequality |offset| <= limit on a scalar of the state (the road's lateral offset) as one
+/// row: the scalar's Gaussian N(m, s²), s² = H P Hᵀ, truncated to [−limit, limit] (the "PDF
+/// truncation" of D. Simon, "Kalman filtering with state constraints: a survey", IET Control
+/// Theory Appl. 4(8), 2010): the doubly truncated normal's mean m_t and variance s_t², given as
+/// the measurement z with noise σ = √R whose Kalman update yields them exactly:
+/// R = s² s_t² / (s² − s_t²), z = m + (m_t − m)(s² + R) / s².
+struct TruncationRow {
+  double z = 0.0;
+  double sigma = 0.0;
+};
+/// Rows only where a limit is within this many σ of the mean (elsewhere the truncation moves
+/// the moments by less than ~1e-4 σ).
+inline constexpr double kTruncationSigmas = 4.0;
+/// Nullopt when both limits are beyond kTruncationSigmas, or when the Gaussian keeps less than
+/// 1e-9 of its mass inside (the mean many σ outside: the moments lose their digits; the
+/// caller then clamps), or for a non-finite mean or variance <= 0.
+[[nodiscard]] std::optional<TruncationRow> truncation_row(double mean, double variance,
+                                                          double limit);
 
 }  // namespace tagnav::estimators::tight

@@ -797,10 +797,15 @@ struct LostAndFound {
   RunOut lost;
   RunOut found;
 };
+// The opt-in fringe scan as session 8 measured it: the coherent law, and the road's offset
+// limit as the clamp row. With the truncated limit (the default since session 14) this
+// start's lateral σ of 1 m is cut to the road at once and the scan's shifts no longer bring
+// the 1.5 m start back (0.90 m after 5 s; 3.58 m without the scan): docs/methods/tight.md
+// "Session 14".
 LostAndFound start_at(const Drive& drive, double x0) {
   const std::string image =
       "{image: {frequency_mhz: 312, wall_reflection: -0.6, floor_reflection: -0.4, "
-      "ceiling_reflection: -0.6, fringe_averaging: false}, ";
+      "ceiling_reflection: -0.6, fringe_averaging: false}, road_constraint: {truncated: false}, ";
   const std::string start = "initial: {position: [" + std::to_string(x0) +
                             ", -1.75], yaw: 0.0, speed_mps: 8.0, sigma_position_m: 1.0}}";
   return {run(drive, image + start), run(drive, image + kScan + ", " + start)};
@@ -871,6 +876,27 @@ Drive without_readings(Drive drive, double from_s, double to_s) {
     return rfid != nullptr && rfid->t >= from_s && rfid->t < to_s;
   });
   return drive;
+}
+
+TEST(TightEstimator, RoadOffsetLimitTruncatesInsteadOfClampingTheLateralSigma) {
+  // GIVEN the tunnel drive without readings, started 0.05 m beyond the offset limit (half the
+  // 7 m road less 0.6 m) with σ 0.46 m (the RFID outage drive of docs/methods/tight.md
+  // "Session 14") WHEN the first epoch closes THEN the truncated limit pulls the estimate
+  // ~0.4 m inside and leaves σ ≈ 0.27 m, where the clamp row put it at the limit with σ
+  // < 0.2 m (0.18 m by hand).
+  const Drive drive = without_readings(tunnel_drive(), 0.0, 1e9);
+  const std::string start =
+      "initial: {position: [20.0, 2.95], yaw: 0.0, speed_mps: 8.0, sigma_position_m: 0.46}";
+  const RunOut truncated = run(drive, "{" + start + "}");
+  const RunOut clamped = run(drive, "{road_constraint: {truncated: false}, " + start + "}");
+  ASSERT_FALSE(truncated.estimates.empty());
+  ASSERT_FALSE(clamped.estimates.empty());
+  const Estimate& t = truncated.estimates.front();
+  const Estimate& c = clamped.estimates.front();
+  EXPECT_NEAR(t.position.y(), 2.55, 0.1);
+  EXPECT_NEAR(std::sqrt(t.covariance(1, 1)), 0.27, 0.05);
+  EXPECT_NEAR(c.position.y(), 2.9, 0.05);
+  EXPECT_LT(std::sqrt(c.covariance(1, 1)), 0.2);
 }
 
 TEST(TightEstimator, OutageOpensAReSearchWhenTheReadingsReturn) {
