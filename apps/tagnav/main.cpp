@@ -5,10 +5,36 @@
 #include <exception>
 #include <iostream>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include "commands.hpp"
 #include "tagnav/core/error.hpp"
 
+namespace {
+
+// glibc's allocator serves a block above its mmap threshold (128 KB at first, raised as such
+// blocks are freed) from fresh pages and gives a freed heap top back above its trim threshold.
+// The LS-SVM search allocates and frees several 200 x 200 matrices per candidate (~600
+// candidate solves in one `tagnav calibrate` with its 5-fold check): each came back as fresh
+// pages, 0.6-0.9 s of page faults in a 1.6-2.2 s calibrate of N = 5,000 readings. Fixed
+// thresholds keep freed memory in the process for the next allocation: the same calibrate in
+// 0.4-0.5 s (docs/performance.md "Session 14"). A command-line process; the library does not
+// touch the allocator.
+void keep_freed_memory() {
+#if defined(__GLIBC__)
+  constexpr int kMmapThresholdBytes = 32 << 20;  // glibc's largest allowed value
+  constexpr int kTrimThresholdBytes = 256 << 20;
+  mallopt(M_MMAP_THRESHOLD, kMmapThresholdBytes);
+  mallopt(M_TRIM_THRESHOLD, kTrimThresholdBytes);
+#endif
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  keep_freed_memory();
   CLI::App app{
       "tagnav - lane-level vehicle positioning from roadside RFID tags and in-vehicle sensors\n"
       "(IMU, wheel speed, compass) where GPS fails. Implements Togashi et al. (multi-antenna\n"
