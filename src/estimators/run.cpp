@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 
+#include "tagnav/core/huge_pages.hpp"
 #include "tagnav/estimators/lane_recognition.hpp"
 #include "tagnav/estimators/registry.hpp"
 #include "tagnav/io/event_stream.hpp"
@@ -33,6 +34,7 @@ void reserve_for_stream(std::vector<Estimate>& estimates, std::size_t fed, std::
   const double per_event = static_cast<double>(estimates.size()) / static_cast<double>(fed);
   const auto expected = static_cast<std::size_t>(per_event * static_cast<double>(total) * 1.02);
   estimates.reserve(expected + 16);
+  core::advise_huge_pages(estimates);  // written once, front to back
 }
 
 }  // namespace

@@ -29,6 +29,7 @@
 #include "dataset_yaml.hpp"
 #include "issue_log.hpp"
 #include "tagnav/core/error.hpp"
+#include "tagnav/core/huge_pages.hpp"
 #include "tagnav/geo/local_frame.hpp"
 #include "tagnav/io/dataset_io.hpp"
 #include "tagnav/io/dataset_reading.hpp"
@@ -344,6 +345,7 @@ class RecordParse {
         done_(!csv_.ok()) {
     if (done_) return;
     out.reserve(count_lines(text));
+    core::advise_huge_pages(out);  // the 1-hour imu.csv's 20 MB: 10 faults instead of 5 000
     if (feed_ != nullptr) {
       TAGNAV_CHECK(out.empty() && every_ >= 1, "a published parse starts empty");
       feed_->attach(out.data(), out.capacity());
