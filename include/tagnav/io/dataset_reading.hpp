@@ -35,8 +35,8 @@ struct DatasetReadingOptions {
   /// the IMU rows a second further), else on the calling thread. With two cores a third
   /// thread shared them with the estimation, which lost what it gained (measured on the
   /// 2-core VM: the first event 31 ms earlier, the estimation 17–30 ms slower); in turn, the
-  /// first event is ~38 ms earlier for ~20 ms more estimation (docs/performance.md
-  /// "Session 14"). 0: any machine.
+  /// first event is ~40 ms earlier for 25–35 ms more estimation, a net gain of 3–20 ms
+  /// (docs/performance.md "Session 14"). 0: any machine.
   unsigned wheel_thread_min_cores = 3;
 
   /// Throws tagnav::Error when publish_rows is 0.
