@@ -415,6 +415,14 @@ class RecordParse {
   double last_t_ = -std::numeric_limits<double>::infinity();
 };
 
+// A parse run through the whole text; its data rows.
+template <class Parse>
+std::size_t parse_to_end(Parse& parse) {
+  while (parse.step()) {
+  }
+  return parse.finish();
+}
+
 // A whole file in one pass.
 template <class Record, class ParseRow>
 std::size_t parse_records(std::string_view text, const std::string& file,
@@ -423,9 +431,7 @@ std::size_t parse_records(std::string_view text, const std::string& file,
                           const Publication<Record>& publication = {}) {
   RecordParse<Record, std::decay_t<ParseRow>> parse(text, file, columns, strict_time, log, out,
                                                     std::forward<ParseRow>(parse_row), publication);
-  while (parse.step()) {
-  }
-  return parse.finish();
+  return parse_to_end(parse);
 }
 
 constexpr std::array<ColumnSpec, 7> kImuColumns{
@@ -449,7 +455,7 @@ constexpr std::array<ColumnSpec, 10> kTagColumns{{{"tag_id"},
 
 constexpr const char* kYawUnit = "rad (yaw from east, counter-clockwise; degrees?)";
 
-// imu.csv's and wheel.csv's rows (named: DirectoryRead::parse_imu_and_wheel parses them in turn).
+// imu.csv's and wheel.csv's rows.
 constexpr auto kImuRow = [](const Row& row, ImuRecord& r) {
   bool ok = row.within(0, r.t, plausibility::kTime);
   for (Eigen::Index i = 0; i < 3; ++i) {
@@ -466,14 +472,31 @@ constexpr auto kWheelRow = [](const Row& row, WheelRecord& r) {
   return ok;
 };
 
+// imu.csv's and wheel.csv's parses: one spec each for a file read in one pass (parse_imu,
+// parse_wheel) and for the two read in turn (DirectoryRead::parse_imu_and_wheel).
+using ImuParse = RecordParse<ImuRecord, decltype(kImuRow)>;
+using WheelParse = RecordParse<WheelRecord, decltype(kWheelRow)>;
+
+ImuParse imu_parse(std::string_view text, const std::string& file, IssueLog& log,
+                   std::vector<ImuRecord>& out, const Publication<ImuRecord>& publication) {
+  return {text, file, kImuColumns, true, log, out, kImuRow, publication};
+}
+
+WheelParse wheel_parse(std::string_view text, const std::string& file, IssueLog& log,
+                       std::vector<WheelRecord>& out, const Publication<WheelRecord>& publication) {
+  return {text, file, kWheelColumns, true, log, out, kWheelRow, publication};
+}
+
 void parse_imu(std::string_view text, const std::string& file, IssueLog& log,
                std::vector<ImuRecord>& out, const Publication<ImuRecord>& publication = {}) {
-  parse_records(text, file, kImuColumns, true, log, out, kImuRow, publication);
+  ImuParse parse = imu_parse(text, file, log, out, publication);
+  parse_to_end(parse);
 }
 
 void parse_wheel(std::string_view text, const std::string& file, IssueLog& log,
                  std::vector<WheelRecord>& out, const Publication<WheelRecord>& publication = {}) {
-  parse_records(text, file, kWheelColumns, true, log, out, kWheelRow, publication);
+  WheelParse parse = wheel_parse(text, file, log, out, publication);
+  parse_to_end(parse);
 }
 
 void parse_compass(std::string_view text, const std::string& file, IssueLog& log,
@@ -1140,12 +1163,10 @@ void DirectoryRead::parse_imu_and_wheel(std::optional<std::string_view> imu_text
     if (wheel_text) parse_sensor(1, *wheel_text, {}, wheel_publication);
     return;
   }
-  RecordParse<ImuRecord, decltype(kImuRow)> imu(*imu_text, path_in(directory_, sensors_[0].name),
-                                                kImuColumns, true, sensor_logs_[0], data_.imu,
-                                                kImuRow, imu_publication);
-  RecordParse<WheelRecord, decltype(kWheelRow)> wheel(
-      *wheel_text, path_in(directory_, sensors_[1].name), kWheelColumns, true, sensor_logs_[1],
-      data_.wheel, kWheelRow, wheel_publication);
+  ImuParse imu = imu_parse(*imu_text, path_in(directory_, sensors_[0].name), sensor_logs_[0],
+                           data_.imu, imu_publication);
+  WheelParse wheel = wheel_parse(*wheel_text, path_in(directory_, sensors_[1].name),
+                                 sensor_logs_[1], data_.wheel, wheel_publication);
   // The wheel rows up to the last IMU row's time, then the IMU rows this much further: both
   // feeds advance together, so the estimation (which takes the events in time order) waits
   // for neither longer than a publication. Every step takes at least one line.
