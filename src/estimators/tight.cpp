@@ -313,7 +313,11 @@ void TightEstimator::Impl::wait(const io::Event& event) {
 
 void TightEstimator::Impl::process(const io::Event& event) {
   const double t = io::event_time(event);
-  if (phase == Phase::kWaiting && options.initial.position) start_known(t, options.initial);
+  // `initial:` describes the car when the drive starts: a search that restarts later (no
+  // hypothesis dominated) looks from its readings, never from that stale state again.
+  if (phase == Phase::kWaiting && options.initial.position && !commit_time) {
+    start_known(t, options.initial);
+  }
   if (phase != Phase::kCommitted && options.use_gnss) {
     if (const auto* fix = std::get_if<io::GnssRecord>(&event)) {
       // A fix beats the search: the readings gathered so far were before initialisation.

@@ -531,6 +531,27 @@ TEST(TightEstimator, StartSearchRefusesAFlatLikelihood) {
   EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
 }
 
+TEST(TightEstimator, ARestartedSearchDoesNotReturnToTheInitialState) {
+  // GIVEN an `initial:` state 230 m ahead of the car (a wrong start a user gave), on a 20 s
+  // drive: its readings do not fit, the lock is lost, the re-search around the estimate
+  // finds nothing and the search restarts. WHEN it restarts THEN it searches from the
+  // readings (the global search) instead of starting from the stale `initial:` state again,
+  // so the last 5 s are on the car.
+  constexpr double kSeconds = 20.0;
+  const Drive drive = make_drive(kDriveX0, kDriveSpeed, kSeconds, 11);
+  const RunOut out = run(drive,
+                         "{initial: {position: [250.0, -1.75], yaw: 0.0, speed_mps: 8.0, "
+                         "sigma_position_m: 0.3}, lock: {max_gated: 3}, start: {max_wait_s: 2}}");
+  EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
+  int late = 0;
+  for (const Estimate& e : out.estimates) {
+    if (e.t < kSeconds - 5.0) continue;
+    ++late;
+    EXPECT_LT((e.position.head<2>() - drive.truth(e.t)).norm(), 1.0) << "t " << e.t;
+  }
+  EXPECT_GT(late, 40);  // 10 Hz output: most of the last 5 s has a fix
+}
+
 TEST(TightEstimator, SearchRestartsOnlyAfterItsDistance) {
   // GIVEN the flat likelihood above (no hypothesis ever dominates, the 10 s drive at 8 m/s)
   // WHEN the search must also have travelled start.max_wait_m before it restarts THEN it
