@@ -181,6 +181,10 @@ void TightOptions::validate() const {
   require(non_negative(correlated.tag_decorrelation_m), "correlated.tag_decorrelation_m",
           "expected >= 0 [m] (0 = constant)");
   require(positive(correlated.forget_m), "correlated.forget_m", "expected > 0 [m]");
+  require(non_negative(compass_disturbance.sigma_rad), "compass_disturbance.sigma_rad",
+          "expected >= 0 [rad] (0 = off)");
+  require(positive(compass_disturbance.decorrelation_m), "compass_disturbance.decorrelation_m",
+          "expected > 0 [m]");
   require(non_negative(lanes.change_rate_per_s), "lanes.change_rate_per_s", "expected >= 0 [1/s]");
   require(lanes.emission_exponent > 0.0 && lanes.emission_exponent <= 1.0,
           "lanes.emission_exponent", "expected a value in (0, 1]");
@@ -312,6 +316,9 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"forget_m", &O::Correlated::forget_m},
             {"split", &O::Correlated::split},
             {"searching", &O::Correlated::searching}});
+  read_map(reader, "compass_disturbance", o.compass_disturbance,
+           {{"sigma_rad", &O::CompassDisturbance::sigma_rad},
+            {"decorrelation_m", &O::CompassDisturbance::decorrelation_m}});
   read_map(reader, "lanes", o.lanes,
            {{"enabled", &O::Lanes::enabled},
             {"change_rate_per_s", &O::Lanes::change_rate_per_s},

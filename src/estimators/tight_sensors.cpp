@@ -28,6 +28,9 @@ constexpr double kScanVetoShare = 0.25;
 constexpr double kOutlierRowShare = 0.15;
 // A wheel silent for longer than this no longer decides whether the car is stopped [s].
 constexpr double kWheelLiveS = 0.5;
+// The compass disturbance's key among the filter's shared errors (the tags' are their
+// indices in the tag database, far below it).
+constexpr std::size_t kCompassDisturbanceId = std::numeric_limits<std::size_t>::max();
 // Rows left out by the packet screen (TightOptions::Outliers).
 constexpr const char* kRssiPacketOutlier = "rssi outlier within its packet";
 
@@ -512,8 +515,20 @@ void TightEstimator::Impl::on_compass(const io::CompassRecord& record) {
     return;
   }
   advance(record.t);
+  const TightOptions::CompassDisturbance& d = options.compass_disturbance;
+  std::optional<tight::SharedError> disturbance;
+  if (d.sigma_rad > 0.0) {
+    disturbance.emplace();
+    disturbance->id = kCompassDisturbanceId;
+    disturbance->variance = d.sigma_rad * d.sigma_rad;
+    disturbance->decorrelation_m = d.decorrelation_m;
+    // Readings come every few metres at most: kept while the car passes ten lengths without
+    // one (a compass silent longer starts a fresh, independent disturbance).
+    disturbance->forget_m = 10.0 * d.decorrelation_m;
+  }
   update_all([](Hypothesis& h) { return tight::predict_compass(h.filter.state()); }, *compass,
-             plain_noise(options.compass_sigma_rad, true), false, reasons::kCompassGated);
+             plain_noise(options.compass_sigma_rad, true), false, reasons::kCompassGated,
+             disturbance ? &*disturbance : nullptr);
 }
 
 void TightEstimator::Impl::on_imu(const io::ImuRecord& record) {

@@ -79,6 +79,16 @@ struct TightOptions {
   double compass_sigma_rad = 0.05;   ///< compass 1σ [rad], > 0
   bool use_wheel = true;
   bool use_compass = true;
+  /// The compass's error that is fixed to the structure (steel, cables: docs/simulator.md
+  /// "Compass"): a Gauss–Markov process in distance travelled, shared by consecutive
+  /// readings, kept as a Schmidt-Kalman consider error beside the state (TightFilter's shared
+  /// errors) so that 10 readings a second are not counted as 10 independent headings.
+  /// compass_sigma_rad is then the readings' own (white) part. sigma_rad 0 = off. Default:
+  /// the simulator's tunnel compass (2° over 10 m), as the gyro's noise is its gyro's.
+  struct CompassDisturbance {
+    double sigma_rad = 0.035;       ///< 1σ of the disturbance [rad], >= 0 (0 = off)
+    double decorrelation_m = 10.0;  ///< its Gauss–Markov length in distance [m], > 0
+  } compass_disturbance;
   /// GNSS fixes (gnss.csv): the first one starts the filter (no search), each one is a
   /// horizontal position row of σ sigma_h_m (the fix's, else gnss_sigma_m) on the vehicle
   /// centre (the GNSS antenna's lever arm is taken as zero).

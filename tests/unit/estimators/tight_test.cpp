@@ -531,6 +531,73 @@ TEST(TightEstimator, StartSearchRefusesAFlatLikelihood) {
   EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
 }
 
+// The synthetic drive with a compass error fixed to the road (AR(1) in distance, the
+// simulator's model: 2° over 10 m, docs/simulator.md) on top of its bias and 1° of white
+// noise, and no tag heard from `gap_from_s` on: what the heading then rests on is the gyro
+// and the compass.
+Drive drive_with_compass_disturbance(double duration_s, double gap_from_s, unsigned seed) {
+  Drive drive = make_drive(kDriveX0, kDriveSpeed, duration_s, seed);
+  std::mt19937 rng(seed + 1000);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  constexpr double kSigma = 0.035;
+  constexpr double kLengthM = 10.0;
+  double disturbance = kSigma * gauss(rng);
+  double last_t = 0.0;
+  std::vector<io::Event> kept;
+  for (io::Event& event : drive.events) {
+    if (auto* c = std::get_if<io::CompassRecord>(&event)) {
+      const double rho = std::exp(-kDriveSpeed * (c->t - last_t) / kLengthM);
+      disturbance = rho * disturbance + std::sqrt(1.0 - rho * rho) * kSigma * gauss(rng);
+      last_t = c->t;
+      c->yaw = 0.03 + disturbance + 0.0175 * gauss(rng);
+    }
+    if (std::holds_alternative<io::RfidRecord>(event) && io::event_time(event) >= gap_from_s) {
+      continue;
+    }
+    kept.push_back(event);
+  }
+  drive.events = std::move(kept);
+  return drive;
+}
+
+TEST(TightEstimator, CompassDisturbanceKeepsTheHeadingHonestWithoutTags) {
+  // GIVEN the drive above with its tags silent after 8 s (8 s of gyro and compass alone),
+  // on eight seeds, WHEN the compass's structure-fixed error is modelled (compass_disturbance:
+  // a consider error shared by consecutive readings) THEN the cross-track error of the last
+  // second is smaller and its squared ratio to the reported σ is near 1 (honest), where with
+  // the 10 Hz readings taken as independent the error is larger and the σ overconfident.
+  const std::string start = std::string("{") + kKnownStart + ", ";
+  struct Figures {
+    double rms_m = 0.0;  // cross-track RMS over the last second of every seed
+    double ratio = 0.0;  // mean (error / σ)² over those epochs
+  };
+  auto last_second = [&](const std::string& extra) {
+    double sum2 = 0.0;
+    double ratio = 0.0;
+    int n = 0;
+    for (unsigned seed = 1; seed <= 8; ++seed) {
+      const Drive drive = drive_with_compass_disturbance(16.0, 8.0, seed);
+      const RunOut out = run(drive, start + extra + "}");
+      EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
+      for (const Estimate& e : out.estimates) {
+        if (e.t < 15.0) continue;
+        const double cross = e.position.y() - drive.truth(e.t).y();
+        sum2 += cross * cross;
+        ratio += cross * cross / e.covariance(1, 1);
+        ++n;
+      }
+    }
+    EXPECT_GT(n, 8 * 9);
+    return Figures{std::sqrt(sum2 / n), ratio / n};
+  };
+  // Measured when written: RMS 0.40 m, ratio 0.63 modelled; 0.93 m, ratio 24.8 independent.
+  const Figures modelled = last_second("compass_disturbance: {sigma_rad: 0.035}");
+  const Figures independent = last_second("compass_disturbance: {sigma_rad: 0}");
+  EXPECT_LT(modelled.rms_m, independent.rms_m);
+  EXPECT_LT(modelled.ratio, 2.0);
+  EXPECT_GT(independent.ratio, 2.0 * modelled.ratio);
+}
+
 TEST(TightEstimator, ARestartedSearchDoesNotReturnToTheInitialState) {
   // GIVEN an `initial:` state 230 m ahead of the car (a wrong start a user gave), on a 20 s
   // drive: its readings do not fit, the lock is lost, the re-search around the estimate
@@ -822,11 +889,13 @@ struct LostAndFound {
 // limit as the clamp row. With the truncated limit (the default since session 14) this
 // start's lateral σ of 1 m is cut to the road at once and the scan's shifts no longer bring
 // the 1.5 m start back (0.90 m after 5 s; 3.58 m without the scan): docs/methods/tight.md
-// "Session 14".
+// "Session 14". The same for the compass's disturbance (a consider error, the default since
+// session 15): with it the lock lost 2.5 m behind ends 1.91 m off with the scan.
 LostAndFound start_at(const Drive& drive, double x0) {
   const std::string image =
       "{image: {frequency_mhz: 312, wall_reflection: -0.6, floor_reflection: -0.4, "
-      "ceiling_reflection: -0.6, fringe_averaging: false}, road_constraint: {truncated: false}, ";
+      "ceiling_reflection: -0.6, fringe_averaging: false}, road_constraint: {truncated: false}, "
+      "compass_disturbance: {sigma_rad: 0}, ";
   const std::string start = "initial: {position: [" + std::to_string(x0) +
                             ", -1.75], yaw: 0.0, speed_mps: 8.0, sigma_position_m: 1.0}}";
   return {run(drive, image + start), run(drive, image + kScan + ", " + start)};
@@ -1351,6 +1420,11 @@ TEST(TightOptions, UnknownKeysAndBadValuesNameTheField) {
     FAIL() << "expected an Error";
   } catch (const Error& error) {
     EXPECT_NE(std::string(error.what()).find("start.station_step_m"), std::string::npos);
+  }
+  for (const char* bad :
+       {"{compass_disturbance: {sigma_rad: -0.01}}", "{compass_disturbance: {decorrelation_m: 0}}",
+        "{compass_disturbance: {sigma: 0.03}}"}) {
+    EXPECT_THROW(static_cast<void>(TightOptions::from_yaml(YAML::Load(bad))), Error) << bad;
   }
 }
 
