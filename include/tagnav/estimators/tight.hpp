@@ -80,7 +80,7 @@ struct TightOptions {
   bool use_wheel = true;
   bool use_compass = true;
   /// The compass's error that is fixed to the structure (steel, cables: docs/simulator.md
-  /// "Compass"): a Gauss–Markov process in distance travelled, shared by consecutive
+  /// "In-vehicle sensors"): a Gauss–Markov process in distance travelled, shared by consecutive
   /// readings, kept as a Schmidt-Kalman consider error beside the state (TightFilter's shared
   /// errors) so that 10 readings a second are not counted as 10 independent headings.
   /// compass_sigma_rad is then the readings' own (white) part. sigma_rad 0 = off. Default:
