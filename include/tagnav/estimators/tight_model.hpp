@@ -23,7 +23,7 @@ enum StateIndex : int {
   kGyroBias,     ///< gyro z bias [rad/s]: ω_true = ω_measured − b_g
   kAccelBias,    ///< accelerometer x bias [m/s²]: a_true = f_x − b_a − g sin θ
   kWheelScale,   ///< wheel scale error s: wheel = (1 + s) v
-  kCompassBias,  ///< compass bias [rad]: compass = ψ + b_c
+  kCompassBias,  ///< compass bias [rad]: compass = ψ + b_c (+ d: TightOptions::compass_disturbance)
   kStateDim
 };
 
