@@ -848,12 +848,15 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source_
         message << "antenna " << i << " at (" << a.x() << ", " << a.y() << ", " << a.z()
                 << ") m is outside the car (" << v.length_m << " m x " << v.width_m << " m x "
                 << v.height_m << " m: |x| <= length/2, |y| <= width/2, 0 <= z <= height)";
-        const std::string key =
-            antennas.IsSequence() ? "antennas[" + std::to_string(i) + "]" : "antennas";
-        throw Error(
-            context->file,
-            antennas.IsSequence() ? detail::line_of(antennas[i]) : detail::line_of(antennas),
-            vehicle.field(key), message.str());
+        // A listed lever arm is named with its line; a preset's antennas (`antennas` a name,
+        // or absent: the node is then undefined and must not be asked its type) are outside
+        // through antenna_height_m when it is given, else through the preset.
+        if (antennas.IsDefined() && antennas.IsSequence()) {
+          throw Error(context->file, detail::line_of(antennas[i]),
+                      vehicle.field("antennas[" + std::to_string(i) + "]"), message.str());
+        }
+        vehicle.fail(vehicle.has("antenna_height_m") ? "antenna_height_m" : "antennas",
+                     message.str());
       }
     }
     vehicle.finish();

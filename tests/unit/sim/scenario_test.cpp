@@ -144,6 +144,22 @@ TEST(Scenario, RoadLongerThanTheLimitIsRejectedAtItsShape) {
                                        "long.yaml"));
 }
 
+TEST(Scenario, PresetAntennasAboveTheCarAreRejectedAtTheirHeight) {
+  // Fuzzing (scenario_yaml, session 15) found a vehicle without `antennas:` whose
+  // antenna_height_m put the preset above the car: the message asked the absent node its
+  // type, and yaml-cpp's InvalidNode escaped instead of a tagnav::Error with its line.
+  const Error absent =
+      parse_error(replace(kValid, "  antennas: corners4\n", "  antenna_height_m: 5.0\n"));
+  EXPECT_EQ(absent.where().file, "bad.yaml");
+  EXPECT_EQ(absent.where().line, 16U);
+  EXPECT_EQ(absent.where().field, "vehicle.antenna_height_m");
+  EXPECT_THAT(absent.what(), HasSubstr("outside the car"));
+  const Error named = parse_error(
+      replace(kValid, "  antennas: corners4\n", "  antennas: corners4\n  antenna_height_m: 5.0\n"));
+  EXPECT_EQ(named.where().line, 17U);
+  EXPECT_EQ(named.where().field, "vehicle.antenna_height_m");
+}
+
 TEST(Scenario, WrongTypesAreRejected) {
   const Error e = parse_error(replace(kValid, "radius_m: 8", "radius_m: eight"));
   EXPECT_EQ(e.where().line, 7U);
