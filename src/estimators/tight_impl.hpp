@@ -94,6 +94,8 @@ struct TightEstimator::Impl {
   tight::TightFilter make_filter(const State& x, const StateMatrix& P) const;
   // The error a reading shares with the tag's other readings (TightOptions::Correlated).
   std::optional<tight::SharedError> shared_error(const Reading& r) const;
+  // The error a compass reading shares with its neighbours (TightOptions::CompassDisturbance).
+  std::optional<tight::SharedError> compass_error() const;
   // Fringe scan (TightOptions::Lock::scan_*): offsets from the committed estimate in road
   // axes (along, across) and their forgotten robust costs.
   std::vector<Eigen::Vector2d> scan_offsets;  // [0] = (0, 0), the estimate itself

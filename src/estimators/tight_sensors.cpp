@@ -224,6 +224,21 @@ std::optional<tight::SharedError> TightEstimator::Impl::shared_error(const Readi
   return error;
 }
 
+// The compass's error fixed to the structure (TightOptions::CompassDisturbance): one value
+// for the readings of a stretch of road, so ten a second are not ten independent headings.
+std::optional<tight::SharedError> TightEstimator::Impl::compass_error() const {
+  const TightOptions::CompassDisturbance& d = options.compass_disturbance;
+  if (!(d.sigma_rad > 0.0)) return std::nullopt;
+  tight::SharedError error;
+  error.id = kCompassDisturbanceId;
+  error.variance = d.sigma_rad * d.sigma_rad;
+  error.decorrelation_m = d.decorrelation_m;
+  // Readings come every few metres at most: kept while the car passes ten lengths without
+  // one (a compass silent longer starts a fresh, independent disturbance).
+  error.forget_m = 10.0 * d.decorrelation_m;
+  return error;
+}
+
 tight::RowNoise TightEstimator::Impl::rssi_noise(double sigma) const {
   tight::RowNoise noise;
   noise.sigma = sigma;
@@ -515,17 +530,7 @@ void TightEstimator::Impl::on_compass(const io::CompassRecord& record) {
     return;
   }
   advance(record.t);
-  const TightOptions::CompassDisturbance& d = options.compass_disturbance;
-  std::optional<tight::SharedError> disturbance;
-  if (d.sigma_rad > 0.0) {
-    disturbance.emplace();
-    disturbance->id = kCompassDisturbanceId;
-    disturbance->variance = d.sigma_rad * d.sigma_rad;
-    disturbance->decorrelation_m = d.decorrelation_m;
-    // Readings come every few metres at most: kept while the car passes ten lengths without
-    // one (a compass silent longer starts a fresh, independent disturbance).
-    disturbance->forget_m = 10.0 * d.decorrelation_m;
-  }
+  const std::optional<tight::SharedError> disturbance = compass_error();
   update_all([](Hypothesis& h) { return tight::predict_compass(h.filter.state()); }, *compass,
              plain_noise(options.compass_sigma_rad, true), false, reasons::kCompassGated,
              disturbance ? &*disturbance : nullptr);
