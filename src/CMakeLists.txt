@@ -41,10 +41,14 @@ tagnav_module(estimators DEPENDS filter ranging io site geo PUBLIC_LIBS yaml-cpp
 if(NOT TAGNAV_FILTER_EXACT_ROWS)
   target_compile_definitions(tagnav_estimators PUBLIC TAGNAV_FILTER_EXACT_ROWS=0)
 endif()
-# The fringe-averaged image law's ray-pair loop (tight_image.cpp) is written to vectorise; GCC's
-# -O2 cost model ("very cheap") refuses any loop that needs a remainder iteration.
-set_source_files_properties("${CMAKE_CURRENT_SOURCE_DIR}/estimators/tight_image.cpp"
-                            PROPERTIES COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU>:-fvect-cost-model=dynamic>")
+# The fringe-averaged image law's loops (tight_image.cpp) are written to vectorise; GCC's -O2
+# cost model ("very cheap") refuses any loop that needs a remainder iteration; a sqrt that may
+# set errno is a branch to a library call, and a comparison that may trap a branch rather than
+# a select, in the per-ray loop. Nothing in that file reads errno or the floating-point
+# exception flags, and neither option changes a result: sqrt and the selects are exact.
+set_source_files_properties(
+  "${CMAKE_CURRENT_SOURCE_DIR}/estimators/tight_image.cpp"
+  PROPERTIES COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU>:-fvect-cost-model=dynamic;-fno-math-errno;-fno-trapping-math>")
 tagnav_module(bound DEPENDS estimators sim ranging io site geo filter math PRIVATE_LIBS yaml-cpp)
 tagnav_module(eval DEPENDS bound estimators io geo sim)
 tagnav_module(report DEPENDS eval estimators io geo PRIVATE_LIBS nlohmann_json::nlohmann_json)

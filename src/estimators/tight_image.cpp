@@ -21,6 +21,14 @@ constexpr std::size_t kMaxImages = 2 * kMaxOrder + 2;
 // |F| floor: a perfect null would give h = −∞ and an infinite slope (the simulator's floor).
 constexpr double kMinFieldMagnitude = 1e-12;
 
+// x^n for the small orders here (n <= 2 · kMaxOrder) by repeated products: std::pow was a tenth
+// of the averaged law's cost; the products agree with it to a few ulp (exactly for ±2^-m).
+inline double integer_power(double x, int n) {
+  double p = 1.0;
+  for (int i = 0; i < n; ++i) p *= x;
+  return p;
+}
+
 struct Image1d {
   double coordinate = 0.0;  // image position along the axis (offset or height) [m]
   double gain = 1.0;        // product of the reflection coefficients met
@@ -37,10 +45,11 @@ std::size_t lateral_images(const ImageLaw& law, double y_t, std::array<Image1d, 
   const double w = law.width_m;
   for (int m = -law.max_order; m <= law.max_order; ++m) {
     const int even = 2 * std::abs(m);
-    if (even <= law.max_order) out[n++] = {2.0 * m * w + y_t, std::pow(law.wall_reflection, even)};
+    if (even <= law.max_order)
+      out[n++] = {2.0 * m * w + y_t, integer_power(law.wall_reflection, even)};
     const int odd = std::abs(2 * m - 1);
     if (odd <= law.max_order)
-      out[n++] = {2.0 * m * w - y_t - w, std::pow(law.wall_reflection, odd)};
+      out[n++] = {2.0 * m * w - y_t - w, integer_power(law.wall_reflection, odd)};
   }
   return n;
 }
@@ -60,11 +69,12 @@ std::size_t vertical_images(const ImageLaw& law, double z_t, std::array<Image1d,
   const double gc = law.ceiling_reflection;
   for (int m = -law.max_order; m <= law.max_order; ++m) {
     const int k = std::abs(m);
-    if (2 * k <= law.max_order) out[n++] = {2.0 * m * h + z_t, std::pow(gf, k) * std::pow(gc, k)};
+    if (2 * k <= law.max_order)
+      out[n++] = {2.0 * m * h + z_t, integer_power(gf, k) * integer_power(gc, k)};
     const int n_floor = m >= 1 ? m - 1 : -m + 1;
     const int n_ceiling = m >= 1 ? m : -m;
     if (n_floor + n_ceiling <= law.max_order) {
-      out[n++] = {2.0 * m * h - z_t, std::pow(gf, n_floor) * std::pow(gc, n_ceiling)};
+      out[n++] = {2.0 * m * h - z_t, integer_power(gf, n_floor) * integer_power(gc, n_ceiling)};
     }
   }
   return n;
@@ -140,45 +150,82 @@ void for_each_ray(const LinkRays& g, const ImageLaw& law, const ImageLink& link,
   }
 }
 
-// e^x for x <= 0 (to about 1e-10 relative; below −700 it is e^−700), branch-free so that the
+// 2^t for t <= 0 (to about 5e-9 relative; below −1000 it is 2^−1000), branch-free so that the
 // ray-pair loop below vectorises: as a scalar call per pair std::exp was half of the averaged
-// law's cost (bench/tight_bench.cpp, BM_TightRssiUpdateImageLawAveraged). The floor is
-// max(x, −700) written as ½ (x + f + |x − f|), a ternary would be a branch to GCC's
-// vectoriser; 2^n by the exponent bits, e^u on |u| <= ln 2 / 2 by its Taylor series to u^9
-// (remainder < 3e-10).
-inline double exp_non_positive(double x) {
-  constexpr double kFloor = -700.0;
+// law's cost (bench/tight_bench.cpp, BM_TightRssiUpdateImageLawAveraged). 2^n by the exponent
+// bits, 2^f = e^{f ln 2} on |f| <= ½ by its Taylor series to the 7th power (remainder < 5e-9,
+// far below what moves an RSSI prediction: 1e-8 of a coherence changes h by < 1e-6 dB).
+inline double exp2_non_positive(double t) {
   constexpr double kRound = 6755399441055744.0;  // 1.5 · 2^52: t + kRound rounds t to an integer
-  const double floored = 0.5 * (x + kFloor + std::abs(x - kFloor));
-  const double t = floored * std::numbers::log2e;
-  const double shifted = t + kRound;
+  const double floored = std::max(t, -1000.0);
+  const double shifted = floored + kRound;
   const double n = shifted - kRound;
-  const double u = (t - n) * std::numbers::ln2;
-  double p = 1.0 / 362880.0;
-  p = p * u + 1.0 / 40320.0;
-  p = p * u + 1.0 / 5040.0;
-  p = p * u + 1.0 / 720.0;
-  p = p * u + 1.0 / 120.0;
-  p = p * u + 1.0 / 24.0;
-  p = p * u + 1.0 / 6.0;
-  p = p * u + 0.5;
-  p = p * u + 1.0;
-  p = p * u + 1.0;
+  const double f = floored - n;
+  constexpr double c1 = std::numbers::ln2;
+  constexpr double c2 = c1 * c1 / 2.0;
+  constexpr double c3 = c2 * c1 / 3.0;
+  constexpr double c4 = c3 * c1 / 4.0;
+  constexpr double c5 = c4 * c1 / 5.0;
+  constexpr double c6 = c5 * c1 / 6.0;
+  constexpr double c7 = c6 * c1 / 7.0;
+  double p = c7;
+  p = p * f + c6;
+  p = p * f + c5;
+  p = p * f + c4;
+  p = p * f + c3;
+  p = p * f + c2;
+  p = p * f + c1;
+  p = p * f + 1.0;
   const std::int64_t exponent =
       std::bit_cast<std::int64_t>(shifted) - std::bit_cast<std::int64_t>(kRound);
   return p * std::bit_cast<double>(static_cast<std::uint64_t>(exponent + 1023) << 52);
 }
 
-// sin and cos of one angle in one call where the compiler has it (glibc's sincos: the same
-// results as sin and cos — 2·10⁷ random angles in [0, 3000) rad compared, no difference — in
-// about half their time); they were a fifth of the averaged law.
-inline void sin_cos(double angle, double& sine, double& cosine) {
-#if defined(__GNUC__) && !defined(__clang__)
-  __builtin_sincos(angle, &sine, &cosine);
-#else
-  sine = std::sin(angle);
-  cosine = std::cos(angle);
-#endif
+// Rounds x to the nearest integer (|x| < 2^51) without a call or a branch: adding 1.5 · 2^52
+// leaves the integer in the mantissa's low bits. Returns the integer as a double.
+inline double round_to_integer(double x) {
+  constexpr double kRound = 6755399441055744.0;  // 1.5 · 2^52
+  return (x + kRound) - kRound;
+}
+
+// sin and cos of 2π t for a phase t in cycles (|t| < 2^48), branch-free so that the per-ray
+// loop vectorises: as scalar calls glibc's sincos was a sixth of the averaged law. The
+// reduction is exact in cycles (4t − round(4t) is a quarter-cycle remainder f, |f| <= ½, and
+// round(4t) mod 4 the quadrant), so nothing of π's rounding enters; sin and cos of r = f π/2
+// (|r| <= π/4) by their Taylor series to r^15 and r^16 (remainders < 5e-17 and 3e-18). Against
+// glibc the results agree to a few 1e-16 (tight_image_test.cpp checks the whole law against a
+// reference written with std::exp and std::cos).
+inline void sin_cos_cycles(double t, double& sine, double& cosine) {
+  const double t4 = 4.0 * t;
+  const double n = round_to_integer(t4);
+  const double r = (t4 - n) * (0.5 * std::numbers::pi);
+  const double z = r * r;
+  double ps = 1.0 / 1307674368000.0;  // 1/15!
+  ps = ps * -z + 1.0 / 6227020800.0;
+  ps = ps * -z + 1.0 / 39916800.0;
+  ps = ps * -z + 1.0 / 362880.0;
+  ps = ps * -z + 1.0 / 5040.0;
+  ps = ps * -z + 1.0 / 120.0;
+  ps = ps * -z + 1.0 / 6.0;
+  const double sin_r = r - r * z * ps;
+  double pc = 1.0 / 20922789888000.0;  // 1/16!
+  pc = pc * -z + 1.0 / 87178291200.0;
+  pc = pc * -z + 1.0 / 479001600.0;
+  pc = pc * -z + 1.0 / 3628800.0;
+  pc = pc * -z + 1.0 / 40320.0;
+  pc = pc * -z + 1.0 / 720.0;
+  pc = pc * -z + 1.0 / 24.0;
+  pc = pc * -z + 0.5;
+  const double cos_r = 1.0 - z * pc;
+  // The quadrant m = n mod 4 as 0/1 factors (exact products): m odd swaps sin and cos, sin is
+  // negative in quadrants 2 and 3, cos in 1 and 2. floor(n / 4) = round((n − 1.5) / 4), never
+  // a tie for an integer n.
+  const double m = n - 4.0 * round_to_integer((n - 1.5) * 0.25);
+  const double high = round_to_integer((m - 0.5) * 0.5);  // 1 in quadrants 2, 3
+  const double odd = m - 2.0 * high;                      // 1 in quadrants 1, 3
+  const double cos_negative = odd + high - 2.0 * odd * high;
+  sine = (sin_r * (1.0 - odd) + cos_r * odd) * (1.0 - 2.0 * high);
+  cosine = (cos_r * (1.0 - odd) + sin_r * odd) * (1.0 - 2.0 * cos_negative);
 }
 
 // The fringe-averaged law (ImageLink::position_covariance): E|F|² over a Gaussian antenna
@@ -186,78 +233,120 @@ inline void sin_cos(double angle, double& sine, double& cosine) {
 // phase φ = k L and their derivatives along the two link coordinates (3-D distance d with the
 // offsets held, antenna offset y with d held, as the coherent law's); per pair the coherence
 // ρ_ij = exp(−½ (g_i − g_j)ᵀ Σ (g_i − g_j)), g_i = k (∂L_i/∂s, ∂L_i/∂y) the phase gradient
-// in road axes (s along the antenna − tag separation). The rays are kept as arrays and each
-// pair's terms accumulated per j, so that the inner loop has no reduction and vectorises.
+// in road axes (s along the antenna − tag separation).
 //
-// Compiled twice (GCC function multi-versioning, chosen once at load by the CPU): for AVX2 the
-// pair loop runs four pairs per instruction instead of two. The results are bit-identical on
-// either path: the loop's arithmetic is element-wise (no reduction across lanes, no FMA
-// contraction in ISO C++ mode), so the vector width changes nothing but the speed.
+// With b_i = a_i e^{jφ_i} and v = R b (R = [ρ_ij], ρ_ii = 1), w_i = e^{−jφ_i} v_i:
+//     Q = Σ_ij ρ_ij a_i a_j cos(φ_i − φ_j) = Σ_i a_i Re w_i,
+//     ∂Q = 2 Σ_ij ρ_ij Re(∂b_i* b_j) = 2 Σ_i (∂a_i Re w_i + a_i ∂φ_i Im w_i)   (ρ held),
+// so each pair costs its ρ and two complex multiply-adds (v_i += ρ b_j, v_j += ρ b_i) instead of
+// the value and both slopes of its term. The pairs are visited by diagonals (i, i + δ): for a
+// fixed δ each v element is written once by the first half and once by the second, so both
+// loops are element-wise (no reduction) and vectorise. All loops over rays are branch-free.
+//
+// Compiled three times (GCC function multi-versioning, chosen once at load by the CPU): the
+// loops run eight rays or pairs per instruction with AVX-512, four with AVX2, two without. The
+// results are bit-identical on every path (the arithmetic is element-wise: no reduction across
+// lanes, no FMA contraction in ISO C++ mode; checked over 2·10⁵ random links and covariances
+// compiled for each), so the vector width changes nothing but the speed.
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-__attribute__((target_clones("avx2", "default")))
+__attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
 ImageValue
 evaluate_image_averaged(const ImageLaw& law, double r1_tag, double distance_m,
                         const ImageLink& link) {
   const LinkRays geometry = link_rays(law, distance_m, link);
   const double k = geometry.k;
+  const double cycles_per_m = law.frequency_hz / kSpeedOfLight;
   const double ds = std::sqrt(geometry.ds2);
-  const Eigen::Matrix2d& sigma = link.position_covariance;
-  constexpr std::size_t kMaxRays = kMaxImages * kMaxImages;
+  const double along = geometry.along ? 1.0 : 0.0;
+  const double s00 = link.position_covariance(0, 0);
+  const double s01 = link.position_covariance(0, 1);
+  const double s11 = link.position_covariance(1, 1);
+  // Each pair loop runs to a multiple of 4 (kPad) so that no pair is left to a scalar remainder
+  // (a tenth of the pairs, each at four times the cost); the padding rays have b = 0 and a zero
+  // gradient, so what they add to a real ray's v is an exact 0, and what is written for them is
+  // not read.
+  constexpr std::size_t kPad = 4;
+  constexpr std::size_t kMaxRays = kMaxImages * kMaxImages + kPad;
   struct Rays {
-    // amplitude g / L, cos φ, sin φ; ∂a/∂d, ∂a/∂y; ∂φ/∂d, ∂φ/∂y; k ∇L in road axes (s, y);
-    // ½ gᵀΣg (half the ray's phase variance)
-    std::array<double, kMaxRays> a, c, s, da_d, da_y, dphi_d, dphi_y, gs, gy, half_q;
-    // per-j sums over i < j of the pair terms of Q, ∂Q/∂d, ∂Q/∂y
-    std::array<double, kMaxRays> q, q_d, q_y;
+    // gain, lateral and vertical separation from the antenna (input); amplitude g / L, cos φ,
+    // sin φ; ∂a/∂d, ∂a/∂y; ∂φ/∂d, ∂φ/∂y; k ∇L in road axes (s, y) and Σ times it; ½ gᵀΣg
+    std::array<double, kMaxRays> gain, dy, dz, a, c, s, da_d, da_y, dphi_d, dphi_y, gs, gy, sgs,
+        sgy, half_q;
+    // b = a e^{jφ} and v = R b (real, imaginary parts); one diagonal's ρ
+    std::array<double, kMaxRays> br, bi, vr, vi, rho;
   } r;
   std::size_t n = 0;
-  for_each_ray(geometry, law, link, [&](const RayPath& ray) {
-    const double path = ray.path;
-    r.a[n] = ray.gain / path;
-    sin_cos(k * path, r.s[n], r.c[n]);
-    r.da_d[n] = r.da_y[n] = r.dphi_d[n] = r.dphi_y[n] = r.gs[n] = r.gy[n] = 0.0;
-    if (ray.sloped) {
-      r.da_d[n] = -r.a[n] / path * ray.dl_dd;
-      r.da_y[n] = -r.a[n] / path * ray.dl_dy;
-      r.dphi_d[n] = k * ray.dl_dd;
-      r.dphi_y[n] = k * ray.dl_dy;
-      r.gs[n] = k * ds / path;
-      r.gy[n] = k * ray.dy / path;
+  for (std::size_t iy = 0; iy < geometry.ny; ++iy) {
+    for (std::size_t iz = 0; iz < geometry.nz; ++iz) {
+      const double gain = geometry.ys[iy].gain * geometry.zs[iz].gain;
+      if (gain == 0.0) continue;
+      r.gain[n] = gain;
+      r.dy[n] = link.antenna_offset_m - geometry.ys[iy].coordinate;
+      r.dz[n] = link.antenna_height_m - geometry.zs[iz].coordinate;
+      ++n;
     }
-    r.half_q[n] = 0.5 * (sigma(0, 0) * r.gs[n] * r.gs[n] + 2.0 * sigma(0, 1) * r.gs[n] * r.gy[n] +
-                         sigma(1, 1) * r.gy[n] * r.gy[n]);
-    r.q[n] = r.q_d[n] = r.q_y[n] = 0.0;
-    ++n;
-  });
-  // Q = Σ_i a_i² + 2 Σ_{i<j} a_i a_j ρ_ij cos(φ_i − φ_j) and its derivatives, ρ held.
+  }
+  for (std::size_t i = n; i < n + kPad; ++i) {
+    r.gs[i] = r.gy[i] = r.sgs[i] = r.sgy[i] = r.half_q[i] = 0.0;
+    r.br[i] = r.bi[i] = r.vr[i] = r.vi[i] = 0.0;
+  }
+  // Per ray, as for_each_ray: L² = d² − dy0² − dz0² + dy² + dz²; ∂L/∂d = d/L, ∂L/∂y_a =
+  // (dy − dy0)/L with an along-track separation, dy/L without; no slope where L is floored.
   for (std::size_t i = 0; i < n; ++i) {
-    const double sgs = sigma(0, 0) * r.gs[i] + sigma(0, 1) * r.gy[i];  // (Σ g_i)_s
-    const double sgy = sigma(0, 1) * r.gs[i] + sigma(1, 1) * r.gy[i];  // (Σ g_i)_y
-    const double ai = r.a[i], ci = r.c[i], si = r.s[i], hqi = r.half_q[i];
-    const double dai_d = r.da_d[i], dai_y = r.da_y[i];
-    const double dpi_d = r.dphi_d[i], dpi_y = r.dphi_y[i];
-    for (std::size_t j = i + 1; j < n; ++j) {
-      // ln ρ_ij = −½ (g_i − g_j)ᵀ Σ (g_i − g_j) <= 0
-      const double log_rho = r.gs[j] * sgs + r.gy[j] * sgy - hqi - r.half_q[j];
-      const double w = 2.0 * exp_non_positive(log_rho);
-      const double cos_ij = ci * r.c[j] + si * r.s[j];  // cos(φ_i − φ_j)
-      const double sin_ij = si * r.c[j] - ci * r.s[j];  // sin(φ_i − φ_j)
-      const double aa = ai * r.a[j];
-      r.q[j] += w * aa * cos_ij;
-      r.q_d[j] +=
-          w * ((dai_d * r.a[j] + ai * r.da_d[j]) * cos_ij - aa * (dpi_d - r.dphi_d[j]) * sin_ij);
-      r.q_y[j] +=
-          w * ((dai_y * r.a[j] + ai * r.da_y[j]) * cos_ij - aa * (dpi_y - r.dphi_y[j]) * sin_ij);
+    const double raw = std::sqrt(geometry.ds2 + r.dy[i] * r.dy[i] + r.dz[i] * r.dz[i]);
+    const double sloped = raw > law.min_distance_m ? 1.0 : 0.0;
+    const double path = raw * sloped + law.min_distance_m * (1.0 - sloped);
+    const double inverse = 1.0 / path;
+    const double a = r.gain[i] * inverse;
+    const double dl_dd = sloped * along * geometry.d * inverse;
+    const double dl_dy = sloped * (r.dy[i] - along * geometry.dy0) * inverse;
+    r.a[i] = a;
+    sin_cos_cycles(cycles_per_m * path, r.s[i], r.c[i]);
+    r.da_d[i] = -a * inverse * dl_dd;
+    r.da_y[i] = -a * inverse * dl_dy;
+    r.dphi_d[i] = k * dl_dd;
+    r.dphi_y[i] = k * dl_dy;
+    const double gs = sloped * k * ds * inverse;
+    const double gy = sloped * k * r.dy[i] * inverse;
+    r.gs[i] = gs;
+    r.gy[i] = gy;
+    r.sgs[i] = s00 * gs + s01 * gy;  // (Σ g_i)_s
+    r.sgy[i] = s01 * gs + s11 * gy;  // (Σ g_i)_y
+    r.half_q[i] = 0.5 * (gs * r.sgs[i] + gy * r.sgy[i]);
+    // The pair loop works in powers of 2: Σ g and ½ gᵀΣg scaled by log2 e once per ray.
+    r.sgs[i] *= std::numbers::log2e;
+    r.sgy[i] *= std::numbers::log2e;
+    r.half_q[i] *= std::numbers::log2e;
+    r.br[i] = r.vr[i] = a * r.c[i];  // v starts as the diagonal's b (ρ_ii = 1)
+    r.bi[i] = r.vi[i] = a * r.s[i];
+  }
+  // v += (R − I) b over the pairs (i, j = i + δ).
+  for (std::size_t delta = 1; delta < n; ++delta) {
+    const std::size_t m = (n - delta + kPad - 1) / kPad * kPad;  // i + δ < n + kPad
+    for (std::size_t i = 0; i < m; ++i) {
+      const std::size_t j = i + delta;
+      // log2 ρ_ij = −½ (g_i − g_j)ᵀ Σ (g_i − g_j) log2 e <= 0
+      const double log2_rho = r.gs[j] * r.sgs[i] + r.gy[j] * r.sgy[i] - r.half_q[i] - r.half_q[j];
+      const double rho = exp2_non_positive(log2_rho);
+      r.rho[i] = rho;
+      r.vr[i] += rho * r.br[j];
+      r.vi[i] += rho * r.bi[j];
+    }
+    for (std::size_t i = 0; i < m; ++i) {
+      r.vr[i + delta] += r.rho[i] * r.br[i];
+      r.vi[i + delta] += r.rho[i] * r.bi[i];
     }
   }
   double q = 0.0;
   double dq_d = 0.0;
   double dq_y = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    q += r.a[i] * r.a[i] + r.q[i];
-    dq_d += 2.0 * r.a[i] * r.da_d[i] + r.q_d[i];
-    dq_y += 2.0 * r.a[i] * r.da_y[i] + r.q_y[i];
+    const double w_re = r.c[i] * r.vr[i] + r.s[i] * r.vi[i];  // Re(e^{−jφ_i} v_i)
+    const double w_im = r.c[i] * r.vi[i] - r.s[i] * r.vr[i];  // Im(e^{−jφ_i} v_i)
+    q += r.a[i] * w_re;
+    dq_d += 2.0 * (r.da_d[i] * w_re + r.a[i] * r.dphi_d[i] * w_im);
+    dq_y += 2.0 * (r.da_y[i] * w_re + r.a[i] * r.dphi_y[i] * w_im);
   }
   const double floor2 = kMinFieldMagnitude * kMinFieldMagnitude;
   const bool floored = !(q > floor2);

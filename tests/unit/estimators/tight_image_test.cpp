@@ -181,6 +181,77 @@ TEST(TightImage, FringeAveragingOverAWideCovarianceIsThePowerSum) {
   EXPECT_LT(std::abs(partial.h - v.h), std::abs(coherent.h - v.h));
 }
 
+TEST(TightImage, FringeAveragingBetweenTheLimitsIsThePairSumByHand) {
+  // GIVEN walls and a floor (width 7 m, order 1, no ceiling: 3 lateral × 2 vertical images,
+  // 6 rays, 15 pairs) and a covariance between the limits with a cross term (σ_s 0.3 m, σ_y
+  // 0.1 m, correlation 0.5) WHEN the averaged law is evaluated THEN it is the pair sum
+  // Q = Σ_ij a_i a_j ρ_ij cos(k (L_i − L_j)), ρ_ij = exp(−½ (g_i − g_j)ᵀ Σ (g_i − g_j)),
+  // g_i = k (s, dy_i) / L_i, written here with std::exp and std::cos, with its slopes (ρ held).
+  ImageLaw law = tunnel_law();
+  law.height_m = 0.0;
+  law.max_order = 1;
+  const double w = law.width_m;
+  const double k = 2.0 * std::numbers::pi * law.frequency_hz / kSpeedOfLight;
+  const double tag_y = -3.0;
+  const double tag_z = 1.0;
+  const double antenna_y = 1.0;
+  const double antenna_z = 1.5;
+  const double ds = 6.0;
+  const double dy0 = antenna_y - tag_y;
+  const double dz0 = antenna_z - tag_z;
+  const double d = std::sqrt(ds * ds + dy0 * dy0 + dz0 * dz0);
+  Eigen::Matrix2d sigma;
+  sigma << 0.09, 0.5 * 0.3 * 0.1, 0.5 * 0.3 * 0.1, 0.01;
+  struct Ray {
+    double a, phase, da_d, da_y, dphase_d, dphase_y;
+    Eigen::Vector2d g;
+  };
+  std::vector<Ray> rays;
+  for (const auto& [y, gain_y] : std::vector<std::pair<double, double>>{
+           {tag_y, 1.0}, {-w - tag_y, law.wall_reflection}, {w - tag_y, law.wall_reflection}}) {
+    for (const auto& [z, gain_z] :
+         std::vector<std::pair<double, double>>{{tag_z, 1.0}, {-tag_z, law.floor_reflection}}) {
+      const double dy = antenna_y - y;
+      const double dz = antenna_z - z;
+      const double length = std::sqrt(ds * ds + dy * dy + dz * dz);
+      const double a = gain_y * gain_z / length;
+      // ∂L/∂d = d / L, ∂L/∂y_a = (dy − dy0) / L (d held); a = g / L, φ = k L.
+      const double dl_dd = d / length;
+      const double dl_dy = (dy - dy0) / length;
+      rays.push_back({a, k * length, -a / length * dl_dd, -a / length * dl_dy, k * dl_dd, k * dl_dy,
+                      Eigen::Vector2d(k * ds / length, k * dy / length)});
+    }
+  }
+  ASSERT_EQ(rays.size(), 6U);
+  double q = 0.0;
+  double dq_dd = 0.0;
+  double dq_dy = 0.0;
+  for (const Ray& ri : rays) {
+    for (const Ray& rj : rays) {
+      const Eigen::Vector2d v = ri.g - rj.g;
+      const double rho = std::exp(-0.5 * v.dot(sigma * v));
+      const double c = std::cos(ri.phase - rj.phase);
+      const double s = std::sin(ri.phase - rj.phase);
+      q += ri.a * rj.a * rho * c;
+      dq_dd += rho * ((ri.da_d * rj.a + ri.a * rj.da_d) * c -
+                      ri.a * rj.a * (ri.dphase_d - rj.dphase_d) * s);
+      dq_dy += rho * ((ri.da_y * rj.a + ri.a * rj.da_y) * c -
+                      ri.a * rj.a * (ri.dphase_y - rj.dphase_y) * s);
+    }
+  }
+  ImageLink link{tag_y, tag_z, antenna_y, antenna_z};
+  link.position_covariance = sigma;
+  const ImageValue v = evaluate_image(law, -70.0, d, link);
+  EXPECT_NEAR(v.h, -70.0 + 10.0 * std::log10(q), kHandTolDb);
+  EXPECT_NEAR(v.dh_dd, 10.0 / std::numbers::ln10 * dq_dd / q, 1e-9);
+  EXPECT_NEAR(v.dh_doffset, 10.0 / std::numbers::ln10 * dq_dy / q, 1e-9);
+  // Between the limits indeed: neither the coherent law nor the power sum.
+  link.position_covariance.setZero();
+  EXPECT_GT(std::abs(evaluate_image(law, -70.0, d, link).h - v.h), 0.01);
+  link.position_covariance = 1e4 * Eigen::Matrix2d::Identity();
+  EXPECT_GT(std::abs(evaluate_image(law, -70.0, d, link).h - v.h), 0.01);
+}
+
 TEST(TightImage, StateCovarianceReachesTheLawInRoadAxes) {
   // GIVEN a reading on a road along +x and a state covariance of 0.3² m² east, 0.1² m² north
   // (no yaw variance) WHEN predicted THEN the value is the averaged law's over that
