@@ -33,6 +33,27 @@ struct Interval {
 
 }  // namespace
 
+std::vector<SeedReading> per_tag_median(const std::vector<SeedReading>& readings) {
+  std::vector<SeedReading> tags;               // one per tag, in the order first read
+  std::vector<std::vector<double>> distances;  // that tag's implied distances
+  for (const SeedReading& r : readings) {
+    std::size_t k = 0;
+    while (k < tags.size() && (tags[k].p_tag_enu - r.p_tag_enu).norm() >= 1e-6) ++k;
+    if (k == tags.size()) {
+      tags.push_back(r);
+      distances.emplace_back();
+    }
+    distances[k].push_back(r.implied_distance_m);
+  }
+  for (std::size_t k = 0; k < tags.size(); ++k) {
+    std::vector<double>& d = distances[k];
+    const auto upper = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
+    std::nth_element(d.begin(), upper, d.end());
+    tags[k].implied_distance_m = *upper;
+  }
+  return tags;
+}
+
 std::vector<StartHypothesis> lay_hypotheses(const geo::Road* road, const site::TagDatabase& tags,
                                             const std::vector<SeedReading>& seeds,
                                             const StartPriors& priors,
@@ -41,18 +62,16 @@ std::vector<StartHypothesis> lay_hypotheses(const geo::Road* road, const site::T
   static_cast<void>(tags);
   std::vector<StartHypothesis> out;
   if (seeds.empty()) return out;
-  std::vector<SeedReading> sorted = seeds;
-  std::sort(sorted.begin(), sorted.end(), [](const SeedReading& a, const SeedReading& b) {
+  // Each tag's distance is the upper median of its readings' implied distances (the weaker
+  // of the middle two): a multipath spike is one antenna's reading of one packet, and one
+  // 20 dB too strong implies a tag ten times nearer than it is; as the strongest reading of
+  // the window it chose the seeds (docs/methods/tight.md "Session 16"). A tag read once
+  // keeps that reading, as before.
+  std::vector<SeedReading> chosen = per_tag_median(seeds);
+  std::sort(chosen.begin(), chosen.end(), [](const SeedReading& a, const SeedReading& b) {
     return a.implied_distance_m < b.implied_distance_m;
   });
-  std::vector<SeedReading> chosen;
-  for (const SeedReading& s : sorted) {
-    const bool seen = std::any_of(chosen.begin(), chosen.end(), [&](const SeedReading& c) {
-      return (c.p_tag_enu - s.p_tag_enu).norm() < 1e-6;
-    });
-    if (!seen) chosen.push_back(s);
-    if (chosen.size() == kSeedTags) break;
-  }
+  if (chosen.size() > kSeedTags) chosen.resize(kSeedTags);
   auto radius_of = [&](const SeedReading& s) {
     return std::min(kRadiusFactor * s.implied_distance_m + kRadiusMarginM, max_range_m);
   };

@@ -28,6 +28,11 @@ struct SeedReading {
   double implied_distance_m = 0.0;
 };
 
+/// One seed per tag read in the window (in the order first read), its distance the upper
+/// median of that tag's readings' implied distances (for two readings the larger: a single
+/// too-strong reading, one antenna's multipath spike, does not make a far tag look near).
+[[nodiscard]] std::vector<SeedReading> per_tag_median(const std::vector<SeedReading>& readings);
+
 /// What the other sensors say at the start.
 struct StartPriors {
   std::optional<double> wheel_speed_mps;

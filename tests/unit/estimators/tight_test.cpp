@@ -1098,12 +1098,14 @@ TEST(TightEstimator, ScaleBankKeepsTheScaleTheReadingsFavour) {
   EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
 }
 
-// The image-law tunnel drive of seed 24: with the coherent law in the start search its
-// commit is on a wrong fringe (0.44 m off at the first fix).
+// The image-law tunnel drive of seed 54: with the coherent law in the start search its
+// commit is on a wrong fringe (0.43 m off at the first fix). Seed 24 until session 16: with
+// each tag's seed distance the median of its readings its coherent search, still 0.41 m off
+// at the first fix, recovers (0.29 m RMS); of seeds 20–69, 28 commit a fringe off this way.
 Drive wrong_fringe_drive() {
   geo::RoadSpec spec = straight_road();
   spec.height_m = 5.0;
-  Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 24, image_channel(test_tunnel()));
+  Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 54, image_channel(test_tunnel()));
   drive.road = geo::Road(spec);
   return drive;
 }
@@ -1122,12 +1124,13 @@ TEST(TightEstimator, FringeAveragedSearchCommitsOnTheRightFringe) {
 }
 
 TEST(TightEstimator, OffsetBankPicksTheOffsetTheReadingsFavour) {
-  // GIVEN the wrong-fringe drive with the coherent-law search (its commit 0.44 m off; without
-  // a lock test the filter slides: RMS 2.66 m measured) WHEN the winner becomes a bank of
+  // GIVEN the wrong-fringe drive with the coherent-law search (its commit 0.43 m off; without
+  // a lock test the filter slides: RMS 1.57 m measured) WHEN the winner becomes a bank of
   // along-track offsets 0 / ±0.5 m (start.offset_bank_m) THEN the commit is the same, the
   // output moves to the member the readings favour and the track is decimetre-level (0.10 m
-  // measured).
-  constexpr double kPlainAtLeast = 1.0;  // the wrong fringe: metres (2.66 measured)
+  // measured). The bank is opt-in: of the 28 wrong-fringe drives among seeds 20–69 it brings
+  // 7 below 0.3 m (session 16's scan).
+  constexpr double kPlainAtLeast = 1.0;  // the wrong fringe: metres (1.57 measured)
   constexpr double kBankBelow = 0.3;     // decimetres (0.10 measured)
   const Drive drive = wrong_fringe_drive();
   const std::string image = std::string("{") + kImageConfig + ", start: {fringe_averaging: false";
