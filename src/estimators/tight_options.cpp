@@ -301,6 +301,7 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"station_step_m", &O::Lock::station_step_m},
             {"lateral_step_m", &O::Lock::lateral_step_m},
             {"keep_held", &O::Lock::keep_held},
+            {"held_until_beaten", &O::Lock::held_until_beaten},
             {"scan_along_m", &O::Lock::scan_along_m},
             {"scan_step_m", &O::Lock::scan_step_m},
             {"scan_lateral_m", &O::Lock::scan_lateral_m},

@@ -450,6 +450,16 @@ void TightEstimator::Impl::review(double t) {
   if (!leads) confirming.reset();  // a lapse: the count starts again at the next lead
   const bool confirm = start_searching && options.start.confirm_tags > 0;
   if ((leads && (!confirm || confirmed())) || basin) {
+    if (held_id && options.lock.held_until_beaten && bank.front().id != *held_id) {
+      // The held filter stays unless the winner leads it by the commit margin.
+      for (std::size_t i = 1; i < bank.size(); ++i) {
+        if (bank[i].id != *held_id) continue;
+        if (bank[i].filter.log_likelihood() > best - options.start.commit_log_ratio) {
+          std::swap(bank[0], bank[i]);
+        }
+        break;
+      }
+    }
     // The held filter committed: the lock was not lost, and its wheel scale is its own.
     const bool kept_held = held_id && bank.front().id == *held_id;
     if (kept_held) ++held_commits;

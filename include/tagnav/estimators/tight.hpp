@@ -290,6 +290,13 @@ struct TightOptions {
     /// "Session 13, part 3": the outlier drive 0.28 → 0.24 m on the tuning seeds, 0.48 →
     /// 0.36 m on seeds 1–3, no other preset's mean changed).
     bool keep_held = true;
+    /// true (with keep_held): the held filter is committed as it was unless the re-search's
+    /// winner leads it by start.commit_log_ratio, as a distinct rival must be led; false
+    /// (sessions 13–15): any lead won, so a winner 0.3 nats ahead and within the rivals'
+    /// separation replaced it (its wheel scale reopened). Default true since session 16
+    /// (docs/methods/tight.md "Session 16": the outlier drive's re-searches, the straight
+    /// tunnel's false lost lock).
+    bool held_until_beaten = true;
     /// Fringe scan (needs a road; scan_along_m > 0 turns it on), beside the gated count:
     /// every scan_every-th RSSI reading of the committed filter is also scored at fixed
     /// translations of its estimate — along-track within ±scan_along_m and across within

@@ -1,0 +1,46 @@
+// Regression figures of `tight` on simulated drives through the benchmark's protocol
+// (repro/benchmark.hpp: the preset simulated, its site surveyed, tight's law fitted, no
+// initial state): each pins a change to one traced drive, beside the option that undoes it.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "tagnav/repro/benchmark.hpp"
+
+namespace tagnav::repro {
+namespace {
+
+// One preset, tight and one variant of it, one seed; the bound is not needed here.
+BenchmarkResult tight_beside(const std::string& preset, std::uint64_t seed,
+                             const std::string& label, const std::string& variant) {
+  BenchmarkOptions options;
+  options.presets = {preset};
+  options.methods = {"tight"};
+  options.seeds = {seed};
+  options.threads = 1;
+  options.bound = false;
+  options.method_configs = {{"tight", label + ".yaml", variant, label}};
+  return run_benchmark(options);
+}
+
+TEST(TightRegression, AReSearchKeepsTheHeldFilterUntilItIsBeaten) {
+  // GIVEN the demo drive with 5 % of its readings +20 dB (seed 101: the lock monitor trips
+  // on the outliers every few seconds) WHEN a re-search's winner must lead the held filter by
+  // the commit margin (lock.held_until_beaten, the default since session 16) THEN the drive
+  // is decimetre-level (0.14 m measured); WHEN any lead wins (sessions 13–15) THEN a winner
+  // 0.3 nats ahead of the held filter at 9.5 s, 0.5 m off, is committed with its wheel scale
+  // reopened, and the next re-search commits 2.4 m ahead (0.59 m measured).
+  const BenchmarkResult result = tight_beside("default_outliers_5pct_20db", 101, "any-lead",
+                                              "lock: {held_until_beaten: false}");
+  ASSERT_EQ(result.runs.size(), 2U);
+  const BenchmarkRun& held = result.runs[0];
+  const BenchmarkRun& any_lead = result.runs[1];
+  ASSERT_EQ(held.method, "tight");
+  ASSERT_TRUE(held.error.empty() && any_lead.error.empty());
+  EXPECT_LT(held.rms_m, 0.2);
+  EXPECT_GT(any_lead.rms_m, 0.4);
+  EXPECT_GT(held.availability, 0.7);
+}
+
+}  // namespace
+}  // namespace tagnav::repro
