@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <numbers>
 #include <string>
+#include <utility>
 
 #include "tagnav/core/error.hpp"
 
@@ -150,12 +151,28 @@ void for_each_ray(const LinkRays& g, const ImageLaw& law, const ImageLink& link,
   }
 }
 
+// c[0] + x (c[1] + x (… + x c[N−1])) by Horner's rule, unrolled at compile time (a fold over
+// the indices) so that a loop calling it stays one branch-free body the vectoriser takes. This
+// and the two functions below are always inlined: a call left in a loop keeps it scalar.
+template <std::size_t N, std::size_t... I>
+[[gnu::always_inline]] inline double horner_unrolled(double x, const std::array<double, N>& c,
+                                                     std::index_sequence<I...> /*indices*/) {
+  double p = c[N - 1];
+  ((p = p * x + c[N - 2 - I]), ...);
+  return p;
+}
+
+template <std::size_t N>
+[[gnu::always_inline]] inline double horner(double x, const std::array<double, N>& c) {
+  return horner_unrolled(x, c, std::make_index_sequence<N - 1>{});
+}
+
 // 2^t for t <= 0 (to about 5e-9 relative; below −1000 it is 2^−1000), branch-free so that the
 // ray-pair loop below vectorises: as a scalar call per pair std::exp was half of the averaged
 // law's cost (bench/tight_bench.cpp, BM_TightRssiUpdateImageLawAveraged). 2^n by the exponent
 // bits, 2^f = e^{f ln 2} on |f| <= ½ by its Taylor series to the 7th power (remainder < 5e-9,
 // far below what moves an RSSI prediction: 1e-8 of a coherence changes h by < 1e-6 dB).
-inline double exp2_non_positive(double t) {
+[[gnu::always_inline]] inline double exp2_non_positive(double t) {
   constexpr double kRound = 6755399441055744.0;  // 1.5 · 2^52: t + kRound rounds t to an integer
   const double floored = std::max(t, -1000.0);
   const double shifted = floored + kRound;
@@ -168,14 +185,7 @@ inline double exp2_non_positive(double t) {
   constexpr double c5 = c4 * c1 / 5.0;
   constexpr double c6 = c5 * c1 / 6.0;
   constexpr double c7 = c6 * c1 / 7.0;
-  double p = c7;
-  p = p * f + c6;
-  p = p * f + c5;
-  p = p * f + c4;
-  p = p * f + c3;
-  p = p * f + c2;
-  p = p * f + c1;
-  p = p * f + 1.0;
+  const double p = horner(f, std::array<double, 8>{1.0, c1, c2, c3, c4, c5, c6, c7});
   const std::int64_t exponent =
       std::bit_cast<std::int64_t>(shifted) - std::bit_cast<std::int64_t>(kRound);
   return p * std::bit_cast<double>(static_cast<std::uint64_t>(exponent + 1023) << 52);
@@ -195,28 +205,24 @@ inline double round_to_integer(double x) {
 // (|r| <= π/4) by their Taylor series to r^15 and r^16 (remainders < 5e-17 and 3e-18). Against
 // glibc the results agree to a few 1e-16 (tight_image_test.cpp checks the whole law against a
 // reference written with std::exp and std::cos).
-inline void sin_cos_cycles(double t, double& sine, double& cosine) {
+[[gnu::always_inline]] inline void sin_cos_cycles(double t, double& sine, double& cosine) {
   const double t4 = 4.0 * t;
   const double n = round_to_integer(t4);
   const double r = (t4 - n) * (0.5 * std::numbers::pi);
   const double z = r * r;
-  double ps = 1.0 / 1307674368000.0;  // 1/15!
-  ps = ps * -z + 1.0 / 6227020800.0;
-  ps = ps * -z + 1.0 / 39916800.0;
-  ps = ps * -z + 1.0 / 362880.0;
-  ps = ps * -z + 1.0 / 5040.0;
-  ps = ps * -z + 1.0 / 120.0;
-  ps = ps * -z + 1.0 / 6.0;
-  const double sin_r = r - r * z * ps;
-  double pc = 1.0 / 20922789888000.0;  // 1/16!
-  pc = pc * -z + 1.0 / 87178291200.0;
-  pc = pc * -z + 1.0 / 479001600.0;
-  pc = pc * -z + 1.0 / 3628800.0;
-  pc = pc * -z + 1.0 / 40320.0;
-  pc = pc * -z + 1.0 / 720.0;
-  pc = pc * -z + 1.0 / 24.0;
-  pc = pc * -z + 0.5;
-  const double cos_r = 1.0 - z * pc;
+  constexpr std::array<double, 7> kSin{
+      1.0 / 6.0,        1.0 / 120.0,        1.0 / 5040.0,         1.0 / 362880.0,
+      1.0 / 39916800.0, 1.0 / 6227020800.0, 1.0 / 1307674368000.0};  // 1/3!, 1/5!, ..., 1/15!
+  constexpr std::array<double, 8> kCos{0.5,
+                                       1.0 / 24.0,
+                                       1.0 / 720.0,
+                                       1.0 / 40320.0,
+                                       1.0 / 3628800.0,
+                                       1.0 / 479001600.0,
+                                       1.0 / 87178291200.0,
+                                       1.0 / 20922789888000.0};  // 1/2!, 1/4!, ..., 1/16!
+  const double sin_r = r - r * z * horner(-z, kSin);
+  const double cos_r = 1.0 - z * horner(-z, kCos);
   // The quadrant m = n mod 4 as 0/1 factors (exact products): m odd swaps sin and cos, sin is
   // negative in quadrants 2 and 3, cos in 1 and 2. floor(n / 4) = round((n − 1.5) / 4), never
   // a tie for an integer n.
