@@ -450,8 +450,9 @@ void TightEstimator::Impl::review(double t) {
   if (!leads) confirming.reset();  // a lapse: the count starts again at the next lead
   const bool confirm = start_searching && options.start.confirm_tags > 0;
   if ((leads && (!confirm || confirmed())) || basin) {
-    if (held_id && options.lock.held_until_beaten && bank.front().id != *held_id) {
-      // The held filter stays unless the winner leads it by the commit margin.
+    if (held_id && options.lock.held_until_beaten && !basin && bank.front().id != *held_id) {
+      // The held filter stays unless the winner leads it by the commit margin (a basin's
+      // moments, committed when no winner leads, are left as they are).
       for (std::size_t i = 1; i < bank.size(); ++i) {
         if (bank[i].id != *held_id) continue;
         if (bank[i].filter.log_likelihood() > best - options.start.commit_log_ratio) {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <numeric>
+#include <utility>
 
 #include "tagnav/geo/road.hpp"
 #include "tagnav/math/angles.hpp"
@@ -34,24 +36,40 @@ struct Interval {
 }  // namespace
 
 std::vector<SeedReading> per_tag_median(const std::vector<SeedReading>& readings) {
-  std::vector<SeedReading> tags;               // one per tag, in the order first read
-  std::vector<std::vector<double>> distances;  // that tag's implied distances
-  for (const SeedReading& r : readings) {
-    std::size_t k = 0;
-    while (k < tags.size() && (tags[k].p_tag_enu - r.p_tag_enu).norm() >= 1e-6) ++k;
-    if (k == tags.size()) {
-      tags.push_back(r);
-      distances.emplace_back();
+  // Readings grouped by tag position (sorted, then runs of one position: O(n log n) in a
+  // window of any size), each group at its first reading's place in the window.
+  std::vector<std::size_t> order(readings.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  auto position_less = [&](std::size_t i, std::size_t j) {
+    const Eigen::Vector3d& a = readings[i].p_tag_enu;
+    const Eigen::Vector3d& b = readings[j].p_tag_enu;
+    if (a.x() != b.x()) return a.x() < b.x();
+    if (a.y() != b.y()) return a.y() < b.y();
+    if (a.z() != b.z()) return a.z() < b.z();
+    return i < j;
+  };
+  std::sort(order.begin(), order.end(), position_less);
+  std::vector<std::pair<std::size_t, SeedReading>> tags;  // (first reading, seed)
+  std::vector<double> distances;
+  for (std::size_t begin = 0; begin < order.size();) {
+    const Eigen::Vector3d& p = readings[order[begin]].p_tag_enu;
+    std::size_t end = begin;
+    distances.clear();
+    while (end < order.size() && readings[order[end]].p_tag_enu == p) {
+      distances.push_back(readings[order[end]].implied_distance_m);
+      ++end;
     }
-    distances[k].push_back(r.implied_distance_m);
+    const auto upper = distances.begin() + static_cast<std::ptrdiff_t>(distances.size() / 2);
+    std::nth_element(distances.begin(), upper, distances.end());
+    tags.push_back({order[begin], {p, *upper}});
+    begin = end;
   }
-  for (std::size_t k = 0; k < tags.size(); ++k) {
-    std::vector<double>& d = distances[k];
-    const auto upper = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
-    std::nth_element(d.begin(), upper, d.end());
-    tags[k].implied_distance_m = *upper;
-  }
-  return tags;
+  std::sort(tags.begin(), tags.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<SeedReading> out;
+  out.reserve(tags.size());
+  for (const auto& [first, seed] : tags) out.push_back(seed);
+  return out;
 }
 
 std::vector<StartHypothesis> lay_hypotheses(const geo::Road* road, const site::TagDatabase& tags,
