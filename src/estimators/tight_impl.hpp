@@ -82,9 +82,14 @@ struct TightEstimator::Impl {
   std::optional<double> wheel_t;         // time of the last wheel sample used
   bool stationary = false;               // the car is stopped (wheel or IMU detector)
   // Lock monitor (TightOptions::Lock).
-  std::deque<double> gated_times;     // gated RSSI rows of the committed filter, last window_s
-  std::deque<double> row_times;       // all its RSSI rows, last window_s (fringe scan only)
-  bool lost_lock = false;             // set by watch_lock, acted on by handle
+  std::deque<double> gated_times;  // gated RSSI rows of the committed filter, last window_s
+  std::deque<double> row_times;    // all its RSSI rows, last window_s (scan, learnt share)
+  bool lost_lock = false;          // set by watch_lock, acted on by handle
+  // The last trip's burst (gated rows, rows in its window) and the false alarms' mean gated
+  // share (TightOptions::Lock::learn_outlier_share).
+  std::pair<double, double> trip_burst{0.0, 0.0};
+  std::optional<double> outlier_share;
+  int false_alarms = 0;
   std::optional<double> last_rssi_t;  // the committed filter's last RSSI reading (outage_s)
   // The packet screen (TightOptions::Outliers): the committed filter's readings of one
   // transmission (one tag, one time), held until the packet is complete.

@@ -302,6 +302,7 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"lateral_step_m", &O::Lock::lateral_step_m},
             {"keep_held", &O::Lock::keep_held},
             {"held_until_beaten", &O::Lock::held_until_beaten},
+            {"learn_outlier_share", &O::Lock::learn_outlier_share},
             {"scan_along_m", &O::Lock::scan_along_m},
             {"scan_step_m", &O::Lock::scan_step_m},
             {"scan_lateral_m", &O::Lock::scan_lateral_m},

@@ -464,6 +464,14 @@ void TightEstimator::Impl::review(double t) {
     // The held filter committed: the lock was not lost, and its wheel scale is its own.
     const bool kept_held = held_id && bank.front().id == *held_id;
     if (kept_held) ++held_commits;
+    if (kept_held && options.lock.learn_outlier_share && trip_burst.second > 0.0) {
+      // A false alarm: its burst was the channel's outliers.
+      const double share = trip_burst.first / trip_burst.second;
+      ++false_alarms;
+      outlier_share =
+          outlier_share ? *outlier_share + (share - *outlier_share) / false_alarms : share;
+    }
+    trip_burst = {0.0, 0.0};
     held_id.reset();
     bank.erase(bank.begin() + 1, bank.end());
     if (basin) bank.front().filter = make_filter(basin->first, basin->second);

@@ -280,7 +280,7 @@ void TightEstimator::Impl::update_all(Predict predict, double z, const tight::Ro
   Hypothesis& h = bank.front();
   refresh_road(h);
   const tight::RowOutcome outcome = h.filter.update(predict(h), z, noise, shared);
-  if (rssi && options.lock.scan_along_m > 0.0) {
+  if (rssi && (options.lock.scan_along_m > 0.0 || options.lock.learn_outlier_share)) {
     row_times.push_back(t_filter);
     while (t_filter - row_times.front() > options.lock.window_s) row_times.pop_front();
   }
@@ -408,7 +408,8 @@ auto TightEstimator::Impl::rssi_prediction(const Reading& r) {
 void TightEstimator::Impl::apply_rssi(const Reading& r, const io::RfidRecord& rfid) {
   if (phase == Phase::kCommitted && options.lock.outage_s > 0.0 && last_rssi_t &&
       rfid.t - *last_rssi_t > options.lock.outage_s && context.road != nullptr) {
-    lost_lock = true;  // the first reading after an RFID outage: search again around here
+    lost_lock = true;         // the first reading after an RFID outage: search again around here
+    trip_burst = {0.0, 0.0};  // no burst: nothing to learn if the held filter is kept
   }
   last_rssi_t = rfid.t;
   last_tag = rfid.tag_id;
@@ -588,6 +589,14 @@ void TightEstimator::Impl::watch_lock() {
   while (!gated_times.empty() && t_filter - gated_times.front() > lock.window_s) {
     gated_times.pop_front();
   }
+  const auto gated = static_cast<double>(gated_times.size());
+  const auto rows = static_cast<double>(row_times.size());
+  if (outlier_share) {
+    // A channel that gates this share of its rows on the right track (its outliers): a lost
+    // lock is a burst beyond it (three binomial σ above the expected count).
+    const double expected = *outlier_share * rows;
+    if (gated <= expected + 3.0 * std::sqrt(expected * (1.0 - *outlier_share))) return;
+  }
   if (commit_time && t_filter - *commit_time >= lock.window_s &&
       static_cast<int>(gated_times.size()) >= lock.max_gated) {
     // With the fringe scan on, a burst that no translation of the estimate explains better
@@ -595,14 +604,13 @@ void TightEstimator::Impl::watch_lock() {
     // outliers (they cost every offset alike), not a lost lock; a lock lost beyond the
     // scan's reach gates most rows (3 of the ~8 of 2 s in S's tunnels).
     const bool scanned = !scan_cost.empty() && scan_commit == commit_time;
-    if (scanned &&
-        static_cast<double>(gated_times.size()) <
-            kOutlierRowShare * static_cast<double>(row_times.size()) &&
+    if (scanned && gated < kOutlierRowShare * rows &&
         scan_cost.front() - *std::min_element(scan_cost.begin(), scan_cost.end()) <
             kScanVetoShare * lock.scan_log_ratio) {
       return;
     }
     lost_lock = true;
+    trip_burst = {gated, rows};
   }
 }
 

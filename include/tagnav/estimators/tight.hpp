@@ -297,6 +297,14 @@ struct TightOptions {
     /// (docs/methods/tight.md "Session 16": the outlier drive's re-searches, the straight
     /// tunnel's false lost lock).
     bool held_until_beaten = true;
+    /// true: a re-search that commits the held filter was a false alarm, and the share of
+    /// the window's RSSI rows its burst had gated is learnt (the mean over false alarms: a
+    /// channel's outlier rate); a burst then trips the monitor only when it also exceeds
+    /// that share of the window's rows by three binomial σ. Until a false alarm, and on a
+    /// channel without outliers, the count alone decides, as with false (sessions 8–15).
+    /// Default true since session 16 (docs/methods/tight.md "Session 16": the outlier drive
+    /// re-searched every ~2.6 s, availability 0.78).
+    bool learn_outlier_share = true;
     /// Fringe scan (needs a road; scan_along_m > 0 turns it on), beside the gated count:
     /// every scan_every-th RSSI reading of the committed filter is also scored at fixed
     /// translations of its estimate — along-track within ±scan_along_m and across within

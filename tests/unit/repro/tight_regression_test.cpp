@@ -10,8 +10,9 @@
 namespace tagnav::repro {
 namespace {
 
-// One preset, tight and one variant of it, one seed; the bound is not needed here.
-BenchmarkResult tight_beside(const std::string& preset, std::uint64_t seed,
+// One preset, tight (with `own` over its defaults) and one variant of it, one seed; the bound
+// is not needed here.
+BenchmarkResult tight_beside(const std::string& preset, std::uint64_t seed, const std::string& own,
                              const std::string& label, const std::string& variant) {
   BenchmarkOptions options;
   options.presets = {preset};
@@ -19,7 +20,8 @@ BenchmarkResult tight_beside(const std::string& preset, std::uint64_t seed,
   options.seeds = {seed};
   options.threads = 1;
   options.bound = false;
-  options.method_configs = {{"tight", label + ".yaml", variant, label}};
+  if (!own.empty()) options.method_configs.push_back({"tight", "own.yaml", own, ""});
+  options.method_configs.push_back({"tight", label + ".yaml", variant, label});
   return run_benchmark(options);
 }
 
@@ -30,8 +32,11 @@ TEST(TightRegression, AReSearchKeepsTheHeldFilterUntilItIsBeaten) {
   // is decimetre-level (0.14 m measured); WHEN any lead wins (sessions 13–15) THEN a winner
   // 0.3 nats ahead of the held filter at 9.5 s, 0.5 m off, is committed with its wheel scale
   // reopened, and the next re-search commits 2.4 m ahead (0.59 m measured).
-  const BenchmarkResult result = tight_beside("default_outliers_5pct_20db", 101, "any-lead",
-                                              "lock: {held_until_beaten: false}");
+  // Both without the learnt outlier share (the default too since session 16), which takes
+  // most of those re-searches away.
+  const BenchmarkResult result =
+      tight_beside("default_outliers_5pct_20db", 101, "lock: {learn_outlier_share: false}",
+                   "any-lead", "lock: {learn_outlier_share: false, held_until_beaten: false}");
   ASSERT_EQ(result.runs.size(), 2U);
   const BenchmarkRun& held = result.runs[0];
   const BenchmarkRun& any_lead = result.runs[1];
@@ -40,6 +45,25 @@ TEST(TightRegression, AReSearchKeepsTheHeldFilterUntilItIsBeaten) {
   EXPECT_LT(held.rms_m, 0.2);
   EXPECT_GT(any_lead.rms_m, 0.4);
   EXPECT_GT(held.availability, 0.7);
+}
+
+TEST(TightRegression, TheLockMonitorLearnsTheChannelsOutlierShare) {
+  // GIVEN the same drive (5 % of the readings +20 dB: ~9 gated rows in every 2 s window of
+  // ~180, against 3 to trip) WHEN a re-search that keeps the held filter teaches the monitor
+  // the share its burst had gated (lock.learn_outlier_share, the default since session 16)
+  // THEN the re-searches stop after the first false alarms: availability 0.98 and 0.06 m
+  // measured; WHEN the count alone decides THEN it re-searches every ~2.6 s without output:
+  // availability 0.78, 0.14 m.
+  const BenchmarkResult result = tight_beside("default_outliers_5pct_20db", 101, "", "count",
+                                              "lock: {learn_outlier_share: false}");
+  ASSERT_EQ(result.runs.size(), 2U);
+  const BenchmarkRun& learnt = result.runs[0];
+  const BenchmarkRun& counted = result.runs[1];
+  ASSERT_TRUE(learnt.error.empty() && counted.error.empty());
+  EXPECT_GT(learnt.availability, 0.9);
+  EXPECT_LT(counted.availability, 0.85);
+  EXPECT_LT(learnt.rms_m, 0.1);
+  EXPECT_GT(counted.rms_m, 0.1);
 }
 
 }  // namespace
