@@ -3,6 +3,7 @@
 // initial state): each pins a change to one traced drive, beside the option that undoes it.
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <string>
 
 #include "tagnav/repro/benchmark.hpp"
