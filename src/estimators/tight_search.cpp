@@ -450,15 +450,14 @@ void TightEstimator::Impl::review(double t) {
   if (!leads) confirming.reset();  // a lapse: the count starts again at the next lead
   const bool confirm = start_searching && options.start.confirm_tags > 0;
   if ((leads && (!confirm || confirmed())) || basin) {
-    if (held_id && options.lock.held_until_beaten && !basin && bank.front().id != *held_id) {
+    if (held_id && options.lock.held_until_beaten && !basin) {
       // The held filter stays unless the winner leads it by the commit margin (a basin's
       // moments, committed when no winner leads, are left as they are).
-      for (std::size_t i = 1; i < bank.size(); ++i) {
-        if (bank[i].id != *held_id) continue;
-        if (bank[i].filter.log_likelihood() > best - options.start.commit_log_ratio) {
-          std::swap(bank[0], bank[i]);
-        }
-        break;
+      const auto held = std::find_if(bank.begin(), bank.end(),
+                                     [&](const Hypothesis& h) { return h.id == *held_id; });
+      if (held != bank.end() &&
+          held->filter.log_likelihood() > best - options.start.commit_log_ratio) {
+        std::iter_swap(bank.begin(), held);
       }
     }
     // The held filter committed: the lock was not lost, and its wheel scale is its own.

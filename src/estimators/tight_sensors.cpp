@@ -280,7 +280,9 @@ void TightEstimator::Impl::update_all(Predict predict, double z, const tight::Ro
   Hypothesis& h = bank.front();
   refresh_road(h);
   const tight::RowOutcome outcome = h.filter.update(predict(h), z, noise, shared);
-  if (rssi && (options.lock.scan_along_m > 0.0 || options.lock.learn_outlier_share)) {
+  // The window's rows count only for the lock monitor (the scan's veto, the learnt share).
+  if (rssi && options.lock.max_gated > 0 &&
+      (options.lock.scan_along_m > 0.0 || options.lock.learn_outlier_share)) {
     row_times.push_back(t_filter);
     while (t_filter - row_times.front() > options.lock.window_s) row_times.pop_front();
   }
@@ -598,7 +600,7 @@ void TightEstimator::Impl::watch_lock() {
     if (gated <= expected + 3.0 * std::sqrt(expected * (1.0 - *outlier_share))) return;
   }
   if (commit_time && t_filter - *commit_time >= lock.window_s &&
-      static_cast<int>(gated_times.size()) >= lock.max_gated) {
+      gated >= static_cast<double>(lock.max_gated)) {
     // With the fringe scan on, a burst that no translation of the estimate explains better
     // (by a quarter of the scan's own margin) and that is a small share of the rows is
     // outliers (they cost every offset alike), not a lost lock; a lock lost beyond the
