@@ -45,10 +45,13 @@ endif()
 # cost model ("very cheap") refuses any loop that needs a remainder iteration; a sqrt that may
 # set errno is a branch to a library call, and a comparison that may trap a branch rather than
 # a select, in the per-ray loop. Nothing in that file reads errno or the floating-point
-# exception flags, and neither option changes a result: sqrt and the selects are exact.
+# exception flags, and neither option changes a result: sqrt and the selects are exact. Its
+# AVX-512 clone would contract products and sums into FMAs (AVX-512F has them; GCC contracts by
+# default in C++), which rounds differently from the AVX2 and default clones: off, so that
+# every clone gives the same bits.
 set_source_files_properties(
   "${CMAKE_CURRENT_SOURCE_DIR}/estimators/tight_image.cpp"
-  PROPERTIES COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU>:-fvect-cost-model=dynamic;-fno-math-errno;-fno-trapping-math>")
+  PROPERTIES COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU>:-fvect-cost-model=dynamic;-fno-math-errno;-fno-trapping-math;-ffp-contract=off>")
 tagnav_module(bound DEPENDS estimators sim ranging io site geo filter math PRIVATE_LIBS yaml-cpp)
 tagnav_module(eval DEPENDS bound estimators io geo sim)
 tagnav_module(report DEPENDS eval estimators io geo PRIVATE_LIBS nlohmann_json::nlohmann_json)

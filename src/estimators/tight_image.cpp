@@ -127,28 +127,36 @@ struct RayPath {
   double dl_dy = 0.0;
 };
 
-// Calls visit(RayPath) for every ray of the link with a non-zero gain.
+// Calls visit(gain, dy, dz) for every image of the link with a non-zero gain: its gain and its
+// lateral and vertical separation from the antenna.
 template <class Visit>
-void for_each_ray(const LinkRays& g, const ImageLaw& law, const ImageLink& link, Visit&& visit) {
+void for_each_image(const LinkRays& g, const ImageLink& link, Visit&& visit) {
   for (std::size_t iy = 0; iy < g.ny; ++iy) {
     const double dy = link.antenna_offset_m - g.ys[iy].coordinate;
     for (std::size_t iz = 0; iz < g.nz; ++iz) {
       const double gain = g.ys[iy].gain * g.zs[iz].gain;
       if (gain == 0.0) continue;
-      const double dz = link.antenna_height_m - g.zs[iz].coordinate;
-      const double raw = std::sqrt(g.ds2 + dy * dy + dz * dz);
-      RayPath ray;
-      ray.gain = gain;
-      ray.dy = dy;
-      ray.path = std::max(raw, law.min_distance_m);
-      ray.sloped = raw > law.min_distance_m;
-      if (ray.sloped) {
-        ray.dl_dd = g.along ? g.d / ray.path : 0.0;
-        ray.dl_dy = g.along ? (dy - g.dy0) / ray.path : dy / ray.path;
-      }
-      visit(ray);
+      visit(gain, dy, link.antenna_height_m - g.zs[iz].coordinate);
     }
   }
+}
+
+// Calls visit(RayPath) for every ray of the link with a non-zero gain.
+template <class Visit>
+void for_each_ray(const LinkRays& g, const ImageLaw& law, const ImageLink& link, Visit&& visit) {
+  for_each_image(g, link, [&](double gain, double dy, double dz) {
+    const double raw = std::sqrt(g.ds2 + dy * dy + dz * dz);
+    RayPath ray;
+    ray.gain = gain;
+    ray.dy = dy;
+    ray.path = std::max(raw, law.min_distance_m);
+    ray.sloped = raw > law.min_distance_m;
+    if (ray.sloped) {
+      ray.dl_dd = g.along ? g.d / ray.path : 0.0;
+      ray.dl_dy = g.along ? (dy - g.dy0) / ray.path : dy / ray.path;
+    }
+    visit(ray);
+  });
 }
 
 // c[0] + x (c[1] + x (… + x c[N−1])) by Horner's rule, unrolled at compile time (a fold over
@@ -252,8 +260,9 @@ inline double round_to_integer(double x) {
 // Compiled three times (GCC function multi-versioning, chosen once at load by the CPU): the
 // loops run eight rays or pairs per instruction with AVX-512, four with AVX2, two without. The
 // results are bit-identical on every path (the arithmetic is element-wise: no reduction across
-// lanes, no FMA contraction in ISO C++ mode; checked over 2·10⁵ random links and covariances
-// compiled for each), so the vector width changes nothing but the speed.
+// lanes, and the file is compiled with -ffp-contract=off so that the AVX-512 clone does not
+// fuse products and sums; checked over 2·10⁵ random links and covariances compiled for each),
+// so the vector width changes nothing but the speed.
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 __attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
@@ -282,17 +291,14 @@ evaluate_image_averaged(const ImageLaw& law, double r1_tag, double distance_m,
     // b = a e^{jφ} and v = R b (real, imaginary parts); one diagonal's ρ
     std::array<double, kMaxRays> br, bi, vr, vi, rho;
   } r;
+  // The images as arrays (the per-ray loop below is for_each_ray's, branch-free over them).
   std::size_t n = 0;
-  for (std::size_t iy = 0; iy < geometry.ny; ++iy) {
-    for (std::size_t iz = 0; iz < geometry.nz; ++iz) {
-      const double gain = geometry.ys[iy].gain * geometry.zs[iz].gain;
-      if (gain == 0.0) continue;
-      r.gain[n] = gain;
-      r.dy[n] = link.antenna_offset_m - geometry.ys[iy].coordinate;
-      r.dz[n] = link.antenna_height_m - geometry.zs[iz].coordinate;
-      ++n;
-    }
-  }
+  for_each_image(geometry, link, [&](double gain, double dy, double dz) {
+    r.gain[n] = gain;
+    r.dy[n] = dy;
+    r.dz[n] = dz;
+    ++n;
+  });
   for (std::size_t i = n; i < n + kPad; ++i) {
     r.gs[i] = r.gy[i] = r.sgs[i] = r.sgy[i] = r.half_q[i] = 0.0;
     r.br[i] = r.bi[i] = r.vr[i] = r.vi[i] = 0.0;
