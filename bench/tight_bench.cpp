@@ -11,6 +11,7 @@
 #include "tagnav/estimators/tight.hpp"
 #include "tagnav/estimators/tight_filter.hpp"
 #include "tagnav/estimators/tight_image.hpp"
+#include "tagnav/estimators/tight_linearisation.hpp"
 #include "tagnav/estimators/tight_model.hpp"
 #include "tagnav/geo/road.hpp"
 #include "tagnav/io/dataset.hpp"
@@ -111,6 +112,29 @@ void BM_TightRssiUpdateImageLawAveraged(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_TightRssiUpdateImageLawAveraged);
+
+// The averaged law statistically linearised over the position (TightOptions::Linearisation,
+// the committed filter's rows while its position σ exceeds linearisation.above_m: the bench
+// state's 0.2 m does): the mean point and four sigma points, then the update.
+void BM_TightRssiUpdateImageLawAveragedSigmaPoints(benchmark::State& state) {
+  tight::TightFilter filter(bench_state(), bench_covariance(), tight::ProcessNoise{});
+  static_cast<void>(filter.close_epoch(0.0));
+  const tight::ImageLaw law = bench_image_law();
+  tight::ImageReading reading = bench_image_reading();
+  const tight::RowNoise noise = bench_noise();
+  const std::array<int, 3> index{tight::kPe, tight::kPn, tight::kYaw};
+  for (auto _ : state) {
+    reading.state_covariance = filter.covariance()(index, index);
+    const auto at = [&](const tight::State& x) {
+      return tight::predict_rssi_image(x, reading, law);
+    };
+    const tight::ScalarPrediction first = at(filter.state());
+    const tight::ScalarPrediction p =
+        tight::linearise_over_position(filter.state(), filter.covariance(), first, at);
+    benchmark::DoNotOptimize(filter.update(p, reading.reading.rssi, noise));
+  }
+}
+BENCHMARK(BM_TightRssiUpdateImageLawAveragedSigmaPoints);
 
 // Per IMU sample: propagation of x and P (and the smoother's cross-covariance) over 10 ms.
 void BM_TightImuPropagation(benchmark::State& state) {

@@ -509,6 +509,7 @@ std::optional<double> TightEstimator::commit_time() const { return impl_->commit
 std::pair<int, int> TightEstimator::re_searches() const {
   return {impl_->relocalisations, impl_->held_commits};
 }
+long TightEstimator::linearised_rows() const { return impl_->linearised_rows; }
 
 std::unique_ptr<Estimator> make_tight_estimator(const EstimatorContext& context,
                                                 const YAML::Node& config) {

@@ -98,7 +98,7 @@ RowOutcome TightFilter::update(const ScalarPrediction& prediction, double z, con
   // M = Cov(x, y) and H P Hᵀ of the innovation y = H e + o + v: with a shared error o,
   // M = P Hᵀ + Cov(x, o) and the variance gains 2 H Cov(x, o) + var(o) (Schmidt-Kalman).
   Eigen::Matrix<double, kStateDim, 1> M = PHt;
-  double hph = prediction.H.dot(PHt);
+  double hph = prediction.H.dot(PHt) + prediction.variance;
   if (own != nullptr) {
     M += own->c;
     hph += 2.0 * prediction.H.dot(own->c) + own->error.variance;

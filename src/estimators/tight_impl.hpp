@@ -111,7 +111,8 @@ struct TightEstimator::Impl {
   int scan_shifts = 0;
   int scan_count = 0;  // readings seen by the scan (scan_every)
   int relocalisations = 0;
-  int held_commits = 0;  // re-searches that committed the held filter (Lock::keep_held)
+  int held_commits = 0;      // re-searches that committed the held filter (Lock::keep_held)
+  long linearised_rows = 0;  // RSSI rows predicted by sigma points (TightOptions::Linearisation)
   // Outputs.
   std::vector<tight::EpochRecord> records;  // committed filter's epochs (smooth / lag)
   std::optional<tight::LaneHmm> lane_hmm;

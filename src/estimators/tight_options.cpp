@@ -72,6 +72,8 @@ void TightOptions::validate() const {
   require(non_negative(huber_k), "huber_k", "expected >= 0 (0 = Gaussian)");
   require(gate_probability >= 0.0 && gate_probability < 1.0, "gate_probability",
           "expected a probability in [0, 1) (0 = no gating)");
+  require(non_negative(linearisation.above_m), "linearisation.above_m",
+          "expected >= 0 [m] (0 = every committed row)");
   require(positive(wheel_sigma_mps), "wheel_sigma_mps", "expected > 0 [m/s]");
   require(positive(compass_sigma_rad), "compass_sigma_rad", "expected > 0 [rad]");
   require(positive(gnss_sigma_m), "gnss_sigma_m", "expected > 0 [m]");
@@ -228,6 +230,9 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"height_m", &O::Image::height_m},
             {"units_per_db", &O::Image::units_per_db},
             {"fringe_averaging", &O::Image::fringe_averaging}});
+  read_map(
+      reader, "linearisation", o.linearisation,
+      {{"sigma_points", &O::Linearisation::sigma_points}, {"above_m", &O::Linearisation::above_m}});
   read_map(reader, "zero_velocity", o.zero_velocity,
            {{"enabled", &O::ZeroVelocity::enabled},
             {"wheel_threshold_mps", &O::ZeroVelocity::wheel_threshold_mps},

@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 
+#include "tagnav/estimators/tight_linearisation.hpp"
 #include "tagnav/geo/road.hpp"
 #include "tagnav/io/dataset.hpp"
 #include "tagnav/math/angles.hpp"
@@ -431,9 +432,24 @@ void TightEstimator::Impl::apply_rssi(const Reading& r, const io::RfidRecord& rf
   const std::optional<tight::SharedError> shared = shared_error(r);
   const bool average = image && options.image.fringe_averaging &&
                        (phase == Phase::kCommitted || options.start.fringe_averaging);
+  const TightOptions::Linearisation& linearisation = options.linearisation;
   update_all(
       [&](Hypothesis& h) {
-        return predict_at(h.filter.state(), h.road, average ? &h.filter.covariance() : nullptr);
+        const State& x = h.filter.state();
+        const StateMatrix& P = h.filter.covariance();
+        const StateMatrix* averaged_over = average ? &P : nullptr;
+        const tight::ScalarPrediction first = predict_at(x, h.road, averaged_over);
+        // Not over the coherent image law: its fringes (λ/2) are finer than the sigma
+        // points' spacing, so their regression would alias; the averaged law is smooth there.
+        if (!linearisation.sigma_points || phase != Phase::kCommitted || (image && !average) ||
+            !(tight::largest_position_variance(P) >
+              linearisation.above_m * linearisation.above_m)) {
+          return first;
+        }
+        ++linearised_rows;
+        return tight::linearise_over_position(x, P, first, [&](const State& point) {
+          return predict_at(point, h.road, averaged_over);
+        });
       },
       rfid.rssi, noise, true, reasons::kRssiGated, shared ? &*shared : nullptr);
 }

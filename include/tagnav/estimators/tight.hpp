@@ -75,8 +75,22 @@ struct TightOptions {
   double rssi_sigma = 0.0;
   double huber_k = 1.5;              ///< Huber threshold [σ of the innovation], 0 = Gaussian
   double gate_probability = 0.9999;  ///< χ² gate of every row, in [0, 1); 0 = off
-  double wheel_sigma_mps = 0.1;      ///< wheel speed 1σ [m/s], > 0
-  double compass_sigma_rad = 0.05;   ///< compass 1σ [rad], > 0
+  /// Statistical linearisation of the committed filter's RSSI rows (tight_linearisation.hpp,
+  /// docs/methods/tight.md "Session 17"): while the position's larger 1σ exceeds above_m, a
+  /// row is predicted by sigma points over the position's uncertainty — its mean, its
+  /// regression on the position and that regression's residual variance (added to the row's
+  /// noise) — instead of the first-order value and slope at the mean. A filter 2 m off on a
+  /// sparse layout is then not linearised on the flat part of the law, where the readings
+  /// that would pull it back look like outliers. A sure filter (the dense layouts, σ of a few
+  /// cm) keeps the first-order row: there the two agree and the sigma points cost 4 more law
+  /// evaluations per row. The distance law and the fringe-averaged image law only: the
+  /// coherent law's fringes are finer than the points. Default on since session 17.
+  struct Linearisation {
+    bool sigma_points = true;
+    double above_m = 0.15;  ///< [m], >= 0 (0 = every committed row)
+  } linearisation;
+  double wheel_sigma_mps = 0.1;     ///< wheel speed 1σ [m/s], > 0
+  double compass_sigma_rad = 0.05;  ///< compass 1σ [rad], > 0
   bool use_wheel = true;
   bool use_compass = true;
   /// The compass's error that is fixed to the structure (steel, cables: docs/simulator.md
@@ -397,6 +411,8 @@ class TightEstimator final : public EventPipeline {
   /// Re-searches opened after a lost lock, and those of them that committed the held filter
   /// (Lock::keep_held) (for tests and diagnostics).
   [[nodiscard]] std::pair<int, int> re_searches() const;
+  /// RSSI rows predicted by sigma points so far (Linearisation; for tests and diagnostics).
+  [[nodiscard]] long linearised_rows() const;
 
  private:
   struct Impl;

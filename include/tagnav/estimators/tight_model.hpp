@@ -113,6 +113,10 @@ struct ScalarPrediction {
   double value = 0.0;
   Row H = Row::Zero();
   double distance_m = 0.0;  ///< RSSI rows: tag–antenna 3-D distance [m]
+  /// The prediction's own variance beyond H P Hᵀ (0 for a first-order prediction; the
+  /// linearisation error of a statistical one, tight_linearisation.hpp). The filter adds it
+  /// to the row's variance as it adds a shared error's.
+  double variance = 0.0;
 };
 
 /// h = r1 − 10 n log10 |p_tag − (p + R(ψ) l)| with the antenna at [pe, pn, z] + R_z(ψ) l;

@@ -67,5 +67,25 @@ TEST(TightRegression, TheLockMonitorLearnsTheChannelsOutlierShare) {
   EXPECT_GT(counted.rms_m, 0.1);
 }
 
+TEST(TightRegression, SigmaPointsKeepASparseTunnelsReadingsFromLookingLikeOutliers) {
+  // GIVEN the 1 km tunnel of S's hardware (one roof reader, tags every 6 m on each wall,
+  // ~4 readings a second; seed 112, whose wheel reads +5.1 %) WHEN the committed filter's
+  // rows are predicted by sigma points while its position σ exceeds 0.15 m
+  // (linearisation.sigma_points, the default since session 17) THEN it holds the track:
+  // 0.94 m measured, availability 0.94; WHEN first order (sessions 5–16) THEN the commit's
+  // along-track error grows with the wheel scale on the law's flat part (3–8 m, where the
+  // readings nearer the tag look like outliers), the lock is lost at 24 s and a second
+  // start settles 2.3 m ahead: 3.90 m, availability 0.82.
+  const BenchmarkResult result = tight_beside("tunnel_straight_1km", 112, "", "first-order",
+                                              "linearisation: {sigma_points: false}");
+  ASSERT_EQ(result.runs.size(), 2U);
+  const BenchmarkRun& sigma_points = result.runs[0];
+  const BenchmarkRun& first_order = result.runs[1];
+  ASSERT_TRUE(sigma_points.error.empty() && first_order.error.empty());
+  EXPECT_LT(sigma_points.rms_m, 1.5);
+  EXPECT_GT(first_order.rms_m, 2.5);
+  EXPECT_GT(sigma_points.availability, first_order.availability);
+}
+
 }  // namespace
 }  // namespace tagnav::repro
