@@ -4,17 +4,20 @@
 //
 // Why: near a tag the RSSI law is steep (S's roof reader: ~140 units at 2 m, ~100 from 3 m
 // to 8 m, the reception floor near 90), so a filter 2 m off along the track, with σ 1 m, is
-// linearised on the flat part of the law: H P Hᵀ is a few units² and the reading that would
-// pull it back (+50 units) is 4.6σ — gated as an outlier, while the error grows with the
-// wheel's scale. The first-order S does not know that the position's own spread spans the
-// steep part. Statistical linear regression (SLR) over sigma points of the position does:
-// the prediction's mean, its regression on the position and the residual variance Ω of that
-// linear fit replace the value, the position columns of H and add to the row's variance.
-// [Arasaratnam, Haykin & Elliott, "Discrete-time nonlinear filtering algorithms using
-// Gauss–Hermite quadrature", Proc. IEEE 95(5), 2007; García-Fernández et al., "Posterior
-// linearization filter", IEEE TSP 63(19), 2015, eq. (10)–(12): H = Ψᵀ P⁻¹, Ω = Φ − H P Hᵀ.]
+// linearised on the flat part of the law: H P Hᵀ is a few units², the reading that would
+// pull it back (+50 units) is 4.6σ — Huber-weighted to little or gated as an outlier — and
+// the slope it is given is the flat part's, while the error grows with the wheel's scale. The
+// first-order S does not know that the position's own spread spans the steep part. Statistical
+// linear regression (SLR) over sigma points of the position does: the prediction's mean, its
+// regression on the position and the residual variance Ω of that linear fit replace the value, the
+// position columns of H and add to the row's variance. [SLR: Arasaratnam, Haykin & Elliott,
+// "Discrete-time nonlinear filtering algorithms using Gauss–Hermite quadrature", Proc. IEEE 95(5),
+// 2007; its use per row as here: García-Fernández, Svensson, Morelande & Särkkä, "Posterior
+// linearization filter: principles and implementation using sigma points", IEEE Trans. Signal
+// Processing, 2015: H = Ψᵀ P⁻¹, Ω = Φ − H P Hᵀ.]
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <array>
 #include <cmath>
 

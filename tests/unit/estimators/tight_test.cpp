@@ -467,6 +467,7 @@ struct RunOut {
   std::optional<double> commit_time;
   std::optional<double> final_scale;  // the output filter's wheel scale after the last event
   std::pair<int, int> re_searches;    // after a lost lock, and of them those that kept the held
+  long linearised_rows = 0;           // RSSI rows predicted by sigma points
 };
 
 RunOut run(const Drive& drive, const std::string& yaml) {
@@ -480,6 +481,7 @@ RunOut run(const Drive& drive, const std::string& yaml) {
   out.summary = estimator.summary();
   out.commit_time = estimator.commit_time();
   out.re_searches = estimator.re_searches();
+  out.linearised_rows = estimator.linearised_rows();
   return out;
 }
 
@@ -495,6 +497,38 @@ constexpr double kDriveSpeed = 8.0;
 constexpr double kDriveSeconds = 10.0;
 const char* const kKnownStart =
     "initial: {position: [20.0, -1.75], yaw: 0.0, speed_mps: 8.0, sigma_position_m: 1.0}";
+
+TEST(TightEstimator, SigmaPointsOnlyWhileThePositionIsUnsure) {
+  // GIVEN the four-antenna drive started with σ 1 m (its position σ then falls from 1 m to
+  // ~0.27 m in the first second and to ~0.17 m by the end: measured) WHEN above_m is 0.25 m
+  // THEN only the first seconds' rows are predicted by sigma points, fewer than with the
+  // default 0.15 m, and with 0 every committed row is; WHEN above_m is beyond any σ THEN no
+  // row is, and the estimates are the first-order run's (sigma_points: false) to the bit.
+  const Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 7);
+  const std::string start = std::string(kKnownStart) + "}";
+  const RunOut defaults = run(drive, "{" + start);
+  const RunOut early = run(drive, "{linearisation: {above_m: 0.25}, " + start);
+  const RunOut every = run(drive, "{linearisation: {above_m: 0}, " + start);
+  const RunOut never = run(drive, "{linearisation: {above_m: 100}, " + start);
+  const RunOut off = run(drive, "{linearisation: {sigma_points: false}, " + start);
+  long rssi_events = 0;
+  for (const io::Event& event : drive.events) {
+    if (std::holds_alternative<io::RfidRecord>(event)) ++rssi_events;
+  }
+  EXPECT_GT(early.linearised_rows, 0);
+  EXPECT_LT(early.linearised_rows, defaults.linearised_rows / 2);
+  EXPECT_LE(defaults.linearised_rows, every.linearised_rows);
+  EXPECT_GT(every.linearised_rows, rssi_events * 9 / 10);
+  EXPECT_LE(every.linearised_rows, rssi_events);
+  EXPECT_EQ(never.linearised_rows, 0);
+  EXPECT_EQ(off.linearised_rows, 0);
+  ASSERT_EQ(never.estimates.size(), off.estimates.size());
+  for (std::size_t i = 0; i < off.estimates.size(); ++i) {
+    ASSERT_EQ(never.estimates[i].position, off.estimates[i].position) << i;
+  }
+  EXPECT_LT(rms_error(drive, defaults.estimates), 0.3);
+  EXPECT_LT(rms_error(drive, early.estimates), 0.3);
+}
 
 TEST(TightEstimator, CovarianceStaysSymmetricPositiveDefiniteAndEveryEventIsAccounted) {
   const Drive drive = make_drive(kDriveX0, kDriveSpeed, kDriveSeconds, 7);
