@@ -192,9 +192,8 @@ void FukfEstimator::share(const song::State& x, const song::StateMatrix& P,
 }
 
 void FukfEstimator::predict_to(double t) {
-  const double dt = t - t_filter_;
-  if (dt > 0.0) {
-    const song::MotionInput u = input_at(t_filter_);
+  // Zero-order hold: the input valid at the start of the interval, until it expires.
+  predict_held(t_filter_, t, [&](const song::MotionInput& u, double dt) {
     for (int j = 0; j < 2; ++j) {
       auto& local = (*locals_)[static_cast<std::size_t>(j)];
       if (!local.predict(u, dt).ok()) {
@@ -203,7 +202,7 @@ void FukfEstimator::predict_to(double t) {
         local.predict(u, dt);
       }
     }
-  }
+  });
   t_filter_ = std::max(t_filter_, t);
 }
 

@@ -52,16 +52,15 @@ FusionFilterEstimator<Filter>::FusionFilterEstimator(const EstimatorContext& con
 
 template <class Filter>
 void FusionFilterEstimator<Filter>::predict_to(double t) {
-  const double dt = t - t_filter_;
-  if (dt > 0.0) {
-    // Zero-order hold: the input valid at the start of the interval.
-    const auto result = filter_->predict(input_at(t_filter_), dt);
+  // Zero-order hold: the input valid at the start of the interval, until it expires.
+  predict_held(t_filter_, t, [&](const song::MotionInput& u, double dt) {
+    const auto result = filter_->predict(u, dt);
     if (!result.ok()) {
       // Cannot happen with finite inputs; keep the state and restart the covariance.
       const auto init = initial_state(t);
       if (init) filter_->reset(filter_->state(), init->second);
     }
-  }
+  });
   t_filter_ = std::max(t_filter_, t);
 }
 
@@ -122,7 +121,7 @@ template <class Filter>
 std::optional<Estimate> FusionFilterEstimator<Filter>::estimate_at(double t) {
   if (!filter_) return std::nullopt;
   Filter ahead = *filter_;
-  if (t > t_filter_) ahead.predict(input_at(t_filter_), t - t_filter_);
+  predict_held(t_filter_, t, [&](const song::MotionInput& u, double dt) { ahead.predict(u, dt); });
   Estimate estimate =
       song::make_estimate(t, ahead.state(), ahead.covariance(),
                           options_.common.geometry.vehicle_height_m, signals_since_output_);

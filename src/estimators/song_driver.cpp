@@ -159,6 +159,14 @@ MotionInput SongDriver::input_at(double t) const {
   return MotionInput::Zero();
 }
 
+double SongDriver::input_expires(double t) const {
+  if (imu_ && t - imu_->t <= common_.imu_timeout_s) return imu_->t + common_.imu_timeout_s;
+  if (odometry_ && t - odometry_->t <= common_.imu_timeout_s) {
+    return odometry_->t + common_.imu_timeout_s;
+  }
+  return t;
+}
+
 std::string SongDriver::not_started_reason() const {
   if (started()) return {};
   const InitialState& init = common_.initial;

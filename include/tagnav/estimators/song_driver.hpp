@@ -10,6 +10,7 @@
 /// event sequence (sensor switch off -> ignored; not started -> ignored, input held; else
 /// predict to the event, update, hold) and leaves them only their model calls.
 
+#include <algorithm>
 #include <cstddef>
 #include <optional>
 #include <string>
@@ -70,6 +71,20 @@ class SongDriver : public EventPipeline {
   /// imu_timeout_s) the odometry's [0, v ωz, ωz] (no slip: the centripetal force of speed v
   /// at yaw rate ωz, no longitudinal acceleration); else zero (constant velocity).
   [[nodiscard]] MotionInput input_at(double t) const;
+  /// When the input valid at t (input_at(t)) expires: its IMU sample's (else its odometry's)
+  /// time + imu_timeout_s; t itself when there is none (the input is already zero).
+  [[nodiscard]] double input_expires(double t) const;
+  /// Steps `predict(u, dt)` over (t0, t1]: the input valid at t0 until it expires, zero after
+  /// (a zero-order hold that does not outlive its sample: without it, one IMU sample before a
+  /// long gap in every input drove the filter for the whole gap — fusion-ekf went 15 km off
+  /// the map over a 510 s gap, found by the locate fuzz target in session 17).
+  template <class Predict>
+  void predict_held(double t0, double t1, Predict predict) const {
+    if (!(t1 > t0)) return;
+    const double until = std::min(input_expires(t0), t1);
+    if (until > t0) predict(input_at(t0), until - t0);
+    if (t1 > until) predict(MotionInput::Zero(), t1 - std::max(until, t0));
+  }
   /// The latest GNSS fix at or before the group being processed.
   [[nodiscard]] const std::optional<io::GnssRecord>& latest_gnss() const noexcept { return gnss_; }
   /// "<name> never started: ..." from what the run lacked (RunSummary::not_started_reason).

@@ -230,6 +230,36 @@ TEST(SongMethods, RecoverAfterA10sRfidOutageAndA2sImuOutage) {
   }
 }
 
+TEST(SongMethods, TheLastImuSampleDoesNotDriveALongGapInEveryInput) {
+  // GIVEN a 6 s drive accelerating at 0.1 m/s², then nothing for 300 s but one compass row at
+  // its end (the locate fuzz target's finding, session 17: one IMU sample before a 510 s gap
+  // sent fusion-ekf 15 km off the map) WHEN each fused filter runs THEN its IMU input holds
+  // only imu_timeout_s past its sample: the speed at the end is the speed at the gap's start
+  // (constant velocity; the held input had added 0.1 m/s² × 300 s = 30 m/s) and every
+  // estimate is finite.
+  DriveOptions options;
+  options.duration_s = 6.0;
+  Drive drive = make_drive(options);
+  const double t_end = drive.truth.back().t;
+  drive.events.emplace_back(io::CompassRecord{t_end + 300.0, drive.truth.back().yaw});
+  for (const char* method : {"fusion-ekf", "ukf", "dr", "fukf"}) {
+    auto estimator = make_estimator(method, drive.context(), YAML::Node());
+    const auto output = run(*estimator, drive.events);
+    ASSERT_TRUE(all_finite(output.estimates)) << method;
+    ASSERT_FALSE(output.estimates.empty()) << method;
+    const Estimate* at_gap = nullptr;
+    for (const Estimate& e : output.estimates) {
+      if (e.t <= t_end + 1e-9) at_gap = &e;
+    }
+    ASSERT_NE(at_gap, nullptr) << method;
+    const Estimate& last = output.estimates.back();
+    EXPECT_GT(last.t, t_end + 299.0) << method;
+    EXPECT_NEAR(last.velocity.norm(), at_gap->velocity.norm(), 1.0) << method;
+    EXPECT_LT((last.position - at_gap->position).norm(), 320.0 * at_gap->velocity.norm() + 50.0)
+        << method;
+  }
+}
+
 TEST(SongMethods, WorkWithTagsReportingAtTheirOwnPhase) {
   // GIVEN each tag reporting at its own phase (one range per timestamp, as the simulator's
   // ALOHA channel does); THEN the IMU-aided filters still track to metre level (each range
