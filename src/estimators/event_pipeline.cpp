@@ -60,6 +60,7 @@ void PipelineOptions::validate() const {
   if (!(reorder_window_s >= 0.0) || reorder_window_s > kMaxReorderWindowS) {
     throw Error("", 0, "reorder_window_s", "expected 0..60 [s] (0 = no reordering)");
   }
+  if (!(max_coast_s > 0.0)) throw Error("", 0, "max_coast_s", "expected > 0 [s]");
   if (start_time_s && !std::isfinite(*start_time_s)) {
     throw Error("", 0, "initial.time_s", "expected a finite start time [s]");
   }
@@ -233,6 +234,10 @@ void EventPipeline::deliver(const Record& record, std::vector<Estimate>& out) {
   // (te >= t) with nothing to skip.
   if (next_epoch_t_ < t) emit_until(t, false, out);
   last_t_ = t;
+  if constexpr (std::is_same_v<Record, io::RfidRecord> || std::is_same_v<Record, io::RangeRecord> ||
+                std::is_same_v<Record, io::GnssRecord>) {
+    coasted_ = false;  // a position again after a coast (PipelineOptions::max_coast_s)
+  }
 
   using T = Record;
   if constexpr (std::is_same_v<T, io::ImuRecord>) {
@@ -292,7 +297,11 @@ void EventPipeline::publish(const std::optional<Estimate>& estimate, std::vector
   const bool finite = estimate && estimate->position.allFinite() &&
                       estimate->velocity.allFinite() && std::isfinite(estimate->yaw) &&
                       estimate->covariance.allFinite();
-  if (finite) {
+  // PipelineOptions::max_coast_s: nothing has arrived for that long before this epoch; the
+  // output stays without fix until a position-bearing input (a tag reading, a range, a GNSS
+  // fix) has arrived, as the method's position after the gap is only its coast.
+  if (estimate && last_t_ && estimate->t - *last_t_ > options_.max_coast_s) coasted_ = true;
+  if (finite && !coasted_) {
     out.push_back(*estimate);
     ++summary_.epochs;
   } else {

@@ -147,6 +147,14 @@ struct PipelineOptions {
   bool group_by_time = true;
   /// Events before this time [s] are ignored ("before initial.time_s"); unset = none.
   std::optional<double> start_time_s;
+  /// Coasting limit [s]: an epoch more than this long after the last event of any kind is
+  /// without fix (counted in epochs_without_fix), whatever the method predicts, and so is
+  /// every later one until a position-bearing input arrives (a tag reading, a range, a GNSS
+  /// fix): with no input at all a filter only extrapolates its last velocity, and its
+  /// position after the gap is that coast. Found with the locate fuzz target's input in
+  /// session 17: a 30 m/s drive with a 509 s gap in every input put four methods 15 km off
+  /// the map. > 0.
+  double max_coast_s = 10.0;
   /// Throws tagnav::Error naming the field.
   void validate() const;
 };
@@ -292,6 +300,7 @@ class EventPipeline : public Estimator {
   bool has_pending_ = false;
   bool receiving_ = true;         ///< on_received is called (false once the default ran)
   std::optional<double> last_t_;  ///< time of the last dispatched event
+  bool coasted_ = false;          ///< an epoch beyond max_coast_s, no position-bearing input since
   /// Events before this are ignored: PipelineOptions::start_time_s, or -inf when unset.
   double start_time_ = 0.0;
   std::optional<long long> next_epoch_;  ///< index k of the next output time k / rate

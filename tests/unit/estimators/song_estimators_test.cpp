@@ -230,33 +230,51 @@ TEST(SongMethods, RecoverAfterA10sRfidOutageAndA2sImuOutage) {
   }
 }
 
-TEST(SongMethods, TheLastImuSampleDoesNotDriveALongGapInEveryInput) {
-  // GIVEN a 6 s drive accelerating at 0.1 m/s², then nothing for 300 s but one compass row at
-  // its end (the locate fuzz target's finding, session 17: one IMU sample before a 510 s gap
-  // sent fusion-ekf 15 km off the map) WHEN each fused filter runs THEN its IMU input holds
-  // only imu_timeout_s past its sample: the speed at the end is the speed at the gap's start
-  // (constant velocity; the held input had added 0.1 m/s² × 300 s = 30 m/s) and every
-  // estimate is finite.
+// A 6 s drive accelerating at 0.1 m/s², then nothing for gap_s but one compass row at its
+// end (the locate fuzz target's finding, session 17: one IMU sample before a 510 s gap sent
+// fusion-ekf 15 km off the map).
+Drive drive_then_gap(double gap_s) {
   DriveOptions options;
   options.duration_s = 6.0;
   Drive drive = make_drive(options);
+  drive.events.emplace_back(
+      io::CompassRecord{drive.truth.back().t + gap_s, drive.truth.back().yaw});
+  return drive;
+}
+
+TEST(SongMethods, TheLastImuSampleDoesNotDriveAGapInEveryInput) {
+  // GIVEN the drive and a 9 s gap (within the 10 s coasting limit) WHEN each fused filter
+  // runs THEN its IMU input holds only imu_timeout_s past its sample: the speed at the end is
+  // the speed at the gap's start (constant velocity; the held input had added 0.9 m/s).
+  const Drive drive = drive_then_gap(9.0);
   const double t_end = drive.truth.back().t;
-  drive.events.emplace_back(io::CompassRecord{t_end + 300.0, drive.truth.back().yaw});
   for (const char* method : {"fusion-ekf", "ukf", "dr", "fukf"}) {
     auto estimator = make_estimator(method, drive.context(), YAML::Node());
     const auto output = run(*estimator, drive.events);
     ASSERT_TRUE(all_finite(output.estimates)) << method;
-    ASSERT_FALSE(output.estimates.empty()) << method;
     const Estimate* at_gap = nullptr;
     for (const Estimate& e : output.estimates) {
       if (e.t <= t_end + 1e-9) at_gap = &e;
     }
     ASSERT_NE(at_gap, nullptr) << method;
     const Estimate& last = output.estimates.back();
-    EXPECT_GT(last.t, t_end + 299.0) << method;
-    EXPECT_NEAR(last.velocity.norm(), at_gap->velocity.norm(), 1.0) << method;
-    EXPECT_LT((last.position - at_gap->position).norm(), 320.0 * at_gap->velocity.norm() + 50.0)
-        << method;
+    EXPECT_GT(last.t, t_end + 8.9) << method;
+    EXPECT_NEAR(last.velocity.norm(), at_gap->velocity.norm(), 0.3) << method;
+  }
+}
+
+TEST(SongMethods, AGapInEveryInputBeyondTheCoastingLimitHasNoFix) {
+  // GIVEN the drive and a 300 s gap ending in a compass row (no position in it) WHEN each
+  // method runs THEN nothing is reported more than 10 s (PipelineOptions::max_coast_s) into
+  // the gap, nor after it, and the epochs are counted without fix.
+  const Drive drive = drive_then_gap(300.0);
+  const double t_end = drive.truth.back().t;
+  for (const char* method : {"fusion-ekf", "ukf", "dr", "fukf", "rfid-ekf"}) {
+    auto estimator = make_estimator(method, drive.context(), YAML::Node());
+    const auto output = run(*estimator, drive.events);
+    ASSERT_FALSE(output.estimates.empty()) << method;
+    EXPECT_LE(output.estimates.back().t, t_end + 10.0 + 1e-9) << method;
+    EXPECT_GT(output.summary.epochs_without_fix, 280u) << method;  // rfid-ekf: 1 Hz
   }
 }
 
