@@ -297,11 +297,7 @@ void EventPipeline::publish(const std::optional<Estimate>& estimate, std::vector
   const bool finite = estimate && estimate->position.allFinite() &&
                       estimate->velocity.allFinite() && std::isfinite(estimate->yaw) &&
                       estimate->covariance.allFinite();
-  // PipelineOptions::max_coast_s: nothing has arrived for that long before this epoch; the
-  // output stays without fix until a position-bearing input (a tag reading, a range, a GNSS
-  // fix) has arrived, as the method's position after the gap is only its coast.
-  if (estimate && last_t_ && estimate->t - *last_t_ > options_.max_coast_s) coasted_ = true;
-  if (finite && !coasted_) {
+  if (finite && !coasting_epoch_) {
     out.push_back(*estimate);
     ++summary_.epochs;
   } else {
@@ -328,7 +324,14 @@ void EventPipeline::emit_until(double t, bool inclusive, std::vector<Estimate>& 
   for (; *next_epoch_ <= last; ++*next_epoch_) {
     const double te = epoch_time(*next_epoch_);
     if ((inclusive && te > t) || (!inclusive && te >= t)) break;  // guards rounding of t * rate
+    // PipelineOptions::max_coast_s: nothing has arrived for that long before this epoch; the
+    // epochs stay without fix until a position-bearing input (a tag reading, a range, a GNSS
+    // fix) has arrived, as the method's position after the gap is only its coast. Only what
+    // an epoch publishes now: a smoother's output at the end is not a coast.
+    if (last_t_ && te - *last_t_ > options_.max_coast_s) coasted_ = true;
+    coasting_epoch_ = coasted_;
     on_epoch(te, out);
+    coasting_epoch_ = false;
   }
   next_epoch_t_ = epoch_time(*next_epoch_);
 }

@@ -151,9 +151,10 @@ struct PipelineOptions {
   /// without fix (counted in epochs_without_fix), whatever the method predicts, and so is
   /// every later one until a position-bearing input arrives (a tag reading, a range, a GNSS
   /// fix): with no input at all a filter only extrapolates its last velocity, and its
-  /// position after the gap is that coast. Found with the locate fuzz target's input in
-  /// session 17: a 30 m/s drive with a 509 s gap in every input put four methods 15 km off
-  /// the map. > 0.
+  /// position after the gap is that coast. What an epoch publishes as it is emitted; a
+  /// smoother's output at the end of the run is left to the smoother. Found with the locate fuzz
+  /// target's input in session 17: a 30 m/s drive with a 509 s gap in every input put four methods
+  /// 15 km off the map. > 0.
   double max_coast_s = 10.0;
   /// Throws tagnav::Error naming the field.
   void validate() const;
@@ -301,6 +302,7 @@ class EventPipeline : public Estimator {
   bool receiving_ = true;         ///< on_received is called (false once the default ran)
   std::optional<double> last_t_;  ///< time of the last dispatched event
   bool coasted_ = false;          ///< an epoch beyond max_coast_s, no position-bearing input since
+  bool coasting_epoch_ = false;   ///< the epoch being emitted is coasted_ (publish: no fix)
   /// Events before this are ignored: PipelineOptions::start_time_s, or -inf when unset.
   double start_time_ = 0.0;
   std::optional<long long> next_epoch_;  ///< index k of the next output time k / rate
