@@ -97,26 +97,11 @@ void BM_TightRssiUpdateImageLaw(benchmark::State& state) {
 BENCHMARK(BM_TightRssiUpdateImageLaw);
 
 // The fringe-averaged image law (TightOptions::Image::fringe_averaging): the pairwise sum
-// over the rays with their coherence under the filter's (pe, pn, ψ) covariance.
-void BM_TightRssiUpdateImageLawAveraged(benchmark::State& state) {
-  tight::TightFilter filter(bench_state(), bench_covariance(), tight::ProcessNoise{});
-  static_cast<void>(filter.close_epoch(0.0));
-  const tight::ImageLaw law = bench_image_law();
-  tight::ImageReading reading = bench_image_reading();
-  const tight::RowNoise noise = bench_noise();
-  const std::array<int, 3> index{tight::kPe, tight::kPn, tight::kYaw};
-  for (auto _ : state) {
-    reading.state_covariance = filter.covariance()(index, index);
-    const tight::ScalarPrediction p = tight::predict_rssi_image(filter.state(), reading, law);
-    benchmark::DoNotOptimize(filter.update(p, reading.reading.rssi, noise));
-  }
-}
-BENCHMARK(BM_TightRssiUpdateImageLawAveraged);
-
-// The averaged law statistically linearised over the position (TightOptions::Linearisation,
-// the committed filter's rows while its position σ exceeds linearisation.above_m: the bench
-// state's 0.2 m does): the mean point and four sigma points, then the update.
-void BM_TightRssiUpdateImageLawAveragedSigmaPoints(benchmark::State& state) {
+// over the rays with their coherence under the filter's (pe, pn, ψ) covariance; with
+// `sigma_points`, statistically linearised over the position as well (TightOptions::
+// Linearisation, the committed filter's rows while its position σ exceeds
+// linearisation.above_m: the bench state's 0.2 m does): the mean point and four sigma points.
+void averaged_updates(benchmark::State& state, bool sigma_points) {
   tight::TightFilter filter(bench_state(), bench_covariance(), tight::ProcessNoise{});
   static_cast<void>(filter.close_epoch(0.0));
   const tight::ImageLaw law = bench_image_law();
@@ -128,11 +113,19 @@ void BM_TightRssiUpdateImageLawAveragedSigmaPoints(benchmark::State& state) {
     const auto at = [&](const tight::State& x) {
       return tight::predict_rssi_image(x, reading, law);
     };
-    const tight::ScalarPrediction first = at(filter.state());
-    const tight::ScalarPrediction p =
-        tight::linearise_over_position(filter.state(), filter.covariance(), first, at);
+    tight::ScalarPrediction p = at(filter.state());
+    if (sigma_points) {
+      p = tight::linearise_over_position(filter.state(), filter.covariance(), p, at);
+    }
     benchmark::DoNotOptimize(filter.update(p, reading.reading.rssi, noise));
   }
+}
+
+void BM_TightRssiUpdateImageLawAveraged(benchmark::State& state) { averaged_updates(state, false); }
+BENCHMARK(BM_TightRssiUpdateImageLawAveraged);
+
+void BM_TightRssiUpdateImageLawAveragedSigmaPoints(benchmark::State& state) {
+  averaged_updates(state, true);
 }
 BENCHMARK(BM_TightRssiUpdateImageLawAveragedSigmaPoints);
 
