@@ -60,7 +60,9 @@ void PipelineOptions::validate() const {
   if (!(reorder_window_s >= 0.0) || reorder_window_s > kMaxReorderWindowS) {
     throw Error("", 0, "reorder_window_s", "expected 0..60 [s] (0 = no reordering)");
   }
-  if (!(max_coast_s > 0.0)) throw Error("", 0, "max_coast_s", "expected > 0 [s]");
+  if (!(max_coast_s > 0.0) || !std::isfinite(max_coast_s)) {
+    throw Error("", 0, "max_coast_s", "expected > 0 [s]");
+  }
   if (start_time_s && !std::isfinite(*start_time_s)) {
     throw Error("", 0, "initial.time_s", "expected a finite start time [s]");
   }

@@ -145,6 +145,7 @@ void OptionReader::read_common(CommonOptions& common) {
   read("gnss_sigma_m", common.gnss_sigma_m);
   read("imu_timeout_s", common.imu_timeout_s);
   read("reorder_window_s", common.reorder_window_s);
+  read("max_coast_s", common.max_coast_s);
   {
     OptionReader r = child("ranging");
     r.read("r1", common.ranging.r1);

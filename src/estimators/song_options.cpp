@@ -64,6 +64,7 @@ PipelineOptions CommonOptions::pipeline() const {
   PipelineOptions options;
   options.output_rate_hz = output_rate_hz;
   options.reorder_window_s = reorder_window_s;
+  options.max_coast_s = max_coast_s;
   options.start_time_s = initial.time_s;
   return options;
 }

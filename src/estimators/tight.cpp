@@ -440,7 +440,8 @@ PipelineOptions tight_schedule(const TightOptions& options) {
   PipelineOptions pipeline;
   pipeline.output_rate_hz = options.output_rate_hz;
   pipeline.reorder_window_s = options.reorder_window_s;  // tight's option, the pipeline's window
-  pipeline.group_by_time = false;                        // every reading at its own time
+  pipeline.max_coast_s = options.max_coast_s;
+  pipeline.group_by_time = false;  // every reading at its own time
   return pipeline;
 }
 

@@ -158,6 +158,7 @@ void TightOptions::validate() const {
   require(non_negative(smoother_lag_s), "smoother_lag_s", "expected >= 0 [s] (0 = no lag)");
   require(non_negative(reorder_window_s) && reorder_window_s <= 10.0, "reorder_window_s",
           "expected 0..10 [s] (0 = no reordering)");
+  require(positive(max_coast_s), "max_coast_s", "expected > 0 [s]");
   require(!(smooth && smoother_lag_s > 0.0), "smoother_lag_s",
           "expected 0 with smooth: true (fixed-interval or fixed-lag, not both)");
   require(lock.max_gated >= 0, "lock.max_gated", "expected >= 0 (0 = off)");
@@ -214,7 +215,8 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
                {"vehicle_height_m", &O::vehicle_height_m},
                {"smooth", &O::smooth},
                {"smoother_lag_s", &O::smoother_lag_s},
-               {"reorder_window_s", &O::reorder_window_s}});
+               {"reorder_window_s", &O::reorder_window_s},
+               {"max_coast_s", &O::max_coast_s}});
   read_map(reader, "ranging", o.ranging,
            {{"r1", &O::Ranging::r1},
             {"exponent", &O::Ranging::exponent},

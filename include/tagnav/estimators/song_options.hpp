@@ -51,6 +51,9 @@ struct CommonOptions {
   double imu_timeout_s = 0.2;  ///< older IMU / odometry input is replaced by zero
   /// Late readings held back and re-ordered [s] (PipelineOptions::reorder_window_s); 0 = off.
   double reorder_window_s = 0.0;
+  /// Coasting limit [s] (PipelineOptions::max_coast_s): epochs this long after the last input
+  /// of any kind are without fix until a tag reading, range or GNSS fix arrives; > 0.
+  double max_coast_s = 10.0;
   RangingOptions ranging;
   RangeGeometry geometry;
   InitialState initial;

@@ -283,6 +283,9 @@ struct TightOptions {
   /// "time going backwards"; the estimates come this much later [s], 0..10. It is the event
   /// pipeline's window (PipelineOptions::reorder_window_s).
   double reorder_window_s = 0.0;
+  /// Coasting limit [s] (PipelineOptions::max_coast_s): epochs this long after the last input
+  /// of any kind are without fix until a tag reading, range or GNSS fix arrives; > 0.
+  double max_coast_s = 10.0;
   bool smooth = false;          ///< fixed-interval RTS over the whole drive (output at finish)
   double smoother_lag_s = 0.0;  ///< > 0: fixed-lag smoothing, estimates delayed by the lag [s]
   /// Lock monitor (needs a road): `max_gated` χ²-gated RSSI rows of the committed filter

@@ -276,6 +276,18 @@ TEST(SongMethods, AGapInEveryInputBeyondTheCoastingLimitHasNoFix) {
     EXPECT_LE(output.estimates.back().t, t_end + 10.0 + 1e-9) << method;
     EXPECT_GT(output.summary.epochs_without_fix, 280u) << method;  // rfid-ekf: 1 Hz
   }
+  // max_coast_s beyond the gap: the fused filters report through it (at constant velocity).
+  auto estimator = make_estimator("fusion-ekf", drive.context(), YAML::Load("max_coast_s: 1000"));
+  const auto output = run(*estimator, drive.events);
+  ASSERT_FALSE(output.estimates.empty());
+  EXPECT_GT(output.estimates.back().t, t_end + 299.0);
+  for (const char* method : {"fusion-ekf", "fukf", "dr", "rfid-ekf", "tight"}) {
+    EXPECT_THROW(
+        (void)make_estimator(method, drive.context(),
+                             YAML::Load("{max_coast_s: 0, ranging: {r1: -70, exponent: 2}}")),
+        Error)
+        << method;
+  }
 }
 
 TEST(SongMethods, WorkWithTagsReportingAtTheirOwnPhase) {
