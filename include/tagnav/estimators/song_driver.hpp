@@ -83,7 +83,7 @@ class SongDriver : public EventPipeline {
     if (!(t1 > t0)) return;
     const double until = std::min(input_expires(t0), t1);
     if (until > t0) predict(input_at(t0), until - t0);
-    if (t1 > until) predict(MotionInput::Zero(), t1 - std::max(until, t0));
+    if (t1 > until) predict(MotionInput::Zero(), t1 - until);  // until >= t0: input_expires
   }
   /// The latest GNSS fix at or before the group being processed.
   [[nodiscard]] const std::optional<io::GnssRecord>& latest_gnss() const noexcept { return gnss_; }

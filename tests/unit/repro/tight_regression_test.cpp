@@ -12,9 +12,10 @@ namespace tagnav::repro {
 namespace {
 
 // One preset, tight (with `own` over its defaults) and one variant of it, one seed; the bound
-// is not needed here.
-BenchmarkResult tight_beside(const std::string& preset, std::uint64_t seed, const std::string& own,
-                             const std::string& label, const std::string& variant) {
+// is not needed here. Both runs are tight's and without error, in that order.
+void tight_beside(const std::string& preset, std::uint64_t seed, const std::string& own,
+                  const std::string& label, const std::string& variant, BenchmarkRun& own_run,
+                  BenchmarkRun& variant_run) {
   BenchmarkOptions options;
   options.presets = {preset};
   options.methods = {"tight"};
@@ -23,7 +24,12 @@ BenchmarkResult tight_beside(const std::string& preset, std::uint64_t seed, cons
   options.bound = false;
   if (!own.empty()) options.method_configs.push_back({"tight", "own.yaml", own, ""});
   options.method_configs.push_back({"tight", label + ".yaml", variant, label});
-  return run_benchmark(options);
+  const BenchmarkResult result = run_benchmark(options);
+  ASSERT_EQ(result.runs.size(), 2U);
+  own_run = result.runs[0];
+  variant_run = result.runs[1];
+  ASSERT_EQ(own_run.method, "tight");
+  ASSERT_TRUE(own_run.error.empty() && variant_run.error.empty());
 }
 
 TEST(TightRegression, AReSearchKeepsTheHeldFilterUntilItIsBeaten) {
@@ -35,14 +41,11 @@ TEST(TightRegression, AReSearchKeepsTheHeldFilterUntilItIsBeaten) {
   // reopened, and the next re-search commits 2.4 m ahead (0.59 m measured).
   // Both without the learnt outlier share (the default too since session 16), which takes
   // most of those re-searches away.
-  const BenchmarkResult result =
-      tight_beside("default_outliers_5pct_20db", 101, "lock: {learn_outlier_share: false}",
-                   "any-lead", "lock: {learn_outlier_share: false, held_until_beaten: false}");
-  ASSERT_EQ(result.runs.size(), 2U);
-  const BenchmarkRun& held = result.runs[0];
-  const BenchmarkRun& any_lead = result.runs[1];
-  ASSERT_EQ(held.method, "tight");
-  ASSERT_TRUE(held.error.empty() && any_lead.error.empty());
+  BenchmarkRun held;
+  BenchmarkRun any_lead;
+  ASSERT_NO_FATAL_FAILURE(tight_beside(
+      "default_outliers_5pct_20db", 101, "lock: {learn_outlier_share: false}", "any-lead",
+      "lock: {learn_outlier_share: false, held_until_beaten: false}", held, any_lead));
   EXPECT_LT(held.rms_m, 0.2);
   EXPECT_GT(any_lead.rms_m, 0.4);
   EXPECT_GT(held.availability, 0.7);
@@ -55,12 +58,10 @@ TEST(TightRegression, TheLockMonitorLearnsTheChannelsOutlierShare) {
   // THEN the re-searches stop after the first false alarms: availability 0.98 and 0.06 m
   // measured; WHEN the count alone decides THEN it re-searches every ~2.6 s without output:
   // availability 0.78, 0.14 m.
-  const BenchmarkResult result = tight_beside("default_outliers_5pct_20db", 101, "", "count",
-                                              "lock: {learn_outlier_share: false}");
-  ASSERT_EQ(result.runs.size(), 2U);
-  const BenchmarkRun& learnt = result.runs[0];
-  const BenchmarkRun& counted = result.runs[1];
-  ASSERT_TRUE(learnt.error.empty() && counted.error.empty());
+  BenchmarkRun learnt;
+  BenchmarkRun counted;
+  ASSERT_NO_FATAL_FAILURE(tight_beside("default_outliers_5pct_20db", 101, "", "count",
+                                       "lock: {learn_outlier_share: false}", learnt, counted));
   EXPECT_GT(learnt.availability, 0.9);
   EXPECT_LT(counted.availability, 0.85);
   EXPECT_LT(learnt.rms_m, 0.1);
@@ -76,12 +77,11 @@ TEST(TightRegression, SigmaPointsKeepASparseTunnelsReadingsFromLookingLikeOutlie
   // along-track error grows with the wheel scale on the law's flat part (3–8 m, where the
   // readings nearer the tag look like outliers), the lock is lost at 24 s and a second
   // start settles 2.3 m ahead: 3.90 m, availability 0.82.
-  const BenchmarkResult result = tight_beside("tunnel_straight_1km", 112, "", "first-order",
-                                              "linearisation: {sigma_points: false}");
-  ASSERT_EQ(result.runs.size(), 2U);
-  const BenchmarkRun& sigma_points = result.runs[0];
-  const BenchmarkRun& first_order = result.runs[1];
-  ASSERT_TRUE(sigma_points.error.empty() && first_order.error.empty());
+  BenchmarkRun sigma_points;
+  BenchmarkRun first_order;
+  ASSERT_NO_FATAL_FAILURE(tight_beside("tunnel_straight_1km", 112, "", "first-order",
+                                       "linearisation: {sigma_points: false}", sigma_points,
+                                       first_order));
   EXPECT_LT(sigma_points.rms_m, 1.5);
   EXPECT_GT(first_order.rms_m, 2.5);
   EXPECT_GT(sigma_points.availability, first_order.availability);
