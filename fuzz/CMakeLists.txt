@@ -18,6 +18,13 @@ set(fuzz_modules core math geo site io ranging sim filter estimators)
 foreach(module IN LISTS fuzz_modules)
   target_compile_options(tagnav_${module} PRIVATE -fsanitize=fuzzer-no-link)
 endforeach()
+# Without comparison tracing in the numerical modules: it guides the mutator towards the
+# constants a parser compares against, while in a filter's loops (Eigen's fixed-size loops, a
+# search over thousands of hypotheses) it only traces loop counters — 54 % of the follow
+# target's time (session 18, perf). Edge coverage stays.
+foreach(module IN ITEMS math filter estimators)
+  target_compile_options(tagnav_${module} PRIVATE -fno-sanitize-coverage=trace-cmp)
+endforeach()
 
 add_custom_target(tagnav_fuzz)
 set(corpus_root "${CMAKE_CURRENT_BINARY_DIR}/corpus")

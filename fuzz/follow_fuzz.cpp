@@ -2,7 +2,8 @@
 // picks the method (mod the number of methods), the rest is the stream, read line by line as
 // run_follow reads stdin (io::read_event_line, io::EventLineParser about valid_small's origin,
 // io::StreamGuard with its default limits) into an estimator made on valid_small's site (its
-// dataset.yaml and tags.csv, default options, no ranging model).
+// dataset.yaml and tags.csv, default options but tight's search capped — harness_config.hpp —,
+// no ranging model).
 // Invariants: no line ends the stream — a refused line is skipped, and `process` never throws
 // for an event the guard admitted (a tagnav::Error there would end a live session); every
 // estimate is finite, with a sound covariance and within 10 km of the map
@@ -21,6 +22,7 @@
 #include <vector>
 
 #include "estimate_invariants.hpp"
+#include "harness_config.hpp"
 #include "tagnav/core/error.hpp"
 #include "tagnav/estimators/registry.hpp"
 #include "tagnav/estimators/run.hpp"
@@ -50,7 +52,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::unique_ptr<estimators::Estimator> estimator;
   try {
     estimator =
-        estimators::make_estimator(method, site.context.context(), YAML::Node(YAML::NodeType::Map));
+        estimators::make_estimator(method, site.context.context(), fuzz::harness_config(method));
   } catch (const Error&) {
     return 0;  // the method cannot run on this site at all (locate refuses before reading)
   }

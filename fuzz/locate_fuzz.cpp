@@ -2,7 +2,8 @@
 // for issue 15's "no input makes any method output NaN, inf or a position more than 10 km from
 // the road". Byte 0 picks the method (mod the number of methods); the rest replaces one file of
 // tests/data/valid_small as in the dataset target ("<file name>\n" + content, else file number
-// byte 1 mod 6 with the whole rest). `read_dataset_inputs` refusing it (tagnav::Error) and the
+// byte 1 mod 6 with the whole rest). Each method runs with its default options, tight's start
+// search capped (harness_config.hpp). `read_dataset_inputs` refusing it (tagnav::Error) and the
 // method refusing it (tagnav::Error: an input it cannot use, as `locate` reports) are answers.
 // Invariant: every estimate the method gives has a finite position (and velocity, yaw,
 // covariance where it reports them), a symmetric covariance with non-negative variances, and a
@@ -22,6 +23,7 @@
 #include <vector>
 
 #include "estimate_invariants.hpp"
+#include "harness_config.hpp"
 #include "scratch_dataset.hpp"
 #include "tagnav/core/error.hpp"
 #include "tagnav/estimators/registry.hpp"
@@ -67,8 +69,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const tagnav::io::Dataset dataset = tagnav::io::read_dataset_inputs(scratch.directory());
     if (span_s(dataset) <= kMaxSpanS) {
       const tagnav::estimators::DatasetContext context(dataset, nullptr);
-      const auto run =
-          tagnav::estimators::run_method(method, YAML::Node(YAML::NodeType::Map), dataset, context);
+      const auto run = tagnav::estimators::run_method(method, tagnav::fuzz::harness_config(method),
+                                                      dataset, context);
       tagnav::fuzz::check_estimates(method, dataset.tags, context, run.estimates);
     }
   } catch (const tagnav::Error&) {
