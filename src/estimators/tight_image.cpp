@@ -368,6 +368,28 @@ evaluate_image_averaged(const ImageLaw& law, double r1_tag, double distance_m,
   out.h = r1_tag + law.units_per_db * 10.0 * std::log10(power);
   out.dh_dd = floored ? 0.0 : scale * dq_d / power;
   out.dh_doffset = floored ? 0.0 : scale * dq_y / power;
+  if (link.fringe_variance && !floored) {
+    // ImageValue::fringe_variance: the field coherent with the strongest ray.
+    std::size_t ref = 0;
+    for (std::size_t i = 1; i < n; ++i) {
+      if (std::abs(r.a[i]) > std::abs(r.a[ref])) ref = i;
+    }
+    double coherent_re = 0.0;
+    double coherent_im = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double log2_rho =
+          r.gs[ref] * r.sgs[i] + r.gy[ref] * r.sgy[i] - r.half_q[i] - r.half_q[ref];
+      const double rho = i == ref ? 1.0 : exp2_non_positive(log2_rho);
+      coherent_re += rho * r.br[i];
+      coherent_im += rho * r.bi[i];
+    }
+    const double specular = std::min(coherent_re * coherent_re + coherent_im * coherent_im, q);
+    const double diffuse = q - specular;
+    constexpr double kRayleighSigmaDb = 5.57;  // σ of 10 log10 of an exponential power
+    const double cap = kRayleighSigmaDb * law.units_per_db;
+    out.fringe_variance =
+        std::min(scale * scale * diffuse * (2.0 * specular + diffuse) / (q * q), cap * cap);
+  }
   return out;
 }
 
@@ -434,6 +456,7 @@ ScalarPrediction predict_rssi_image(const State& x, const ImageReading& reading,
   link.tag_height_m = reading.tag_height_m;
   link.antenna_offset_m = n.dot(p_antenna.head<2>() - reading.frame.origin);
   link.antenna_height_m = r.p_antenna_body.z();  // the vehicle centre is on the road surface
+  link.fringe_variance = reading.fringe_variance;
   if (!reading.state_covariance.isZero(0.0)) {
     // The antenna's horizontal covariance J P Jᵀ (J = [I₂ ∂p_antenna/∂ψ]) in road axes: s
     // along the antenna − tag separation (ImageLink::position_covariance), y the left normal.
@@ -450,6 +473,7 @@ ScalarPrediction predict_rssi_image(const State& x, const ImageReading& reading,
   const ImageValue value = evaluate_image(law, r.r1, d, link);
   ScalarPrediction out;
   out.value = value.h;
+  out.variance = value.fringe_variance;
   out.distance_m = std::max(d, law.min_distance_m);
   // ∂h/∂p_antenna (horizontal) = h_d δ/d + h_y n, times ∂p_antenna/∂ψ for the yaw.
   Eigen::Vector2d gradient = value.dh_doffset * n;

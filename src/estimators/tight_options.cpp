@@ -286,6 +286,7 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"reopen_scale_sigma", &O::Start::reopen_scale_sigma},
             {"reopen_every_commit", &O::Start::reopen_every_commit},
             {"fringe_averaging", &O::Start::fringe_averaging},
+            {"fringe_variance", &O::Start::fringe_variance},
             {"confirm_tags", &O::Start::confirm_tags},
             {"scale_bank_step", &O::Start::scale_bank_step},
             {"offset_bank_m", &O::Start::offset_bank_m},

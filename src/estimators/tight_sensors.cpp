@@ -401,6 +401,7 @@ auto TightEstimator::Impl::rssi_prediction(const Reading& r) {
       if (P != nullptr) {
         const std::array<int, 3> index{tight::kPe, tight::kPn, tight::kYaw};
         link.state_covariance = (*P)(index, index);
+        link.fringe_variance = phase != Phase::kCommitted && options.start.fringe_variance;
       }
       return tight::predict_rssi_image(x, link, *image);
     }

@@ -211,6 +211,14 @@ struct TightOptions {
     /// it. About twice the search's cost on the presets. Default true since session 12
     /// (docs/methods/tight.md "Session 12").
     bool fringe_averaging = true;
+    /// true (with fringe_averaging): each hypothesis' RSSI rows also carry, in their noise,
+    /// the variance of the coherent law about the averaged one over the hypothesis' cell
+    /// (tight_image.hpp, ImageValue::fringe_variance): what the averaging removed from the
+    /// prediction is still in the reading, so on a sharp channel (σ ≈ 1 dB) a hypothesis
+    /// nearest the truth is not out-scored by one a fringe off. Opt-in: measured in
+    /// docs/methods/tight.md "Session 18" (the noise-free drive's wrong start and
+    /// `song_straight_walls` seed 1's missing one fixed; worse on S's presets as a whole).
+    bool fringe_variance = false;
     /// > 0: a start search (the first, or one after a failed re-search) commits only when
     /// its leader has led its best distinct rival by commit_log_ratio since a reading, and
     /// still does after readings of this many further distinct tags: a margin reached on

@@ -57,6 +57,9 @@ struct ImageLink {
   /// filter resolves stay (ρ → 1). The derivatives hold ρ fixed (it moves with the geometry
   /// far more slowly than the phases do).
   Eigen::Matrix2d position_covariance = Eigen::Matrix2d::Zero();
+  /// With a position covariance: also the variance of the reading's coherent power about
+  /// that expectation (ImageValue::fringe_variance).
+  bool fringe_variance = false;
 };
 
 /// Value and derivatives of the image law for one link.
@@ -64,6 +67,16 @@ struct ImageValue {
   double h = 0.0;           ///< expected RSSI, dataset unit
   double dh_dd = 0.0;       ///< ∂h/∂(3-D distance), offsets held
   double dh_doffset = 0.0;  ///< ∂h/∂(antenna offset), 3-D distance held
+  /// With ImageLink::fringe_variance: the variance of the coherent law's value (the reading's
+  /// mean) about h over the position uncertainty, dataset unit². The fringes the averaging
+  /// removes are still in every reading — at one position the rays add coherently — so a row
+  /// predicted by their average is off by them: by up to ±10 dB near a null where the
+  /// uncertainty spans fringes, by nothing where it does not. Split F into the part coherent
+  /// with its strongest ray, S = |Σ_i ρ_i,ref b_i|², and the rest, D = E|F|² − S (≥ 0); the
+  /// reading's power is then Rician-like with K = S / D, var(|F|²) = D (2S + D), and by the
+  /// delta method var(h) = (10 u / ln 10)² D (2S + D) / E|F|², capped at the Rayleigh
+  /// value (5.57 dB)². 0 for the coherent law.
+  double fringe_variance = 0.0;
 };
 
 /// h for a tag whose free-space RSSI at 1 m is `r1_tag` at 3-D distance `distance_m`.
@@ -88,6 +101,9 @@ struct ImageReading {
   /// Covariance of the state's (pe, pn, ψ) [m², m rad, rad²] for the fringe-averaged law
   /// (ImageLink::position_covariance); zero = the coherent law.
   Eigen::Matrix3d state_covariance = Eigen::Matrix3d::Zero();
+  /// With a state covariance: the prediction's variance (ScalarPrediction::variance) is the
+  /// fringes' (ImageValue::fringe_variance).
+  bool fringe_variance = false;
 };
 
 /// h(x) of one reading with the image law and its Jacobian row (entries on pe, pn, ψ).

@@ -74,7 +74,7 @@ template <class PredictAt>
   out.value = mean;
   out.H(kPe) = gain.x();
   out.H(kPn) = gain.y();
-  out.variance = std::max(phi - psi.dot(gain), 0.0);
+  out.variance = first_order.variance + std::max(phi - psi.dot(gain), 0.0);
   return out;
 }
 

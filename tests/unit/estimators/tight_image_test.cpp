@@ -181,17 +181,29 @@ TEST(TightImage, FringeAveragingOverAWideCovarianceIsThePowerSum) {
   EXPECT_LT(std::abs(partial.h - v.h), std::abs(coherent.h - v.h));
 }
 
-TEST(TightImage, FringeAveragingBetweenTheLimitsIsThePairSumByHand) {
-  // GIVEN walls and a floor (width 7 m, order 1, no ceiling: 3 lateral × 2 vertical images,
-  // 6 rays, 15 pairs) and a covariance between the limits with a cross term (σ_s 0.3 m, σ_y
-  // 0.1 m, correlation 0.5) WHEN the averaged law is evaluated THEN it is the pair sum
-  // Q = Σ_ij a_i a_j ρ_ij cos(k (L_i − L_j)), ρ_ij = exp(−½ (g_i − g_j)ᵀ Σ (g_i − g_j)),
-  // g_i = k (s, dy_i) / L_i, written here with std::exp and std::cos, with its slopes (ρ held).
-  ImageLaw law = tunnel_law();
-  law.height_m = 0.0;
-  law.max_order = 1;
-  const double w = law.width_m;
-  const double k = 2.0 * std::numbers::pi * law.frequency_hz / kSpeedOfLight;
+// The rays of a link in a tunnel with walls and a floor (width 7 m, order 1, no ceiling: 3
+// lateral × 2 vertical images), by hand: amplitude a = g / L, phase k L, their slopes along
+// the two link coordinates (∂L/∂d = d / L, ∂L/∂y_a = (dy − dy0) / L, d held) and the phase
+// gradient g = k (s, dy) / L in road axes.
+struct HandRay {
+  double a, phase, da_d, da_y, dphase_d, dphase_y;
+  Eigen::Vector2d g;
+};
+
+struct HandLink {
+  ImageLaw law;
+  ImageLink link;
+  double d = 0.0;  // 3-D distance of the direct ray
+  std::vector<HandRay> rays;
+};
+
+HandLink walls_and_floor_link() {
+  HandLink out;
+  out.law = tunnel_law();
+  out.law.height_m = 0.0;
+  out.law.max_order = 1;
+  const double w = out.law.width_m;
+  const double k = 2.0 * std::numbers::pi * out.law.frequency_hz / kSpeedOfLight;
   const double tag_y = -3.0;
   const double tag_z = 1.0;
   const double antenna_y = 1.0;
@@ -199,37 +211,47 @@ TEST(TightImage, FringeAveragingBetweenTheLimitsIsThePairSumByHand) {
   const double ds = 6.0;
   const double dy0 = antenna_y - tag_y;
   const double dz0 = antenna_z - tag_z;
-  const double d = std::sqrt(ds * ds + dy0 * dy0 + dz0 * dz0);
-  Eigen::Matrix2d sigma;
-  sigma << 0.09, 0.5 * 0.3 * 0.1, 0.5 * 0.3 * 0.1, 0.01;
-  struct Ray {
-    double a, phase, da_d, da_y, dphase_d, dphase_y;
-    Eigen::Vector2d g;
-  };
-  std::vector<Ray> rays;
-  for (const auto& [y, gain_y] : std::vector<std::pair<double, double>>{
-           {tag_y, 1.0}, {-w - tag_y, law.wall_reflection}, {w - tag_y, law.wall_reflection}}) {
+  out.d = std::sqrt(ds * ds + dy0 * dy0 + dz0 * dz0);
+  out.link = ImageLink{tag_y, tag_z, antenna_y, antenna_z};
+  for (const auto& [y, gain_y] :
+       std::vector<std::pair<double, double>>{{tag_y, 1.0},
+                                              {-w - tag_y, out.law.wall_reflection},
+                                              {w - tag_y, out.law.wall_reflection}}) {
     for (const auto& [z, gain_z] :
-         std::vector<std::pair<double, double>>{{tag_z, 1.0}, {-tag_z, law.floor_reflection}}) {
+         std::vector<std::pair<double, double>>{{tag_z, 1.0}, {-tag_z, out.law.floor_reflection}}) {
       const double dy = antenna_y - y;
       const double dz = antenna_z - z;
       const double length = std::sqrt(ds * ds + dy * dy + dz * dz);
       const double a = gain_y * gain_z / length;
-      // ∂L/∂d = d / L, ∂L/∂y_a = (dy − dy0) / L (d held); a = g / L, φ = k L.
-      const double dl_dd = d / length;
+      const double dl_dd = out.d / length;
       const double dl_dy = (dy - dy0) / length;
-      rays.push_back({a, k * length, -a / length * dl_dd, -a / length * dl_dy, k * dl_dd, k * dl_dy,
-                      Eigen::Vector2d(k * ds / length, k * dy / length)});
+      out.rays.push_back({a, k * length, -a / length * dl_dd, -a / length * dl_dy, k * dl_dd,
+                          k * dl_dy, Eigen::Vector2d(k * ds / length, k * dy / length)});
     }
   }
-  ASSERT_EQ(rays.size(), 6U);
+  return out;
+}
+
+double coherence(const HandRay& ri, const HandRay& rj, const Eigen::Matrix2d& sigma) {
+  const Eigen::Vector2d v = ri.g - rj.g;
+  return std::exp(-0.5 * v.dot(sigma * v));
+}
+
+TEST(TightImage, FringeAveragingBetweenTheLimitsIsThePairSumByHand) {
+  // GIVEN walls and a floor (6 rays, 15 pairs) and a covariance between the limits with a
+  // cross term (σ_s 0.3 m, σ_y 0.1 m, correlation 0.5) WHEN the averaged law is evaluated THEN
+  // it is the pair sum Q = Σ_ij a_i a_j ρ_ij cos(k (L_i − L_j)), ρ_ij = exp(−½ (g_i − g_j)ᵀ Σ
+  // (g_i − g_j)), written here with std::exp and std::cos, with its slopes (ρ held).
+  HandLink hand = walls_and_floor_link();
+  ASSERT_EQ(hand.rays.size(), 6U);
+  Eigen::Matrix2d sigma;
+  sigma << 0.09, 0.5 * 0.3 * 0.1, 0.5 * 0.3 * 0.1, 0.01;
   double q = 0.0;
   double dq_dd = 0.0;
   double dq_dy = 0.0;
-  for (const Ray& ri : rays) {
-    for (const Ray& rj : rays) {
-      const Eigen::Vector2d v = ri.g - rj.g;
-      const double rho = std::exp(-0.5 * v.dot(sigma * v));
+  for (const HandRay& ri : hand.rays) {
+    for (const HandRay& rj : hand.rays) {
+      const double rho = coherence(ri, rj, sigma);
       const double c = std::cos(ri.phase - rj.phase);
       const double s = std::sin(ri.phase - rj.phase);
       q += ri.a * rj.a * rho * c;
@@ -239,17 +261,63 @@ TEST(TightImage, FringeAveragingBetweenTheLimitsIsThePairSumByHand) {
                       ri.a * rj.a * (ri.dphase_y - rj.dphase_y) * s);
     }
   }
-  ImageLink link{tag_y, tag_z, antenna_y, antenna_z};
+  ImageLink link = hand.link;
   link.position_covariance = sigma;
-  const ImageValue v = evaluate_image(law, -70.0, d, link);
+  const ImageValue v = evaluate_image(hand.law, -70.0, hand.d, link);
   EXPECT_NEAR(v.h, -70.0 + 10.0 * std::log10(q), kHandTolDb);
   EXPECT_NEAR(v.dh_dd, 10.0 / std::numbers::ln10 * dq_dd / q, 1e-9);
   EXPECT_NEAR(v.dh_doffset, 10.0 / std::numbers::ln10 * dq_dy / q, 1e-9);
+  EXPECT_EQ(v.fringe_variance, 0.0);  // not asked for
   // Between the limits indeed: neither the coherent law nor the power sum.
   link.position_covariance.setZero();
-  EXPECT_GT(std::abs(evaluate_image(law, -70.0, d, link).h - v.h), 0.01);
+  EXPECT_GT(std::abs(evaluate_image(hand.law, -70.0, hand.d, link).h - v.h), 0.01);
   link.position_covariance = 1e4 * Eigen::Matrix2d::Identity();
-  EXPECT_GT(std::abs(evaluate_image(law, -70.0, d, link).h - v.h), 0.01);
+  EXPECT_GT(std::abs(evaluate_image(hand.law, -70.0, hand.d, link).h - v.h), 0.01);
+}
+
+TEST(TightImage, FringeVarianceIsTheDiffusePartsRicianSpreadByHand) {
+  // GIVEN the 6-ray link and covariances from none to wide WHEN the fringe variance is asked
+  // for THEN it is (10 / ln 10)² D (2S + D) / Q², S = |Σ_i ρ_i,0 a_i e^{jφ_i}|² the power
+  // coherent with the strongest ray (the direct one, i = 0), D = Q − S, by hand; 0 for the
+  // coherent law; it grows with the covariance; and it stays below the Rayleigh cap (5.57 dB)².
+  HandLink hand = walls_and_floor_link();
+  const HandRay& direct = hand.rays.front();
+  for (const HandRay& ray : hand.rays) ASSERT_LE(std::abs(ray.a), std::abs(direct.a));
+  ImageLink link = hand.link;
+  link.fringe_variance = true;
+  EXPECT_EQ(evaluate_image(hand.law, -70.0, hand.d, link).fringe_variance, 0.0);
+  const double scale = 10.0 / std::numbers::ln10;
+  double previous = 0.0;
+  int checked = 0;
+  for (double sigma_s : {0.01, 0.05, 0.1, 0.3, 1.0}) {
+    Eigen::Matrix2d sigma;
+    sigma << sigma_s * sigma_s, 0.0, 0.0, 0.01;
+    double q = 0.0;
+    std::complex<double> coherent(0.0, 0.0);
+    for (const HandRay& ri : hand.rays) {
+      for (const HandRay& rj : hand.rays) {
+        q += ri.a * rj.a * coherence(ri, rj, sigma) * std::cos(ri.phase - rj.phase);
+      }
+      coherent += coherence(ri, direct, sigma) * std::polar(ri.a, ri.phase);
+    }
+    const double specular = std::norm(coherent);
+    const double diffuse = q - specular;
+    ASSERT_GE(diffuse, -1e-15) << sigma_s;
+    link.position_covariance = sigma;
+    const ImageValue v = evaluate_image(hand.law, -70.0, hand.d, link);
+    const double expected = scale * scale * diffuse * (2.0 * specular + diffuse) / (q * q);
+    // The law's coherences are its polynomial 2^t (exp2_non_positive: 5e-9 relative), and D
+    // is a difference of powers near each other: 1e-8 relative.
+    EXPECT_NEAR(v.fringe_variance, std::min(expected, 5.57 * 5.57), 1e-8 * (1.0 + expected))
+        << sigma_s;
+    EXPECT_GE(v.fringe_variance, previous) << sigma_s;
+    previous = v.fringe_variance;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 5);
+  EXPECT_GT(previous, 1.0);  // a metre along the link spans the fringes: dB-sized
+  link.position_covariance = 1e4 * Eigen::Matrix2d::Identity();
+  EXPECT_LE(evaluate_image(hand.law, -70.0, hand.d, link).fringe_variance, 5.57 * 5.57 + 1e-12);
 }
 
 TEST(TightImage, StateCovarianceReachesTheLawInRoadAxes) {
@@ -274,6 +342,12 @@ TEST(TightImage, StateCovarianceReachesTheLawInRoadAxes) {
   link.position_covariance.diagonal() << 0.09, 0.01;
   const ImageValue v = evaluate_image(law, -71.0, d, link);
   EXPECT_NEAR(p.value, v.h, 1e-9);
+  EXPECT_EQ(p.variance, 0.0);  // the fringes' variance only when asked for
+  reading.fringe_variance = true;
+  link.fringe_variance = true;
+  const double fringe = evaluate_image(law, -71.0, d, link).fringe_variance;
+  EXPECT_GT(fringe, 0.0);
+  EXPECT_NEAR(predict_rssi_image(x, reading, law).variance, fringe, 1e-12);
   // Antenna − tag = (−5, 2.5): ∂d/∂pe = −5/d, ∂d/∂pn = 2.5/d, and ∂offset/∂pn = 1.
   EXPECT_NEAR(p.H(kPe), v.dh_dd * (-5.0 / d), 1e-9);
   EXPECT_NEAR(p.H(kPn), v.dh_dd * (2.5 / d) + v.dh_doffset, 1e-9);

@@ -87,5 +87,21 @@ TEST(TightRegression, SigmaPointsKeepASparseTunnelsReadingsFromLookingLikeOutlie
   EXPECT_GT(sigma_points.availability, first_order.availability);
 }
 
+TEST(TightRegression, TheFringesVarianceKeepsASharpChannelsSearchOnTheTruth) {
+  // GIVEN the demo drive without noise (exact readings, rssi_sigma at its 1 dB floor; seed 3)
+  // WHEN the search's rows carry the fringes' variance over each hypothesis' cell
+  // (start.fringe_variance, opt-in since session 18) THEN the hypothesis nearest the truth
+  // wins and the drive is millimetre-level (0.005 m measured); WHEN they do not (the default)
+  // THEN the search commits at 0.8 s 2.2 m across the road (0.4 m past the lane line) with σ
+  // 0.017 m — a hypothesis on a fringe that the averaged law's mean happened to fit within
+  // 1 dB — until the lock monitor re-searches at 2.7 s (0.40 m measured).
+  BenchmarkRun fringes;
+  BenchmarkRun plain;
+  ASSERT_NO_FATAL_FAILURE(tight_beside("default_noise_free", 3, "start: {fringe_variance: true}",
+                                       "plain", "start: {fringe_variance: false}", fringes, plain));
+  EXPECT_LT(fringes.rms_m, 0.02);
+  EXPECT_GT(plain.rms_m, 0.2);
+}
+
 }  // namespace
 }  // namespace tagnav::repro
