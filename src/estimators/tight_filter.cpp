@@ -165,9 +165,18 @@ RowOutcome TightFilter::update(const ScalarPrediction& prediction, double z, con
   return outcome;
 }
 
-void TightFilter::shift_position(const Eigen::Vector2d& delta) {
-  x_.head<2>() += delta;
-  if (has_epoch_) x_lag_.head<2>() += delta;
+void TightFilter::shift_position(const Eigen::Vector2d& delta, bool regress) {
+  State step = State::Zero();
+  step.head<2>() = delta;
+  if (regress) {
+    const Eigen::LLT<Eigen::Matrix2d> llt(P_.topLeftCorner<2, 2>());
+    if (llt.info() == Eigen::Success) {
+      step = P_.leftCols<2>() * llt.solve(delta);
+      step.head<2>() = delta;  // exact: the regression's own position block is the identity
+    }
+  }
+  x_ += step;
+  if (has_epoch_) x_lag_ += step;
 }
 
 EpochRecord TightFilter::close_epoch(double t) {

@@ -167,6 +167,7 @@ void TightOptions::validate() const {
           "expected 0..50 [m]");
   require(positive(lock.station_step_m), "lock.station_step_m", "expected > 0 [m]");
   require(positive(lock.lateral_step_m), "lock.lateral_step_m", "expected > 0 [m]");
+  require(non_negative(lock.scan_above_m), "lock.scan_above_m", "expected >= 0 [m]");
   require(non_negative(lock.scan_along_m) && lock.scan_along_m <= 10.0, "lock.scan_along_m",
           "expected 0..10 [m] (0 = off)");
   require(positive(lock.scan_step_m), "lock.scan_step_m", "expected > 0 [m]");
@@ -312,6 +313,9 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"held_until_beaten", &O::Lock::held_until_beaten},
             {"learn_outlier_share", &O::Lock::learn_outlier_share},
             {"scan_along_m", &O::Lock::scan_along_m},
+            {"scan_regress", &O::Lock::scan_regress},
+            {"scan_veto", &O::Lock::scan_veto},
+            {"scan_above_m", &O::Lock::scan_above_m},
             {"scan_step_m", &O::Lock::scan_step_m},
             {"scan_lateral_m", &O::Lock::scan_lateral_m},
             {"scan_time_s", &O::Lock::scan_time_s},

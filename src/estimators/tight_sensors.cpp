@@ -338,6 +338,10 @@ void TightEstimator::Impl::scan_lock(Hypothesis& h, PredictAt predict_at, double
     scan_since = scan_t = t_filter;
   }
   if (++scan_count % lock.scan_every != 0) return;
+  if (lock.scan_above_m > 0.0 && !(tight::largest_position_variance(h.filter.covariance()) >
+                                   lock.scan_above_m * lock.scan_above_m)) {
+    return;
+  }
   refresh_road(h);
   const State& x = h.filter.state();
   const tight::ScalarPrediction centre = predict_at(x, h.road);
@@ -377,7 +381,8 @@ void TightEstimator::Impl::scan_lock(Hypothesis& h, PredictAt predict_at, double
     return;
   }
   // Position only: a wrong fringe or tag period is a translation of the track.
-  h.filter.shift_position(scan_offsets[best].x() * along + scan_offsets[best].y() * across);
+  h.filter.shift_position(scan_offsets[best].x() * along + scan_offsets[best].y() * across,
+                          lock.scan_regress);
   scan_cost.assign(scan_offsets.size(), 0.0);
   scan_since = t_filter;
   gated_times.clear();
@@ -622,7 +627,7 @@ void TightEstimator::Impl::watch_lock() {
     // (by a quarter of the scan's own margin) and that is a small share of the rows is
     // outliers (they cost every offset alike), not a lost lock; a lock lost beyond the
     // scan's reach gates most rows (3 of the ~8 of 2 s in S's tunnels).
-    const bool scanned = !scan_cost.empty() && scan_commit == commit_time;
+    const bool scanned = lock.scan_veto && !scan_cost.empty() && scan_commit == commit_time;
     if (scanned && gated < kOutlierRowShare * rows &&
         scan_cost.front() - *std::min_element(scan_cost.begin(), scan_cost.end()) <
             kScanVetoShare * lock.scan_log_ratio) {

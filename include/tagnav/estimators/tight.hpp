@@ -335,15 +335,36 @@ struct TightOptions {
     /// translations of its estimate — along-track within ±scan_along_m and across within
     /// ±scan_lateral_m, every scan_step_m — with the filter's innovation σ and the rows'
     /// Huber / gate cost, the costs forgotten with time constant scan_time_s. An offset
-    /// whose cost falls scan_log_ratio below the estimate's moves the filter there (position
-    /// only: a wrong interference fringe or tag period is a translation of the track).
+    /// whose cost falls scan_log_ratio below the estimate's moves the filter there: a wrong
+    /// interference fringe, tag period or tag-pass edge is a translation of the track.
     /// +20 dB outliers trip the gated count but cost every offset alike.
-    double scan_along_m = 0.0;     ///< [m], 0..10 (0 = off)
-    double scan_step_m = 0.2;      ///< [m], > 0
+    /// Default on since session 18 (docs/methods/tight.md "Session 18"): ±8 m every 0.5 m
+    /// over 10 s, carrying the other states (scan_regress), without the veto, only while the
+    /// position σ exceeds 0.15 m — S's sparse tunnels, where a filter a tag-pass edge off
+    /// explains its readings with a wrong speed and does not come back (sessions 8–17: off,
+    /// ±0.2 m steps over 2 s, position only, with the veto, on every reading).
+    double scan_along_m = 8.0;     ///< [m], 0..10 (0 = off)
+    double scan_step_m = 0.5;      ///< [m], > 0
     double scan_lateral_m = 0.0;   ///< [m], 0..5 (0 = along-track offsets only)
-    double scan_time_s = 2.0;      ///< forgetting time constant [s], > 0
+    double scan_time_s = 10.0;     ///< forgetting time constant [s], > 0
     double scan_log_ratio = 10.0;  ///< [nats], > 0
     int scan_every = 1;            ///< score every n-th RSSI reading (cost ∝ offsets / n), >= 1
+    /// true: the scan's move carries the other states with the position, by their regression
+    /// on it under P (TightFilter::shift_position): the speed and wheel scale that drove the
+    /// filter off the track move back with it; false: the position alone (the speed that
+    /// drove it off drives it off again).
+    bool scan_regress = true;
+    /// true: a gated burst that no offset of the scan explains better (and that gates under
+    /// 15 % of the window's rows) is taken for outliers and does not re-search (sessions
+    /// 8–17); false: the gated count with the learnt outlier share (learn_outlier_share)
+    /// decides alone, as without the scan — an along-track scan cannot see a lock lost
+    /// across the road, and its veto kept such a filter from its re-search.
+    bool scan_veto = false;
+    /// > 0: a reading is scored only while the committed filter's larger position 1σ exceeds
+    /// this: a sure filter on a dense layout holds its track, and each scored reading costs
+    /// one law evaluation per offset (33 by default) [m], >= 0 (0 = every scan_every-th
+    /// reading).
+    double scan_above_m = 0.15;
     /// > 0: the first RSSI reading after a gap longer than this in the committed filter's
     /// readings (an RFID outage) searches the position again as a gated burst does (dead
     /// reckoning through the gap can leave the filter beyond an interference fringe) [s],

@@ -83,7 +83,10 @@ class TightFilter {
   /// Moves the position by `delta` (ENU [m]), and the lagged epoch's with it: the track
   /// since the last epoch is translated, P and the cross-covariance are kept (the fringe
   /// scan's correction of a wrong lock, TightOptions::Lock).
-  void shift_position(const Eigen::Vector2d& delta);
+  /// regress: the other states move too, by their regression on the position under P
+  /// (Δx = P_x,p P_p⁻¹ δ: the speed and wheel scale that carried the filter off the track move
+  /// back with it); P is kept either way.
+  void shift_position(const Eigen::Vector2d& delta, bool regress = false);
   /// Whether the previous epoch is carried for the smoother (default true); a filter whose
   /// epochs are not smoothed skips that bookkeeping (its filtered output is unchanged).
   void set_track_lag(bool track) noexcept { track_lag_ = track; }

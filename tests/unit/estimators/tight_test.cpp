@@ -179,6 +179,33 @@ TEST(TightFilter, PredictEqualsTheDenseCovarianceProduct) {
   }
 }
 
+TEST(TightFilter, AShiftCarriesTheOtherStatesByTheirRegressionOnThePosition) {
+  // GIVEN a covariance whose position is correlated with the speed and the wheel scale (as
+  // after a drive at a wrong scale) WHEN the position is shifted by δ THEN alone it moves only
+  // the position; with regress every other state moves by P_x,p P_p⁻¹ δ, by hand here for a
+  // diagonal position block; P is kept either way.
+  const State x = sample_state(0.3);
+  StateMatrix P = StateMatrix::Identity() * 0.01;
+  P(tight::kPe, tight::kPe) = 0.25;
+  P(tight::kPn, tight::kPn) = 0.04;
+  P(tight::kSpeed, tight::kPe) = P(tight::kPe, tight::kSpeed) = 0.02;
+  P(tight::kWheelScale, tight::kPe) = P(tight::kPe, tight::kWheelScale) = -0.004;
+  P(tight::kYaw, tight::kPn) = P(tight::kPn, tight::kYaw) = 0.001;
+  const Eigen::Vector2d delta(-2.0, 0.5);
+  tight::TightFilter plain(x, P, {});
+  plain.shift_position(delta);
+  State expected = x;
+  expected.head<2>() += delta;
+  EXPECT_EQ(plain.state(), expected);
+  tight::TightFilter carried(x, P, {});
+  carried.shift_position(delta, true);
+  expected(tight::kSpeed) += 0.02 / 0.25 * -2.0;         // −0.16 m/s
+  expected(tight::kWheelScale) += -0.004 / 0.25 * -2.0;  // +0.032
+  expected(tight::kYaw) += 0.001 / 0.04 * 0.5;
+  EXPECT_LT((carried.state() - expected).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_EQ(carried.covariance(), P);
+}
+
 TEST(TightFilter, GateRefusesAnOutlierAndCountsItInTheLikelihood) {
   tight::TightFilter filter(sample_state(0.0), StateMatrix::Identity() * 0.01, {});
   tight::RowNoise noise;
@@ -813,10 +840,11 @@ Drive tunnel_drive() {
   return drive;
 }
 
-// The fringe scan as docs/methods/tight.md "Session 8" measured it (opt-in), with the count.
+// The fringe scan as docs/methods/tight.md "Session 8" measured it (opt-in then), with the
+// count: position only, the veto, every fourth reading whatever the filter's σ.
 const char* const kScan =
     "lock: {max_gated: 3, scan_along_m: 1.5, scan_step_m: 0.25, scan_lateral_m: 1.0, scan_every: "
-    "4}";
+    "4, scan_time_s: 2, scan_regress: false, scan_veto: true, scan_above_m: 0}";
 
 TEST(TightEstimator, ImageLawTracksATunnelTheDistanceLawCannot) {
   // GIVEN readings from the image law of a 7 m x 5 m tunnel (2 dB noise) WHEN located with

@@ -76,12 +76,14 @@ TEST(TightRegression, SigmaPointsKeepASparseTunnelsReadingsFromLookingLikeOutlie
   // 0.94 m measured, availability 0.94; WHEN first order (sessions 5–16) THEN the commit's
   // along-track error grows with the wheel scale on the law's flat part (3–8 m, where the
   // readings nearer the tag look like outliers), the lock is lost at 24 s and a second
-  // start settles 2.3 m ahead: 3.90 m, availability 0.82.
+  // start settles 2.3 m ahead: 3.90 m, availability 0.82. Both without the fringe scan (the
+  // default since session 18), which also brings the first-order filter back on this drive.
   BenchmarkRun sigma_points;
   BenchmarkRun first_order;
-  ASSERT_NO_FATAL_FAILURE(tight_beside("tunnel_straight_1km", 112, "", "first-order",
-                                       "linearisation: {sigma_points: false}", sigma_points,
-                                       first_order));
+  ASSERT_NO_FATAL_FAILURE(
+      tight_beside("tunnel_straight_1km", 112, "lock: {scan_along_m: 0}", "first-order",
+                   "{lock: {scan_along_m: 0}, linearisation: {sigma_points: false}}", sigma_points,
+                   first_order));
   EXPECT_LT(sigma_points.rms_m, 1.5);
   EXPECT_GT(first_order.rms_m, 2.5);
   EXPECT_GT(sigma_points.availability, first_order.availability);
@@ -101,6 +103,29 @@ TEST(TightRegression, TheFringesVarianceKeepsASharpChannelsSearchOnTheTruth) {
                                        "plain", "start: {fringe_variance: false}", fringes, plain));
   EXPECT_LT(fringes.rms_m, 0.02);
   EXPECT_GT(plain.rms_m, 0.2);
+}
+
+TEST(TightRegression, TheFringeScanBringsAFilterATagPassOffBackWithItsSpeed) {
+  // GIVEN S's comprehensive tunnel (one roof reader, tags every 6 m on each wall, 2.2 m/s;
+  // seed 2: the start commits 1.5 m ahead with the wheel's +4 % scale reopened at 0, and the
+  // drive's shadowing pushes the scale the wrong way) WHEN the fringe scan runs (the default
+  // since session 18: ±8 m over 10 s while the position σ exceeds 0.15 m, the move carrying
+  // the speed and scale by their regression on the position) THEN the track is regained at
+  // 28 s and held: 1.97 m measured; WHEN the scan moves the position alone THEN the speed
+  // that drove the filter off drives it off again (2.55 m); WHEN there is no scan THEN the
+  // error grows to 8 m by 52 s, where the lock is lost: 5.29 m.
+  BenchmarkRun scanned;
+  BenchmarkRun unscanned;
+  ASSERT_NO_FATAL_FAILURE(tight_beside("song_comprehensive_walls", 2, "", "no-scan",
+                                       "lock: {scan_along_m: 0}", scanned, unscanned));
+  EXPECT_LT(scanned.rms_m, 2.5);
+  EXPECT_GT(unscanned.rms_m, 4.0);
+  EXPECT_GT(scanned.availability, unscanned.availability);
+  BenchmarkRun regressed;
+  BenchmarkRun position_only;
+  ASSERT_NO_FATAL_FAILURE(tight_beside("song_comprehensive_walls", 2, "", "position-only",
+                                       "lock: {scan_regress: false}", regressed, position_only));
+  EXPECT_LT(regressed.rms_m, position_only.rms_m);
 }
 
 }  // namespace
