@@ -207,6 +207,7 @@ struct TightEstimator::Impl {
   [[nodiscard]] std::optional<std::pair<State, StateMatrix>> dominant_basin() const;
   // The committed winner's wheel scale back to its prior (TightOptions::Start::
   // reopen_scale_sigma), the speed to the wheel's.
+  void reopen_heading(Hypothesis& h) const;
   void reopen_scale(Hypothesis& h) const;
   // Whether the leader's margin has held over Start::confirm_tags further tags (it starts
   // the count when the leader is new).

@@ -123,6 +123,10 @@ void TightOptions::validate() const {
   require(non_negative(start.widen_m), "start.widen_m", "expected >= 0 [m]");
   require(non_negative(start.scale_step) && start.scale_step <= 0.2, "start.scale_step",
           "expected 0..0.2 (0 = the wheel's speed only)");
+  require(non_negative(start.reopen_heading_sigma_rad) && start.reopen_heading_sigma_rad <= 1.0,
+          "start.reopen_heading_sigma_rad", "expected 0..1 [rad] (0 = keep the committed heading)");
+  require(non_negative(start.committed_q_yaw_rad2ps), "start.committed_q_yaw_rad2ps",
+          "expected >= 0 [rad²/s] (0 = process_noise.q_yaw_rad2ps)");
   require(non_negative(start.reopen_scale_sigma) && start.reopen_scale_sigma <= 0.2,
           "start.reopen_scale_sigma", "expected 0..0.2 (0 = keep the committed scale)");
   require(non_negative(start.scale_bank_step) && start.scale_bank_step <= 0.1,
@@ -285,6 +289,8 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"widen_m", &O::Start::widen_m},
             {"scale_step", &O::Start::scale_step},
             {"reopen_scale_sigma", &O::Start::reopen_scale_sigma},
+            {"reopen_heading_sigma_rad", &O::Start::reopen_heading_sigma_rad},
+            {"committed_q_yaw_rad2ps", &O::Start::committed_q_yaw_rad2ps},
             {"reopen_every_commit", &O::Start::reopen_every_commit},
             {"fringe_averaging", &O::Start::fringe_averaging},
             {"fringe_variance", &O::Start::fringe_variance},

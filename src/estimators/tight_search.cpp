@@ -158,6 +158,25 @@ bool TightEstimator::Impl::start_search(double t_first, const std::vector<io::Ev
   return true;
 }
 
+// TightOptions::Start::reopen_heading_sigma_rad: as the scale below, the search's winner has a
+// heading and gyro bias fitted to its window and selected from thousands of rivals, so their
+// σ is optimistic; the committed filter's rows observe them afresh.
+void TightEstimator::Impl::reopen_heading(Hypothesis& h) const {
+  const double sigma = options.start.reopen_heading_sigma_rad;
+  if (sigma <= 0.0) return;
+  State x = h.filter.state();
+  StateMatrix P = h.filter.covariance();
+  for (const int k : {tight::kYaw, tight::kGyroBias}) {
+    P.row(k).setZero();
+    P.col(k).setZero();
+  }
+  P(tight::kYaw, tight::kYaw) = sigma * sigma;  // the heading's mean kept
+  const double bias_sigma = options.biases.gyro_bias_sigma_radps;
+  P(tight::kGyroBias, tight::kGyroBias) = bias_sigma * bias_sigma;
+  x(tight::kGyroBias) = 0.0;
+  h.filter = make_filter(x, P);
+}
+
 void TightEstimator::Impl::reopen_scale(Hypothesis& h) const {
   const double sigma = options.start.reopen_scale_sigma;
   if (sigma <= 0.0 || !wheel || !options.use_wheel) return;
@@ -475,13 +494,22 @@ void TightEstimator::Impl::review(double t) {
     bank.erase(bank.begin() + 1, bank.end());
     if (basin) bank.front().filter = make_filter(basin->first, basin->second);
     const bool first = relocalisations == 0 && !commit_time;  // the start's, not a re-search's
-    if (first || (options.start.reopen_every_commit && !kept_held)) reopen_scale(bank.front());
+    if (first || (options.start.reopen_every_commit && !kept_held)) {
+      reopen_heading(bank.front());
+      reopen_scale(bank.front());
+    }
     if (first) {
       open_scale_bank();
       open_offset_bank();
     }
     phase = Phase::kCommitted;
     commit_time = t;
+    if (options.start.committed_q_yaw_rad2ps > 0.0) {
+      // Start::committed_q_yaw_rad2ps: the heading's model error from the commit on.
+      tight::ProcessNoise committed = options.process_noise;
+      committed.q_yaw_rad2ps = options.start.committed_q_yaw_rad2ps;
+      for (Hypothesis& h : bank) h.filter.set_process_noise(committed);
+    }
     return;
   }
   if (restart_due) {

@@ -199,6 +199,19 @@ struct TightOptions {
     /// about 0 (the simulator's wheel: 3 % ± 1 %); measured in docs/methods/tight.md
     /// "Session 11" (better on the benchmark's tuning seeds and seeds 1–3 as a whole).
     double reopen_scale_sigma = 0.03;
+    /// > 0: where the scale is reopened (the start's commit, a re-search's with
+    /// reopen_every_commit), the heading is too — its mean kept, its σ this, uncorrelated —
+    /// and the gyro bias set back to 0 ± biases.gyro_bias_sigma_radps: the search's winner
+    /// fitted both to a few seconds of readings, selected from thousands of rivals [rad],
+    /// 0..1 (0 = keep the winner's). Default 0.05 since session 18, with
+    /// committed_q_yaw_rad2ps (docs/methods/tight.md "Session 18, part 3").
+    double reopen_heading_sigma_rad = 0.05;
+    /// > 0: the heading's model error (ProcessNoise::q_yaw_rad2ps) of a filter the search
+    /// committed, from the commit on; the search's hypotheses keep process_noise's, whose
+    /// headings come from a grid, and so does a known start (GNSS, `initial:`) [rad²/s],
+    /// >= 0 (0 = process_noise's throughout). Default 1e-6 since session 18: a gyro-grade
+    /// heading through an RFID outage (the 10 s outage drive 0.11 → 0.08 m on seeds 1–3).
+    double committed_q_yaw_rad2ps = 1e-6;
     /// true: a re-search's commit (after a lost lock, TightOptions::Lock) reopens the wheel
     /// scale too (reopen_scale_sigma): the lost filter's scale, which the re-search's
     /// hypotheses inherit, is often what drove it off the track (it kept a speed that explained

@@ -71,6 +71,9 @@ struct EpochRecord {
 class TightFilter {
  public:
   TightFilter(const State& x, const StateMatrix& P, const ProcessNoise& noise);
+  /// The model error of the steps to come (the start search's commit:
+  /// Start::committed_q_yaw_rad2ps).
+  void set_process_noise(const ProcessNoise& noise) { noise_ = noise; }
 
   /// Time update over dt >= 0 with the IMU input held (zero-order hold).
   void predict(const ImuInput& u, double dt);

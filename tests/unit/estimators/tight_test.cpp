@@ -1160,6 +1160,13 @@ TEST(TightEstimator, ScaleBankKeepsTheScaleTheReadingsFavour) {
   EXPECT_EQ(out.summary.events_accounted(), drive.events.size());
 }
 
+// The heading as committed until session 18 (the winner's, q_yaw 1e-5 throughout): with the
+// heading reopened and held to the gyro after the commit (the defaults since session 18) the
+// wrong-fringe drive below recovers from its coherent search's commit (0.17 m), so the tests
+// that need that commit's failure pin the earlier heading, on both sides of each pair.
+constexpr const char* kHeadingAsCommitted =
+    "reopen_heading_sigma_rad: 0, committed_q_yaw_rad2ps: 0";
+
 // The image-law tunnel drive of seed 54: with the coherent law in the start search its
 // commit is on a wrong fringe (0.43 m off at the first fix). Seed 24 until session 16: with
 // each tag's seed distance the median of its readings its coherent search, still 0.41 m off
@@ -1177,9 +1184,9 @@ TEST(TightEstimator, FringeAveragedSearchCommitsOnTheRightFringe) {
   // WHEN the search's hypotheses score their rows with the fringe-averaged law (the default,
   // start.fringe_averaging) THEN the track is decimetre-level (0.05 m measured).
   const Drive drive = wrong_fringe_drive();
-  const std::string image = std::string("{") + kImageConfig;
-  const RunOut coherent = run(drive, image + ", start: {fringe_averaging: false}}");
-  const RunOut averaged = run(drive, image + "}");
+  const std::string image = std::string("{") + kImageConfig + ", start: {" + kHeadingAsCommitted;
+  const RunOut coherent = run(drive, image + ", fringe_averaging: false}}");
+  const RunOut averaged = run(drive, image + "}}");
   EXPECT_GT(rms_error(drive, coherent.estimates), 1.0);
   EXPECT_LT(rms_error(drive, averaged.estimates), 0.3);
   EXPECT_EQ(averaged.summary.events_accounted(), drive.events.size());
@@ -1195,7 +1202,8 @@ TEST(TightEstimator, OffsetBankPicksTheOffsetTheReadingsFavour) {
   constexpr double kPlainAtLeast = 1.0;  // the wrong fringe: metres (1.57 measured)
   constexpr double kBankBelow = 0.3;     // decimetres (0.10 measured)
   const Drive drive = wrong_fringe_drive();
-  const std::string image = std::string("{") + kImageConfig + ", start: {fringe_averaging: false";
+  const std::string image = std::string("{") + kImageConfig + ", start: {" + kHeadingAsCommitted +
+                            ", fringe_averaging: false";
   const RunOut plain = run(drive, image + "}}");
   const RunOut out = run(drive, image + ", offset_bank_m: 0.5}}");
   ASSERT_TRUE(out.commit_time.has_value() && plain.commit_time.has_value());

@@ -40,12 +40,15 @@ TEST(TightRegression, AReSearchKeepsTheHeldFilterUntilItIsBeaten) {
   // 0.3 nats ahead of the held filter at 9.5 s, 0.5 m off, is committed with its wheel scale
   // reopened, and the next re-search commits 2.4 m ahead (0.59 m measured).
   // Both without the learnt outlier share (the default too since session 16), which takes
-  // most of those re-searches away.
+  // most of those re-searches away, and with the heading as committed until session 18 (its
+  // reopened heading brings the any-lead run back too: 0.15 m).
   BenchmarkRun held;
   BenchmarkRun any_lead;
+  const std::string heading = "start: {reopen_heading_sigma_rad: 0, committed_q_yaw_rad2ps: 0}";
   ASSERT_NO_FATAL_FAILURE(tight_beside(
-      "default_outliers_5pct_20db", 101, "lock: {learn_outlier_share: false}", "any-lead",
-      "lock: {learn_outlier_share: false, held_until_beaten: false}", held, any_lead));
+      "default_outliers_5pct_20db", 101, "{lock: {learn_outlier_share: false}, " + heading + "}",
+      "any-lead", "{lock: {learn_outlier_share: false, held_until_beaten: false}, " + heading + "}",
+      held, any_lead));
   EXPECT_LT(held.rms_m, 0.2);
   EXPECT_GT(any_lead.rms_m, 0.4);
   EXPECT_GT(held.availability, 0.7);
@@ -126,6 +129,22 @@ TEST(TightRegression, TheFringeScanBringsAFilterATagPassOffBackWithItsSpeed) {
   ASSERT_NO_FATAL_FAILURE(tight_beside("song_comprehensive_walls", 2, "", "position-only",
                                        "lock: {scan_regress: false}", regressed, position_only));
   EXPECT_LT(regressed.rms_m, position_only.rms_m);
+}
+
+TEST(TightRegression, AGyroGradeHeadingCrossesAnRfidOutage) {
+  // GIVEN the demo drive with a 10 s RFID outage (seed 2: dead reckoning from 30 to 40 s, the
+  // lateral error grows with the heading's) WHEN the search's commit reopens the heading and
+  // the gyro bias and the committed filter's heading model error is 1e-6 rad²/s (the defaults
+  // since session 18) THEN the outage costs little: 0.086 m measured (the clean drive 0.06);
+  // WHEN the winner's heading is kept and q_yaw stays 1e-5 (sessions 5–17) THEN the heading
+  // the rows had held loosely drifts 0.37 m across in the outage: 0.127 m.
+  BenchmarkRun gyro_grade;
+  BenchmarkRun as_committed;
+  ASSERT_NO_FATAL_FAILURE(tight_beside(
+      "default_rfid_outage_10s", 2, "", "as-committed",
+      "start: {reopen_heading_sigma_rad: 0, committed_q_yaw_rad2ps: 0}", gyro_grade, as_committed));
+  EXPECT_LT(gyro_grade.rms_m, 0.1);
+  EXPECT_GT(as_committed.rms_m, 0.11);
 }
 
 }  // namespace
