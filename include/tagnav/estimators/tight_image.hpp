@@ -74,7 +74,7 @@ struct ImageValue {
   /// uncertainty spans fringes, by nothing where it does not. Split F into the part coherent
   /// with its strongest ray, S = |Σ_i ρ_i,ref b_i|², and the rest, D = E|F|² − S (≥ 0); the
   /// reading's power is then Rician-like with K = S / D, var(|F|²) = D (2S + D), and by the
-  /// delta method var(h) = (10 u / ln 10)² D (2S + D) / E|F|², capped at the Rayleigh
+  /// delta method var(h) = (10 u / ln 10)² D (2S + D) / (E|F|²)², capped at the Rayleigh
   /// value (5.57 dB)². 0 for the coherent law.
   double fringe_variance = 0.0;
 };

@@ -37,7 +37,8 @@ namespace tagnav::estimators::tight {
 /// of P_pos's Cholesky factor, weights 1/3 and 1/6 — exact for quadratics, the law's other
 /// states at their mean). `at(state)` is the first-order prediction at a state;
 /// `first_order` is at(x) (its value is the mean point's, its H the entries kept for the
-/// states other than the position). Returns first_order when P_pos is not positive definite.
+/// states other than the position, its own variance kept and Ω added to it). Returns
+/// first_order when P_pos is not positive definite.
 template <class PredictAt>
 [[nodiscard]] ScalarPrediction linearise_over_position(const State& x, const StateMatrix& P,
                                                        const ScalarPrediction& first_order,
