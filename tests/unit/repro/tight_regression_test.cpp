@@ -5,17 +5,24 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "tagnav/repro/benchmark.hpp"
 
 namespace tagnav::repro {
 namespace {
 
-// One preset, tight (with `own` over its defaults) and one variant of it, one seed; the bound
-// is not needed here. Both runs are tight's and without error, in that order.
-void tight_beside(const std::string& preset, std::uint64_t seed, const std::string& own,
-                  const std::string& label, const std::string& variant, BenchmarkRun& own_run,
-                  BenchmarkRun& variant_run) {
+// A variant of tight: its label and its options over tight's defaults.
+struct Variant {
+  std::string label;
+  std::string options;
+};
+
+// One preset, tight (with `own` over its defaults) and its variants, one seed (one simulated
+// drive for all); the bound is not needed here. Every run is tight's and without error, in
+// that order: `runs` holds tight's, then each variant's.
+void tight_runs(const std::string& preset, std::uint64_t seed, const std::string& own,
+                const std::vector<Variant>& variants, std::vector<BenchmarkRun>& runs) {
   BenchmarkOptions options;
   options.presets = {preset};
   options.methods = {"tight"};
@@ -23,14 +30,29 @@ void tight_beside(const std::string& preset, std::uint64_t seed, const std::stri
   options.threads = 1;
   options.bound = false;
   if (!own.empty()) options.method_configs.push_back({"tight", "own.yaml", own, ""});
-  options.method_configs.push_back({"tight", label + ".yaml", variant, label});
+  for (const Variant& v : variants) {
+    options.method_configs.push_back({"tight", v.label + ".yaml", v.options, v.label});
+  }
   const BenchmarkResult result = run_benchmark(options);
-  ASSERT_EQ(result.runs.size(), 2U);
-  own_run = result.runs[0];
-  variant_run = result.runs[1];
-  ASSERT_EQ(own_run.method, "tight");
-  ASSERT_TRUE(own_run.error.empty() && variant_run.error.empty());
+  ASSERT_EQ(result.runs.size(), variants.size() + 1);
+  ASSERT_EQ(result.runs.front().method, "tight");
+  for (const BenchmarkRun& run : result.runs) ASSERT_TRUE(run.error.empty()) << run.method;
+  runs = result.runs;
 }
+
+// tight_runs with one variant.
+void tight_beside(const std::string& preset, std::uint64_t seed, const std::string& own,
+                  const std::string& label, const std::string& variant, BenchmarkRun& own_run,
+                  BenchmarkRun& variant_run) {
+  std::vector<BenchmarkRun> runs;
+  ASSERT_NO_FATAL_FAILURE(tight_runs(preset, seed, own, {{label, variant}}, runs));
+  own_run = runs[0];
+  variant_run = runs[1];
+}
+
+// The heading as committed until session 18: the winner's, q_yaw 1e-5 throughout.
+const std::string kHeadingAsCommitted =
+    "start: {reopen_heading_sigma_rad: 0, committed_q_yaw_rad2ps: 0}";
 
 TEST(TightRegression, AReSearchKeepsTheHeldFilterUntilItIsBeaten) {
   // GIVEN the demo drive with 5 % of its readings +20 dB (seed 101: the lock monitor trips
@@ -44,10 +66,10 @@ TEST(TightRegression, AReSearchKeepsTheHeldFilterUntilItIsBeaten) {
   // reopened heading brings the any-lead run back too: 0.15 m).
   BenchmarkRun held;
   BenchmarkRun any_lead;
-  const std::string heading = "start: {reopen_heading_sigma_rad: 0, committed_q_yaw_rad2ps: 0}";
   ASSERT_NO_FATAL_FAILURE(tight_beside(
-      "default_outliers_5pct_20db", 101, "{lock: {learn_outlier_share: false}, " + heading + "}",
-      "any-lead", "{lock: {learn_outlier_share: false, held_until_beaten: false}, " + heading + "}",
+      "default_outliers_5pct_20db", 101,
+      "{lock: {learn_outlier_share: false}, " + kHeadingAsCommitted + "}", "any-lead",
+      "{lock: {learn_outlier_share: false, held_until_beaten: false}, " + kHeadingAsCommitted + "}",
       held, any_lead));
   EXPECT_LT(held.rms_m, 0.2);
   EXPECT_GT(any_lead.rms_m, 0.4);
@@ -117,18 +139,18 @@ TEST(TightRegression, TheFringeScanBringsAFilterATagPassOffBackWithItsSpeed) {
   // 28 s and held: 1.97 m measured; WHEN the scan moves the position alone THEN the speed
   // that drove the filter off drives it off again (2.55 m); WHEN there is no scan THEN the
   // error grows to 8 m by 52 s, where the lock is lost: 5.29 m.
-  BenchmarkRun scanned;
-  BenchmarkRun unscanned;
-  ASSERT_NO_FATAL_FAILURE(tight_beside("song_comprehensive_walls", 2, "", "no-scan",
-                                       "lock: {scan_along_m: 0}", scanned, unscanned));
+  std::vector<BenchmarkRun> runs;
+  ASSERT_NO_FATAL_FAILURE(tight_runs(
+      "song_comprehensive_walls", 2, "",
+      {{"no-scan", "lock: {scan_along_m: 0}"}, {"position-only", "lock: {scan_regress: false}"}},
+      runs));
+  const BenchmarkRun& scanned = runs[0];
+  const BenchmarkRun& unscanned = runs[1];
+  const BenchmarkRun& position_only = runs[2];
   EXPECT_LT(scanned.rms_m, 2.5);
   EXPECT_GT(unscanned.rms_m, 4.0);
   EXPECT_GT(scanned.availability, unscanned.availability);
-  BenchmarkRun regressed;
-  BenchmarkRun position_only;
-  ASSERT_NO_FATAL_FAILURE(tight_beside("song_comprehensive_walls", 2, "", "position-only",
-                                       "lock: {scan_regress: false}", regressed, position_only));
-  EXPECT_LT(regressed.rms_m, position_only.rms_m);
+  EXPECT_LT(scanned.rms_m, position_only.rms_m);
 }
 
 TEST(TightRegression, AGyroGradeHeadingCrossesAnRfidOutage) {
@@ -140,9 +162,8 @@ TEST(TightRegression, AGyroGradeHeadingCrossesAnRfidOutage) {
   // the rows had held loosely drifts 0.37 m across in the outage: 0.127 m.
   BenchmarkRun gyro_grade;
   BenchmarkRun as_committed;
-  ASSERT_NO_FATAL_FAILURE(tight_beside(
-      "default_rfid_outage_10s", 2, "", "as-committed",
-      "start: {reopen_heading_sigma_rad: 0, committed_q_yaw_rad2ps: 0}", gyro_grade, as_committed));
+  ASSERT_NO_FATAL_FAILURE(tight_beside("default_rfid_outage_10s", 2, "", "as-committed",
+                                       kHeadingAsCommitted, gyro_grade, as_committed));
   EXPECT_LT(gyro_grade.rms_m, 0.1);
   EXPECT_GT(as_committed.rms_m, 0.11);
 }
