@@ -145,6 +145,9 @@ void TightOptions::validate() const {
           "expected >= 0 [m] (0 = the leader's lead alone)");
   require(non_negative(start.max_wait_m), "start.max_wait_m",
           "expected >= 0 [m] (0 = start.max_wait_s alone)");
+  require(non_negative(start.extend_lead), "start.extend_lead",
+          "expected >= 0 (0 = restart at start.max_wait_s whatever the lead)");
+  require(positive(start.extend_s), "start.extend_s", "expected > 0 [s]");
   require(start.confirm_tags >= 0 && start.confirm_tags <= 20, "start.confirm_tags",
           "expected 0..20 distinct tags (0 = commit at the first margin)");
   require(positive(start.max_wait_s) && start.max_wait_s > start.window_s + start.min_time_s,
@@ -284,6 +287,8 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"separation_m", &O::Start::separation_m},
             {"max_wait_s", &O::Start::max_wait_s},
             {"max_wait_m", &O::Start::max_wait_m},
+            {"extend_lead", &O::Start::extend_lead},
+            {"extend_s", &O::Start::extend_s},
             {"basin_m", &O::Start::basin_m},
             {"max_hypotheses", &O::Start::max_hypotheses},
             {"widen_m", &O::Start::widen_m},

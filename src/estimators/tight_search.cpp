@@ -458,8 +458,13 @@ void TightEstimator::Impl::review(double t) {
   searched_m +=
       std::abs(bank.front().filter.state()(tight::kSpeed)) * std::max(t - searched_t, 0.0);
   searched_t = t;
-  const bool restart_due =
-      t - t_search > options.start.max_wait_s && searched_m >= options.start.max_wait_m;
+  // Start::extend_lead: a lead short of the margin but growing is not thrown away at
+  // max_wait_s; the extension ends when the lead falls below it or after extend_s.
+  const bool extended = options.start.extend_lead > 0.0 &&
+                        best - rival >= options.start.extend_lead &&
+                        t - t_search <= options.start.max_wait_s + options.start.extend_s;
+  const bool restart_due = !extended && t - t_search > options.start.max_wait_s &&
+                           searched_m >= options.start.max_wait_m;
   const bool leads = best - rival >= options.start.commit_log_ratio;
   // start.basin_m: before a restart throws the search's evidence away, the moments of a
   // dominant basin are committed instead (a last resort: a search whose leader leads commits

@@ -1517,17 +1517,27 @@ TEST(TightOptions, RssiSigmaDefaultsToTheDatasetUnit) {
             5.0);
   EXPECT_THROW(static_cast<void>(TightOptions::from_yaml(YAML::Load("{start: {widen_m: -1}}"))),
                Error);
-  for (const char* bad :
-       {"{start: {scale_step: 0.3}}", "{start: {reopen_scale_sigma: 0.3}}",
-        "{start: {reopen_scale_sigma: -0.01}}", "{lock: {outage_s: -1}}",
-        "{outliers: {packet_sigma: -1}}", "{outliers: {min_rows: 2}}",
-        "{start: {confirm_tags: -1}}", "{start: {confirm_tags: 21}}",
-        "{start: {scale_bank_step: -0.01}}", "{start: {scale_bank_step: 0.2}}",
-        "{start: {max_wait_m: -1}}", "{start: {offset_bank_m: -0.5}}",
-        "{start: {offset_bank_m: 11}}", "{start: {offset_bank_count: 0}}",
-        "{start: {offset_bank_count: 6}}", "{start: {offset_bank_lateral_m: -1}}",
-        "{start: {offset_bank_m: 0.5, scale_bank_step: 0.03}}",
-        "{start: {offset_bank_scale_step: -0.01}}", "{start: {offset_bank_scale_step: 0.2}}"}) {
+  for (const char* bad : {"{start: {scale_step: 0.3}}",
+                          "{start: {reopen_scale_sigma: 0.3}}",
+                          "{start: {reopen_scale_sigma: -0.01}}",
+                          "{lock: {outage_s: -1}}",
+                          "{outliers: {packet_sigma: -1}}",
+                          "{outliers: {min_rows: 2}}",
+                          "{start: {confirm_tags: -1}}",
+                          "{start: {confirm_tags: 21}}",
+                          "{start: {scale_bank_step: -0.01}}",
+                          "{start: {scale_bank_step: 0.2}}",
+                          "{start: {max_wait_m: -1}}",
+                          "{start: {extend_lead: -1}}",
+                          "{start: {extend_s: 0}}",
+                          "{start: {offset_bank_m: -0.5}}",
+                          "{start: {offset_bank_m: 11}}",
+                          "{start: {offset_bank_count: 0}}",
+                          "{start: {offset_bank_count: 6}}",
+                          "{start: {offset_bank_lateral_m: -1}}",
+                          "{start: {offset_bank_m: 0.5, scale_bank_step: 0.03}}",
+                          "{start: {offset_bank_scale_step: -0.01}}",
+                          "{start: {offset_bank_scale_step: 0.2}}"}) {
     EXPECT_THROW(static_cast<void>(TightOptions::from_yaml(YAML::Load(bad))), Error) << bad;
   }
 }
