@@ -172,10 +172,11 @@ struct TightOptions {
     /// > 0: a search whose leader leads its best distinct rival by at least this when a
     /// restart falls due is not restarted while it still does, for up to extend_s more: its
     /// evidence is growing toward commit_log_ratio, and a restart throws it away. S's straight
-    /// tunnel (seed 1: one reader, 102 readings in 27 s) restarted four times, its leaders
-    /// within 0.7 m of the car with leads of 4.5 and 7.4, and never gave a fix. Default 5
-    /// since session 19 (docs/methods/tight.md "Session 19") [log-likelihood], >= 0
-    /// (0 = restart at max_wait_s).
+    /// tunnel (seed 1: one reader, 102 readings in 27 s) restarted four times and never gave
+    /// a fix; its first search led by 9.4 when its restart fell due, the leader 0.5 m from
+    /// the car, and reaches the margin 1 s later when it goes on. Default 5 since session 19
+    /// (docs/methods/tight.md "Session 19") [log-likelihood], >= 0 (0 = restart at
+    /// max_wait_s).
     double extend_lead = 5.0;
     double extend_s = 6.0;  ///< the longest such extension beyond max_wait_s [s], > 0
     /// > 0: the search also commits when one basin dominates: the hypotheses within
