@@ -6,6 +6,7 @@
 // window, the epoch schedule and the accounting are the event pipeline's (owner).
 
 #include <deque>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -60,6 +61,9 @@ struct TightEstimator::Impl {
   double t_search = 0.0;  // when the current search began
   std::optional<double> commit_time;
   std::optional<io::ImuRecord> imu;
+  // When the committed filter last turned against the road (RoadConstraint::
+  // heading_release_radps) [s].
+  double turned_t = -std::numeric_limits<double>::infinity();
   std::optional<double> wheel;
   std::optional<double> compass;
   std::optional<io::OdometryRecord> odometry;  // the latest odometry sample (use_odometry)
@@ -137,6 +141,7 @@ struct TightEstimator::Impl {
   // The road-surface constraint (TightOptions::RoadConstraint): pseudo-measurements, not
   // events, so nothing to account for.
   void constrain_to_road(Hypothesis& h);
+  bool turning_against_road(const Hypothesis& h, double station_m);
 
   tight::ImuInput input_for(Hypothesis& h);
 

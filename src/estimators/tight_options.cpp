@@ -158,6 +158,10 @@ void TightOptions::validate() const {
   require(positive(road_constraint.sigma_m), "road_constraint.sigma_m", "expected > 0 [m]");
   require(non_negative(road_constraint.heading_sigma_rad), "road_constraint.heading_sigma_rad",
           "expected >= 0 [rad] (0 = off)");
+  require(non_negative(road_constraint.heading_release_radps),
+          "road_constraint.heading_release_radps", "expected >= 0 [rad/s] (0 = never left out)");
+  require(non_negative(road_constraint.heading_release_s), "road_constraint.heading_release_s",
+          "expected >= 0 [s]");
   require(self_calibration.passes >= 0 && self_calibration.passes <= 10, "self_calibration.passes",
           "expected 0..10");
   require(self_calibration.passes == 0 || smooth, "self_calibration.passes",
@@ -310,6 +314,8 @@ TightOptions TightOptions::from_yaml(const YAML::Node& node) {
             {"margin_m", &O::RoadConstraint::margin_m},
             {"sigma_m", &O::RoadConstraint::sigma_m},
             {"heading_sigma_rad", &O::RoadConstraint::heading_sigma_rad},
+            {"heading_release_radps", &O::RoadConstraint::heading_release_radps},
+            {"heading_release_s", &O::RoadConstraint::heading_release_s},
             {"scored", &O::RoadConstraint::scored},
             {"truncated", &O::RoadConstraint::truncated}});
   read_map(reader, "self_calibration", o.self_calibration,

@@ -104,7 +104,7 @@ void TightEstimator::Impl::constrain_to_road(Hypothesis& h) {
     const tight::ScalarPrediction offset = offset_row();
     static_cast<void>(h.filter.update(offset, std::copysign(limit, offset.value), noise));
   }
-  if (options.road_constraint.heading_sigma_rad > 0.0) {
+  if (options.road_constraint.heading_sigma_rad > 0.0 && !turning_against_road(h, rc.station_m)) {
     const double heading = road->heading_at(rc.station_m);
     const double yaw = h.filter.state()(tight::kYaw);
     const double along = std::abs(math::angle_difference(yaw, heading)) <= 0.5 * std::numbers::pi
@@ -119,6 +119,24 @@ void TightEstimator::Impl::constrain_to_road(Hypothesis& h) {
     prediction.H(tight::kYaw) = 1.0;
     static_cast<void>(h.filter.update(prediction, along, noise));
   }
+}
+
+// RoadConstraint::heading_release_radps: the committed filter turns against the road (a lane
+// change) when the gyro's yaw rate, less its bias and the road's own turn at the filter's
+// speed, exceeds the threshold; the heading prior stays out until heading_release_s after.
+// The search's hypotheses keep the prior (their heading is what the prior helps to find).
+bool TightEstimator::Impl::turning_against_road(const Hypothesis& h, double station_m) {
+  const TightOptions::RoadConstraint& c = options.road_constraint;
+  if (!(c.heading_release_radps > 0.0) || phase != Phase::kCommitted || &h != &bank.front() ||
+      !imu || t_filter - imu->t > options.imu_timeout_s) {
+    return false;
+  }
+  const State& x = h.filter.state();
+  const double road_rate = context.road->curvature_at(station_m) * x(tight::kSpeed);
+  if (std::abs(imu->gyro.z() - x(tight::kGyroBias) - road_rate) > c.heading_release_radps) {
+    turned_t = t_filter;
+  }
+  return t_filter - turned_t <= c.heading_release_s;
 }
 
 tight::ImuInput TightEstimator::Impl::input_for(Hypothesis& h) {

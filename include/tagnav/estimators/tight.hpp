@@ -291,6 +291,15 @@ struct TightOptions {
     double margin_m = 0.6;
     double sigma_m = 0.2;
     double heading_sigma_rad = 0.1;
+    /// > 0: the committed filter's heading prior is left out while the car turns against the
+    /// road — the gyro's yaw rate, less its bias and the road's own turn (curvature × speed),
+    /// beyond this — and for heading_release_s after: a lane change. Ten prior rows a second
+    /// pinned the heading to the road's and the gyro's lane change was not followed (S's
+    /// pattern 6 at 2.2 m/s, 0.4 rad off the road's heading: 6.2 m RMS, 1.6 m released).
+    /// Default since session 19 (docs/methods/tight.md "Session 19, part 4") [rad/s], >= 0
+    /// (0 = never left out).
+    double heading_release_radps = 0.05;
+    double heading_release_s = 1.5;  ///< how long after the turn the prior stays out [s], >= 0
     /// true: the road rows score a start hypothesis as readings do (sessions 1–11); false
     /// (default since session 12): as pseudo-measurements, their residual only
     /// (tight_filter.hpp, RowNoise::pseudo) — the hypotheses held at the road's edge were

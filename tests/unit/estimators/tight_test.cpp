@@ -1530,6 +1530,8 @@ TEST(TightOptions, RssiSigmaDefaultsToTheDatasetUnit) {
                           "{start: {max_wait_m: -1}}",
                           "{start: {extend_lead: -1}}",
                           "{start: {extend_s: 0}}",
+                          "{road_constraint: {heading_release_radps: -0.1}}",
+                          "{road_constraint: {heading_release_s: -1}}",
                           "{start: {offset_bank_m: -0.5}}",
                           "{start: {offset_bank_m: 11}}",
                           "{start: {offset_bank_count: 0}}",

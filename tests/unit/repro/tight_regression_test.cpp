@@ -185,5 +185,23 @@ TEST(TightRegression, AGrowingLeadIsNotThrownAwayAtTheRestart) {
   EXPECT_EQ(restarted.estimates, 0U);
 }
 
+TEST(TightRegression, ALaneChangeAtWalkingPaceIsFollowed) {
+  // GIVEN S's lane-change drive (one roof reader, 2.2 m/s; seed 101: the car moves 3 m across
+  // from 17.5 to 22.5 s, its heading up to 0.4 rad off the road's) WHEN the committed filter's
+  // heading prior is left out while the gyro turns the car against the road
+  // (road_constraint.heading_release_radps, the default since session 19) THEN the lane change
+  // is followed: 1.61 m measured, availability 0.85; WHEN the prior stays (sessions 5–18)
+  // THEN ten prior rows a second hold the heading to the road's, the filter moves 1.2 m
+  // across, and the along-track error grows to 10 m: 6.16 m, availability 0.68.
+  BenchmarkRun released;
+  BenchmarkRun pinned;
+  ASSERT_NO_FATAL_FAILURE(tight_beside("song_pattern6_lane_change_straight", 101, "", "pinned",
+                                       "road_constraint: {heading_release_radps: 0}", released,
+                                       pinned));
+  EXPECT_LT(released.rms_m, 2.5);
+  EXPECT_GT(pinned.rms_m, 4.0);
+  EXPECT_GT(released.availability, pinned.availability);
+}
+
 }  // namespace
 }  // namespace tagnav::repro
