@@ -132,7 +132,13 @@ bool TightEstimator::Impl::turning_against_road(const Hypothesis& h, double stat
     return false;
   }
   const State& x = h.filter.state();
-  const double road_rate = context.road->curvature_at(station_m) * x(tight::kSpeed);
+  // The road's own turn as the car drives it: against the stations the curvature turns the
+  // other way.
+  const bool forward =
+      std::abs(math::angle_difference(x(tight::kYaw), context.road->heading_at(station_m))) <=
+      0.5 * std::numbers::pi;
+  const double road_rate =
+      (forward ? 1.0 : -1.0) * context.road->curvature_at(station_m) * x(tight::kSpeed);
   if (std::abs(imu->gyro.z() - x(tight::kGyroBias) - road_rate) > c.heading_release_radps) {
     turned_t = t_filter;
   }
