@@ -171,7 +171,7 @@ TEST(TightRegression, AGyroGradeHeadingCrossesAnRfidOutage) {
 TEST(TightRegression, AGrowingLeadIsNotThrownAwayAtTheRestart) {
   // GIVEN S's straight tunnel (one roof reader; seed 1: 102 readings in 27 s) WHEN a search
   // whose leader leads by start.extend_lead (5, the default since session 19) is not
-  // restarted at max_wait_s for up to extend_s more THEN the first search, 9.4 ahead when its
+  // restarted at max_wait_s for up to extend_s more THEN the first search, 9.4 nats ahead when its
   // restart falls due at 7.5 s (the leader 0.5 m from the car), reaches the commit margin at
   // 8.5 s: 0.68 m measured; WHEN every search restarts at max_wait_s (sessions 5–18) THEN
   // four searches, none reaching the margin of 10, and no fix on the whole drive.
