@@ -46,6 +46,17 @@ def read_runs(directory, method):
     return runs
 
 
+def moved(rms_a, rms_b, metres):
+    """A fix gained or lost, or an RMS change of at least `metres`."""
+    if (rms_a is None) != (rms_b is None):
+        return True
+    return rms_a is not None and abs(rms_a - rms_b) >= metres
+
+
+def shown(rms):
+    return "no fix" if rms is None else f"{rms:.3f}"
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("directory", help="the output directory of tagnav benchmark -o")
@@ -63,32 +74,27 @@ def main():
     common = sorted(a.keys() & b.keys())
     if not common:
         sys.exit(f"compare_runs: {args.a} and {args.b} share no (preset, seed)")
-    # changed, better, worse, sum a, sum b, lost, gained
-    stats = collections.defaultdict(lambda: [0, 0, 0, 0.0, 0.0, 0, 0])
+    stats = collections.defaultdict(collections.Counter)
     for key in common:
         rms_a, rms_b = a[key], b[key]
         s = stats[key[0] if args.by_preset else "all"]
         if rms_a is None and rms_b is None:
             continue
         if rms_a is None or rms_b is None:
-            s[0] += 1
-            s[6 if rms_a is None else 5] += 1
+            s["changed"] += 1
+            s["gained" if rms_a is None else "lost"] += 1
         elif abs(rms_a - rms_b) >= args.threshold:
-            s[0] += 1
-            s[1 if rms_b < rms_a else 2] += 1
-            s[3] += rms_a
-            s[4] += rms_b
-        if args.runs is not None:
-            moved = (rms_a is None) != (rms_b is None) or (
-                rms_a is not None and abs(rms_a - rms_b) >= args.runs)
-            if moved:
-                show = lambda v: "no fix" if v is None else f"{v:.3f}"
-                print(f"  {key[0]} seed {key[1]}: {show(rms_a)} -> {show(rms_b)}")
+            s["changed"] += 1
+            s["better" if rms_b < rms_a else "worse"] += 1
+            s["sum_a"] += rms_a
+            s["sum_b"] += rms_b
+        if args.runs is not None and moved(rms_a, rms_b, args.runs):
+            print(f"  {key[0]} seed {key[1]}: {shown(rms_a)} -> {shown(rms_b)}")
     print(f"{args.a} -> {args.b} over {len(common)} runs")
     for name, s in sorted(stats.items()):
-        print(f"{name:44s} changed {s[0]:4d}  better {s[1]:4d}  worse {s[2]:4d}  "
-              f"RMS sum {s[3]:8.2f} -> {s[4]:8.2f} m  fixes lost {s[5]}  gained {s[6]}")
-
+        print(f"{name:44s} changed {s['changed']:4d}  better {s['better']:4d}  "
+              f"worse {s['worse']:4d}  RMS sum {s['sum_a']:8.2f} -> {s['sum_b']:8.2f} m  "
+              f"fixes lost {s['lost']}  gained {s['gained']}")
 
 if __name__ == "__main__":
     main()

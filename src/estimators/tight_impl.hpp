@@ -141,7 +141,7 @@ struct TightEstimator::Impl {
   // The road-surface constraint (TightOptions::RoadConstraint): pseudo-measurements, not
   // events, so nothing to account for.
   void constrain_to_road(Hypothesis& h);
-  bool turning_against_road(const Hypothesis& h, double station_m);
+  bool turning_against_road(const Hypothesis& h, double station_m, bool forward);
 
   tight::ImuInput input_for(Hypothesis& h);
 

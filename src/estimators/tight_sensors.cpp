@@ -104,28 +104,30 @@ void TightEstimator::Impl::constrain_to_road(Hypothesis& h) {
     const tight::ScalarPrediction offset = offset_row();
     static_cast<void>(h.filter.update(offset, std::copysign(limit, offset.value), noise));
   }
-  if (options.road_constraint.heading_sigma_rad > 0.0 && !turning_against_road(h, rc.station_m)) {
-    const double heading = road->heading_at(rc.station_m);
-    const double yaw = h.filter.state()(tight::kYaw);
-    const double along = std::abs(math::angle_difference(yaw, heading)) <= 0.5 * std::numbers::pi
-                             ? heading
-                             : math::wrap_angle(heading + std::numbers::pi);
-    tight::RowNoise noise;
-    noise.sigma = options.road_constraint.heading_sigma_rad;
-    noise.angle = true;
-    noise.pseudo = !options.road_constraint.scored;
-    tight::ScalarPrediction prediction;
-    prediction.value = yaw;
-    prediction.H(tight::kYaw) = 1.0;
-    static_cast<void>(h.filter.update(prediction, along, noise));
-  }
+  if (!(options.road_constraint.heading_sigma_rad > 0.0)) return;
+  const double heading = road->heading_at(rc.station_m);
+  const double yaw = h.filter.state()(tight::kYaw);
+  // The car drives with the stations or against them: the prior is the road's heading that way.
+  const bool forward = std::abs(math::angle_difference(yaw, heading)) <= 0.5 * std::numbers::pi;
+  if (turning_against_road(h, rc.station_m, forward)) return;
+  tight::RowNoise heading_noise;
+  heading_noise.sigma = options.road_constraint.heading_sigma_rad;
+  heading_noise.angle = true;
+  heading_noise.pseudo = !options.road_constraint.scored;
+  tight::ScalarPrediction prediction;
+  prediction.value = yaw;
+  prediction.H(tight::kYaw) = 1.0;
+  const double along = forward ? heading : math::wrap_angle(heading + std::numbers::pi);
+  static_cast<void>(h.filter.update(prediction, along, heading_noise));
 }
 
 // RoadConstraint::heading_release_radps: the committed filter turns against the road (a lane
 // change) when the gyro's yaw rate, less its bias and the road's own turn at the filter's
 // speed, exceeds the threshold; the heading prior stays out until heading_release_s after.
 // The search's hypotheses keep the prior (their heading is what the prior helps to find).
-bool TightEstimator::Impl::turning_against_road(const Hypothesis& h, double station_m) {
+// `forward`: the car drives with the stations. Records the turn's time (turned_t).
+bool TightEstimator::Impl::turning_against_road(const Hypothesis& h, double station_m,
+                                                bool forward) {
   const TightOptions::RoadConstraint& c = options.road_constraint;
   if (!(c.heading_release_radps > 0.0) || phase != Phase::kCommitted || &h != &bank.front() ||
       !imu || t_filter - imu->t > options.imu_timeout_s) {
@@ -134,9 +136,6 @@ bool TightEstimator::Impl::turning_against_road(const Hypothesis& h, double stat
   const State& x = h.filter.state();
   // The road's own turn as the car drives it: against the stations the curvature turns the
   // other way.
-  const bool forward =
-      std::abs(math::angle_difference(x(tight::kYaw), context.road->heading_at(station_m))) <=
-      0.5 * std::numbers::pi;
   const double road_rate =
       (forward ? 1.0 : -1.0) * context.road->curvature_at(station_m) * x(tight::kSpeed);
   if (std::abs(imu->gyro.z() - x(tight::kGyroBias) - road_rate) > c.heading_release_radps) {
